@@ -1,0 +1,56 @@
+cmake_minimum_required(VERSION 3.20)
+project(craneopt VERSION 0.1.0 LANGUAGES C)
+
+# Strict C11 everywhere; warnings are errors in every target this project owns.
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+
+option(CRANE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer (test build)" OFF)
+option(CRANE_BUILD_TESTS "Build the cmocka unit tests" ON)
+option(CRANE_BUILD_TOOLS "Build the host tools (crane-plan)" ON)
+
+set(CRANE_WARNINGS -Wall -Wextra -Wconversion -Wshadow -Wpedantic -Werror)
+set(CRANE_SANITIZE_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+
+# Applies the project's warning (and, when enabled, sanitizer) flags to a target.
+function(crane_strict target)
+  target_compile_options(${target} PRIVATE ${CRANE_WARNINGS})
+  if(CRANE_SANITIZE)
+    target_compile_options(${target} PRIVATE ${CRANE_SANITIZE_FLAGS})
+    target_link_options(${target} PRIVATE ${CRANE_SANITIZE_FLAGS})
+  endif()
+endfunction()
+
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+include(GNUInstallDirs)
+add_subdirectory(lib)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/can/CMakeLists.txt)
+  add_subdirectory(can)
+endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/runtime/CMakeLists.txt)
+  add_subdirectory(runtime)
+endif()
+if(CRANE_BUILD_TOOLS)
+  add_subdirectory(tools/crane-plan)
+endif()
+if(CRANE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+# Package export: find_package(craneopt) and pkg-config craneopt.
+include(CMakePackageConfigHelpers)
+install(EXPORT craneoptTargets NAMESPACE craneopt:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/craneopt)
+configure_package_config_file(cmake/craneoptConfig.cmake.in
+  ${CMAKE_BINARY_DIR}/craneoptConfig.cmake INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/craneopt)
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/craneoptConfigVersion.cmake COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/craneoptConfig.cmake ${CMAKE_BINARY_DIR}/craneoptConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/craneopt)
+configure_file(cmake/craneopt.pc.in ${CMAKE_BINARY_DIR}/craneopt.pc @ONLY)
+install(FILES ${CMAKE_BINARY_DIR}/craneopt.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)

@@ -1,0 +1,55 @@
+# Front end for the two commands and the developer targets.
+#   make demo   set up the machine, build, run the main job (writes out/demo/)
+#   make test   set up the machine, build with sanitizers, run every test and static check
+SHELL := /bin/bash
+.ONESHELL:
+.SHELLFLAGS := -euo pipefail -c
+ROOT   := $(CURDIR)
+VENV   := $(ROOT)/.venv
+PY     := $(VENV)/bin/python
+BUILD  := $(ROOT)/build
+TBUILD := $(ROOT)/build-test
+JOBS   ?= $(shell nproc)
+export PATH := $(VENV)/bin:$(PATH)
+
+.PHONY: all setup build build-test test test-unit test-python test-static test-can demo bench fuzz clean
+
+all: build
+
+setup:
+	bash tools/setup.sh
+
+build: setup
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release -DCRANE_PYTHON=$(PY) >/dev/null
+	cmake --build $(BUILD) -j $(JOBS)
+
+build-test: setup
+	cmake -S . -B $(TBUILD) -DCMAKE_BUILD_TYPE=Debug -DCRANE_SANITIZE=ON -DCRANE_PYTHON=$(PY) >/dev/null
+	cmake --build $(TBUILD) -j $(JOBS)
+
+test-unit: build-test
+	ctest --test-dir $(TBUILD) --output-on-failure -j $(JOBS)
+
+test-python: build
+	CRANE_BUILD=$(BUILD) $(PY) -m pytest -q tests/python
+
+test-static: setup
+	bash tools/static_checks.sh
+
+test-can: build
+	@if [ -x tools/run_can_tests.sh ]; then bash tools/run_can_tests.sh; else echo "no CAN tests"; fi
+
+test: test-unit test-python test-static test-can
+	@echo "make test: all suites passed"
+
+demo: build
+	$(PY) tools/demo.py --build $(BUILD) --out out/demo
+
+bench: build
+	$(PY) bench/bench_planner.py --build $(BUILD)
+
+fuzz: setup
+	@if [ -x tools/run_fuzz.sh ]; then bash tools/run_fuzz.sh long; else echo "no fuzz targets"; fi
+
+clean:
+	rm -rf $(BUILD) $(TBUILD) out

@@ -1,0 +1,43 @@
+#!/usr/bin/env bash
+# Idempotent machine setup for building, testing and running the bench.
+# Installs Debian packages (as root, only what is missing) and the Python venv at .venv
+# with the pinned requirements. Safe to run again: it does nothing when all is in place.
+set -euo pipefail
+ROOT=$(cd "$(dirname "$0")/.." && pwd)
+cd "$ROOT"
+
+APT_PKGS=(
+  build-essential cmake pkg-config
+  libcmocka-dev libinih-dev
+  cppcheck clang libclang-rt-14-dev gcovr valgrind
+  can-utils iproute2
+  qemu-system-x86 busybox-static
+  python3-venv
+)
+
+missing=()
+for p in "${APT_PKGS[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  if [ "$(id -u)" != 0 ]; then
+    echo "setup: missing Debian packages: ${missing[*]} (run as root or install them)" >&2
+    exit 1
+  fi
+  echo "setup: installing ${missing[*]}" >&2
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
+
+PY=${PYTHON:-python3}
+REQ=tools/requirements.txt
+STAMP=.venv/.requirements.sha256
+want=$(sha256sum "$REQ" | cut -d' ' -f1)
+if [ ! -x .venv/bin/python ] || [ "$(cat "$STAMP" 2>/dev/null)" != "$want" ]; then
+  echo "setup: creating .venv from $REQ" >&2
+  "$PY" -m venv .venv
+  .venv/bin/python -m pip install -q --upgrade pip >/dev/null
+  .venv/bin/python -m pip install -q -r "$REQ"
+  echo "$want" > "$STAMP"
+fi
