@@ -1,0 +1,21 @@
+# lib/: the maths. Pure C11, no I/O, no heap, no state.
+set(CRANE_DEFAULTS_C ${CMAKE_CURRENT_BINARY_DIR}/generated/crane_defaults.c)
+add_custom_command(
+  OUTPUT ${CRANE_DEFAULTS_C}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_CURRENT_BINARY_DIR}/generated
+  COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/gen_crane_defaults.py
+          ${PROJECT_SOURCE_DIR}/config/crane.ini ${CRANE_DEFAULTS_C}
+  DEPENDS ${PROJECT_SOURCE_DIR}/tools/gen_crane_defaults.py ${PROJECT_SOURCE_DIR}/config/crane.ini
+  COMMENT "Generating the default crane parameters from config/crane.ini")
+
+add_library(craneopt STATIC
+  src/status.c src/trajectory.c src/bridge.c src/harbour.c src/planner.c ${CRANE_DEFAULTS_C})
+target_include_directories(craneopt
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(craneopt PUBLIC m)
+crane_strict(craneopt)
+set_target_properties(craneopt PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+install(TARGETS craneopt EXPORT craneoptTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/craneopt DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

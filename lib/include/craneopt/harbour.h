@@ -1,0 +1,94 @@
+/*
+ * craneopt/harbour.h - phase II for the harbour (level-luffing grab) crane: jib angle phi and
+ * lever-luffing angle theta from the section 4.1 constraints, and the drive torques M_A, M_B from
+ * eq. (1a).
+ *
+ * Geometry (crane frame, x towards the hopper, z up): pivot A fixed; jib tip
+ * B = A + l1 (-cos phi, sin phi); lever tip (rope sheave) C = B + l2 (-sin theta, -cos theta);
+ * payload P = C + l (-sin psi, -cos psi). These are the paper's two constraints
+ *     l1 cos(phi) + l2 sin(theta) + l sin(psi) + x - xk - a = 0
+ *     l1 sin(phi) - l2 cos(theta) - l cos(psi) - z + zk + b = 0
+ * with A = (xk + a, zk + b). The system is redundant in l: the caller supplies the rope-length
+ * programme (crane_harbour_rope_level gives the level-luffing one, sheave at constant height).
+ *
+ * Inverse kinematics takes the branch cos(phi - theta) > 0 (lever hanging forward of the jib
+ * line); the Jacobian determinant is l1 l2 cos(phi - theta), so |cos(phi - theta)| below
+ * min_cos_gamma is reported as CRANE_E_SINGULAR_POSE, and a sheave beyond the links' reach or a
+ * jib angle outside [phi_min, phi_max] as CRANE_E_UNREACHABLE.
+ *
+ * Dynamics (Lagrange; docs/MATH.md shows the derivation and where the OCR'd eq. 1a differs):
+ *   (J_A + m2 l1^2) phi'' - m2 l1 lc2 sin(phi - theta) theta'' + m2 l1 lc2 cos(phi - theta) theta'^2
+ *       = M_A - m1 g lc1 cos(phi) - m2 g l1 cos(phi) - F l1 cos(psi - phi)
+ *   -m2 l1 lc2 sin(phi - theta) phi'' + (J_c2 + m2 lc2^2) theta'' - m2 l1 lc2 cos(phi - theta) phi'^2
+ *       = M_B - m2 g lc2 sin(theta) + F l2 sin(psi - theta)
+ * O(1) per call: one acos/atan2 pair and a 2x2 solve.
+ */
+#ifndef CRANEOPT_HARBOUR_H
+#define CRANEOPT_HARBOUR_H
+
+#include "craneopt/bridge.h"
+#include "craneopt/status.h"
+#include "craneopt/trajectory.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define CRANE_LINK_MIN 1.0      /**< [m] l1, l2 */
+#define CRANE_LINK_MAX 100.0    /**< [m] */
+#define CRANE_INERTIA_MIN 1.0   /**< [kg m^2] */
+#define CRANE_INERTIA_MAX 1.0e10
+#define CRANE_PIVOT_MAX 1000.0  /**< [m] |x_A|, |z_A| */
+
+typedef struct {
+    double l1;    /**< jib length A-B [m] */
+    double l2;    /**< lever length B-C [m] */
+    double lc1;   /**< A to jib centre of gravity [m], in [0, l1] */
+    double lc2;   /**< B to lever centre of gravity [m], in [0, l2] */
+    double m1;    /**< jib mass [kg] */
+    double m2;    /**< lever mass [kg] */
+    double J_A;   /**< jib inertia about A [kg m^2] */
+    double J_c2;  /**< lever inertia about its centre of gravity [kg m^2] */
+    double x_A;   /**< pivot A in the crane frame [m] */
+    double z_A;   /**< pivot A in the crane frame [m] */
+    double tip_height;    /**< level-luffing sheave height above A [m] (crane_harbour_rope_level) */
+    double m;     /**< grab + cargo mass [kg] */
+    double g;     /**< gravity [m/s^2]; must equal the trajectory's */
+    double phi_min;       /**< smallest jib angle [rad] */
+    double phi_max;       /**< largest jib angle [rad] */
+    double min_cos_gamma; /**< singularity guard on |cos(phi - theta)|, in (0, 1) */
+} crane_harbour_params_t;
+
+typedef struct {
+    crane_rope_state_t rope; /**< sheave C (xi = its horizontal position) and rope length */
+    double sheave_z[3];      /**< sheave height and its derivatives [m ...] */
+    double phi[3];           /**< jib angle and derivatives [rad, rad/s, rad/s^2] */
+    double theta[3];         /**< lever angle and derivatives */
+    double M_A;              /**< jib drive torque [N m] */
+    double M_B;              /**< lever drive torque [N m] */
+    double F;                /**< rope force m S [N] */
+    double cos_gamma;        /**< cos(phi - theta): distance from the singular pose */
+} crane_harbour_setpoint_t;
+
+crane_status_t crane_harbour_params_validate(const crane_harbour_params_t *params, crane_diag_t *diag);
+
+/** Level-luffing rope programme: the sheave stays at z_A + tip_height. */
+crane_status_t crane_harbour_rope_level(const crane_harbour_params_t *params,
+                                        const crane_payload_state_t *payload,
+                                        crane_rope_state_t *rope, crane_diag_t *diag);
+
+/**
+ * Jib and lever motion and torques for one payload state and rope-length programme value
+ * (rope->l[0..2]; rope->xi is ignored on input). Errors: CRANE_E_NULL, parameter errors,
+ * CRANE_E_RANGE (rope length), CRANE_E_UNREACHABLE, CRANE_E_SINGULAR_POSE.
+ */
+crane_status_t crane_harbour_eval(const crane_harbour_params_t *params,
+                                  const crane_payload_state_t *payload,
+                                  const crane_rope_state_t *rope,
+                                  crane_harbour_setpoint_t *setpoint, crane_diag_t *diag);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* CRANEOPT_HARBOUR_H */

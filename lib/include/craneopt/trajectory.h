@@ -1,0 +1,118 @@
+/*
+ * craneopt/trajectory.h - phase I: the optimal path of the suspended payload (grab + cargo).
+ *
+ * The seed paper (Bugaric et al., FME Transactions 2013) minimises
+ *     J = int_0^tc 1/2 (x''^2 + x'''^2 + x''''^2 + z'''^2) dt
+ * subject to rest at both ends. Pontryagin's principle gives x^(8) - x^(6) + x^(4) = 0 for the
+ * horizontal motion and a quintic up to tau = tc/2 (then flat) for the vertical one.
+ *
+ * Basis. With s = t - tc/2 the horizontal solution minus its midpoint value is odd in s, so it is
+ * spanned by s, s^3 and Re/Im of sinh(r s), r = e^{i pi/6} = sqrt(3)/2 + i/2 (see docs/MATH.md).
+ * The solver writes them as sigma = s/T, sigma^3 and sinh(r s)/cosh(a T) with T = tc/2,
+ * a = sqrt(3)/2, so every coefficient is O(1) and the 4x4 system is solved with partial pivoting.
+ * The condition number is ~1e3 at tc = 20 s where the paper's 8x8 exponential basis has ~1e8.
+ *
+ * Directions. CRANE_DIRECTION_TO_HOPPER lifts during the first half and travels at height after;
+ * CRANE_DIRECTION_TO_VESSEL travels at height first and lowers during the second half. The latter is
+ * the time reversal of the former (mirrored displacement, t -> tc - t), evaluated by the same code.
+ *
+ * Joints. x'''' and z''' are non-zero right after t = 0 (z''' and z'''' also jump at tau and, for the
+ * return trip, x'''' at tc), so the caller picks the one-sided limit explicitly: a zero-order-hold
+ * runtime that applies the value on [t, t + dt) uses CRANE_SIDE_RIGHT. Outside [0, tc] the payload
+ * rests at the start or end point.
+ *
+ * Time and memory: crane_trajectory_solve is O(1) (one exp, sin, cos pair and a 4x4 elimination,
+ * no loops over time); crane_trajectory_eval is O(1) (one exp, one sin/cos pair, one atan2, one
+ * sqrt). Both use only the caller's memory and a few hundred bytes of stack.
+ */
+#ifndef CRANEOPT_TRAJECTORY_H
+#define CRANEOPT_TRAJECTORY_H
+
+#include "craneopt/status.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/** Allowed input ranges (closed). Outside them the solve fails with CRANE_E_RANGE. */
+#define CRANE_TC_MIN 1.0          /**< [s] shorter transfers are not grab-crane motions */
+#define CRANE_TC_MAX 600.0        /**< [s] keeps e^{-a tc} far above the double underflow */
+#define CRANE_XK_MAX 1000.0       /**< [m] |xk| */
+#define CRANE_ZK_MAX 200.0        /**< [m] |zk| */
+#define CRANE_START_MAX 10000.0   /**< [m] |x0|, |z0| */
+#define CRANE_G_MIN 9.7           /**< [m/s^2] gravity on the Earth's surface is 9.78 .. 9.84 */
+#define CRANE_G_MAX 10.0
+
+typedef enum {
+    CRANE_DIRECTION_TO_HOPPER = 0, /**< vessel -> hopper: lift in the first half, then travel */
+    CRANE_DIRECTION_TO_VESSEL = 1  /**< hopper -> vessel: travel, then lower in the second half */
+} crane_direction_t;
+
+typedef enum {
+    CRANE_SIDE_RIGHT = 0, /**< limit from above: the value that holds on [t, t + dt) */
+    CRANE_SIDE_LEFT = 1   /**< limit from below: the value that held on (t - dt, t] */
+} crane_side_t;
+
+/** One transfer of one cycle phase, in the crane frame (x towards the hopper, z up). */
+typedef struct {
+    double x0;  /**< measured start point, horizontal [m] */
+    double z0;  /**< measured start point, vertical [m] */
+    double xk;  /**< horizontal displacement to the end point [m], signed */
+    double zk;  /**< vertical displacement to the end point [m], signed (positive = up) */
+    double tc;  /**< duration of the transfer [s] */
+    double g;   /**< gravity [m/s^2] */
+    crane_direction_t direction;
+} crane_trajectory_request_t;
+
+/** Solved coefficients. Plain data: copy freely; fill only with crane_trajectory_solve. */
+typedef struct {
+    crane_trajectory_request_t request; /**< the validated request it was solved for */
+    double half;  /**< T = tc / 2 [s] */
+    double c1;    /**< coefficient of sigma = (t - T)/T (normalised by xk) */
+    double c3;    /**< coefficient of sigma^3 */
+    double wr;    /**< Re w: x contains Re[w sinh(r s)] / cosh(a T) */
+    double wi;    /**< Im w */
+    double e2aT;  /**< e^{-2 a T}, used to evaluate sinh/cosh(a s)/cosh(a T) without overflow */
+} crane_trajectory_t;
+
+/** The payload's state at one instant: derivatives 0..4 of x and z, rope angle and rope force. */
+typedef struct {
+    double x[5];   /**< x, x', x'', x''', x'''' [m, m/s, ...] */
+    double z[5];   /**< z, z', z'', z''', z'''' */
+    double psi[3]; /**< rope angle psi = atan2(x'', z'' + g) and its first two derivatives [rad ...] */
+    double S[2];   /**< rope force per unit payload mass S = F/m and S' [m/s^2, m/s^3] */
+    double g;      /**< gravity the state was computed with [m/s^2] */
+} crane_payload_state_t;
+
+/**
+ * Validates the request and solves the coefficients of the optimal path once per cycle phase.
+ * Errors: CRANE_E_NULL, CRANE_E_NOT_FINITE / CRANE_E_RANGE (diag names the field),
+ * CRANE_E_SINGULAR_SYSTEM (cannot happen for valid inputs; kept as a guard).
+ */
+crane_status_t crane_trajectory_solve(const crane_trajectory_request_t *request,
+                                      crane_trajectory_t *trajectory, crane_diag_t *diag);
+
+/**
+ * Evaluates the payload state at time t [s] since the start of the transfer, taking the one-sided
+ * limit `side` at the joints 0, tau and tc. Any finite t is allowed (rest outside [0, tc]).
+ * Errors: CRANE_E_NULL, CRANE_E_NOT_FINITE (t), CRANE_E_RANGE (side).
+ */
+crane_status_t crane_trajectory_eval(const crane_trajectory_t *trajectory, double t,
+                                     crane_side_t side, crane_payload_state_t *state,
+                                     crane_diag_t *diag);
+
+/** The instant tau [s] at which the vertical motion starts (TO_VESSEL) or ends (TO_HOPPER). */
+crane_status_t crane_trajectory_tau(const crane_trajectory_t *trajectory, double *tau);
+
+/**
+ * The paper's cost J = int 1/2 (x''^2 + x'''^2 + x''''^2 + z'''^2) dt of the solved path, by
+ * composite Gauss-Legendre quadrature (exact for the quintic, ~1e-13 relative for x).
+ * O(1) but ~1000 evaluations: a reporting function, not for the scan cycle.
+ */
+crane_status_t crane_trajectory_cost(const crane_trajectory_t *trajectory, double *cost);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* CRANEOPT_TRAJECTORY_H */

@@ -1,0 +1,308 @@
+/*
+ * Phase-entry planning and the per-tick setpoint for either machine (see craneopt/planner.h).
+ */
+#include <math.h>
+#include <stddef.h>
+
+#include "craneopt/planner.h"
+#include "internal.h"
+
+#define SCAN_STEPS 32      /* geometric scan points between tc_min and tc_max */
+#define BISECT_MAX 64      /* bisection iterations at most (tolerance ends it sooner) */
+
+static const char *const LIMIT_NAMES[CRANE_LIMIT_COUNT] = {
+    "suspension_speed", "suspension_accel", "drive_force", "jib_torque",
+    "lever_torque",     "rope_angle",       "hoist_speed"};
+
+const char *crane_limit_name(crane_limit_t limit)
+{
+    const char *name = "unknown_limit";
+    if ((limit >= CRANE_LIMIT_SUSPENSION_SPEED) && (limit < CRANE_LIMIT_COUNT)) {
+        name = LIMIT_NAMES[limit];
+    }
+    return name;
+}
+
+bool crane_limit_applies(crane_machine_kind_t kind, crane_limit_t limit)
+{
+    bool applies = true;
+    if (limit == CRANE_LIMIT_DRIVE_FORCE) {
+        applies = (kind == CRANE_MACHINE_BRIDGE);
+    } else if ((limit == CRANE_LIMIT_JIB_TORQUE) || (limit == CRANE_LIMIT_LEVER_TORQUE)) {
+        applies = (kind == CRANE_MACHINE_HARBOUR);
+    } else {
+        applies = (limit >= CRANE_LIMIT_SUSPENSION_SPEED) && (limit < CRANE_LIMIT_COUNT);
+    }
+    return applies;
+}
+
+crane_status_t crane_machine_validate(const crane_machine_t *machine, crane_diag_t *diag)
+{
+    crane_status_t st = CRANE_OK;
+    if (machine == NULL) {
+        st = crane_fail(CRANE_E_NULL, diag, NULL, 0.0, 0.0, 0.0);
+    } else if (machine->kind == CRANE_MACHINE_BRIDGE) {
+        st = crane_bridge_params_validate(&machine->bridge, diag);
+    } else if (machine->kind == CRANE_MACHINE_HARBOUR) {
+        st = crane_harbour_params_validate(&machine->harbour, diag);
+    } else {
+        st = crane_fail(CRANE_E_RANGE, diag, "machine", (double)machine->kind, 0.0, 1.0);
+    }
+    return st;
+}
+
+crane_status_t crane_limits_validate(const crane_machine_t *machine, const crane_limits_t *limits,
+                                     crane_diag_t *diag)
+{
+    crane_status_t st = crane_machine_validate(machine, diag);
+    if ((st == CRANE_OK) && (limits == NULL)) {
+        st = crane_fail(CRANE_E_NULL, diag, NULL, 0.0, 0.0, 0.0);
+    }
+    for (int32_t i = 0; (i < (int32_t)CRANE_LIMIT_COUNT) && (st == CRANE_OK); i++) {
+        const crane_limit_t lim = (crane_limit_t)i;
+        if (crane_limit_applies(machine->kind, lim)) {
+            st = crane_check_range(LIMIT_NAMES[i], limits->max[i], 1e-9, 1e12, diag);
+        }
+    }
+    return st;
+}
+
+crane_status_t crane_machine_eval(const crane_machine_t *machine, const crane_trajectory_t *trajectory,
+                                  double t, crane_side_t side, crane_setpoint_t *out, crane_diag_t *diag)
+{
+    crane_status_t st = CRANE_OK;
+    if ((machine == NULL) || (out == NULL)) {
+        st = crane_fail(CRANE_E_NULL, diag, NULL, 0.0, 0.0, 0.0);
+    } else {
+        st = crane_trajectory_eval(trajectory, t, side, &out->payload, diag);
+    }
+    if (st == CRANE_OK) {
+        if (machine->kind == CRANE_MACHINE_BRIDGE) {
+            st = crane_bridge_eval(&machine->bridge, &out->payload, &out->bridge, diag);
+        } else if (machine->kind == CRANE_MACHINE_HARBOUR) {
+            crane_rope_state_t rope;
+            st = crane_harbour_rope_level(&machine->harbour, &out->payload, &rope, diag);
+            if (st == CRANE_OK) {
+                st = crane_harbour_eval(&machine->harbour, &out->payload, &rope, &out->harbour, diag);
+            }
+        } else {
+            st = crane_fail(CRANE_E_RANGE, diag, "machine", (double)machine->kind, 0.0, 1.0);
+        }
+    }
+    return st;
+}
+
+/* The limited quantities of one tick, indexed by crane_limit_t (0 where not applicable). */
+static void limited_values(const crane_machine_t *machine, const crane_setpoint_t *sp,
+                           double v[CRANE_LIMIT_COUNT])
+{
+    const crane_rope_state_t *rope =
+        (machine->kind == CRANE_MACHINE_BRIDGE) ? &sp->bridge.rope : &sp->harbour.rope;
+    v[CRANE_LIMIT_SUSPENSION_SPEED] = fabs(rope->xi[1]);
+    v[CRANE_LIMIT_SUSPENSION_ACCEL] = fabs(rope->xi[2]);
+    v[CRANE_LIMIT_DRIVE_FORCE] = (machine->kind == CRANE_MACHINE_BRIDGE) ? fabs(sp->bridge.Fd) : 0.0;
+    v[CRANE_LIMIT_JIB_TORQUE] = (machine->kind == CRANE_MACHINE_HARBOUR) ? fabs(sp->harbour.M_A) : 0.0;
+    v[CRANE_LIMIT_LEVER_TORQUE] = (machine->kind == CRANE_MACHINE_HARBOUR) ? fabs(sp->harbour.M_B) : 0.0;
+    v[CRANE_LIMIT_ROPE_ANGLE] = fabs(sp->payload.psi[0]);
+    v[CRANE_LIMIT_HOIST_SPEED] = fabs(rope->l[1]);
+}
+
+static crane_status_t peak_at(const crane_machine_t *machine, const crane_trajectory_t *trajectory,
+                              double t, crane_side_t side, crane_peaks_t *peaks, crane_diag_t *diag)
+{
+    crane_setpoint_t sp;
+    crane_status_t st = crane_machine_eval(machine, trajectory, t, side, &sp, diag);
+    if (st == CRANE_OK) {
+        double v[CRANE_LIMIT_COUNT];
+        limited_values(machine, &sp, v);
+        for (int32_t i = 0; i < (int32_t)CRANE_LIMIT_COUNT; i++) {
+            if (v[i] > peaks->value[i]) {
+                peaks->value[i] = v[i];
+                peaks->time[i] = t;
+            }
+        }
+    }
+    return st;
+}
+
+crane_status_t crane_plan_peaks(const crane_machine_t *machine, const crane_trajectory_t *trajectory,
+                                int32_t intervals, crane_peaks_t *peaks, crane_diag_t *diag)
+{
+    crane_status_t st = CRANE_OK;
+    if ((machine == NULL) || (trajectory == NULL) || (peaks == NULL)) {
+        st = crane_fail(CRANE_E_NULL, diag, NULL, 0.0, 0.0, 0.0);
+    } else if ((intervals < CRANE_CHECK_INTERVALS_MIN) || (intervals > CRANE_CHECK_INTERVALS_MAX)) {
+        st = crane_fail(CRANE_E_RANGE, diag, "intervals", (double)intervals,
+                        (double)CRANE_CHECK_INTERVALS_MIN, (double)CRANE_CHECK_INTERVALS_MAX);
+    } else {
+        st = crane_machine_validate(machine, diag);
+    }
+    if (st == CRANE_OK) {
+        const double tc = trajectory->request.tc;
+        const double joints[3] = {0.0, trajectory->half, tc};
+        for (int32_t i = 0; i < (int32_t)CRANE_LIMIT_COUNT; i++) {
+            peaks->value[i] = 0.0;
+            peaks->time[i] = 0.0;
+        }
+        for (int32_t k = 0; (k <= intervals) && (st == CRANE_OK); k++) {
+            st = peak_at(machine, trajectory, tc * ((double)k / (double)intervals), CRANE_SIDE_RIGHT, peaks, diag);
+        }
+        for (int32_t j = 0; (j < 3) && (st == CRANE_OK); j++) {
+            st = peak_at(machine, trajectory, joints[j], CRANE_SIDE_LEFT, peaks, diag);
+            if (st == CRANE_OK) {
+                st = peak_at(machine, trajectory, joints[j], CRANE_SIDE_RIGHT, peaks, diag);
+            }
+        }
+    }
+    return st;
+}
+
+/* Most utilised applicable limit, and its utilisation peak / (limit * scale). */
+static crane_limit_t most_utilised(const crane_machine_t *machine, const crane_peaks_t *peaks,
+                                   const crane_limits_t *limits, double *utilisation)
+{
+    crane_limit_t best = CRANE_LIMIT_SUSPENSION_SPEED;
+    double best_u = -1.0;
+    for (int32_t i = 0; i < (int32_t)CRANE_LIMIT_COUNT; i++) {
+        if (crane_limit_applies(machine->kind, (crane_limit_t)i)) {
+            const double u = peaks->value[i] / limits->max[i];
+            if (u > best_u) {
+                best_u = u;
+                best = (crane_limit_t)i;
+            }
+        }
+    }
+    *utilisation = best_u;
+    return best;
+}
+
+/* Checks one trajectory against limits scaled by `scale`; fills peaks and the binding limit. */
+static crane_status_t check_scaled(const crane_machine_t *machine, const crane_trajectory_t *trajectory,
+                                   const crane_limits_t *limits, double scale, int32_t intervals,
+                                   crane_peaks_t *peaks, crane_limit_t *binding, double *utilisation,
+                                   crane_diag_t *diag)
+{
+    crane_status_t st = crane_plan_peaks(machine, trajectory, intervals, peaks, diag);
+    if (st == CRANE_OK) {
+        const crane_limit_t b = most_utilised(machine, peaks, limits, utilisation);
+        *binding = b;
+        if (*utilisation > scale) {
+            st = crane_fail(CRANE_E_INFEASIBLE, diag, LIMIT_NAMES[b], peaks->value[b], 0.0,
+                            limits->max[b] * scale);
+        }
+    }
+    return st;
+}
+
+crane_status_t crane_plan_check(const crane_machine_t *machine, const crane_trajectory_t *trajectory,
+                                const crane_limits_t *limits, int32_t intervals, crane_limit_t *binding,
+                                crane_diag_t *diag)
+{
+    crane_status_t st = crane_limits_validate(machine, limits, diag);
+    if ((st == CRANE_OK) && (trajectory == NULL)) {
+        st = crane_fail(CRANE_E_NULL, diag, NULL, 0.0, 0.0, 0.0);
+    }
+    if (st == CRANE_OK) {
+        crane_peaks_t peaks;
+        crane_limit_t b = CRANE_LIMIT_SUSPENSION_SPEED;
+        double u = 0.0;
+        st = check_scaled(machine, trajectory, limits, 1.0, intervals, &peaks, &b, &u, diag);
+        if (binding != NULL) {
+            *binding = b;
+        }
+    }
+    return st;
+}
+
+/* Feasibility of one tc: CRANE_OK feasible, CRANE_E_INFEASIBLE not, any other code is an error.
+ * A path the rope or the crane's workspace cannot follow (DOMAIN, UNREACHABLE, SINGULAR_POSE) at a
+ * short tc is treated as infeasible too: it gets gentler as tc grows. */
+static crane_status_t feasible_at(const crane_machine_t *machine, const crane_trajectory_request_t *request,
+                                  const crane_limits_t *limits, double tc, int32_t intervals,
+                                  crane_tc_result_t *res, crane_diag_t *diag)
+{
+    crane_trajectory_request_t rq = *request;
+    crane_trajectory_t tr;
+    rq.tc = tc;
+    crane_status_t st = crane_trajectory_solve(&rq, &tr, diag);
+    if (st == CRANE_OK) {
+        st = check_scaled(machine, &tr, limits, 1.0 - CRANE_LIMIT_MARGIN, intervals, &res->peaks,
+                          &res->binding, &res->utilisation, diag);
+    }
+    if ((st == CRANE_E_DOMAIN) || (st == CRANE_E_UNREACHABLE) || (st == CRANE_E_SINGULAR_POSE)) {
+        st = CRANE_E_INFEASIBLE;
+    }
+    if (st == CRANE_OK) {
+        res->tc = tc;
+    }
+    return st;
+}
+
+crane_status_t crane_plan_shortest_tc(const crane_machine_t *machine,
+                                      const crane_trajectory_request_t *request,
+                                      const crane_limits_t *limits, double tc_min, double tc_max,
+                                      double tolerance, int32_t intervals, crane_tc_result_t *result,
+                                      crane_diag_t *diag)
+{
+    crane_status_t st = crane_limits_validate(machine, limits, diag);
+    if ((st == CRANE_OK) && ((request == NULL) || (result == NULL))) {
+        st = crane_fail(CRANE_E_NULL, diag, NULL, 0.0, 0.0, 0.0);
+    }
+    if (st == CRANE_OK) {
+        st = crane_check_range("tc_min", tc_min, CRANE_TC_MIN, CRANE_TC_MAX, diag);
+    }
+    if (st == CRANE_OK) {
+        st = crane_check_range("tc_max", tc_max, tc_min, CRANE_TC_MAX, diag);
+    }
+    if (st == CRANE_OK) {
+        st = crane_check_range("tolerance", tolerance, 1e-6, 10.0, diag);
+    }
+    crane_tc_result_t best;
+    if (st == CRANE_OK) {
+        /* tc_max must be feasible, or nothing is: report the limit that binds there. */
+        st = feasible_at(machine, request, limits, tc_max, intervals, &best, diag);
+    }
+    if (st == CRANE_OK) {
+        /* Geometric scan upwards: the first feasible point brackets the shortest tc with the
+         * infeasible one before it. */
+        double lo = tc_min;
+        double hi = tc_max;
+        const double ratio = pow(tc_max / tc_min, 1.0 / (double)SCAN_STEPS);
+        bool bracketed = false;
+        double prev = tc_min;
+        for (int32_t k = 0; (k <= SCAN_STEPS) && !bracketed && (st == CRANE_OK); k++) {
+            const double tc = (k == SCAN_STEPS) ? tc_max : (tc_min * pow(ratio, (double)k));
+            crane_tc_result_t r;
+            const crane_status_t f = feasible_at(machine, request, limits, tc, intervals, &r, NULL);
+            if (f == CRANE_OK) {
+                bracketed = true;
+                best = r;
+                hi = tc;
+                lo = prev;
+            } else if (f != CRANE_E_INFEASIBLE) {
+                st = feasible_at(machine, request, limits, tc, intervals, &r, diag);
+            } else {
+                prev = tc;
+            }
+        }
+        if (bracketed && (hi > tc_min)) {
+            for (int32_t k = 0; (k < BISECT_MAX) && ((hi - lo) > tolerance) && (st == CRANE_OK); k++) {
+                const double mid = 0.5 * (lo + hi);
+                crane_tc_result_t r;
+                const crane_status_t f = feasible_at(machine, request, limits, mid, intervals, &r, NULL);
+                if (f == CRANE_OK) {
+                    hi = mid;
+                    best = r;
+                } else if (f == CRANE_E_INFEASIBLE) {
+                    lo = mid;
+                } else {
+                    st = feasible_at(machine, request, limits, mid, intervals, &r, diag);
+                }
+            }
+        }
+    }
+    if (st == CRANE_OK) {
+        *result = best;
+    }
+    return st;
+}
