@@ -1,0 +1,36 @@
+"""Sensors: value = quantise(true(t - latency) + noise).
+
+Latency: the sensor reports the true value sampled at the latest cycle end t_s <= t - latency
+(zero-order hold on the cycle grid; before enough history exists, the initial value).  Noise:
+Gaussian, from the sensor's own generator (spawned from the plant seed, so switching one sensor's
+noise on or off does not change the others').  Quantisation: round to the nearest multiple of the
+quantum.
+"""
+from __future__ import annotations
+
+from collections import deque
+
+import numpy as np
+
+from .params import SensorParams
+
+
+class Sensor:
+    def __init__(self, name: str, p: SensorParams, rng: np.random.Generator, initial: float):
+        if p.noise_std < 0 or p.quantum < 0 or p.latency < 0:
+            raise ValueError(f"sensor {name}: noise_std, quantum and latency must be >= 0")
+        self.name, self.p, self.rng = name, p, rng
+        self.latency_ns = int(round(p.latency * 1e9))
+        self.hist: deque[tuple[int, float]] = deque([(0, float(initial))])
+
+    def sample(self, t_ns: int, true_value: float) -> float:
+        self.hist.append((t_ns, float(true_value)))
+        target = t_ns - self.latency_ns
+        while len(self.hist) > 1 and self.hist[1][0] <= target:
+            self.hist.popleft()
+        v = self.hist[0][1]
+        if self.p.noise_std > 0.0:
+            v += self.p.noise_std * float(self.rng.standard_normal())
+        if self.p.quantum > 0.0:
+            v = self.p.quantum * float(np.round(v / self.p.quantum))
+        return v
