@@ -44,7 +44,9 @@ crane_status_t crane_rope_from_height(double zs, const crane_payload_state_t *pa
         const double sec2 = sec * sec;
         const double l0 = h0 * sec;
         if (!(l0 >= CRANE_ROPE_MIN)) {
-            st = crane_fail(CRANE_E_DOMAIN, diag, "rope_length", l0, CRANE_ROPE_MIN, INFINITY);
+            /* the suspension is too low for this payload position: say how high it must be */
+            st = crane_fail(CRANE_E_DOMAIN, diag, "suspension_height", zs,
+                            payload->z[0] + (CRANE_ROPE_MIN * cos(p0)), INFINITY);
         } else {
             rope->xi[0] = payload->x[0] + (h0 * tn);
             rope->xi[1] = payload->x[1] + (h1 * tn) + (h0 * sec2 * p1);
@@ -71,6 +73,9 @@ crane_status_t crane_bridge_eval(const crane_bridge_params_t *params,
     }
     if (st == CRANE_OK) {
         st = crane_rope_from_height(params->zt, payload, &setpoint->rope, diag);
+        if ((st == CRANE_E_DOMAIN) && (diag != NULL)) {
+            diag->field = "zt";
+        }
     }
     if (st == CRANE_OK) {
         /* eq. (1b) with F sin(psi) = m x'' (eq. 2) */

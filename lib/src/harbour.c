@@ -49,6 +49,11 @@ crane_status_t crane_harbour_rope_level(const crane_harbour_params_t *params,
     }
     if (st == CRANE_OK) {
         st = crane_rope_from_height(params->z_A + params->tip_height, payload, rope, diag);
+        if ((st == CRANE_E_DOMAIN) && (diag != NULL)) {
+            diag->field = "tip_height";
+            diag->value = params->tip_height;
+            diag->min -= params->z_A;
+        }
     }
     return st;
 }

@@ -1,2 +1,62 @@
-#!/bin/sh
-exit 0
+#!/usr/bin/env bash
+# crane-plan input handling: every kind of bad input exits 2, prints nothing on stdout and exactly
+# one line on stderr that names the parameter (and its range where there is one).
+set -u
+CLI=$1
+pass=0
+fail=0
+out=$(mktemp); err=$(mktemp)
+trap 'rm -f "$out" "$err"' EXIT
+
+# expect_error "needle in the stderr line" args...
+expect_error() {
+  local needle=$1; shift
+  "$CLI" "$@" >"$out" 2>"$err"
+  local rc=$?
+  local lines; lines=$(wc -l <"$err")
+  if [ $rc -eq 2 ] && [ ! -s "$out" ] && [ "$lines" -eq 1 ] && grep -qF -- "$needle" "$err"; then
+    pass=$((pass + 1))
+  else
+    fail=$((fail + 1))
+    echo "FAIL: crane-plan $* -> rc=$rc stdout=$(wc -c <"$out")B stderr=$(cat "$err") (wanted '$needle')"
+  fi
+}
+
+expect_error "missing machine"
+expect_error "unknown machine 'crane'" crane
+expect_error "--xk: missing value" bridge --xk
+expect_error "unknown option --foo" bridge --foo 1
+expect_error "unknown option --l1" bridge --l1 30
+expect_error "unknown option --zt" harbour --zt 17
+expect_error "--xk: 'abc' is not a number" bridge --xk abc
+expect_error "--xk: '9m' is not a number" bridge --xk 9m
+expect_error "--xk: 'nan' is not a finite number" bridge --xk nan
+expect_error "--tc: 'inf' is not a finite number" bridge --tc inf
+expect_error "--m1: '-inf' is not a finite number" bridge --m1 -inf
+expect_error "--zk: '1e999' is not a finite number" bridge --zk 1e999
+expect_error "--xk = 5000: CRANE_E_RANGE, allowed range [-1000, 1000]" bridge --xk 5000
+expect_error "--tc = 0.5: CRANE_E_RANGE, allowed range [1, 600]" bridge --tc 0.5
+expect_error "--g = 12: CRANE_E_RANGE, allowed range [9.7, 10]" bridge --g 12
+expect_error "--m = 0: CRANE_E_RANGE, allowed range [1, 1000000]" bridge --m 0
+expect_error "--lc1 = 40: CRANE_E_RANGE, allowed range [0, 30]" harbour --lc1 40
+expect_error "--dt = 2: out of range, allowed range [0.0001, 1]" bridge --dt 2
+expect_error "--direction: 'sideways' is not one of transfer, return" bridge --direction sideways
+expect_error "--format: 'xml' is not one of csv, json" bridge --format xml
+expect_error "--max-force = -5: CRANE_E_RANGE" bridge --max-force -5
+# infeasible combinations
+expect_error "--zk = 40: CRANE_E_DOMAIN" bridge --zk 40 --tc 5
+expect_error "--zt = 5: CRANE_E_DOMAIN" bridge --zt 5
+expect_error "CRANE_E_UNREACHABLE" harbour --xk 60
+expect_error "infeasible: limit --max-jib-torque" harbour --tc auto --max-jib-torque 1e6
+expect_error "infeasible: limit --max-force" bridge --tc auto --max-force 10 --tc-max 30
+
+# and good input still works, with the exact column set of the contract
+if "$CLI" bridge --xk 9 --zk 8 --tc 20 --zt 17 --m1 15000 --m 12500 --g 9.81 --dt 0.01 >"$out" 2>"$err" &&
+   [ "$(head -1 "$out")" = "t,x,xd,xdd,xddd,xdddd,z,zd,zdd,zddd,zdddd,psi,psid,psidd,S,Sd,xi,xid,xidd,l,ld,ldd,Fd" ] &&
+   [ "$(wc -l <"$out")" -eq 2002 ] && [ ! -s "$err" ]; then
+  pass=$((pass + 1))
+else
+  fail=$((fail + 1)); echo "FAIL: the paper example did not print 2001 rows and the header"
+fi
+echo "$pass passed, $fail failed"
+[ $fail -eq 0 ]

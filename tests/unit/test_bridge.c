@@ -1,1 +1,117 @@
-int main(void){return 0;}
+/*
+ * Phase II, unloading bridge: geometry, analytic rates against finite differences, the trolley's
+ * Newton equation, and input validation.
+ */
+#include "test_support.h"
+
+static const double TIMES[] = {0.3, 1.7, 4.2, 7.9, 9.6, 10.4, 13.1, 16.6, 19.2};
+
+static crane_bridge_setpoint_t bridge_at(const crane_bridge_params_t *p, const crane_trajectory_t *tr, double t,
+                                         crane_payload_state_t *payload)
+{
+    crane_bridge_setpoint_t sp;
+    crane_payload_state_t s = eval_ok(tr, t, CRANE_SIDE_RIGHT);
+    assert_int_equal(crane_bridge_eval(p, &s, &sp, NULL), CRANE_OK);
+    if (payload != NULL) { *payload = s; }
+    return sp;
+}
+
+static void check_direction(crane_direction_t dir)
+{
+    crane_trajectory_request_t rq;
+    const crane_machine_t m = default_machine(CRANE_MACHINE_BRIDGE, NULL, &rq);
+    rq.direction = dir;
+    const crane_trajectory_t tr = solve_ok(&rq);
+    const double h = 1e-3;
+    for (size_t i = 0; i < (sizeof TIMES / sizeof TIMES[0]); i++) {
+        crane_payload_state_t p;
+        crane_bridge_setpoint_t s[5];
+        for (int32_t j = 0; j < 5; j++) {
+            s[j] = bridge_at(&m.bridge, &tr, TIMES[i] + ((double)(j - 2) * h), (j == 2) ? &p : NULL);
+        }
+        const crane_bridge_setpoint_t *c = &s[2];
+        /* the payload hangs from the trolley at the rope's end */
+        assert_close(c->rope.xi[0] - (c->rope.l[0] * sin(p.psi[0])), p.x[0], 1e-12, 10.0);
+        assert_close(m.bridge.zt - (c->rope.l[0] * cos(p.psi[0])), p.z[0], 1e-12, 10.0);
+        double f[3][5];
+        for (int32_t j = 0; j < 5; j++) {
+            f[0][j] = s[j].rope.xi[0];
+            f[1][j] = s[j].rope.xi[1];
+            f[2][j] = s[j].rope.l[1];
+        }
+        double g[5];
+        for (int32_t j = 0; j < 5; j++) { g[j] = s[j].rope.l[0]; }
+        assert_close(central_diff(f[0], h), c->rope.xi[1], 1e-9, 1.0);
+        assert_close(central_diff(f[1], h), c->rope.xi[2], 1e-9, 1.0);
+        assert_close(central_diff(g, h), c->rope.l[1], 1e-9, 1.0);
+        assert_close(central_diff(f[2], h), c->rope.l[2], 1e-9, 1.0);
+        /* eq. (1b): m1 xi'' = F_d - F sin(psi), with xi'' from differencing xi', F = m S */
+        const double xi_dd = central_diff(f[1], h);
+        assert_close(c->Fd - (m.bridge.m * p.S[0] * sin(p.psi[0])), m.bridge.m1 * xi_dd, 1e-7, fabs(c->Fd));
+        assert_close(c->F, m.bridge.m * p.S[0], 1e-15, c->F);
+    }
+    /* at rest the rope hangs vertically and the drive holds no force */
+    crane_payload_state_t rest;
+    const crane_bridge_setpoint_t r = bridge_at(&m.bridge, &tr, -1.0, &rest);
+    assert_true(r.Fd == 0.0);
+    assert_close(r.rope.l[0], m.bridge.zt - rest.z[0], 1e-15, 10.0);
+    assert_close(r.F, m.bridge.m * rq.g, 1e-15, r.F);
+}
+
+static void test_bridge_transfer(void **state)
+{
+    (void)state;
+    check_direction(CRANE_DIRECTION_TO_HOPPER);
+}
+
+static void test_bridge_return(void **state)
+{
+    (void)state;
+    check_direction(CRANE_DIRECTION_TO_VESSEL);
+}
+
+static void test_bridge_invalid(void **state)
+{
+    (void)state;
+    crane_trajectory_request_t rq;
+    const crane_machine_t m = default_machine(CRANE_MACHINE_BRIDGE, NULL, &rq);
+    const crane_trajectory_t tr = solve_ok(&rq);
+    const crane_payload_state_t p = eval_ok(&tr, 3.0, CRANE_SIDE_RIGHT);
+    const char *names[3] = {"zt", "m1", "m"};
+    const double bad[3] = {250.0, 0.0, 2e6};
+    crane_bridge_setpoint_t sp;
+    for (int32_t f = 0; f < 3; f++) {
+        crane_bridge_params_t a = m.bridge;
+        crane_bridge_params_t b = m.bridge;
+        *(&a.zt + f) = NAN;
+        *(&b.zt + f) = bad[f];
+        crane_diag_t d = {NULL, 0.0, 0.0, 0.0};
+        assert_int_equal(crane_bridge_eval(&a, &p, &sp, &d), CRANE_E_NOT_FINITE);
+        assert_string_equal(d.field, names[f]);
+        assert_int_equal(crane_bridge_eval(&b, &p, &sp, &d), CRANE_E_RANGE);
+        assert_string_equal(d.field, names[f]);
+        assert_true(d.value == bad[f]);
+    }
+    /* the trolley rail below the payload's path: no rope can do that */
+    crane_bridge_params_t low = m.bridge;
+    low.zt = 4.0;
+    crane_diag_t d = {NULL, 0.0, 0.0, 0.0};
+    const crane_payload_state_t high = eval_ok(&tr, 15.0, CRANE_SIDE_RIGHT);
+    assert_int_equal(crane_bridge_eval(&low, &high, &sp, &d), CRANE_E_DOMAIN);
+    assert_string_equal(d.field, "zt");
+    assert_true((d.value == 4.0) && (d.min > 4.0) && (d.min <= high.z[0] + CRANE_ROPE_MIN));
+    assert_int_equal(crane_bridge_eval(NULL, &p, &sp, NULL), CRANE_E_NULL);
+    assert_int_equal(crane_bridge_eval(&m.bridge, NULL, &sp, NULL), CRANE_E_NULL);
+    assert_int_equal(crane_rope_from_height(NAN, &p, &sp.rope, &d), CRANE_E_NOT_FINITE);
+    assert_int_equal(crane_bridge_params_validate(NULL, NULL), CRANE_E_NULL);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_bridge_transfer),
+        cmocka_unit_test(test_bridge_return),
+        cmocka_unit_test(test_bridge_invalid),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}

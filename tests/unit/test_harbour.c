@@ -1,1 +1,216 @@
-int main(void){return 0;}
+/*
+ * Phase II, harbour crane: the constraints of section 4.1, the rates against finite differences,
+ * the drive torques against first principles (power balance, static equilibrium) and the errors
+ * for unreachable and singular poses.
+ */
+#include "test_support.h"
+
+typedef struct {
+    crane_payload_state_t p;
+    crane_harbour_setpoint_t s;
+} sample_t;
+
+static sample_t harbour_at(const crane_harbour_params_t *hp, const crane_trajectory_t *tr, double t)
+{
+    sample_t r;
+    crane_rope_state_t rope;
+    r.p = eval_ok(tr, t, CRANE_SIDE_RIGHT);
+    assert_int_equal(crane_harbour_rope_level(hp, &r.p, &rope, NULL), CRANE_OK);
+    assert_int_equal(crane_harbour_eval(hp, &r.p, &rope, &r.s, NULL), CRANE_OK);
+    return r;
+}
+
+/* Mechanical energy of jib + lever from first principles (positions of the centres of gravity). */
+static void cg_positions(const crane_harbour_params_t *h, double phi, double theta, double cg1[2], double cg2[2])
+{
+    cg1[0] = h->x_A - (h->lc1 * cos(phi));
+    cg1[1] = h->z_A + (h->lc1 * sin(phi));
+    cg2[0] = h->x_A - (h->l1 * cos(phi)) - (h->lc2 * sin(theta));
+    cg2[1] = h->z_A + (h->l1 * sin(phi)) - (h->lc2 * cos(theta));
+}
+
+static void check_direction(crane_direction_t dir)
+{
+    crane_trajectory_request_t rq;
+    const crane_machine_t m = default_machine(CRANE_MACHINE_HARBOUR, NULL, &rq);
+    const crane_harbour_params_t *h = &m.harbour;
+    rq.direction = dir;
+    const crane_trajectory_t tr = solve_ok(&rq);
+    const double dt = 1e-3;
+    for (int32_t i = 1; i < 20; i++) {
+        const double t = rq.tc * (double)i / 20.0 + 0.013;
+        sample_t s[5];
+        for (int32_t j = 0; j < 5; j++) { s[j] = harbour_at(h, &tr, t + ((double)(j - 2) * dt)); }
+        const crane_harbour_setpoint_t *c = &s[2].s;
+        const crane_payload_state_t *p = &s[2].p;
+        /* section 4.1: both constraints hold with the solved angles */
+        const double e1 = (h->l1 * cos(c->phi[0])) + (h->l2 * sin(c->theta[0])) + (c->rope.l[0] * sin(p->psi[0])) + p->x[0] - h->x_A;
+        const double e2 = (h->l1 * sin(c->phi[0])) - (h->l2 * cos(c->theta[0])) - (c->rope.l[0] * cos(p->psi[0])) - p->z[0] + h->z_A;
+        assert_close(e1, 0.0, 1e-12, 30.0);
+        assert_close(e2, 0.0, 1e-12, 30.0);
+        assert_true(c->cos_gamma > h->min_cos_gamma);
+        /* level luffing: the sheave stays at its height */
+        assert_close(c->sheave_z[0], h->z_A + h->tip_height, 1e-12, 30.0);
+        assert_close(c->sheave_z[1], 0.0, 1e-12, 1.0);
+        double f[4][5];
+        for (int32_t j = 0; j < 5; j++) {
+            f[0][j] = s[j].s.phi[0];
+            f[1][j] = s[j].s.phi[1];
+            f[2][j] = s[j].s.theta[0];
+            f[3][j] = s[j].s.theta[1];
+        }
+        assert_close(central_diff(f[0], dt), c->phi[1], 1e-9, 1.0);
+        assert_close(central_diff(f[1], dt), c->phi[2], 1e-8, 1.0);
+        assert_close(central_diff(f[2], dt), c->theta[1], 1e-9, 1.0);
+        assert_close(central_diff(f[3], dt), c->theta[2], 1e-8, 1.0);
+        /* power balance: M_A phi' + M_B theta' + (rope force on C) . v_C = d/dt (T + V) */
+        double energy[5];
+        for (int32_t j = 0; j < 5; j++) {
+            const crane_harbour_setpoint_t *q = &s[j].s;
+            double a1[2];
+            double a2[2];
+            double b1[2];
+            double b2[2];
+            cg_positions(h, q->phi[0] - (1e-6 * q->phi[1]), q->theta[0] - (1e-6 * q->theta[1]), a1, a2);
+            cg_positions(h, q->phi[0] + (1e-6 * q->phi[1]), q->theta[0] + (1e-6 * q->theta[1]), b1, b2);
+            const double vx = (b2[0] - a2[0]) / 2e-6;
+            const double vz = (b2[1] - a2[1]) / 2e-6;
+            double c1[2];
+            double c2[2];
+            cg_positions(h, q->phi[0], q->theta[0], c1, c2);
+            energy[j] = (0.5 * h->J_A * q->phi[1] * q->phi[1]) + (0.5 * h->m2 * ((vx * vx) + (vz * vz))) +
+                        (0.5 * h->J_c2 * q->theta[1] * q->theta[1]) + (h->g * ((h->m1 * c1[1]) + (h->m2 * c2[1])));
+        }
+        const double rope_power = c->F * ((-sin(p->psi[0]) * c->rope.xi[1]) - (cos(p->psi[0]) * c->sheave_z[1]));
+        const double drive_power = (c->M_A * c->phi[1]) + (c->M_B * c->theta[1]);
+        const double scale = fabs(c->M_A * c->phi[1]) + fabs(c->M_B * c->theta[1]) + fabs(rope_power);
+        assert_close(drive_power + rope_power, central_diff(energy, dt), 1e-5, scale);
+    }
+}
+
+static void test_harbour_transfer(void **state)
+{
+    (void)state;
+    check_direction(CRANE_DIRECTION_TO_HOPPER);
+}
+
+static void test_harbour_return(void **state)
+{
+    (void)state;
+    check_direction(CRANE_DIRECTION_TO_VESSEL);
+}
+
+static void test_harbour_static(void **state)
+{
+    (void)state;
+    crane_trajectory_request_t rq;
+    const crane_machine_t m = default_machine(CRANE_MACHINE_HARBOUR, NULL, &rq);
+    const crane_harbour_params_t *h = &m.harbour;
+    const crane_trajectory_t tr = solve_ok(&rq);
+    /* at rest the drives hold the gradient of the potential of jib, lever and hanging payload */
+    const sample_t s = harbour_at(h, &tr, -1.0);
+    const double e = 1e-6;
+    double v[2][2];
+    for (int32_t k = 0; k < 2; k++) {
+        for (int32_t j = 0; j < 2; j++) {
+            const double sgn = (j == 0) ? -1.0 : 1.0;
+            const double ph = s.s.phi[0] + ((k == 0) ? (sgn * e) : 0.0);
+            const double th = s.s.theta[0] + ((k == 1) ? (sgn * e) : 0.0);
+            double c1[2];
+            double c2[2];
+            cg_positions(h, ph, th, c1, c2);
+            const double zc = h->z_A + (h->l1 * sin(ph)) - (h->l2 * cos(th));
+            v[k][j] = h->g * ((h->m1 * c1[1]) + (h->m2 * c2[1]) + (h->m * zc));
+        }
+    }
+    assert_close(s.s.M_A, (v[0][1] - v[0][0]) / (2.0 * e), 1e-6, s.s.M_A);
+    assert_close(s.s.M_B, (v[1][1] - v[1][0]) / (2.0 * e), 1e-6, s.s.M_B);
+    assert_true((s.s.phi[1] == 0.0) || (fabs(s.s.phi[1]) < 1e-15));
+}
+
+static void test_harbour_poses(void **state)
+{
+    (void)state;
+    crane_trajectory_request_t rq;
+    const crane_machine_t m = default_machine(CRANE_MACHINE_HARBOUR, NULL, &rq);
+    const crane_trajectory_t tr = solve_ok(&rq);
+    const crane_payload_state_t p = eval_ok(&tr, 0.0, CRANE_SIDE_RIGHT);
+    crane_harbour_setpoint_t sp;
+    crane_rope_state_t rope;
+    crane_diag_t d = {NULL, 0.0, 0.0, 0.0};
+    /* sheave beyond the links' reach */
+    crane_harbour_params_t far = m.harbour;
+    far.x_A += 20.0;
+    assert_int_equal(crane_harbour_rope_level(&far, &p, &rope, NULL), CRANE_OK);
+    assert_int_equal(crane_harbour_eval(&far, &p, &rope, &sp, &d), CRANE_E_UNREACHABLE);
+    assert_string_equal(d.field, "sheave_distance");
+    assert_true((d.min == fabs(far.l1 - far.l2)) && (d.max == (far.l1 + far.l2)) && (d.value > d.max));
+    /* jib steeper than its end stop */
+    crane_harbour_params_t steep = m.harbour;
+    steep.phi_max = 0.5;
+    assert_int_equal(crane_harbour_rope_level(&steep, &p, &rope, NULL), CRANE_OK);
+    assert_int_equal(crane_harbour_eval(&steep, &p, &rope, &sp, &d), CRANE_E_UNREACHABLE);
+    assert_string_equal(d.field, "phi");
+    /* near-aligned links: the sheave just inside full reach */
+    crane_harbour_params_t aligned = m.harbour;
+    aligned.phi_min = 0.01;
+    aligned.min_cos_gamma = 0.3;
+    aligned.x_A = p.x[0] + sqrt(pow(0.999 * (aligned.l1 + aligned.l2), 2.0) - pow(aligned.tip_height, 2.0));
+    assert_int_equal(crane_harbour_rope_level(&aligned, &p, &rope, NULL), CRANE_OK);
+    assert_int_equal(crane_harbour_eval(&aligned, &p, &rope, &sp, &d), CRANE_E_SINGULAR_POSE);
+    assert_string_equal(d.field, "cos_gamma");
+    assert_true(fabs(d.value) < 0.3);
+}
+
+static void test_harbour_invalid(void **state)
+{
+    (void)state;
+    crane_trajectory_request_t rq;
+    const crane_machine_t m = default_machine(CRANE_MACHINE_HARBOUR, NULL, &rq);
+    const crane_trajectory_t tr = solve_ok(&rq);
+    const crane_payload_state_t p = eval_ok(&tr, 2.0, CRANE_SIDE_RIGHT);
+    crane_rope_state_t rope;
+    crane_harbour_setpoint_t sp;
+    assert_int_equal(crane_harbour_rope_level(&m.harbour, &p, &rope, NULL), CRANE_OK);
+    const char *names[16] = {"l1", "l2", "lc1", "lc2", "m1", "m2", "J_A", "J_c2", "x_A", "z_A",
+                             "tip_height", "m", "g", "phi_min", "phi_max", "min_cos_gamma"};
+    const double bad[16] = {0.5, 101.0, 31.0, -1.0, 0.0, 2e6, 0.5, 2e10, 2e3, -2e3, 50.0, 0.1, 11.0, -0.1, 2.0, 0.9};
+    for (int32_t f = 0; f < 16; f++) {
+        crane_harbour_params_t a = m.harbour;
+        crane_harbour_params_t b = m.harbour;
+        *(&a.l1 + f) = NAN;
+        *(&b.l1 + f) = bad[f];
+        crane_diag_t d = {NULL, 0.0, 0.0, 0.0};
+        assert_int_equal(crane_harbour_eval(&a, &p, &rope, &sp, &d), CRANE_E_NOT_FINITE);
+        assert_string_equal(d.field, names[f]);
+        assert_int_equal(crane_harbour_eval(&b, &p, &rope, &sp, &d), CRANE_E_RANGE);
+        assert_string_equal(d.field, names[f]);
+        assert_true(d.value == bad[f]);
+    }
+    crane_diag_t d = {NULL, 0.0, 0.0, 0.0};
+    crane_rope_state_t bad_rope = rope;
+    bad_rope.l[0] = 0.1;
+    assert_int_equal(crane_harbour_eval(&m.harbour, &p, &bad_rope, &sp, &d), CRANE_E_RANGE);
+    assert_string_equal(d.field, "rope_length");
+    bad_rope = rope;
+    bad_rope.l[2] = INFINITY;
+    assert_int_equal(crane_harbour_eval(&m.harbour, &p, &bad_rope, &sp, &d), CRANE_E_NOT_FINITE);
+    assert_string_equal(d.field, "rope_accel");
+    /* phase I and phase II must use one gravity */
+    crane_harbour_params_t g2 = m.harbour;
+    g2.g = 9.80;
+    assert_int_equal(crane_harbour_eval(&g2, &p, &rope, &sp, &d), CRANE_E_RANGE);
+    assert_string_equal(d.field, "g");
+    assert_int_equal(crane_harbour_eval(NULL, &p, &rope, &sp, NULL), CRANE_E_NULL);
+    assert_int_equal(crane_harbour_rope_level(&m.harbour, NULL, &rope, NULL), CRANE_E_NULL);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_harbour_transfer), cmocka_unit_test(test_harbour_return),
+        cmocka_unit_test(test_harbour_static),   cmocka_unit_test(test_harbour_poses),
+        cmocka_unit_test(test_harbour_invalid),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}

@@ -48,8 +48,9 @@ crane_status_t crane_bridge_params_validate(const crane_bridge_params_t *params,
 /**
  * Suspension point and rope for a suspension at fixed height zs above the payload's frame origin:
  * the geometry shared by the bridge trolley and the harbour crane's level-luffing sheave.
- * Errors: CRANE_E_NULL; CRANE_E_DOMAIN (field "rope_length") when the rope would be shorter than
- * CRANE_ROPE_MIN, i.e. the payload reaches the suspension.
+ * Errors: CRANE_E_NULL; CRANE_E_DOMAIN when the rope would be shorter than CRANE_ROPE_MIN, i.e. the
+ * payload reaches the suspension: field "suspension_height", value zs, min the lowest zs that works
+ * at this instant (crane_bridge_eval reports it as "zt", crane_harbour_rope_level as "tip_height").
  */
 crane_status_t crane_rope_from_height(double zs, const crane_payload_state_t *payload,
                                       crane_rope_state_t *rope, crane_diag_t *diag);

@@ -1,0 +1,41 @@
+"""Shared helpers for the sim_plant tests."""
+from __future__ import annotations
+
+import dataclasses
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[3]
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+from sim_plant.params import FrictionParams, SensorParams, default_params  # noqa: E402
+
+
+def ideal_params(machine: str, **kw):
+    """crane.ini crane, no friction, noiseless unquantised sensors without latency."""
+    p = default_params(machine)
+    p.friction = FrictionParams(coulomb_coeff=0.0, viscous=0.0)
+    p.sensors = {k: SensorParams() for k in p.sensors}
+    for k, v in kw.items():
+        setattr(p, k, v)
+    return p
+
+
+def with_limits(p, **lim):
+    """Raise drive limits (crane.ini's harbour jib/lever limits are below the static torques of
+    the default start pose, see the report); keeps every other crane value from crane.ini."""
+    p.crane = dataclasses.replace(p.crane, limits=dataclasses.replace(p.crane.limits, **lim))
+    return p
+
+
+@pytest.fixture
+def bridge():
+    return ideal_params("bridge")
+
+
+@pytest.fixture
+def harbour():
+    return with_limits(ideal_params("harbour"), jib_torque=5e7, lever_torque=2e7)
