@@ -1,0 +1,69 @@
+# can/: message catalogue (crane.dbc), E2E-protected codec, SocketCAN port.
+#
+# The C signal code is generated at build time from crane.dbc with cantools
+# (pinned in tools/requirements.txt), so the DBC is the only source of truth and
+# no generated code is checked in (docs/CAN.md, "Generated code").
+enable_testing()  # the top level enables testing only after add_subdirectory(can)
+
+if(CRANE_PYTHON)
+  set(CRANECAN_PYTHON ${CRANE_PYTHON})
+else()
+  set(CRANECAN_PYTHON ${Python3_EXECUTABLE})
+endif()
+
+set(CRANECAN_DBC ${CMAKE_CURRENT_SOURCE_DIR}/crane.dbc)
+set(CRANECAN_GEN ${CMAKE_CURRENT_BINARY_DIR}/generated)
+set(CRANECAN_GEN_SOURCES
+  ${CRANECAN_GEN}/dbc/crane_dbc.c ${CRANECAN_GEN}/dbc/crane_dbc.h
+  ${CRANECAN_GEN}/catalogue_gen.c ${CRANECAN_GEN}/cranecan/catalogue_gen.h)
+add_custom_command(
+  OUTPUT ${CRANECAN_GEN_SOURCES}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${CRANECAN_GEN}/dbc
+  COMMAND ${CRANECAN_PYTHON} -m cantools generate_c_source ${CRANECAN_DBC}
+          --database-name crane_dbc --use-round -o ${CRANECAN_GEN}/dbc
+  COMMAND ${CRANECAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/gen/gen_catalogue.py ${CRANECAN_DBC} ${CRANECAN_GEN}
+  DEPENDS ${CRANECAN_DBC} ${CMAKE_CURRENT_SOURCE_DIR}/gen/gen_catalogue.py
+  COMMENT "cantools: generating C codec from crane.dbc"
+  VERBATIM)
+
+add_library(crane_can STATIC
+  src/status.c src/e2e.c src/codec.c src/can_port.c src/can_port_mem.c
+  ${CRANECAN_GEN}/dbc/crane_dbc.c ${CRANECAN_GEN}/catalogue_gen.c)
+target_include_directories(crane_can
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+         $<BUILD_INTERFACE:${CRANECAN_GEN}>
+         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE ${CRANECAN_GEN}/dbc)
+target_link_libraries(crane_can PUBLIC m)
+crane_strict(crane_can)
+# The SocketCAN port needs the POSIX/Linux socket API (struct timespec, recvmsg
+# control messages); the rest is plain C11.
+set_source_files_properties(src/can_port.c PROPERTIES COMPILE_DEFINITIONS _GNU_SOURCE)
+set_target_properties(crane_can PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+install(TARGETS crane_can EXPORT craneoptTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/cranecan DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES ${CRANECAN_GEN}/cranecan/catalogue_gen.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/cranecan)
+install(FILES crane.dbc DESTINATION ${CMAKE_INSTALL_DATADIR}/craneopt)
+
+# Command-line tool for the interop tests and for humans at a candump.
+add_executable(crane-can-tool tools/crane_can_tool.c)
+target_link_libraries(crane-can-tool PRIVATE crane_can)
+crane_strict(crane-can-tool)
+set_source_files_properties(tools/crane_can_tool.c PROPERTIES COMPILE_DEFINITIONS _GNU_SOURCE)
+install(TARGETS crane-can-tool RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# libFuzzer target: only with clang (tools/run_fuzz.sh configures build-fuzz).
+option(CRANE_CAN_FUZZ "Build the libFuzzer target (clang only)" OFF)
+if(CRANE_CAN_FUZZ)
+  add_executable(fuzz_can_decode fuzz/fuzz_decode.c)
+  target_link_libraries(fuzz_can_decode PRIVATE crane_can)
+  target_compile_options(fuzz_can_decode PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_options(fuzz_can_decode PRIVATE -fsanitize=fuzzer,address,undefined)
+  crane_strict(fuzz_can_decode)
+endif()
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/../tests/can/CMakeLists.txt)
+  add_subdirectory(${CMAKE_CURRENT_SOURCE_DIR}/../tests/can ${CMAKE_CURRENT_BINARY_DIR}/tests)
+endif()

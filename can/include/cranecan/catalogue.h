@@ -1,0 +1,55 @@
+/**
+ * @file catalogue.h
+ * @brief The message catalogue, generated from can/crane.dbc at build time.
+ *
+ * crane_msg_t (the message index enum) and the CRANE_E2E_DATA_ID_* macros come
+ * from the generated catalogue_gen.h; the table from catalogue_gen.c. Nothing in
+ * here is written by hand except the lookup, so the C side cannot drift from the
+ * DBC.
+ */
+#ifndef CRANECAN_CATALOGUE_H
+#define CRANECAN_CATALOGUE_H
+
+#include "cranecan/catalogue_gen.h"
+#include "cranecan/status.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/** CANopen node IDs (docs/CAN.md). */
+#define CRANE_NODE_CTRL     (1U) /**< crane-runtime: NMT master, SYNC producer */
+#define CRANE_NODE_TROLLEY  (2U) /**< trolley drive (unloading bridge) */
+#define CRANE_NODE_SLEW     (3U) /**< slewing drive, jib torque M_A (harbour crane) */
+#define CRANE_NODE_LUFF     (4U) /**< luffing drive, torque M_B (harbour crane) */
+#define CRANE_NODE_HOIST    (5U) /**< hoist drive */
+#define CRANE_NODE_ROPESENS (6U) /**< rope-angle sensor */
+
+/** One row of the catalogue. */
+typedef struct {
+    uint32_t id;          /**< 11-bit CAN identifier */
+    uint8_t dlc;          /**< fixed data length */
+    bool e2e;             /**< CRC + alive counter in bytes 0..1 */
+    uint16_t data_id;     /**< E2E data ID (0 when not protected) */
+    uint16_t cycle_ms;    /**< nominal period; 0 = event-driven */
+    const char *name;     /**< DBC message name */
+    const char *sender;   /**< DBC transmitting node */
+} crane_msg_info_t;
+
+extern const crane_msg_info_t crane_catalogue[CRANE_MSG_COUNT];
+
+/**
+ * Finds a message by identifier (binary search; the table is sorted).
+ * @param id   11-bit identifier
+ * @param msg  out: message index
+ * @return CRANE_CAN_OK, CRANE_CAN_ERR_NULL, CRANE_CAN_ERR_UNKNOWN_ID
+ */
+int32_t crane_catalogue_find(uint32_t id, crane_msg_t *msg);
+
+/** Row for a message index, or NULL when msg is out of range. */
+const crane_msg_info_t *crane_catalogue_info(crane_msg_t msg);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,106 @@
+"""E2E protection of CAN frames, AUTOSAR Profile 1 style (see docs/CAN.md).
+
+Frame layout: byte 0 = CRC-8 SAE J1850 over (data ID low byte, data ID high byte,
+bytes 1..n-1); byte 1 bits 0..3 = alive counter (+1 mod 16 per transmission).
+
+This is deliberately a second, independent implementation of what can/src/e2e.c
+does: the CRC here is computed bit by bit from the polynomial, the C one from a
+lookup table. Shared test vectors (tests/can/vectors/e2e_vectors.txt) keep the
+two byte-compatible.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import IntEnum
+
+POLY = 0x1D
+INIT = 0xFF
+XOROUT = 0xFF
+COUNTER_MODULO = 16
+
+
+def crc8_sae_j1850(data: bytes, init: int = INIT, xorout: int = XOROUT) -> int:
+    """CRC-8 SAE J1850: poly 0x1D, MSB first, no reflection. check("123456789") = 0x4B."""
+    crc = init
+    for byte in data:
+        crc ^= byte
+        for _ in range(8):
+            crc = ((crc << 1) ^ POLY) & 0xFF if crc & 0x80 else (crc << 1) & 0xFF
+    return crc ^ xorout
+
+
+def e2e_crc(data_id: int, frame: bytes) -> int:
+    """The E2E CRC of a frame (byte 0 is ignored)."""
+    if not 2 <= len(frame) <= 8:
+        raise ValueError(f"E2E frame needs 2..8 bytes, got {len(frame)}")
+    if not 0 <= data_id <= 0xFFFF:
+        raise ValueError(f"data ID {data_id} outside 0..0xFFFF")
+    return crc8_sae_j1850(bytes([data_id & 0xFF, data_id >> 8]) + bytes(frame[1:]))
+
+
+class Status(IntEnum):
+    """Same numbering as crane_e2e_status_t in cranecan/e2e.h."""
+    OK = 0
+    NO_NEW_DATA = 1
+    WRONG_CRC = 2
+    REPEATED = 3
+    WRONG_SEQUENCE = 4
+
+
+class Sender:
+    """Alive counter of one message on the sending side."""
+
+    def __init__(self) -> None:
+        self.counter = 0
+
+    def protect(self, data_id: int, frame: bytes) -> bytes:
+        """Returns the frame with counter (byte 1 low nibble) and CRC (byte 0) set."""
+        b = bytearray(frame)
+        if not 2 <= len(b) <= 8:
+            raise ValueError(f"E2E frame needs 2..8 bytes, got {len(b)}")
+        b[1] = (b[1] & 0xF0) | self.counter
+        b[0] = e2e_crc(data_id, bytes(b))
+        self.counter = (self.counter + 1) % COUNTER_MODULO
+        return bytes(b)
+
+
+@dataclass
+class Checker:
+    """Receiver state of one message; same rules as crane_e2e_check()."""
+    max_delta: int = 2
+    max_no_new_data: int = 10
+    synced: bool = False
+    last_counter: int = 0
+    no_new_data: int = 0
+    lost: int = 0
+
+    def __post_init__(self) -> None:
+        if not 1 <= self.max_delta <= 15:
+            raise ValueError("max_delta must be 1..15")
+
+    def _stale(self) -> None:
+        self.no_new_data = min(self.no_new_data + 1, 255)
+        if self.no_new_data > self.max_no_new_data:
+            self.synced = False
+
+    def check(self, data_id: int, frame: bytes | None) -> Status:
+        """Checks a received frame, or the absence of one (frame=None)."""
+        if frame is None:
+            self._stale()
+            return Status.NO_NEW_DATA
+        if e2e_crc(data_id, frame) != frame[0]:
+            return Status.WRONG_CRC
+        counter = frame[1] & 0x0F
+        if not self.synced:
+            self.synced, self.last_counter, self.no_new_data, self.lost = True, counter, 0, 0
+            return Status.OK
+        delta = (counter - self.last_counter) % COUNTER_MODULO
+        if delta == 0:
+            self._stale()
+            return Status.REPEATED
+        self.last_counter, self.no_new_data = counter, 0
+        if delta <= self.max_delta:
+            self.lost = delta - 1
+            return Status.OK
+        self.lost = 0
+        return Status.WRONG_SEQUENCE
