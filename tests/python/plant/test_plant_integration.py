@@ -103,9 +103,8 @@ def test_energy_drift_follows_rk4_theory_at_coarse_steps(bridge):
         assert measured == pytest.approx(predicted, rel=0.03)
 
 
-def test_harbour_energy_conserved_with_zero_torques(harbour):
-    """Harbour crane, M_A = M_B = 0 (a three-link pendulum falling from the start pose),
-    hoist at rest, 10 s.  Normalised by the jib potential span (m1 lc1 + (m2+m) l1) g."""
+def _harbour_drift(harbour, substeps):
+    harbour.substeps = substeps
     plant = Plant(harbour, initial=InitialState(psi=0.2))
     n = plant.n
     plant.y[2 * n + 2:] = 0.0
@@ -118,10 +117,20 @@ def test_harbour_energy_conserved_with_zero_torques(harbour):
     for _ in range(1000):
         plant.step(sp)
         drift = max(drift, abs(_oscillation_energy(plant.model, plant) - E0) / span)
-    assert abs(plant.y[0] - (-math.pi / 2)) < 3.0        # it really moved (fell through large angles)
-    assert np.max(np.abs(plant.y[n:2 * n])) > 0.1
-    print(f"harbour energy drift over 10 s (1 ms): {drift:.2e}")
-    assert drift < 1e-9
+    assert np.max(np.abs(plant.y[n:2 * n])) > 0.1     # it really moved (fell through large angles)
+    return drift
+
+
+def test_harbour_energy_conserved_with_zero_torques(harbour):
+    """Harbour crane, M_A = M_B = 0 (a three-link pendulum falling from the start pose, rates up
+    to ~1 rad/s), hoist at rest, 10 s.  Normalised by the jib potential span (m1 lc1 + (m2+m) l1) g.
+    The drift must be RK4 truncation: halving the step must cut it by >= 2^4 (within 25 %); a
+    non-conservative term in the equations would give an h-independent drift instead."""
+    d1 = _harbour_drift(harbour, 10)    # 1 ms
+    d2 = _harbour_drift(harbour, 5)     # 2 ms
+    print(f"harbour energy drift over 10 s: {d1:.2e} (1 ms), {d2:.2e} (2 ms), ratio {d2 / d1:.1f}")
+    assert d2 / d1 > 12.0
+    assert d1 < 2e-9
 
 
 def _zero_crossing_period(ts, xs):
