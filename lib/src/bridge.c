@@ -55,7 +55,7 @@ crane_status_t crane_rope_from_height(double zs, const crane_payload_state_t *pa
             rope->l[0] = l0;
             rope->l[1] = (h1 * sec) + (h0 * sec * tn * p1);
             rope->l[2] = (h2 * sec) + (2.0 * h1 * sec * tn * p1) +
-                         (h0 * sec * (((tn * tn) + sec2) * p1 * p1 + (tn * p2)));
+                         (h0 * sec * ((((tn * tn) + sec2) * p1 * p1) + (tn * p2)));
         }
     }
     return st;

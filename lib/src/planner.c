@@ -286,7 +286,11 @@ crane_status_t crane_plan_shortest_tc(const crane_machine_t *machine,
             }
         }
         if (bracketed && (hi > tc_min)) {
-            for (int32_t k = 0; (k < BISECT_MAX) && ((hi - lo) > tolerance) && (st == CRANE_OK); k++) {
+            /* halvings needed to bring the bracket below the tolerance, computed up front so the
+             * loop has an integer bound */
+            const double halvings = ceil(log2((hi - lo) / tolerance));
+            const int32_t steps = (halvings < (double)BISECT_MAX) ? (int32_t)fmax(halvings, 0.0) : BISECT_MAX;
+            for (int32_t k = 0; (k < steps) && (st == CRANE_OK); k++) {
                 const double mid = 0.5 * (lo + hi);
                 crane_tc_result_t r;
                 const crane_status_t f = feasible_at(machine, request, limits, mid, intervals, &r, NULL);

@@ -12,19 +12,12 @@
 #define QUINTIC_PEAK_ACCEL 5.7735026918962576451
 #define DIM 4
 
-/* r^k = e^{i k pi/6} for k = 0..4: the derivatives of sinh(r s) rotate by 30 degrees each. */
-static const double ROT_RE[5] = {1.0, HALF_SQRT3, 0.5, 0.0, -0.5};
-static const double ROT_IM[5] = {0.0, 0.5, HALF_SQRT3, 1.0, HALF_SQRT3};
-
-/* Gauss-Legendre, 8 points on [-1, 1]: nodes and weights (symmetric halves). */
-static const double GL_NODE[4] = {0.18343464249564980, 0.52553240991632899, 0.79666647741362674,
-                                  0.96028985649753623};
-static const double GL_WEIGHT[4] = {0.36268378337836198, 0.31370664587788729,
-                                    0.22238103445337447, 0.10122853629037626};
-
 /* sinh(r s)/cosh(a T) and cosh(r s)/cosh(a T) as complex numbers, for |s| <= T. */
 typedef struct {
-    double sh_re, sh_im, ch_re, ch_im;
+    double sh_re;
+    double sh_im;
+    double ch_re;
+    double ch_im;
 } hyper_t;
 
 static hyper_t hyper_eval(double s, double half, double e2aT)
@@ -48,6 +41,9 @@ static hyper_t hyper_eval(double s, double half, double e2aT)
 /* Re[w r^k Z] split into the factors of wr and wi: returns the pair (Re(r^k Z), -Im(r^k Z)). */
 static void rotated(int32_t k, double z_re, double z_im, double *coef_wr, double *coef_wi)
 {
+    /* r^k = e^{i k pi/6} for k = 0..4: the derivatives of sinh(r s) rotate by 30 degrees each. */
+    static const double ROT_RE[5] = {1.0, HALF_SQRT3, 0.5, 0.0, -0.5};
+    static const double ROT_IM[5] = {0.0, 0.5, HALF_SQRT3, 1.0, HALF_SQRT3};
     const double re = (ROT_RE[k] * z_re) - (ROT_IM[k] * z_im);
     const double im = (ROT_RE[k] * z_im) + (ROT_IM[k] * z_re);
     *coef_wr = re;
@@ -309,6 +305,11 @@ crane_status_t crane_trajectory_tau(const crane_trajectory_t *trajectory, double
 
 crane_status_t crane_trajectory_cost(const crane_trajectory_t *trajectory, double *cost)
 {
+    /* Gauss-Legendre, 8 points on [-1, 1]: nodes and weights (symmetric halves). */
+    static const double GL_NODE[4] = {0.18343464249564980, 0.52553240991632899, 0.79666647741362674,
+                                      0.96028985649753623};
+    static const double GL_WEIGHT[4] = {0.36268378337836198, 0.31370664587788729,
+                                        0.22238103445337447, 0.10122853629037626};
     crane_status_t st = CRANE_OK;
     if ((trajectory == NULL) || (cost == NULL)) {
         st = CRANE_E_NULL;
