@@ -12,7 +12,7 @@ TBUILD := $(ROOT)/build-test
 JOBS   ?= $(shell nproc)
 export PATH := $(VENV)/bin:$(PATH)
 
-.PHONY: all setup build build-test test test-unit test-python test-static test-can demo bench fuzz clean
+.PHONY: all setup build build-test test test-unit test-python test-static test-can test-install demo bench fuzz clean
 
 all: build
 
@@ -33,13 +33,16 @@ test-unit: build-test
 test-python: build
 	CRANE_BUILD=$(BUILD) $(PY) -m pytest -q tests/python
 
+test-install: build
+	bash tests/install/test_install.sh $(BUILD)
+
 test-static: setup
 	bash tools/static_checks.sh
 
 test-can: build
 	@if [ -x tools/run_can_tests.sh ]; then bash tools/run_can_tests.sh; else echo "no CAN tests"; fi
 
-test: test-unit test-python test-static test-can
+test: test-unit test-python test-install test-static test-can
 	@echo "make test: all suites passed"
 
 demo: build

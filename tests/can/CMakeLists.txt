@@ -1,0 +1,17 @@
+# cmocka unit tests of can/ (included from can/CMakeLists.txt). The integration
+# tests on real vcan are pytest (test_vcan_*.py), run by tools/run_can_tests.sh.
+if(NOT CRANE_BUILD_TESTS)
+  return()
+endif()
+find_library(CMOCKA_LIBRARY cmocka REQUIRED)
+find_path(CMOCKA_INCLUDE_DIR cmocka.h REQUIRED)
+
+foreach(name e2e codec can_port_mem)
+  add_executable(test_can_${name} ${CMAKE_CURRENT_SOURCE_DIR}/test_${name}.c)
+  target_include_directories(test_can_${name} PRIVATE ${CMOCKA_INCLUDE_DIR})
+  target_link_libraries(test_can_${name} PRIVATE crane_can ${CMOCKA_LIBRARY} m)
+  crane_strict(test_can_${name})
+endforeach()
+add_test(NAME can_e2e COMMAND test_can_e2e ${CMAKE_CURRENT_SOURCE_DIR}/vectors/e2e_vectors.txt)
+add_test(NAME can_codec COMMAND test_can_codec)
+add_test(NAME can_port_mem COMMAND test_can_can_port_mem)

@@ -1,0 +1,369 @@
+/* E2E: CRC-8 SAE J1850 against published values and a bitwise reference, the
+ * shared C/Python vectors, and the checker's state machine. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cmocka.h>
+
+#include "cranecan/e2e.h"
+
+static const char *vectors_path = NULL;
+
+/* Reference: the CRC defined bit by bit (no table), as in the AUTOSAR SWS. */
+static uint8_t ref_crc8(const uint8_t *d, size_t n)
+{
+    uint8_t crc = 0xFFU;
+    for (size_t i = 0U; i < n; i++) {
+        crc = (uint8_t)(crc ^ d[i]);
+        for (int b = 0; b < 8; b++) {
+            crc = ((crc & 0x80U) != 0U) ? (uint8_t)((uint8_t)(crc << 1U) ^ 0x1DU) : (uint8_t)(crc << 1U);
+        }
+    }
+    return (uint8_t)(crc ^ 0xFFU);
+}
+
+static uint8_t crc_of(const uint8_t *d, size_t n)
+{
+    uint8_t c = 0U;
+    assert_int_equal(crane_crc8_sae_j1850(d, n, &c), CRANE_CAN_OK);
+    return c;
+}
+
+/* AUTOSAR SWS CRC Library, CRC-8 SAE J1850 check value and example table. */
+static void test_crc_published_values(void **state)
+{
+    (void)state;
+    assert_int_equal(crc_of((const uint8_t *)"123456789", 9U), 0x4B);
+    const struct { uint8_t d[9]; size_t n; uint8_t crc; } v[] = {
+        { { 0x00, 0x00, 0x00, 0x00 }, 4U, 0x59 },
+        { { 0xF2, 0x01, 0x83 }, 3U, 0x37 },
+        { { 0x0F, 0xAA, 0x00, 0x55 }, 4U, 0x79 },
+        { { 0x00, 0xFF, 0x55, 0x11 }, 4U, 0xB8 },
+        { { 0x33, 0x22, 0x55, 0xAA, 0xBB, 0xCC, 0xDD, 0xEE, 0xFF }, 9U, 0xCB },
+        { { 0x92, 0x6B, 0x55 }, 3U, 0x8C },
+        { { 0xFF, 0xFF, 0xFF, 0xFF }, 4U, 0x74 },
+    };
+    for (size_t i = 0U; i < (sizeof(v) / sizeof(v[0])); i++) {
+        assert_int_equal(crc_of(v[i].d, v[i].n), v[i].crc);
+    }
+}
+
+/* The lookup table equals the bitwise definition: every single byte from every
+ * register value is covered by all two-byte strings. */
+static void test_crc_table_matches_bitwise(void **state)
+{
+    (void)state;
+    for (unsigned a = 0U; a < 256U; a++) {
+        for (unsigned b = 0U; b < 256U; b++) {
+            const uint8_t d[2] = { (uint8_t)a, (uint8_t)b };
+            assert_int_equal(crc_of(d, 2U), ref_crc8(d, 2U));
+        }
+    }
+    assert_int_equal(crc_of(NULL, 0U), ref_crc8(NULL, 0U));
+}
+
+static void test_crc_bad_args(void **state)
+{
+    (void)state;
+    uint8_t c = 0U;
+    const uint8_t f[8] = { 0 };
+    assert_int_equal(crane_crc8_sae_j1850(NULL, 1U, &c), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_crc8_sae_j1850(f, 1U, NULL), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_e2e_crc(1U, NULL, 8U, &c), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_e2e_crc(1U, f, 8U, NULL), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_e2e_crc(1U, f, 1U, &c), CRANE_CAN_ERR_DLC);
+    assert_int_equal(crane_e2e_crc(1U, f, 9U, &c), CRANE_CAN_ERR_DLC);
+}
+
+static int hexbytes(const char *s, uint8_t *out, size_t max)
+{
+    size_t n = 0U;
+    if (strcmp(s, "-") == 0) {
+        return 0;
+    }
+    while ((s[0] != '\0') && (s[1] != '\0') && (n < max)) {
+        unsigned v = 0U;
+        if (sscanf(s, "%2x", &v) != 1) {
+            return -1;
+        }
+        out[n++] = (uint8_t)v;
+        s += 2;
+    }
+    return (int)n;
+}
+
+/* Shared vectors: expected values from the independent Python implementation. */
+static void test_shared_vectors(void **state)
+{
+    (void)state;
+    assert_non_null(vectors_path);
+    FILE *fp = fopen(vectors_path, "r");
+    assert_non_null(fp);
+    char line[512];
+    int n_crc = 0;
+    int n_e2e = 0;
+    while (fgets(line, sizeof(line), fp) != NULL) {
+        char a[128], b[128], c[128], d[128];
+        if (strncmp(line, "crc8 ", 5U) == 0) {
+            assert_int_equal(sscanf(line, "crc8 %127s %127s", a, b), 2);
+            uint8_t data[64];
+            const int n = hexbytes(a, data, sizeof(data));
+            assert_true(n >= 0);
+            assert_int_equal(crc_of(data, (size_t)n), (uint8_t)strtoul(b, NULL, 16));
+            n_crc++;
+        } else if (strncmp(line, "e2e ", 4U) == 0) {
+            unsigned counter = 0U;
+            assert_int_equal(sscanf(line, "e2e %127s %u %127s %127s", a, &counter, c, d), 4);
+            const uint16_t did = (uint16_t)strtoul(a, NULL, 16);
+            uint8_t in[8], want[8];
+            assert_int_equal(hexbytes(c, in, 8U), 8);
+            assert_int_equal(hexbytes(d, want, 8U), 8);
+            crane_e2e_tx_state_t tx = { (uint8_t)counter };
+            assert_int_equal(crane_e2e_protect(&tx, did, in, 8U), CRANE_CAN_OK);
+            assert_memory_equal(in, want, 8U);
+            assert_int_equal(tx.counter, (counter + 1U) % 16U);
+            crane_e2e_rx_state_t rx;
+            (void)crane_e2e_rx_init(&rx);
+            const crane_e2e_config_t cfg = { 1U, 3U };
+            crane_e2e_status_t st = CRANE_E2E_NO_NEW_DATA;
+            assert_int_equal(crane_e2e_check(&rx, &cfg, did, want, 8U, &st), CRANE_CAN_OK);
+            assert_int_equal(st, CRANE_E2E_OK);
+            n_e2e++;
+        } else {
+            /* comment */
+        }
+    }
+    (void)fclose(fp);
+    assert_true(n_crc >= 40);
+    assert_true(n_e2e >= 100);
+}
+
+static const crane_e2e_config_t CFG1 = { 1U, 3U }; /* no loss tolerated */
+
+static crane_e2e_status_t check(crane_e2e_rx_state_t *rx, const crane_e2e_config_t *cfg, uint16_t did,
+                                const uint8_t *f)
+{
+    crane_e2e_status_t st = CRANE_E2E_OK;
+    assert_int_equal(crane_e2e_check(rx, cfg, did, f, 8U, &st), CRANE_CAN_OK);
+    return st;
+}
+
+static void make(crane_e2e_tx_state_t *tx, uint16_t did, uint8_t *f, uint8_t fill)
+{
+    for (int i = 0; i < 8; i++) {
+        f[i] = (uint8_t)(fill + i);
+    }
+    assert_int_equal(crane_e2e_protect(tx, did, f, 8U), CRANE_CAN_OK);
+}
+
+static void test_protect_keeps_high_nibble(void **state)
+{
+    (void)state;
+    crane_e2e_tx_state_t tx = { 5U };
+    uint8_t f[8] = { 0, 0xA7, 1, 2, 3, 4, 5, 6 };
+    assert_int_equal(crane_e2e_protect(&tx, 0x1234U, f, 8U), CRANE_CAN_OK);
+    assert_int_equal(f[1], 0xA5);
+    uint8_t crc = 0U;
+    assert_int_equal(crane_e2e_crc(0x1234U, f, 8U, &crc), CRANE_CAN_OK);
+    assert_int_equal(f[0], crc);
+    assert_int_equal(crane_e2e_protect(NULL, 1U, f, 8U), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_e2e_protect(&tx, 1U, NULL, 8U), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_e2e_protect(&tx, 1U, f, 1U), CRANE_CAN_ERR_DLC);
+    assert_int_equal(crane_e2e_protect(&tx, 1U, f, 9U), CRANE_CAN_ERR_DLC);
+    assert_int_equal(crane_e2e_tx_init(NULL), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_e2e_rx_init(NULL), CRANE_CAN_ERR_NULL);
+}
+
+static void test_sequence_and_wrap(void **state)
+{
+    (void)state;
+    crane_e2e_tx_state_t tx = { 0U };
+    crane_e2e_rx_state_t rx;
+    (void)crane_e2e_rx_init(&rx);
+    uint8_t f[8];
+    for (int i = 0; i < 40; i++) { /* more than two wraps of the 4-bit counter */
+        make(&tx, 0x1202U, f, (uint8_t)i);
+        assert_int_equal(check(&rx, &CFG1, 0x1202U, f), CRANE_E2E_OK);
+        assert_int_equal(rx.lost, 0);
+    }
+}
+
+static void test_repeated(void **state)
+{
+    (void)state;
+    crane_e2e_tx_state_t tx = { 0U };
+    crane_e2e_rx_state_t rx;
+    (void)crane_e2e_rx_init(&rx);
+    uint8_t f[8];
+    make(&tx, 0x1202U, f, 1U);
+    assert_int_equal(check(&rx, &CFG1, 0x1202U, f), CRANE_E2E_OK);
+    assert_int_equal(check(&rx, &CFG1, 0x1202U, f), CRANE_E2E_REPEATED);
+    make(&tx, 0x1202U, f, 2U);
+    assert_int_equal(check(&rx, &CFG1, 0x1202U, f), CRANE_E2E_OK);
+}
+
+static void test_gap_allowed_and_wrong_sequence(void **state)
+{
+    (void)state;
+    const crane_e2e_config_t cfg3 = { 3U, 3U }; /* up to two lost frames */
+    crane_e2e_tx_state_t tx = { 0U };
+    crane_e2e_rx_state_t rx;
+    (void)crane_e2e_rx_init(&rx);
+    uint8_t f[8];
+    make(&tx, 7U, f, 0U);
+    assert_int_equal(check(&rx, &cfg3, 7U, f), CRANE_E2E_OK);
+    make(&tx, 7U, f, 0U); /* lost */
+    make(&tx, 7U, f, 0U); /* lost */
+    make(&tx, 7U, f, 0U);
+    assert_int_equal(check(&rx, &cfg3, 7U, f), CRANE_E2E_OK);
+    assert_int_equal(rx.lost, 2);
+    for (int i = 0; i < 3; i++) {
+        make(&tx, 7U, f, 0U); /* three lost: delta 4 > 3 */
+    }
+    make(&tx, 7U, f, 0U);
+    assert_int_equal(check(&rx, &cfg3, 7U, f), CRANE_E2E_WRONG_SEQUENCE);
+    make(&tx, 7U, f, 0U); /* the counter was adopted: consecutive again */
+    assert_int_equal(check(&rx, &cfg3, 7U, f), CRANE_E2E_OK);
+    /* With max_delta 1 a single lost frame is already a wrong sequence. */
+    make(&tx, 7U, f, 0U);
+    make(&tx, 7U, f, 0U);
+    assert_int_equal(check(&rx, &CFG1, 7U, f), CRANE_E2E_WRONG_SEQUENCE);
+}
+
+static void test_wrong_crc_keeps_state(void **state)
+{
+    (void)state;
+    crane_e2e_tx_state_t tx = { 0U };
+    crane_e2e_rx_state_t rx;
+    (void)crane_e2e_rx_init(&rx);
+    uint8_t f[8];
+    make(&tx, 0x1105U, f, 3U);
+    assert_int_equal(check(&rx, &CFG1, 0x1105U, f), CRANE_E2E_OK);
+    make(&tx, 0x1105U, f, 4U);
+    uint8_t bad[8];
+    (void)memcpy(bad, f, 8U);
+    bad[5] ^= 0x10U;
+    assert_int_equal(check(&rx, &CFG1, 0x1105U, bad), CRANE_E2E_WRONG_CRC);
+    assert_int_equal(check(&rx, &CFG1, 0x1105U, f), CRANE_E2E_OK); /* same counter, now intact */
+}
+
+/* A frame sent under one message's data ID fails under another's. */
+static void test_masquerade(void **state)
+{
+    (void)state;
+    const uint16_t ids[] = { 0x1001U, 0x1102U, 0x1103U, 0x1104U, 0x1105U, 0x1202U, 0x1203U, 0x1204U,
+                             0x1205U, 0x1206U, 0x1302U, 0x1303U, 0x1304U, 0x1305U };
+    const size_t n = sizeof(ids) / sizeof(ids[0]);
+    for (size_t i = 0U; i < n; i++) {
+        for (size_t j = 0U; j < n; j++) {
+            if (i == j) {
+                continue;
+            }
+            crane_e2e_tx_state_t tx = { 0U };
+            crane_e2e_rx_state_t rx;
+            (void)crane_e2e_rx_init(&rx);
+            uint8_t f[8];
+            make(&tx, ids[i], f, (uint8_t)(i * 16U + j));
+            assert_int_equal(check(&rx, &CFG1, ids[j], f), CRANE_E2E_WRONG_CRC);
+        }
+    }
+}
+
+/* CRC-8 detects every single-bit error and every burst of up to 8 bits. */
+static void test_bit_errors_detected(void **state)
+{
+    (void)state;
+    crane_e2e_tx_state_t tx = { 9U };
+    uint8_t f[8];
+    make(&tx, 0x1206U, f, 0x5AU);
+    for (unsigned start = 0U; start < 64U; start++) {
+        for (unsigned len = 1U; (len <= 8U) && ((start + len) <= 64U); len++) {
+            for (unsigned pattern = 0U; pattern < (1U << (len - 1U)); pattern++) {
+                /* burst: first and last bit set, inner bits from pattern */
+                uint64_t mask = 1ULL | (len > 1U ? (1ULL << (len - 1U)) : 0ULL) | ((uint64_t)pattern << 1U);
+                mask &= (len >= 64U) ? ~0ULL : ((1ULL << len) - 1ULL);
+                uint8_t g[8];
+                (void)memcpy(g, f, 8U);
+                for (unsigned b = 0U; b < len; b++) {
+                    if (((mask >> b) & 1ULL) != 0ULL) {
+                        const unsigned bit = start + b;
+                        g[bit / 8U] ^= (uint8_t)(1U << (bit % 8U));
+                    }
+                }
+                crane_e2e_rx_state_t rx;
+                (void)crane_e2e_rx_init(&rx);
+                assert_int_equal(check(&rx, &CFG1, 0x1206U, g), CRANE_E2E_WRONG_CRC);
+            }
+        }
+    }
+}
+
+static void test_no_new_data_and_resync(void **state)
+{
+    (void)state;
+    crane_e2e_tx_state_t tx = { 0U };
+    crane_e2e_rx_state_t rx;
+    (void)crane_e2e_rx_init(&rx);
+    crane_e2e_status_t st = CRANE_E2E_OK;
+    uint8_t f[8];
+    make(&tx, 1U, f, 0U);
+    assert_int_equal(check(&rx, &CFG1, 1U, f), CRANE_E2E_OK);
+    for (int i = 0; i < 3; i++) { /* max_no_new_data = 3: still synced */
+        assert_int_equal(crane_e2e_check(&rx, &CFG1, 1U, NULL, 0U, &st), CRANE_CAN_OK);
+        assert_int_equal(st, CRANE_E2E_NO_NEW_DATA);
+    }
+    assert_true(rx.synced);
+    tx.counter = 9U; /* a jump while synced is a wrong sequence */
+    make(&tx, 1U, f, 0U);
+    crane_e2e_rx_state_t copy = rx;
+    assert_int_equal(check(&copy, &CFG1, 1U, f), CRANE_E2E_WRONG_SEQUENCE);
+    assert_int_equal(crane_e2e_check(&rx, &CFG1, 1U, NULL, 0U, &st), CRANE_CAN_OK); /* 4th: sync lost */
+    assert_false(rx.synced);
+    assert_int_equal(check(&rx, &CFG1, 1U, f), CRANE_E2E_OK); /* restart accepted */
+}
+
+static void test_check_bad_args(void **state)
+{
+    (void)state;
+    crane_e2e_rx_state_t rx;
+    (void)crane_e2e_rx_init(&rx);
+    crane_e2e_status_t st = CRANE_E2E_OK;
+    const uint8_t f[8] = { 0 };
+    const crane_e2e_config_t bad0 = { 0U, 3U };
+    const crane_e2e_config_t bad16 = { 16U, 3U };
+    assert_int_equal(crane_e2e_check(NULL, &CFG1, 1U, f, 8U, &st), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_e2e_check(&rx, NULL, 1U, f, 8U, &st), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_e2e_check(&rx, &CFG1, 1U, f, 8U, NULL), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_e2e_check(&rx, &bad0, 1U, f, 8U, &st), CRANE_CAN_ERR_ARG);
+    assert_int_equal(crane_e2e_check(&rx, &bad16, 1U, f, 8U, &st), CRANE_CAN_ERR_ARG);
+    assert_int_equal(crane_e2e_check(&rx, &CFG1, 1U, f, 1U, &st), CRANE_CAN_ERR_DLC);
+    assert_int_equal(crane_e2e_check(&rx, &CFG1, 1U, f, 9U, &st), CRANE_CAN_ERR_DLC);
+    assert_string_equal(crane_e2e_status_name(CRANE_E2E_WRONG_SEQUENCE), "WRONG_SEQUENCE");
+    assert_string_equal(crane_e2e_status_name((crane_e2e_status_t)99), "INVALID");
+}
+
+int main(int argc, char **argv)
+{
+    vectors_path = (argc > 1) ? argv[1] : NULL;
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_crc_published_values),
+        cmocka_unit_test(test_crc_table_matches_bitwise),
+        cmocka_unit_test(test_crc_bad_args),
+        cmocka_unit_test(test_shared_vectors),
+        cmocka_unit_test(test_protect_keeps_high_nibble),
+        cmocka_unit_test(test_sequence_and_wrap),
+        cmocka_unit_test(test_repeated),
+        cmocka_unit_test(test_gap_allowed_and_wrong_sequence),
+        cmocka_unit_test(test_wrong_crc_keeps_state),
+        cmocka_unit_test(test_masquerade),
+        cmocka_unit_test(test_bit_errors_detected),
+        cmocka_unit_test(test_no_new_data_and_resync),
+        cmocka_unit_test(test_check_bad_args),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
