@@ -41,6 +41,7 @@ class Setpoint:
     """
     value: float
     speed: float = 0.0
+    mode: int = 1           # hoist only (DBC HoistSetpoint.Mode): 0 hold, 1 follow length, 2 speed
     enable: bool = True
     fault_reset: bool = False
     valid: bool = True
@@ -61,6 +62,7 @@ class DriveLogic:
         self.missing_ns = 0
         self.command = float(initial_command)   # last valid value (held while missing)
         self.speed = 0.0
+        self.mode = 1
         self.enabled = True        # before the first setpoint the drive holds its initial output
         self.fault_watchdog = False
         self.fault_injected = False
@@ -74,7 +76,7 @@ class DriveLogic:
 
     @property
     def braking(self) -> bool:
-        return self.faulted or not self.enabled
+        return self.faulted or not self.enabled or self.mode == 0
 
     def inject_fault(self, active: bool):
         if active and not self.injected_active:
@@ -96,6 +98,7 @@ class DriveLogic:
                     self.fault_injected = False
             self.command = float(sp.value)
             self.speed = float(sp.speed)
+            self.mode = int(sp.mode)
             self.enabled = bool(sp.enable)
         else:
             self.sp_invalid = True

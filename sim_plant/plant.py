@@ -163,9 +163,15 @@ class Plant:
         if hl.braking:
             v_cmd = 0.0
         else:
-            v = hl.speed + self.p.hoist.kp * (hl.command - (l - self.p.rope_length_error))
-            v_cmd = max(-hl.limit, min(hl.limit, v))
+            v_cmd = max(-hl.limit, min(hl.limit, self._hoist_v(l)))
         return (v_cmd - ld) / self.p.hoist.tau
+
+    def _hoist_v(self, l):
+        """Unsaturated hoist speed command: mode 1 length loop + feed-forward, mode 2 speed."""
+        hl = self.drive_logic["hoist"]
+        if hl.mode == 2:
+            return hl.speed
+        return hl.speed + self.p.hoist.kp * (hl.command - (l - self.p.rope_length_error))
 
     def _gen_forces(self, q, qd, act, kinetic):
         Q = np.zeros(self.n)
@@ -280,8 +286,7 @@ class Plant:
         hl = self.drive_logic["hoist"]
         if not hl.braking:
             _, _, l, _, _ = self._unpack(self.y)
-            v = hl.speed + self.p.hoist.kp * (hl.command - (l - self.p.rope_length_error))
-            self.limit_active["hoist"] = abs(v) > hl.limit
+            self.limit_active["hoist"] = abs(self._hoist_v(l)) > hl.limit
         else:
             self.limit_active["hoist"] = False
         self._update_capacity()

@@ -1,0 +1,237 @@
+"""Thin CAN adapter over the deterministic plant core (python-can + the project's DBC/E2E).
+
+Frames (can/crane.dbc, through cranecan.catalogue, E2E checked/applied there):
+  in : Sync 0x080, Command 0x181, TrolleySetpoint 0x202 (bridge), SlewSetpoint 0x203 (jib M_A),
+       LuffSetpoint 0x204 (lever M_B), HoistSetpoint 0x205
+  out: TrolleyFeedback / SlewFeedback / LuffFeedback, HoistFeedback, RopeAngle, *Status (TPDO2),
+       Heartbeat* per drive node (+ rope sensor) every ``heartbeat_period`` s.
+Timing (CANopen synchronous PDOs): setpoints received between two SYNCs are applied at the next
+SYNC; on each SYNC the plant advances exactly one cycle (lock-step) and answers with its feedback.
+In free-running mode the plant's own clock replaces SYNC (one cycle per ``cycle`` s of wall time).
+A setpoint frame that fails its E2E / range check is passed to the drive as *invalid*; no frame
+since the last cycle is *missing*; both feed the drive watchdog.  Command.Enable with Mode 1/2
+enables the drives, a rising FaultReset edge acknowledges faults, BrakeRelease = 0 holds the hoist.
+Scenario CAN faults: feedback frames dropped / corrupted (one bit flipped after E2E, so the
+receiver's check fails) / delayed by N cycles; from stop_responding_at on nothing is sent.
+"""
+from __future__ import annotations
+
+import sys
+import threading
+import time
+from collections import deque
+from pathlib import Path
+
+import numpy as np
+
+from .disturbances import CanFaults
+from .drives import (ST_ENABLED, ST_FAULT, ST_INJECTED, ST_LIMIT, ST_SP_INVALID, ST_WATCHDOG,
+                     Setpoint)
+from .plant import Feedback, Plant
+
+_CAN_PY = Path(__file__).resolve().parent.parent / "can" / "python"
+
+
+def load_catalogue():
+    try:
+        from cranecan.catalogue import Catalogue
+    except ImportError:
+        if str(_CAN_PY) not in sys.path:
+            sys.path.insert(0, str(_CAN_PY))
+        from cranecan.catalogue import Catalogue
+    return Catalogue()
+
+
+SETPOINT_MSGS = {"TrolleySetpoint": ("trolley", "Force"), "SlewSetpoint": ("jib", "Torque"),
+                 "LuffSetpoint": ("lever", "Torque"), "HoistSetpoint": ("hoist", "Length")}
+NODE = {"trolley": "Trolley", "jib": "Slew", "lever": "Luff", "hoist": "Hoist"}
+NMT_OPERATIONAL = 5
+MODE_CST, MODE_CSV = 10, 9           # CiA 402 modes of operation display
+ERR_RPDO_TIMEOUT = 0x8250            # CiA 301: RPDO timeout
+ERR_DEVICE = 0x5000                  # CiA 301: device hardware (injected drive fault)
+
+
+def cia402_statusword(w: int) -> int:
+    """Map the plant's status bits onto a CiA 402 statusword (0x6041)."""
+    sw = 0x0200                                   # remote
+    if w & ST_FAULT:
+        sw |= 0x0008                              # Fault
+    elif w & ST_ENABLED:
+        sw |= 0x0037                              # Operation enabled (+ voltage, quick stop off)
+    else:
+        sw |= 0x0040                              # Switch on disabled (brake applied)
+    if w & ST_SP_INVALID:
+        sw |= 0x0080                              # warning
+    if w & ST_LIMIT:
+        sw |= 0x0800                              # internal limit active
+    return sw
+
+
+def error_code(w: int) -> int:
+    if w & ST_WATCHDOG:
+        return ERR_RPDO_TIMEOUT
+    if w & ST_INJECTED:
+        return ERR_DEVICE
+    return 0
+
+
+class CanAdapter:
+    def __init__(self, plant: Plant, bus, faults: CanFaults | None = None, catalogue=None,
+                 heartbeat_period: float = 0.1, on_cycle=None):
+        self.plant, self.bus = plant, bus
+        self.cat = catalogue or load_catalogue()
+        self.faults = faults or CanFaults()
+        self.rng = np.random.Generator(np.random.PCG64(np.random.SeedSequence([plant.p.seed, 0xCA])))
+        self.heartbeat_period = heartbeat_period
+        self.on_cycle = on_cycle
+        self.pending: dict[str, Setpoint] = {}
+        self.enable = False
+        self.fault_reset_edge = False
+        self._last_reset = False
+        self.brake_release = True
+        self.delayed: deque = deque()
+        self.rx_rejected: dict[str, int] = {}
+        self.sent = 0
+        self._last_hb = None
+        self.drives = tuple(plant.drive_logic)
+
+    # -- receive -----------------------------------------------------------------------------
+    def handle(self, msg) -> bool:
+        """Process one received frame; returns True for a SYNC."""
+        if msg.arbitration_id == 0x080:
+            return True
+        d = self.cat.decode(msg.arbitration_id, bytes(msg.data))
+        if d.name is None:
+            return False
+        if d.name == "Command":
+            if d.ok:
+                v = d.values
+                self.enable = bool(v["Enable"]) and int(v["Mode"]) in (1, 2)
+                reset = bool(v["FaultReset"])
+                self.fault_reset_edge |= reset and not self._last_reset
+                self._last_reset = reset
+                self.brake_release = bool(v["BrakeRelease"])
+            return False
+        if d.name in SETPOINT_MSGS:
+            drive, sig = SETPOINT_MSGS[d.name]
+            if drive not in self.drives:
+                return False
+            if not d.ok:
+                self.rx_rejected[d.reason] = self.rx_rejected.get(d.reason, 0) + 1
+                self.pending[drive] = Setpoint(0.0, valid=False)
+                return False
+            v = d.values
+            if drive == "hoist":
+                self.pending[drive] = Setpoint(v["Length"], speed=v["Speed"], mode=int(v["Mode"]))
+            else:
+                self.pending[drive] = Setpoint(v[sig])
+        return False
+
+    def collect_setpoints(self) -> dict[str, Setpoint | None]:
+        out = {}
+        for name in self.drives:
+            sp = self.pending.get(name)
+            if sp is not None and sp.valid:
+                mode = sp.mode if self.brake_release else 0
+                sp = Setpoint(sp.value, sp.speed, mode, self.enable, self.fault_reset_edge, True)
+            out[name] = sp
+        self.pending.clear()
+        self.fault_reset_edge = False
+        return out
+
+    # -- one cycle -----------------------------------------------------------------------------
+    def cycle(self) -> Feedback:
+        fb = self.plant.step(self.collect_setpoints())
+        self.send_feedback(fb)
+        if self.on_cycle is not None:
+            self.on_cycle(self.plant)
+        return fb
+
+    def feedback_frames(self, fb: Feedback):
+        frames = []
+        s, dr = fb.sensors, fb.drives
+        if "trolley" in dr:
+            frames.append(("TrolleyFeedback", {"Position": s["trolley_position"], "Velocity": dr["trolley"].speed}))
+        if "jib" in dr:
+            frames.append(("SlewFeedback", {"Angle": s["jib_angle"], "Rate": dr["jib"].speed}))
+            frames.append(("LuffFeedback", {"Angle": s["lever_angle"], "Rate": dr["lever"].speed}))
+        frames.append(("HoistFeedback", {"Length": s["rope_length"], "Speed": dr["hoist"].speed}))
+        frames.append(("RopeAngle", {"Valid": 1, "AngleX": s["rope_angle"], "AngleY": 0.0}))
+        for name, f in dr.items():
+            frames.append((f"{NODE[name]}Status", {"StatusWord": cia402_statusword(f.status),
+                                                   "ModeDisplay": MODE_CSV if name == "hoist" else MODE_CST,
+                                                   "ErrorCode": error_code(f.status)}))
+        return frames
+
+    def _encode(self, name, values):
+        m = self.cat.message(name)
+        clipped = {}
+        for sgn in m.signals:       # a physical value outside the DBC range is sent at the range
+            if sgn.name in values:  # edge (a real sensor saturates); the true value is in the trace
+                v = values[sgn.name]
+                lo = sgn.minimum if sgn.minimum is not None else v
+                hi = sgn.maximum if sgn.maximum is not None else v
+                clipped[sgn.name] = min(max(v, lo), hi)
+        return self.cat.encode(name, clipped)
+
+    def send_feedback(self, fb: Feedback):
+        import can
+        t = fb.t
+        f = self.faults
+        if f.stop_responding_at is not None and t >= f.stop_responding_at:
+            return
+        out = []
+        for name, values in self.feedback_frames(fb):
+            arb, data = self._encode(name, values)
+            r = self.rng.random()
+            if r < f.drop_probability:
+                continue
+            if r < f.drop_probability + f.corrupt_probability:
+                b = bytearray(data)
+                bit = int(self.rng.integers(8, 8 * len(b)))
+                b[bit // 8] ^= 1 << (bit % 8)
+                data = bytes(b)
+            out.append(can.Message(arbitration_id=arb, data=data, is_extended_id=False))
+        if self._last_hb is None or t - self._last_hb >= self.heartbeat_period - 1e-9:
+            self._last_hb = t
+            for name in self.drives:
+                arb, data = self.cat.encode(f"Heartbeat{NODE[name]}", {"NmtState": NMT_OPERATIONAL})
+                out.append(can.Message(arbitration_id=arb, data=data, is_extended_id=False))
+            arb, data = self.cat.encode("HeartbeatRopeSens", {"NmtState": NMT_OPERATIONAL})
+            out.append(can.Message(arbitration_id=arb, data=data, is_extended_id=False))
+        self.delayed.append(out)
+        while len(self.delayed) > f.delay_cycles:
+            for m in self.delayed.popleft():
+                self.bus.send(m)
+                self.sent += 1
+
+    # -- loops -----------------------------------------------------------------------------------
+    def run_lockstep(self, stop: threading.Event, max_cycles: int | None = None, poll: float = 0.05):
+        """Advance exactly one cycle per SYNC until ``stop`` is set (or max_cycles)."""
+        n = 0
+        while not stop.is_set() and (max_cycles is None or n < max_cycles):
+            msg = self.bus.recv(timeout=poll)
+            if msg is None:
+                continue
+            if self.handle(msg):
+                self.cycle()
+                n += 1
+        return n
+
+    def run_freerun(self, stop: threading.Event, duration: float | None = None):
+        """Real time on the plant's own clock: one cycle per ``cycle`` seconds."""
+        period = self.plant.p.cycle
+        t_next = time.monotonic() + period
+        n = 0
+        while not stop.is_set() and (duration is None or self.plant.t < duration - 1e-12):
+            while True:
+                timeout = t_next - time.monotonic()
+                if timeout <= 0:
+                    break
+                msg = self.bus.recv(timeout=timeout)
+                if msg is not None:
+                    self.handle(msg)
+            self.cycle()
+            n += 1
+            t_next += period
+        return n

@@ -1,0 +1,243 @@
+"""Scenario files: disturbances, faults and plant-parameter overrides for one run.
+
+TOML (``.toml``) or JSON (``.json``); every section and field is optional.  Example::
+
+    seed = 7
+    duration = 30.0                  # free-running mode: stop after this many seconds
+    [payload]
+    mass = 10000.0                   # true grab + cargo mass [kg] (plan: crane.ini m); empty grab
+    [rope]
+    length_error = 0.3               # true rope length - encoder reading [m]
+    [wind]
+    mean = 0.0                       # steady horizontal force on the payload [N]
+    [[wind.gust]]
+    start = 5.0
+    duration = 4.0
+    amplitude = 3000.0               # 1-cos gust peak [N], + towards the hopper
+    [[drive_fault]]
+    drive = "trolley"
+    at = 12.0
+    duration = 1.0                   # omit: permanent
+    [can]
+    drop_probability = 0.01
+    corrupt_probability = 0.0
+    delay_cycles = 0
+    stop_responding_at = 25.0
+    [friction]
+    coulomb_coeff = 0.006
+    viscous = 500.0
+    [drives.trolley]
+    tau = 0.02
+    watchdog = 0.05
+    [hoist]
+    tau = 0.1
+    [sensors.rope_angle]
+    noise_std = 0.001
+    quantum = 0.0002
+    latency = 0.02
+    [initial]
+    psi = 0.02
+    [[phase]]
+    name = "transfer"
+    t_end = 20.0
+    x = 9.0
+    z = 8.0
+
+Errors raise ``ScenarioError`` with one message naming the file, the field (dotted path, list
+index in brackets), the value and the allowed range or type, e.g.
+``scn.toml: wind.gust[0].amplitude = 1000000.0 is out of range [-100000.0, 100000.0] N``.
+"""
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import tomllib
+from pathlib import Path
+
+from .disturbances import CanFaults, DriveFault, Disturbances, Gust, Phase, Wind
+from .params import DriveParams, FrictionParams, HoistParams, PlantParams, SensorParams
+from .plant import InitialState
+
+
+class ScenarioError(ValueError):
+    pass
+
+
+INF = math.inf
+# (kind, lo, hi, unit) per leaf field; kind: "float", "int", "str", "float?" (number or absent)
+NUM = lambda lo, hi, unit="": ("float", lo, hi, unit)  # noqa: E731
+
+SCHEMA_TOP = {"seed": ("int", 0, 2**63 - 1, ""), "duration": NUM(0.0, 1e6, "s"),
+              "cycle": NUM(1e-4, 1.0, "s"), "substeps": ("int", 1, 1000, "")}
+SCHEMA = {
+    "payload": {"mass": NUM(1.0, 1e6, "kg")},
+    "rope": {"length_error": NUM(-10.0, 10.0, "m")},
+    "wind": {"mean": NUM(-1e5, 1e5, "N")},
+    "wind.gust": {"start": NUM(0.0, 1e6, "s"), "duration": NUM(1e-3, 1e4, "s"),
+                  "amplitude": NUM(-1e5, 1e5, "N")},
+    "drive_fault": {"drive": ("str", None, None, ""), "at": NUM(0.0, 1e6, "s"),
+                    "duration": NUM(0.0, 1e6, "s")},
+    "can": {"drop_probability": NUM(0.0, 1.0), "corrupt_probability": NUM(0.0, 1.0),
+            "delay_cycles": ("int", 0, 1000, "cycles"), "stop_responding_at": NUM(0.0, 1e6, "s")},
+    "friction": {"coulomb_coeff": NUM(0.0, 1.0), "viscous": NUM(0.0, 1e7, "N s/m")},
+    "drives.*": {"tau": NUM(1e-4, 10.0, "s"), "watchdog": NUM(0.0, 60.0, "s"),
+                 "brake_factor": NUM(0.0, 100.0), "brake_decel": NUM(0.0, 100.0, "m/s^2")},
+    "hoist": {"tau": NUM(1e-3, 10.0, "s"), "kp": NUM(0.0, 1e3, "1/s"), "watchdog": NUM(0.0, 60.0, "s")},
+    "sensors.*": {"noise_std": NUM(0.0, 1e3), "quantum": NUM(0.0, 1e3), "latency": NUM(0.0, 10.0, "s")},
+    "initial": {"xi": NUM(-100.0, 100.0, "m"), "phi": NUM(-math.pi, math.pi, "rad"),
+                "theta": NUM(-math.pi, math.pi, "rad"), "psi": NUM(-1.5, 1.5, "rad"),
+                "psi_rate": NUM(-10.0, 10.0, "rad/s"), "rope_length": NUM(0.1, 200.0, "m")},
+    "phase": {"name": ("str", None, None, ""), "t_end": NUM(0.0, 1e6, "s"),
+              "x": NUM(-1e3, 1e3, "m"), "z": NUM(-1e3, 1e3, "m")},
+}
+REQUIRED = {"wind.gust": ("start", "duration", "amplitude"), "drive_fault": ("drive", "at"),
+            "phase": ("name", "t_end", "x", "z")}
+LISTS = {"wind.gust", "drive_fault", "phase"}
+
+
+def _check_leaf(src, path, value, spec):
+    kind, lo, hi, unit = spec
+    u = f" {unit}" if unit else ""
+    if kind == "str":
+        if not isinstance(value, str):
+            raise ScenarioError(f"{src}: {path} = {value!r} must be a string")
+        return value
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        what = "an integer" if kind == "int" else "a number"
+        raise ScenarioError(f"{src}: {path} = {value!r} must be {what}")
+    if kind == "int" and not isinstance(value, int):
+        raise ScenarioError(f"{src}: {path} = {value!r} must be an integer")
+    if isinstance(value, float) and not math.isfinite(value):
+        raise ScenarioError(f"{src}: {path} = {value!r} must be finite")
+    if not (lo <= value <= hi):
+        raise ScenarioError(f"{src}: {path} = {value!r} is out of range [{lo}, {hi}]{u}")
+    return int(value) if kind == "int" else float(value)
+
+
+def _check_table(src, path, table, schema, required=()):
+    if not isinstance(table, dict):
+        raise ScenarioError(f"{src}: {path} must be a table")
+    out = {}
+    for k, v in table.items():
+        if k not in schema:
+            raise ScenarioError(f"{src}: unknown field {path}.{k} (allowed: {', '.join(schema)})")
+        out[k] = _check_leaf(src, f"{path}.{k}", v, schema[k])
+    for k in required:
+        if k not in out:
+            raise ScenarioError(f"{src}: {path}.{k} is required")
+    return out
+
+
+@dataclasses.dataclass
+class Scenario:
+    params: PlantParams
+    disturbances: Disturbances
+    initial: InitialState
+    phases: tuple[Phase, ...]
+    duration: float | None = None
+
+
+def load_scenario_data(data: dict, params: PlantParams, src: str = "<scenario>") -> Scenario:
+    """Validate ``data`` (a parsed TOML/JSON document) and apply it to a copy of ``params``."""
+    if not isinstance(data, dict):
+        raise ScenarioError(f"{src}: the document must be a table")
+    p = dataclasses.replace(params, drives=dict(params.drives), sensors=dict(params.sensors))
+    top_tables = {k.split(".")[0] for k in SCHEMA}
+    duration = None
+    for k, v in data.items():
+        if k in SCHEMA_TOP:
+            val = _check_leaf(src, k, v, SCHEMA_TOP[k])
+            if k == "duration":
+                duration = val
+            else:
+                setattr(p, k, val)
+        elif k not in top_tables:
+            raise ScenarioError(f"{src}: unknown field {k} (allowed: "
+                                f"{', '.join(list(SCHEMA_TOP) + sorted(top_tables))})")
+    drive_names = p.drive_names
+    gusts, faults, phases = [], [], []
+    mean = 0.0
+    initial = InitialState()
+    can = CanFaults()
+    for sect, v in data.items():
+        if sect in SCHEMA_TOP:
+            continue
+        if sect == "wind":
+            if not isinstance(v, dict):
+                raise ScenarioError(f"{src}: wind must be a table")
+            w = dict(v)
+            glist = w.pop("gust", [])
+            mean = _check_table(src, "wind", w, SCHEMA["wind"]).get("mean", 0.0)
+            if not isinstance(glist, list):
+                raise ScenarioError(f"{src}: wind.gust must be a list of tables ([[wind.gust]])")
+            for i, g in enumerate(glist):
+                gusts.append(Gust(**_check_table(src, f"wind.gust[{i}]", g, SCHEMA["wind.gust"],
+                                                 REQUIRED["wind.gust"])))
+        elif sect in ("drive_fault", "phase"):
+            if not isinstance(v, list):
+                raise ScenarioError(f"{src}: {sect} must be a list of tables ([[{sect}]])")
+            for i, item in enumerate(v):
+                t = _check_table(src, f"{sect}[{i}]", item, SCHEMA[sect], REQUIRED[sect])
+                if sect == "drive_fault":
+                    if t["drive"] not in drive_names:
+                        raise ScenarioError(f"{src}: drive_fault[{i}].drive = {t['drive']!r} is not a "
+                                            f"drive of the {p.machine} (allowed: {', '.join(drive_names)})")
+                    faults.append(DriveFault(**t))
+                else:
+                    phases.append(Phase(**t))
+        elif sect in ("drives", "sensors"):
+            if not isinstance(v, dict):
+                raise ScenarioError(f"{src}: {sect} must be a table")
+            target = p.drives if sect == "drives" else p.sensors
+            for name, sub in v.items():
+                if name not in target:
+                    raise ScenarioError(f"{src}: unknown field {sect}.{name} (allowed: {', '.join(target)})")
+                t = _check_table(src, f"{sect}.{name}", sub, SCHEMA[f"{sect}.*"])
+                target[name] = dataclasses.replace(target[name], **t)
+        else:
+            t = _check_table(src, sect, v, SCHEMA[sect])
+            if sect == "payload" and "mass" in t:
+                p.payload_mass = t["mass"]
+            elif sect == "rope" and "length_error" in t:
+                p.rope_length_error = t["length_error"]
+            elif sect == "can":
+                can = CanFaults(**t)
+            elif sect == "friction":
+                p.friction = dataclasses.replace(p.friction, **t)
+            elif sect == "hoist":
+                p.hoist = dataclasses.replace(p.hoist, **t)
+            elif sect == "initial":
+                bad = {"bridge": ("phi", "theta"), "harbour": ("xi",)}[p.machine]
+                for k in t:
+                    if k in bad:
+                        raise ScenarioError(f"{src}: initial.{k} does not apply to the {p.machine}")
+                initial = InitialState(**t)
+    if not phases:
+        cr = p.crane
+        phases = [Phase("transfer", cr.tc, cr.xk, cr.zk)]
+    return Scenario(p, Disturbances(Wind(mean, tuple(gusts)), tuple(faults), can), initial,
+                    tuple(phases), duration)
+
+
+def load_scenario(path: str | Path, params: PlantParams) -> Scenario:
+    path = Path(path)
+    src = str(path)
+    try:
+        text = path.read_bytes()
+    except OSError as e:
+        raise ScenarioError(f"{src}: cannot read scenario file ({e.strerror})") from None
+    try:
+        if path.suffix == ".json":
+            data = json.loads(text)
+        elif path.suffix == ".toml":
+            data = tomllib.loads(text.decode("utf-8"))
+        else:
+            raise ScenarioError(f"{src}: unknown scenario format {path.suffix!r} (use .toml or .json)")
+    except (json.JSONDecodeError, tomllib.TOMLDecodeError, UnicodeDecodeError) as e:
+        raise ScenarioError(f"{src}: syntax error: {e}") from None
+    return load_scenario_data(data, params, src)
+
+
+def default_scenario(params: PlantParams) -> Scenario:
+    return load_scenario_data({}, params)
