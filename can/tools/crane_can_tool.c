@@ -9,6 +9,10 @@
  *       C codec, prints one JSON object per data frame, then a summary object
  *       with the codec's reject counters and the port's state and counters.
  *       Prints "READY" on stderr once the socket is bound.
+ *   crane-can-tool encode MESSAGE [Signal=value ...] [--count N]
+ *       prints the encoded frames as ID#HEX (cansend syntax), no bus needed.
+ *   crane-can-tool decode ID#HEX ...
+ *       decodes and checks frames (one receive context, so E2E counters matter).
  *   crane-can-tool list
  *       prints the catalogue.
  * Exit: 0 ok, 1 a send failed, 2 usage.
@@ -26,6 +30,8 @@ static int usage(void)
 {
     (void)fprintf(stderr, "usage: crane-can-tool send IFACE MESSAGE [Sig=val ...] [--count N] [--period-ms P]\n"
                           "       crane-can-tool recv IFACE [--count N] [--timeout-ms T] [--filter ID ...]\n"
+                          "       crane-can-tool encode MESSAGE [Sig=val ...] [--count N]\n"
+                          "       crane-can-tool decode ID#HEX ...\n"
                           "       crane-can-tool list\n");
     return 2;
 }
@@ -204,6 +210,115 @@ static void print_values(const crane_decoded_t *d)
     }
 }
 
+/* One JSON object per frame: identifier, codec verdict, E2E status, values. */
+static void print_frame(crane_rx_t *rx, const crane_can_frame_t *f, uint64_t t_ns)
+{
+    crane_decoded_t d;
+    (void)memset(&d, 0, sizeof(d));
+    const int32_t drc = crane_decode_any(rx, f, &d);
+    const bool known = (drc != CRANE_CAN_ERR_UNKNOWN_ID) && (drc != CRANE_CAN_ERR_FORMAT);
+    const crane_msg_info_t *info = known ? crane_catalogue_info(d.msg) : NULL;
+    (void)printf("{\"id\":%" PRIu32 ",\"dlc\":%u,\"t_ns\":%" PRIu64 ",\"msg\":\"%s\",\"rc\":\"%s\"", f->id,
+                 f->dlc, t_ns, (info != NULL) ? info->name : "", crane_can_strerror(drc));
+    if ((info != NULL) && info->e2e && (f->dlc == info->dlc)) {
+        (void)printf(",\"e2e\":\"%s\"", crane_e2e_status_name(rx->last_e2e));
+    }
+    if ((drc == CRANE_CAN_ERR_RANGE) && (rx->bad_signal != NULL)) {
+        (void)printf(",\"bad_signal\":\"%s\"", rx->bad_signal);
+    }
+    if (drc == CRANE_CAN_OK) {
+        (void)printf(",\"values\":");
+        print_values(&d);
+    }
+    (void)printf("}\n");
+}
+
+static int hexval(char c)
+{
+    int v = -1;
+    if ((c >= '0') && (c <= '9')) {
+        v = c - '0';
+    } else if ((c >= 'a') && (c <= 'f')) {
+        v = (c - 'a') + 10;
+    } else if ((c >= 'A') && (c <= 'F')) {
+        v = (c - 'A') + 10;
+    } else {
+        /* not a hex digit */
+    }
+    return v;
+}
+
+/* crane-can-tool encode MESSAGE [Sig=val ...] [--count N]: frames as ID#HEX lines. */
+static int cmd_encode(int argc, char **argv)
+{
+    if (argc < 3) {
+        return usage();
+    }
+    crane_msg_t msg = CRANE_MSG_COUNT;
+    if (find_msg(argv[2], &msg) != 0) {
+        (void)fprintf(stderr, "unknown message %s\n", argv[2]);
+        return 2;
+    }
+    long count = 1;
+    for (int i = 3; i < (argc - 1); i++) {
+        if (strcmp(argv[i], "--count") == 0) {
+            count = strtol(argv[i + 1], NULL, 0);
+        }
+    }
+    crane_tx_t tx;
+    (void)crane_tx_init(&tx);
+    for (long k = 0; k < count; k++) {
+        crane_can_frame_t f;
+        const int32_t rc = encode(&tx, msg, argc, argv, 3, &f);
+        if (rc != CRANE_CAN_OK) {
+            (void)printf("ERROR %s %s\n", crane_can_strerror(rc), (tx.bad_signal != NULL) ? tx.bad_signal : "-");
+            return 1;
+        }
+        (void)printf("%03" PRIX32 "#", f.id);
+        for (uint8_t b = 0U; b < f.dlc; b++) {
+            (void)printf("%02X", f.data[b]);
+        }
+        (void)printf("\n");
+    }
+    return 0;
+}
+
+/* crane-can-tool decode ID#HEX ...: decodes a sequence through one receive context. */
+static int cmd_decode(int argc, char **argv)
+{
+    crane_rx_t rx;
+    (void)crane_rx_init(&rx, NULL);
+    for (int i = 2; i < argc; i++) {
+        crane_can_frame_t f;
+        (void)memset(&f, 0, sizeof(f));
+        char *rest = NULL;
+        f.id = (uint32_t)strtoul(argv[i], &rest, 16);
+        if ((rest == NULL) || (*rest != '#')) {
+            return usage();
+        }
+        rest++;
+        if (*rest == 'R') {
+            f.remote = true;
+            rest++;
+        }
+        f.extended = (f.id > 0x7FFU);
+        size_t n = 0U;
+        while ((rest[0] != '\0') && (rest[1] != '\0') && (n < CRANE_CAN_MAX_DLC)) {
+            const int hi = hexval(rest[0]);
+            const int lo = hexval(rest[1]);
+            if ((hi < 0) || (lo < 0)) {
+                return usage();
+            }
+            f.data[n] = (uint8_t)((hi * 16) + lo);
+            n++;
+            rest = &rest[2];
+        }
+        f.dlc = (uint8_t)n;
+        print_frame(&rx, &f, 0U);
+    }
+    return 0;
+}
+
 static int cmd_recv(int argc, char **argv)
 {
     if (argc < 3) {
@@ -254,23 +369,7 @@ static int cmd_recv(int argc, char **argv)
                 break;
             }
             got++;
-            crane_decoded_t d;
-            (void)memset(&d, 0, sizeof(d));
-            const int32_t drc = crane_decode_any(&rx, &f, &d);
-            const crane_msg_info_t *info = (drc == CRANE_CAN_ERR_UNKNOWN_ID) ? NULL : crane_catalogue_info(d.msg);
-            (void)printf("{\"id\":%" PRIu32 ",\"dlc\":%u,\"t_ns\":%" PRIu64 ",\"msg\":\"%s\",\"rc\":\"%s\"", f.id,
-                         f.dlc, t_ns, (info != NULL) ? info->name : "", crane_can_strerror(drc));
-            if ((info != NULL) && info->e2e) {
-                (void)printf(",\"e2e\":\"%s\"", crane_e2e_status_name(rx.last_e2e));
-            }
-            if (rx.bad_signal != NULL) {
-                (void)printf(",\"bad_signal\":\"%s\"", rx.bad_signal);
-            }
-            if (drc == CRANE_CAN_OK) {
-                (void)printf(",\"values\":");
-                print_values(&d);
-            }
-            (void)printf("}\n");
+            print_frame(&rx, &f, t_ns);
         }
     }
     const crane_rx_counters_t *c = &rx.counters;
@@ -302,6 +401,10 @@ int main(int argc, char **argv)
         rc = cmd_send(argc, argv);
     } else if (strcmp(argv[1], "recv") == 0) {
         rc = cmd_recv(argc, argv);
+    } else if (strcmp(argv[1], "encode") == 0) {
+        rc = cmd_encode(argc, argv);
+    } else if (strcmp(argv[1], "decode") == 0) {
+        rc = cmd_decode(argc, argv);
     } else if (strcmp(argv[1], "list") == 0) {
         for (int i = 0; i < (int)CRANE_MSG_COUNT; i++) {
             const crane_msg_info_t *m = &crane_catalogue[i];

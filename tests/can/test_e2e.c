@@ -2,6 +2,7 @@
  * shared C/Python vectors, and the checker's state machine. */
 #include <setjmp.h>
 #include <stdarg.h>
+#include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -21,7 +22,8 @@ static uint8_t ref_crc8(const uint8_t *d, size_t n)
     for (size_t i = 0U; i < n; i++) {
         crc = (uint8_t)(crc ^ d[i]);
         for (int b = 0; b < 8; b++) {
-            crc = ((crc & 0x80U) != 0U) ? (uint8_t)((uint8_t)(crc << 1U) ^ 0x1DU) : (uint8_t)(crc << 1U);
+            const uint8_t shifted = (uint8_t)(crc << 1U);
+            crc = ((crc & 0x80U) != 0U) ? (uint8_t)(shifted ^ 0x1DU) : shifted;
         }
     }
     return (uint8_t)(crc ^ 0xFFU);
@@ -274,30 +276,57 @@ static void test_masquerade(void **state)
     }
 }
 
-/* CRC-8 detects every single-bit error and every burst of up to 8 bits. */
+/* Why these are guaranteed: 0x11D is a primitive polynomial, so the CRC has
+ * Hamming distance 3 for codewords up to 255 bits (ours: 16 data-ID bits + 56
+ * payload bits + 8 CRC bits = 80): every 1- and 2-bit error anywhere in the
+ * frame is detected. And any CRC of degree 8 detects every burst of up to 8 bits
+ * in the message (bytes 1..7, taken MSB first as the CRC reads them). */
+static bool detected(const uint8_t *f, const uint8_t *g)
+{
+    crane_e2e_rx_state_t rx;
+    (void)crane_e2e_rx_init(&rx);
+    (void)f;
+    return check(&rx, &CFG1, 0x1206U, g) == CRANE_E2E_WRONG_CRC;
+}
+
+static void flip(uint8_t *g, unsigned bit)
+{
+    g[bit / 8U] ^= (uint8_t)(1U << (bit % 8U));
+}
+
 static void test_bit_errors_detected(void **state)
 {
     (void)state;
     crane_e2e_tx_state_t tx = { 9U };
     uint8_t f[8];
     make(&tx, 0x1206U, f, 0x5AU);
-    for (unsigned start = 0U; start < 64U; start++) {
-        for (unsigned len = 1U; (len <= 8U) && ((start + len) <= 64U); len++) {
-            for (unsigned pattern = 0U; pattern < (1U << (len - 1U)); pattern++) {
-                /* burst: first and last bit set, inner bits from pattern */
-                uint64_t mask = 1ULL | (len > 1U ? (1ULL << (len - 1U)) : 0ULL) | ((uint64_t)pattern << 1U);
-                mask &= (len >= 64U) ? ~0ULL : ((1ULL << len) - 1ULL);
+    for (unsigned i = 0U; i < 64U; i++) {
+        uint8_t g[8];
+        (void)memcpy(g, f, 8U);
+        flip(g, i);
+        assert_true(detected(f, g));
+        for (unsigned j = i + 1U; j < 64U; j++) {
+            uint8_t h[8];
+            (void)memcpy(h, g, 8U);
+            flip(h, j);
+            assert_true(detected(f, h));
+        }
+    }
+    for (unsigned start = 0U; start < 56U; start++) {
+        for (unsigned len = 1U; (len <= 8U) && ((start + len) <= 56U); len++) {
+            const unsigned inner = (len > 2U) ? (1U << (len - 2U)) : 1U;
+            for (unsigned pattern = 0U; pattern < inner; pattern++) {
                 uint8_t g[8];
                 (void)memcpy(g, f, 8U);
                 for (unsigned b = 0U; b < len; b++) {
-                    if (((mask >> b) & 1ULL) != 0ULL) {
-                        const unsigned bit = start + b;
-                        g[bit / 8U] ^= (uint8_t)(1U << (bit % 8U));
+                    const bool edge = (b == 0U) || (b == (len - 1U));
+                    const bool set = edge || (((pattern >> (b - 1U)) & 1U) != 0U);
+                    if (set) {
+                        const unsigned k = start + b; /* MSB-first bit index in bytes 1..7 */
+                        g[1U + (k / 8U)] ^= (uint8_t)(0x80U >> (k % 8U));
                     }
                 }
-                crane_e2e_rx_state_t rx;
-                (void)crane_e2e_rx_init(&rx);
-                assert_int_equal(check(&rx, &CFG1, 0x1206U, g), CRANE_E2E_WRONG_CRC);
+                assert_true(detected(f, g));
             }
         }
     }
