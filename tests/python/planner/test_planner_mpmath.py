@@ -33,6 +33,7 @@ import math
 from concurrent.futures import ThreadPoolExecutor
 
 import mpmath as mp
+from mpmath.calculus.quadrature import GaussLegendre
 import numpy as np
 import pytest
 
@@ -93,15 +94,19 @@ class Reference:
                             for u in (mp.mpf(0), h) for k in range(3)])
             self.zcoef = mp.lu_solve(zm, mp.matrix([0, 0, 0, self.zk, 0, 0]))
 
+    def _prec(self):
+        """Evaluate at the reference's precision, or the caller's when higher (mp.diff raises it)."""
+        return mp.workdps(max(self.dps, mp.mp.dps))
+
     def x(self, t, k):
         """k-th derivative of the horizontal reference (absolute position for k = 0)."""
-        with mp.workdps(self.dps):
+        with self._prec():
             v = mp.fsum(c * r for c, r in zip(self.coef, _row(mp.mpf(t), k)))
             return v + self.x0 if k == 0 else v
 
     def z(self, t, k, side="right"):
         """k-th derivative of the vertical reference; the one-sided limit `side` at the joints."""
-        with mp.workdps(self.dps):
+        with self._prec():
             t = mp.mpf(t)
             inside = (self.z_start <= t < self.z_end) if side == "right" else (self.z_start < t <= self.z_end)
             if inside:
@@ -115,7 +120,7 @@ class Reference:
 
     def state(self, t, side="right"):
         """All compared quantities at t (x, z analytic inside; psi and S from eq. 2)."""
-        with mp.workdps(self.dps):
+        with self._prec():
             xs = [self.x(t, k) for k in range(5)]
             zs = [self.z(t, k, side) for k in range(5)]
             X, X1, X2 = xs[2], xs[3], xs[4]
@@ -308,31 +313,63 @@ def test_ode_residual_and_derivatives(tc, xk):
             assert abs(d[8] + d[4]) > mp.mpf(10) ** -3 * scale
 
 
+def _gauss_legendre(a, b, panels=4):
+    """Nodes and weights of a 48-point Gauss-Legendre rule on each of `panels` equal panels of [a, b]
+    (mpmath's own nodes at the working precision; exact for polynomials of degree 95 per panel)."""
+    base = GaussLegendre(mp.mp).calc_nodes(5, mp.mp.prec)
+    width = (b - a) / panels
+    return [(a + width * (p + (u + 1) / 2), w * width / 2) for p in range(panels) for u, w in base]
+
+
+def _eta(T, p):
+    """eta(t) = t^(4+p) (T - t)^4 and its derivatives 2..4: an admissible variation (eta, eta',
+    eta'', eta''' vanish at both ends), as exact polynomial arithmetic."""
+    coef = {4 + p + j: mp.binomial(4, j) * (-1) ** j * T ** (4 - j) for j in range(5)}
+    return lambda t, k: mp.fsum(c * mp.ff(n, k) * t ** (n - k) for n, c in coef.items() if n >= k)
+
+
+def _variation(rule, path, eta):
+    """int (x'' eta'' + x''' eta''' + x'''' eta'''') dt and the same with absolute values."""
+    first, size = [], []
+    for (t, w) in rule:
+        terms = [path(t, k) * eta(t, k) for k in (2, 3, 4)]
+        first.append(w * mp.fsum(terms))
+        size.append(w * mp.fsum(abs(v) for v in terms))
+    return mp.fsum(first), mp.fsum(size)
+
+
 def test_first_variation_of_the_cost_vanishes():
     """The 8x8 solution minimises int 1/2 (x''^2 + x'''^2 + x''''^2) over paths with the same
-    boundary values: the first variation along admissible directions eta (eta..eta''' = 0 at both
-    ends) vanishes and the second is positive. This checks the Pontryagin derivation itself, not
-    only the algebra after it."""
-    tc, xk = 20.0, 9.0
-    ref = Reference(tc, xk, 0.0)
+    boundary values: the first variation along admissible directions eta vanishes (and the second,
+    int eta''^2 + eta'''^2 + eta''''^2, is positive, so it is a minimum). This checks the Pontryagin
+    derivation itself (Euler-Lagrange equation and boundary conditions), not only the algebra after it."""
+    ref = Reference(20.0, 9.0, 0.0)
     with mp.workdps(30):
         T = ref.tc
+        rule = _gauss_legendre(mp.mpf(0), T)
+        cache = {}
 
-        def eta(p):
-            # t^4 (T - t)^4 t^p and its derivatives 2..4, by mpmath's polynomial arithmetic
-            coeffs = mp.taylor(lambda t: t**4 * (T - t)**4 * t**p, 0, 8 + p)
-            poly = [coeffs[i] for i in range(len(coeffs))]
-            def deriv(t, k):
-                return mp.fsum(poly[i] * mp.ff(i, k) * t ** (i - k) for i in range(k, len(poly)))
-            return deriv
+        def x(t, k):
+            if (t, k) not in cache:
+                cache[(t, k)] = ref.x(t, k)
+            return cache[(t, k)]
 
-        for p in (0, 1, 3):
-            e = eta(p)
-            first = mp.quad(lambda t: sum(ref.x(t, k) * e(t, k) for k in (2, 3, 4)), mp.linspace(0, T, 9))
-            size = mp.quad(lambda t: sum(abs(ref.x(t, k) * e(t, k)) for k in (2, 3, 4)), mp.linspace(0, T, 9))
-            second = mp.quad(lambda t: sum(e(t, k) ** 2 for k in (2, 3, 4)), mp.linspace(0, T, 9))
-            assert abs(first) < mp.mpf(10) ** -20 * size
-            assert second > 0
+        # p >= 1: eta(t) = t^4 (T - t)^4 alone is symmetric about T/2 and its variation vanishes
+        # for ANY odd-symmetric path, which would prove nothing
+        for p in (1, 2, 3):
+            first, size = _variation(rule, x, _eta(T, p))
+            assert size > 0
+            assert abs(first) < mp.mpf(10) ** -20 * size, (p, first, size)
+
+        # the same measure on a rest-to-rest path that is NOT the optimum does not vanish, so the
+        # check can fail: the septic 35u^4 - 84u^5 + 70u^6 - 20u^7 meets the same boundary values
+        def septic(t, k):
+            c = {4: 35, 5: -84, 6: 70, 7: -20}
+            u = t / T
+            return ref.xk * mp.fsum(v * mp.ff(n, k) * u ** (n - k) for n, v in c.items() if n >= k) / T ** k
+
+        first, size = _variation(rule, septic, _eta(T, 1))
+        assert abs(first) > mp.mpf(10) ** -3 * size
 
 
 def test_angle_and_force_derivatives_match_numerical_differentiation():
