@@ -25,6 +25,11 @@ DBC_PATH = os.path.normpath(os.path.join(os.path.dirname(__file__), "..", "..", 
 E2E_SIGNALS = ("E2eCrc", "E2eCounter")
 
 
+def _round_half_away(x: float) -> int:
+    """C's round(): ties away from zero (Python's round() goes to even)."""
+    return int(math.copysign(math.floor(abs(x) + 0.5), x))
+
+
 @dataclass
 class Decoded:
     name: str | None
@@ -80,7 +85,7 @@ class Catalogue:
         raw = {}
         for s in m.signals:
             v = full[s.name]
-            raw[s.name] = int(round((v - s.offset) / s.scale)) if s.name not in E2E_SIGNALS else 0
+            raw[s.name] = _round_half_away((v - s.offset) / s.scale) if s.name not in E2E_SIGNALS else 0
         data = m.encode(raw, scaling=False, strict=True)
         if did is not None:
             data = self._senders.setdefault(name, Sender()).protect(did, data)

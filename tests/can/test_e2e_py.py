@@ -1,0 +1,68 @@
+"""Python E2E: published CRC values, the shared vector file, checker rules."""
+import os
+import sys
+
+import pytest
+
+from cranecan import e2e
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+
+
+def test_autosar_check_value():
+    # AUTOSAR SWS CRC Library: CRC-8 SAE J1850, check over "123456789".
+    assert e2e.crc8_sae_j1850(b"123456789") == 0x4B
+
+
+@pytest.mark.parametrize("data,crc", [
+    ("00000000", 0x59), ("F20183", 0x37), ("0FAA0055", 0x79), ("00FF5511", 0xB8),
+    ("332255AABBCCDDEEFF", 0xCB), ("926B55", 0x8C), ("FFFFFFFF", 0x74),
+])
+def test_autosar_example_table(data, crc):
+    assert e2e.crc8_sae_j1850(bytes.fromhex(data)) == crc
+
+
+def test_vector_file_is_current():
+    """The checked-in vectors are exactly what the Python implementation gives."""
+    sys.path.insert(0, os.path.join(HERE, "vectors"))
+    import make_vectors
+    with open(os.path.join(HERE, "vectors", "e2e_vectors.txt")) as f:
+        assert f.read() == make_vectors.render()
+
+
+def test_vectors_check_ok_and_any_byte_change_fails():
+    with open(os.path.join(HERE, "vectors", "e2e_vectors.txt")) as f:
+        lines = [ln.split() for ln in f if ln.startswith("e2e ")]
+    assert len(lines) >= 100
+    for _, did, counter, _, out in lines:
+        frame = bytes.fromhex(out)
+        assert frame[1] & 0x0F == int(counter)
+        assert e2e.Checker().check(int(did, 16), frame) == e2e.Status.OK
+        for i in range(8):
+            bad = bytearray(frame)
+            bad[i] ^= 0x01
+            assert e2e.Checker().check(int(did, 16), bytes(bad)) == e2e.Status.WRONG_CRC
+
+
+def test_checker_rules_match_the_c_contract():
+    s, c, did = e2e.Sender(), e2e.Checker(max_delta=2, max_no_new_data=2), 0x1202
+    f0 = s.protect(did, bytes(8))
+    assert c.check(did, f0) == e2e.Status.OK
+    assert c.check(did, f0) == e2e.Status.REPEATED
+    s.protect(did, bytes(8))                      # lost
+    assert c.check(did, s.protect(did, bytes(8))) == e2e.Status.OK and c.lost == 1
+    for _ in range(3):
+        s.protect(did, bytes(8))                  # three lost: delta 4 > 2
+    assert c.check(did, s.protect(did, bytes(8))) == e2e.Status.WRONG_SEQUENCE
+    assert c.check(did, s.protect(did, bytes(8))) == e2e.Status.OK
+    assert c.check(did, None) == e2e.Status.NO_NEW_DATA
+    assert c.check(did, None) == e2e.Status.NO_NEW_DATA
+    assert c.synced
+    assert c.check(did, None) == e2e.Status.NO_NEW_DATA
+    assert not c.synced                           # restart accepted next
+    s.counter = 11
+    assert c.check(did, s.protect(did, bytes(8))) == e2e.Status.OK
+    with pytest.raises(ValueError):
+        e2e.Checker(max_delta=0)
+    with pytest.raises(ValueError):
+        e2e.Sender().protect(did, b"\x00")
