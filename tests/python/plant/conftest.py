@@ -1,7 +1,6 @@
 """Shared helpers for the sim_plant tests."""
 from __future__ import annotations
 
-import dataclasses
 import sys
 from pathlib import Path
 
@@ -24,13 +23,6 @@ def ideal_params(machine: str, **kw):
     return p
 
 
-def with_limits(p, **lim):
-    """Raise drive limits (crane.ini's harbour jib/lever limits are below the static torques of
-    the default start pose, see the report); keeps every other crane value from crane.ini."""
-    p.crane = dataclasses.replace(p.crane, limits=dataclasses.replace(p.crane.limits, **lim))
-    return p
-
-
 @pytest.fixture
 def bridge():
     return ideal_params("bridge")
@@ -38,4 +30,4 @@ def bridge():
 
 @pytest.fixture
 def harbour():
-    return with_limits(ideal_params("harbour"), jib_torque=5e7, lever_torque=2e7)
+    return ideal_params("harbour")
