@@ -1,0 +1,86 @@
+/*
+ * bench_planner: cost of the two operations the runtime performs.
+ *
+ *   bench_planner solve N   N phase-entry solves (crane_trajectory_solve)
+ *   bench_planner tick N    N scan-cycle ticks for the bridge (crane_machine_eval =
+ *                           crane_trajectory_eval + crane_bridge_eval)
+ *
+ * Prints "<mode> N ns_per_op" (CLOCK_MONOTONIC). Each result goes into a volatile sink so the work
+ * cannot be optimised away; the inputs vary per iteration so no call can be hoisted. With N = 0 the
+ * program does everything except the loop: bench/bench_planner.py runs it under callgrind with N and
+ * with 0 and divides the difference by N (instructions per operation).
+ */
+#define _POSIX_C_SOURCE 200809L /* clock_gettime under -std=c11 */
+
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "craneopt/defaults.h"
+#include "craneopt/planner.h"
+
+static volatile double sink;
+
+static double now_ns(void)
+{
+    struct timespec ts;
+    (void)clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ((double)ts.tv_sec * 1e9) + (double)ts.tv_nsec;
+}
+
+int main(int argc, char **argv)
+{
+    if (argc != 3) {
+        (void)fprintf(stderr, "usage: bench_planner solve|tick N\n");
+        return 2;
+    }
+    char *end = NULL;
+    const long n = strtol(argv[2], &end, 10);
+    if ((end == argv[2]) || (*end != '\0') || (n < 0)) {
+        (void)fprintf(stderr, "bench_planner: N = '%s' is not a non-negative integer\n", argv[2]);
+        return 2;
+    }
+    crane_machine_t machine;
+    crane_limits_t limits;
+    crane_trajectory_request_t rq;
+    crane_trajectory_t tr;
+    if ((crane_default_machine(CRANE_MACHINE_BRIDGE, &machine, &limits, &rq) != CRANE_OK) ||
+        (crane_trajectory_solve(&rq, &tr, NULL) != CRANE_OK)) {
+        (void)fprintf(stderr, "bench_planner: default bridge example does not solve\n");
+        return 1;
+    }
+    double acc = 0.0;
+    double t0 = 0.0;
+    double t1 = 0.0;
+    if (strcmp(argv[1], "solve") == 0) {
+        t0 = now_ns();
+        for (long i = 0; i < n; i++) {
+            rq.tc = 20.0 + (1e-3 * (double)(i & 1023)); /* a different system every time */
+            if (crane_trajectory_solve(&rq, &tr, NULL) != CRANE_OK) {
+                return 1;
+            }
+            acc += tr.c1;
+        }
+        t1 = now_ns();
+    } else if (strcmp(argv[1], "tick") == 0) {
+        crane_setpoint_t sp;
+        const double dt = rq.tc / 4096.0;
+        t0 = now_ns();
+        for (long i = 0; i < n; i++) {
+            const double t = dt * (double)(i & 4095); /* sweeps the transfer, both halves */
+            if (crane_machine_eval(&machine, &tr, t, CRANE_SIDE_RIGHT, &sp, NULL) != CRANE_OK) {
+                return 1;
+            }
+            acc += sp.bridge.Fd;
+        }
+        t1 = now_ns();
+    } else {
+        (void)fprintf(stderr, "bench_planner: unknown mode '%s' (solve or tick)\n", argv[1]);
+        return 2;
+    }
+    sink = acc;
+    (void)printf("%s %ld %.3f\n", argv[1], n, (n > 0) ? ((t1 - t0) / (double)n) : 0.0);
+    return 0;
+}
