@@ -1,0 +1,63 @@
+#!/usr/bin/env bash
+# CAN test suite: what `make test` runs after the Release build.
+#   1. pytest on the host, everything that needs no bus (E2E vectors, DBC design
+#      checks, the C codec byte-for-byte against the Python/cantools codec);
+#   2. the integration tests on a real vcan0, in ONE pytest run: on the host if its
+#      kernel can create vcan, else inside the project's QEMU VM (tools/vcan-vm/;
+#      the first run downloads Debian's kernel and builds the guest by itself);
+#   3. the bounded libFuzzer run (tools/run_fuzz.sh, host, ~60 s).
+# Exit status: non-zero if any step failed. Env: CRANE_BUILD (default build/),
+# CRANE_VCAN=host|vm|auto, CRANE_FUZZ_SECONDS (default 60), CRANE_SKIP_FUZZ=1.
+set -uo pipefail
+ROOT=$(cd "$(dirname "$0")/.." && pwd)
+cd "$ROOT"
+PY=${CRANE_PY:-$ROOT/.venv/bin/python}
+BUILD=${CRANE_BUILD:-$ROOT/build}
+RESULTS=$BUILD/can-test-results
+export CRANE_BUILD=$BUILD
+failed=()
+
+say() { printf '\n== %s\n' "$*"; }
+
+[ -x "$BUILD/bin/crane-can-tool" ] || {
+  echo "run_can_tests: $BUILD/bin/crane-can-tool missing: build first (make build)" >&2; exit 1; }
+[ -x "$PY" ] || { echo "run_can_tests: $PY missing (make setup)" >&2; exit 1; }
+rm -rf "$RESULTS"; mkdir -p "$RESULTS"
+
+say "CAN host tests (no bus)"
+"$PY" -m pytest -q -p no:cacheprovider -m "not vcan" tests/can --junitxml="$RESULTS/host-junit.xml" ||
+  failed+=("host pytest")
+
+say "CAN integration tests on real vcan0"
+t0=$(date +%s)
+# Results are written into $RESULTS, the one read-write share of the VM. The
+# junit report is checked on the host as well as pytest's exit code, so a broken
+# exit-code relay can never turn a failure into a pass.
+CRANE_VCAN_VM_RW=$RESULTS CRANE_REQUIRE_VCAN=1 \
+  "$ROOT/tools/vcan-vm/with-vcan.sh" "$PY" -m pytest -q -p no:cacheprovider -m vcan tests/can \
+  --junitxml="$RESULTS/vcan-junit.xml"
+rc=$?
+"$PY" - "$RESULTS/vcan-junit.xml" <<'PYEOF' || { [ $rc = 0 ] && rc=1; }
+import sys, xml.etree.ElementTree as ET
+try:
+    root = ET.parse(sys.argv[1]).getroot()
+except (OSError, ET.ParseError) as e:
+    sys.exit(f"run_can_tests: no vcan test report ({e})")
+s = root if root.tag == "testsuite" else root.find("testsuite")
+n, f, e, sk = (int(s.get(k, 0)) for k in ("tests", "failures", "errors", "skipped"))
+print(f"vcan report: {n} tests, {f} failures, {e} errors, {sk} skipped")
+sys.exit(0 if n > 0 and f == 0 and e == 0 and sk == 0 else 1)
+PYEOF
+echo "vcan stage: $(( $(date +%s) - t0 )) s"
+[ $rc = 0 ] || failed+=("vcan pytest (rc $rc)")
+
+if [ "${CRANE_SKIP_FUZZ:-0}" != 1 ]; then
+  say "libFuzzer, bounded run"
+  bash "$ROOT/tools/run_fuzz.sh" || failed+=("fuzz")
+fi
+
+if [ ${#failed[@]} -gt 0 ]; then
+  echo "run_can_tests: FAILED: ${failed[*]}" >&2
+  exit 1
+fi
+echo "run_can_tests: all CAN suites passed"
