@@ -211,5 +211,15 @@ EOF
   summary+=("$t: $ntests ctest tests + cli_errors + inih/LCM smoke + 2 install consumers passed under qemu-user ($((SECONDS - start)) s)")
 done
 
+# The freestanding core: bare-metal Cortex-M7 image, link-map check, footprint and stack table.
+if command -v arm-none-eabi-gcc >/dev/null; then
+  bash tools/check_baremetal.sh "$ROOT/build-baremetal" > "$ROOT/build-baremetal.report.md.tmp" \
+    || { cat "$ROOT/build-baremetal.report.md.tmp"; rm -f "$ROOT/build-baremetal.report.md.tmp"; die "bare-metal check failed"; }
+  mv "$ROOT/build-baremetal.report.md.tmp" "$ROOT/build-baremetal/report.md"
+  summary+=("cortex-m7 (bare metal): image links, no heap/stdio/OS calls, stack bounded (build-baremetal/report.md)")
+else
+  say "arm-none-eabi-gcc not installed: bare-metal check skipped (apt-get install gcc-arm-none-eabi libnewlib-arm-none-eabi)"
+fi
+
 printf 'cross: %s\n' "${summary[@]}"
 echo "make test-cross: all cross suites passed"
