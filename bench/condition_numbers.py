@@ -112,7 +112,8 @@ def elimination_loss(tc):
     out = {}
     cref = np.array([float(c) for c in coef])
     for name, pivot in (("none", False), ("partial", True)):
-        x = gauss(m, b, pivot)
+        with np.errstate(all="ignore"):  # no pivoting overflows to inf/nan at large tc: that is the result
+            x = gauss(m, b, pivot)
         cerr = max(abs(mp.mpf(float(x[i])) - coef[i]) for i in range(8)) / max(abs(c) for c in coef)
         perr = max(abs(mp.fsum(mp.mpf(float(xi)) * mp.mpf(float(ri)) for xi, ri in zip(x, raw_row(float(t), 0))) - p)
                    for t, p in zip(ts, path))
@@ -124,6 +125,8 @@ def elimination_loss(tc):
 
 
 def digits(err):
+    if not math.isfinite(err):
+        return float("nan")  # the elimination overflowed: no correct digits
     return -math.log10(err) if err > 0 else float("inf")
 
 
@@ -138,7 +141,7 @@ def main():
     print()
     print("| tc [s] | elimination | coefficient rel. error | digits | path error max abs(x - x_ref)/xk | digits |")
     print("|---:|---|---:|---:|---:|---:|")
-    for tc in (20.0, 30.0):
+    for tc in (20.0, 30.0, 60.0, 120.0):
         res = elimination_loss(tc)
         for name in ("none", "partial"):
             cerr, perr, _ = res[name]
