@@ -7,6 +7,9 @@
 #include <string.h>
 #include <sys/socket.h>
 #include <sys/uio.h>
+/* MISRA 21.10 deviation: <time.h> only for struct timespec, the type in which the
+ * kernel delivers receive timestamps (SO_TIMESTAMPNS); no time functions used. */
+/* cppcheck-suppress misra-c2012-21.10 */
 #include <time.h>
 #include <unistd.h>
 
@@ -110,6 +113,9 @@ static int32_t sc_write(crane_can_port_t *port, const crane_can_frame_t *f, bool
     int32_t rc = CRANE_CAN_OK;
     if (n == (ssize_t)sizeof(kf)) {
         port->counters.tx_frames++;
+    /* MISRA 22.10 deviation: write(2) is a POSIX function that sets errno on failure
+     * (n < 0), which is exactly when errno is read; the rule's list covers only ISO C. */
+    /* cppcheck-suppress misra-c2012-22.10 */
     } else if ((n < 0) && ((errno == EAGAIN) || (errno == EWOULDBLOCK) || (errno == ENOBUFS))) {
         *again = true;
     } else {
@@ -165,10 +171,14 @@ static int32_t sc_receive(crane_can_port_t *port, crane_can_frame_t *frame, uint
         struct iovec iov = { &kf, sizeof(kf) };
         /* Control buffer aligned for struct cmsghdr, large enough for one
          * timespec and one uint32 drop counter. */
+        /* MISRA 19.2 deviation: the union is the POSIX-documented way to align a
+         * control-message buffer for struct cmsghdr (see cmsg(3)). */
+        /* cppcheck-suppress misra-c2012-19.2 */
         union {
             struct cmsghdr align;
             uint8_t buf[CMSG_SPACE(sizeof(struct timespec)) + CMSG_SPACE(sizeof(uint32_t))];
-        } ctrl; /* cppcheck-suppress misra-c2012-19.2 ; the POSIX-documented way to align a cmsg buffer */
+            /* cppcheck-suppress misra-c2012-19.2 */
+        } ctrl;
         struct msghdr mh;
         (void)memset(&mh, 0, sizeof(mh));
         mh.msg_iov = &iov;
@@ -177,6 +187,8 @@ static int32_t sc_receive(crane_can_port_t *port, crane_can_frame_t *frame, uint
         mh.msg_controllen = sizeof(ctrl.buf);
         const ssize_t n = recvmsg(port->fd, &mh, MSG_DONTWAIT);
         if (n < 0) {
+            /* MISRA 22.10 deviation: recvmsg(2) sets errno when it returns < 0. */
+            /* cppcheck-suppress misra-c2012-22.10 */
             return ((errno == EAGAIN) || (errno == EWOULDBLOCK)) ? CRANE_CAN_ERR_AGAIN : sys_error(port);
         }
         if (n != (ssize_t)sizeof(kf)) {
@@ -198,7 +210,7 @@ static int32_t sc_receive(crane_can_port_t *port, crane_can_frame_t *frame, uint
             }
         }
         if ((kf.can_id & CAN_ERR_FLAG) != 0U) {
-            uint8_t data[CRANE_CAN_MAX_DLC] = { 0U };
+            uint8_t data[CRANE_CAN_MAX_DLC] = { 0 };
             (void)memcpy(data, kf.data, sizeof(data));
             (void)crane_can_port_apply_error_frame(port, kf.can_id & CAN_ERR_MASK, data);
             continue;
@@ -228,6 +240,8 @@ static int32_t sc_poll(crane_can_port_t *port, int32_t timeout_ms, bool *readabl
     pfd.revents = 0;
     const int n = poll(&pfd, 1U, (timeout_ms < 0) ? -1 : (int)timeout_ms);
     if (n < 0) {
+        /* MISRA 22.10 deviation: poll(2) sets errno when it returns < 0. */
+        /* cppcheck-suppress misra-c2012-22.10 */
         if (errno == EINTR) {
             *readable = false;
             return CRANE_CAN_OK;

@@ -96,7 +96,7 @@ int32_t crane_encode_command(crane_tx_t *tx, const crane_command_t *v, crane_can
     m.brake_release = v->brake_release ? 1U : 0U;
     m.phase = v->phase;
     m.tick = v->tick;
-    uint8_t buf[CRANE_CAN_MAX_DLC] = { 0U };
+    uint8_t buf[CRANE_CAN_MAX_DLC] = { 0 };
     return tx_finish(tx, CRANE_MSG_COMMAND, crane_dbc_command_pack(buf, &m, sizeof(buf)), buf, out);
 }
 
@@ -113,7 +113,7 @@ int32_t crane_encode_trolley_setpoint(crane_tx_t *tx, const crane_trolley_setpoi
     struct crane_dbc_trolley_setpoint_t m;
     (void)crane_dbc_trolley_setpoint_init(&m);
     m.force = crane_dbc_trolley_setpoint_force_encode(v->force_n);
-    uint8_t buf[CRANE_CAN_MAX_DLC] = { 0U };
+    uint8_t buf[CRANE_CAN_MAX_DLC] = { 0 };
     return tx_finish(tx, CRANE_MSG_TROLLEY_SETPOINT, crane_dbc_trolley_setpoint_pack(buf, &m, sizeof(buf)),
                      buf, out);
 }
@@ -124,7 +124,7 @@ int32_t crane_encode_torque_setpoint(crane_tx_t *tx, crane_msg_t msg, const cran
     if ((tx == NULL) || (v == NULL) || (out == NULL)) {
         return CRANE_CAN_ERR_NULL;
     }
-    uint8_t buf[CRANE_CAN_MAX_DLC] = { 0U };
+    uint8_t buf[CRANE_CAN_MAX_DLC] = { 0 };
     int pack_rc;
     if (msg == CRANE_MSG_SLEW_SETPOINT) {
         if (!crane_dbc_slew_setpoint_torque_is_in_phys_range(v->torque_nm)) {
@@ -167,7 +167,7 @@ int32_t crane_encode_hoist_setpoint(crane_tx_t *tx, const crane_hoist_setpoint_t
     m.mode = v->mode;
     m.length = crane_dbc_hoist_setpoint_length_encode(v->length_m);
     m.speed = crane_dbc_hoist_setpoint_speed_encode(v->speed_mps);
-    uint8_t buf[CRANE_CAN_MAX_DLC] = { 0U };
+    uint8_t buf[CRANE_CAN_MAX_DLC] = { 0 };
     return tx_finish(tx, CRANE_MSG_HOIST_SETPOINT, crane_dbc_hoist_setpoint_pack(buf, &m, sizeof(buf)), buf,
                      out);
 }
@@ -178,7 +178,7 @@ int32_t crane_encode_axis_feedback(crane_tx_t *tx, crane_msg_t msg, const crane_
     if ((tx == NULL) || (v == NULL) || (out == NULL)) {
         return CRANE_CAN_ERR_NULL;
     }
-    uint8_t buf[CRANE_CAN_MAX_DLC] = { 0U };
+    uint8_t buf[CRANE_CAN_MAX_DLC] = { 0 };
     int pack_rc;
     switch (msg) {
     case CRANE_MSG_TROLLEY_FEEDBACK: {
@@ -259,7 +259,7 @@ int32_t crane_encode_rope_angle(crane_tx_t *tx, const crane_rope_angle_t *v, cra
     m.valid = v->valid ? 1U : 0U;
     m.angle_x = crane_dbc_rope_angle_angle_x_encode(v->angle_x_rad);
     m.angle_y = crane_dbc_rope_angle_angle_y_encode(v->angle_y_rad);
-    uint8_t buf[CRANE_CAN_MAX_DLC] = { 0U };
+    uint8_t buf[CRANE_CAN_MAX_DLC] = { 0 };
     return tx_finish(tx, CRANE_MSG_ROPE_ANGLE, crane_dbc_rope_angle_pack(buf, &m, sizeof(buf)), buf, out);
 }
 
@@ -271,7 +271,7 @@ int32_t crane_encode_drive_status(crane_tx_t *tx, crane_msg_t msg, const crane_d
     if ((tx == NULL) || (v == NULL) || (out == NULL)) {
         return CRANE_CAN_ERR_NULL;
     }
-    uint8_t buf[CRANE_CAN_MAX_DLC] = { 0U };
+    uint8_t buf[CRANE_CAN_MAX_DLC] = { 0 };
     int pack_rc;
     switch (msg) {
     case CRANE_MSG_TROLLEY_STATUS: {
@@ -327,7 +327,7 @@ int32_t crane_encode_sync(uint8_t counter, crane_can_frame_t *out)
     struct crane_dbc_sync_t m;
     (void)crane_dbc_sync_init(&m);
     m.sync_counter = counter;
-    uint8_t buf[CRANE_CAN_MAX_DLC] = { 0U };
+    uint8_t buf[CRANE_CAN_MAX_DLC] = { 0 };
     return tx_finish(NULL, CRANE_MSG_SYNC, crane_dbc_sync_pack(buf, &m, sizeof(buf)), buf, out);
 }
 
@@ -358,7 +358,7 @@ int32_t crane_encode_heartbeat(crane_msg_t msg, uint8_t nmt_state, crane_can_fra
     struct crane_dbc_heartbeat_ctrl_t m;
     (void)crane_dbc_heartbeat_ctrl_init(&m);
     m.nmt_state = nmt_state;
-    uint8_t buf[CRANE_CAN_MAX_DLC] = { 0U };
+    uint8_t buf[CRANE_CAN_MAX_DLC] = { 0 };
     return tx_finish(NULL, msg, crane_dbc_heartbeat_ctrl_pack(buf, &m, sizeof(buf)), buf, out);
 }
 
@@ -379,7 +379,7 @@ int32_t crane_encode_emcy(crane_msg_t msg, const crane_emcy_t *v, crane_can_fram
     m.error_register = v->error_register;
     m.crane_fault = v->crane_fault;
     m.detail = v->detail;
-    uint8_t buf[CRANE_CAN_MAX_DLC] = { 0U };
+    uint8_t buf[CRANE_CAN_MAX_DLC] = { 0 };
     return tx_finish(NULL, msg, crane_dbc_emcy_ctrl_pack(buf, &m, sizeof(buf)), buf, out);
 }
 

@@ -1,0 +1,12 @@
+#!/usr/bin/env bash
+# generate.sh OUTDIR [PYTHON]: the generated C of can/, outside CMake (static
+# checks, IDE indexing). Same commands as the build (can/CMakeLists.txt):
+#   OUTDIR/dbc/crane_dbc.[ch]            cantools generate_c_source --use-round
+#   OUTDIR/cranecan/catalogue_gen.h, OUTDIR/catalogue_gen.c   gen_catalogue.py
+set -euo pipefail
+HERE=$(cd "$(dirname "$0")" && pwd)
+OUT=${1:?usage: generate.sh OUTDIR [PYTHON]}
+PY=${2:-$HERE/../../.venv/bin/python}
+mkdir -p "$OUT/dbc"
+"$PY" -m cantools generate_c_source "$HERE/../crane.dbc" --database-name crane_dbc --use-round -o "$OUT/dbc" >/dev/null
+"$PY" "$HERE/gen_catalogue.py" "$HERE/../crane.dbc" "$OUT"
