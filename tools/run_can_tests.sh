@@ -5,7 +5,8 @@
 #   2. the integration tests on a real vcan0, in ONE pytest run: on the host if its
 #      kernel can create vcan, else inside the project's QEMU VM (tools/vcan-vm/;
 #      the first run downloads Debian's kernel and builds the guest by itself);
-#   3. the bounded libFuzzer run (tools/run_fuzz.sh, host, ~60 s).
+#   3. the VM harness's own self-test (two short boots; CRANE_VM_SELFTEST=0 skips);
+#   4. the bounded libFuzzer run (tools/run_fuzz.sh, host, ~60 s).
 # Exit status: non-zero if any step failed. Env: CRANE_BUILD (default build/),
 # CRANE_VCAN=host|vm|auto, CRANE_FUZZ_SECONDS (default 60), CRANE_SKIP_FUZZ=1.
 set -uo pipefail
@@ -50,6 +51,11 @@ sys.exit(0 if n > 0 and f == 0 and e == 0 and sk == 0 else 1)
 PYEOF
 echo "vcan stage: $(( $(date +%s) - t0 )) s"
 [ $rc = 0 ] || failed+=("vcan pytest (rc $rc)")
+
+if [ "${CRANE_VM_SELFTEST:-1}" = 1 ] && [ "${CRANE_VCAN:-auto}" != host ]; then
+  say "VM harness self-test"
+  bash "$ROOT/tools/vcan-vm/selftest.sh" || failed+=("vcan-vm selftest")
+fi
 
 if [ "${CRANE_SKIP_FUZZ:-0}" != 1 ]; then
   say "libFuzzer, bounded run"

@@ -29,7 +29,13 @@ fi
 
 # Which kernel: the one the metapackage currently points at. Fall back to a cached
 # .deb when the apt lists are missing (offline rebuild of a changed init script).
-KPKG=$(apt-cache depends linux-image-amd64 2>/dev/null | awk '/Depends: linux-image-[0-9]/{print $2; exit}')
+resolve() { apt-cache depends linux-image-amd64 2>/dev/null | awk '/Depends: linux-image-[0-9]/{print $2; exit}'; }
+KPKG=$(resolve)
+if [ -z "$KPKG" ] && [ "$(id -u)" = 0 ] && ! ls "$OUT"/linux-image-*_amd64.deb >/dev/null 2>&1; then
+  log "apt lists do not know linux-image-amd64: apt-get update"
+  apt-get update -qq >&2 || true
+  KPKG=$(resolve)
+fi
 if [ -z "$KPKG" ]; then
   deb=$(ls "$OUT"/linux-image-*_amd64.deb 2>/dev/null | tail -n1 || true)
   [ -n "$deb" ] || { log "cannot resolve linux-image-amd64 (run apt-get update)"; exit 1; }
