@@ -1,0 +1,76 @@
+/*
+ * craneruntime/canmap.h - the runtime's CAN mapping: which frames it sends and expects, over the
+ * can/ layer's port (SocketCAN in deployment, the memory double in the unit tests).
+ *
+ * Per cycle, in scan order:
+ *   crane_canmap_drain()           receive and decode whatever has arrived (non-blocking)
+ *   crane_canmap_feedback_complete() lock-step: has this cycle's feedback set arrived?
+ *   crane_canmap_take_inputs()     hand the cycle's inputs to the program, start the next cycle
+ *   crane_canmap_write()           Command, setpoints, heartbeat (when due), then SYNC
+ * Sent: Command 0x181, TrolleySetpoint 0x202 (bridge) or Slew 0x203 + Luff 0x204 (harbour),
+ * HoistSetpoint 0x205, HeartbeatCtrl 0x701 every heartbeat_cycles, Sync 0x080 last (CANopen:
+ * synchronous RPDOs before the SYNC that applies them).
+ * Expected: the machine's axis feedback, RopeAngle (each once per SYNC: the "feedback set"),
+ * *Status, Emcy*, Heartbeat* of the machine's nodes. A frame failing E2E or range counts as missing.
+ */
+#ifndef CRANERUNTIME_CANMAP_H
+#define CRANERUNTIME_CANMAP_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "cranecan/can_port.h"
+#include "cranecan/codec.h"
+#include "craneruntime/program.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct {
+    uint64_t rx_frames;      /**< frames received and accepted */
+    uint64_t rx_rejected;    /**< frames rejected by the codec (any reason) */
+    uint64_t e2e_errors;     /**< of which E2E failures (CRC, repeated, sequence) */
+    uint64_t rx_ignored;     /**< valid frames the runtime does not use */
+    uint64_t tx_frames;
+    uint64_t tx_errors;      /**< sends / encodes refused */
+    uint64_t missing;        /**< required feedback frames missing at take_inputs */
+} crane_canmap_counters_t;
+
+typedef struct {
+    crane_can_port_t *port;
+    crane_machine_kind_t kind;
+    crane_tx_t tx;
+    crane_rx_t rx;
+    uint8_t sync_counter;          /**< 1..240 */
+    uint32_t heartbeat_cycles;
+    uint64_t cycle;
+    crane_program_inputs_t pending;
+    uint32_t arrived;              /**< feedback frames of this cycle, bit per axis (valid or not) */
+    crane_canmap_counters_t counters;
+} crane_canmap_t;
+
+/** The receive filters for the machine (for crane_can_port_open / _open_memory). */
+int32_t crane_canmap_filters(crane_machine_kind_t kind, crane_can_filter_t *filters, uint32_t capacity,
+                             uint32_t *count);
+
+int32_t crane_canmap_init(crane_canmap_t *map, crane_can_port_t *port, crane_machine_kind_t kind,
+                          uint32_t heartbeat_cycles);
+
+/** Receives every frame available now. Returns CRANE_RT_OK or CRANE_RT_E_IO (port error). */
+int32_t crane_canmap_drain(crane_canmap_t *map);
+
+/** True when every required feedback frame of the current cycle has arrived (valid or not). */
+bool crane_canmap_feedback_complete(const crane_canmap_t *map);
+
+/** Moves the cycle's inputs out (the operator command is left to the caller) and resets them. */
+int32_t crane_canmap_take_inputs(crane_canmap_t *map, crane_program_inputs_t *inputs);
+
+/** Encodes and sends the cycle's frames. A refused frame is counted; the SYNC is always tried. */
+int32_t crane_canmap_write(crane_canmap_t *map, const crane_program_outputs_t *out);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* CRANERUNTIME_CANMAP_H */

@@ -1,0 +1,69 @@
+/*
+ * craneruntime/config.h - the runtime's configuration: config/runtime.ini plus the one crane
+ * description it names (config/crane.ini), parsed with inih, validated strictly here.
+ *
+ * Strict: unknown sections and keys, duplicate keys, a value that is not a number, a unit that is
+ * not the key's, a value outside its range and cross-field inconsistencies are errors. Every error
+ * names the file, the line, the key and the allowed range (docs/RUNTIME.md lists every key).
+ * Numbers may carry their unit after a space ("0.010 s", "10 ms", "60000 N"); without one the
+ * key's SI unit is meant.
+ */
+#ifndef CRANERUNTIME_CONFIG_H
+#define CRANERUNTIME_CONFIG_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "craneruntime/program.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define CRANE_CFG_PATH_MAX 256U
+#define CRANE_CFG_NAME_MAX 64U
+#define CRANE_CFG_ERRORS_MAX 16U
+#define CRANE_CFG_ERROR_LEN 320U
+
+typedef enum {
+    CRANE_TIMEBASE_REALTIME = 0, /**< clock_nanosleep on an accumulated deadline */
+    CRANE_TIMEBASE_LOCKSTEP = 1  /**< each cycle completes when its feedback set has arrived */
+} crane_timebase_t;
+
+typedef struct {
+    crane_program_config_t program;
+    crane_timebase_t timebase;
+    double lockstep_timeout;          /**< [s] wait for one cycle's feedback set */
+    int32_t rt_priority;              /**< SCHED_FIFO priority 1..99, 0 = do not ask */
+    uint32_t overrun_fault_cycles;    /**< N consecutive overruns -> FAULT */
+    uint32_t heartbeat_cycles;        /**< our heartbeat period in cycles */
+    char can_interface[16];
+    uint32_t node_id[CRANE_AXIS_COUNT + 1U]; /**< [0..4] axes, [5] controller */
+    char lcm_url[CRANE_CFG_PATH_MAX]; /**< "" = $LCM_DEFAULT_URL, then LCM's default */
+    char telemetry_channel[CRANE_CFG_NAME_MAX];
+    char events_channel[CRANE_CFG_NAME_MAX];
+    char command_channel[CRANE_CFG_NAME_MAX];
+    char crane_file[CRANE_CFG_PATH_MAX];
+} crane_runtime_config_t;
+
+typedef struct {
+    uint32_t count;                   /**< errors found (may exceed the stored ones) */
+    char text[CRANE_CFG_ERRORS_MAX][CRANE_CFG_ERROR_LEN];
+} crane_config_errors_t;
+
+/**
+ * Loads runtime.ini (and the crane file named by [machine] crane, relative to runtime.ini's
+ * directory). Returns CRANE_RT_OK or CRANE_RT_E_CONFIG with every error in *errors.
+ */
+crane_rt_status_t crane_config_load(const char *path, crane_runtime_config_t *cfg,
+                                    crane_config_errors_t *errors);
+
+/** Same from strings (unit tests): runtime text, crane text; names are used in messages. */
+crane_rt_status_t crane_config_load_strings(const char *runtime_text, const char *crane_text,
+                                            crane_runtime_config_t *cfg, crane_config_errors_t *errors);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* CRANERUNTIME_CONFIG_H */

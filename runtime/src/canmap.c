@@ -1,0 +1,315 @@
+/*
+ * CAN mapping of the runtime (see craneruntime/canmap.h).
+ */
+#include <stddef.h>
+#include <string.h>
+
+#include "craneruntime/canmap.h"
+#include "craneruntime/wire_limits.h"
+
+#define NMT_OPERATIONAL ((uint8_t)5U)
+#define SYNC_COUNTER_MAX ((uint8_t)240U)
+
+/* The restated wire enumerations must equal the codec's. */
+_Static_assert(CRANE_MODE_AUTOMATIC == 2U, "Command.Mode");
+_Static_assert(CRANE_HOIST_SPEED == 2U, "HoistSetpoint.Mode");
+
+static uint32_t required_mask(crane_machine_kind_t kind)
+{
+    uint32_t m = 0U;
+    uint32_t a;
+    for (a = 0U; a < (uint32_t)CRANE_AXIS_COUNT; a++) {
+        if (crane_program_axis_required(kind, (crane_axis_t)a)) {
+            m |= (1U << a);
+        }
+    }
+    return m;
+}
+
+int32_t crane_canmap_filters(crane_machine_kind_t kind, crane_can_filter_t *filters, uint32_t capacity,
+                             uint32_t *count)
+{
+    int32_t st = CRANE_RT_OK;
+    (void)kind;
+    if ((filters == NULL) || (count == NULL)) {
+        st = CRANE_RT_E_NULL;
+    } else if (capacity < 4U) {
+        st = CRANE_RT_E_CONFIG;
+    } else {
+        /* EMCY 0x081..0x087, TPDO1 0x181..0x187 (Command 0x181 is ours; filtered by decode),
+         * TPDO2 0x281..0x287, heartbeats 0x700..0x77F: match the function code, any node. */
+        filters[0].id = 0x080U;
+        filters[0].mask = 0x7F8U;
+        filters[1].id = 0x180U;
+        filters[1].mask = 0x7F8U;
+        filters[2].id = 0x280U;
+        filters[2].mask = 0x7F8U;
+        filters[3].id = 0x700U;
+        filters[3].mask = 0x7F8U;
+        *count = 4U;
+    }
+    return st;
+}
+
+int32_t crane_canmap_init(crane_canmap_t *map, crane_can_port_t *port, crane_machine_kind_t kind,
+                          uint32_t heartbeat_cycles)
+{
+    int32_t st = CRANE_RT_OK;
+    if ((map == NULL) || (port == NULL)) {
+        st = CRANE_RT_E_NULL;
+    } else if ((heartbeat_cycles < 1U) || ((kind != CRANE_MACHINE_BRIDGE) && (kind != CRANE_MACHINE_HARBOUR))) {
+        st = CRANE_RT_E_CONFIG;
+    } else {
+        (void)memset(map, 0, sizeof(*map));
+        map->port = port;
+        map->kind = kind;
+        map->heartbeat_cycles = heartbeat_cycles;
+        map->sync_counter = 1U;
+        if ((crane_tx_init(&map->tx) != CRANE_CAN_OK) || (crane_rx_init(&map->rx, NULL) != CRANE_CAN_OK)) {
+            st = CRANE_RT_E_IO;
+        }
+    }
+    return st;
+}
+
+static int32_t axis_of_msg(crane_msg_t msg)
+{
+    int32_t a = -1;
+    switch (msg) {
+    case CRANE_MSG_TROLLEY_FEEDBACK:
+    case CRANE_MSG_TROLLEY_STATUS:
+    case CRANE_MSG_EMCY_TROLLEY:
+    case CRANE_MSG_HEARTBEAT_TROLLEY:
+        a = (int32_t)CRANE_AXIS_TROLLEY;
+        break;
+    case CRANE_MSG_SLEW_FEEDBACK:
+    case CRANE_MSG_SLEW_STATUS:
+    case CRANE_MSG_EMCY_SLEW:
+    case CRANE_MSG_HEARTBEAT_SLEW:
+        a = (int32_t)CRANE_AXIS_SLEW;
+        break;
+    case CRANE_MSG_LUFF_FEEDBACK:
+    case CRANE_MSG_LUFF_STATUS:
+    case CRANE_MSG_EMCY_LUFF:
+    case CRANE_MSG_HEARTBEAT_LUFF:
+        a = (int32_t)CRANE_AXIS_LUFF;
+        break;
+    case CRANE_MSG_HOIST_FEEDBACK:
+    case CRANE_MSG_HOIST_STATUS:
+    case CRANE_MSG_EMCY_HOIST:
+    case CRANE_MSG_HEARTBEAT_HOIST:
+        a = (int32_t)CRANE_AXIS_HOIST;
+        break;
+    case CRANE_MSG_ROPE_ANGLE:
+    case CRANE_MSG_EMCY_ROPE_SENS:
+    case CRANE_MSG_HEARTBEAT_ROPE_SENS:
+        a = (int32_t)CRANE_AXIS_ROPESENS;
+        break;
+    default:
+        a = -1;
+        break;
+    }
+    return a;
+}
+
+/* Which feedback frames have arrived this cycle (valid or not). */
+static void mark_arrived(crane_canmap_t *map, crane_msg_t msg)
+{
+    const int32_t a = axis_of_msg(msg);
+    if ((a >= 0) && ((msg == CRANE_MSG_TROLLEY_FEEDBACK) || (msg == CRANE_MSG_SLEW_FEEDBACK) ||
+                     (msg == CRANE_MSG_LUFF_FEEDBACK) || (msg == CRANE_MSG_HOIST_FEEDBACK) ||
+                     (msg == CRANE_MSG_ROPE_ANGLE))) {
+        map->arrived |= (1U << (uint32_t)a);
+    }
+}
+
+static void accept(crane_canmap_t *map, const crane_decoded_t *d)
+{
+    const int32_t a = axis_of_msg(d->msg);
+    crane_program_inputs_t *in = &map->pending;
+    if (a < 0) {
+        map->counters.rx_ignored++;
+    } else if (!crane_program_axis_required(map->kind, (crane_axis_t)a)) {
+        map->counters.rx_ignored++;
+    } else {
+        switch (d->msg) {
+        case CRANE_MSG_TROLLEY_FEEDBACK:
+        case CRANE_MSG_SLEW_FEEDBACK:
+        case CRANE_MSG_LUFF_FEEDBACK:
+        case CRANE_MSG_HOIST_FEEDBACK:
+            in->axis[a].valid = true;
+            in->axis[a].position = d->axis_feedback.position;
+            in->axis[a].velocity = d->axis_feedback.velocity;
+            break;
+        case CRANE_MSG_ROPE_ANGLE:
+            in->axis[a].valid = true;
+            in->axis[a].position = d->rope_angle.angle_x_rad;
+            in->axis[a].velocity = 0.0;
+            in->rope_angle_valid = d->rope_angle.valid;
+            break;
+        case CRANE_MSG_TROLLEY_STATUS:
+        case CRANE_MSG_SLEW_STATUS:
+        case CRANE_MSG_LUFF_STATUS:
+        case CRANE_MSG_HOIST_STATUS:
+            in->node[a].received = true;
+            in->node[a].status_word = d->drive_status.status_word;
+            in->node[a].error_code = d->drive_status.error_code;
+            break;
+        case CRANE_MSG_EMCY_TROLLEY:
+        case CRANE_MSG_EMCY_SLEW:
+        case CRANE_MSG_EMCY_LUFF:
+        case CRANE_MSG_EMCY_HOIST:
+        case CRANE_MSG_EMCY_ROPE_SENS:
+            if (d->emcy.error_code != 0U) {
+                in->node[a].emcy = true;
+            }
+            break;
+        default:
+            /* heartbeats */
+            in->node[a].heartbeat = true;
+            in->node[a].nmt_state = d->nmt_state;
+            break;
+        }
+    }
+}
+
+int32_t crane_canmap_drain(crane_canmap_t *map)
+{
+    int32_t st = CRANE_RT_OK;
+    if (map == NULL) {
+        st = CRANE_RT_E_NULL;
+    } else {
+        bool more = true;
+        uint32_t budget = 256U;
+        while (more && (budget > 0U)) {
+            crane_can_frame_t f;
+            crane_decoded_t d;
+            const int32_t rc = crane_can_port_receive(map->port, &f, NULL);
+            budget--;
+            if (rc == CRANE_CAN_ERR_AGAIN) {
+                more = false;
+            } else if (rc != CRANE_CAN_OK) {
+                st = CRANE_RT_E_IO;
+                more = false;
+            } else {
+                const int32_t dc = crane_decode_any(&map->rx, &f, &d);
+                crane_msg_t msg = CRANE_MSG_COUNT;
+                if (crane_catalogue_find(f.id, &msg) == CRANE_CAN_OK) {
+                    mark_arrived(map, msg);
+                }
+                if (dc == CRANE_CAN_OK) {
+                    map->counters.rx_frames++;
+                    accept(map, &d);
+                } else {
+                    map->counters.rx_rejected++;
+                    if ((dc == CRANE_CAN_ERR_E2E_CRC) || (dc == CRANE_CAN_ERR_E2E_REPEATED) ||
+                        (dc == CRANE_CAN_ERR_E2E_SEQUENCE)) {
+                        map->counters.e2e_errors++;
+                    }
+                }
+            }
+        }
+    }
+    return st;
+}
+
+bool crane_canmap_feedback_complete(const crane_canmap_t *map)
+{
+    bool done = false;
+    if (map != NULL) {
+        const uint32_t req = required_mask(map->kind);
+        done = ((map->arrived & req) == req);
+    }
+    return done;
+}
+
+static crane_msg_t feedback_msg(crane_axis_t a)
+{
+    static const crane_msg_t MSGS[CRANE_AXIS_COUNT] = {
+        CRANE_MSG_TROLLEY_FEEDBACK, CRANE_MSG_SLEW_FEEDBACK, CRANE_MSG_LUFF_FEEDBACK,
+        CRANE_MSG_HOIST_FEEDBACK, CRANE_MSG_ROPE_ANGLE};
+    return MSGS[a];
+}
+
+int32_t crane_canmap_take_inputs(crane_canmap_t *map, crane_program_inputs_t *inputs)
+{
+    int32_t st = CRANE_RT_OK;
+    if ((map == NULL) || (inputs == NULL)) {
+        st = CRANE_RT_E_NULL;
+    } else {
+        uint32_t a;
+        crane_can_state_t cs = CRANE_CAN_STATE_ERROR_ACTIVE;
+        for (a = 0U; a < (uint32_t)CRANE_AXIS_COUNT; a++) {
+            if (crane_program_axis_required(map->kind, (crane_axis_t)a) && !map->pending.axis[a].valid) {
+                map->counters.missing++;
+                if ((map->arrived & (1U << a)) == 0U) {
+                    /* E2E bookkeeping of a cycle without a frame (cranecan/codec.h) */
+                    (void)crane_rx_no_new_data(&map->rx, feedback_msg((crane_axis_t)a));
+                }
+            }
+        }
+        if (crane_can_port_state(map->port, &cs) == CRANE_CAN_OK) {
+            map->pending.bus_off = (cs == CRANE_CAN_STATE_BUS_OFF);
+        }
+        *inputs = map->pending;
+        (void)memset(&map->pending, 0, sizeof(map->pending));
+        map->arrived = 0U;
+    }
+    return st;
+}
+
+static void send(crane_canmap_t *map, int32_t enc, const crane_can_frame_t *f)
+{
+    if (enc != CRANE_CAN_OK) {
+        map->counters.tx_errors++;
+    } else if (crane_can_port_send(map->port, f) != CRANE_CAN_OK) {
+        map->counters.tx_errors++;
+    } else {
+        map->counters.tx_frames++;
+    }
+}
+
+int32_t crane_canmap_write(crane_canmap_t *map, const crane_program_outputs_t *out)
+{
+    int32_t st = CRANE_RT_OK;
+    if ((map == NULL) || (out == NULL)) {
+        st = CRANE_RT_E_NULL;
+    } else {
+        crane_can_frame_t f;
+        crane_command_t cmd;
+        crane_hoist_setpoint_t hs;
+        const uint64_t tx_errors = map->counters.tx_errors;
+        cmd.mode = out->mode;
+        cmd.enable = out->enable;
+        cmd.fault_reset = out->fault_reset;
+        cmd.brake_release = out->brake_release;
+        cmd.phase = out->phase;
+        cmd.tick = out->tick;
+        send(map, crane_encode_command(&map->tx, &cmd, &f), &f);
+        if (map->kind == CRANE_MACHINE_BRIDGE) {
+            crane_trolley_setpoint_t ts;
+            ts.force_n = out->trolley_force;
+            send(map, crane_encode_trolley_setpoint(&map->tx, &ts, &f), &f);
+        } else {
+            crane_torque_setpoint_t ms;
+            ms.torque_nm = out->slew_torque;
+            send(map, crane_encode_torque_setpoint(&map->tx, CRANE_MSG_SLEW_SETPOINT, &ms, &f), &f);
+            ms.torque_nm = out->luff_torque;
+            send(map, crane_encode_torque_setpoint(&map->tx, CRANE_MSG_LUFF_SETPOINT, &ms, &f), &f);
+        }
+        hs.mode = out->hoist_mode;
+        hs.length_m = out->hoist_length;
+        hs.speed_mps = out->hoist_speed;
+        send(map, crane_encode_hoist_setpoint(&map->tx, &hs, &f), &f);
+        if ((map->cycle % (uint64_t)map->heartbeat_cycles) == 0U) {
+            send(map, crane_encode_heartbeat(CRANE_MSG_HEARTBEAT_CTRL, NMT_OPERATIONAL, &f), &f);
+        }
+        send(map, crane_encode_sync(map->sync_counter, &f), &f);
+        map->sync_counter = (map->sync_counter >= SYNC_COUNTER_MAX) ? 1U : (uint8_t)(map->sync_counter + 1U);
+        map->cycle++;
+        if (map->counters.tx_errors != tx_errors) {
+            st = CRANE_RT_E_IO;
+        }
+    }
+    return st;
+}

@@ -1,0 +1,522 @@
+/*
+ * The cyclic executive (craneruntime/executive.h).
+ *
+ * Real time: wake-up by clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME) on an accumulated
+ * deadline (deadline += period, never "now + period", so errors do not accumulate). A cycle that
+ * ends after the next deadline is an overrun: counted, the missed deadlines are skipped (no
+ * back-to-back catch-up cycles), and N consecutive overruns fault the program.
+ * Lock-step: after writing SYNC k the executive waits (poll, lockstep_timeout) until the
+ * feedback set of cycle k has arrived; a timeout is counted and the cycle's missing frames go to
+ * the program's safety reaction. The program's time is cycle * period in both time bases.
+ */
+#include <errno.h>
+#include <fcntl.h>
+#include <math.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/mman.h>
+#include <sched.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "cranecan/can_port_mem.h"
+#include "craneruntime/executive.h"
+
+#define NS_PER_S 1000000000LL
+
+static volatile sig_atomic_t g_signals = 0;
+
+/* The executive's state lives in static storage: no heap after initialisation. */
+static crane_exec_stats_t g_stats;
+static crane_program_t g_program;
+static crane_can_port_t g_port;
+static crane_canmap_t g_map;
+static crane_telemetry_t g_tel;
+static crane_script_entry_t g_script[CRANE_EXEC_SCRIPT_MAX];
+static uint32_t g_script_len;
+
+static void on_signal(int sig)
+{
+    (void)sig;
+    g_signals++;
+}
+
+static int64_t now_ns(void)
+{
+    struct timespec ts;
+    (void)clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ((int64_t)ts.tv_sec * NS_PER_S) + (int64_t)ts.tv_nsec;
+}
+
+static void sleep_until(int64_t t)
+{
+    struct timespec ts;
+    int rc;
+    ts.tv_sec = (time_t)(t / NS_PER_S);
+    ts.tv_nsec = (long)(t % NS_PER_S);
+    do {
+        rc = clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, NULL);
+    } while ((rc == EINTR) && (g_signals == 0));
+}
+
+bool crane_exec_parse_command(const char *line, crane_operator_cmd_t *cmd)
+{
+    bool ok = false;
+    if ((line != NULL) && (cmd != NULL)) {
+        char word[16];
+        double x0 = 0.0;
+        double z0 = 0.0;
+        int idx = 0;
+        (void)memset(cmd, 0, sizeof(*cmd));
+        if (sscanf(line, "%15s", word) == 1) {
+            if ((strcmp(word, "start") == 0) && (sscanf(line, "%15s %lf %lf %d", word, &x0, &z0, &idx) == 4) &&
+                (idx >= 0)) {
+                cmd->kind = CRANE_CMD_START;
+                cmd->x0 = x0;
+                cmd->z0 = z0;
+                cmd->end_point = (uint32_t)idx;
+                ok = true;
+            } else if (strcmp(word, "reset") == 0) {
+                cmd->kind = CRANE_CMD_RESET;
+                ok = true;
+            } else if (strcmp(word, "stop") == 0) {
+                cmd->kind = CRANE_CMD_STOP;
+                ok = true;
+            } else {
+                ok = false;
+            }
+        }
+    }
+    return ok;
+}
+
+static bool load_script(const char *path)
+{
+    bool ok = true;
+    FILE *f = fopen(path, "r");
+    g_script_len = 0U;
+    if (f == NULL) {
+        (void)fprintf(stderr, "crane-runtime: %s: cannot open\n", path);
+        ok = false;
+    } else {
+        char line[256];
+        int32_t lineno = 0;
+        while (ok && (fgets(line, (int)sizeof(line), f) != NULL)) {
+            char *rest = NULL;
+            unsigned long long cyc;
+            lineno++;
+            if ((line[0] == '#') || (line[0] == '\n')) {
+                continue; /* cppcheck-suppress misra-c2012-15.5 ; comment lines of the script */
+            }
+            cyc = strtoull(line, &rest, 10);
+            if ((rest == line) || (g_script_len >= CRANE_EXEC_SCRIPT_MAX) ||
+                !crane_exec_parse_command(rest, &g_script[g_script_len].cmd)) {
+                (void)fprintf(stderr, "crane-runtime: %s:%d: expected 'CYCLE start X0 Z0 IDX|reset|stop' "
+                                      "(at most %u lines)\n", path, (int)lineno, (unsigned)CRANE_EXEC_SCRIPT_MAX);
+                ok = false;
+            } else {
+                g_script[g_script_len].cycle = (uint64_t)cyc;
+                g_script_len++;
+            }
+        }
+        (void)fclose(f);
+    }
+    return ok;
+}
+
+/* Non-blocking line reader on stdin. */
+static bool stdin_command(crane_operator_cmd_t *cmd)
+{
+    static char buf[256];
+    static size_t len = 0U;
+    bool got = false;
+    char c;
+    ssize_t n = read(STDIN_FILENO, &c, 1U);
+    while ((n == 1) && !got) {
+        if (c == '\n') {
+            buf[len] = '\0';
+            got = crane_exec_parse_command(buf, cmd);
+            if (!got) {
+                (void)fprintf(stderr, "crane-runtime: stdin: ignored '%s' (start X0 Z0 IDX | reset | stop)\n", buf);
+            }
+            len = 0U;
+        } else if (len < (sizeof(buf) - 1U)) {
+            buf[len] = c;
+            len++;
+        } else {
+            len = 0U;
+        }
+        if (!got) {
+            n = read(STDIN_FILENO, &c, 1U);
+        }
+    }
+    return got;
+}
+
+static void rt_setup(int32_t priority, bool quiet)
+{
+    bool warned = false;
+    if (priority > 0) {
+        struct sched_param sp;
+        (void)memset(&sp, 0, sizeof(sp));
+        sp.sched_priority = priority;
+        if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0) {
+            (void)fprintf(stderr, "crane-runtime: warning: SCHED_FIFO %d not permitted (%s); running with "
+                                  "the default scheduler, mlockall not attempted\n", (int)priority, strerror(errno));
+            warned = true;
+        }
+    }
+    if (!warned && (priority > 0) && (mlockall(MCL_CURRENT | MCL_FUTURE) != 0)) {
+        (void)fprintf(stderr, "crane-runtime: warning: mlockall not permitted (%s)\n", strerror(errno));
+    }
+    if (!quiet && !warned && (priority > 0)) {
+        (void)fprintf(stderr, "crane-runtime: SCHED_FIFO priority %d, memory locked\n", (int)priority);
+    }
+}
+
+double crane_exec_percentile(const crane_exec_stats_t *st, double q)
+{
+    double v = 0.0;
+    if ((st != NULL) && (st->cycles > 0U)) {
+        uint64_t total = 0U;
+        uint64_t acc = 0U;
+        uint32_t i;
+        uint64_t target;
+        for (i = 0U; i < CRANE_EXEC_HIST_BINS; i++) {
+            total += st->hist[i];
+        }
+        target = (uint64_t)ceil(q * (double)total);
+        if (target < 1U) {
+            target = 1U;
+        }
+        for (i = 0U; (i < CRANE_EXEC_HIST_BINS) && (acc < target); i++) {
+            acc += st->hist[i];
+            v = (double)i;
+        }
+    }
+    return v;
+}
+
+/* In-process echo peer of the memory port (host benchmark): answers every SYNC with the machine's
+ * feedback set at rest, statuses, and heartbeats, so the scan cycle does its full work. */
+static crane_tx_t g_peer_tx;
+
+static void memory_peer(crane_machine_kind_t kind, uint64_t cycle)
+{
+    crane_can_frame_t f;
+    crane_axis_feedback_t fb;
+    crane_drive_status_t ds;
+    crane_rope_angle_t ra;
+    uint32_t a;
+    static const crane_msg_t FB[4] = {CRANE_MSG_TROLLEY_FEEDBACK, CRANE_MSG_SLEW_FEEDBACK, CRANE_MSG_LUFF_FEEDBACK,
+                                      CRANE_MSG_HOIST_FEEDBACK};
+    static const crane_msg_t STS[4] = {CRANE_MSG_TROLLEY_STATUS, CRANE_MSG_SLEW_STATUS, CRANE_MSG_LUFF_STATUS,
+                                       CRANE_MSG_HOIST_STATUS};
+    static const crane_msg_t HB[5] = {CRANE_MSG_HEARTBEAT_TROLLEY, CRANE_MSG_HEARTBEAT_SLEW, CRANE_MSG_HEARTBEAT_LUFF,
+                                      CRANE_MSG_HEARTBEAT_HOIST, CRANE_MSG_HEARTBEAT_ROPE_SENS};
+    static const double POS[4] = {0.0, 0.8, 1.25, 17.0};
+    while (crane_can_port_mem_take_tx(&g_port, &f) == CRANE_CAN_OK) {
+        /* the drives would apply these */
+    }
+    for (a = 0U; a < 4U; a++) {
+        if (crane_program_axis_required(kind, (crane_axis_t)a)) {
+            fb.position = POS[a];
+            fb.velocity = 0.0;
+            if (crane_encode_axis_feedback(&g_peer_tx, FB[a], &fb, &f) == CRANE_CAN_OK) {
+                (void)crane_can_port_mem_inject(&g_port, &f, 0U);
+            }
+            ds.status_word = 0x0237U;
+            ds.mode_display = 10;
+            ds.error_code = 0U;
+            if (crane_encode_drive_status(&g_peer_tx, STS[a], &ds, &f) == CRANE_CAN_OK) {
+                (void)crane_can_port_mem_inject(&g_port, &f, 0U);
+            }
+        }
+    }
+    ra.valid = true;
+    ra.angle_x_rad = 0.0;
+    ra.angle_y_rad = 0.0;
+    if (crane_encode_rope_angle(&g_peer_tx, &ra, &f) == CRANE_CAN_OK) {
+        (void)crane_can_port_mem_inject(&g_port, &f, 0U);
+    }
+    if ((cycle % 10U) == 0U) {
+        for (a = 0U; a < 5U; a++) {
+            if (crane_program_axis_required(kind, (crane_axis_t)a) &&
+                (crane_encode_heartbeat(HB[a], 5U, &f) == CRANE_CAN_OK)) {
+                (void)crane_can_port_mem_inject(&g_port, &f, 0U);
+            }
+        }
+    }
+}
+
+static void write_stats(const char *path, const crane_runtime_config_t *cfg, double period)
+{
+    FILE *f = fopen(path, "w");
+    if (f == NULL) {
+        (void)fprintf(stderr, "crane-runtime: %s: cannot write statistics\n", path);
+    } else {
+        const double n = (g_stats.cycles > 0U) ? (double)g_stats.cycles : 1.0;
+        (void)fprintf(f,
+                      "{\"cycles\": %llu, \"period_s\": %.6f, \"timebase\": \"%s\", \"overruns\": %llu, "
+                      "\"lockstep_timeouts\": %llu, \"exec_min_us\": %.3f, \"exec_max_us\": %.3f, "
+                      "\"exec_mean_us\": %.3f, \"wake_mean_us\": %.3f, \"wake_p50_us\": %.0f, "
+                      "\"wake_p99_us\": %.0f, \"wake_p999_us\": %.0f, \"wake_max_us\": %.3f, "
+                      "\"final_phase\": \"%s\", \"cause\": \"%s\", \"e2e_errors\": %llu, \"missing\": %llu, "
+                      "\"rx_frames\": %llu, \"tx_frames\": %llu, \"tx_errors\": %llu, "
+                      "\"telemetry_published\": %lld, \"telemetry_failures\": %llu, \"events\": %lld}\n",
+                      (unsigned long long)g_stats.cycles, period,
+                      (cfg->timebase == CRANE_TIMEBASE_LOCKSTEP) ? "lockstep" : "realtime",
+                      (unsigned long long)g_stats.overruns, (unsigned long long)g_stats.lockstep_timeouts,
+                      g_stats.exec_min_us, g_stats.exec_max_us, g_stats.exec_sum_us / n, g_stats.wake_sum_us / n,
+                      crane_exec_percentile(&g_stats, 0.5), crane_exec_percentile(&g_stats, 0.99),
+                      crane_exec_percentile(&g_stats, 0.999), g_stats.wake_max_us,
+                      crane_phase_name(g_program.phase), crane_cause_name(g_program.cause),
+                      (unsigned long long)g_map.counters.e2e_errors, (unsigned long long)g_map.counters.missing,
+                      (unsigned long long)g_map.counters.rx_frames, (unsigned long long)g_map.counters.tx_frames,
+                      (unsigned long long)g_map.counters.tx_errors, (long long)g_tel.seq,
+                      (unsigned long long)g_tel.failures, (long long)g_tel.event_seq);
+        (void)fclose(f);
+    }
+}
+
+static void next_command(const crane_exec_options_t *opt, uint64_t cycle, crane_operator_cmd_t *cmd)
+{
+    uint32_t i;
+    crane_operator_cmd_t c;
+    (void)memset(cmd, 0, sizeof(*cmd));
+    for (i = 0U; i < g_script_len; i++) {
+        if (g_script[i].cycle == cycle) {
+            *cmd = g_script[i].cmd;
+        }
+    }
+    if ((cmd->kind == CRANE_CMD_NONE) && opt->stdin_commands && stdin_command(&c)) {
+        *cmd = c;
+    }
+    if ((cmd->kind == CRANE_CMD_NONE) && crane_telemetry_poll_command(&g_tel, &c)) {
+        *cmd = c;
+    }
+}
+
+static void log_event(const crane_exec_options_t *opt, uint64_t cycle, const crane_program_outputs_t *out)
+{
+    if (!opt->quiet && (out->event.phase_changed || out->event.rejected)) {
+        (void)fprintf(stderr, "crane-runtime: cycle %llu: %s%s -> %s (%s, detail %d) %s\n",
+                      (unsigned long long)cycle, out->event.rejected ? "[rejected] " : "",
+                      crane_phase_name(out->event.from), crane_phase_name(out->event.to),
+                      crane_cause_name(out->event.cause), (int)out->event.detail,
+                      (out->event.text != NULL) ? out->event.text : "");
+    }
+}
+
+int32_t crane_exec_run(const crane_runtime_config_t *cfg_in, const crane_exec_options_t *opt)
+{
+    int32_t rc = 0;
+    static crane_runtime_config_t cfg;
+    crane_diag_t diag = {NULL, 0.0, 0.0, 0.0};
+    crane_can_filter_t filters[8];
+    uint32_t n_filters = 0U;
+    bool memory = false;
+    cfg = *cfg_in;
+    if (opt->period > 0.0) {
+        cfg.program.period = opt->period;
+    }
+    if (opt->timebase >= 0) {
+        cfg.timebase = (crane_timebase_t)opt->timebase;
+    }
+    if (opt->interface != NULL) {
+        (void)snprintf(cfg.can_interface, sizeof(cfg.can_interface), "%s", opt->interface);
+    }
+    memory = (strcmp(cfg.can_interface, "memory") == 0);
+    (void)memset(&g_stats, 0, sizeof(g_stats));
+    g_stats.exec_min_us = 1e30;
+    if ((opt->commands_path != NULL) && !load_script(opt->commands_path)) {
+        rc = 2;
+    } else if (crane_program_init(&g_program, &cfg.program, &diag) != CRANE_RT_OK) {
+        (void)fprintf(stderr, "crane-runtime: configuration: %s = %g, allowed [%g, %g]\n",
+                      (diag.field != NULL) ? diag.field : "?", diag.value, diag.min, diag.max);
+        rc = 2;
+    } else if (crane_canmap_filters(cfg.program.kind, filters, 8U, &n_filters) != CRANE_RT_OK) {
+        rc = 1;
+    } else if ((memory ? crane_can_port_open_memory(&g_port, filters, n_filters)
+                       : crane_can_port_open(&g_port, cfg.can_interface, filters, n_filters)) != CRANE_CAN_OK) {
+        (void)fprintf(stderr, "crane-runtime: cannot open CAN interface %s\n", cfg.can_interface);
+        rc = 1;
+    } else {
+        (void)crane_canmap_init(&g_map, &g_port, cfg.program.kind, cfg.heartbeat_cycles);
+        (void)crane_tx_init(&g_peer_tx);
+        (void)memset(&g_tel, 0, sizeof(g_tel));
+        if (!opt->no_lcm) {
+            if (crane_telemetry_open(&g_tel, cfg.lcm_url, cfg.telemetry_channel, cfg.events_channel,
+                                     cfg.command_channel) != CRANE_RT_OK) {
+                (void)fprintf(stderr, "crane-runtime: warning: LCM could not be opened; telemetry is counted "
+                                      "as failed, control continues\n");
+            }
+        }
+        if (opt->stdin_commands) {
+            (void)fcntl(STDIN_FILENO, F_SETFL, fcntl(STDIN_FILENO, F_GETFL) | O_NONBLOCK);
+        }
+        (void)signal(SIGINT, &on_signal);
+        (void)signal(SIGTERM, &on_signal);
+        if (cfg.timebase == CRANE_TIMEBASE_REALTIME) {
+            rt_setup(cfg.rt_priority, opt->quiet);
+        }
+        {
+            const int64_t period_ns = (int64_t)llround(cfg.program.period * 1e9);
+            const int64_t ls_timeout_ns = (int64_t)llround(cfg.lockstep_timeout * 1e9);
+            int64_t deadline = now_ns() + period_ns;
+            bool running = true;
+            bool stopping = false;
+            uint64_t stop_cycles = 0U;
+            const uint64_t stop_needed = (uint64_t)cfg.program.ramp_cycles * 2U +
+                                         (uint64_t)cfg.program.brake_delay_cycles + 2U;
+            uint64_t cycle = 0U;
+            while (running) {
+                crane_program_inputs_t in;
+                crane_program_outputs_t out;
+                crane_telemetry_sample_t s;
+                int64_t t0;
+                double wake_us = 0.0;
+                double exec_us;
+                if (cfg.timebase == CRANE_TIMEBASE_REALTIME) {
+                    sleep_until(deadline);
+                    t0 = now_ns();
+                    wake_us = (double)(t0 - deadline) * 1e-3;
+                    if (wake_us < 0.0) {
+                        wake_us = 0.0;
+                    }
+                } else {
+                    t0 = now_ns();
+                }
+                /* 1. read inputs */
+                if (memory) {
+                    memory_peer(cfg.program.kind, cycle);
+                }
+                (void)crane_canmap_drain(&g_map);
+                (void)crane_canmap_take_inputs(&g_map, &in);
+                next_command(opt, cycle, &in.cmd);
+                if ((g_signals > 0) && !stopping) {
+                    stopping = true;
+                    in.cmd.kind = CRANE_CMD_STOP;
+                    if (!opt->quiet) {
+                        (void)fprintf(stderr, "crane-runtime: signal: safe stop, then exit\n");
+                    }
+                }
+                in.overrun_fault = (g_stats.consecutive_overruns >= cfg.overrun_fault_cycles);
+                /* 2. run the program */
+                (void)crane_program_step(&g_program, &in, &out);
+                /* 3. write outputs */
+                (void)crane_canmap_write(&g_map, &out);
+                /* 4. publish telemetry */
+                (void)memset(&s, 0, sizeof(s));
+                s.cycle = cycle;
+                s.wall_ns = t0;
+                s.t = (double)cycle * cfg.program.period;
+                s.cause = g_program.cause;
+                s.inputs = &in;
+                s.outputs = &out;
+                s.e2e_errors = g_map.counters.e2e_errors;
+                s.rx_rejected = g_map.counters.rx_rejected;
+                s.missing = g_map.counters.missing;
+                s.lockstep_timeouts = g_stats.lockstep_timeouts;
+                s.tx_errors = g_map.counters.tx_errors;
+                s.wake_latency_us = wake_us;
+                s.wake_max_us = fmax(g_stats.wake_max_us, wake_us);
+                s.exec_min_us = g_stats.exec_min_us;
+                s.exec_max_us = g_stats.exec_max_us;
+                s.exec_mean_us = (g_stats.cycles > 0U) ? (g_stats.exec_sum_us / (double)g_stats.cycles) : 0.0;
+                s.exec_us = (double)(now_ns() - t0) * 1e-3;
+                s.overruns = g_stats.overruns;
+                if (!opt->no_lcm) {
+                    crane_telemetry_publish(&g_tel, &s);
+                    if (out.event.phase_changed || out.event.rejected) {
+                        crane_telemetry_event(&g_tel, cycle, s.t, &out.event, g_program.cause);
+                    }
+                }
+                log_event(opt, cycle, &out);
+                /* statistics */
+                exec_us = (double)(now_ns() - t0) * 1e-3;
+                g_stats.cycles++;
+                g_stats.exec_min_us = fmin(g_stats.exec_min_us, exec_us);
+                g_stats.exec_max_us = fmax(g_stats.exec_max_us, exec_us);
+                g_stats.exec_sum_us += exec_us;
+                g_stats.wake_max_us = fmax(g_stats.wake_max_us, wake_us);
+                g_stats.wake_sum_us += wake_us;
+                {
+                    uint32_t bin = (uint32_t)wake_us;
+                    if (bin >= CRANE_EXEC_HIST_BINS) {
+                        bin = CRANE_EXEC_HIST_BINS - 1U;
+                    }
+                    g_stats.hist[bin]++;
+                }
+                cycle++;
+                if (stopping) {
+                    stop_cycles++;
+                    if ((stop_cycles >= stop_needed) || (g_signals > 1)) {
+                        running = false;
+                    }
+                } else if ((opt->max_cycles > 0U) && (cycle >= opt->max_cycles)) {
+                    running = false;
+                } else {
+                    /* continue */
+                }
+                /* next deadline / lock-step wait */
+                if (cfg.timebase == CRANE_TIMEBASE_REALTIME) {
+                    const int64_t t_end = now_ns();
+                    deadline += period_ns;
+                    if (t_end > deadline) {
+                        g_stats.overruns++;
+                        g_stats.consecutive_overruns++;
+                        while (deadline <= t_end) {
+                            deadline += period_ns; /* skip, never catch up back to back */
+                        }
+                    } else {
+                        g_stats.consecutive_overruns = 0U;
+                    }
+                } else if (running) {
+                    /* while stopping, a lost peer must not stretch the shutdown: wait one period */
+                    const int64_t limit = now_ns() + (stopping ? period_ns : ls_timeout_ns);
+                    bool complete = crane_canmap_feedback_complete(&g_map);
+                    if (memory) {
+                        complete = true;
+                    }
+                    while (!complete && (g_signals <= 1)) {
+                        const int64_t left = limit - now_ns();
+                        bool readable = false;
+                        if (left <= 0) {
+                            break;
+                        }
+                        (void)crane_can_port_poll(&g_port, (int32_t)((left / 1000000LL) + 1LL), &readable);
+                        (void)crane_canmap_drain(&g_map);
+                        complete = crane_canmap_feedback_complete(&g_map);
+                    }
+                    if (!complete) {
+                        g_stats.lockstep_timeouts++;
+                    }
+                } else {
+                    /* done */
+                }
+            }
+        }
+        if (!opt->quiet) {
+            (void)fprintf(stderr,
+                          "crane-runtime: %llu cycles, phase %s (cause %s), exec min/mean/max %.1f/%.1f/%.1f us, "
+                          "wake-up p99 %.0f us max %.1f us, overruns %llu, lock-step timeouts %llu, "
+                          "E2E errors %llu, missing %llu, telemetry %lld sent / %llu failed\n",
+                          (unsigned long long)g_stats.cycles, crane_phase_name(g_program.phase),
+                          crane_cause_name(g_program.cause), g_stats.exec_min_us,
+                          g_stats.exec_sum_us / ((g_stats.cycles > 0U) ? (double)g_stats.cycles : 1.0),
+                          g_stats.exec_max_us, crane_exec_percentile(&g_stats, 0.99), g_stats.wake_max_us,
+                          (unsigned long long)g_stats.overruns, (unsigned long long)g_stats.lockstep_timeouts,
+                          (unsigned long long)g_map.counters.e2e_errors, (unsigned long long)g_map.counters.missing,
+                          (long long)g_tel.seq, (unsigned long long)g_tel.failures);
+        }
+        if (opt->stats_json != NULL) {
+            write_stats(opt->stats_json, &cfg, cfg.program.period);
+        }
+        crane_telemetry_close(&g_tel);
+        (void)crane_can_port_close(&g_port);
+    }
+    return rc;
+}

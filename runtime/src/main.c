@@ -1,0 +1,114 @@
+/*
+ * crane-runtime: the program that runs on a crane drive controller (docs/RUNTIME.md).
+ *
+ *   crane-runtime --config config/runtime.ini [--check-config] [--interface vcan0|memory]
+ *                 [--timebase realtime|lockstep] [--period S] [--cycles N] [--commands FILE]
+ *                 [--stdin-commands] [--no-lcm] [--stats-json FILE] [--quiet]
+ * Exit status: 0 ok, 1 run-time error (CAN interface), 2 usage or configuration error.
+ */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "craneruntime/config.h"
+#include "craneruntime/executive.h"
+
+static void usage(void)
+{
+    (void)fprintf(stderr,
+                  "usage: crane-runtime --config FILE [--check-config] [--interface IF|memory]\n"
+                  "         [--timebase realtime|lockstep] [--period SECONDS] [--cycles N]\n"
+                  "         [--commands FILE] [--stdin-commands] [--no-lcm] [--stats-json FILE] [--quiet]\n"
+                  "commands (stdin, FILE lines prefixed by the cycle number, or LCM CRANE_COMMAND):\n"
+                  "  start X0 Z0 IDX   operator handover: declared start point [m], return end point 0..2\n"
+                  "  reset             explicit restart after SAFE_STOP / FAULT\n"
+                  "  stop              operator stop (SAFE_STOP)\n");
+}
+
+int main(int argc, char **argv)
+{
+    int rc = 0;
+    static crane_runtime_config_t cfg;
+    static crane_config_errors_t errors;
+    crane_exec_options_t opt;
+    bool check_only = false;
+    int i;
+    (void)memset(&opt, 0, sizeof(opt));
+    opt.timebase = -1;
+    for (i = 1; (i < argc) && (rc == 0); i++) {
+        const char *a = argv[i];
+        const bool has_value = (i + 1) < argc;
+        if (strcmp(a, "--check-config") == 0) {
+            check_only = true;
+        } else if (strcmp(a, "--no-lcm") == 0) {
+            opt.no_lcm = true;
+        } else if (strcmp(a, "--stdin-commands") == 0) {
+            opt.stdin_commands = true;
+        } else if (strcmp(a, "--quiet") == 0) {
+            opt.quiet = true;
+        } else if (!has_value) {
+            rc = 2;
+        } else if (strcmp(a, "--config") == 0) {
+            i++;
+            opt.config_path = argv[i];
+        } else if (strcmp(a, "--interface") == 0) {
+            i++;
+            opt.interface = argv[i];
+        } else if (strcmp(a, "--commands") == 0) {
+            i++;
+            opt.commands_path = argv[i];
+        } else if (strcmp(a, "--stats-json") == 0) {
+            i++;
+            opt.stats_json = argv[i];
+        } else if (strcmp(a, "--timebase") == 0) {
+            i++;
+            if (strcmp(argv[i], "realtime") == 0) {
+                opt.timebase = (int32_t)CRANE_TIMEBASE_REALTIME;
+            } else if (strcmp(argv[i], "lockstep") == 0) {
+                opt.timebase = (int32_t)CRANE_TIMEBASE_LOCKSTEP;
+            } else {
+                rc = 2;
+            }
+        } else if (strcmp(a, "--period") == 0) {
+            char *end = NULL;
+            i++;
+            opt.period = strtod(argv[i], &end);
+            if ((end == argv[i]) || (*end != '\0') || !(opt.period >= 0.001) || !(opt.period <= 0.020)) {
+                (void)fprintf(stderr, "crane-runtime: --period %s: allowed [0.001, 0.020] s\n", argv[i]);
+                rc = 2;
+            }
+        } else if (strcmp(a, "--cycles") == 0) {
+            char *end = NULL;
+            i++;
+            opt.max_cycles = strtoull(argv[i], &end, 10);
+            if ((end == argv[i]) || (*end != '\0')) {
+                rc = 2;
+            }
+        } else {
+            rc = 2;
+        }
+    }
+    if ((rc == 0) && (opt.config_path == NULL)) {
+        rc = 2;
+    }
+    if (rc != 0) {
+        usage();
+    } else if (crane_config_load(opt.config_path, &cfg, &errors) != CRANE_RT_OK) {
+        uint32_t k;
+        const uint32_t n = (errors.count < CRANE_CFG_ERRORS_MAX) ? errors.count : CRANE_CFG_ERRORS_MAX;
+        for (k = 0U; k < n; k++) {
+            (void)fprintf(stderr, "crane-runtime: %s\n", errors.text[k]);
+        }
+        if (errors.count > n) {
+            (void)fprintf(stderr, "crane-runtime: ... %u more errors\n", (unsigned)(errors.count - n));
+        }
+        rc = 2;
+    } else if (check_only) {
+        (void)printf("%s: ok (%s, period %.4f s, %s, CAN %s)\n", opt.config_path,
+                     (cfg.program.kind == CRANE_MACHINE_BRIDGE) ? "bridge" : "harbour", cfg.program.period,
+                     (cfg.timebase == CRANE_TIMEBASE_LOCKSTEP) ? "lockstep" : "realtime", cfg.can_interface);
+    } else {
+        rc = (int)crane_exec_run(&cfg, &opt);
+    }
+    return rc;
+}

@@ -1,0 +1,127 @@
+/*
+ * cmocka tests of the configuration: the shipped files load; every error names the key, the line
+ * and the allowed range; unknown keys, duplicates, units, ranges and cross-field checks.
+ */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <string.h>
+
+#include <cmocka.h>
+
+#include "craneruntime/config.h"
+
+static crane_runtime_config_t CFG;
+static crane_config_errors_t ERR;
+static char CRANE[16384];
+
+static void load_crane(void)
+{
+    FILE *f = fopen(CRANE_SOURCE_DIR "/config/crane.ini", "r");
+    size_t n;
+    assert_non_null(f);
+    n = fread(CRANE, 1U, sizeof(CRANE) - 1U, f);
+    CRANE[n] = '\0';
+    (void)fclose(f);
+}
+
+static const char *BASE = "[machine]\nkind = bridge\ncrane = crane.ini\n";
+
+static crane_rt_status_t load(const char *extra)
+{
+    static char text[4096];
+    (void)snprintf(text, sizeof(text), "%s%s", BASE, extra);
+    load_crane();
+    return crane_config_load_strings(text, CRANE, &CFG, &ERR);
+}
+
+static void expect_error(const char *extra, const char *needle)
+{
+    uint32_t i;
+    bool found = false;
+    assert_int_equal(load(extra), CRANE_RT_E_CONFIG);
+    for (i = 0U; (i < ERR.count) && (i < CRANE_CFG_ERRORS_MAX); i++) {
+        if (strstr(ERR.text[i], needle) != NULL) {
+            found = true;
+        }
+    }
+    if (!found) {
+        print_error("expected '%s' in: %s\n", needle, ERR.text[0]);
+    }
+    assert_true(found);
+}
+
+static void test_shipped_file(void **state)
+{
+    (void)state;
+    assert_int_equal(crane_config_load(CRANE_SOURCE_DIR "/config/runtime.ini", &CFG, &ERR), CRANE_RT_OK);
+    assert_int_equal(CFG.program.kind, CRANE_MACHINE_BRIDGE);
+    assert_true(CFG.program.period == 0.010);
+    assert_int_equal(CFG.program.dwell_cycles, 300U);
+    assert_int_equal(CFG.program.handback_cycles, 50U);
+    assert_true(CFG.program.transfer_machine.bridge.zt == 17.0);
+    assert_true(CFG.program.return_machine.bridge.m == 5000.0);
+    assert_true(CFG.program.limits.max[CRANE_LIMIT_DRIVE_FORCE] == 60000.0);
+    assert_string_equal(CFG.can_interface, "vcan0");
+    assert_int_equal(CFG.heartbeat_cycles, 10U);
+}
+
+static void test_defaults_and_units(void **state)
+{
+    (void)state;
+    assert_int_equal(load("[runtime]\nperiod = 10 ms\n[cycle]\ndwell = 2 s\n"), CRANE_RT_OK);
+    assert_true(CFG.program.period == 0.010);
+    assert_int_equal(CFG.program.dwell_cycles, 200U);
+    assert_true(CFG.program.hopper_x == 9.0); /* crane.ini xk */
+    assert_true(CFG.program.transfer_tc == 20.0);
+    assert_int_equal(CFG.timebase, CRANE_TIMEBASE_REALTIME);
+    assert_int_equal(load("[runtime]\ntimebase = lockstep\n"), CRANE_RT_OK);
+    assert_int_equal(CFG.timebase, CRANE_TIMEBASE_LOCKSTEP);
+}
+
+static void test_harbour(void **state)
+{
+    (void)state;
+    load_crane();
+    assert_int_equal(crane_config_load_strings("[machine]\nkind = harbour\ncrane = c\n", CRANE, &CFG, &ERR),
+                     CRANE_RT_OK);
+    assert_int_equal(CFG.program.kind, CRANE_MACHINE_HARBOUR);
+    assert_true(CFG.program.transfer_machine.harbour.x_A == 32.0); /* xk + a */
+    assert_true(CFG.program.hopper_x == 20.0);
+}
+
+static void test_errors(void **state)
+{
+    (void)state;
+    expect_error("[runtime]\nperiod = 0.03\n", "runtime.ini:5: [runtime] period = 0.03 outside the allowed range [0.001, 0.02] s");
+    expect_error("[runtime]\nperiod = 10 kg\n", "runtime.ini:5: [runtime] period = '10 kg': wrong unit; allowed [0.001, 0.02] s");
+    expect_error("[runtime]\nperiod = fast\n", "not a finite number");
+    expect_error("[runtime]\nperiod = 0.01\nperiod = 0.01\n", "runtime.ini:6: duplicate key [runtime] period (first set on line 5)");
+    expect_error("[runtime]\nperoid = 0.01\n", "runtime.ini:5: unknown key peroid in [runtime]");
+    expect_error("[bridge]\nzt = 1\n", "unknown section [bridge]");
+    expect_error("[runtime]\ntimebase = fast\n", "allowed realtime|lockstep");
+    expect_error("[safety]\nramp_cycles = 2.5\n", "not an integer");
+    expect_error("[can]\nnode_hoist = 7\n", "runtime.ini:5: [can] node_hoist = 7: the catalogue (can/crane.dbc) fixes it to 5");
+    expect_error("[cycle]\nempty_grab_mass = 20000\n", "empty_grab_mass = 20000 kg: allowed [1, 12500] kg");
+    expect_error("[safety]\nramp_cycles = 2\n", "safety.ramp_cycles = 2 inconsistent; allowed [3, 10000]");
+    expect_error("[runtime]\nlockstep_timeout = 0.01\nperiod = 0.02\n", "lockstep_timeout = 0.01 s: allowed [0.02, 60] s");
+    load_crane();
+    assert_int_equal(crane_config_load_strings("[machine]\ncrane = c\n", CRANE, &CFG, &ERR), CRANE_RT_E_CONFIG);
+    assert_non_null(strstr(ERR.text[0], "missing key [machine] kind"));
+    assert_int_equal(crane_config_load_strings(BASE, "[bridge]\nzt = 17\n", &CFG, &ERR), CRANE_RT_E_CONFIG);
+    assert_non_null(strstr(ERR.text[0], "missing key [bridge] m1"));
+    assert_int_equal(crane_config_load("/nonexistent/runtime.ini", &CFG, &ERR), CRANE_RT_E_CONFIG);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_shipped_file),
+        cmocka_unit_test(test_defaults_and_units),
+        cmocka_unit_test(test_harbour),
+        cmocka_unit_test(test_errors),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}

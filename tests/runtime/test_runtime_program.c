@@ -1,0 +1,729 @@
+/*
+ * cmocka tests of the runtime's program (state machine, safety reactions, setpoints) driven through
+ * the CAN mapping over the can/ memory double: every transition and every fault reaction, each with
+ * its cycle count asserted (the bounds of docs/RUNTIME.md).
+ */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <string.h>
+
+#include <cmocka.h>
+
+#include "cranecan/can_port_mem.h"
+#include "craneopt/defaults.h"
+#include "craneruntime/canmap.h"
+#include "craneruntime/program.h"
+
+#define N_FB 3U
+#define N_HB 50U
+#define N_ST 15U
+#define R 50U
+#define B 20U
+
+typedef struct {
+    crane_program_config_t cfg;
+    crane_program_t prog;
+    crane_can_port_t port;
+    crane_canmap_t map;
+    crane_tx_t peer;          /* the drives' side */
+    crane_rx_t peer_rx;
+    crane_program_outputs_t out;
+    crane_program_outputs_t prev_out; /* outputs of the cycle before */
+    bool allow_tx_error;
+    crane_program_inputs_t in;
+    uint64_t cycle;
+    /* peer behaviour */
+    bool drop[CRANE_AXIS_COUNT];
+    bool corrupt[CRANE_AXIS_COUNT];
+    bool no_heartbeat;
+    bool no_status;
+    bool fault_status;
+    bool emcy;
+    double pos[CRANE_AXIS_COUNT];
+    /* what the runtime sent this cycle */
+    uint32_t syncs;
+    uint8_t sync_counter;
+    double force_sent;
+    double slew_sent;
+    double luff_sent;
+    crane_hoist_setpoint_t hoist_sent;
+    crane_command_t cmd_sent;
+} env_t;
+
+static env_t E;
+
+static void config_defaults(crane_program_config_t *c, crane_machine_kind_t kind)
+{
+    crane_trajectory_request_t ex;
+    (void)memset(c, 0, sizeof(*c));
+    assert_int_equal(crane_default_machine(kind, &c->transfer_machine, &c->limits, &ex), CRANE_OK);
+    c->kind = kind;
+    c->return_machine = c->transfer_machine;
+    c->return_machine.bridge.m = 5000.0;
+    c->return_machine.harbour.m = 10000.0;
+    c->period = 0.01;
+    c->g = ex.g;
+    c->hopper_x = ex.x0 + ex.xk;
+    c->hopper_z = ex.z0 + ex.zk;
+    c->end_x[0] = 0.0;
+    c->end_z[0] = 0.0;
+    c->end_x[1] = 0.0;
+    c->end_z[1] = -2.0;
+    c->end_x[2] = 0.0;
+    c->end_z[2] = -4.0;
+    c->transfer_tc = 20.0;
+    c->return_tc = 20.0;
+    c->start_tolerance = 0.5;
+    c->rest_speed = 0.05;
+    c->dwell_cycles = 300U;
+    c->handback_cycles = 50U;
+    c->feedback_timeout_cycles = N_FB;
+    c->status_timeout_cycles = N_ST;
+    c->heartbeat_timeout_cycles = N_HB;
+    c->ramp_cycles = R;
+    c->brake_delay_cycles = B;
+    c->reset_timeout_cycles = 50U;
+    c->force_rate = 2.0e6;
+    c->torque_rate = 5.0e7;
+    c->hoist_accel = 5.0;
+    c->hold[CRANE_AXIS_TROLLEY] = CRANE_HOLD_ZERO;
+    c->hold[CRANE_AXIS_SLEW] = CRANE_HOLD_BRAKE;
+    c->hold[CRANE_AXIS_LUFF] = CRANE_HOLD_BRAKE;
+    c->hold[CRANE_AXIS_HOIST] = CRANE_HOLD_BRAKE;
+}
+
+static void env_init(const crane_program_config_t *c)
+{
+    crane_can_filter_t f[8];
+    uint32_t n = 0U;
+    crane_diag_t d;
+    (void)memset(&E, 0, sizeof(E));
+    E.cfg = *c;
+    assert_int_equal(crane_program_init(&E.prog, &E.cfg, &d), CRANE_RT_OK);
+    assert_int_equal(crane_canmap_filters(c->kind, f, 8U, &n), CRANE_RT_OK);
+    assert_int_equal(crane_can_port_open_memory(&E.port, f, n), CRANE_CAN_OK);
+    assert_int_equal(crane_canmap_init(&E.map, &E.port, c->kind, 10U), CRANE_RT_OK);
+    assert_int_equal(crane_tx_init(&E.peer), CRANE_CAN_OK);
+    assert_int_equal(crane_rx_init(&E.peer_rx, NULL), CRANE_CAN_OK);
+    if (c->kind == CRANE_MACHINE_BRIDGE) {
+        E.pos[CRANE_AXIS_TROLLEY] = 0.0;
+        E.pos[CRANE_AXIS_HOIST] = c->transfer_machine.bridge.zt; /* payload at (0, 0) */
+    }
+}
+
+static void inject(crane_can_frame_t *f, bool corrupt)
+{
+    if (corrupt) {
+        f->data[7] ^= 0x01U; /* after E2E: the CRC check fails */
+    }
+    assert_int_equal(crane_can_port_mem_inject(&E.port, f, 0U), CRANE_CAN_OK);
+}
+
+/* The drives' answer to the last SYNC. */
+static void peer_answer(void)
+{
+    static const crane_msg_t FB[4] = {CRANE_MSG_TROLLEY_FEEDBACK, CRANE_MSG_SLEW_FEEDBACK, CRANE_MSG_LUFF_FEEDBACK,
+                                      CRANE_MSG_HOIST_FEEDBACK};
+    static const crane_msg_t ST[4] = {CRANE_MSG_TROLLEY_STATUS, CRANE_MSG_SLEW_STATUS, CRANE_MSG_LUFF_STATUS,
+                                      CRANE_MSG_HOIST_STATUS};
+    static const crane_msg_t HB[5] = {CRANE_MSG_HEARTBEAT_TROLLEY, CRANE_MSG_HEARTBEAT_SLEW, CRANE_MSG_HEARTBEAT_LUFF,
+                                      CRANE_MSG_HEARTBEAT_HOIST, CRANE_MSG_HEARTBEAT_ROPE_SENS};
+    crane_can_frame_t f;
+    uint32_t a;
+    for (a = 0U; a < 4U; a++) {
+        if (crane_program_axis_required(E.cfg.kind, (crane_axis_t)a)) {
+            crane_axis_feedback_t fb = {E.pos[a], 0.0};
+            crane_drive_status_t ds = {(uint16_t)(E.fault_status ? 0x0208U : 0x0237U), 10, 0U};
+            if (!E.drop[a]) {
+                assert_int_equal(crane_encode_axis_feedback(&E.peer, FB[a], &fb, &f), CRANE_CAN_OK);
+                inject(&f, E.corrupt[a]);
+            }
+            if (!E.no_status) {
+                assert_int_equal(crane_encode_drive_status(&E.peer, ST[a], &ds, &f), CRANE_CAN_OK);
+                inject(&f, false);
+            }
+        }
+    }
+    if (!E.drop[CRANE_AXIS_ROPESENS]) {
+        crane_rope_angle_t ra = {true, 0.0, 0.0};
+        assert_int_equal(crane_encode_rope_angle(&E.peer, &ra, &f), CRANE_CAN_OK);
+        inject(&f, E.corrupt[CRANE_AXIS_ROPESENS]);
+    }
+    if (!E.no_heartbeat && ((E.cycle % 10U) == 0U)) {
+        for (a = 0U; a < 5U; a++) {
+            if (crane_program_axis_required(E.cfg.kind, (crane_axis_t)a)) {
+                assert_int_equal(crane_encode_heartbeat(HB[a], 5U, &f), CRANE_CAN_OK);
+                inject(&f, false);
+            }
+        }
+    }
+    if (E.emcy) {
+        crane_emcy_t em = {0x5000U, 1U, 7U, 0U};
+        assert_int_equal(crane_encode_emcy(CRANE_MSG_EMCY_HOIST, &em, &f), CRANE_CAN_OK);
+        inject(&f, false);
+        E.emcy = false;
+    }
+}
+
+/* What the runtime sent: decoded with the peer's own codec state. */
+static void take_sent(void)
+{
+    crane_can_frame_t f;
+    E.syncs = 0U;
+    while (crane_can_port_mem_take_tx(&E.port, &f) == CRANE_CAN_OK) {
+        crane_decoded_t d;
+        assert_int_equal(crane_decode_any(&E.peer_rx, &f, &d), CRANE_CAN_OK);
+        switch (d.msg) {
+        case CRANE_MSG_SYNC:
+            E.syncs++;
+            E.sync_counter = d.sync_counter;
+            break;
+        case CRANE_MSG_COMMAND:
+            E.cmd_sent = d.command;
+            break;
+        case CRANE_MSG_TROLLEY_SETPOINT:
+            E.force_sent = d.trolley_setpoint.force_n;
+            break;
+        case CRANE_MSG_SLEW_SETPOINT:
+            E.slew_sent = d.torque_setpoint.torque_nm;
+            break;
+        case CRANE_MSG_LUFF_SETPOINT:
+            E.luff_sent = d.torque_setpoint.torque_nm;
+            break;
+        case CRANE_MSG_HOIST_SETPOINT:
+            E.hoist_sent = d.hoist_setpoint;
+            break;
+        default:
+            break;
+        }
+    }
+}
+
+/* One scan cycle: inputs (the answer to the previous SYNC), program, outputs. */
+static void step_cmd(crane_cmd_kind_t kind, double x0, double z0, uint32_t idx)
+{
+    if (E.cycle > 0U) {
+        peer_answer();
+    }
+    assert_int_equal(crane_canmap_drain(&E.map), CRANE_RT_OK);
+    assert_int_equal(crane_canmap_take_inputs(&E.map, &E.in), CRANE_RT_OK);
+    E.in.cmd.kind = kind;
+    E.in.cmd.x0 = x0;
+    E.in.cmd.z0 = z0;
+    E.in.cmd.end_point = idx;
+    E.prev_out = E.out;
+    assert_int_equal(crane_program_step(&E.prog, &E.in, &E.out), CRANE_RT_OK);
+    if (E.allow_tx_error) {
+        (void)crane_canmap_write(&E.map, &E.out); /* bus off: the port refuses every frame */
+        take_sent();
+    } else {
+        assert_int_equal(crane_canmap_write(&E.map, &E.out), CRANE_RT_OK);
+        take_sent();
+        assert_int_equal(E.syncs, 1U); /* a SYNC every cycle */
+        assert_int_equal(E.cmd_sent.tick, (uint16_t)(E.cycle & 0xFFFFU));
+    }
+    assert_true(isfinite(E.out.trolley_force) && isfinite(E.out.hoist_length) && isfinite(E.out.hoist_speed));
+    E.cycle++;
+    if (E.cfg.kind == CRANE_MACHINE_BRIDGE) {
+        /* the peer's trolley follows the reference (payload path at rest at both ends) */
+        E.pos[CRANE_AXIS_TROLLEY] = E.out.ref_x + (E.out.hoist_length * sin(E.out.ref_psi));
+        if (E.out.hoist_mode == 1U) {
+            E.pos[CRANE_AXIS_HOIST] = E.out.hoist_length;
+        }
+    }
+}
+
+static void step(void)
+{
+    step_cmd(CRANE_CMD_NONE, 0.0, 0.0, 0U);
+}
+
+/* Runs until the phase changes (at most max cycles); returns the cycles taken (1 = the next step). */
+static uint32_t run_until_change(uint32_t max)
+{
+    uint32_t n = 0U;
+    const crane_phase_t ph = E.prog.phase;
+    while ((E.prog.phase == ph) && (n < max)) {
+        step();
+        n++;
+    }
+    return n;
+}
+
+static void settle(void)
+{
+    uint32_t i;
+    for (i = 0U; i < 12U; i++) {
+        step();
+    }
+    assert_int_equal(E.prog.phase, CRANE_PHASE_WAIT_HANDOVER);
+}
+
+static void start_transfer(void)
+{
+    settle();
+    step_cmd(CRANE_CMD_START, 0.0, 0.0, 1U);
+    assert_int_equal(E.prog.phase, CRANE_PHASE_TRANSFER_TO_HOPPER);
+    assert_true(E.out.event.phase_changed);
+    assert_int_equal(E.cmd_sent.mode, CRANE_MODE_AUTOMATIC);
+    assert_true(E.cmd_sent.enable);
+}
+
+/* ---- transitions --------------------------------------------------------------------------- */
+
+static void test_full_cycle_bridge(void **state)
+{
+    crane_program_config_t c;
+    uint32_t n;
+    uint32_t k;
+    double fpeak = 0.0;
+    (void)state;
+    config_defaults(&c, CRANE_MACHINE_BRIDGE);
+    env_init(&c);
+    settle();
+    assert_int_equal(E.cmd_sent.mode, CRANE_MODE_MANUAL);
+    assert_false(E.cmd_sent.enable);
+    assert_int_equal(E.hoist_sent.mode, CRANE_HOIST_HOLD);
+    /* WAIT_HANDOVER -> TRANSFER_TO_HOPPER in the cycle of the start command (0 cycles) */
+    step_cmd(CRANE_CMD_START, 0.0, 0.0, 1U);
+    assert_int_equal(E.prog.phase, CRANE_PHASE_TRANSFER_TO_HOPPER);
+    assert_int_equal(E.hoist_sent.mode, CRANE_HOIST_LENGTH);
+    assert_true(fabs(E.force_sent - 5133.4) < 1.0); /* F_d(0+) of the paper's example */
+    assert_true(fabs(E.hoist_sent.length_m - 17.0) < 1e-4);
+    /* TRANSFER lasts exactly tc / period = 2000 cycles */
+    for (k = 1U; k < 2000U; k++) {
+        step();
+        assert_int_equal(E.prog.phase, CRANE_PHASE_TRANSFER_TO_HOPPER);
+        fpeak = fmax(fpeak, fabs(E.force_sent));
+        assert_true(fabs(E.force_sent - E.out.trolley_force) <= 0.05 + 1e-9); /* 0.1 N wire step */
+        assert_true(fabs(E.hoist_sent.speed_mps) <= c.limits.max[CRANE_LIMIT_HOIST_SPEED]);
+    }
+    assert_true(fpeak < c.limits.max[CRANE_LIMIT_DRIVE_FORCE]);
+    step();
+    assert_int_equal(E.prog.phase, CRANE_PHASE_DISCHARGE);
+    assert_true(fabs(E.out.ref_x - 9.0) < 1e-9);
+    assert_true(fabs(E.out.ref_z - 8.0) < 1e-9);
+    assert_true(fabs(E.hoist_sent.length_m - 9.0) < 1e-4);
+    /* DISCHARGE: the dwell, 300 cycles */
+    n = run_until_change(1000U);
+    assert_int_equal(n, 300U);
+    assert_int_equal(E.prog.phase, CRANE_PHASE_RETURN_TO_VESSEL);
+    assert_int_equal(E.prog.end_point, 1U);
+    n = run_until_change(3000U);
+    assert_int_equal(n, 2000U);
+    assert_int_equal(E.prog.phase, CRANE_PHASE_HANDBACK);
+    assert_true(fabs(E.pos[CRANE_AXIS_HOIST] - 19.0) < 1e-4); /* end point 1: z = -2, rope 17 + 2 */
+    assert_int_equal(E.cmd_sent.mode, CRANE_MODE_MANUAL);
+    n = run_until_change(1000U);
+    assert_int_equal(n, 50U);
+    assert_int_equal(E.prog.phase, CRANE_PHASE_WAIT_HANDOVER);
+    assert_int_equal(E.map.counters.e2e_errors, 0U);
+}
+
+static void test_sync_counter_wraps(void **state)
+{
+    crane_program_config_t c;
+    uint32_t k;
+    (void)state;
+    config_defaults(&c, CRANE_MACHINE_BRIDGE);
+    env_init(&c);
+    for (k = 0U; k < 245U; k++) {
+        step();
+        assert_int_equal(E.sync_counter, (uint8_t)((k % 240U) + 1U));
+    }
+}
+
+static void test_start_rejections(void **state)
+{
+    crane_program_config_t c;
+    (void)state;
+    config_defaults(&c, CRANE_MACHINE_BRIDGE);
+    env_init(&c);
+    settle();
+    step_cmd(CRANE_CMD_START, 2.0, 0.0, 0U); /* declared start 2 m off the measured one */
+    assert_true(E.out.event.rejected);
+    assert_int_equal(E.prog.phase, CRANE_PHASE_WAIT_HANDOVER);
+    step_cmd(CRANE_CMD_START, 0.0, 0.0, 3U); /* no such end point */
+    assert_true(E.out.event.rejected);
+    assert_int_equal(E.prog.phase, CRANE_PHASE_WAIT_HANDOVER);
+    step_cmd(CRANE_CMD_RESET, 0.0, 0.0, 0U);
+    assert_true(E.out.event.rejected);
+    /* feedback missing in WAIT_HANDOVER: no SAFE_STOP (the operator drives), but no start either */
+    E.drop[CRANE_AXIS_HOIST] = true;
+    step();
+    step();
+    step();
+    step();
+    assert_int_equal(E.prog.phase, CRANE_PHASE_WAIT_HANDOVER);
+    step_cmd(CRANE_CMD_START, 0.0, 0.0, 0U);
+    assert_true(E.out.event.rejected);
+    assert_int_equal(E.prog.phase, CRANE_PHASE_WAIT_HANDOVER);
+}
+
+/* A planned value beyond a drive limit is a planning error at phase entry, never a clamp. */
+static void test_plan_error_at_entry(void **state)
+{
+    crane_program_config_t c;
+    (void)state;
+    config_defaults(&c, CRANE_MACHINE_BRIDGE);
+    c.limits.max[CRANE_LIMIT_DRIVE_FORCE] = 4000.0; /* F_d(0+) = 5133 N */
+    c.force_rate = 1.0e7;
+    env_init(&c);
+    settle();
+    step_cmd(CRANE_CMD_START, 0.0, 0.0, 0U);
+    assert_true(E.out.event.rejected);
+    assert_int_equal(E.prog.phase, CRANE_PHASE_WAIT_HANDOVER);
+    assert_true(E.force_sent == 0.0);
+}
+
+/* ---- fault reactions ------------------------------------------------------------------------ */
+
+/* SAFE_STOP entered exactly `bound` cycles after the trigger's first cycle, then the ramp. */
+static void expect_stop_after(uint32_t bound, crane_cause_t cause)
+{
+    uint32_t n = 0U;
+    while ((E.prog.phase != CRANE_PHASE_SAFE_STOP) && (E.prog.phase != CRANE_PHASE_FAULT) && (n < 1000U)) {
+        step();
+        n++;
+    }
+    assert_int_equal(n, bound);
+    assert_int_equal(E.prog.cause, cause);
+}
+
+/* The ramp to the holding action: force monotonic to 0 in R cycles, hoist HOLD at R, disabled at R + B. */
+static void expect_ramp_bridge(double f0)
+{
+    uint32_t k;
+    double prev = f0;
+    /* the trigger cycle already sent ramp step 0 */
+    assert_true(fabs(E.out.trolley_force) <= fabs(prev));
+    prev = E.out.trolley_force;
+    for (k = 1U; k < (R + B + 1U); k++) {
+        step();
+        assert_true(fabs(E.out.trolley_force) <= fabs(prev) + 1e-9);
+        assert_true(fabs(E.out.trolley_force - prev) <= (2.0e6 * 0.01) + 1e-6); /* within the rate limit */
+        prev = E.out.trolley_force;
+        if (k == (R - 1U)) {
+            assert_true(E.out.trolley_force == 0.0);
+        }
+        if (k == R) {
+            assert_int_equal(E.hoist_sent.mode, CRANE_HOIST_HOLD);
+            assert_false(E.cmd_sent.brake_release);
+        }
+        if (k < (R + B)) {
+            assert_true(E.cmd_sent.enable);
+        }
+    }
+    assert_false(E.cmd_sent.enable); /* holding reached after R + B cycles */
+    assert_true(E.force_sent == 0.0);
+}
+
+static void into_transfer(uint32_t ticks)
+{
+    crane_program_config_t c;
+    uint32_t k;
+    config_defaults(&c, CRANE_MACHINE_BRIDGE);
+    env_init(&c);
+    start_transfer();
+    for (k = 0U; k < ticks; k++) {
+        step();
+    }
+}
+
+static void test_feedback_missing(void **state)
+{
+    (void)state;
+    into_transfer(500U);
+    const double f0 = E.out.trolley_force;
+    E.drop[CRANE_AXIS_TROLLEY] = true; /* the next cycle is the first without it */
+    expect_stop_after(N_FB, CRANE_CAUSE_FEEDBACK_MISSING);
+    assert_true(E.map.counters.missing >= N_FB);
+    expect_ramp_bridge(f0);
+}
+
+static void test_e2e_failure_counts_as_missing(void **state)
+{
+    (void)state;
+    into_transfer(300U);
+    const double f0 = E.out.trolley_force;
+    E.corrupt[CRANE_AXIS_HOIST] = true;
+    expect_stop_after(N_FB, CRANE_CAUSE_FEEDBACK_MISSING);
+    assert_int_equal(E.map.counters.e2e_errors, N_FB);
+    expect_ramp_bridge(f0);
+}
+
+static void test_rope_sensor_missing(void **state)
+{
+    (void)state;
+    into_transfer(100U);
+    E.drop[CRANE_AXIS_ROPESENS] = true;
+    expect_stop_after(N_FB, CRANE_CAUSE_FEEDBACK_MISSING);
+}
+
+static void test_drive_fault_status(void **state)
+{
+    (void)state;
+    into_transfer(200U);
+    const double f0 = E.out.trolley_force;
+    E.fault_status = true;
+    expect_stop_after(1U, CRANE_CAUSE_DRIVE_FAULT); /* the cycle that reads the status */
+    expect_ramp_bridge(f0);
+}
+
+static void test_drive_emcy(void **state)
+{
+    (void)state;
+    into_transfer(200U);
+    E.emcy = true;
+    expect_stop_after(1U, CRANE_CAUSE_DRIVE_FAULT);
+}
+
+static void test_status_missing(void **state)
+{
+    (void)state;
+    into_transfer(200U);
+    E.no_status = true;
+    expect_stop_after(N_ST, CRANE_CAUSE_STATUS_MISSING);
+}
+
+static void test_heartbeat_lost(void **state)
+{
+    (void)state;
+    into_transfer(200U);
+    /* heartbeats come every 10 cycles; the last one was answered to the SYNC of cycle 200 */
+    while ((E.cycle % 10U) != 1U) {
+        step();
+    }
+    /* E.cycle % 10 == 1: the heartbeat of the last SYNC has just been read */
+    E.no_heartbeat = true;
+    expect_stop_after(N_HB, CRANE_CAUSE_HEARTBEAT_LOST);
+}
+
+static void test_setpoint_rate_limit(void **state)
+{
+    (void)state;
+    into_transfer(20U);
+    const double f_last = E.out.trolley_force;
+    /* the rate limit falls below the planned change per tick: the next value would leave it */
+    E.prog.cfg.force_rate = 1.0;
+    step();
+    assert_int_equal(E.prog.phase, CRANE_PHASE_SAFE_STOP);
+    assert_int_equal(E.prog.cause, CRANE_CAUSE_SETPOINT_RATE);
+    /* the violating value was never sent: the first ramp step from the last sent value */
+    assert_true(fabs(E.out.trolley_force - (f_last * (1.0 - (1.0 / (double)R)))) < 1e-9);
+}
+
+static void test_setpoint_limit(void **state)
+{
+    (void)state;
+    into_transfer(10U);
+    E.prog.cfg.limits.max[CRANE_LIMIT_DRIVE_FORCE] = 1.0;
+    step();
+    assert_int_equal(E.prog.phase, CRANE_PHASE_SAFE_STOP);
+    assert_int_equal(E.prog.cause, CRANE_CAUSE_SETPOINT_LIMIT);
+}
+
+static void test_bus_off(void **state)
+{
+    uint8_t data[8] = {0};
+    (void)state;
+    into_transfer(50U);
+    assert_int_equal(crane_can_port_apply_error_frame(&E.port, CRANE_CAN_ERRCLASS_BUSOFF, data), CRANE_CAN_OK);
+    E.allow_tx_error = true;
+    expect_stop_after(1U, CRANE_CAUSE_BUS_OFF);
+    assert_true(E.map.counters.tx_errors > 0U);
+}
+
+static void test_operator_stop_and_overrun_fault(void **state)
+{
+    (void)state;
+    into_transfer(50U);
+    step_cmd(CRANE_CMD_STOP, 0.0, 0.0, 0U);
+    assert_int_equal(E.prog.phase, CRANE_PHASE_SAFE_STOP);
+    assert_int_equal(E.prog.cause, CRANE_CAUSE_OPERATOR_STOP);
+    into_transfer(50U);
+    E.in.overrun_fault = true;
+    peer_answer();
+    assert_int_equal(crane_canmap_drain(&E.map), CRANE_RT_OK);
+    assert_int_equal(crane_canmap_take_inputs(&E.map, &E.in), CRANE_RT_OK);
+    E.in.overrun_fault = true;
+    assert_int_equal(crane_program_step(&E.prog, &E.in, &E.out), CRANE_RT_OK);
+    assert_int_equal(E.prog.phase, CRANE_PHASE_FAULT);
+    assert_int_equal(E.prog.cause, CRANE_CAUSE_OVERRUN);
+}
+
+/* Restart only by an explicit command, once holding is reached and the drives are healthy. */
+static void test_restart(void **state)
+{
+    uint32_t k;
+    (void)state;
+    into_transfer(100U);
+    E.fault_status = true;
+    expect_stop_after(1U, CRANE_CAUSE_DRIVE_FAULT);
+    step_cmd(CRANE_CMD_RESET, 0.0, 0.0, 0U); /* too early: ramp not done */
+    assert_true(E.out.event.rejected);
+    for (k = 0U; k < (R + B + 5U); k++) {
+        step();
+    }
+    assert_int_equal(E.prog.phase, CRANE_PHASE_SAFE_STOP); /* stays without a command */
+    /* the drive still reports its fault: the reset pulses FaultReset, then waits, then fails */
+    step_cmd(CRANE_CMD_RESET, 0.0, 0.0, 0U);
+    assert_true(E.cmd_sent.fault_reset);
+    assert_int_equal(E.prog.phase, CRANE_PHASE_SAFE_STOP);
+    for (k = 0U; k < 52U; k++) {
+        step();
+    }
+    assert_int_equal(E.prog.phase, CRANE_PHASE_SAFE_STOP);
+    /* the fault is cleared (acknowledged): reset -> HANDBACK in the next cycle -> WAIT_HANDOVER */
+    E.fault_status = false;
+    step_cmd(CRANE_CMD_RESET, 0.0, 0.0, 0U);
+    assert_true(E.cmd_sent.fault_reset);
+    step();
+    assert_int_equal(E.prog.phase, CRANE_PHASE_HANDBACK);
+    assert_int_equal(run_until_change(100U), 50U);
+    assert_int_equal(E.prog.phase, CRANE_PHASE_WAIT_HANDOVER);
+    /* a new start works again */
+    step_cmd(CRANE_CMD_START, E.prog.meas_x, E.prog.meas_z, 0U);
+    assert_int_equal(E.prog.phase, CRANE_PHASE_TRANSFER_TO_HOPPER);
+}
+
+static void test_reset_needs_feedback(void **state)
+{
+    uint32_t k;
+    (void)state;
+    into_transfer(100U);
+    E.drop[CRANE_AXIS_HOIST] = true;
+    expect_stop_after(N_FB, CRANE_CAUSE_FEEDBACK_MISSING);
+    for (k = 0U; k < (R + B + 2U); k++) {
+        step();
+    }
+    step_cmd(CRANE_CMD_RESET, 0.0, 0.0, 0U);
+    assert_true(E.out.event.rejected);
+    assert_int_equal(E.prog.phase, CRANE_PHASE_SAFE_STOP);
+}
+
+/* ---- harbour crane -------------------------------------------------------------------------- */
+
+static void harbour_pose(const crane_program_config_t *c, double *phi, double *theta, double *l)
+{
+    crane_trajectory_request_t rq = {0.0, 0.0, c->hopper_x, c->hopper_z, 20.0, c->g, CRANE_DIRECTION_TO_HOPPER};
+    crane_trajectory_t tr;
+    crane_setpoint_t sp;
+    crane_diag_t d;
+    assert_int_equal(crane_trajectory_solve(&rq, &tr, &d), CRANE_OK);
+    assert_int_equal(crane_machine_eval(&c->transfer_machine, &tr, 0.0, CRANE_SIDE_RIGHT, &sp, &d), CRANE_OK);
+    *phi = sp.harbour.phi[0];
+    *theta = sp.harbour.theta[0];
+    *l = sp.harbour.rope.l[0];
+}
+
+static void test_harbour_geometry(void **state)
+{
+    crane_program_config_t c;
+    crane_axis_input_t ax[CRANE_AXIS_COUNT];
+    double x = 1.0;
+    double z = 1.0;
+    (void)state;
+    config_defaults(&c, CRANE_MACHINE_HARBOUR);
+    (void)memset(ax, 0, sizeof(ax));
+    harbour_pose(&c, &ax[CRANE_AXIS_SLEW].position, &ax[CRANE_AXIS_LUFF].position, &ax[CRANE_AXIS_HOIST].position);
+    assert_int_equal(crane_program_payload_from_feedback(&c, ax, 0.0, &x, &z), CRANE_RT_OK);
+    assert_true(fabs(x) < 1e-9);
+    assert_true(fabs(z) < 1e-9);
+}
+
+static void harbour_env(crane_program_config_t *c)
+{
+    double phi;
+    double th;
+    double l;
+    env_init(c);
+    harbour_pose(c, &phi, &th, &l);
+    E.pos[CRANE_AXIS_SLEW] = phi;
+    E.pos[CRANE_AXIS_LUFF] = th;
+    E.pos[CRANE_AXIS_HOIST] = l;
+}
+
+/* The default harbour crane's static jib torque (11.5 MN m) exceeds the DBC's SlewSetpoint range
+ * (+-10 MN m): a planning error at phase entry, never a clamp (reported to the CAN layer). */
+static void test_harbour_wire_range_is_plan_error(void **state)
+{
+    crane_program_config_t c;
+    (void)state;
+    config_defaults(&c, CRANE_MACHINE_HARBOUR);
+    harbour_env(&c);
+    settle();
+    step_cmd(CRANE_CMD_START, 0.0, 0.0, 0U);
+    assert_true(E.out.event.rejected);
+    assert_int_equal(E.prog.phase, CRANE_PHASE_WAIT_HANDOVER);
+}
+
+/* A lighter jib fits the wire range: transfer, then a safe stop with brake holding of the jib. */
+static void test_harbour_transfer_and_brake_hold(void **state)
+{
+    crane_program_config_t c;
+    uint32_t k;
+    double m0;
+    (void)state;
+    config_defaults(&c, CRANE_MACHINE_HARBOUR);
+    c.transfer_machine.harbour.m1 = 20000.0;
+    c.transfer_machine.harbour.J_A = 6.0e6;
+    c.return_machine.harbour.m1 = 20000.0;
+    c.return_machine.harbour.J_A = 6.0e6;
+    harbour_env(&c);
+    settle();
+    step_cmd(CRANE_CMD_START, 0.0, 0.0, 0U);
+    assert_false(E.out.event.rejected);
+    assert_int_equal(E.prog.phase, CRANE_PHASE_TRANSFER_TO_HOPPER);
+    assert_true(fabs(E.slew_sent - E.out.slew_torque) <= 0.5 + 1e-9);
+    for (k = 0U; k < 100U; k++) {
+        step();
+    }
+    assert_true(E.out.slew_torque > 1.0e6);
+    E.drop[CRANE_AXIS_LUFF] = true;
+    expect_stop_after(N_FB, CRANE_CAUSE_FEEDBACK_MISSING);
+    m0 = E.prev_out.slew_torque; /* the last value sent before the trigger */
+    assert_true(E.out.slew_torque == m0);
+    /* brake axis: the jib torque is held until the brake has closed (R + B), then ramped over R */
+    for (k = 1U; k < (R + B); k++) {
+        step();
+        assert_true(E.out.slew_torque == m0);
+    }
+    for (k = 0U; k < R; k++) {
+        step();
+        assert_true(fabs(E.out.slew_torque) < fabs(m0));
+    }
+    assert_true(E.out.slew_torque == 0.0);
+    step();
+    assert_false(E.cmd_sent.enable);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_full_cycle_bridge),
+        cmocka_unit_test(test_sync_counter_wraps),
+        cmocka_unit_test(test_start_rejections),
+        cmocka_unit_test(test_plan_error_at_entry),
+        cmocka_unit_test(test_feedback_missing),
+        cmocka_unit_test(test_e2e_failure_counts_as_missing),
+        cmocka_unit_test(test_rope_sensor_missing),
+        cmocka_unit_test(test_drive_fault_status),
+        cmocka_unit_test(test_drive_emcy),
+        cmocka_unit_test(test_status_missing),
+        cmocka_unit_test(test_heartbeat_lost),
+        cmocka_unit_test(test_setpoint_rate_limit),
+        cmocka_unit_test(test_setpoint_limit),
+        cmocka_unit_test(test_bus_off),
+        cmocka_unit_test(test_operator_stop_and_overrun_fault),
+        cmocka_unit_test(test_restart),
+        cmocka_unit_test(test_reset_needs_feedback),
+        cmocka_unit_test(test_harbour_geometry),
+        cmocka_unit_test(test_harbour_wire_range_is_plan_error),
+        cmocka_unit_test(test_harbour_transfer_and_brake_hold),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
