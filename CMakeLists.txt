@@ -27,6 +27,9 @@ function(crane_strict target)
 endfunction()
 
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
+# The interpreter for build-time generators: the project's venv when the Makefile passes it
+# (cantools lives there); the stdlib-only generators work with any Python 3.
+set(CRANE_PYTHON ${Python3_EXECUTABLE} CACHE FILEPATH "Python interpreter for build-time code generation")
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 include(GNUInstallDirs)

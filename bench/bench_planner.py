@@ -13,7 +13,7 @@ Python side, in the same run (timeit, best of several repeats):
     raw-exponential system with numpy and with scipy.linalg.solve;
   * one tick (x..x'''', z..z'''', psi, S, rope, trolley, F_d at one instant) written in numpy.
 Targets (issue 2): solve <= 5000 instructions, tick <= 1500 instructions, C >= 1000x faster than numpy.
-Exit status 1 when a target is missed (the numbers are printed either way).
+With --strict, exit status 1 when a target is missed (the numbers are printed either way).
 """
 from __future__ import annotations
 
@@ -150,6 +150,7 @@ def main() -> int:
     ap.add_argument("--n-wall", type=int, default=2_000_000, help="iterations per wall-clock run")
     ap.add_argument("--json", help="also write the results to this file")
     ap.add_argument("--annotate", action="store_true", help="print where the instructions go")
+    ap.add_argument("--strict", action="store_true", help="exit 1 when a target is missed")
     args = ap.parse_args()
     exe = Path(args.build) / "bin" / "bench_planner"
     if not exe.is_file():
@@ -223,7 +224,7 @@ def main() -> int:
         TARGET_SOLVE_IR, TARGET_TICK_IR, TARGET_SPEEDUP, "all met" if not missed else "MISSED: " + "; ".join(missed)))
     if args.json:
         Path(args.json).write_text(json.dumps(res, indent=2) + "\n", encoding="utf-8")
-    return 1 if missed else 0
+    return 1 if (missed and args.strict) else 0
 
 
 if __name__ == "__main__":

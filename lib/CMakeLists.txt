@@ -3,7 +3,7 @@ set(CRANE_DEFAULTS_C ${CMAKE_CURRENT_BINARY_DIR}/generated/crane_defaults.c)
 add_custom_command(
   OUTPUT ${CRANE_DEFAULTS_C}
   COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_CURRENT_BINARY_DIR}/generated
-  COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/gen_crane_defaults.py
+  COMMAND ${CRANE_PYTHON} ${PROJECT_SOURCE_DIR}/tools/gen_crane_defaults.py
           ${PROJECT_SOURCE_DIR}/config/crane.ini ${CRANE_DEFAULTS_C}
   DEPENDS ${PROJECT_SOURCE_DIR}/tools/gen_crane_defaults.py ${PROJECT_SOURCE_DIR}/config/crane.ini
   COMMENT "Generating the default crane parameters from config/crane.ini")

@@ -124,7 +124,11 @@ static void print_help(void)
     (void)printf("usage: crane-plan bridge|harbour [--OPTION VALUE ...]\n\n"
                  "Plans one optimal transfer (seed paper phase I + II) and prints it.\n"
                  "  --tc SECONDS|auto     transfer time; auto = shortest within the limits\n"
-                 "  --direction transfer|return  vessel->hopper (lift first) or hopper->vessel\n"
+                 "  --direction transfer|return  shape of the path: lift first, then travel at height\n"
+                 "                        (vessel -> hopper), or travel at height, then lower\n"
+                 "                        (hopper -> vessel). Either way the path starts at (x0, z0)\n"
+                 "                        and moves by (xk, zk): the return of a cycle starts at the\n"
+                 "                        hopper, --x0 XK --z0 ZK --xk -XK --zk -ZK.\n"
                  "  --format csv|json     per-tick CSV (default) or a JSON summary\n"
                  "CSV rows: t = k dt on [0, tc) take the right-hand limit, the row at tc the left-hand one.\n"
                  "Defaults come from config/crane.ini. Numeric options:\n");

@@ -16,9 +16,10 @@
  * CRANE_DIRECTION_TO_VESSEL travels at height first and lowers during the second half. The latter is
  * the time reversal of the former (mirrored displacement, t -> tc - t), evaluated by the same code.
  *
- * Joints. x'''' and z''' are non-zero right after t = 0 (z''' and z'''' also jump at tau and, for the
- * return trip, x'''' at tc), so the caller picks the one-sided limit explicitly: a zero-order-hold
- * runtime that applies the value on [t, t + dt) uses CRANE_SIDE_RIGHT. Outside [0, tc] the payload
+ * Joints. x'''' jumps at t = 0 and t = tc (x''''(tc-) = -x''''(0+)), z''' and z'''' at 0 and tau
+ * (transfer) or tau and tc (return); psi'', and with it F_d, M_A and M_B, step at all three. The
+ * caller picks the one-sided limit explicitly: a zero-order-hold runtime that applies the value
+ * on [t, t + dt) uses CRANE_SIDE_RIGHT. Outside [0, tc] the payload
  * rests at the start or end point.
  *
  * Time and memory: crane_trajectory_solve is O(1) (one exp, sin, cos pair and a 4x4 elimination,
