@@ -1,9 +1,11 @@
 /*
  * Configuration: inih does the INI syntax, this file the strict validation (craneruntime/config.h).
  */
+#include <errno.h>
 #include <math.h>
-#include <stdarg.h>
-#include <stdio.h>
+#include <stddef.h>
+#include <stdarg.h> /* cppcheck-suppress misra-c2012-17.1 ; one formatter for every diagnostic, before the scan cycle */
+#include <stdio.h>  /* cppcheck-suppress misra-c2012-21.6 ; reading the INI files and formatting diagnostics, at start-up only */
 #include <stdlib.h>
 #include <string.h>
 
@@ -156,11 +158,10 @@ static parse_t g_parse;
 static void add_error(parse_t *ps, const char *fmt, ...)
 {
     if (ps->errors->count < CRANE_CFG_ERRORS_MAX) {
-        va_list ap;
-        va_start(ap, fmt);
-        /* cppcheck-suppress misra-c2012-17.1 ; one formatted diagnostic per error, before the scan cycle */
+        va_list ap; /* cppcheck-suppress misra-c2012-17.1 ; see the include */
+        va_start(ap, fmt); /* cppcheck-suppress misra-c2012-17.1 ; see the include */
         (void)vsnprintf(ps->errors->text[ps->errors->count], CRANE_CFG_ERROR_LEN, fmt, ap);
-        va_end(ap);
+        va_end(ap); /* cppcheck-suppress misra-c2012-17.1 ; see the include */
     }
     ps->errors->count++;
 }
@@ -196,11 +197,11 @@ static bool choice_ok(const char *choices, const char *v)
     const size_t n = strlen(v);
     while ((p != NULL) && !ok) {
         const char *bar = strchr(p, (int)'|');
-        const size_t len = (bar != NULL) ? (size_t)(bar - p) : strlen(p);
+        const size_t len = strcspn(p, "|");
         if ((len == n) && (strncmp(p, v, n) == 0)) {
             ok = true;
         }
-        p = (bar != NULL) ? (bar + 1) : NULL;
+        p = (bar != NULL) ? &bar[1] : NULL;
     }
     return ok;
 }
@@ -210,9 +211,14 @@ static bool parse_number(const key_t_ *k, const char *v, double *out, const char
 {
     bool ok = true;
     char *end = NULL;
-    double x = strtod(v, &end);
+    double x;
     *why = "";
-    if ((end == v) || (isfinite(x) == 0)) {
+    errno = 0;
+    x = strtod(v, &end);
+    if (errno != 0) {
+        ok = false;
+        *why = "not a finite number";
+    } else if ((end == v) || (isfinite(x) == 0)) {
         ok = false;
         *why = "not a finite number";
     } else {
@@ -222,7 +228,7 @@ static bool parse_number(const key_t_ *k, const char *v, double *out, const char
         if (*end != '\0') {
             if ((strcmp(k->unit, "s") == 0) && (strcmp(end, "ms") == 0)) {
                 x *= 1e-3;
-            } else if ((k->unit[0] != '\0') && (strcmp(end, k->unit) == 0)) {
+            } else if ((strlen(k->unit) > 0U) && (strcmp(end, k->unit) == 0)) {
                 /* the key's own unit */
             } else {
                 ok = false;
@@ -240,7 +246,7 @@ static bool parse_number(const key_t_ *k, const char *v, double *out, const char
 
 static int handler(void *user, const char *section, const char *name, const char *value)
 {
-    parse_t *ps = (parse_t *)user;
+    parse_t *ps = (parse_t *)user; /* cppcheck-suppress misra-c2012-11.5 ; inih's handler API passes the user pointer as void * */
     const int32_t i = find_key(section, name, ps->file);
     if (i < 0) {
         if (!section_known(section, ps->file)) {
@@ -259,7 +265,7 @@ static int handler(void *user, const char *section, const char *name, const char
         if (k->type == T_STR) {
             if (strlen(value) >= STR_LEN) {
                 add_error(ps, "%s:%d: [%s] %s: value longer than %u characters", ps->name, (int)ps->lineno,
-                          section, name, (unsigned)(STR_LEN - 1U));
+                          section, name, STR_LEN - 1U);
             } else if ((k->choices != NULL) && !choice_ok(k->choices, value)) {
                 add_error(ps, "%s:%d: [%s] %s = '%s': allowed %s", ps->name, (int)ps->lineno, section, name,
                           value, k->choices);
@@ -286,7 +292,7 @@ static int handler(void *user, const char *section, const char *name, const char
 /* Line-counting readers for ini_parse_stream: the handler runs right after its line is read. */
 static char *file_reader(char *str, int num, void *stream)
 {
-    char *r = fgets(str, num, (FILE *)stream);
+    char *r = fgets(str, num, (FILE *)stream); /* cppcheck-suppress misra-c2012-11.5 ; inih's reader API passes the stream as void * */
     if (r != NULL) {
         g_parse.lineno++;
     }
@@ -298,12 +304,17 @@ static char *string_reader(char *str, int num, void *stream)
     char *r = NULL;
     (void)stream;
     if ((g_parse.text != NULL) && (*g_parse.text != '\0') && (num > 1)) {
+        const int32_t lim = (int32_t)num - (int32_t)1;
         int32_t n = 0;
-        while ((n < (num - 1)) && (g_parse.text[n] != '\0') && (g_parse.text[n] != '\n')) {
-            n++;
-        }
-        if ((g_parse.text[n] == '\n') && (n < (num - 1))) {
-            n++;
+        bool more = true;
+        while (more && (n < lim)) {
+            const char ch = g_parse.text[n];
+            if (ch == '\0') {
+                more = false;
+            } else {
+                n++;
+                more = (ch != '\n');
+            }
         }
         (void)memcpy(str, g_parse.text, (size_t)n);
         str[n] = '\0';
@@ -370,8 +381,8 @@ static void build(crane_runtime_config_t *cfg)
     const bool bridge = (strcmp(sval(K_KIND), "harbour") != 0);
     crane_diag_t diag = {NULL, 0.0, 0.0, 0.0};
     uint32_t i;
-    const uint32_t nodes_dbc[CRANE_AXIS_COUNT + 1U] = {2U, 3U, 4U, 5U, 6U, 1U};
-    const key_id_t node_keys[CRANE_AXIS_COUNT + 1U] = {K_N_TROLLEY, K_N_SLEW, K_N_LUFF, K_N_HOIST, K_N_ROPE, K_N_CTRL};
+    const uint32_t nodes_dbc[(uint32_t)CRANE_AXIS_COUNT + 1U] = {2U, 3U, 4U, 5U, 6U, 1U};
+    const key_id_t node_keys[(uint32_t)CRANE_AXIS_COUNT + 1U] = {K_N_TROLLEY, K_N_SLEW, K_N_LUFF, K_N_HOIST, K_N_ROPE, K_N_CTRL};
 
     (void)memset(cfg, 0, sizeof(*cfg));
     pc->kind = bridge ? CRANE_MACHINE_BRIDGE : CRANE_MACHINE_HARBOUR;
@@ -498,7 +509,7 @@ static void build(crane_runtime_config_t *cfg)
     }
     if (val(K_LS_TIMEOUT) < pc->period) {
         add_error(&g_parse, "%s:%d: [runtime] lockstep_timeout = %g s: allowed [%g, 60] s (at least one period)",
-                  g_parse.file_name[K_LS_TIMEOUT] != NULL ? g_parse.file_name[K_LS_TIMEOUT] : "runtime.ini",
+                  (g_parse.file_name[K_LS_TIMEOUT] != NULL) ? g_parse.file_name[K_LS_TIMEOUT] : "runtime.ini",
                   (int)g_parse.line[K_LS_TIMEOUT], val(K_LS_TIMEOUT), pc->period);
     }
     if ((g_parse.errors->count == 0U) && (crane_program_config_check(pc, &diag) != CRANE_RT_OK)) {
@@ -558,15 +569,20 @@ crane_rt_status_t crane_config_load(const char *path, crane_runtime_config_t *cf
     if ((path == NULL) || (cfg == NULL) || (errors == NULL)) {
         st = CRANE_RT_E_NULL;
     } else {
-        static char crane_path[2U * CRANE_CFG_PATH_MAX];
         reset_parse(errors);
         parse_text(F_RUNTIME, path, NULL, path);
         if (g_parse.seen[K_CRANE]) {
+            static char crane_path[2U * CRANE_CFG_PATH_MAX];
             const char *slash = strrchr(path, (int)'/');
-            if ((g_parse.str[K_CRANE][0] == '/') || (slash == NULL)) {
+            int dir_len = 0;
+            if (slash != NULL) {
+                const size_t dir = strlen(path) - strlen(slash);
+                dir_len = (int)dir;
+            }
+            if ((slash == NULL) || (strncmp(g_parse.str[K_CRANE], "/", 1U) == 0)) {
                 (void)snprintf(crane_path, sizeof(crane_path), "%s", g_parse.str[K_CRANE]);
             } else {
-                (void)snprintf(crane_path, sizeof(crane_path), "%.*s/%s", (int)(slash - path), path,
+                (void)snprintf(crane_path, sizeof(crane_path), "%.*s/%s", dir_len, path,
                                g_parse.str[K_CRANE]);
             }
             parse_text(F_CRANE, crane_path, NULL, crane_path);

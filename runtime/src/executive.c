@@ -12,13 +12,13 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <math.h>
-#include <signal.h>
-#include <stdio.h>
+#include <signal.h> /* cppcheck-suppress misra-c2012-21.5 ; SIGINT/SIGTERM start the safe stop (issue 4), the handler only counts */
+#include <stdio.h>  /* cppcheck-suppress misra-c2012-21.6 ; diagnostics and the statistics file, outside the control path */
 #include <stdlib.h>
 #include <string.h>
 #include <sys/mman.h>
 #include <sched.h>
-#include <time.h>
+#include <time.h>   /* cppcheck-suppress misra-c2012-21.10 ; clock_nanosleep(CLOCK_MONOTONIC) is the executive's clock */
 #include <unistd.h>
 
 #include "cranecan/can_port_mem.h"
@@ -50,11 +50,18 @@ static int64_t now_ns(void)
     return ((int64_t)ts.tv_sec * NS_PER_S) + (int64_t)ts.tv_nsec;
 }
 
+static double us_since(int64_t t0)
+{
+    const int64_t d = now_ns() - t0;
+    return (double)d * 1e-3;
+}
+
 static void sleep_until(int64_t t)
 {
     struct timespec ts;
     int rc;
-    ts.tv_sec = (time_t)(t / NS_PER_S);
+    const int64_t sec = t / NS_PER_S;
+    ts.tv_sec = (time_t)sec;
     ts.tv_nsec = (long)(t % NS_PER_S);
     do {
         rc = clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, NULL);
@@ -110,8 +117,10 @@ static bool load_script(const char *path)
             if ((line[0] == '#') || (line[0] == '\n')) {
                 continue; /* cppcheck-suppress misra-c2012-15.5 ; comment lines of the script */
             }
+            errno = 0;
             cyc = strtoull(line, &rest, 10);
-            if ((rest == line) || (g_script_len >= CRANE_EXEC_SCRIPT_MAX) ||
+            /* cppcheck-suppress misra-c2012-22.10 ; errno is zeroed before strtoull and tested right after it */
+            if ((errno != 0) || (rest == line) || (g_script_len >= CRANE_EXEC_SCRIPT_MAX) ||
                 !crane_exec_parse_command(rest, &g_script[g_script_len].cmd)) {
                 (void)fprintf(stderr, "crane-runtime: %s:%d: expected 'CYCLE start X0 Z0 IDX|reset|stop' "
                                       "(at most %u lines)\n", path, (int)lineno, (unsigned)CRANE_EXEC_SCRIPT_MAX);
@@ -162,6 +171,7 @@ static void rt_setup(int32_t priority, bool quiet)
         struct sched_param sp;
         (void)memset(&sp, 0, sizeof(sp));
         sp.sched_priority = priority;
+        errno = 0;
         if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0) {
             (void)fprintf(stderr, "crane-runtime: warning: SCHED_FIFO %d not permitted (%s); running with "
                                   "the default scheduler, mlockall not attempted\n", (int)priority, strerror(errno));
@@ -369,7 +379,7 @@ int32_t crane_exec_run(const crane_runtime_config_t *cfg_in, const crane_exec_op
             bool running = true;
             bool stopping = false;
             uint64_t stop_cycles = 0U;
-            const uint64_t stop_needed = (uint64_t)cfg.program.ramp_cycles * 2U +
+            const uint64_t stop_needed = ((uint64_t)cfg.program.ramp_cycles * 2U) +
                                          (uint64_t)cfg.program.brake_delay_cycles + 2U;
             uint64_t cycle = 0U;
             while (running) {
@@ -382,7 +392,8 @@ int32_t crane_exec_run(const crane_runtime_config_t *cfg_in, const crane_exec_op
                 if (cfg.timebase == CRANE_TIMEBASE_REALTIME) {
                     sleep_until(deadline);
                     t0 = now_ns();
-                    wake_us = (double)(t0 - deadline) * 1e-3;
+                    const int64_t late = t0 - deadline;
+                    wake_us = (double)late * 1e-3;
                     if (wake_us < 0.0) {
                         wake_us = 0.0;
                     }
@@ -426,7 +437,7 @@ int32_t crane_exec_run(const crane_runtime_config_t *cfg_in, const crane_exec_op
                 s.exec_min_us = g_stats.exec_min_us;
                 s.exec_max_us = g_stats.exec_max_us;
                 s.exec_mean_us = (g_stats.cycles > 0U) ? (g_stats.exec_sum_us / (double)g_stats.cycles) : 0.0;
-                s.exec_us = (double)(now_ns() - t0) * 1e-3;
+                s.exec_us = us_since(t0);
                 s.overruns = g_stats.overruns;
                 if (!opt->no_lcm) {
                     crane_telemetry_publish(&g_tel, &s);
@@ -436,7 +447,7 @@ int32_t crane_exec_run(const crane_runtime_config_t *cfg_in, const crane_exec_op
                 }
                 log_event(opt, cycle, &out);
                 /* statistics */
-                exec_us = (double)(now_ns() - t0) * 1e-3;
+                exec_us = us_since(t0);
                 g_stats.cycles++;
                 g_stats.exec_min_us = fmin(g_stats.exec_min_us, exec_us);
                 g_stats.exec_max_us = fmax(g_stats.exec_max_us, exec_us);

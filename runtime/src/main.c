@@ -6,7 +6,8 @@
  *                 [--stdin-commands] [--no-lcm] [--stats-json FILE] [--quiet]
  * Exit status: 0 ok, 1 run-time error (CAN interface), 2 usage or configuration error.
  */
-#include <stdio.h>
+#include <errno.h>
+#include <stdio.h> /* cppcheck-suppress misra-c2012-21.6 ; the command-line front end reports on stderr */
 #include <stdlib.h>
 #include <string.h>
 
@@ -25,6 +26,18 @@ static void usage(void)
                   "  stop              operator stop (SAFE_STOP)\n");
 }
 
+static void print_errors(const crane_config_errors_t *errors)
+{
+    uint32_t k;
+    const uint32_t n = (errors->count < CRANE_CFG_ERRORS_MAX) ? errors->count : CRANE_CFG_ERRORS_MAX;
+    for (k = 0U; k < n; k++) { /* cppcheck-suppress knownConditionTrueFalse ; value flow assumes the zero-initialised static, the loader fills it */
+        (void)fprintf(stderr, "crane-runtime: %s\n", errors->text[k]);
+    }
+    if (errors->count > n) { /* cppcheck-suppress knownConditionTrueFalse ; as above */
+        (void)fprintf(stderr, "crane-runtime: ... %u more errors\n", (unsigned)(errors->count - n));
+    }
+}
+
 int main(int argc, char **argv)
 {
     int rc = 0;
@@ -32,10 +45,10 @@ int main(int argc, char **argv)
     static crane_config_errors_t errors;
     crane_exec_options_t opt;
     bool check_only = false;
-    int i;
+    int i = 1;
     (void)memset(&opt, 0, sizeof(opt));
     opt.timebase = -1;
-    for (i = 1; (i < argc) && (rc == 0); i++) {
+    while ((i < argc) && (rc == 0)) {
         const char *a = argv[i];
         const bool has_value = (i + 1) < argc;
         if (strcmp(a, "--check-config") == 0) {
@@ -72,21 +85,26 @@ int main(int argc, char **argv)
         } else if (strcmp(a, "--period") == 0) {
             char *end = NULL;
             i++;
+            errno = 0;
             opt.period = strtod(argv[i], &end);
-            if ((end == argv[i]) || (*end != '\0') || !(opt.period >= 0.001) || !(opt.period <= 0.020)) {
+            /* cppcheck-suppress misra-c2012-22.10 ; errno is zeroed before strtod and tested right after it */
+            if ((errno != 0) || (end == argv[i]) || (*end != '\0') || !(opt.period >= 0.001) || !(opt.period <= 0.020)) {
                 (void)fprintf(stderr, "crane-runtime: --period %s: allowed [0.001, 0.020] s\n", argv[i]);
                 rc = 2;
             }
         } else if (strcmp(a, "--cycles") == 0) {
             char *end = NULL;
             i++;
+            errno = 0;
             opt.max_cycles = strtoull(argv[i], &end, 10);
-            if ((end == argv[i]) || (*end != '\0')) {
+            /* cppcheck-suppress misra-c2012-22.10 ; errno is zeroed before strtoull and tested right after it */
+            if ((errno != 0) || (end == argv[i]) || (*end != '\0')) {
                 rc = 2;
             }
         } else {
             rc = 2;
         }
+        i++;
     }
     if ((rc == 0) && (opt.config_path == NULL)) {
         rc = 2;
@@ -94,14 +112,7 @@ int main(int argc, char **argv)
     if (rc != 0) {
         usage();
     } else if (crane_config_load(opt.config_path, &cfg, &errors) != CRANE_RT_OK) {
-        uint32_t k;
-        const uint32_t n = (errors.count < CRANE_CFG_ERRORS_MAX) ? errors.count : CRANE_CFG_ERRORS_MAX;
-        for (k = 0U; k < n; k++) {
-            (void)fprintf(stderr, "crane-runtime: %s\n", errors.text[k]);
-        }
-        if (errors.count > n) {
-            (void)fprintf(stderr, "crane-runtime: ... %u more errors\n", (unsigned)(errors.count - n));
-        }
+        print_errors(&errors);
         rc = 2;
     } else if (check_only) {
         (void)printf("%s: ok (%s, period %.4f s, %s, CAN %s)\n", opt.config_path,

@@ -14,17 +14,11 @@
 #define STATUSWORD_FAULT 0x0008U    /* CiA 402 statusword bit 3 */
 #define NMT_OPERATIONAL 5U
 
-static const char *const PHASE_NAMES[CRANE_PHASE_COUNT] = {
-    "WAIT_HANDOVER", "TRANSFER_TO_HOPPER", "DISCHARGE", "RETURN_TO_VESSEL",
-    "HANDBACK", "SAFE_STOP", "FAULT"};
-
-static const char *const CAUSE_NAMES[CRANE_CAUSE_COUNT] = {
-    "none", "feedback_missing", "drive_fault", "heartbeat_lost", "setpoint_limit",
-    "setpoint_rate", "status_missing", "bus_off", "operator_stop", "plan_error",
-    "overrun", "internal"};
-
 const char *crane_phase_name(crane_phase_t phase)
 {
+    static const char *const PHASE_NAMES[CRANE_PHASE_COUNT] = {
+        "WAIT_HANDOVER", "TRANSFER_TO_HOPPER", "DISCHARGE", "RETURN_TO_VESSEL",
+        "HANDBACK", "SAFE_STOP", "FAULT"};
     const char *name = "INVALID";
     if ((phase >= CRANE_PHASE_WAIT_HANDOVER) && (phase < CRANE_PHASE_COUNT)) {
         name = PHASE_NAMES[phase];
@@ -34,6 +28,10 @@ const char *crane_phase_name(crane_phase_t phase)
 
 const char *crane_cause_name(crane_cause_t cause)
 {
+    static const char *const CAUSE_NAMES[CRANE_CAUSE_COUNT] = {
+        "none", "feedback_missing", "drive_fault", "heartbeat_lost", "setpoint_limit",
+        "setpoint_rate", "status_missing", "bus_off", "operator_stop", "plan_error",
+        "overrun", "internal"};
     const char *name = "invalid";
     if ((cause >= CRANE_CAUSE_NONE) && (cause < CRANE_CAUSE_COUNT)) {
         name = CAUSE_NAMES[cause];
@@ -107,21 +105,21 @@ crane_rt_status_t crane_program_config_check(const crane_program_config_t *cfg, 
         const double ramp_time = (double)cfg->ramp_cycles * cfg->period;
         if (cfg->kind == CRANE_MACHINE_BRIDGE) {
             const double fmax = fmin(cfg->limits.max[CRANE_LIMIT_DRIVE_FORCE], CRANE_WIRE_FORCE_MAX);
-            if (cfg->force_rate * ramp_time < fmax) {
+            if ((cfg->force_rate * ramp_time) < fmax) {
                 st = fail(diag, "safety.ramp_cycles", (double)cfg->ramp_cycles,
                           ceil(fmax / (cfg->force_rate * cfg->period)), 10000.0);
             }
         } else {
             const double tmax = fmax(fmin(cfg->limits.max[CRANE_LIMIT_JIB_TORQUE], CRANE_WIRE_TORQUE_MAX),
                                      fmin(cfg->limits.max[CRANE_LIMIT_LEVER_TORQUE], CRANE_WIRE_TORQUE_MAX));
-            if (cfg->torque_rate * ramp_time < tmax) {
+            if ((cfg->torque_rate * ramp_time) < tmax) {
                 st = fail(diag, "safety.ramp_cycles", (double)cfg->ramp_cycles,
                           ceil(tmax / (cfg->torque_rate * cfg->period)), 10000.0);
             }
         }
         if (st == CRANE_RT_OK) {
             const double vmax = fmin(cfg->limits.max[CRANE_LIMIT_HOIST_SPEED], CRANE_WIRE_HOIST_SPEED_MAX);
-            if (cfg->hoist_accel * ramp_time < vmax) {
+            if ((cfg->hoist_accel * ramp_time) < vmax) {
                 st = fail(diag, "safety.ramp_cycles", (double)cfg->ramp_cycles,
                           ceil(vmax / (cfg->hoist_accel * cfg->period)), 10000.0);
             }
@@ -300,7 +298,6 @@ static crane_rt_status_t plan_phase(crane_program_t *p, const crane_machine_t *m
         while ((st == CRANE_RT_OK) && ((double)k <= ticks)) {
             const double t = (double)k * p->cfg.period;
             int32_t axis = -1;
-            crane_cause_t c = CRANE_CAUSE_NONE;
             if (eval_tick(&p->cfg, machine, &traj, t, &cur) != CRANE_OK) {
                 st = CRANE_RT_E_PLAN;
                 if (diag != NULL) {
@@ -310,7 +307,7 @@ static crane_rt_status_t plan_phase(crane_program_t *p, const crane_machine_t *m
                     diag->max = tc;
                 }
             } else {
-                c = check_outputs(&p->cfg, &cur, &prev, true, !(handover && (k == 0U)), &axis);
+                const crane_cause_t c = check_outputs(&p->cfg, &cur, &prev, true, !(handover && (k == 0U)), &axis);
                 if (c != CRANE_CAUSE_NONE) {
                     st = CRANE_RT_E_PLAN;
                     if (diag != NULL) {
@@ -364,6 +361,12 @@ static void trip(crane_program_t *p, crane_program_outputs_t *out, crane_cause_t
     const crane_phase_t to = ((cause == CRANE_CAUSE_OVERRUN) || (cause == CRANE_CAUSE_INTERNAL))
                                  ? CRANE_PHASE_FAULT : CRANE_PHASE_SAFE_STOP;
     enter(p, out, to, cause, detail, text);
+}
+
+static double t_phase_of(const crane_program_t *p)
+{
+    const uint64_t ticks = p->cycle - p->entry_cycle;
+    return (double)ticks * p->cfg.period;
 }
 
 static bool is_auto(crane_phase_t ph)
@@ -480,7 +483,8 @@ static void outputs_hold(const crane_program_t *p, crane_program_outputs_t *out,
 static double ramp(double v0, uint32_t k, uint32_t n)
 {
     /* k = 0 is the first reduced step; k >= n - 1 gives 0 */
-    double f = 1.0 - ((double)(k + 1U) / (double)n);
+    const uint32_t k1 = k + 1U;
+    double f = 1.0 - ((double)k1 / (double)n);
     if (f < 0.0) {
         f = 0.0;
     }
@@ -604,7 +608,8 @@ static crane_status_t outputs_discharge(crane_program_t *p, crane_program_output
     if (st == CRANE_OK) {
         const uint32_t k = (uint32_t)(p->cycle - p->entry_cycle);
         const uint32_t n = (p->cfg.dwell_cycles > 0U) ? p->cfg.dwell_cycles : 1U;
-        double f = (double)(k + 1U) / (double)n;
+        const uint32_t k1 = k + 1U;
+        double f = (double)k1 / (double)n;
         if (f > 1.0) {
             f = 1.0;
         }
@@ -656,7 +661,8 @@ static crane_cause_t run_auto(crane_program_t *p, const crane_program_inputs_t *
 {
     crane_cause_t c = CRANE_CAUSE_NONE;
     crane_diag_t diag = {NULL, 0.0, 0.0, 0.0};
-    const double t = (double)(p->cycle - p->entry_cycle) * p->cfg.period;
+    const uint64_t ticks = p->cycle - p->entry_cycle;
+    const double t = (double)ticks * p->cfg.period;
     *detail = -1;
     if ((p->phase == CRANE_PHASE_TRANSFER_TO_HOPPER) && (t >= p->traj.request.tc)) {
         enter(p, out, CRANE_PHASE_DISCHARGE, CRANE_CAUSE_NONE, -1, "arrived at hopper");
@@ -677,7 +683,7 @@ static crane_cause_t run_auto(crane_program_t *p, const crane_program_inputs_t *
         c = CRANE_CAUSE_NONE;
     }
     if ((c == CRANE_CAUSE_NONE) && is_auto(p->phase)) {
-        const double tp = (double)(p->cycle - p->entry_cycle) * p->cfg.period;
+        const double tp = t_phase_of(p);
         crane_status_t st = CRANE_OK;
         outputs_auto_common(out);
         if (p->phase == CRANE_PHASE_DISCHARGE) {
@@ -816,7 +822,7 @@ crane_rt_status_t crane_program_step(crane_program_t *program, const crane_progr
         }
         out->phase = (uint8_t)p->phase;
         out->tick = (uint16_t)(p->cycle & 0xFFFFU);
-        out->t_phase = (double)(p->cycle - p->entry_cycle) * p->cfg.period;
+        out->t_phase = t_phase_of(p);
         out->meas_x = p->meas_x;
         out->meas_z = p->meas_z;
         p->last = *out;

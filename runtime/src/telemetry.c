@@ -14,7 +14,7 @@
 static void on_command(const lcm_recv_buf_t *rbuf, const char *channel, const craneruntime_command_t *msg,
                        void *user)
 {
-    crane_telemetry_t *tel = (crane_telemetry_t *)user;
+    crane_telemetry_t *tel = (crane_telemetry_t *)user; /* cppcheck-suppress misra-c2012-11.5 ; LCM's subscription API passes the user pointer as void * */
     (void)rbuf;
     (void)channel;
     if ((msg->kind >= (int8_t)CRANE_CMD_START) && (msg->kind <= (int8_t)CRANE_CMD_STOP)) {

@@ -15,7 +15,6 @@
 #define CRANE_WIRE_MODE_DISABLED ((uint8_t)0U)   /**< Command.Mode (CRANE_MODE_*) */
 #define CRANE_WIRE_MODE_MANUAL ((uint8_t)1U)
 #define CRANE_WIRE_MODE_AUTOMATIC ((uint8_t)2U)
-#define CRANE_WIRE_MODE_QUICK_STOP ((uint8_t)3U)
 #define CRANE_WIRE_HOIST_HOLD ((uint8_t)0U)      /**< HoistSetpoint.Mode (CRANE_HOIST_*) */
 #define CRANE_WIRE_HOIST_LENGTH ((uint8_t)1U)
 #define CRANE_WIRE_HOIST_SPEED ((uint8_t)2U)
