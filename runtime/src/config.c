@@ -358,9 +358,23 @@ static const char *sval(key_id_t k)
     return g_parse.str[k];
 }
 
+/* Copies a validated string (build() reports the ones that do not fit). */
 static void copy_str(char *dst, size_t cap, const char *src)
 {
-    (void)snprintf(dst, cap, "%s", src);
+    size_t n = strlen(src);
+    if (n >= cap) {
+        n = cap - 1U;
+    }
+    (void)memcpy(dst, src, n);
+    dst[n] = '\0';
+}
+
+static void check_len(key_id_t k, size_t cap)
+{
+    if (g_parse.seen[k] && (strlen(g_parse.str[k]) >= cap)) {
+        add_error(&g_parse, "%s:%d: [%s] %s: longer than %u characters", g_parse.file_name[k], (int)g_parse.line[k],
+                  KEYS[k].section, KEYS[k].name, (unsigned)(cap - 1U));
+    }
 }
 
 static uint32_t cycles_of(double seconds, double period)
@@ -474,11 +488,11 @@ static void build(crane_runtime_config_t *cfg)
     if (cfg->heartbeat_cycles < 1U) {
         cfg->heartbeat_cycles = 1U;
     }
+    check_len(K_IFACE, sizeof(cfg->can_interface));
+    check_len(K_LCM_TEL, sizeof(cfg->telemetry_channel));
+    check_len(K_LCM_EV, sizeof(cfg->events_channel));
+    check_len(K_LCM_CMD, sizeof(cfg->command_channel));
     copy_str(cfg->can_interface, sizeof(cfg->can_interface), g_parse.seen[K_IFACE] ? sval(K_IFACE) : "can0");
-    if (strlen(g_parse.seen[K_IFACE] ? sval(K_IFACE) : "can0") >= sizeof(cfg->can_interface)) {
-        add_error(&g_parse, "%s:%d: [can] interface: longer than %u characters", g_parse.file_name[K_IFACE],
-                  (int)g_parse.line[K_IFACE], (unsigned)(sizeof(cfg->can_interface) - 1U));
-    }
     copy_str(cfg->lcm_url, sizeof(cfg->lcm_url), sval(K_LCM_URL));
     copy_str(cfg->telemetry_channel, sizeof(cfg->telemetry_channel),
              g_parse.seen[K_LCM_TEL] ? sval(K_LCM_TEL) : "CRANE_TELEMETRY");

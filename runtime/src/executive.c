@@ -291,6 +291,22 @@ static void write_stats(const char *path, const crane_runtime_config_t *cfg, dou
     }
 }
 
+static void write_hist(const char *path)
+{
+    FILE *f = fopen(path, "w");
+    if (f == NULL) {
+        (void)fprintf(stderr, "crane-runtime: %s: cannot write the histogram\n", path);
+    } else {
+        uint32_t i;
+        for (i = 0U; i < CRANE_EXEC_HIST_BINS; i++) {
+            if (g_stats.hist[i] != 0U) {
+                (void)fprintf(f, "%u %u\n", (unsigned)i, (unsigned)g_stats.hist[i]);
+            }
+        }
+        (void)fclose(f);
+    }
+}
+
 static void next_command(const crane_exec_options_t *opt, uint64_t cycle, crane_operator_cmd_t *cmd)
 {
     uint32_t i;
@@ -525,6 +541,9 @@ int32_t crane_exec_run(const crane_runtime_config_t *cfg_in, const crane_exec_op
         }
         if (opt->stats_json != NULL) {
             write_stats(opt->stats_json, &cfg, cfg.program.period);
+        }
+        if (opt->hist_path != NULL) {
+            write_hist(opt->hist_path);
         }
         crane_telemetry_close(&g_tel);
         (void)crane_can_port_close(&g_port);

@@ -19,7 +19,7 @@ static void usage(void)
     (void)fprintf(stderr,
                   "usage: crane-runtime --config FILE [--check-config] [--interface IF|memory]\n"
                   "         [--timebase realtime|lockstep] [--period SECONDS] [--cycles N]\n"
-                  "         [--commands FILE] [--stdin-commands] [--no-lcm] [--stats-json FILE] [--quiet]\n"
+                  "         [--commands FILE] [--stdin-commands] [--no-lcm] [--stats-json FILE] [--hist FILE] [--quiet]\n"
                   "commands (stdin, FILE lines prefixed by the cycle number, or LCM CRANE_COMMAND):\n"
                   "  start X0 Z0 IDX   operator handover: declared start point [m], return end point 0..2\n"
                   "  reset             explicit restart after SAFE_STOP / FAULT\n"
@@ -70,6 +70,9 @@ int main(int argc, char **argv)
         } else if (strcmp(a, "--commands") == 0) {
             i++;
             opt.commands_path = argv[i];
+        } else if (strcmp(a, "--hist") == 0) {
+            i++;
+            opt.hist_path = argv[i];
         } else if (strcmp(a, "--stats-json") == 0) {
             i++;
             opt.stats_json = argv[i];

@@ -43,7 +43,8 @@ crane_rt_status_t crane_telemetry_open(crane_telemetry_t *tel, const char *url, 
         if (tel->lcm == NULL) {
             st = CRANE_RT_E_IO;
         } else {
-            (void)craneruntime_command_t_subscribe((lcm_t *)tel->lcm, command_channel, &on_command, tel);
+            /* the subscription is allocated here, at initialisation, and freed in close */
+            tel->cmd_sub = craneruntime_command_t_subscribe((lcm_t *)tel->lcm, command_channel, &on_command, tel);
         }
     }
     return st;
@@ -146,6 +147,11 @@ bool crane_telemetry_poll_command(crane_telemetry_t *tel, crane_operator_cmd_t *
 void crane_telemetry_close(crane_telemetry_t *tel)
 {
     if ((tel != NULL) && (tel->lcm != NULL)) {
+        if (tel->cmd_sub != NULL) {
+            (void)craneruntime_command_t_unsubscribe((lcm_t *)tel->lcm,
+                                                     (craneruntime_command_t_subscription_t *)tel->cmd_sub); /* cppcheck-suppress misra-c2012-11.5 ; the header keeps LCM's type out of the runtime's API */
+            tel->cmd_sub = NULL;
+        }
         lcm_destroy((lcm_t *)tel->lcm);
         tel->lcm = NULL;
     }

@@ -44,6 +44,7 @@ typedef struct {
     const char *interface;     /**< overrides [can] interface; "memory" = in-process echo peer */
     const char *commands_path; /**< scripted commands "CYCLE start X0 Z0 IDX" / reset / stop */
     const char *stats_json;    /**< write the statistics here at exit */
+    const char *hist_path;     /**< write the wake-up latency histogram ("us count" lines) here */
     int32_t timebase;          /**< -1 = configured, else crane_timebase_t */
     double period;             /**< 0 = configured */
     uint64_t max_cycles;       /**< 0 = until a signal */

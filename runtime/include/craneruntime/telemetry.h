@@ -39,6 +39,7 @@ typedef struct {
 
 typedef struct {
     void *lcm;                 /**< lcm_t *, NULL when telemetry is off or failed to open */
+    void *cmd_sub;             /**< the command channel's subscription */
     const char *telemetry_channel;
     const char *events_channel;
     const char *command_channel;

@@ -1,0 +1,58 @@
+"""vcan integration tests of crane-runtime: they need a real vcan0 (the project's QEMU VM).
+
+Run:  tools/vcan-vm/with-vcan.sh .venv/bin/python -m pytest -q tests/vm
+      (CRANE_BUILD=<build dir> selects the build; default build-test, then build).
+Without vcan0 every test here is skipped with the reason. LCM multicast is only used where it
+cannot leak: inside the VM (only lo exists) the multicast route is pointed at lo.
+"""
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+
+import pytest
+
+ROOT = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
+LCM_URL = "udpm://239.255.76.67:7667?ttl=0"
+
+
+def _vcan_present() -> bool:
+    return os.path.isdir("/sys/class/net/vcan0")
+
+
+def pytest_collection_modifyitems(config, items):
+    if _vcan_present():
+        return
+    skip = pytest.mark.skip(reason="vcan0 absent: run inside the vcan VM, "
+                                   "tools/vcan-vm/with-vcan.sh .venv/bin/python -m pytest tests/vm")
+    for item in items:
+        item.add_marker(skip)
+
+
+def _build_dir() -> str:
+    for cand in (os.environ.get("CRANE_BUILD"), os.path.join(ROOT, "build-test"), os.path.join(ROOT, "build")):
+        if cand and os.path.exists(os.path.join(cand, "bin", "crane-runtime")):
+            return cand
+    pytest.skip("crane-runtime not built (set CRANE_BUILD)")
+    return ""
+
+
+@pytest.fixture(scope="session")
+def build():
+    b = _build_dir()
+    sys.path.insert(0, os.path.join(b, "runtime", "lcmgen", "python"))
+    return b
+
+
+@pytest.fixture(scope="session")
+def lcm_env():
+    """LCM multicast only where it cannot leak: the VM (lo only) or a namespace the caller made."""
+    if os.environ.get("VCAN_VM") != "1" and not os.environ.get("CRANE_TEST_NETNS"):
+        pytest.skip("LCM multicast only inside the vcan VM or a test network namespace")
+    subprocess.run(["ip", "link", "set", "lo", "up"], check=False)
+    r = subprocess.run(["ip", "route", "show", "224.0.0.0/4"], capture_output=True, text=True)
+    if "lo" not in r.stdout:
+        subprocess.run(["ip", "route", "add", "224.0.0.0/4", "dev", "lo"], check=True)
+    env = dict(os.environ, LCM_DEFAULT_URL=LCM_URL)
+    return env
