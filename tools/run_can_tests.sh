@@ -6,7 +6,8 @@
 #      kernel can create vcan, else inside the project's QEMU VM (tools/vcan-vm/;
 #      the first run downloads Debian's kernel and builds the guest by itself);
 #   3. the VM harness's own self-test (two short boots; CRANE_VM_SELFTEST=0 skips);
-#   4. the bounded libFuzzer run (tools/run_fuzz.sh, host, ~60 s).
+#   4. the bounded libFuzzer run (tools/run_fuzz.sh, host, ~60 s), started in the
+#      background before step 2 and reported last.
 # Exit status: non-zero if any step failed. Env: CRANE_BUILD (default build/),
 # CRANE_VCAN=host|vm|auto, CRANE_FUZZ_SECONDS (default 60), CRANE_SKIP_FUZZ=1.
 set -uo pipefail
@@ -28,6 +29,14 @@ rm -rf "$RESULTS"; mkdir -p "$RESULTS"
 say "CAN host tests (no bus)"
 "$PY" -m pytest -q -p no:cacheprovider -m "not vcan" tests/can --junitxml="$RESULTS/host-junit.xml" ||
   failed+=("host pytest")
+
+# The bounded fuzz run is bounded by time, not work, and needs no bus: run it next
+# to the VM stage (whose verdicts never depend on speed) and report it afterwards.
+fuzz_pid=
+if [ "${CRANE_SKIP_FUZZ:-0}" != 1 ]; then
+  bash "$ROOT/tools/run_fuzz.sh" >"$RESULTS/fuzz.out" 2>&1 &
+  fuzz_pid=$!
+fi
 
 say "CAN integration tests on real vcan0"
 t0=$(date +%s)
@@ -57,9 +66,10 @@ if [ "${CRANE_VM_SELFTEST:-1}" = 1 ] && [ "${CRANE_VCAN:-auto}" != host ]; then
   bash "$ROOT/tools/vcan-vm/selftest.sh" || failed+=("vcan-vm selftest")
 fi
 
-if [ "${CRANE_SKIP_FUZZ:-0}" != 1 ]; then
+if [ -n "$fuzz_pid" ]; then
   say "libFuzzer, bounded run"
-  bash "$ROOT/tools/run_fuzz.sh" || failed+=("fuzz")
+  wait "$fuzz_pid" || failed+=("fuzz")
+  cat "$RESULTS/fuzz.out"
 fi
 
 if [ ${#failed[@]} -gt 0 ]; then

@@ -29,7 +29,13 @@ command -v qemu-system-x86_64 >/dev/null ||
 
 S=$(mktemp -d -t crane-vcanvm.XXXXXX)
 TAILS=
-cleanup() { [ -n "$TAILS" ] && kill $TAILS 2>/dev/null; rm -rf "$S"; }
+QPID=
+# On any exit (also Ctrl-C or SIGTERM from a CI timeout) stop our own children.
+cleanup() {
+  [ -n "$QPID" ] && kill "$QPID" 2>/dev/null
+  [ -n "$TAILS" ] && kill $TAILS 2>/dev/null
+  rm -rf "$S"
+}
 trap cleanup EXIT
 trap 'exit 130' INT TERM
 : > "$S/stdout"; : > "$S/stderr"
@@ -84,8 +90,11 @@ timeout -k 5 "${CRANE_VCAN_VM_TIMEOUT:-900}" qemu-system-x86_64 \
   -serial "file:$S/console.log" \
   -kernel "$VMDIR/vmlinux" -initrd "$VMDIR/initramfs.cpio.gz" \
   -append "console=ttyS0 quiet loglevel=3 panic=-1 rdinit=/init" \
-  "${SHARES[@]}" </dev/null >"$S/qemu.log" 2>&1
+  "${SHARES[@]}" </dev/null >"$S/qemu.log" 2>&1 &
+QPID=$!
+wait "$QPID"
 qrc=$?
+QPID=
 sleep 0.3                                   # let tail print the last chunk
 kill $TAILS 2>/dev/null; wait $TAILS 2>/dev/null; TAILS=
 if [ "${CRANE_VCAN_VM_DEBUG:-0}" = 1 ]; then
