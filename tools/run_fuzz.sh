@@ -29,8 +29,10 @@ if [ "$MODE" = long ]; then
   echo "run_fuzz: long run (${secs:-0}=until Ctrl-C), $(nproc) jobs"
   rc=0
   cd "$BUILD"   # -jobs writes fuzz-N.log into the current directory
+  trap 'echo "run_fuzz: interrupted, merging"' INT   # Ctrl-C ends the fuzzer, not the merge
   "$FUZZ" "${common[@]}" -max_total_time="$secs" -jobs="$(nproc)" -workers="$(nproc)" \
     "$BUILD/corpus" "$CORPUS" || rc=$?
+  trap - INT
   "$FUZZ" -merge=1 "$CORPUS" "$BUILD/corpus" >/dev/null 2>&1 || true
   echo "run_fuzz: corpus now $(ls "$CORPUS" | wc -l) files in can/fuzz/corpus (commit them)"
   exit $rc

@@ -205,6 +205,9 @@ def test_python_decode_reasons():
     assert cat.decode(i, bytes([d[0] ^ 1]) + d[1:]).reason == "wrong_crc"
     assert cat.decode(i, d).ok
     assert cat.decode(i, d).reason == "repeated"
+    assert cat.no_new_data("TrolleyFeedback") == Status.NO_NEW_DATA
+    with pytest.raises(ValueError, match="Sync is not E2E protected"):
+        cat.no_new_data("Sync")
 
 
 def test_c_tool_reports_range_error_naming_the_signal(tool):

@@ -95,6 +95,12 @@ class Catalogue:
     def checker(self, name: str) -> Checker:
         return self._checkers.setdefault(name, Checker(self._max_delta, self._max_no_new_data))
 
+    def no_new_data(self, name: str) -> Status:
+        """Reports a cycle without a frame of `name` (E2E NO_NEW_DATA path)."""
+        if self.data_id(name) is None:
+            raise ValueError(f"{name} is not E2E protected")
+        return self.checker(name).check(0, None)
+
     def decode(self, arb_id: int, data: bytes) -> Decoded:
         """Frame in, checked physical values out (see the module docstring)."""
         try:
