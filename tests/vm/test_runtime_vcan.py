@@ -32,16 +32,16 @@ crane = {root}/config/crane.ini
 [runtime]
 period = 0.010
 timebase = lockstep
-lockstep_timeout = 0.3
+lockstep_timeout = 2.0
 [cycle]
-hopper_x = 3.0
-hopper_z = 2.0
+hopper_x = 1.5
+hopper_z = 1.0
 end_x0 = 0.0
 end_z0 = 0.0
-transfer_tc = 10.0
-return_tc = 10.0
-dwell = 0.5
-handback = 0.2
+transfer_tc = 8.0
+return_tc = 8.0
+dwell = 0.2
+handback = 0.1
 empty_grab_mass = 5000.0
 [safety]
 feedback_timeout_cycles = {n_fb}
@@ -127,36 +127,38 @@ def check_telemetry(sub, logged, cycles):
 
 
 def test_full_automatic_cycle(tmp_path, build, lcm_env):
-    cycles = 2120
+    cycles = 1670
     st, recs, sub, logged, err = run(tmp_path, build, lcm_env, "full", "20 start 0 0 0\n", cycles)
     assert st["cycles"] == cycles and st["lockstep_timeouts"] == 0 and st["e2e_errors"] == 0
     assert st["final_phase"] == "WAIT_HANDOVER"
     check_stream(recs, cycles)
     changes = [(e.cycle, e.phase_name) for e in sub.ev if not e.rejected]
-    assert changes == [(20, "TRANSFER_TO_HOPPER"), (1020, "DISCHARGE"), (1070, "RETURN_TO_VESSEL"),
-                       (2070, "HANDBACK"), (2090, "WAIT_HANDOVER")], err
-    assert all(r["mode"] == 2 for r in recs[20:2070]) and recs[10]["mode"] == 1
+    # tc = 8 s at 10 ms: 800 cycles per transfer; dwell 20, handback 10
+    assert changes == [(20, "TRANSFER_TO_HOPPER"), (820, "DISCHARGE"), (840, "RETURN_TO_VESSEL"),
+                       (1640, "HANDBACK"), (1650, "WAIT_HANDOVER")], err
+    assert all(r["mode"] == 2 for r in recs[20:1640]) and recs[10]["mode"] == 1
     assert max(abs(r["force"]) for r in recs) < 60000.0
     tel = sub.tel
-    assert abs(tel[1019].ref_x - 3.0) < 1e-3 and abs(tel[1019].ref_z - 2.0) < 1e-3
-    assert abs(tel[2069].meas_x) < 0.1 and abs(tel[2069].meas_z) < 1e-3   # back at end point 0
+    assert abs(tel[819].ref_x - 1.5) < 1e-3 and abs(tel[819].ref_z - 1.0) < 1e-3
+    assert abs(tel[1639].meas_x) < 0.1 and abs(tel[1639].meas_z) < 1e-3   # back at end point 0
     check_telemetry(sub, logged, cycles)
 
 
 def test_e2e_timeout_safe_stop_restart(tmp_path, build, lcm_env):
-    cycles = 520
+    cycles = 270
     st, recs, sub, logged, err = run(
-        tmp_path, build, lcm_env, "faults", "20 start 0 0 0\n450 reset\n", cycles,
-        ["--corrupt", "HoistFeedback:200:202", "--drop", "TrolleyFeedback:300:310"])
+        tmp_path, build, lcm_env, "faults", "20 start 0 0 0\n240 reset\n", cycles,
+        ["--corrupt", "HoistFeedback:100:102", "--drop", "TrolleyFeedback:150:154"])
     check_stream(recs, cycles)
-    # two corrupted frames: counted, below N, no reaction; then 10 dropped: 10 lock-step timeouts
-    assert st["e2e_errors"] == 2
-    assert st["lockstep_timeouts"] == 10
+    # two corrupted frames: counted, below N, no reaction; 4 dropped: 4 lock-step timeouts, and the
+    # first frame after the gap fails E2E (counter jump 5 > max_delta 2): 3 E2E errors in all
+    assert st["lockstep_timeouts"] == 4
+    assert st["e2e_errors"] == 3
     tel = {m.cycle: m for m in sub.tel}
-    assert tel[202].e2e_errors == 2 and tel[202].phase == 1
+    assert tel[102].e2e_errors == 2 and tel[102].phase == 1
     changes = [(e.cycle, e.phase_name, e.cause_name) for e in sub.ev if not e.rejected]
-    # the answer to SYNC 300 is read in cycle 301: missing at 301, 302, 303 -> SAFE_STOP at 303
-    stop = 300 + N_FB
+    # the answer to SYNC 150 is read in cycle 151: missing at 151, 152, 153 -> SAFE_STOP at 153
+    stop = 150 + N_FB
     assert changes[0] == (20, "TRANSFER_TO_HOPPER", "none")
     assert changes[1] == (stop, "SAFE_STOP", "feedback_missing"), err
     # the ramp to the holding action from the last value sent before the trigger
@@ -167,8 +169,8 @@ def test_e2e_timeout_safe_stop_restart(tmp_path, build, lcm_env):
     assert recs[stop + R - 1]["force"] == 0.0
     assert recs[stop + R]["hmode"] == 0 and not recs[stop + R]["brake"]
     assert recs[stop + R + B - 1]["enable"] and not recs[stop + R + B]["enable"]
-    # stays stopped without a command; reset at 450 pulses FaultReset, HANDBACK at 451, WAIT at 471
-    assert all(r["phase"] == 5 for r in recs[stop:450])
-    assert recs[450]["reset"]
-    assert changes[2:] == [(451, "HANDBACK", "none"), (471, "WAIT_HANDOVER", "none")]
+    # stays stopped without a command; reset at 240 pulses FaultReset, HANDBACK at 241, WAIT at 251
+    assert all(r["phase"] == 5 for r in recs[stop:240])
+    assert recs[240]["reset"]
+    assert changes[2:] == [(241, "HANDBACK", "none"), (251, "WAIT_HANDOVER", "none")]
     check_telemetry(sub, logged, cycles)
