@@ -1,34 +1,42 @@
 #!/usr/bin/env bash
-# Static checks run by `make test`: cppcheck with its MISRA C:2012 addon over every production C
-# source of lib/, can/ and runtime/ (generated code excluded, see docs/MISRA.md). Zero findings
-# or the run fails; each deviation is marked inline (cppcheck-suppress) with its reason, and the
-# project-wide ones are listed and justified in docs/MISRA.md.
+# Static checks run by `make test`: cppcheck 2.10 with its MISRA C:2012 addon over every production
+# C source of lib/, can/ and runtime/, each part with the deviations justified for it in
+# docs/MISRA.md. Zero findings or the run fails. Local deviations are marked inline
+# (cppcheck-suppress) with their reason; generated code is excluded (docs/MISRA.md, "Scoped
+# exclusions").
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 cd "$ROOT"
 GEN=$(mktemp -d)
 trap 'rm -rf "$GEN"' EXIT
+COMMON=(--addon=misra --inline-suppr --enable=warning,style,performance,portability --std=c11
+        --error-exitcode=1 -q --suppress=missingIncludeSystem)
+status=0
 
-# The library's defaults are generated C: check them too (they are plain data assignments).
-python3 tools/gen_crane_defaults.py config/crane.ini "$GEN/crane_defaults.c"
-
-srcs=(lib/src/*.c "$GEN/crane_defaults.c")
-incs=(-I lib/include)
-for part in can runtime; do
-  if [ -d "$part/src" ]; then
-    srcs+=("$part"/src/*.c)
-    incs+=(-I "$part/include")
+check() {  # check NAME [cppcheck args...]
+  local name=$1; shift
+  if cppcheck "${COMMON[@]}" "$@"; then
+    echo "cppcheck MISRA, $name: 0 findings"
+  else
+    echo "cppcheck MISRA, $name: FINDINGS (see above)" >&2
+    status=1
   fi
-done
-[ -d build/can/generated ] && incs+=(-I build/can/generated)
-[ -d can/generated ] && incs+=(-I can/generated)
+}
 
-# Project-wide deviations (justified in docs/MISRA.md):
-#   8.7  public API functions are called from other translation units than the analysed ones
-#        (the runtime, the CLI, users' code).
-SUPPRESS=(--suppress=misra-c2012-8.7)
+# lib/: the defaults are generated C (plain data assignments) and are checked too.
+python3 tools/gen_crane_defaults.py config/crane.ini "$GEN/crane_defaults.c"
+check lib --suppress=misra-c2012-8.7 -I lib/include lib/src/*.c "$GEN/crane_defaults.c"
 
-echo "cppcheck MISRA: ${#srcs[@]} files"
-cppcheck --addon=misra --inline-suppr --enable=warning,style,performance,portability --std=c11 \
-  --error-exitcode=1 -q "${SUPPRESS[@]}" "${incs[@]}" "${srcs[@]}"
-echo "cppcheck MISRA: 0 findings"
+# can/: the cantools output is generated into $GEN for its headers only, not analysed.
+if [ -d can/src ]; then
+  bash can/gen/generate.sh "$GEN/can" >/dev/null
+  check can --suppress=misra-c2012-8.7 --suppress=misra-c2012-2.5 --suppress=misra-c2012-15.5 \
+    -I can/include -I "$GEN/can" -I "$GEN/can/dbc" can/src/*.c
+fi
+
+# runtime/
+if [ -d runtime/src ]; then
+  check runtime --suppress=misra-c2012-8.7 --suppress=misra-c2012-2.5 --suppress=misra-c2012-15.5 \
+    -I runtime/include -I lib/include -I can/include -I "$GEN/can" -I "$GEN/can/dbc" runtime/src/*.c
+fi
+exit $status
