@@ -193,6 +193,13 @@ for t in $ARCHES; do
     || die "$t: inih/LCM smoke test failed under qemu"
   say "$t: inih + LCM (runtime dependencies) link and run under qemu"
 
+  # The sd_notify client on the target (tests/deploy: real AF_UNIX sockets, under qemu).
+  cmake -S tests/deploy -B "$B/deploy" --toolchain "$ROOT/cmake/toolchains/$t.cmake" \
+    -DCRANE_CROSS_ROOT="$croot" >/dev/null
+  cmake --build "$B/deploy" >/dev/null
+  "$PY" tests/deploy/run_ctest_qemu.py --build "$B/deploy" --qemu "$qemu" --sysroot "/usr/$t" \
+    --libdirs "$libdirs" --wrapdir "$B/deploy/qemu-wrap" | tail -n 1
+
   # Install into a staging sysroot (DESTDIR, prefix as configured: /usr/local); consume it the two
   # ways a user's cross project would.
   S=$B/sysroot
@@ -218,7 +225,7 @@ for t in $ARCHES; do
   "$t-gcc" -std=c11 -Wall -Wextra -Werror tests/install/consumer/main.c $pc -o "$B/consumer-pkgconfig"
   "$qemu" -L "/usr/$t" "$B/consumer-pkgconfig" >/dev/null || die "$t: pkg-config consumer failed"
   say "$t: install sysroot + find_package and pkg-config consumers passed under qemu"
-  summary+=("$t: $ntests ctest tests + inih/LCM smoke + 2 install consumers passed under qemu-user ($((SECONDS - start)) s)")
+  summary+=("$t: $ntests ctest tests + sd_notify + inih/LCM smoke + 2 install consumers passed under qemu-user ($((SECONDS - start)) s)")
 done
 
 # The freestanding core: bare-metal Cortex-M7 image, link-map check, footprint and stack table.

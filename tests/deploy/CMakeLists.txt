@@ -25,3 +25,8 @@ target_include_directories(test_sd_notify PRIVATE ${CMOCKA_DEPLOY_INCLUDE_DIR})
 target_link_libraries(test_sd_notify PRIVATE crane_sd_notify_under_test ${CMOCKA_DEPLOY_LIBRARY})
 crane_strict(test_sd_notify)
 add_test(NAME deploy_sd_notify COMMAND test_sd_notify)
+
+# The systemd unit and networkd files against the installed systemd (host only).
+if(NOT CMAKE_CROSSCOMPILING)
+  add_test(NAME deploy_units COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_units.sh)
+endif()
