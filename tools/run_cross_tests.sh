@@ -20,7 +20,7 @@
 #   rm -rf ~/.cache/craneopt-cross
 #
 # Environment: CRANE_CROSS_ARCHES, CRANE_CROSS_CACHE (default ${XDG_CACHE_HOME:-~/.cache}/craneopt-cross),
-# CRANE_DEBIAN_MIRROR (default http://deb.debian.org/debian), CRANE_DEBIAN_SUITE (default: this
+# CRANE_DEBIAN_MIRROR (default: the Debian mirror this host's apt already uses), CRANE_DEBIAN_SUITE (default: this
 # host's VERSION_CODENAME), CRANE_CROSS_CMAKE_ARGS (extra configure arguments), CRANE_CROSS_OFFLINE=1
 # (use the cached .debs only), JOBS.
 set -euo pipefail
@@ -28,7 +28,19 @@ ROOT=$(cd "$(dirname "$0")/.." && pwd)
 cd "$ROOT"
 ARCHES=${CRANE_CROSS_ARCHES:-aarch64-linux-gnu arm-linux-gnueabihf}
 CACHE=${CRANE_CROSS_CACHE:-${XDG_CACHE_HOME:-$HOME/.cache}/craneopt-cross}
-MIRROR=${CRANE_DEBIAN_MIRROR:-http://deb.debian.org/debian}
+# The mirror this host's apt is configured with (deb822 or one-line format): the same source the
+# host's own packages come from, so no new host is contacted.
+host_mirror() {
+  local f
+  for f in /etc/apt/sources.list.d/*.sources; do
+    [ -f "$f" ] || continue
+    awk '/^URIs:/ && $2 !~ /security/ {print $2; exit}' "$f"
+  done | head -n 1
+  [ -f /etc/apt/sources.list ] && awk '$1 == "deb" && $0 !~ /security/ {for (i = 2; i <= NF; i++) if ($i ~ /:\/\//) {print $i; exit}}' /etc/apt/sources.list
+  return 0
+}
+MIRROR=${CRANE_DEBIAN_MIRROR:-$(host_mirror | head -n 1)}
+[ -n "$MIRROR" ] || { echo "run_cross_tests: no Debian mirror in the host's apt sources; set CRANE_DEBIAN_MIRROR" >&2; exit 1; }
 SUITE=${CRANE_DEBIAN_SUITE:-$(. /etc/os-release 2>/dev/null && echo "${VERSION_CODENAME:-}")}
 SUITE=${SUITE:-bookworm}
 KEYRING=/usr/share/keyrings/debian-archive-keyring.gpg

@@ -40,15 +40,6 @@ target_include_directories(craneopt_m7 PUBLIC ${CRANE_ROOT}/lib/include PRIVATE 
 # become single FPU instructions instead of libm calls that would also drag in newlib's reent data.
 target_compile_options(craneopt_m7 PRIVATE ${CRANE_WARNINGS} -fno-math-errno
   -fstack-usage -fcallgraph-info=su)
-# arm-none-eabi uses the AAPCS's variable-size ("short") enums, so crane_limit_t is an unsigned
-# char and planner.c's `limit >= CRANE_LIMIT_SUSPENSION_SPEED` (= 0) is always true: -Wtype-limits.
-# Harmless (the check is still correct), but an error under -Werror. Until lib/ compares through
-# int32_t (docs/DEPLOYMENT.md, "Open items"), this one warning stays visible but is not an error.
-option(CRANE_M7_TYPE_LIMITS_IS_ERROR "treat -Wtype-limits as an error (after the lib/ fix)" OFF)
-if(NOT CRANE_M7_TYPE_LIMITS_IS_ERROR)
-  target_compile_options(craneopt_m7 PRIVATE -Wno-error=type-limits)
-endif()
-
 add_executable(crane_m7.elf startup.c main.c)
 target_compile_options(crane_m7.elf PRIVATE ${CRANE_WARNINGS} -fno-math-errno
   -fstack-usage -fcallgraph-info=su)

@@ -17,7 +17,7 @@ static const char *const LIMIT_NAMES[CRANE_LIMIT_COUNT] = {
 const char *crane_limit_name(crane_limit_t limit)
 {
     const char *name = "unknown_limit";
-    if ((limit >= CRANE_LIMIT_SUSPENSION_SPEED) && (limit < CRANE_LIMIT_COUNT)) {
+    if ((uint32_t)limit < (uint32_t)CRANE_LIMIT_COUNT) { /* one unsigned test: enums may be unsigned (-fshort-enums) */
         name = LIMIT_NAMES[limit];
     }
     return name;
@@ -31,7 +31,7 @@ bool crane_limit_applies(crane_machine_kind_t kind, crane_limit_t limit)
     } else if ((limit == CRANE_LIMIT_JIB_TORQUE) || (limit == CRANE_LIMIT_LEVER_TORQUE)) {
         applies = (kind == CRANE_MACHINE_HARBOUR);
     } else {
-        applies = (limit >= CRANE_LIMIT_SUSPENSION_SPEED) && (limit < CRANE_LIMIT_COUNT);
+        applies = ((uint32_t)limit < (uint32_t)CRANE_LIMIT_COUNT);
     }
     return applies;
 }
