@@ -12,7 +12,7 @@ TBUILD := $(ROOT)/build-test
 JOBS   ?= $(shell nproc)
 export PATH := $(VENV)/bin:$(PATH)
 
-.PHONY: all setup build build-test test test-unit test-python test-static test-can test-install demo bench fuzz clean
+.PHONY: all setup build build-test test test-unit test-python test-static test-can test-install test-cross demo bench fuzz clean
 
 all: build
 
@@ -36,13 +36,16 @@ test-python: build
 test-install: build
 	bash tests/install/test_install.sh $(BUILD)
 
+test-cross: setup
+	bash tools/run_cross_tests.sh
+
 test-static: setup
 	bash tools/static_checks.sh
 
 test-can: build
 	@if [ -x tools/run_can_tests.sh ]; then bash tools/run_can_tests.sh; else echo "no CAN tests"; fi
 
-test: test-unit test-python test-install test-static test-can
+test: test-unit test-python test-install test-static test-cross test-can
 	@echo "make test: all suites passed"
 
 demo: build

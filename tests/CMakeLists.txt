@@ -18,3 +18,8 @@ add_test(NAME cli_errors COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli_errors
 if(NOT CRANE_SANITIZE)
   add_test(NAME install_consumer COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/test_install.sh ${CMAKE_BINARY_DIR})
 endif()
+
+# Deployment: the sd_notify client against real AF_UNIX sockets, the systemd unit files.
+if(TARGET crane-runtime)
+  add_subdirectory(deploy)
+endif()

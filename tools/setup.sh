@@ -13,6 +13,9 @@ APT_PKGS=(
   can-utils iproute2
   qemu-system-x86 busybox-static
   python3-venv
+  rt-tests stress-ng
+  gcc-aarch64-linux-gnu libc6-dev-arm64-cross gcc-arm-linux-gnueabihf libc6-dev-armhf-cross
+  qemu-user-static gcc-arm-none-eabi libnewlib-arm-none-eabi systemd
 )
 
 missing=()
