@@ -1,7 +1,7 @@
 /*
  * sd_notify client without libsystemd (see craneruntime/sd_notify.h).
  */
-#define _GNU_SOURCE /* SOCK_CLOEXEC, MSG_NOSIGNAL */
+#define _GNU_SOURCE /* cppcheck-suppress misra-c2012-21.1 ; feature-test macro for SOCK_CLOEXEC, MSG_NOSIGNAL */
 #include "craneruntime/sd_notify.h"
 
 #include <errno.h>
@@ -45,7 +45,8 @@ crane_sd_status_t crane_sd_open_address(crane_sd_notifier_t *n, const char *addr
 
 crane_sd_status_t crane_sd_open(crane_sd_notifier_t *n, bool unset_environment)
 {
-    const crane_sd_status_t st = crane_sd_open_address(n, getenv("NOTIFY_SOCKET"));
+    const char *addr = getenv("NOTIFY_SOCKET"); /* cppcheck-suppress misra-c2012-21.8 ; systemd passes the socket in the environment (sd_notify(3)), read once at start-up */
+    const crane_sd_status_t st = crane_sd_open_address(n, addr);
     if (unset_environment) {
         (void)unsetenv("NOTIFY_SOCKET");
     }
@@ -73,7 +74,7 @@ crane_sd_status_t crane_sd_send(const crane_sd_notifier_t *n, const char *messag
     ssize_t sent;
     do {
         sent = sendto(n->fd, message, len, MSG_NOSIGNAL, (const struct sockaddr *)&sa, (socklen_t)n->addr_len);
-    } while ((sent < 0) && (errno == EINTR));
+    } while ((sent < 0) && (errno == EINTR)); /* cppcheck-suppress misra-c2012-22.10 ; errno of the failed POSIX sendto() */
     return ((sent >= 0) && ((size_t)sent == len)) ? CRANE_SD_OK : CRANE_SD_E_SEND;
 }
 
@@ -111,22 +112,28 @@ crane_sd_status_t crane_sd_status(const crane_sd_notifier_t *n, const char *text
 
 uint64_t crane_sd_watchdog_usec(void)
 {
+    /* WATCHDOG_USEC applies only when WATCHDOG_PID is absent or names this process (sd_watchdog_enabled(3)). */
     uint64_t usec = 0U;
-    const char *u = getenv("WATCHDOG_USEC");
-    const char *p = getenv("WATCHDOG_PID");
+    unsigned long long v = 0ULL;
+    bool valid = false;
+    const char *u = getenv("WATCHDOG_USEC"); /* cppcheck-suppress misra-c2012-21.8 ; systemd's watchdog protocol, read at start-up */
     if (u != NULL) {
         char *end = NULL;
         errno = 0;
-        const unsigned long long v = strtoull(u, &end, 10);
-        bool ours = true;
+        v = strtoull(u, &end, 10);
+        valid = (errno == 0) && (end != u) && (*end == '\0'); /* cppcheck-suppress misra-c2012-22.10 ; strtoull sets errno (C11 7.22.1.4) */
+    }
+    if (valid) {
+        const char *p = getenv("WATCHDOG_PID"); /* cppcheck-suppress misra-c2012-21.8 ; as above */
         if (p != NULL) {
             char *pend = NULL;
+            errno = 0;
             const long pid = strtol(p, &pend, 10);
-            ours = (pend != p) && (*pend == '\0') && (pid == (long)getpid());
+            valid = (errno == 0) && (pend != p) && (*pend == '\0') && (pid == (long)getpid()); /* cppcheck-suppress misra-c2012-22.10 ; strtol sets errno */
         }
-        if ((errno == 0) && (end != u) && (*end == '\0') && ours) {
-            usec = (uint64_t)v;
-        }
+    }
+    if (valid) {
+        usec = (uint64_t)v;
     }
     return usec;
 }
