@@ -455,6 +455,31 @@ static void test_e2e_failure_counts_as_missing(void **state)
     expect_ramp_bridge(f0);
 }
 
+/* One corrupted frame: counted, no reaction. Two in a row: the next good frame's counter jump (3) exceeds
+ * max_delta 2 and is rejected too, so the third bad cycle trips (docs/RUNTIME.md). */
+static void test_e2e_single_vs_double_corruption(void **state)
+{
+    uint32_t k;
+    (void)state;
+    into_transfer(300U);
+    E.corrupt[CRANE_AXIS_HOIST] = true;
+    step();
+    E.corrupt[CRANE_AXIS_HOIST] = false;
+    for (k = 0U; k < 10U; k++) {
+        step();
+    }
+    assert_int_equal(E.prog.phase, CRANE_PHASE_TRANSFER_TO_HOPPER);
+    assert_int_equal(E.map.counters.e2e_errors, 1U);
+    E.corrupt[CRANE_AXIS_HOIST] = true;
+    step();
+    step();
+    E.corrupt[CRANE_AXIS_HOIST] = false;
+    step(); /* good frame, counter jump 3: rejected -> third bad cycle */
+    assert_int_equal(E.prog.phase, CRANE_PHASE_SAFE_STOP);
+    assert_int_equal(E.prog.cause, CRANE_CAUSE_FEEDBACK_MISSING);
+    assert_int_equal(E.map.counters.e2e_errors, 4U);
+}
+
 static void test_rope_sensor_missing(void **state)
 {
     (void)state;
@@ -710,6 +735,7 @@ int main(void)
         cmocka_unit_test(test_plan_error_at_entry),
         cmocka_unit_test(test_feedback_missing),
         cmocka_unit_test(test_e2e_failure_counts_as_missing),
+        cmocka_unit_test(test_e2e_single_vs_double_corruption),
         cmocka_unit_test(test_rope_sensor_missing),
         cmocka_unit_test(test_drive_fault_status),
         cmocka_unit_test(test_drive_emcy),

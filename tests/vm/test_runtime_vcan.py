@@ -2,7 +2,7 @@
 
 Asserted: a full automatic cycle with every phase change at its exact cycle; the SYNC and
 setpoint stream (SYNC counter 1..240, Command.Tick = cycle, every runtime frame passes the
-peer's E2E and range checks); the E2E counters (corrupted frames counted, no stop below N);
+peer's E2E and range checks); the E2E counters (a corrupted frame counted, no stop below N; the counter jump after a gap);
 feedback timeout -> SAFE_STOP at its cycle bound, the ramp to the holding action, restart by an
 explicit reset; telemetry without sequence gaps, every message captured by lcm-logger.
 Timing never decides a verdict: lock-step makes the cycle numbers exact.
@@ -87,7 +87,7 @@ def run(tmp_path, build, env, name, script, cycles, peer_args=()):
     logger = subprocess.Popen([os.path.join(site, "bin", "lcm-logger"), f"--lcm-url={LCM_URL}", "-f",
                                str(lcm_log)], env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
     sub = Subscriber()
-    peer = subprocess.Popen([PY, os.path.join(HERE, "peer.py"), "--log", str(peer_log), "--idle", "1.5",
+    peer = subprocess.Popen([PY, os.path.join(HERE, "peer.py"), "--log", str(peer_log), "--idle", "5",
                              *peer_args], env=env, stdout=subprocess.PIPE, text=True)
     assert peer.stdout.readline().strip() == "ready"
     time.sleep(0.3)  # the logger subscribes
@@ -148,14 +148,15 @@ def test_e2e_timeout_safe_stop_restart(tmp_path, build, lcm_env):
     cycles = 270
     st, recs, sub, logged, err = run(
         tmp_path, build, lcm_env, "faults", "20 start 0 0 0\n240 reset\n", cycles,
-        ["--corrupt", "HoistFeedback:100:102", "--drop", "TrolleyFeedback:150:154"])
+        ["--corrupt", "HoistFeedback:100:101", "--drop", "TrolleyFeedback:150:154"])
     check_stream(recs, cycles)
-    # two corrupted frames: counted, below N, no reaction; 4 dropped: 4 lock-step timeouts, and the
-    # first frame after the gap fails E2E (counter jump 5 > max_delta 2): 3 E2E errors in all
+    # one corrupted frame: counted (CRC), below N, no reaction (the next counter jump of 2 is within
+    # max_delta); 4 dropped: 4 lock-step timeouts, and the first frame after the gap fails E2E
+    # (counter jump 5 > max_delta 2): 2 E2E errors in all
     assert st["lockstep_timeouts"] == 4
-    assert st["e2e_errors"] == 3
+    assert st["e2e_errors"] == 2
     tel = {m.cycle: m for m in sub.tel}
-    assert tel[102].e2e_errors == 2 and tel[102].phase == 1
+    assert tel[102].e2e_errors == 1 and tel[102].phase == 1
     changes = [(e.cycle, e.phase_name, e.cause_name) for e in sub.ev if not e.rejected]
     # the answer to SYNC 150 is read in cycle 151: missing at 151, 152, 153 -> SAFE_STOP at 153
     stop = 150 + N_FB
