@@ -1,0 +1,250 @@
+/*
+ * crane-plan argument handling (crane_plan_args.h): defaults, options, strict number parsing and
+ * the one-line error reports. No I/O other than the streams it is given.
+ */
+#include "crane_plan_args.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "craneopt/defaults.h"
+
+#define LINE_MAX_CHARS 512
+static const char *const prog = "crane-plan";
+
+size_t crane_plan_options(crane_plan_args_t *a, crane_plan_option_t *o, size_t cap)
+{
+    crane_bridge_params_t *b = &a->machine.bridge;
+    crane_harbour_params_t *h = &a->machine.harbour;
+    crane_trajectory_request_t *r = &a->request;
+    const crane_plan_option_t table[] = {
+        {"xk", "xk", CRANE_PLAN_FOR_ALL, &r->xk, "horizontal displacement to the end point [m]"},
+        {"zk", "zk", CRANE_PLAN_FOR_ALL, &r->zk, "vertical displacement to the end point [m], up positive"},
+        {"x0", "x0", CRANE_PLAN_FOR_ALL, &r->x0, "measured start point, horizontal [m]"},
+        {"z0", "z0", CRANE_PLAN_FOR_ALL, &r->z0, "measured start point, vertical [m]"},
+        {"g", "g", CRANE_PLAN_FOR_ALL, &r->g, "gravity [m/s^2]"},
+        {"dt", "dt", CRANE_PLAN_FOR_ALL, &a->dt, "output step [s]"},
+        {"tc-min", "tc_min", CRANE_PLAN_FOR_ALL, &a->tc_min, "--tc auto: shortest tc searched [s]"},
+        {"tc-max", "tc_max", CRANE_PLAN_FOR_ALL, &a->tc_max, "--tc auto: longest tc searched [s]"},
+        {"zt", "zt", CRANE_PLAN_FOR_BRIDGE, &b->zt, "rope suspension (trolley) height [m]"},
+        {"m1", "m1", CRANE_PLAN_FOR_BRIDGE, &b->m1, "trolley mass [kg]"},
+        {"m", "m", CRANE_PLAN_FOR_BRIDGE, &b->m, "grab + cargo mass [kg]"},
+        {"max-force", "drive_force", CRANE_PLAN_FOR_BRIDGE, &a->limits.max[CRANE_LIMIT_DRIVE_FORCE], "limit |F_d| [N]"},
+        {"l1", "l1", CRANE_PLAN_FOR_HARBOUR, &h->l1, "jib length [m]"},
+        {"l2", "l2", CRANE_PLAN_FOR_HARBOUR, &h->l2, "lever length [m]"},
+        {"lc1", "lc1", CRANE_PLAN_FOR_HARBOUR, &h->lc1, "A to jib centre of gravity [m]"},
+        {"lc2", "lc2", CRANE_PLAN_FOR_HARBOUR, &h->lc2, "B to lever centre of gravity [m]"},
+        {"m1", "m1", CRANE_PLAN_FOR_HARBOUR, &h->m1, "jib mass [kg]"},
+        {"m2", "m2", CRANE_PLAN_FOR_HARBOUR, &h->m2, "lever mass [kg]"},
+        {"J_A", "J_A", CRANE_PLAN_FOR_HARBOUR, &h->J_A, "jib inertia about A [kg m^2]"},
+        {"J_c2", "J_c2", CRANE_PLAN_FOR_HARBOUR, &h->J_c2, "lever inertia about its centre of gravity [kg m^2]"},
+        {"x_A", "x_A", CRANE_PLAN_FOR_HARBOUR, &h->x_A, "jib pivot A, horizontal [m]"},
+        {"z_A", "z_A", CRANE_PLAN_FOR_HARBOUR, &h->z_A, "jib pivot A, vertical [m]"},
+        {"tip_height", "tip_height", CRANE_PLAN_FOR_HARBOUR, &h->tip_height, "level-luffing sheave height above A [m]"},
+        {"m", "m", CRANE_PLAN_FOR_HARBOUR, &h->m, "grab + cargo mass [kg]"},
+        {"phi_min", "phi_min", CRANE_PLAN_FOR_HARBOUR, &h->phi_min, "smallest jib angle [rad]"},
+        {"phi_max", "phi_max", CRANE_PLAN_FOR_HARBOUR, &h->phi_max, "largest jib angle [rad]"},
+        {"min_cos_gamma", "min_cos_gamma", CRANE_PLAN_FOR_HARBOUR, &h->min_cos_gamma, "singularity guard on |cos(phi-theta)|"},
+        {"max-jib-torque", "jib_torque", CRANE_PLAN_FOR_HARBOUR, &a->limits.max[CRANE_LIMIT_JIB_TORQUE], "limit |M_A| [N m]"},
+        {"max-lever-torque", "lever_torque", CRANE_PLAN_FOR_HARBOUR, &a->limits.max[CRANE_LIMIT_LEVER_TORQUE], "limit |M_B| [N m]"},
+        {"max-speed", "suspension_speed", CRANE_PLAN_FOR_ALL, &a->limits.max[CRANE_LIMIT_SUSPENSION_SPEED], "limit |xi'| trolley/sheave speed [m/s]"},
+        {"max-accel", "suspension_accel", CRANE_PLAN_FOR_ALL, &a->limits.max[CRANE_LIMIT_SUSPENSION_ACCEL], "limit |xi''| [m/s^2]"},
+        {"max-psi", "rope_angle", CRANE_PLAN_FOR_ALL, &a->limits.max[CRANE_LIMIT_ROPE_ANGLE], "limit |psi| [rad]"},
+        {"max-hoist-speed", "hoist_speed", CRANE_PLAN_FOR_ALL, &a->limits.max[CRANE_LIMIT_HOIST_SPEED], "limit |l'| [m/s]"},
+    };
+    const crane_machine_kind_t kind = a->machine.kind;
+    size_t n = 0;
+    for (size_t i = 0; (i < (sizeof table / sizeof table[0])) && (n < cap); i++) {
+        const crane_plan_scope_t s = table[i].scope;
+        if ((s == CRANE_PLAN_FOR_ALL) || ((s == CRANE_PLAN_FOR_BRIDGE) && (kind == CRANE_MACHINE_BRIDGE)) ||
+            ((s == CRANE_PLAN_FOR_HARBOUR) && (kind == CRANE_MACHINE_HARBOUR))) {
+            o[n] = table[i];
+            n++;
+        }
+    }
+    return n;
+}
+
+void crane_plan_help(FILE *out)
+{
+    crane_plan_args_t a;
+    crane_plan_option_t opts[CRANE_PLAN_MAX_OPTIONS];
+    (void)fprintf(out, "usage: crane-plan bridge|harbour [--OPTION VALUE ...]\n\n"
+                 "Plans one optimal transfer (seed paper phase I + II) and prints it.\n"
+                 "  --tc SECONDS|auto     transfer time; auto = shortest within the limits\n"
+                 "  --direction transfer|return  shape of the path: lift first, then travel at height\n"
+                 "                        (vessel -> hopper), or travel at height, then lower\n"
+                 "                        (hopper -> vessel). Either way the path starts at (x0, z0)\n"
+                 "                        and moves by (xk, zk): the return of a cycle starts at the\n"
+                 "                        hopper, --x0 XK --z0 ZK --xk -XK --zk -ZK.\n"
+                 "  --format csv|json     per-tick CSV (default) or a JSON summary\n"
+                 "CSV rows: t = k dt on [0, tc) take the right-hand limit, the row at tc the left-hand one.\n"
+                 "Defaults come from config/crane.ini. Numeric options:\n");
+    for (int32_t k = 0; k < 2; k++) {
+        const crane_machine_kind_t kind = (k == 0) ? CRANE_MACHINE_BRIDGE : CRANE_MACHINE_HARBOUR;
+        (void)crane_default_machine(kind, &a.machine, &a.limits, &a.request);
+        const size_t n = crane_plan_options(&a, opts, CRANE_PLAN_MAX_OPTIONS);
+        (void)fprintf(out, " %s:\n", (k == 0) ? "bridge" : "harbour");
+        for (size_t i = 0; i < n; i++) {
+            (void)fprintf(out, "  --%-18s %s\n", opts[i].name, opts[i].help);
+        }
+    }
+}
+
+void crane_plan_fail_line(FILE *err, const char *msg)
+{
+    /* The message quotes argv text: escape what would break the one-line contract. */
+    char line[4 * LINE_MAX_CHARS];
+    size_t n = 0;
+    for (const char *p = msg; (*p != '\0') && (n + 5U < sizeof line); p++) {
+        const unsigned char c = (unsigned char)*p;
+        if ((c < 0x20U) || (c == 0x7fU)) {
+            (void)snprintf(&line[n], sizeof line - n, "\\x%02x", (unsigned)c);
+            n += 4U;
+        } else {
+            line[n] = (char)c;
+            n++;
+        }
+    }
+    line[n] = '\0';
+    (void)fprintf(err, "%s: %s\n", prog, line);
+}
+
+int crane_plan_usage_error(FILE *err, const char *fmt, const char *a, const char *b)
+{
+    char line[LINE_MAX_CHARS];
+    (void)snprintf(line, sizeof line, fmt, a, b);
+    crane_plan_fail_line(err, line);
+    return CRANE_PLAN_EXIT_USAGE;
+}
+
+/* Strict number parsing: the whole token, finite. */
+static int parse_number(FILE *err, const char *opt, const char *text, double *out)
+{
+    char *end = NULL;
+    errno = 0;
+    const double v = strtod(text, &end);
+    int rc = 0;
+    if ((end == text) || (*end != '\0')) {
+        rc = crane_plan_usage_error(err, "--%s: '%s' is not a number", opt, text);
+    } else if ((isnan(v) != 0) || (isinf(v) != 0) || (errno == ERANGE)) {
+        rc = crane_plan_usage_error(err, "--%s: '%s' is not a finite number", opt, text);
+    } else {
+        *out = v;
+    }
+    return rc;
+}
+
+static const char *option_for_field(const crane_plan_option_t *opts, size_t n, const char *field)
+{
+    const char *name = field;
+    for (size_t i = 0; (field != NULL) && (i < n); i++) {
+        if (strcmp(opts[i].field, field) == 0) {
+            name = opts[i].name;
+            break;
+        }
+    }
+    return name;
+}
+
+int crane_plan_report(const crane_plan_args_t *a, const char *what, crane_status_t st, const crane_diag_t *d,
+                      FILE *err)
+{
+    crane_plan_option_t opts[CRANE_PLAN_MAX_OPTIONS];
+    crane_plan_args_t copy = *a;
+    const size_t n = crane_plan_options(&copy, opts, CRANE_PLAN_MAX_OPTIONS);
+    char line[LINE_MAX_CHARS];
+    if ((st == CRANE_E_INFEASIBLE) && (d->field != NULL)) {
+        (void)snprintf(line, sizeof line, "%s: infeasible: limit --%s = %.6g exceeded (peak %.6g)", what,
+                       option_for_field(opts, n, d->field), d->max, d->value);
+    } else if (d->field != NULL) {
+        (void)snprintf(line, sizeof line, "%s: --%s = %.9g: %s, allowed range [%.9g, %.9g]", what,
+                       option_for_field(opts, n, d->field), d->value, crane_status_name(st), d->min, d->max);
+    } else {
+        (void)snprintf(line, sizeof line, "%s: %s", what, crane_status_name(st));
+    }
+    crane_plan_fail_line(err, line);
+    return CRANE_PLAN_EXIT_USAGE;
+}
+
+int crane_plan_parse(int argc, char **argv, crane_plan_args_t *a, FILE *err)
+{
+    int rc = 0;
+    crane_plan_option_t opts[CRANE_PLAN_MAX_OPTIONS];
+    if (argc < 2) {
+        crane_plan_fail_line(err, "missing machine: crane-plan bridge|harbour [--OPTION VALUE ...] (see --help)");
+        return CRANE_PLAN_EXIT_USAGE;
+    }
+    if (strcmp(argv[1], "bridge") == 0) {
+        (void)crane_default_machine(CRANE_MACHINE_BRIDGE, &a->machine, &a->limits, &a->request);
+    } else if (strcmp(argv[1], "harbour") == 0) {
+        (void)crane_default_machine(CRANE_MACHINE_HARBOUR, &a->machine, &a->limits, &a->request);
+    } else {
+        return crane_plan_usage_error(err, "unknown machine '%s' (expected bridge or harbour)%s", argv[1], "");
+    }
+    a->machine.harbour.g = a->request.g;
+    a->dt = 0.01;
+    a->tc_min = 2.0;
+    a->tc_max = 120.0;
+    a->tc_auto = false;
+    a->json = false;
+    const size_t n = crane_plan_options(a, opts, CRANE_PLAN_MAX_OPTIONS);
+    for (int i = 2; (i < argc) && (rc == 0); i += 2) {
+        const char *arg = argv[i];
+        if (strncmp(arg, "--", 2) != 0) {
+            rc = crane_plan_usage_error(err, "unexpected argument '%s'%s", arg, "");
+            break;
+        }
+        const char *name = arg + 2;
+        if (i + 1 >= argc) {
+            rc = crane_plan_usage_error(err, "--%s: missing value%s", name, "");
+            break;
+        }
+        const char *val = argv[i + 1];
+        if (strcmp(name, "tc") == 0) {
+            if (strcmp(val, "auto") == 0) {
+                a->tc_auto = true;
+            } else {
+                rc = parse_number(err, "tc", val, &a->request.tc);
+            }
+        } else if (strcmp(name, "direction") == 0) {
+            if (strcmp(val, "transfer") == 0) {
+                a->request.direction = CRANE_DIRECTION_TO_HOPPER;
+            } else if (strcmp(val, "return") == 0) {
+                a->request.direction = CRANE_DIRECTION_TO_VESSEL;
+            } else {
+                rc = crane_plan_usage_error(err, "--direction: '%s' is not one of transfer, return%s", val, "");
+            }
+        } else if (strcmp(name, "format") == 0) {
+            if (strcmp(val, "csv") == 0) {
+                a->json = false;
+            } else if (strcmp(val, "json") == 0) {
+                a->json = true;
+            } else {
+                rc = crane_plan_usage_error(err, "--format: '%s' is not one of csv, json%s", val, "");
+            }
+        } else {
+            size_t k = 0;
+            while ((k < n) && (strcmp(opts[k].name, name) != 0)) {
+                k++;
+            }
+            if (k == n) {
+                rc = crane_plan_usage_error(err, "unknown option --%s for this machine (see --help)%s", name, "");
+            } else {
+                rc = parse_number(err, name, val, opts[k].target);
+            }
+        }
+    }
+    a->machine.harbour.g = a->request.g;
+    if ((rc == 0) && ((a->dt < CRANE_PLAN_DT_MIN) || (a->dt > CRANE_PLAN_DT_MAX))) {
+        char lo[32];
+        char hi[32];
+        (void)snprintf(lo, sizeof lo, "%g", a->dt);
+        (void)snprintf(hi, sizeof hi, "[%g, %g]", CRANE_PLAN_DT_MIN, CRANE_PLAN_DT_MAX);
+        rc = crane_plan_usage_error(err, "--dt = %s: out of range, allowed range %s", lo, hi);
+    }
+    return rc;
+}

@@ -1,0 +1,71 @@
+/*
+ * crane_plan_args.h - the argument handling of crane-plan, split from its main so that it can be
+ * fuzzed (fuzz/fuzz_crane_plan_args.c) and unit-tested without running a process.
+ *
+ * Contract (tests/cli/test_cli_errors.sh): invalid input of any kind gives exit status 2
+ * (CRANE_PLAN_EXIT_USAGE), nothing on the output stream and exactly one line on the error stream,
+ * naming the parameter and, where there is one, its range. Control characters of the user's text
+ * are escaped (\xNN) in that line, so that it stays one line whatever argv holds.
+ */
+#ifndef CRANE_PLAN_ARGS_H
+#define CRANE_PLAN_ARGS_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdio.h>
+
+#include "craneopt/planner.h"
+#include "craneopt/status.h"
+
+#define CRANE_PLAN_EXIT_USAGE 2
+#define CRANE_PLAN_DT_MIN 1e-4
+#define CRANE_PLAN_DT_MAX 1.0
+#define CRANE_PLAN_MAX_OPTIONS 64U
+
+typedef enum { CRANE_PLAN_FOR_ALL, CRANE_PLAN_FOR_BRIDGE, CRANE_PLAN_FOR_HARBOUR } crane_plan_scope_t;
+
+/* One numeric option: its name on the command line is "--" + name; `field` is the library's
+ * diagnostic name for it, so library errors are reported under the option the user typed. */
+typedef struct {
+    const char *name;
+    const char *field;
+    crane_plan_scope_t scope;
+    double *target;
+    const char *help;
+} crane_plan_option_t;
+
+typedef struct {
+    crane_machine_t machine;
+    crane_limits_t limits;
+    crane_trajectory_request_t request;
+    double dt;
+    double tc_min;
+    double tc_max;
+    bool tc_auto;
+    bool json;
+} crane_plan_args_t;
+
+/** The numeric options of a->machine.kind, pointing into *a; at most cap. Returns the count. */
+size_t crane_plan_options(crane_plan_args_t *a, crane_plan_option_t *o, size_t cap);
+
+/** The --help text. */
+void crane_plan_help(FILE *out);
+
+/**
+ * Parses argv[1..argc-1] (machine, then --OPTION VALUE pairs) into *a, starting from the library's
+ * defaults. Returns 0, or CRANE_PLAN_EXIT_USAGE after writing exactly one line to err.
+ * (--help is the caller's: it is not a parse error.)
+ */
+int crane_plan_parse(int argc, char **argv, crane_plan_args_t *a, FILE *err);
+
+/** One error line "crane-plan: MSG" (control characters escaped). */
+void crane_plan_fail_line(FILE *err, const char *msg);
+
+/** fmt with two %s, as one error line; returns CRANE_PLAN_EXIT_USAGE. */
+int crane_plan_usage_error(FILE *err, const char *fmt, const char *a, const char *b);
+
+/** One error line for a library failure, naming the option and its allowed range; returns 2. */
+int crane_plan_report(const crane_plan_args_t *a, const char *what, crane_status_t st, const crane_diag_t *d,
+                      FILE *err);
+
+#endif /* CRANE_PLAN_ARGS_H */
