@@ -80,6 +80,11 @@ def run_cyclictest(period_us: int, loops: int, prio: int) -> dict:
         if line.startswith("#"):
             if "Max Latencies" in line:
                 mx = float(line.split(":")[1].split()[0])
+            elif "Histogram Overflows" in line:
+                # cyclictest leaves samples beyond the histogram out of it; the runtime counts them in
+                # its last bin: do the same here so both percentiles see every sample
+                over = int(line.split(":")[1].split()[0])
+                hist[19999] = hist.get(19999, 0) + over
             continue
         parts = line.split()
         if len(parts) >= 2 and parts[0].isdigit():

@@ -164,6 +164,20 @@ static bool stdin_command(crane_operator_cmd_t *cmd)
     return got;
 }
 
+/* PM QoS: while the runtime runs, ask for CPU wake-up latency 0 (no deep idle states), as cyclictest
+ * does; the request holds while the file stays open (closed by the kernel at exit). */
+static void pm_qos_request(bool quiet)
+{
+    static int pm_qos_fd = -1; /* kept open for the process's lifetime: that is the request */
+    const int32_t zero = 0;
+    pm_qos_fd = open("/dev/cpu_dma_latency", O_WRONLY | O_CLOEXEC);
+    if ((pm_qos_fd < 0) || (write(pm_qos_fd, &zero, sizeof(zero)) != (ssize_t)sizeof(zero))) {
+        if (!quiet) {
+            (void)fprintf(stderr, "crane-runtime: note: /dev/cpu_dma_latency not writable; CPU idle states stay on\n");
+        }
+    }
+}
+
 static void rt_setup(int32_t priority, bool quiet)
 {
     bool warned = false;
@@ -181,8 +195,11 @@ static void rt_setup(int32_t priority, bool quiet)
     if (!warned && (priority > 0) && (mlockall(MCL_CURRENT | MCL_FUTURE) != 0)) {
         (void)fprintf(stderr, "crane-runtime: warning: mlockall not permitted (%s)\n", strerror(errno));
     }
+    if (!warned && (priority > 0)) {
+        pm_qos_request(quiet);
+    }
     if (!quiet && !warned && (priority > 0)) {
-        (void)fprintf(stderr, "crane-runtime: SCHED_FIFO priority %d, memory locked\n", (int)priority);
+        (void)fprintf(stderr, "crane-runtime: SCHED_FIFO priority %d, memory locked, PM QoS 0 us\n", (int)priority);
     }
 }
 
