@@ -12,7 +12,7 @@
  *   P2 the result is CRANE_RT_OK or CRANE_RT_E_CONFIG;
  *   P3 a rejection has at least one error, every stored message is one non-empty line that names
  *      where: "FILE:LINE:" with 1 <= LINE <= the file's line count, a missing key "[section] key",
- *      "FILE: cannot open", or a cross-field "configuration: KEY = ... allowed [..]" with a key;
+ *      "FILE: cannot open" (or not a regular file, too large, unreadable), or a cross-field "configuration: KEY = ... allowed [..]" with a key;
  *   P4 an acceptance has no errors, every numeric field finite and within the range
  *      docs/RUNTIME.md documents for it, every string terminated, the node IDs the DBC's, and the
  *      program accepts the configuration (crane_program_config_check);
@@ -125,6 +125,13 @@ static int terminated(const char *s, size_t cap)
     return memchr(s, '\0', cap) != NULL;
 }
 
+/* The file-level rejections: they name the file (the [machine] crane value), no line or key. */
+static int file_problem(const char *rest)
+{
+    return (strcmp(rest, " cannot open") == 0) || (strcmp(rest, " not a regular file") == 0) ||
+           (strcmp(rest, " read error") == 0) || (strncmp(rest, " larger than ", 13) == 0);
+}
+
 /* P3 for one message. rt_lines/crane_lines: line counts of the two files. */
 static void check_message(const char *msg, const char *rt_name, long rt_lines, const char *crane_name,
                           long crane_lines)
@@ -145,7 +152,7 @@ static void check_message(const char *msg, const char *rt_name, long rt_lines, c
         lines = crane_lines;
     }
     if (rest != NULL) {
-        if (strcmp(rest, " cannot open") == 0) {
+        if (file_problem(rest)) {
             return; /* names the file, which is the [machine] crane value */
         }
         char *end = NULL;
@@ -158,8 +165,8 @@ static void check_message(const char *msg, const char *rt_name, long rt_lines, c
         /* else a crane file whose name merely starts like ours ("crane.ini:x"): below */
     }
     /* a crane file named otherwise ("crane = other.ini"): "PATH: cannot open" or "PATH:LINE: ..." */
-    const size_t ml = strlen(msg);
-    if ((ml > 13U) && (strcmp(&msg[ml - 13U], ": cannot open") == 0)) {
+    const char *colon = strrchr(msg, ':');
+    if ((colon != NULL) && file_problem(&colon[1])) {
         return;
     }
     for (const char *q = strchr(msg, ':'); q != NULL; q = strchr(&q[1], ':')) {

@@ -1,7 +1,11 @@
 /*
  * Configuration: inih does the INI syntax, this file the strict validation (craneruntime/config.h).
  */
+#define _POSIX_C_SOURCE 200809L /* cppcheck-suppress misra-c2012-21.1 ; feature-test macro for open(2), fstat(2), read(2) */
 #include <errno.h>
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 #include <math.h>
 #include <stddef.h>
 #include <stdarg.h> /* cppcheck-suppress misra-c2012-17.1 ; one formatter for every diagnostic, before the scan cycle */
@@ -289,14 +293,69 @@ static int handler(void *user, const char *section, const char *name, const char
     return 1; /* keep parsing: report every error */
 }
 
-/* Line-counting readers for ini_parse_stream: the handler runs right after its line is read. */
-static char *file_reader(char *str, int num, void *stream)
+/* A configuration file is read whole into this buffer, then parsed like a string: one reader,
+ * and the checks below see the whole file. Only regular files are read (a FIFO or /dev/zero named by
+ * mistake must not stall start-up), at most CFG_FILE_MAX bytes, and a NUL byte is an error (text
+ * after it would be invisible to the parser). */
+#define CFG_FILE_MAX 65536
+
+static char g_file_text[CFG_FILE_MAX + 1];
+
+static void line_too_long(char *str, int num)
 {
-    char *r = fgets(str, num, (FILE *)stream); /* cppcheck-suppress misra-c2012-11.5 ; inih's reader API passes the stream as void * */
-    if (r != NULL) {
-        g_parse.lineno++;
+    add_error(&g_parse, "%s:%d: line longer than %d characters", g_parse.name, (int)g_parse.lineno, num - 2);
+    str[0] = '\0'; /* inih sees an empty line */
+}
+
+/* Reads path into g_file_text; false (with the error added) when it cannot be used. */
+static bool read_file(const char *path)
+{
+    bool ok = false;
+    const int fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+    struct stat sb;
+    if (fd < 0) {
+        add_error(&g_parse, "%s: cannot open", path);
+    } else if ((fstat(fd, &sb) != 0) || !S_ISREG(sb.st_mode)) {
+        add_error(&g_parse, "%s: not a regular file", path);
+    } else {
+        size_t len = 0U;
+        bool done = false;
+        ok = true;
+        while (!done) {
+            const ssize_t n = read(fd, &g_file_text[len], (size_t)CFG_FILE_MAX + 1U - len);
+            if (n > 0) {
+                len += (size_t)n;
+                done = (len > (size_t)CFG_FILE_MAX);
+            } else if ((n < 0) && (errno == EINTR)) { /* cppcheck-suppress misra-c2012-22.10 ; errno of the failed POSIX read() */
+                /* interrupted: read again */
+            } else {
+                done = true;
+                ok = (n == 0);
+            }
+        }
+        if (!ok) {
+            add_error(&g_parse, "%s: read error", path);
+        } else if (len > (size_t)CFG_FILE_MAX) {
+            add_error(&g_parse, "%s: larger than %d bytes", path, CFG_FILE_MAX);
+            ok = false;
+        } else {
+            int line = 1;
+            size_t i = 0U;
+            while ((i < len) && (g_file_text[i] != '\0')) {
+                line += (g_file_text[i] == '\n') ? 1 : 0;
+                i++;
+            }
+            g_file_text[len] = '\0';
+            if (i < len) {
+                add_error(&g_parse, "%s:%d: NUL byte in the file", path, line);
+                ok = false;
+            }
+        }
     }
-    return r;
+    if (fd >= 0) {
+        (void)close(fd);
+    }
+    return ok;
 }
 
 static char *string_reader(char *str, int num, void *stream)
@@ -321,6 +380,11 @@ static char *string_reader(char *str, int num, void *stream)
         g_parse.text = &g_parse.text[n];
         g_parse.lineno++;
         r = str;
+        if (more && (*g_parse.text != '\0')) {
+            const char *nl = strchr(g_parse.text, (int)'\n');
+            g_parse.text = (nl != NULL) ? &nl[1] : &g_parse.text[strlen(g_parse.text)];
+            line_too_long(str, num);
+        }
     }
     return r;
 }
@@ -328,19 +392,16 @@ static char *string_reader(char *str, int num, void *stream)
 static void parse_text(key_file_t file, const char *name, const char *text, const char *path)
 {
     int rc = 0;
+    bool ok = true;
     g_parse.file = file;
     g_parse.name = name;
     g_parse.lineno = 0;
+    g_parse.text = text;
     if (path != NULL) {
-        FILE *f = fopen(path, "r");
-        if (f == NULL) {
-            add_error(&g_parse, "%s: cannot open", path);
-        } else {
-            rc = ini_parse_stream(&file_reader, f, &handler, &g_parse);
-            (void)fclose(f);
-        }
-    } else {
-        g_parse.text = text;
+        ok = read_file(path);
+        g_parse.text = g_file_text;
+    }
+    if (ok) {
         rc = ini_parse_stream(&string_reader, NULL, &handler, &g_parse);
     }
     if (rc > 0) {
