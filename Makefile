@@ -12,7 +12,7 @@ TBUILD := $(ROOT)/build-test
 JOBS   ?= $(shell nproc)
 export PATH := $(VENV)/bin:$(PATH)
 
-.PHONY: all setup build build-test test test-unit test-python test-static test-can test-install test-cross demo bench fuzz clean
+.PHONY: all setup build build-test test test-unit test-python test-static test-can test-install test-cross test-reliability demo bench fuzz clean
 
 all: build
 
@@ -39,13 +39,25 @@ test-install: build
 test-cross: setup
 	bash tools/run_cross_tests.sh
 
+# Coverage (lib/ enforced at 90 % lines / 80 % branches; can/ and runtime/ measured and reported
+# until their tests reach it, docs/RELIABILITY.md), gcc -fanalyzer, and the bounded fuzz runs of
+# the configuration parser and crane-plan's arguments alongside.
+test-reliability: setup
+	bash tools/run_fuzz_all.sh bounded > $(ROOT)/build-fuzz-all.log 2>&1 & fz=$$!
+	rc=0
+	CRANE_COV_ENFORCE=lib bash tools/coverage.sh | tail -n 12 || rc=1
+	bash tools/analyzer.sh | tail -n 3 || rc=1
+	wait $$fz || rc=1
+	grep run_fuzz_all $(ROOT)/build-fuzz-all.log
+	exit $$rc
+
 test-static: setup
 	bash tools/static_checks.sh
 
 test-can: build
 	@if [ -x tools/run_can_tests.sh ]; then bash tools/run_can_tests.sh; else echo "no CAN tests"; fi
 
-test: test-unit test-python test-install test-static test-cross test-can
+test: test-unit test-python test-install test-static test-cross test-reliability test-can
 	@echo "make test: all suites passed"
 
 demo: build
@@ -55,7 +67,8 @@ bench: build
 	$(PY) bench/bench_planner.py --build $(BUILD)
 
 fuzz: setup
-	@if [ -x tools/run_fuzz.sh ]; then bash tools/run_fuzz.sh long; else echo "no fuzz targets"; fi
+	rc=0; bash tools/run_fuzz.sh long & p1=$$!; bash tools/run_fuzz_all.sh long & p2=$$!
+	wait $$p1 || rc=1; wait $$p2 || rc=1; exit $$rc
 
 clean:
-	rm -rf $(BUILD) $(TBUILD) out
+	rm -rf $(BUILD) $(TBUILD) out build-cov build-analyzer build-fuzz-all build-fuzz build-cross-* build-baremetal

@@ -15,6 +15,8 @@ PY=${CRANE_PY:-$ROOT/.venv/bin/python}
 [ -x "$PY" ] || PY=$(command -v python3)
 LINE_MIN=${CRANE_COV_LINE:-90}
 BRANCH_MIN=${CRANE_COV_BRANCH:-80}
+# Parts whose thresholds fail the run (all by default); the others are measured and reported.
+ENFORCE=${CRANE_COV_ENFORCE:-lib can runtime}
 JOBS=${JOBS:-$(nproc)}
 command -v gcovr >/dev/null || { echo "coverage: gcovr not found (apt-get install gcovr)" >&2; exit 1; }
 
@@ -39,9 +41,10 @@ gcovr --add-tracefile "$OUT/coverage.json" -r "$ROOT" --txt - --html-details "$O
   --html-title "craneopt coverage (lib, can, runtime)"
 
 rc=0
-"$PY" - "$OUT/coverage.json" "$LINE_MIN" "$BRANCH_MIN" "$ROOT" <<'PYEOF' || rc=$?
+"$PY" - "$OUT/coverage.json" "$LINE_MIN" "$BRANCH_MIN" "$ROOT" "$ENFORCE" <<'PYEOF' || rc=$?
 import glob, json, os, sys
 path, line_min, branch_min, root = sys.argv[1], float(sys.argv[2]), float(sys.argv[3]), sys.argv[4]
+enforce = set(sys.argv[5].split())
 data = json.load(open(path))
 parts = {"lib": "lib/src/", "can": "can/src/", "runtime": "runtime/src/"}
 seen = {f["file"] for f in data["files"]}
@@ -71,8 +74,9 @@ for part, prefix in parts.items():
     lp = 100.0 * lc / l if l else 0.0
     bp = 100.0 * bc / b if b else 100.0
     ok = (lp >= line_min) and (bp >= branch_min) and not missing
-    status |= 0 if ok else 1
-    print("%-8s %7d %7d %7.1f%% %9d %9d %8.1f%%  %s%s" % (part, l, lc, lp, b, bc, bp, "ok" if ok else "BELOW",
+    status |= 0 if (ok or part not in enforce) else 1
+    verdict = "ok" if ok else ("BELOW" if part in enforce else "below (reported, not enforced)")
+    print("%-8s %7d %7d %7.1f%% %9d %9d %8.1f%%  %s%s" % (part, l, lc, lp, b, bc, bp, verdict,
           (" (no coverage data: %s)" % ", ".join(missing)) if missing else ""))
 for part, fns in uncovered.items():
     print("never called, %s: %s" % (part, "; ".join(fns)))

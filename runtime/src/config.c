@@ -381,8 +381,12 @@ static char *string_reader(char *str, int num, void *stream)
         g_parse.lineno++;
         r = str;
         if (more && (*g_parse.text != '\0')) {
-            const char *nl = strchr(g_parse.text, (int)'\n');
-            g_parse.text = (nl != NULL) ? &nl[1] : &g_parse.text[strlen(g_parse.text)];
+            const char *rest = g_parse.text;
+            while ((*rest != '\0') && (*rest != '\n')) {
+                rest++; /* skip the tail of the over-long line */
+            }
+            /* cppcheck-suppress objectIndex ; rest points into the NUL-terminated text and steps past a '\n' only, never past the terminator */
+            g_parse.text = (*rest == '\n') ? &rest[1] : rest;
             line_too_long(str, num);
         }
     }

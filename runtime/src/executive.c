@@ -23,6 +23,7 @@
 
 #include "cranecan/can_port_mem.h"
 #include "craneruntime/executive.h"
+#include "craneruntime/sd_notify.h"
 
 #define NS_PER_S 1000000000LL
 
@@ -36,6 +37,7 @@ static crane_canmap_t g_map;
 static crane_telemetry_t g_tel;
 static crane_script_entry_t g_script[CRANE_EXEC_SCRIPT_MAX];
 static uint32_t g_script_len;
+static crane_sd_notifier_t g_sd; /* systemd notification socket, when run as a Type=notify service */
 
 static void on_signal(int sig)
 {
@@ -353,6 +355,29 @@ static void log_event(const crane_exec_options_t *opt, uint64_t cycle, const cra
     }
 }
 
+/* systemd service integration (deploy/systemd/crane-runtime.service): READY after the first healthy
+ * scan cycle, WATCHDOG=1 only from healthy cycles (no overrun, not FAULT) at a quarter of
+ * WatchdogSec, STOPPING at the safe stop, and the phase as STATUS. A stalled or faulted loop stops
+ * petting, systemd restarts the service, and the drives' own watchdog brakes in between. */
+static void service_notify(uint64_t cycle, uint64_t pet_cycles, bool healthy, bool phase_changed)
+{
+    if (crane_sd_enabled(&g_sd)) {
+        static bool ready = false;
+        static uint64_t last_pet = 0U;
+        if (healthy && !ready) {
+            (void)crane_sd_ready(&g_sd);
+            ready = true;
+        }
+        if (healthy && (pet_cycles > 0U) && ((cycle - last_pet) >= pet_cycles)) {
+            (void)crane_sd_watchdog(&g_sd);
+            last_pet = cycle;
+        }
+        if (phase_changed || (cycle == 0U)) {
+            (void)crane_sd_status(&g_sd, crane_phase_name(g_program.phase));
+        }
+    }
+}
+
 int32_t crane_exec_run(const crane_runtime_config_t *cfg_in, const crane_exec_options_t *opt)
 {
     int32_t rc = 0;
@@ -405,7 +430,11 @@ int32_t crane_exec_run(const crane_runtime_config_t *cfg_in, const crane_exec_op
         if (cfg.timebase == CRANE_TIMEBASE_REALTIME) {
             rt_setup(cfg.rt_priority, opt->quiet);
         }
+        (void)crane_sd_open(&g_sd, true); /* not a service: stays disabled */
         {
+            const uint64_t wd_usec = crane_sd_watchdog_usec();
+            const double period_us = cfg.program.period * 1e6;
+            const uint64_t pet_cycles = (wd_usec > 0U) ? (uint64_t)fmax(1.0, floor(((double)wd_usec / 4.0) / period_us)) : 0U;
             const int64_t period_ns = (int64_t)llround(cfg.program.period * 1e9);
             const int64_t ls_timeout_ns = (int64_t)llround(cfg.lockstep_timeout * 1e9);
             int64_t deadline = now_ns() + period_ns;
@@ -443,6 +472,9 @@ int32_t crane_exec_run(const crane_runtime_config_t *cfg_in, const crane_exec_op
                 if ((g_signals > 0) && !stopping) {
                     stopping = true;
                     in.cmd.kind = CRANE_CMD_STOP;
+                    if (crane_sd_enabled(&g_sd)) {
+                        (void)crane_sd_stopping(&g_sd);
+                    }
                     if (!opt->quiet) {
                         (void)fprintf(stderr, "crane-runtime: signal: safe stop, then exit\n");
                     }
@@ -479,6 +511,9 @@ int32_t crane_exec_run(const crane_runtime_config_t *cfg_in, const crane_exec_op
                     }
                 }
                 log_event(opt, cycle, &out);
+                service_notify(cycle, pet_cycles,
+                               (g_stats.consecutive_overruns == 0U) && (g_program.phase != CRANE_PHASE_FAULT),
+                               out.event.phase_changed);
                 /* statistics */
                 exec_us = us_since(t0);
                 g_stats.cycles++;
@@ -556,6 +591,7 @@ int32_t crane_exec_run(const crane_runtime_config_t *cfg_in, const crane_exec_op
                           (unsigned long long)g_map.counters.e2e_errors, (unsigned long long)g_map.counters.missing,
                           (long long)g_tel.seq, (unsigned long long)g_tel.failures);
         }
+        crane_sd_close(&g_sd);
         if (opt->stats_json != NULL) {
             write_stats(opt->stats_json, &cfg, cfg.program.period);
         }

@@ -30,3 +30,10 @@ add_test(NAME deploy_sd_notify COMMAND test_sd_notify)
 if(NOT CMAKE_CROSSCOMPILING)
   add_test(NAME deploy_units COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_units.sh)
 endif()
+
+# The runtime itself as a Type=notify service: READY, WATCHDOG pets, STATUS (host only).
+if(TARGET crane-runtime AND NOT CMAKE_CROSSCOMPILING)
+  add_test(NAME deploy_runtime_notify
+    COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_runtime_notify.py $<TARGET_FILE:crane-runtime>
+            ${CRANE_DEPLOY_ROOT}/config/runtime.ini)
+endif()

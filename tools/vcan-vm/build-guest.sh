@@ -23,7 +23,7 @@ flock 9
 log() { echo "vcan-vm build: $*" >&2; }
 
 BB=$(command -v busybox || true)
-if [ -z "$BB" ] || ! "$BB" --list | grep -qx depmod || ldd "$BB" >/dev/null 2>&1; then
+if [ -z "$BB" ] || ! "$BB" --list | grep -x depmod >/dev/null || ldd "$BB" >/dev/null 2>&1; then
   log "need a static busybox with depmod/modprobe (apt-get install busybox-static)"; exit 1
 fi
 
