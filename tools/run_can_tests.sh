@@ -2,7 +2,8 @@
 # CAN test suite: what `make test` runs after the Release build.
 #   1. pytest on the host, everything that needs no bus (E2E vectors, DBC design
 #      checks, the C codec byte-for-byte against the Python/cantools codec);
-#   2. the integration tests on a real vcan0, in ONE pytest run: on the host if its
+#   2. the integration tests on a real vcan0 (the CAN layer's in tests/can, the runtime's against a
+#      scripted peer in tests/vm), in ONE pytest run: on the host if its
 #      kernel can create vcan, else inside the project's QEMU VM (tools/vcan-vm/;
 #      the first run downloads Debian's kernel and builds the guest by itself);
 #   3. the VM harness's own self-test (two short boots; CRANE_VM_SELFTEST=0 skips);
@@ -43,20 +44,30 @@ t0=$(date +%s)
 # Results are written into $RESULTS, the one read-write share of the VM. The
 # junit report is checked on the host as well as pytest's exit code, so a broken
 # exit-code relay can never turn a failure into a pass.
+# Two suites, one boot: the CAN layer's (tests/can) and the runtime's against a scripted peer
+# (tests/vm). They run as two pytest processes because each folder has its own conftest module.
 CRANE_VCAN_VM_RW=$RESULTS CRANE_REQUIRE_VCAN=1 \
-  "$ROOT/tools/vcan-vm/with-vcan.sh" "$PY" -m pytest -q -p no:cacheprovider -m vcan tests/can \
-  --junitxml="$RESULTS/vcan-junit.xml"
+  "$ROOT/tools/vcan-vm/with-vcan.sh" bash -c '
+    rc=0
+    "$0" -m pytest -q -p no:cacheprovider -m vcan tests/can --junitxml="$1/vcan-junit.xml" || rc=1
+    "$0" -m pytest -q -p no:cacheprovider tests/vm --junitxml="$1/vm-junit.xml" || rc=1
+    exit $rc' "$PY" "$RESULTS"
 rc=$?
-"$PY" - "$RESULTS/vcan-junit.xml" <<'PYEOF' || { [ $rc = 0 ] && rc=1; }
+"$PY" - "$RESULTS/vcan-junit.xml" "$RESULTS/vm-junit.xml" <<'PYEOF' || { [ $rc = 0 ] && rc=1; }
 import sys, xml.etree.ElementTree as ET
-try:
-    root = ET.parse(sys.argv[1]).getroot()
-except (OSError, ET.ParseError) as e:
-    sys.exit(f"run_can_tests: no vcan test report ({e})")
-s = root if root.tag == "testsuite" else root.find("testsuite")
-n, f, e, sk = (int(s.get(k, 0)) for k in ("tests", "failures", "errors", "skipped"))
-print(f"vcan report: {n} tests, {f} failures, {e} errors, {sk} skipped")
-sys.exit(0 if n > 0 and f == 0 and e == 0 and sk == 0 else 1)
+bad = 0
+for path in sys.argv[1:]:
+    try:
+        root = ET.parse(path).getroot()
+    except (OSError, ET.ParseError) as e:
+        print(f"run_can_tests: no test report {path} ({e})")
+        bad = 1
+        continue
+    s = root if root.tag == "testsuite" else root.find("testsuite")
+    n, f, e, sk = (int(s.get(k, 0)) for k in ("tests", "failures", "errors", "skipped"))
+    print(f"report {path.rsplit('/', 1)[-1]}: {n} tests, {f} failures, {e} errors, {sk} skipped")
+    bad |= not (n > 0 and f == 0 and e == 0 and sk == 0)
+sys.exit(bad)
 PYEOF
 echo "vcan stage: $(( $(date +%s) - t0 )) s"
 [ $rc = 0 ] || failed+=("vcan pytest (rc $rc)")
