@@ -135,8 +135,8 @@ def test_bus_load_budget():
 
 RANDOM_VALUES = {
     "TrolleySetpoint": lambda r: {"Force": r.uniform(-2e5, 2e5)},
-    "SlewSetpoint": lambda r: {"Torque": r.uniform(-1e7, 1e7)},
-    "LuffSetpoint": lambda r: {"Torque": r.uniform(-1e7, 1e7)},
+    "SlewSetpoint": lambda r: {"Torque": r.uniform(-2e7, 2e7)},
+    "LuffSetpoint": lambda r: {"Torque": r.uniform(-2e7, 2e7)},
     "HoistSetpoint": lambda r: {"Mode": r.randrange(3), "Length": r.uniform(0, 60), "Speed": r.uniform(-5, 5)},
     "Command": lambda r: {"Mode": r.randrange(4), "Enable": r.randrange(2), "FaultReset": r.randrange(2),
                           "BrakeRelease": r.randrange(2), "Phase": r.randrange(256), "Tick": r.randrange(65536)},

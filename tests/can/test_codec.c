@@ -114,7 +114,7 @@ static void test_roundtrip_all(void **state)
     for (int i = 0; i < 500; i++) {
         crane_can_frame_t f;
         crane_msg_t m = CRANE_MSG_COUNT;
-        crane_torque_setpoint_t ts = { urand(-1e7, 1e7) }, tso;
+        crane_torque_setpoint_t ts = { urand(-2e7, 2e7) }, tso;
         const crane_msg_t tmsg = ((i % 2) == 0) ? CRANE_MSG_SLEW_SETPOINT : CRANE_MSG_LUFF_SETPOINT;
         assert_int_equal(crane_encode_torque_setpoint(&tx, tmsg, &ts, &f), CRANE_CAN_OK);
         assert_int_equal(crane_decode_torque_setpoint(&rx, &f, &m, &tso), CRANE_CAN_OK);
@@ -236,9 +236,9 @@ static void test_encode_range_errors(void **state)
         crane_trolley_setpoint_t v = { bad_force[i] };
         expect_range(crane_encode_trolley_setpoint(&tx, &v, &f), "TrolleySetpoint.Force", &f);
     }
-    crane_torque_setpoint_t t = { 10000001.0 };
+    crane_torque_setpoint_t t = { 20000001.0 }; /* just beyond the DBC range, +-20 MN m */
     expect_range(crane_encode_torque_setpoint(&tx, CRANE_MSG_SLEW_SETPOINT, &t, &f), "SlewSetpoint.Torque", &f);
-    t.torque_nm = -10000001.0;
+    t.torque_nm = -20000001.0;
     expect_range(crane_encode_torque_setpoint(&tx, CRANE_MSG_LUFF_SETPOINT, &t, &f), "LuffSetpoint.Torque", &f);
     assert_int_equal(crane_encode_torque_setpoint(&tx, CRANE_MSG_HOIST_SETPOINT, &t, &f), CRANE_CAN_ERR_WRONG_MESSAGE);
     crane_hoist_setpoint_t h = { 3U, 1.0, 0.0 };

@@ -65,8 +65,8 @@ def within_half_step(msg_name, values, decoded):
 
 SENDS = {
     "TrolleySetpoint": lambda r: {"Force": round(r.uniform(-2e5, 2e5), 3)},
-    "SlewSetpoint": lambda r: {"Torque": round(r.uniform(-1e7, 1e7), 2)},
-    "LuffSetpoint": lambda r: {"Torque": round(r.uniform(-1e7, 1e7), 2)},
+    "SlewSetpoint": lambda r: {"Torque": round(r.uniform(-2e7, 2e7), 2)},
+    "LuffSetpoint": lambda r: {"Torque": round(r.uniform(-2e7, 2e7), 2)},
     "HoistSetpoint": lambda r: {"Mode": 1, "Length": round(r.uniform(0, 60), 7), "Speed": round(r.uniform(-5, 5), 7)},
     "Command": lambda r: {"Mode": 2, "Enable": 1, "FaultReset": 0, "BrakeRelease": 1, "Phase": 7, "Tick": 4242},
 }

@@ -672,13 +672,27 @@ static void harbour_env(crane_program_config_t *c)
     E.pos[CRANE_AXIS_HOIST] = l;
 }
 
-/* The default harbour crane's static jib torque (11.5 MN m) exceeds the DBC's SlewSetpoint range
- * (+-10 MN m): a planning error at phase entry, never a clamp (reported to the CAN layer). */
+/* A crane whose static jib moment exceeds the DBC's SlewSetpoint range (+-20 MN m) while its drive
+ * limits would allow it: a planning error at phase entry, never a clamp. Double jib, lever and
+ * payload masses give ~21 MN m at the start pose. The default crane (11.5 MN m) plans and starts. */
 static void test_harbour_wire_range_is_plan_error(void **state)
 {
     crane_program_config_t c;
     (void)state;
     config_defaults(&c, CRANE_MACHINE_HARBOUR);
+    harbour_env(&c);
+    settle();
+    step_cmd(CRANE_CMD_START, 0.0, 0.0, 0U);
+    assert_false(E.out.event.rejected);
+    assert_int_equal(E.prog.phase, CRANE_PHASE_TRANSFER_TO_HOPPER);
+
+    config_defaults(&c, CRANE_MACHINE_HARBOUR);
+    c.transfer_machine.harbour.m1 = 70000.0;
+    c.transfer_machine.harbour.J_A = 2.1e7;
+    c.transfer_machine.harbour.m2 = 24000.0;
+    c.transfer_machine.harbour.m = 50000.0;
+    c.limits.max[CRANE_LIMIT_JIB_TORQUE] = 5.0e7;
+    c.limits.max[CRANE_LIMIT_LEVER_TORQUE] = 5.0e7;
     harbour_env(&c);
     settle();
     step_cmd(CRANE_CMD_START, 0.0, 0.0, 0U);

@@ -56,7 +56,7 @@ typedef struct {
 
 /** SlewSetpoint (jib torque M_A) or LuffSetpoint (M_B). */
 typedef struct {
-    double torque_nm;     /**< +-10 MN m */
+    double torque_nm;     /**< +-20 MN m */
 } crane_torque_setpoint_t;
 
 typedef struct {

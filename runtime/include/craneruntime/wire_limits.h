@@ -7,7 +7,7 @@
 #define CRANERUNTIME_WIRE_LIMITS_H
 
 #define CRANE_WIRE_FORCE_MAX 200000.0        /**< TrolleySetpoint.Force [N] */
-#define CRANE_WIRE_TORQUE_MAX 10000000.0     /**< Slew/LuffSetpoint.Torque [N m] */
+#define CRANE_WIRE_TORQUE_MAX 20000000.0     /**< Slew/LuffSetpoint.Torque [N m] */
 #define CRANE_WIRE_HOIST_SPEED_MAX 5.0       /**< HoistSetpoint.Speed [m/s] */
 #define CRANE_WIRE_HOIST_LENGTH_MIN 0.0      /**< HoistSetpoint.Length [m] */
 #define CRANE_WIRE_HOIST_LENGTH_MAX 60.0
