@@ -99,6 +99,8 @@ crane_rt_status_t crane_program_config_check(const crane_program_config_t *cfg, 
         st = fail(diag, "safety.feedback_timeout_cycles", (double)cfg->feedback_timeout_cycles, 1.0, 100.0);
     } else if ((cfg->ramp_cycles < 1U) || (cfg->ramp_cycles > 10000U)) {
         st = fail(diag, "safety.ramp_cycles", (double)cfg->ramp_cycles, 1.0, 10000.0);
+    } else if (cfg->feedback.enabled && (crane_fb_config_check(&cfg->feedback, diag) != CRANE_RT_OK)) {
+        st = CRANE_RT_E_CONFIG;
     } else {
         /* Cross-field: the safe-stop ramp must itself respect the rate limits, from any value the
          * limits allow, or the reaction would violate what it protects. */
@@ -191,16 +193,50 @@ static void setpoint_to_outputs(crane_machine_kind_t kind, const crane_setpoint_
     }
 }
 
-/*
- * The place of a per-tick feedback law (a later issue): reference and measurement in, a correction
- * of the feedforward out. Today: pure feedforward, the correction is zero.
- */
-static void apply_feedback_law(const crane_program_t *p, const crane_program_inputs_t *in,
-                               crane_program_outputs_t *out)
+/* Reference of one evaluated tick for the feedback law. */
+static void setpoint_to_ref(crane_machine_kind_t kind, const crane_setpoint_t *sp, crane_fb_ref_t *ref)
 {
-    (void)p;
-    (void)in;
-    (void)out;
+    const crane_rope_state_t *r = (kind == CRANE_MACHINE_BRIDGE) ? &sp->bridge.rope : &sp->harbour.rope;
+    ref->xi = r->xi[0];
+    ref->xi_dot = r->xi[1];
+    ref->psi = sp->payload.psi[0];
+    ref->psi_dot = sp->payload.psi[1];
+}
+
+/*
+ * The per-tick feedback law (docs/CONTROL.md): reference (p->fb_ref, this tick's) and the last
+ * valid measurement in, the correction added to the feedforward. Off: nothing is touched, the
+ * outputs stay bit-identical to the feedforward. The sum goes through the program's limit and
+ * rate checks like any setpoint; nothing is clamped here.
+ */
+static void apply_feedback_law(crane_program_t *p, crane_program_outputs_t *out)
+{
+    if (p->cfg.feedback.enabled) {
+        const crane_axis_input_t *m = p->meas;
+        const double l = m[CRANE_AXIS_HOIST].position;
+        const double psi = m[CRANE_AXIS_ROPESENS].position;
+        if (p->cfg.kind == CRANE_MACHINE_BRIDGE) {
+            const double df = crane_fb_step(&p->fb, &p->cfg.feedback, p->cfg.period, &p->fb_ref,
+                                            m[CRANE_AXIS_TROLLEY].position, m[CRANE_AXIS_TROLLEY].velocity, psi, l);
+            out->trolley_force += df;
+            out->fb_correction = df;
+        } else {
+            /* harbour: the sheave C is the suspension point; dM = J^T [dF, 0] */
+            const crane_harbour_params_t *h = &p->cfg.transfer_machine.harbour;
+            const double phi = m[CRANE_AXIS_SLEW].position;
+            const double th = m[CRANE_AXIS_LUFF].position;
+            const double cx = h->x_A - (h->l1 * cos(phi)) - (h->l2 * sin(th));
+            const double cxd = (h->l1 * sin(phi) * m[CRANE_AXIS_SLEW].velocity) -
+                               (h->l2 * cos(th) * m[CRANE_AXIS_LUFF].velocity);
+            const double df = crane_fb_step(&p->fb, &p->cfg.feedback, p->cfg.period, &p->fb_ref, cx, cxd, psi, l);
+            double dma = 0.0;
+            double dmb = 0.0;
+            crane_fb_harbour_torques(h, phi, th, df, &dma, &dmb);
+            out->slew_torque += dma;
+            out->luff_torque += dmb;
+            out->fb_correction = df;
+        }
+    }
 }
 
 /* Absolute limits (drive limit and wire range, the smaller) and rate limits of one output set.
@@ -256,13 +292,52 @@ static crane_cause_t check_outputs(const crane_program_config_t *cfg, const cran
 
 /* One tick of a planned phase: evaluate, convert, feedback law hook. */
 static crane_status_t eval_tick(const crane_program_config_t *cfg, const crane_machine_t *machine,
-                                const crane_trajectory_t *traj, double t, crane_program_outputs_t *out)
+                                const crane_trajectory_t *traj, double t, crane_program_outputs_t *out,
+                                crane_fb_ref_t *ref)
 {
     crane_setpoint_t sp;
     crane_diag_t diag;
     const crane_status_t st = crane_machine_eval(machine, traj, t, CRANE_SIDE_RIGHT, &sp, &diag);
     if (st == CRANE_OK) {
         setpoint_to_outputs(cfg->kind, &sp, out);
+        if (ref != NULL) {
+            setpoint_to_ref(cfg->kind, &sp, ref);
+        }
+    }
+    return st;
+}
+
+/*
+ * The feedback's gain table of a planned phase: the machine's nominal payload mass, the phase's
+ * planned rope range [lmin, lmax]. Bridge: the trolley mass and the drive force limit as the force
+ * scale. Harbour: the sheave's equivalent mass at the phase's end pose (docs/CONTROL.md).
+ */
+static crane_rt_status_t feedback_table(const crane_program_config_t *cfg, const crane_machine_t *machine,
+                                        const crane_trajectory_t *traj, double lmin, double lmax,
+                                        crane_fb_table_t *table)
+{
+    crane_rt_status_t st = CRANE_RT_OK;
+    crane_fb_model_t mdl;
+    mdl.g = cfg->g;
+    mdl.l = lmin;
+    mdl.period = cfg->period;
+    if (cfg->kind == CRANE_MACHINE_BRIDGE) {
+        mdl.m1 = machine->bridge.m1;
+        mdl.m = machine->bridge.m;
+        mdl.f_scale = fmin(cfg->limits.max[CRANE_LIMIT_DRIVE_FORCE], CRANE_WIRE_FORCE_MAX);
+    } else {
+        crane_setpoint_t sp;
+        crane_diag_t diag;
+        if (crane_machine_eval(machine, traj, traj->request.tc, CRANE_SIDE_LEFT, &sp, &diag) != CRANE_OK) {
+            st = CRANE_RT_E_PLAN;
+        } else {
+            mdl.m1 = crane_fb_harbour_equiv_mass(&machine->harbour, sp.harbour.phi[0], sp.harbour.theta[0]);
+            mdl.m = machine->harbour.m;
+            mdl.f_scale = (mdl.m1 + mdl.m) * cfg->limits.max[CRANE_LIMIT_SUSPENSION_ACCEL];
+        }
+    }
+    if (st == CRANE_RT_OK) {
+        st = crane_fb_table_build(&cfg->feedback, &mdl, lmin, lmax, table);
     }
     return st;
 }
@@ -295,10 +370,12 @@ static crane_rt_status_t plan_phase(crane_program_t *p, const crane_machine_t *m
         crane_program_outputs_t cur = p->last;
         const double ticks = ceil(tc / p->cfg.period);
         uint32_t k = 0U;
+        double lmin = INFINITY;
+        double lmax = -INFINITY;
         while ((st == CRANE_RT_OK) && ((double)k <= ticks)) {
             const double t = (double)k * p->cfg.period;
             int32_t axis = -1;
-            if (eval_tick(&p->cfg, machine, &traj, t, &cur) != CRANE_OK) {
+            if (eval_tick(&p->cfg, machine, &traj, t, &cur, NULL) != CRANE_OK) {
                 st = CRANE_RT_E_PLAN;
                 if (diag != NULL) {
                     diag->field = "eval";
@@ -318,8 +395,24 @@ static crane_rt_status_t plan_phase(crane_program_t *p, const crane_machine_t *m
                     }
                 }
             }
+            lmin = fmin(lmin, cur.hoist_length);
+            lmax = fmax(lmax, cur.hoist_length);
             prev = cur;
             k++;
+        }
+        if ((st == CRANE_RT_OK) && p->cfg.feedback.enabled) {
+            crane_fb_table_t table;
+            if (feedback_table(&p->cfg, machine, &traj, lmin, lmax, &table) != CRANE_RT_OK) {
+                st = CRANE_RT_E_PLAN;
+                if (diag != NULL) {
+                    diag->field = "feedback";
+                    diag->value = lmin;
+                    diag->min = -1.0;
+                    diag->max = lmax;
+                }
+            } else {
+                p->fb.table = table;
+            }
         }
     }
     if (st == CRANE_RT_OK) {
@@ -345,9 +438,13 @@ static void event_phase(crane_program_outputs_t *out, crane_phase_t from, crane_
 static void enter(crane_program_t *p, crane_program_outputs_t *out, crane_phase_t to, crane_cause_t cause,
                   int32_t detail, const char *text)
 {
+    const bool hold = (to == CRANE_PHASE_HANDBACK) && (p->phase == CRANE_PHASE_RETURN_TO_VESSEL) &&
+                      p->cfg.feedback.enabled && (p->cfg.feedback.hold_cycles > 0U);
     event_phase(out, p->phase, to, cause, detail, text);
     p->phase = to;
     p->entry_cycle = p->cycle;
+    p->hold_active = hold;
+    p->hold_cycles_used = hold ? p->cfg.feedback.hold_cycles : 0U;
     if ((to == CRANE_PHASE_SAFE_STOP) || (to == CRANE_PHASE_FAULT)) {
         p->cause = cause;
         p->stop_from = p->last;
@@ -378,6 +475,12 @@ static bool is_auto(crane_phase_t ph)
 static bool is_stopped(crane_phase_t ph)
 {
     return (ph == CRANE_PHASE_SAFE_STOP) || (ph == CRANE_PHASE_FAULT);
+}
+
+/* Drives under automatic control: the automatic phases and HANDBACK's active hold. */
+static bool is_active(const crane_program_t *p)
+{
+    return is_auto(p->phase) || ((p->phase == CRANE_PHASE_HANDBACK) && p->hold_active);
 }
 
 /* Supervision of every required node; returns the first trigger of this cycle (or NONE). */
@@ -590,6 +693,7 @@ static void handle_start(crane_program_t *p, const crane_program_inputs_t *in, c
         out->event.detail = (int32_t)diag.min;
     } else {
         p->end_point = c->end_point;
+        crane_fb_reset(&p->fb);
         enter(p, out, CRANE_PHASE_TRANSFER_TO_HOPPER, CRANE_CAUSE_NONE, (int32_t)c->end_point, "start");
     }
 }
@@ -601,9 +705,9 @@ static crane_status_t outputs_discharge(crane_program_t *p, crane_program_output
     crane_program_outputs_t full = *out;
     crane_program_outputs_t empty = *out;
     const double tc = p->traj.request.tc;
-    crane_status_t st = eval_tick(&p->cfg, &p->cfg.transfer_machine, &p->traj, tc, &full);
+    crane_status_t st = eval_tick(&p->cfg, &p->cfg.transfer_machine, &p->traj, tc, &full, &p->fb_ref);
     if (st == CRANE_OK) {
-        st = eval_tick(&p->cfg, &p->cfg.return_machine, &p->traj, tc, &empty);
+        st = eval_tick(&p->cfg, &p->cfg.return_machine, &p->traj, tc, &empty, NULL);
     }
     if (st == CRANE_OK) {
         const uint32_t k = (uint32_t)(p->cycle - p->entry_cycle);
@@ -656,8 +760,7 @@ static bool outputs_sane(const crane_program_outputs_t *o)
 }
 
 /* The automatic phases' own outputs; returns a trigger when the tick cannot be produced safely. */
-static crane_cause_t run_auto(crane_program_t *p, const crane_program_inputs_t *in,
-                              crane_program_outputs_t *out, int32_t *detail)
+static crane_cause_t run_auto(crane_program_t *p, crane_program_outputs_t *out, int32_t *detail)
 {
     crane_cause_t c = CRANE_CAUSE_NONE;
     crane_diag_t diag = {NULL, 0.0, 0.0, 0.0};
@@ -679,22 +782,28 @@ static crane_cause_t run_auto(crane_program_t *p, const crane_program_inputs_t *
         }
     } else if ((p->phase == CRANE_PHASE_RETURN_TO_VESSEL) && (t >= p->traj.request.tc)) {
         enter(p, out, CRANE_PHASE_HANDBACK, CRANE_CAUSE_NONE, -1, "arrived at vessel");
+    } else if ((p->phase == CRANE_PHASE_HANDBACK) && p->hold_active &&
+               ((p->cycle - p->entry_cycle) >= (uint64_t)p->hold_cycles_used)) {
+        p->hold_active = false; /* the active hold ends; HANDBACK's manual hold follows */
     } else {
         c = CRANE_CAUSE_NONE;
     }
-    if ((c == CRANE_CAUSE_NONE) && is_auto(p->phase)) {
+    if ((c == CRANE_CAUSE_NONE) && is_active(p)) {
         const double tp = t_phase_of(p);
         crane_status_t st = CRANE_OK;
         outputs_auto_common(out);
         if (p->phase == CRANE_PHASE_DISCHARGE) {
             st = outputs_discharge(p, out);
+        } else if (p->phase == CRANE_PHASE_HANDBACK) {
+            /* active hold: the return's end point at rest */
+            st = eval_tick(&p->cfg, p->active_machine, &p->traj, p->traj.request.tc, out, &p->fb_ref);
         } else {
-            st = eval_tick(&p->cfg, p->active_machine, &p->traj, tp, out);
+            st = eval_tick(&p->cfg, p->active_machine, &p->traj, tp, out, &p->fb_ref);
         }
         if (st != CRANE_OK) {
             c = CRANE_CAUSE_INTERNAL;
         } else {
-            apply_feedback_law(p, in, out);
+            apply_feedback_law(p, out);
             const bool handover = (p->phase == CRANE_PHASE_TRANSFER_TO_HOPPER) && (p->cycle == p->entry_cycle);
             c = check_outputs(&p->cfg, out, &p->last, true, !handover, detail);
             if ((c == CRANE_CAUSE_NONE) && !outputs_sane(out)) {
@@ -739,11 +848,11 @@ crane_rt_status_t crane_program_step(crane_program_t *program, const crane_progr
             trip(p, out, CRANE_CAUSE_OVERRUN, -1, "consecutive overruns");
         } else if ((in->cmd.kind == CRANE_CMD_STOP) && !is_stopped(p->phase)) {
             trip(p, out, CRANE_CAUSE_OPERATOR_STOP, -1, "operator stop");
-        } else if (is_auto(p->phase) && (trig != CRANE_CAUSE_NONE)) {
+        } else if (is_active(p) && (trig != CRANE_CAUSE_NONE)) {
             trip(p, out, trig, detail, crane_cause_name(trig));
-        } else if (is_auto(p->phase)) {
+        } else if (is_active(p)) {
             crane_program_outputs_t tick = *out;
-            const crane_cause_t c = run_auto(p, in, &tick, &detail);
+            const crane_cause_t c = run_auto(p, &tick, &detail);
             produced = true;
             if (c != CRANE_CAUSE_NONE) {
                 trip(p, out, c, detail, crane_cause_name(c));
@@ -759,7 +868,7 @@ crane_rt_status_t crane_program_step(crane_program_t *program, const crane_progr
                 /* waiting */
             }
         } else if (p->phase == CRANE_PHASE_HANDBACK) {
-            if ((p->cycle - p->entry_cycle) >= (uint64_t)p->cfg.handback_cycles) {
+            if ((p->cycle - p->entry_cycle) >= ((uint64_t)p->hold_cycles_used + (uint64_t)p->cfg.handback_cycles)) {
                 enter(p, out, CRANE_PHASE_WAIT_HANDOVER, CRANE_CAUSE_NONE, -1, "handed back to manual");
             }
         } else {
@@ -799,12 +908,13 @@ crane_rt_status_t crane_program_step(crane_program_t *program, const crane_progr
             const bool fr = out->fault_reset;
             outputs_stop(p, out);
             out->fault_reset = fr;
-        } else if ((p->phase == CRANE_PHASE_WAIT_HANDOVER) || (p->phase == CRANE_PHASE_HANDBACK)) {
+        } else if ((p->phase == CRANE_PHASE_WAIT_HANDOVER) ||
+                   ((p->phase == CRANE_PHASE_HANDBACK) && !p->hold_active)) {
             outputs_hold(p, out, CRANE_WIRE_MODE_MANUAL);
         } else if (!produced) {
             /* entered an automatic phase this cycle: its first tick, t = 0 */
             crane_program_outputs_t tick = *out;
-            const crane_cause_t c = run_auto(p, in, &tick, &detail);
+            const crane_cause_t c = run_auto(p, &tick, &detail);
             if (c != CRANE_CAUSE_NONE) {
                 trip(p, out, c, detail, crane_cause_name(c));
                 outputs_stop(p, out);

@@ -115,6 +115,45 @@ static void test_errors(void **state)
     assert_int_equal(crane_config_load("/nonexistent/runtime.ini", &CFG, &ERR), CRANE_RT_E_CONFIG);
 }
 
+static void test_control(void **state)
+{
+    (void)state;
+    /* defaults: feedback off, the documented weights */
+    assert_int_equal(load(""), CRANE_RT_OK);
+    assert_false(CFG.program.feedback.enabled);
+    assert_true(CFG.program.feedback.q_position == 1.0e4);
+    assert_true(CFG.program.feedback.r_force == 1.0e-7);
+    assert_int_equal(CFG.program.feedback.hold_cycles, 600U);
+    assert_int_equal(load("[control]\nfeedback = on\nq_angle = 2e5\nhold_time = 1500 ms\nrate_filter = 0\n"),
+                     CRANE_RT_OK);
+    assert_true(CFG.program.feedback.enabled);
+    assert_true(CFG.program.feedback.q_angle == 2.0e5);
+    assert_true(CFG.program.feedback.rate_filter == 0.0);
+    assert_int_equal(CFG.program.feedback.hold_cycles, 150U);
+    /* the shipped file: the [control] section is present and valid */
+    assert_int_equal(crane_config_load(CRANE_SOURCE_DIR "/config/runtime.ini", &CFG, &ERR), CRANE_RT_OK);
+    assert_true(CFG.program.feedback.q_rate == 1.0e4);
+    /* invalid values: key, line and range */
+    expect_error("[control]\nfeedback = yes\n", "runtime.ini:5: [control] feedback = 'yes': allowed on|off");
+    expect_error("[control]\nq_position = 0\n",
+                 "runtime.ini:5: [control] q_position = 0 outside the allowed range [1e-06, 1e+09]");
+    expect_error("[control]\nq_velocity = -1\n",
+                 "runtime.ini:5: [control] q_velocity = -1 outside the allowed range [0, 1e+09]");
+    expect_error("[control]\nq_angle = 1e13\n",
+                 "runtime.ini:5: [control] q_angle = 1e+13 outside the allowed range [0, 1e+12]");
+    expect_error("[control]\nq_rate = lots\n", "runtime.ini:5: [control] q_rate = 'lots': not a finite number");
+    expect_error("[control]\nr_force = 0\n",
+                 "runtime.ini:5: [control] r_force = 0 outside the allowed range [1e-15, 1]");
+    expect_error("[control]\nrate_filter = 2 s\n",
+                 "runtime.ini:5: [control] rate_filter = 2 outside the allowed range [0, 1] s");
+    expect_error("[control]\nhold_time = 61\n",
+                 "runtime.ini:5: [control] hold_time = 61 outside the allowed range [0, 60] s");
+    expect_error("[control]\nhold_time = 5 kg\n", "runtime.ini:5: [control] hold_time = '5 kg': wrong unit");
+    expect_error("[control]\nfeedback = on\nfeedback = off\n",
+                 "runtime.ini:6: duplicate key [control] feedback (first set on line 5)");
+    expect_error("[control]\nq_pos = 1\n", "runtime.ini:5: unknown key q_pos in [control]");
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -122,6 +161,7 @@ int main(void)
         cmocka_unit_test(test_defaults_and_units),
         cmocka_unit_test(test_harbour),
         cmocka_unit_test(test_errors),
+        cmocka_unit_test(test_control),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

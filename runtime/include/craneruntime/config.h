@@ -6,7 +6,7 @@
  * not the key's, a value outside its range and cross-field inconsistencies are errors. Every error
  * names the file, the line, the key and the allowed range (docs/RUNTIME.md lists every key).
  * Numbers may carry their unit after a space ("0.010 s", "10 ms", "60000 N"); without one the
- * key's SI unit is meant.
+ * key's SI unit is meant. [control] (the tracking feedback) is described in docs/CONTROL.md.
  */
 #ifndef CRANERUNTIME_CONFIG_H
 #define CRANERUNTIME_CONFIG_H

@@ -11,6 +11,10 @@
  * Phases (docs/RUNTIME.md has the diagram and the reaction-time table):
  *   WAIT_HANDOVER -> (start command, plan ok) -> TRANSFER_TO_HOPPER -> (t >= tc) -> DISCHARGE
  *   -> (dwell) -> RETURN_TO_VESSEL -> (t >= tc) -> HANDBACK -> (handback_cycles) -> WAIT_HANDOVER
+ *   With [control] feedback = on (docs/CONTROL.md) the automatic phases add the tracking feedback's
+ *   correction to the feedforward, and HANDBACK (entered from RETURN_TO_VESSEL) starts with
+ *   hold_cycles of active position hold and sway damping about the end point (drives enabled, every
+ *   supervision and output check active) before its handback_cycles of manual hold.
  *   any phase -> SAFE_STOP (feedback missing, drive fault, heartbeat lost, setpoint limit/rate,
  *   bus off, operator stop, return plan error) or FAULT (overrun fault, internal error);
  *   SAFE_STOP / FAULT -> (explicit reset command, communication healthy, drives fault free)
@@ -27,18 +31,13 @@
 #include <stdint.h>
 
 #include "craneopt/planner.h"
+#include "craneruntime/feedback.h"
 
 #ifdef __cplusplus
 extern "C" {
 #endif
 
-typedef int32_t crane_rt_status_t;
-#define CRANE_RT_OK ((crane_rt_status_t)0)
-#define CRANE_RT_E_NULL ((crane_rt_status_t)-1)
-#define CRANE_RT_E_CONFIG ((crane_rt_status_t)-2)   /**< configuration invalid (diag names it) */
-#define CRANE_RT_E_PLAN ((crane_rt_status_t)-3)     /**< planning error at phase entry */
-#define CRANE_RT_E_IO ((crane_rt_status_t)-4)       /**< CAN / OS call failed */
-#define CRANE_RT_E_STATE ((crane_rt_status_t)-5)    /**< called in the wrong state */
+/* crane_rt_status_t and the CRANE_RT_* codes: craneruntime/feedback.h (included above). */
 
 typedef enum {
     CRANE_PHASE_WAIT_HANDOVER = 0,
@@ -126,6 +125,7 @@ typedef struct {
     double torque_rate;                /**< [N m/s] jib and lever torque rate limit */
     double hoist_accel;                /**< [m/s^2] rope speed rate limit */
     crane_hold_t hold[CRANE_AXIS_COUNT];
+    crane_feedback_config_t feedback;  /**< [control]: tracking feedback (docs/CONTROL.md) */
 } crane_program_config_t;
 
 typedef struct {
@@ -185,6 +185,7 @@ typedef struct {
     double ref_psi;            /**< rope angle reference [rad] */
     double meas_x;             /**< payload from feedback [m] */
     double meas_z;
+    double fb_correction;      /**< feedback: horizontal force correction at the suspension [N] */
     crane_program_event_t event;
 } crane_program_outputs_t;
 
@@ -210,6 +211,10 @@ typedef struct {
     bool meas_seen[CRANE_AXIS_COUNT];
     double meas_x;
     double meas_z;
+    crane_feedback_t fb;               /**< tracking feedback: gain table and loop state */
+    crane_fb_ref_t fb_ref;             /**< reference of the current tick */
+    bool hold_active;                  /**< HANDBACK: active position hold + sway damping */
+    uint32_t hold_cycles_used;         /**< HANDBACK: cycles of active hold before the manual hold */
 } crane_program_t;
 
 /** Axes whose feedback, status and heartbeat are required for the machine. */

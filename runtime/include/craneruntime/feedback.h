@@ -1,0 +1,148 @@
+/*
+ * craneruntime/feedback.h - tracking feedback of crane-runtime (docs/CONTROL.md): the planner's
+ * feedforward plus a discrete LQR state feedback on the suspension point (trolley / sheave C) and
+ * the rope angle, gains scheduled on the rope length. Pure: no I/O, no heap, no recursion.
+ *
+ * Model (linearised trolley-pendulum about the reference, small psi, l' neglected; psi > 0 when the
+ * suspension point leads the payload, payload x = xi - l sin psi):
+ *     m1 xi'' = F - m g psi                (from (m1 + m) xi'' - m l psi'' = F, l psi'' - xi'' + g psi = 0)
+ *     l psi'' = xi'' - g psi
+ * states x = [xi - xi_ref, xi' - xi_ref', psi - psi_ref, psi' - psi_ref'], input u = dF / F_s
+ * (F_s: a force scale, the drive force limit on the bridge), exact zero-order hold at the period
+ * T, and one cycle of latency (the drives apply a setpoint at the next SYNC): z = [x, u_prev],
+ *     z+ = Az z + Bz u,   Az = [Ad Bd; 0 0],  Bz = [0; 1],   u = -K(l) z,  dF = F_s u.
+ * Weights on the payload's position and velocity error and on the rope angle and rate:
+ *     J = sum z' S' diag(q_position, q_velocity, q_angle, q_rate, 0) S z + r_force dF^2,
+ *     S: e_x = e_xi - l e_psi, e_x' = e_xi' - l e_psi' (linearised payload error).
+ * At each phase entry the gains are solved (structure-preserving doubling for the DARE, a fixed
+ * number of steps) at CRANE_FB_TABLE rope lengths spanning the phase's planned rope range; per
+ * tick they are interpolated linearly on the measured rope length (clamped to the table).
+ * The rope rate is a first-order filtered difference of the measured angle:
+ *     r_k = a r_(k-1) + (1 - a) (psi_k - psi_(k-1)) / T,  a = exp(-T / rate_filter).
+ */
+#ifndef CRANERUNTIME_FEEDBACK_H
+#define CRANERUNTIME_FEEDBACK_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "craneopt/planner.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* The runtime's status codes (program.h includes this header). */
+typedef int32_t crane_rt_status_t;
+#define CRANE_RT_OK ((crane_rt_status_t)0)
+#define CRANE_RT_E_NULL ((crane_rt_status_t)-1)
+#define CRANE_RT_E_CONFIG ((crane_rt_status_t)-2)   /**< configuration invalid (diag names it) */
+#define CRANE_RT_E_PLAN ((crane_rt_status_t)-3)     /**< planning error at phase entry */
+#define CRANE_RT_E_IO ((crane_rt_status_t)-4)       /**< CAN / OS call failed */
+#define CRANE_RT_E_STATE ((crane_rt_status_t)-5)    /**< called in the wrong state */
+
+#define CRANE_FB_NX 4U     /**< plant states */
+#define CRANE_FB_NZ 5U     /**< plant states + the delayed input */
+#define CRANE_FB_TABLE 8U  /**< rope lengths of one gain table */
+
+/** [control] of runtime.ini (docs/RUNTIME.md, docs/CONTROL.md). */
+typedef struct {
+    bool enabled;          /**< feedback = on | off; off: outputs bit-identical to the feedforward */
+    double q_position;     /**< payload position error weight [1/m^2] */
+    double q_velocity;     /**< payload velocity error weight [s^2/m^2] */
+    double q_angle;        /**< rope angle error weight [1/rad^2] */
+    double q_rate;         /**< rope rate error weight [s^2/rad^2] */
+    double r_force;        /**< force correction weight [1/N^2] */
+    double rate_filter;    /**< rope rate filter time constant [s] (0: plain difference) */
+    uint32_t hold_cycles;  /**< active position hold + sway damping at the start of HANDBACK */
+} crane_feedback_config_t;
+
+/** One design point of the model. */
+typedef struct {
+    double m1;       /**< trolley mass, or the sheave's equivalent mass (harbour) [kg] */
+    double m;        /**< nominal payload mass [kg] */
+    double g;        /**< [m/s^2] */
+    double l;        /**< rope length [m] */
+    double period;   /**< T [s] */
+    double f_scale;  /**< F_s [N] */
+} crane_fb_model_t;
+
+/** Gains at CRANE_FB_TABLE rope lengths (ascending), for u = dF / f_scale. */
+typedef struct {
+    double l[CRANE_FB_TABLE];
+    double k[CRANE_FB_TABLE][CRANE_FB_NZ];
+    double f_scale;
+    bool valid;
+} crane_fb_table_t;
+
+/** Loop state (treat as private). */
+typedef struct {
+    crane_fb_table_t table;
+    double u_prev;     /**< last correction sent, scaled (dF / f_scale) */
+    double psi_prev;   /**< last measured rope angle [rad] */
+    double rate;       /**< filtered rope rate [rad/s] */
+    bool primed;       /**< psi_prev valid */
+} crane_feedback_t;
+
+/** Reference of one tick (the planner's suspension point and rope angle). */
+typedef struct {
+    double xi;       /**< [m] */
+    double xi_dot;   /**< [m/s] */
+    double psi;      /**< [rad] */
+    double psi_dot;  /**< [rad/s] */
+} crane_fb_ref_t;
+
+/** Ranges of the [control] values; diag names the key ("control.q_position", ...). */
+crane_rt_status_t crane_fb_config_check(const crane_feedback_config_t *cfg, crane_diag_t *diag);
+
+/** Continuous model matrices A (4x4) and B (4) at the design point. */
+crane_rt_status_t crane_fb_continuous(const crane_fb_model_t *mdl, double a[CRANE_FB_NX][CRANE_FB_NX],
+                                      double b[CRANE_FB_NX]);
+
+/** Augmented discrete model (exact ZOH + one cycle of latency), input scaled by f_scale. */
+crane_rt_status_t crane_fb_augmented(const crane_fb_model_t *mdl, double az[CRANE_FB_NZ][CRANE_FB_NZ],
+                                     double bz[CRANE_FB_NZ]);
+
+/** The weight matrix Q (5x5) and the scalar R of the scaled problem at the design point. */
+crane_rt_status_t crane_fb_weights(const crane_feedback_config_t *cfg, const crane_fb_model_t *mdl,
+                                   double q[CRANE_FB_NZ][CRANE_FB_NZ], double *r);
+
+/**
+ * Discrete LQR at one design point: P (the DARE solution, may be NULL) and K (u = -K z).
+ * CRANE_RT_E_PLAN when the doubling does not converge or a value is not finite.
+ */
+crane_rt_status_t crane_fb_design(const crane_feedback_config_t *cfg, const crane_fb_model_t *mdl,
+                                  double k[CRANE_FB_NZ], double p[CRANE_FB_NZ][CRANE_FB_NZ]);
+
+/** A table over [lmin, lmax] (mdl->l ignored); lmin == lmax gives one repeated point. */
+crane_rt_status_t crane_fb_table_build(const crane_feedback_config_t *cfg, const crane_fb_model_t *mdl,
+                                       double lmin, double lmax, crane_fb_table_t *table);
+
+/** Gains at rope length l: linear interpolation, clamped to the table's range. */
+void crane_fb_gains(const crane_fb_table_t *table, double l, double k[CRANE_FB_NZ]);
+
+/** Resets the loop state (no correction sent, rate filter empty); keeps the table. */
+void crane_fb_reset(crane_feedback_t *fb);
+
+/**
+ * One tick: the horizontal force correction dF [N] for the measured suspension point (xi, xi_dot),
+ * the measured rope angle psi and rope length l. Updates the rate filter and u_prev.
+ * Returns 0 when the table is not valid.
+ */
+double crane_fb_step(crane_feedback_t *fb, const crane_feedback_config_t *cfg, double period,
+                     const crane_fb_ref_t *ref, double xi, double xi_dot, double psi, double l);
+
+/**
+ * Harbour crane: the equivalent mass of the sheave C for horizontal forces at C,
+ * m_eq = 1 / (J M^-1 J^T), J = dC_x/d(phi, theta) = [l1 sin phi, -l2 cos theta], M the 2x2 inertia
+ * matrix of jib and lever without the payload; and the torques dM = J^T [dF, 0].
+ */
+double crane_fb_harbour_equiv_mass(const crane_harbour_params_t *h, double phi, double theta);
+void crane_fb_harbour_torques(const crane_harbour_params_t *h, double phi, double theta, double df,
+                              double *dm_a, double *dm_b);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* CRANERUNTIME_FEEDBACK_H */

@@ -1,0 +1,579 @@
+/*
+ * Tracking feedback: model, exact discretisation, discrete LQR by doubling, the gain table over the
+ * rope length and the per-tick law (craneruntime/feedback.h, docs/CONTROL.md).
+ * Fixed sizes (5 x 5), bounded loops, no heap, no recursion.
+ */
+#include <math.h>
+#include <stddef.h>
+#include <string.h>
+
+#include "craneruntime/feedback.h"
+
+#define NZ CRANE_FB_NZ
+#define NX CRANE_FB_NX
+#define EXPM_ORDER 18U        /* Taylor terms after scaling to norm <= 0.5: error < 0.5^19 / 19! */
+#define EXPM_SQUARINGS_MAX 40U
+#define SDA_STEPS_MAX 60U     /* doubling: quadratic convergence, 2^60 Riccati steps */
+#define SDA_TOL 1e-15         /* relative change of H between two doubling steps */
+#define PIVOT_MIN 1e-300
+
+static bool finite_pos(double v)
+{
+    return (isfinite(v) != 0) && (v > 0.0);
+}
+
+static crane_rt_status_t fb_fail(crane_diag_t *diag, const char *field, double value, double lo, double hi)
+{
+    if (diag != NULL) {
+        diag->field = field;
+        diag->value = value;
+        diag->min = lo;
+        diag->max = hi;
+    }
+    return CRANE_RT_E_CONFIG;
+}
+
+static bool fb_in_range(double v, double lo, double hi)
+{
+    return (isfinite(v) != 0) && (v >= lo) && (v <= hi);
+}
+
+crane_rt_status_t crane_fb_config_check(const crane_feedback_config_t *cfg, crane_diag_t *diag)
+{
+    crane_rt_status_t st = CRANE_RT_OK;
+    if (cfg == NULL) {
+        st = CRANE_RT_E_NULL;
+    } else if (!fb_in_range(cfg->q_position, 1e-6, 1e9)) {
+        st = fb_fail(diag, "control.q_position", cfg->q_position, 1e-6, 1e9);
+    } else if (!fb_in_range(cfg->q_velocity, 0.0, 1e9)) {
+        st = fb_fail(diag, "control.q_velocity", cfg->q_velocity, 0.0, 1e9);
+    } else if (!fb_in_range(cfg->q_angle, 0.0, 1e12)) {
+        st = fb_fail(diag, "control.q_angle", cfg->q_angle, 0.0, 1e12);
+    } else if (!fb_in_range(cfg->q_rate, 0.0, 1e12)) {
+        st = fb_fail(diag, "control.q_rate", cfg->q_rate, 0.0, 1e12);
+    } else if (!fb_in_range(cfg->r_force, 1e-15, 1.0)) {
+        st = fb_fail(diag, "control.r_force", cfg->r_force, 1e-15, 1.0);
+    } else if (!fb_in_range(cfg->rate_filter, 0.0, 1.0)) {
+        st = fb_fail(diag, "control.rate_filter", cfg->rate_filter, 0.0, 1.0);
+    } else if (cfg->hold_cycles > 100000U) {
+        st = fb_fail(diag, "control.hold_time", (double)cfg->hold_cycles, 0.0, 100000.0);
+    } else {
+        st = CRANE_RT_OK;
+    }
+    return st;
+}
+
+/* ---- fixed-size matrix helpers ------------------------------------------------------------ */
+
+/* A matrix in a struct: const-correct passing of 2-D arrays in C11. */
+typedef struct {
+    double a[NZ][NZ];
+} mat_t;
+
+static void mat_eye(mat_t *c)
+{
+    uint32_t i;
+    uint32_t j;
+    for (i = 0U; i < NZ; i++) {
+        for (j = 0U; j < NZ; j++) {
+            c->a[i][j] = (i == j) ? 1.0 : 0.0;
+        }
+    }
+}
+
+/* c = a b (c may alias a or b) */
+static void mat_mul(const mat_t *a, const mat_t *b, mat_t *c)
+{
+    mat_t t;
+    uint32_t i;
+    uint32_t j;
+    uint32_t k;
+    for (i = 0U; i < NZ; i++) {
+        for (j = 0U; j < NZ; j++) {
+            double s = 0.0;
+            for (k = 0U; k < NZ; k++) {
+                s += a->a[i][k] * b->a[k][j];
+            }
+            t.a[i][j] = s;
+        }
+    }
+    *c = t;
+}
+
+static void mat_transpose(const mat_t *a, mat_t *c)
+{
+    mat_t t;
+    uint32_t i;
+    uint32_t j;
+    for (i = 0U; i < NZ; i++) {
+        for (j = 0U; j < NZ; j++) {
+            t.a[i][j] = a->a[j][i];
+        }
+    }
+    *c = t;
+}
+
+static double mat_norm1(const mat_t *a)
+{
+    double n = 0.0;
+    uint32_t i;
+    uint32_t j;
+    for (j = 0U; j < NZ; j++) {
+        double s = 0.0;
+        for (i = 0U; i < NZ; i++) {
+            s += fabs(a->a[i][j]);
+        }
+        n = fmax(n, s);
+    }
+    return n;
+}
+
+static bool mat_finite(const mat_t *a)
+{
+    bool ok = true;
+    uint32_t i;
+    uint32_t j;
+    for (i = 0U; i < NZ; i++) {
+        for (j = 0U; j < NZ; j++) {
+            if (isfinite(a->a[i][j]) == 0) {
+                ok = false;
+            }
+        }
+    }
+    return ok;
+}
+
+/* Gauss-Jordan inverse with partial pivoting; false when singular. */
+static bool mat_inv(const mat_t *a, mat_t *inv)
+{
+    mat_t w;
+    bool ok = true;
+    uint32_t col;
+    w = *a;
+    mat_eye(inv);
+    for (col = 0U; (col < NZ) && ok; col++) {
+        uint32_t piv = col;
+        uint32_t r;
+        for (r = col + 1U; r < NZ; r++) {
+            if (fabs(w.a[r][col]) > fabs(w.a[piv][col])) {
+                piv = r;
+            }
+        }
+        if (!(fabs(w.a[piv][col]) > PIVOT_MIN)) {
+            ok = false;
+        } else {
+            uint32_t j;
+            const double d = w.a[piv][col];
+            for (j = 0U; j < NZ; j++) {
+                const double t1 = w.a[col][j];
+                const double t2 = inv->a[col][j];
+                w.a[col][j] = w.a[piv][j] / d;
+                inv->a[col][j] = inv->a[piv][j] / d;
+                if (piv != col) {
+                    w.a[piv][j] = t1;
+                    inv->a[piv][j] = t2;
+                }
+            }
+            for (r = 0U; r < NZ; r++) {
+                if (r != col) {
+                    const double f = w.a[r][col];
+                    for (j = 0U; j < NZ; j++) {
+                        w.a[r][j] -= f * w.a[col][j];
+                        inv->a[r][j] -= f * inv->a[col][j];
+                    }
+                }
+            }
+        }
+    }
+    return ok;
+}
+
+/* e = exp(m): scaling and squaring with a truncated Taylor series (fixed order). */
+static bool mat_expm(const mat_t *m, mat_t *e)
+{
+    mat_t s;
+    mat_t term;
+    const double nrm = mat_norm1(m);
+    uint32_t sq = 0U;
+    double scale = 1.0;
+    bool ok = (isfinite(nrm) != 0);
+    if (ok && (nrm > 0.5)) {
+        /* nrm = f 2^e, f in [0.5, 1): 2^-(e+1) nrm < 0.5 */
+        int e2 = 0;
+        (void)frexp(nrm, &e2);
+        if ((e2 < 0) || (e2 >= (int)EXPM_SQUARINGS_MAX)) {
+            ok = false;
+        } else {
+            sq = (uint32_t)e2 + 1U;
+            scale = ldexp(1.0, -(int)sq);
+        }
+    }
+    if (ok) {
+        uint32_t i;
+        uint32_t j;
+        uint32_t k;
+        for (i = 0U; i < NZ; i++) {
+            for (j = 0U; j < NZ; j++) {
+                s.a[i][j] = m->a[i][j] * scale;
+            }
+        }
+        mat_eye(e);
+        mat_eye(&term);
+        for (k = 1U; k <= EXPM_ORDER; k++) {
+            mat_mul(&term, &s, &term);
+            for (i = 0U; i < NZ; i++) {
+                for (j = 0U; j < NZ; j++) {
+                    term.a[i][j] /= (double)k;
+                    e->a[i][j] += term.a[i][j];
+                }
+            }
+        }
+        for (k = 0U; k < sq; k++) {
+            mat_mul(e, e, e);
+        }
+        ok = mat_finite(e);
+    }
+    return ok;
+}
+
+/* ---- model ------------------------------------------------------------------------------ */
+
+static bool model_ok(const crane_fb_model_t *mdl)
+{
+    return (mdl != NULL) && finite_pos(mdl->m1) && finite_pos(mdl->m) && finite_pos(mdl->g) &&
+           finite_pos(mdl->l) && finite_pos(mdl->period) && finite_pos(mdl->f_scale);
+}
+
+crane_rt_status_t crane_fb_continuous(const crane_fb_model_t *mdl, double a[CRANE_FB_NX][CRANE_FB_NX],
+                                      double b[CRANE_FB_NX])
+{
+    crane_rt_status_t st = CRANE_RT_OK;
+    if ((a == NULL) || (b == NULL) || (mdl == NULL)) {
+        st = CRANE_RT_E_NULL;
+    } else if (!model_ok(mdl)) {
+        st = CRANE_RT_E_PLAN;
+    } else {
+        (void)memset(a, 0, sizeof(double) * NX * NX);
+        a[0][1] = 1.0;
+        a[1][2] = -(mdl->m * mdl->g) / mdl->m1;
+        a[2][3] = 1.0;
+        a[3][2] = -(mdl->g * (mdl->m1 + mdl->m)) / (mdl->m1 * mdl->l);
+        b[0] = 0.0;
+        b[1] = 1.0 / mdl->m1;
+        b[2] = 0.0;
+        b[3] = 1.0 / (mdl->m1 * mdl->l);
+    }
+    return st;
+}
+
+crane_rt_status_t crane_fb_augmented(const crane_fb_model_t *mdl, double az[CRANE_FB_NZ][CRANE_FB_NZ],
+                                     double bz[CRANE_FB_NZ])
+{
+    double a[NX][NX];
+    double b[NX];
+    crane_rt_status_t st = CRANE_RT_OK;
+    if ((az == NULL) || (bz == NULL)) {
+        st = CRANE_RT_E_NULL;
+    } else {
+        st = crane_fb_continuous(mdl, a, b);
+    }
+    if (st == CRANE_RT_OK) {
+        /* exp([A B; 0 0] T) = [Ad Bd; 0 1] */
+        mat_t m;
+        mat_t e;
+        uint32_t i;
+        uint32_t j;
+        (void)memset(&m, 0, sizeof(m));
+        for (i = 0U; i < NX; i++) {
+            for (j = 0U; j < NX; j++) {
+                m.a[i][j] = a[i][j] * mdl->period;
+            }
+            m.a[i][NX] = b[i] * mdl->period;
+        }
+        if (!mat_expm(&m, &e)) {
+            st = CRANE_RT_E_PLAN;
+        } else {
+            for (i = 0U; i < NZ; i++) {
+                for (j = 0U; j < NZ; j++) {
+                    az[i][j] = 0.0;
+                }
+                bz[i] = 0.0;
+            }
+            for (i = 0U; i < NX; i++) {
+                for (j = 0U; j < NX; j++) {
+                    az[i][j] = e.a[i][j];
+                }
+                az[i][NX] = e.a[i][NX] * mdl->f_scale; /* the delayed input drives the plant */
+            }
+            bz[NX] = 1.0;                             /* u_prev+ = u */
+        }
+    }
+    return st;
+}
+
+crane_rt_status_t crane_fb_weights(const crane_feedback_config_t *cfg, const crane_fb_model_t *mdl,
+                                   double q[CRANE_FB_NZ][CRANE_FB_NZ], double *r)
+{
+    crane_rt_status_t st = CRANE_RT_OK;
+    if ((cfg == NULL) || (q == NULL) || (r == NULL) || (mdl == NULL)) {
+        st = CRANE_RT_E_NULL;
+    } else if (!model_ok(mdl)) {
+        st = CRANE_RT_E_PLAN;
+    } else {
+        /* Q = S^T D S, S: payload errors e_x = e_xi - l e_psi, e_x' = e_xi' - l e_psi' */
+        mat_t s;
+        double d[NZ] = {0.0, 0.0, 0.0, 0.0, 0.0};
+        uint32_t i;
+        uint32_t j;
+        uint32_t k;
+        mat_eye(&s);
+        s.a[0][2] = -mdl->l;
+        s.a[1][3] = -mdl->l;
+        d[0] = cfg->q_position;
+        d[1] = cfg->q_velocity;
+        d[2] = cfg->q_angle;
+        d[3] = cfg->q_rate;
+        for (i = 0U; i < NZ; i++) {
+            for (j = 0U; j < NZ; j++) {
+                double acc = 0.0;
+                for (k = 0U; k < NZ; k++) {
+                    acc += s.a[k][i] * d[k] * s.a[k][j];
+                }
+                q[i][j] = acc;
+            }
+        }
+        *r = cfg->r_force * mdl->f_scale * mdl->f_scale;
+    }
+    return st;
+}
+
+/*
+ * DARE  P = A'PA - A'PB (R + B'PB)^-1 B'PA + Q  by the structure-preserving doubling algorithm:
+ *   A_{k+1} = A_k W^-1 A_k,  G_{k+1} = G_k + A_k W^-1 G_k A_k',  H_{k+1} = H_k + A_k' H_k W^-1 A_k,
+ *   W = I + G_k H_k,  A_0 = A, G_0 = B R^-1 B', H_0 = Q;  H_k -> P.
+ */
+crane_rt_status_t crane_fb_design(const crane_feedback_config_t *cfg, const crane_fb_model_t *mdl,
+                                  double k[CRANE_FB_NZ], double p[CRANE_FB_NZ][CRANE_FB_NZ])
+{
+    mat_t az;
+    mat_t q;
+    double bz[NZ];
+    double r = 1.0;
+    (void)memset(&az, 0, sizeof(az));
+    (void)memset(&q, 0, sizeof(q));
+    crane_rt_status_t st = CRANE_RT_OK;
+    if ((cfg == NULL) || (mdl == NULL) || (k == NULL)) {
+        st = CRANE_RT_E_NULL;
+    } else {
+        st = crane_fb_augmented(mdl, az.a, bz);
+    }
+    if (st == CRANE_RT_OK) {
+        st = crane_fb_weights(cfg, mdl, q.a, &r);
+    }
+    if (st == CRANE_RT_OK) {
+        mat_t ak;
+        mat_t gk;
+        mat_t hk;
+        mat_t w;
+        mat_t wi;
+        mat_t t1;
+        mat_t t2;
+        mat_t at;
+        bool conv = false;
+        bool ok = true;
+        uint32_t it;
+        uint32_t i;
+        uint32_t j;
+        ak = az;
+        hk = q;
+        for (i = 0U; i < NZ; i++) {
+            for (j = 0U; j < NZ; j++) {
+                gk.a[i][j] = (bz[i] * bz[j]) / r;
+            }
+        }
+        for (it = 0U; (it < SDA_STEPS_MAX) && !conv && ok; it++) {
+            mat_mul(&gk, &hk, &w);
+            for (i = 0U; i < NZ; i++) {
+                w.a[i][i] += 1.0;
+            }
+            ok = mat_inv(&w, &wi);
+            if (ok) {
+                double dn = 0.0;
+                mat_transpose(&ak, &at);
+                /* H+ = H + A' H W^-1 A */
+                mat_mul(&at, &hk, &t1);
+                mat_mul(&t1, &wi, &t1);
+                mat_mul(&t1, &ak, &t1);
+                /* G+ = G + A W^-1 G A' */
+                mat_mul(&ak, &wi, &t2);
+                mat_mul(&t2, &gk, &w);
+                mat_mul(&w, &at, &w);
+                /* A+ = A W^-1 A */
+                mat_mul(&t2, &ak, &ak);
+                for (i = 0U; i < NZ; i++) {
+                    for (j = i; j < NZ; j++) {
+                        const double dh = 0.5 * (t1.a[i][j] + t1.a[j][i]);
+                        const double dg = 0.5 * (w.a[i][j] + w.a[j][i]);
+                        hk.a[i][j] += dh;
+                        gk.a[i][j] += dg;
+                        if (j != i) {
+                            hk.a[j][i] = hk.a[i][j];
+                            gk.a[j][i] = gk.a[i][j];
+                        }
+                        dn = fmax(dn, fabs(dh));
+                    }
+                }
+                ok = mat_finite(&hk) && mat_finite(&gk) && mat_finite(&ak);
+                conv = ok && (dn <= (SDA_TOL * mat_norm1(&hk)));
+            }
+        }
+        if (!ok || !conv) {
+            st = CRANE_RT_E_PLAN;
+        } else {
+            /* K = (R + B'PB)^-1 B'PA; B = e_NX, so B'P is row NX of P */
+            const double den = r + hk.a[NX][NX];
+            for (j = 0U; j < NZ; j++) {
+                double acc = 0.0;
+                for (i = 0U; i < NZ; i++) {
+                    acc += hk.a[NX][i] * az.a[i][j];
+                }
+                k[j] = acc / den;
+                if (isfinite(k[j]) == 0) {
+                    st = CRANE_RT_E_PLAN;
+                }
+            }
+            if (p != NULL) {
+                (void)memcpy(p, hk.a, sizeof(hk.a));
+            }
+        }
+    }
+    return st;
+}
+
+crane_rt_status_t crane_fb_table_build(const crane_feedback_config_t *cfg, const crane_fb_model_t *mdl,
+                                       double lmin, double lmax, crane_fb_table_t *table)
+{
+    crane_rt_status_t st = CRANE_RT_OK;
+    if ((cfg == NULL) || (mdl == NULL) || (table == NULL)) {
+        st = CRANE_RT_E_NULL;
+    } else if (!finite_pos(lmin) || !finite_pos(lmax) || (lmax < lmin)) {
+        st = CRANE_RT_E_PLAN;
+    } else {
+        crane_fb_model_t pt;
+        const uint32_t last = CRANE_FB_TABLE - 1U;
+        uint32_t i;
+        pt = *mdl;
+        table->valid = false;
+        table->f_scale = mdl->f_scale;
+        for (i = 0U; (i < CRANE_FB_TABLE) && (st == CRANE_RT_OK); i++) {
+            const double f = (double)i / (double)last;
+            pt.l = lmin + (f * (lmax - lmin));
+            table->l[i] = pt.l;
+            st = crane_fb_design(cfg, &pt, table->k[i], NULL);
+        }
+        table->valid = (st == CRANE_RT_OK);
+    }
+    return st;
+}
+
+void crane_fb_gains(const crane_fb_table_t *table, double l, double k[CRANE_FB_NZ])
+{
+    uint32_t j;
+    if ((table == NULL) || (k == NULL)) {
+        /* nothing to do */
+    } else if (!(l > table->l[0]) || !(table->l[CRANE_FB_TABLE - 1U] > table->l[0])) {
+        for (j = 0U; j < NZ; j++) {
+            k[j] = table->k[0][j];
+        }
+    } else if (l >= table->l[CRANE_FB_TABLE - 1U]) {
+        for (j = 0U; j < NZ; j++) {
+            k[j] = table->k[CRANE_FB_TABLE - 1U][j];
+        }
+    } else {
+        uint32_t i = 0U;
+        double f;
+        while (((i + 2U) < CRANE_FB_TABLE) && (l >= table->l[i + 1U])) {
+            i++;
+        }
+        f = (l - table->l[i]) / (table->l[i + 1U] - table->l[i]);
+        for (j = 0U; j < NZ; j++) {
+            k[j] = table->k[i][j] + (f * (table->k[i + 1U][j] - table->k[i][j]));
+        }
+    }
+}
+
+void crane_fb_reset(crane_feedback_t *fb)
+{
+    if (fb != NULL) {
+        fb->u_prev = 0.0;
+        fb->psi_prev = 0.0;
+        fb->rate = 0.0;
+        fb->primed = false;
+    }
+}
+
+double crane_fb_step(crane_feedback_t *fb, const crane_feedback_config_t *cfg, double period,
+                     const crane_fb_ref_t *ref, double xi, double xi_dot, double psi, double l)
+{
+    double df = 0.0;
+    if ((fb != NULL) && (cfg != NULL) && (ref != NULL) && fb->table.valid && finite_pos(period)) {
+        double k[NZ];
+        double z[NZ];
+        double u = 0.0;
+        uint32_t j;
+        if (!fb->primed) {
+            fb->psi_prev = psi;
+            fb->rate = 0.0;
+            fb->primed = true;
+        } else {
+            const double a = (cfg->rate_filter > 0.0) ? exp(-period / cfg->rate_filter) : 0.0;
+            fb->rate = (a * fb->rate) + (((1.0 - a) * (psi - fb->psi_prev)) / period);
+            fb->psi_prev = psi;
+        }
+        z[0] = xi - ref->xi;
+        z[1] = xi_dot - ref->xi_dot;
+        z[2] = psi - ref->psi;
+        z[3] = fb->rate - ref->psi_dot;
+        z[4] = fb->u_prev;
+        crane_fb_gains(&fb->table, l, k);
+        for (j = 0U; j < NZ; j++) {
+            u -= k[j] * z[j];
+        }
+        if (isfinite(u) == 0) {
+            u = NAN; /* reported by the program's output checks, never clamped here */
+        }
+        fb->u_prev = u;
+        df = u * fb->table.f_scale;
+    }
+    return df;
+}
+
+/* ---- harbour crane ------------------------------------------------------------------------ */
+
+double crane_fb_harbour_equiv_mass(const crane_harbour_params_t *h, double phi, double theta)
+{
+    double meq = NAN;
+    if (h != NULL) {
+        const double j1 = h->l1 * sin(phi);
+        const double j2 = -h->l2 * cos(theta);
+        const double m11 = h->J_A + (h->m2 * h->l1 * h->l1);
+        const double m12 = -h->m2 * h->lc2 * h->l1 * sin(phi - theta);
+        const double m22 = h->J_c2 + (h->m2 * h->lc2 * h->lc2);
+        const double det = (m11 * m22) - (m12 * m12);
+        /* J M^-1 J^T with M^-1 = [m22 -m12; -m12 m11] / det */
+        const double s = ((j1 * j1 * m22) - (2.0 * j1 * j2 * m12) + (j2 * j2 * m11)) / det;
+        if (s > 0.0) {
+            meq = 1.0 / s;
+        }
+    }
+    return meq;
+}
+
+void crane_fb_harbour_torques(const crane_harbour_params_t *h, double phi, double theta, double df,
+                              double *dm_a, double *dm_b)
+{
+    if ((h != NULL) && (dm_a != NULL) && (dm_b != NULL)) {
+        *dm_a = h->l1 * sin(phi) * df;
+        *dm_b = -h->l2 * cos(theta) * df;
+    }
+}
