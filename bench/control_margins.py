@@ -1,24 +1,28 @@
 #!/usr/bin/env python3
 """Stability margins of the runtime's tracking feedback (docs/CONTROL.md, runtime/src/feedback.c).
 
-Re-derives, independently of the C code (numpy/scipy only), the model and the gains of the bridge
-loop from config/runtime.ini ([control]) and config/crane.ini ([bridge]):
+Re-derives, independently of the C code (numpy/scipy only), the model, the LQR gains and the
+Kalman gains of the bridge loop from config/runtime.ini ([control]) and config/crane.ini ([bridge]):
 
   linearised trolley-pendulum about the reference at rope length l (small psi, l' neglected)
       m1 xi'' = F - m g psi            (from (m1+m) xi'' - m l psi'' = F and l psi'' - xi'' + g psi = 0)
       l psi'' = xi'' - g psi
   states x = [e_xi, e_xi', e_psi, e_psi'], input u = dF / F_s (F_s = drive_force limit)
-  exact ZOH at the period T, one cycle of latency (u_prev state) :
+  exact ZOH at the period T and one cycle of latency (u_prev state):
       z = [x, u_prev],  z+ = Az z + Bz u,  u = -K z
-  discrete LQR, Q = diag(q_position, q_velocity, q_angle, q_rate, 0), R = r_force F_s^2.
+  discrete LQR, Q = S' diag(q_position, q_velocity, q_angle, q_rate, 0) S (S: payload position /
+  velocity error e_xi - l e_psi, e_xi' - l e_psi'), R = r_force F_s^2.
+  steady-state Kalman filter (current-estimator form) on y = [e_xi, e_xi', e_psi], V =
+  diag(1 mm, 1 cm/s, angle_noise)^2, W = (Bd Bd' + Bw Bw') force_noise^2 + 1e-12 I.
 
-Margins: the loop broken at the plant input (the force correction), with the measured rope rate a
-first-order filtered difference of the measured angle (time constant rate_filter), as in the C
-code. L(z) = K-path from the (delayed) plant input around to the controller output. Reports the
-gain margin (upper and lower), the phase margin and the delay margin at the shortest and longest
-rope length, and prints the gains (to compare with `test_runtime_feedback --print-gains`).
+Margins: the loop broken at the plant input (the force correction the drive applies), with the
+observer and the one-cycle latency exactly as the C code runs them, the true payload nominal or
++-20 %. Reports the gain margins (upward and downward), the phase margin and the delay margin at
+the shortest and the longest rope length, and the gains; --c-gains BINARY compares them with
+`BINARY --print-gains` (tests/runtime/test_runtime_feedback).
 
-Usage: bench/control_margins.py [--runtime config/runtime.ini] [--lmin 4] [--lmax 17] [--mass full|empty]
+Usage: bench/control_margins.py [--runtime config/runtime.ini] [--lmin 9] [--lmax 21] [--mass full|empty]
+                                [--c-gains build/bin/test_runtime_feedback]
 """
 from __future__ import annotations
 
@@ -47,7 +51,8 @@ def load(runtime_path: str):
     cp.read(crane_path)
     ctl = rp["control"] if rp.has_section("control") else {}
     d = {"q_position": 1.0e4, "q_velocity": 1.0e3, "q_angle": 1.0e5, "q_rate": 1.0e4,
-"r_force": 1.0e-7, "rate_filter": 0.02, "hold_time": 5.0}
+"r_force": 1.0e-7, "angle_noise": 8.7e-4, "force_noise": 2000.0,
+         "hold_time": 6.0}
     w = {k: _num(ctl[k]) if k in ctl else v for k, v in d.items()}
     b = cp["bridge"]
     crane = {"m1": _num(b["m1"]), "m": _num(b["m"]), "g": _num(b["g"]),
@@ -98,46 +103,65 @@ def lqr_gain(w, crane, m_model, l):
     return K, Az, Bz, Ad, Bd
 
 
-def loop_ss(w, crane, m_model, m_true, l):
-    """Open loop broken at the plant input (the correction u actually applied by the drive).
+POS_NOISE = 1.0e-3   # trolley position measurement std [m] (fixed in the C code too)
+VEL_NOISE = 1.0e-2   # trolley velocity measurement std [m/s]
+W_FLOOR = 1.0e-12    # process noise floor on every state (numerical definiteness)
 
-    Loop state: plant x (4), psi_prev, rate filter state r, the controller's own u_prev.
-    Signal flow per cycle k: plant input v_k (applied, = controller output of k-1); the
-    controller at k reads x_k, forms r_k from psi_k - psi_{k-1}, outputs u_k = -K [x_hat, u_prev, I].
-    Broken at the plant input: input v (what the plant gets), output -u (what the controller
-    would send; the delay is in the plant-side state).
+
+def kalman_gain(w, crane, m_model, l):
+    """Steady-state Kalman gain M (current-estimator form) for y = [e_xi, e_xi', e_psi]."""
+    T = crane["T"]
+    A, B = plant(crane["m1"], m_model, crane["g"], l)
+    Ad, Bd = discretise(A, B, T)
+    C = np.zeros((3, 4))
+    C[0, 0] = C[1, 1] = C[2, 2] = 1.0
+    V = np.diag([POS_NOISE ** 2, VEL_NOISE ** 2, w["angle_noise"] ** 2])
+    # disturbance forces of std force_noise on the trolley (drive, friction) and on the payload
+    # (wind, mass mismatch): the payload force enters psi'' as -F_w / (m l), not xi''
+    Bw = np.array([[0.0], [0.0], [0.0], [-1.0 / (m_model * l)]])
+    _, Bwd = discretise(A, Bw, T)
+    W = (Bd @ Bd.T + Bwd @ Bwd.T) * w["force_noise"] ** 2 + W_FLOOR * np.eye(4)
+    P = sla.solve_discrete_are(Ad.T, C.T, W, V)
+    M = P @ C.T @ np.linalg.inv(C @ P @ C.T + V)
+    return M, Ad, Bd, C
+
+
+def loop_ss(w, crane, m_model, m_true, l):
+    """Loop broken at the plant input (the correction the drive applies), as the C code runs it.
+
+    Controller at cycle k: prediction xp = Ad xh_(k-1) + Bd F_s u_(k-2), correction
+    xh_k = xp + M (y_k - C xp), output u_k = -Kx xh_k - Ku u_(k-1); the plant applies u_(k-1)
+    during [k, k+1]. Loop state s_k = [x_k, xh_(k-1), u_(k-1), u_(k-2)]; input v_k (what the plant
+    applies), output y_k = u_k (algebraic in s_k); the loop closes with v_(k+1) = y_k.
     """
     T, fs = crane["T"], crane["fmax"]
     K, _, _, _, _ = lqr_gain(w, crane, m_model, l)
+    M, Adm, Bdm, C = kalman_gain(w, crane, m_model, l)
     A, B = plant(crane["m1"], m_true, crane["g"], l)
     Ad, Bd = discretise(A, B, T)
-    a = math.exp(-T / w["rate_filter"]) if w["rate_filter"] > 0 else 0.0
-    k = K.ravel()
-    # state s = [x(4), psi_prev, r, uc_prev]; input v = the plant input at k (delayed u);
-    # the controller output uc_k = -(k0 x0 + k1 x1 + k2 x2 + k3 r_k + k4 uc_prev)
-    # with r_k = a r_{k-1} + (1-a)(psi_k - psi_prev)/T. The delay: the plant gets uc_{k-1} at k.
-    n = 7
+    kx = K[0, :4]
+    ku = K[0, 4]
+    n = 10
+    IMC = np.eye(4) - M @ C
+    # xh_k = Hx x_k + Hh xh_(k-1) + Hu2 u_(k-2)
+    Hx = M @ C
+    Hh = IMC @ Adm
+    Hu2 = (IMC @ Bdm * fs).ravel()
+    # u_k = Cu s_k
+    Cu = np.zeros((1, n))
+    Cu[0, 0:4] = -kx @ Hx
+    Cu[0, 4:8] = -kx @ Hh
+    Cu[0, 8] = -ku
+    Cu[0, 9] = -kx @ Hu2
     Al = np.zeros((n, n))
     Bl = np.zeros((n, 1))
-    Al[:4, :4] = Ad
-    Bl[:4, 0] = (Bd * fs).ravel()
-    Al[4, 2] = 1.0                      # psi_prev+ = psi_k
-    # r_{k+1} = a r_k + (1-a)/T (psi_{k+1} - psi_k); psi_{k+1} = row 2 of (Ad x + Bd fs v)
-    c = (1 - a) / T
-    Al[5, :4] = c * Ad[2, :]
-    Al[5, 2] -= c
-    Al[5, 5] = a
-    Bl[5, 0] = c * Bd[2, 0] * fs
-    # controller output uc_{k} (algebraic) in terms of the state at k: uc = -(kx x + k3 r + k4 ucp + k5 I)
-    # where r is the filter state at k (already updated with psi_k, see r_{k+1} above)
-    Cu = np.zeros((1, n))
-    Cu[0, 0], Cu[0, 1], Cu[0, 2] = -k[0], -k[1], -k[2]
-    Cu[0, 5] = -k[3]
-    Cu[0, 6] = -k[4]
-    # uc_prev+ = uc_k
-    Al[6, :] = Cu[0, :]
-    # the plant input at k+1 is uc_k: an extra delay state d: v_{k+1} = uc_k. Broken loop: the
-    # output y_k = uc_k, the loop closes with v_{k+1} = y_k, so the loop transfer is z^-1 y/v.
+    Al[0:4, 0:4] = Ad
+    Bl[0:4, 0] = (Bd * fs).ravel()
+    Al[4:8, 0:4] = Hx
+    Al[4:8, 4:8] = Hh
+    Al[4:8, 9] = Hu2
+    Al[8, :] = Cu[0, :]
+    Al[9, 8] = 1.0
     return Al, Bl, Cu, T
 
 
@@ -180,12 +204,31 @@ def margins(w, crane, m_model, m_true, l, nfreq=20000):
             "pm_deg": abs(pm), "wc": wc, "dm_s": dm}
 
 
+def extra_delay_cycles(w, crane, m_model, m_true, l, dmax=200):
+    """Time-domain cross-check of the delay margin: the largest number of extra cycles of latency
+    (a chain of unit delays at the plant input) with the closed loop still stable."""
+    Al, Bl, Cu, T = loop_ss(w, crane, m_model, m_true, l)
+    n = Al.shape[0]
+    for d in range(0, dmax + 1):
+        N = n + 1 + d
+        A = np.zeros((N, N))
+        A[:n, :n] = Al
+        A[:n, n + d:n + d + 1] = Bl      # the plant gets the oldest entry of the chain
+        A[n, :n] = Cu[0]                 # the chain's newest entry: the controller output
+        for i in range(d):
+            A[n + i + 1, n + i] = 1.0
+        if max(abs(np.linalg.eigvals(A))) >= 1.0:
+            return d - 1
+    return dmax
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--runtime", default=os.path.join(ROOT, "config", "runtime.ini"))
     ap.add_argument("--lmin", type=float, default=None, help="shortest rope length [m] (default: zt - zk)")
     ap.add_argument("--lmax", type=float, default=None, help="longest rope length [m] (default: zt)")
     ap.add_argument("--mass", choices=("full", "empty"), default="full")
+    ap.add_argument("--c-gains", metavar="BINARY", help="compare with BINARY --print-gains (full mass, 9 and 21 m)")
     args = ap.parse_args(argv)
     w, crane = load(args.runtime)
     m = crane["m"] if args.mass == "full" else crane["empty"]
@@ -195,11 +238,31 @@ def main(argv=None) -> int:
     print(f"model m1={crane['m1']} m={m} g={crane['g']} T={crane['T']} F_s={crane['fmax']}")
     for l in (lmin, lmax):
         K, *_ = lqr_gain(w, crane, m, l)
+        M, *_ = kalman_gain(w, crane, m, l)
         print(f"l = {l:6.3f} m  K = " + " ".join(f"{v:.10e}" for v in K.ravel()))
+        print(f"             K F_s [N/m, N s/m, N/rad, N s/rad, -] = "
+              + " ".join(f"{v:.4g}" for v in (K.ravel() * np.array([crane["fmax"]] * 4 + [1.0]))))
+        print(f"             M (4x3) = " + " ".join(f"{v:.4g}" for v in M.ravel()))
         for mt, tag in ((m, "nominal"), (1.2 * m, "m x1.2"), (0.8 * m, "m x0.8")):
             r = margins(w, crane, m, mt, l)
             print(f"    {tag:8s} rho={r['rho']:.5f}  GM +{r['gm_up_db']:.1f} dB / {r['gm_dn_db']:.1f} dB"
-                  f"  PM {r['pm_deg']:.1f} deg at {r['wc']:.3f} rad/s  delay margin {r['dm_s'] * 1e3:.0f} ms")
+                  f"  PM {r['pm_deg']:.1f} deg at {r['wc']:.3f} rad/s  delay margin {r['dm_s'] * 1e3:.0f} ms"
+                  f" (time domain: stable with {extra_delay_cycles(w, crane, m, mt, l)} extra cycles)")
+    if args.c_gains:
+        import subprocess
+        out = subprocess.run([args.c_gains, "--print-gains"], check=True, capture_output=True, text=True).stdout
+        worst = 0.0
+        for line in out.splitlines():
+            vals = line.split("=")[-1].split()
+            l = float(line.split()[2])
+            c = np.array([float(v) for v in vals])
+            ref = (lqr_gain(w, crane, crane["m"], l)[0] if " K" in line else kalman_gain(w, crane, crane["m"], l)[0]).ravel()
+            err = float(np.max(np.abs(c - ref)) / np.max(np.abs(ref)))
+            worst = max(worst, err)
+            print(f"C vs scipy, {' '.join(line.split()[:5])}: max relative difference {err:.2e}")
+        if worst > 1e-6:
+            print("MISMATCH", file=sys.stderr)
+            return 1
     return 0
 
 

@@ -30,7 +30,7 @@ typedef enum {
     K_FORCE_RATE, K_TORQUE_RATE, K_HOIST_ACCEL, K_HOLD_TROLLEY, K_HOLD_SLEW, K_HOLD_LUFF,
     K_IFACE, K_N_CTRL, K_N_TROLLEY, K_N_SLEW, K_N_LUFF, K_N_HOIST, K_N_ROPE, K_HB_PERIOD,
     K_LCM_URL, K_LCM_TEL, K_LCM_EV, K_LCM_CMD,
-    K_C_FEEDBACK, K_C_QPOS, K_C_QVEL, K_C_QANG, K_C_QRATE, K_C_RFORCE, K_C_RATE_FILTER, K_C_HOLD,
+    K_C_FEEDBACK, K_C_QPOS, K_C_QVEL, K_C_QANG, K_C_QRATE, K_C_RFORCE, K_C_ANGLE_NOISE, K_C_FORCE_NOISE, K_C_HOLD,
     /* crane.ini [bridge] */
     K_B_ZT, K_B_M1, K_B_M, K_B_G, K_B_XK, K_B_ZK, K_B_TC,
     K_BL_SPEED, K_BL_ACCEL, K_BL_FORCE, K_BL_ANGLE, K_BL_HOIST,
@@ -109,7 +109,8 @@ static const key_t_ KEYS[K_COUNT] = {
     {F_RUNTIME, "control", "q_angle", T_NUM, "", 0.0, 1e12, 1.0e5, NULL},
     {F_RUNTIME, "control", "q_rate", T_NUM, "", 0.0, 1e12, 1.0e4, NULL},
     {F_RUNTIME, "control", "r_force", T_NUM, "", 1e-15, 1.0, 1.0e-7, NULL},
-    {F_RUNTIME, "control", "rate_filter", T_NUM, "s", 0.0, 1.0, 0.02, NULL},
+    {F_RUNTIME, "control", "angle_noise", T_NUM, "rad", 1e-6, 0.1, 8.7e-4, NULL},
+    {F_RUNTIME, "control", "force_noise", T_NUM, "N", 1.0, 1.0e7, 5000.0, NULL},
     {F_RUNTIME, "control", "hold_time", T_NUM, "s", 0.0, 60.0, 6.0, NULL},
     {F_CRANE, "bridge", "zt", T_NUM, "m", -200.0, 200.0, NODEF, NULL},
     {F_CRANE, "bridge", "m1", T_NUM, "kg", 1.0, 1.0e6, NODEF, NULL},
@@ -558,7 +559,8 @@ static void build(crane_runtime_config_t *cfg)
     pc->feedback.q_angle = val(K_C_QANG);
     pc->feedback.q_rate = val(K_C_QRATE);
     pc->feedback.r_force = val(K_C_RFORCE);
-    pc->feedback.rate_filter = val(K_C_RATE_FILTER);
+    pc->feedback.angle_noise = val(K_C_ANGLE_NOISE);
+    pc->feedback.force_noise = val(K_C_FORCE_NOISE);
     pc->feedback.hold_cycles = cycles_of(val(K_C_HOLD), pc->period);
 
     cfg->timebase = (strcmp(g_parse.seen[K_TIMEBASE] ? sval(K_TIMEBASE) : "realtime", "lockstep") == 0)

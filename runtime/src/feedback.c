@@ -53,8 +53,10 @@ crane_rt_status_t crane_fb_config_check(const crane_feedback_config_t *cfg, cran
         st = fb_fail(diag, "control.q_rate", cfg->q_rate, 0.0, 1e12);
     } else if (!fb_in_range(cfg->r_force, 1e-15, 1.0)) {
         st = fb_fail(diag, "control.r_force", cfg->r_force, 1e-15, 1.0);
-    } else if (!fb_in_range(cfg->rate_filter, 0.0, 1.0)) {
-        st = fb_fail(diag, "control.rate_filter", cfg->rate_filter, 0.0, 1.0);
+    } else if (!fb_in_range(cfg->angle_noise, 1e-6, 0.1)) {
+        st = fb_fail(diag, "control.angle_noise", cfg->angle_noise, 1e-6, 0.1);
+    } else if (!fb_in_range(cfg->force_noise, 1.0, 1e7)) {
+        st = fb_fail(diag, "control.force_noise", cfg->force_noise, 1.0, 1e7);
     } else if (cfg->hold_cycles > 100000U) {
         st = fb_fail(diag, "control.hold_time", (double)cfg->hold_cycles, 0.0, 100000.0);
     } else {
@@ -266,33 +268,63 @@ crane_rt_status_t crane_fb_continuous(const crane_fb_model_t *mdl, double a[CRAN
     return st;
 }
 
-crane_rt_status_t crane_fb_augmented(const crane_fb_model_t *mdl, double az[CRANE_FB_NZ][CRANE_FB_NZ],
-                                     double bz[CRANE_FB_NZ])
+/* Exact ZOH of (A, bc) at the period: exp([A bc; 0 0] T) = [Ad bd; 0 1]. */
+static crane_rt_status_t zoh_col(const crane_fb_model_t *mdl, const double bc[NX], double ad[NX][NX], double bd[NX])
 {
     double a[NX][NX];
     double b[NX];
-    crane_rt_status_t st = CRANE_RT_OK;
-    if ((az == NULL) || (bz == NULL)) {
-        st = CRANE_RT_E_NULL;
-    } else {
-        st = crane_fb_continuous(mdl, a, b);
-    }
+    crane_rt_status_t st = crane_fb_continuous(mdl, a, b);
     if (st == CRANE_RT_OK) {
-        /* exp([A B; 0 0] T) = [Ad Bd; 0 1] */
         mat_t m;
         mat_t e;
         uint32_t i;
         uint32_t j;
         (void)memset(&m, 0, sizeof(m));
+        (void)memset(&e, 0, sizeof(e));
         for (i = 0U; i < NX; i++) {
             for (j = 0U; j < NX; j++) {
                 m.a[i][j] = a[i][j] * mdl->period;
             }
-            m.a[i][NX] = b[i] * mdl->period;
+            m.a[i][NX] = bc[i] * mdl->period;
         }
         if (!mat_expm(&m, &e)) {
             st = CRANE_RT_E_PLAN;
         } else {
+            for (i = 0U; i < NX; i++) {
+                for (j = 0U; j < NX; j++) {
+                    ad[i][j] = e.a[i][j];
+                }
+                bd[i] = e.a[i][NX];
+            }
+        }
+    }
+    return st;
+}
+
+/* The input column B of the continuous model. */
+static crane_rt_status_t input_col(const crane_fb_model_t *mdl, double b[NX])
+{
+    double a[NX][NX];
+    return crane_fb_continuous(mdl, a, b);
+}
+
+crane_rt_status_t crane_fb_augmented(const crane_fb_model_t *mdl, double az[CRANE_FB_NZ][CRANE_FB_NZ],
+                                     double bz[CRANE_FB_NZ])
+{
+    double b[NX];
+    crane_rt_status_t st = CRANE_RT_OK;
+    if ((az == NULL) || (bz == NULL)) {
+        st = CRANE_RT_E_NULL;
+    } else {
+        st = input_col(mdl, b);
+    }
+    if (st == CRANE_RT_OK) {
+        double ad[NX][NX];
+        double bd[NX];
+        st = zoh_col(mdl, b, ad, bd);
+        if (st == CRANE_RT_OK) {
+            uint32_t i;
+            uint32_t j;
             for (i = 0U; i < NZ; i++) {
                 for (j = 0U; j < NZ; j++) {
                     az[i][j] = 0.0;
@@ -301,11 +333,11 @@ crane_rt_status_t crane_fb_augmented(const crane_fb_model_t *mdl, double az[CRAN
             }
             for (i = 0U; i < NX; i++) {
                 for (j = 0U; j < NX; j++) {
-                    az[i][j] = e.a[i][j];
+                    az[i][j] = ad[i][j];
                 }
-                az[i][NX] = e.a[i][NX] * mdl->f_scale; /* the delayed input drives the plant */
+                az[i][NX] = bd[i] * mdl->f_scale; /* the delayed input drives the plant */
             }
-            bz[NX] = 1.0;                             /* u_prev+ = u */
+            bz[NX] = 1.0;                          /* u_prev+ = u */
         }
     }
     return st;
@@ -350,8 +382,66 @@ crane_rt_status_t crane_fb_weights(const crane_feedback_config_t *cfg, const cra
 /*
  * DARE  P = A'PA - A'PB (R + B'PB)^-1 B'PA + Q  by the structure-preserving doubling algorithm:
  *   A_{k+1} = A_k W^-1 A_k,  G_{k+1} = G_k + A_k W^-1 G_k A_k',  H_{k+1} = H_k + A_k' H_k W^-1 A_k,
- *   W = I + G_k H_k,  A_0 = A, G_0 = B R^-1 B', H_0 = Q;  H_k -> P.
+ *   W = I + G_k H_k,  A_0 = A, G_0 = B R^-1 B', H_0 = Q;  H_k -> P.  At most SDA_STEPS_MAX steps.
  */
+static bool sda(const mat_t *a0, const mat_t *g0, const mat_t *h0, mat_t *p)
+{
+    mat_t ak;
+    mat_t gk;
+    mat_t hk;
+    mat_t w;
+    mat_t wi;
+    mat_t t1;
+    mat_t t2;
+    mat_t at;
+    bool conv = false;
+    bool ok = true;
+    uint32_t it;
+    ak = *a0;
+    gk = *g0;
+    hk = *h0;
+    for (it = 0U; (it < SDA_STEPS_MAX) && !conv && ok; it++) {
+        uint32_t i;
+        mat_mul(&gk, &hk, &w);
+        for (i = 0U; i < NZ; i++) {
+            w.a[i][i] += 1.0;
+        }
+        ok = mat_inv(&w, &wi);
+        if (ok) {
+            double dn = 0.0;
+            uint32_t j;
+            mat_transpose(&ak, &at);
+            /* H+ = H + A' H W^-1 A */
+            mat_mul(&at, &hk, &t1);
+            mat_mul(&t1, &wi, &t1);
+            mat_mul(&t1, &ak, &t1);
+            /* G+ = G + A W^-1 G A' */
+            mat_mul(&ak, &wi, &t2);
+            mat_mul(&t2, &gk, &w);
+            mat_mul(&w, &at, &w);
+            /* A+ = A W^-1 A */
+            mat_mul(&t2, &ak, &ak);
+            for (i = 0U; i < NZ; i++) {
+                for (j = i; j < NZ; j++) {
+                    const double dh = 0.5 * (t1.a[i][j] + t1.a[j][i]);
+                    const double dg = 0.5 * (w.a[i][j] + w.a[j][i]);
+                    hk.a[i][j] += dh;
+                    gk.a[i][j] += dg;
+                    if (j != i) {
+                        hk.a[j][i] = hk.a[i][j];
+                        gk.a[j][i] = gk.a[i][j];
+                    }
+                    dn = fmax(dn, fabs(dh));
+                }
+            }
+            ok = mat_finite(&hk) && mat_finite(&gk) && mat_finite(&ak);
+            conv = ok && (dn <= (SDA_TOL * mat_norm1(&hk)));
+        }
+    }
+    *p = hk;
+    return ok && conv;
+}
+
 crane_rt_status_t crane_fb_design(const crane_feedback_config_t *cfg, const crane_fb_model_t *mdl,
                                   double k[CRANE_FB_NZ], double p[CRANE_FB_NZ][CRANE_FB_NZ])
 {
@@ -359,9 +449,9 @@ crane_rt_status_t crane_fb_design(const crane_feedback_config_t *cfg, const cran
     mat_t q;
     double bz[NZ];
     double r = 1.0;
+    crane_rt_status_t st = CRANE_RT_OK;
     (void)memset(&az, 0, sizeof(az));
     (void)memset(&q, 0, sizeof(q));
-    crane_rt_status_t st = CRANE_RT_OK;
     if ((cfg == NULL) || (mdl == NULL) || (k == NULL)) {
         st = CRANE_RT_E_NULL;
     } else {
@@ -371,71 +461,24 @@ crane_rt_status_t crane_fb_design(const crane_feedback_config_t *cfg, const cran
         st = crane_fb_weights(cfg, mdl, q.a, &r);
     }
     if (st == CRANE_RT_OK) {
-        mat_t ak;
-        mat_t gk;
-        mat_t hk;
-        mat_t w;
-        mat_t wi;
-        mat_t t1;
-        mat_t t2;
-        mat_t at;
-        bool conv = false;
-        bool ok = true;
-        uint32_t it;
+        mat_t g;
+        mat_t pk;
         uint32_t i;
         uint32_t j;
-        ak = az;
-        hk = q;
         for (i = 0U; i < NZ; i++) {
             for (j = 0U; j < NZ; j++) {
-                gk.a[i][j] = (bz[i] * bz[j]) / r;
+                g.a[i][j] = (bz[i] * bz[j]) / r;
             }
         }
-        for (it = 0U; (it < SDA_STEPS_MAX) && !conv && ok; it++) {
-            mat_mul(&gk, &hk, &w);
-            for (i = 0U; i < NZ; i++) {
-                w.a[i][i] += 1.0;
-            }
-            ok = mat_inv(&w, &wi);
-            if (ok) {
-                double dn = 0.0;
-                mat_transpose(&ak, &at);
-                /* H+ = H + A' H W^-1 A */
-                mat_mul(&at, &hk, &t1);
-                mat_mul(&t1, &wi, &t1);
-                mat_mul(&t1, &ak, &t1);
-                /* G+ = G + A W^-1 G A' */
-                mat_mul(&ak, &wi, &t2);
-                mat_mul(&t2, &gk, &w);
-                mat_mul(&w, &at, &w);
-                /* A+ = A W^-1 A */
-                mat_mul(&t2, &ak, &ak);
-                for (i = 0U; i < NZ; i++) {
-                    for (j = i; j < NZ; j++) {
-                        const double dh = 0.5 * (t1.a[i][j] + t1.a[j][i]);
-                        const double dg = 0.5 * (w.a[i][j] + w.a[j][i]);
-                        hk.a[i][j] += dh;
-                        gk.a[i][j] += dg;
-                        if (j != i) {
-                            hk.a[j][i] = hk.a[i][j];
-                            gk.a[j][i] = gk.a[i][j];
-                        }
-                        dn = fmax(dn, fabs(dh));
-                    }
-                }
-                ok = mat_finite(&hk) && mat_finite(&gk) && mat_finite(&ak);
-                conv = ok && (dn <= (SDA_TOL * mat_norm1(&hk)));
-            }
-        }
-        if (!ok || !conv) {
+        if (!sda(&az, &g, &q, &pk)) {
             st = CRANE_RT_E_PLAN;
         } else {
             /* K = (R + B'PB)^-1 B'PA; B = e_NX, so B'P is row NX of P */
-            const double den = r + hk.a[NX][NX];
+            const double den = r + pk.a[NX][NX];
             for (j = 0U; j < NZ; j++) {
                 double acc = 0.0;
                 for (i = 0U; i < NZ; i++) {
-                    acc += hk.a[NX][i] * az.a[i][j];
+                    acc += pk.a[NX][i] * az.a[i][j];
                 }
                 k[j] = acc / den;
                 if (isfinite(k[j]) == 0) {
@@ -443,8 +486,123 @@ crane_rt_status_t crane_fb_design(const crane_feedback_config_t *cfg, const cran
                 }
             }
             if (p != NULL) {
-                (void)memcpy(p, hk.a, sizeof(hk.a));
+                (void)memcpy(p, pk.a, sizeof(pk.a));
             }
+        }
+    }
+    return st;
+}
+
+/*
+ * Kalman filter DARE (the dual): P = Ad P Ad' - Ad P C' (C P C' + V)^-1 C P Ad' + W, the a-priori
+ * covariance, by the same doubling with A = Ad', G = C' V^-1 C, H = W (embedded in 5 x 5, the fifth
+ * state zero); M = P C' (C P C' + V)^-1.
+ */
+crane_rt_status_t crane_fb_observer(const crane_feedback_config_t *cfg, const crane_fb_model_t *mdl,
+                                    double m[CRANE_FB_NX][CRANE_FB_NY])
+{
+    crane_rt_status_t st = CRANE_RT_OK;
+    double ad[NX][NX];
+    double bd[NX];
+    double bwd[NX];
+    if ((cfg == NULL) || (mdl == NULL) || (m == NULL)) {
+        st = CRANE_RT_E_NULL;
+    } else if (!model_ok(mdl)) {
+        st = CRANE_RT_E_PLAN;
+    } else {
+        const double bw[NX] = {0.0, 0.0, 0.0, -1.0 / (mdl->m * mdl->l)}; /* a force on the payload */
+        double b[NX];
+        st = input_col(mdl, b);
+        if (st == CRANE_RT_OK) {
+            st = zoh_col(mdl, b, ad, bd);
+        }
+        if (st == CRANE_RT_OK) {
+            st = zoh_col(mdl, bw, ad, bwd);
+        }
+    }
+    if (st == CRANE_RT_OK) {
+        const double v[CRANE_FB_NY] = {CRANE_FB_POS_NOISE * CRANE_FB_POS_NOISE, CRANE_FB_VEL_NOISE * CRANE_FB_VEL_NOISE,
+                                       cfg->angle_noise * cfg->angle_noise};
+        const double f2 = cfg->force_noise * cfg->force_noise;
+        mat_t af;
+        mat_t gf;
+        mat_t hf;
+        mat_t pf;
+        uint32_t i;
+        uint32_t j;
+        (void)memset(&af, 0, sizeof(af));
+        (void)memset(&gf, 0, sizeof(gf));
+        (void)memset(&hf, 0, sizeof(hf));
+        for (i = 0U; i < NX; i++) {
+            for (j = 0U; j < NX; j++) {
+                af.a[i][j] = ad[j][i];
+                hf.a[i][j] = ((bd[i] * bd[j]) + (bwd[i] * bwd[j])) * f2;
+            }
+            hf.a[i][i] += CRANE_FB_W_FLOOR;
+        }
+        for (i = 0U; i < CRANE_FB_NY; i++) {
+            gf.a[i][i] = 1.0 / v[i];
+        }
+        if (!sda(&af, &gf, &hf, &pf)) {
+            st = CRANE_RT_E_PLAN;
+        } else {
+            mat_t sm;
+            mat_t si;
+            mat_eye(&sm);
+            for (i = 0U; i < CRANE_FB_NY; i++) {
+                for (j = 0U; j < CRANE_FB_NY; j++) {
+                    sm.a[i][j] = pf.a[i][j];
+                }
+                sm.a[i][i] += v[i];
+            }
+            if (!mat_inv(&sm, &si)) {
+                st = CRANE_RT_E_PLAN;
+            } else {
+                uint32_t c;
+                for (i = 0U; i < NX; i++) {
+                    for (j = 0U; j < CRANE_FB_NY; j++) {
+                        double acc = 0.0;
+                        for (c = 0U; c < CRANE_FB_NY; c++) {
+                            acc += pf.a[i][c] * si.a[c][j];
+                        }
+                        m[i][j] = acc;
+                        if (isfinite(acc) == 0) {
+                            st = CRANE_RT_E_PLAN;
+                        }
+                    }
+                }
+            }
+        }
+    }
+    return st;
+}
+
+/* Observer data of one design point: M, Ad, Bd F_s. */
+static crane_rt_status_t observer_point(const crane_feedback_config_t *cfg, const crane_fb_model_t *mdl,
+                                        double obs[CRANE_FB_NOBS])
+{
+    double m[NX][CRANE_FB_NY];
+    double b[NX];
+    double ad[NX][NX];
+    double bd[NX];
+    crane_rt_status_t st = crane_fb_observer(cfg, mdl, m);
+    if (st == CRANE_RT_OK) {
+        st = input_col(mdl, b);
+    }
+    if (st == CRANE_RT_OK) {
+        st = zoh_col(mdl, b, ad, bd);
+    }
+    if (st == CRANE_RT_OK) {
+        uint32_t i;
+        uint32_t j;
+        for (i = 0U; i < NX; i++) {
+            for (j = 0U; j < CRANE_FB_NY; j++) {
+                obs[(i * CRANE_FB_NY) + j] = m[i][j];
+            }
+            for (j = 0U; j < NX; j++) {
+                obs[12U + (i * NX) + j] = ad[i][j];
+            }
+            obs[28U + i] = bd[i] * mdl->f_scale;
         }
     }
     return st;
@@ -470,34 +628,58 @@ crane_rt_status_t crane_fb_table_build(const crane_feedback_config_t *cfg, const
             pt.l = lmin + (f * (lmax - lmin));
             table->l[i] = pt.l;
             st = crane_fb_design(cfg, &pt, table->k[i], NULL);
+            if (st == CRANE_RT_OK) {
+                st = observer_point(cfg, &pt, table->obs[i]);
+            }
         }
         table->valid = (st == CRANE_RT_OK);
     }
     return st;
 }
 
-void crane_fb_gains(const crane_fb_table_t *table, double l, double k[CRANE_FB_NZ])
+/* Table segment and weight for l: value = v[i] + f (v[i+1] - v[i]), clamped to the table. */
+static void segment(const crane_fb_table_t *table, double l, uint32_t *seg, double *f)
 {
-    uint32_t j;
-    if ((table == NULL) || (k == NULL)) {
-        /* nothing to do */
-    } else if (!(l > table->l[0]) || !(table->l[CRANE_FB_TABLE - 1U] > table->l[0])) {
-        for (j = 0U; j < NZ; j++) {
-            k[j] = table->k[0][j];
-        }
-    } else if (l >= table->l[CRANE_FB_TABLE - 1U]) {
-        for (j = 0U; j < NZ; j++) {
-            k[j] = table->k[CRANE_FB_TABLE - 1U][j];
-        }
+    const uint32_t last = CRANE_FB_TABLE - 1U;
+    *seg = 0U;
+    *f = 0.0;
+    if (!(l > table->l[0]) || !(table->l[last] > table->l[0])) {
+        /* below the table (or a one-point table): the first point */
+    } else if (l >= table->l[last]) {
+        *seg = last - 1U;
+        *f = 1.0;
     } else {
         uint32_t i = 0U;
-        double f;
         while (((i + 2U) < CRANE_FB_TABLE) && (l >= table->l[i + 1U])) {
             i++;
         }
-        f = (l - table->l[i]) / (table->l[i + 1U] - table->l[i]);
+        *seg = i;
+        *f = (l - table->l[i]) / (table->l[i + 1U] - table->l[i]);
+    }
+}
+
+void crane_fb_gains(const crane_fb_table_t *table, double l, double k[CRANE_FB_NZ])
+{
+    if ((table != NULL) && (k != NULL)) {
+        uint32_t i = 0U;
+        double f = 0.0;
+        uint32_t j;
+        segment(table, l, &i, &f);
         for (j = 0U; j < NZ; j++) {
             k[j] = table->k[i][j] + (f * (table->k[i + 1U][j] - table->k[i][j]));
+        }
+    }
+}
+
+void crane_fb_observer_data(const crane_fb_table_t *table, double l, double obs[CRANE_FB_NOBS])
+{
+    if ((table != NULL) && (obs != NULL)) {
+        uint32_t i = 0U;
+        double f = 0.0;
+        uint32_t j;
+        segment(table, l, &i, &f);
+        for (j = 0U; j < CRANE_FB_NOBS; j++) {
+            obs[j] = table->obs[i][j] + (f * (table->obs[i + 1U][j] - table->obs[i][j]));
         }
     }
 }
@@ -505,9 +687,12 @@ void crane_fb_gains(const crane_fb_table_t *table, double l, double k[CRANE_FB_N
 void crane_fb_reset(crane_feedback_t *fb)
 {
     if (fb != NULL) {
+        uint32_t i;
         fb->u_prev = 0.0;
-        fb->psi_prev = 0.0;
-        fb->rate = 0.0;
+        fb->u_prev2 = 0.0;
+        for (i = 0U; i < NX; i++) {
+            fb->xh[i] = 0.0;
+        }
         fb->primed = false;
     }
 }
@@ -518,30 +703,53 @@ double crane_fb_step(crane_feedback_t *fb, const crane_feedback_config_t *cfg, d
     double df = 0.0;
     if ((fb != NULL) && (cfg != NULL) && (ref != NULL) && fb->table.valid && finite_pos(period)) {
         double k[NZ];
+        double obs[CRANE_FB_NOBS];
         double z[NZ];
+        double y[CRANE_FB_NY];
         double u = 0.0;
+        uint32_t i;
         uint32_t j;
+        y[0] = xi - ref->xi;
+        y[1] = xi_dot - ref->xi_dot;
+        y[2] = psi - ref->psi;
+        crane_fb_gains(&fb->table, l, k);
+        crane_fb_observer_data(&fb->table, l, obs);
         if (!fb->primed) {
-            fb->psi_prev = psi;
-            fb->rate = 0.0;
+            /* start: the measured errors, the rope rate error 0 (the phases start at rest) */
+            fb->xh[0] = y[0];
+            fb->xh[1] = y[1];
+            fb->xh[2] = y[2];
+            fb->xh[3] = 0.0;
             fb->primed = true;
         } else {
-            const double a = (cfg->rate_filter > 0.0) ? exp(-period / cfg->rate_filter) : 0.0;
-            fb->rate = (a * fb->rate) + (((1.0 - a) * (psi - fb->psi_prev)) / period);
-            fb->psi_prev = psi;
+            /* prediction with the input the plant applied during the last cycle (u_(k-2)) */
+            double xp[NX];
+            for (i = 0U; i < NX; i++) {
+                double acc = obs[28U + i] * fb->u_prev2;
+                for (j = 0U; j < NX; j++) {
+                    acc += obs[12U + (i * NX) + j] * fb->xh[j];
+                }
+                xp[i] = acc;
+            }
+            for (i = 0U; i < NX; i++) {
+                double acc = xp[i];
+                for (j = 0U; j < CRANE_FB_NY; j++) {
+                    acc += obs[(i * CRANE_FB_NY) + j] * (y[j] - xp[j]);
+                }
+                fb->xh[i] = acc;
+            }
         }
-        z[0] = xi - ref->xi;
-        z[1] = xi_dot - ref->xi_dot;
-        z[2] = psi - ref->psi;
-        z[3] = fb->rate - ref->psi_dot;
-        z[4] = fb->u_prev;
-        crane_fb_gains(&fb->table, l, k);
+        for (i = 0U; i < NX; i++) {
+            z[i] = fb->xh[i];
+        }
+        z[NX] = fb->u_prev;
         for (j = 0U; j < NZ; j++) {
             u -= k[j] * z[j];
         }
         if (isfinite(u) == 0) {
             u = NAN; /* reported by the program's output checks, never clamped here */
         }
+        fb->u_prev2 = fb->u_prev;
         fb->u_prev = u;
         df = u * fb->table.f_scale;
     }

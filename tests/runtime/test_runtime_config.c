@@ -124,11 +124,12 @@ static void test_control(void **state)
     assert_true(CFG.program.feedback.q_position == 1.0e4);
     assert_true(CFG.program.feedback.r_force == 1.0e-7);
     assert_int_equal(CFG.program.feedback.hold_cycles, 600U);
-    assert_int_equal(load("[control]\nfeedback = on\nq_angle = 2e5\nhold_time = 1500 ms\nrate_filter = 0\n"),
+    assert_int_equal(load("[control]\nfeedback = on\nq_angle = 2e5\nhold_time = 1500 ms\nangle_noise = 0.001 rad\n"),
                      CRANE_RT_OK);
     assert_true(CFG.program.feedback.enabled);
     assert_true(CFG.program.feedback.q_angle == 2.0e5);
-    assert_true(CFG.program.feedback.rate_filter == 0.0);
+    assert_true(CFG.program.feedback.angle_noise == 0.001);
+    assert_true(CFG.program.feedback.force_noise == 5000.0);
     assert_int_equal(CFG.program.feedback.hold_cycles, 150U);
     /* the shipped file: the [control] section is present and valid */
     assert_int_equal(crane_config_load(CRANE_SOURCE_DIR "/config/runtime.ini", &CFG, &ERR), CRANE_RT_OK);
@@ -144,8 +145,10 @@ static void test_control(void **state)
     expect_error("[control]\nq_rate = lots\n", "runtime.ini:5: [control] q_rate = 'lots': not a finite number");
     expect_error("[control]\nr_force = 0\n",
                  "runtime.ini:5: [control] r_force = 0 outside the allowed range [1e-15, 1]");
-    expect_error("[control]\nrate_filter = 2 s\n",
-                 "runtime.ini:5: [control] rate_filter = 2 outside the allowed range [0, 1] s");
+    expect_error("[control]\nangle_noise = 0.2 rad\n",
+                 "runtime.ini:5: [control] angle_noise = 0.2 outside the allowed range [1e-06, 0.1] rad");
+    expect_error("[control]\nforce_noise = 0.5 N\n",
+                 "runtime.ini:5: [control] force_noise = 0.5 outside the allowed range [1, 1e+07] N");
     expect_error("[control]\nhold_time = 61\n",
                  "runtime.ini:5: [control] hold_time = 61 outside the allowed range [0, 60] s");
     expect_error("[control]\nhold_time = 5 kg\n", "runtime.ini:5: [control] hold_time = '5 kg': wrong unit");

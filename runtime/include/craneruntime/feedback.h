@@ -17,8 +17,13 @@
  * At each phase entry the gains are solved (structure-preserving doubling for the DARE, a fixed
  * number of steps) at CRANE_FB_TABLE rope lengths spanning the phase's planned rope range; per
  * tick they are interpolated linearly on the measured rope length (clamped to the table).
- * The rope rate is a first-order filtered difference of the measured angle:
- *     r_k = a r_(k-1) + (1 - a) (psi_k - psi_(k-1)) / T,  a = exp(-T / rate_filter).
+ * The state error is estimated by a steady-state Kalman filter (current-estimator form) from the
+ * measured errors y = [e_xi, e_xi', e_psi] (the rope rate is not measured; a differenced angle
+ * would carry the sensor noise times the rate gain into the force):
+ *     xp = Ad xh_(k-1) + Bd F_s u_(k-2),   xh_k = xp + M (y_k - C xp),   u_k = -K [xh_k, u_(k-1)]
+ * with the measurement noise V = diag(POS, VEL, angle_noise)^2 and disturbance forces of std
+ * force_noise on the trolley and on the payload (W = (Bd Bd' + Bw Bw') force_noise^2 + floor);
+ * M is solved with the gains (the dual DARE, same doubling) and scheduled the same way.
  */
 #ifndef CRANERUNTIME_FEEDBACK_H
 #define CRANERUNTIME_FEEDBACK_H
@@ -44,6 +49,11 @@ typedef int32_t crane_rt_status_t;
 #define CRANE_FB_NX 4U     /**< plant states */
 #define CRANE_FB_NZ 5U     /**< plant states + the delayed input */
 #define CRANE_FB_TABLE 8U  /**< rope lengths of one gain table */
+#define CRANE_FB_NY 3U     /**< measured errors: e_xi, e_xi', e_psi */
+#define CRANE_FB_NOBS 32U  /**< observer data per table point: M (4x3), Ad (4x4), Bd F_s (4) */
+#define CRANE_FB_POS_NOISE 1.0e-3  /**< trolley / sheave position measurement std [m] */
+#define CRANE_FB_VEL_NOISE 1.0e-2  /**< trolley / sheave velocity measurement std [m/s] */
+#define CRANE_FB_W_FLOOR 1.0e-12   /**< process noise floor on every state */
 
 /** [control] of runtime.ini (docs/RUNTIME.md, docs/CONTROL.md). */
 typedef struct {
@@ -53,7 +63,8 @@ typedef struct {
     double q_angle;        /**< rope angle error weight [1/rad^2] */
     double q_rate;         /**< rope rate error weight [s^2/rad^2] */
     double r_force;        /**< force correction weight [1/N^2] */
-    double rate_filter;    /**< rope rate filter time constant [s] (0: plain difference) */
+    double angle_noise;    /**< rope angle measurement std [rad] (observer) */
+    double force_noise;    /**< disturbance force std on trolley and payload [N] (observer) */
     uint32_t hold_cycles;  /**< active position hold + sway damping at the start of HANDBACK */
 } crane_feedback_config_t;
 
@@ -71,6 +82,7 @@ typedef struct {
 typedef struct {
     double l[CRANE_FB_TABLE];
     double k[CRANE_FB_TABLE][CRANE_FB_NZ];
+    double obs[CRANE_FB_TABLE][CRANE_FB_NOBS]; /**< M row-major [0..11], Ad [12..27], Bd F_s [28..31] */
     double f_scale;
     bool valid;
 } crane_fb_table_t;
@@ -79,9 +91,9 @@ typedef struct {
 typedef struct {
     crane_fb_table_t table;
     double u_prev;     /**< last correction sent, scaled (dF / f_scale) */
-    double psi_prev;   /**< last measured rope angle [rad] */
-    double rate;       /**< filtered rope rate [rad/s] */
-    bool primed;       /**< psi_prev valid */
+    double u_prev2;    /**< the one before (applied by the plant during the last cycle) */
+    double xh[CRANE_FB_NX]; /**< estimated state error */
+    bool primed;       /**< xh valid */
 } crane_feedback_t;
 
 /** Reference of one tick (the planner's suspension point and rope angle). */
@@ -114,6 +126,10 @@ crane_rt_status_t crane_fb_weights(const crane_feedback_config_t *cfg, const cra
 crane_rt_status_t crane_fb_design(const crane_feedback_config_t *cfg, const crane_fb_model_t *mdl,
                                   double k[CRANE_FB_NZ], double p[CRANE_FB_NZ][CRANE_FB_NZ]);
 
+/** Steady-state Kalman gain M (4x3, current-estimator form) at one design point. */
+crane_rt_status_t crane_fb_observer(const crane_feedback_config_t *cfg, const crane_fb_model_t *mdl,
+                                    double m[CRANE_FB_NX][CRANE_FB_NY]);
+
 /** A table over [lmin, lmax] (mdl->l ignored); lmin == lmax gives one repeated point. */
 crane_rt_status_t crane_fb_table_build(const crane_feedback_config_t *cfg, const crane_fb_model_t *mdl,
                                        double lmin, double lmax, crane_fb_table_t *table);
@@ -121,12 +137,15 @@ crane_rt_status_t crane_fb_table_build(const crane_feedback_config_t *cfg, const
 /** Gains at rope length l: linear interpolation, clamped to the table's range. */
 void crane_fb_gains(const crane_fb_table_t *table, double l, double k[CRANE_FB_NZ]);
 
-/** Resets the loop state (no correction sent, rate filter empty); keeps the table. */
+/** Observer data at rope length l, interpolated like the gains (CRANE_FB_NOBS values). */
+void crane_fb_observer_data(const crane_fb_table_t *table, double l, double obs[CRANE_FB_NOBS]);
+
+/** Resets the loop state (no correction sent, estimate empty); keeps the table. */
 void crane_fb_reset(crane_feedback_t *fb);
 
 /**
  * One tick: the horizontal force correction dF [N] for the measured suspension point (xi, xi_dot),
- * the measured rope angle psi and rope length l. Updates the rate filter and u_prev.
+ * the measured rope angle psi and rope length l. Updates the estimate and u_prev.
  * Returns 0 when the table is not valid.
  */
 double crane_fb_step(crane_feedback_t *fb, const crane_feedback_config_t *cfg, double period,
