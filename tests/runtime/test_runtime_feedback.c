@@ -576,6 +576,86 @@ static void test_harbour_mapping(void **state)
     }
 }
 
+/* Harbour (best effort): gains from the sheave's equivalent mass; a transfer against a perfect
+ * plant with the feedback on runs through without a trip and without a correction; the linear
+ * closed loop at the design point is stable. */
+static void test_harbour_program(void **state)
+{
+    crane_program_config_t c;
+    crane_program_inputs_t in;
+    crane_program_outputs_t out;
+    crane_diag_t d;
+    crane_trajectory_request_t rq;
+    crane_trajectory_t traj;
+    crane_setpoint_t sp;
+    crane_trajectory_request_t ex;
+    uint32_t k;
+    uint32_t a;
+    double maxc = 0.0;
+    (void)state;
+    (void)memset(&c, 0, sizeof(c));
+    program_config(&c, true);
+    c.kind = CRANE_MACHINE_HARBOUR;
+    assert_int_equal(crane_default_machine(CRANE_MACHINE_HARBOUR, &c.transfer_machine, &c.limits, &ex), CRANE_OK);
+    c.return_machine = c.transfer_machine;
+    c.return_machine.harbour.m = 10000.0;
+    c.g = ex.g;
+    c.hopper_x = ex.x0 + ex.xk;
+    c.hopper_z = ex.z0 + ex.zk;
+    assert_int_equal(crane_program_init(&PROG, &c, &d), CRANE_RT_OK);
+    rq.x0 = 0.0;
+    rq.z0 = 0.0;
+    rq.xk = c.hopper_x;
+    rq.zk = c.hopper_z;
+    rq.tc = c.transfer_tc;
+    rq.g = c.g;
+    rq.direction = CRANE_DIRECTION_TO_HOPPER;
+    assert_int_equal(crane_trajectory_solve(&rq, &traj, &d), CRANE_OK);
+    (void)memset(&in, 0, sizeof(in));
+    for (k = 0U; k < 5000U; k++) {
+        /* the START is step 1: the transfer's tick j = k - 1 */
+        const double t = (k > 0U) ? ((double)(k - 1U) * c.period) : 0.0;
+        assert_int_equal(crane_machine_eval(&c.transfer_machine, &traj, t, CRANE_SIDE_RIGHT, &sp, &d), CRANE_OK);
+        for (a = 0U; a < (uint32_t)CRANE_AXIS_COUNT; a++) {
+            in.node[a].received = true;
+            in.node[a].heartbeat = true;
+            in.node[a].nmt_state = 5U;
+            in.axis[a].valid = true;
+        }
+        in.axis[CRANE_AXIS_SLEW].position = sp.harbour.phi[0];
+        in.axis[CRANE_AXIS_SLEW].velocity = sp.harbour.phi[1];
+        in.axis[CRANE_AXIS_LUFF].position = sp.harbour.theta[0];
+        in.axis[CRANE_AXIS_LUFF].velocity = sp.harbour.theta[1];
+        in.axis[CRANE_AXIS_HOIST].position = sp.harbour.rope.l[0];
+        in.axis[CRANE_AXIS_ROPESENS].position = sp.payload.psi[0];
+        in.rope_angle_valid = true;
+        in.cmd.kind = (k == 1U) ? CRANE_CMD_START : CRANE_CMD_NONE;
+        assert_int_equal(crane_program_step(&PROG, &in, &out), CRANE_RT_OK);
+        if ((k > 1U) && (out.phase != (uint8_t)CRANE_PHASE_TRANSFER_TO_HOPPER)) {
+            break;
+        }
+        maxc = fmax(maxc, fabs(out.fb_correction));
+    }
+    assert_int_equal(PROG.phase, CRANE_PHASE_DISCHARGE);
+    assert_true(PROG.fb.table.valid);
+    print_message("harbour perfect plant: max |dF| = %.3g N, K(l0) scaled = %.3g %.3g %.3g %.3g\n", maxc,
+                  PROG.fb.table.k[0][0], PROG.fb.table.k[0][1], PROG.fb.table.k[0][2], PROG.fb.table.k[0][3]);
+    assert_true(maxc < 1.0);
+    /* the design point's linear closed loop */
+    {
+        crane_fb_model_t mdl;
+        const double phi = sp.harbour.phi[0];
+        const double th = sp.harbour.theta[0];
+        mdl.m1 = crane_fb_harbour_equiv_mass(&c.transfer_machine.harbour, phi, th);
+        mdl.m = c.transfer_machine.harbour.m;
+        mdl.g = c.g;
+        mdl.l = PROG.fb.table.l[0];
+        mdl.period = c.period;
+        mdl.f_scale = (mdl.m1 + mdl.m) * c.limits.max[CRANE_LIMIT_SUSPENSION_ACCEL];
+        assert_true(spectral_radius_estimate(&mdl, PROG.fb.table.k[0]) < 0.999);
+    }
+}
+
 static int print_gains(void)
 {
     crane_feedback_config_t fc;
@@ -630,6 +710,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_excessive_correction_trips),
         cmocka_unit_test(test_config_check),
         cmocka_unit_test(test_harbour_mapping),
+        cmocka_unit_test(test_harbour_program),
     };
     if ((argc > 1) && (strcmp(argv[1], "--print-gains") == 0)) {
         return print_gains();
