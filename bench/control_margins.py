@@ -50,9 +50,9 @@ def load(runtime_path: str):
     cp = configparser.ConfigParser(inline_comment_prefixes=(";",))
     cp.read(crane_path)
     ctl = rp["control"] if rp.has_section("control") else {}
-    d = {"q_position": 1.0e4, "q_velocity": 1.0e3, "q_angle": 1.0e5, "q_rate": 1.0e4,
-"r_force": 1.0e-7, "angle_noise": 8.7e-4, "force_noise": 2000.0,
-         "hold_time": 6.0}
+    d = {"q_position": 3.0e4, "q_velocity": 3.0e3, "q_angle": 1.0e6, "q_rate": 1.0e5,
+"r_force": 1.0e-7, "angle_noise": 3.0e-3, "force_noise": 5000.0,
+         "hold_time": 8.0}
     w = {k: _num(ctl[k]) if k in ctl else v for k, v in d.items()}
     b = cp["bridge"]
     crane = {"m1": _num(b["m1"]), "m": _num(b["m"]), "g": _num(b["g"]),

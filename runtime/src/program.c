@@ -771,7 +771,13 @@ static crane_cause_t run_auto(crane_program_t *p, crane_program_outputs_t *out, 
         enter(p, out, CRANE_PHASE_DISCHARGE, CRANE_CAUSE_NONE, -1, "arrived at hopper");
     } else if ((p->phase == CRANE_PHASE_DISCHARGE) &&
                ((p->cycle - p->entry_cycle) >= (uint64_t)p->cfg.dwell_cycles)) {
-        if (plan_phase(p, &p->cfg.return_machine, CRANE_DIRECTION_TO_VESSEL, p->meas_x, p->meas_z,
+        /* Feedback on: the return starts at the reference the loop held (the hopper point), so the
+         * reference is continuous and a payload hanging off (steady wind) gives no step in the
+         * error. Off: from the measured payload, as the open-loop method does. */
+        const bool fb = p->cfg.feedback.enabled;
+        const double x0 = fb ? p->cfg.hopper_x : p->meas_x;
+        const double z0 = fb ? p->cfg.hopper_z : p->meas_z;
+        if (plan_phase(p, &p->cfg.return_machine, CRANE_DIRECTION_TO_VESSEL, x0, z0,
                        p->cfg.end_x[p->end_point], p->cfg.end_z[p->end_point], p->cfg.return_tc, false,
                        &diag) != CRANE_RT_OK) {
             c = CRANE_CAUSE_PLAN_ERROR;

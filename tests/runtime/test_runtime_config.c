@@ -121,9 +121,9 @@ static void test_control(void **state)
     /* defaults: feedback off, the documented weights */
     assert_int_equal(load(""), CRANE_RT_OK);
     assert_false(CFG.program.feedback.enabled);
-    assert_true(CFG.program.feedback.q_position == 1.0e4);
+    assert_true(CFG.program.feedback.q_position == 3.0e4);
     assert_true(CFG.program.feedback.r_force == 1.0e-7);
-    assert_int_equal(CFG.program.feedback.hold_cycles, 600U);
+    assert_int_equal(CFG.program.feedback.hold_cycles, 800U);
     assert_int_equal(load("[control]\nfeedback = on\nq_angle = 2e5\nhold_time = 1500 ms\nangle_noise = 0.001 rad\n"),
                      CRANE_RT_OK);
     assert_true(CFG.program.feedback.enabled);
@@ -133,7 +133,7 @@ static void test_control(void **state)
     assert_int_equal(CFG.program.feedback.hold_cycles, 150U);
     /* the shipped file: the [control] section is present and valid */
     assert_int_equal(crane_config_load(CRANE_SOURCE_DIR "/config/runtime.ini", &CFG, &ERR), CRANE_RT_OK);
-    assert_true(CFG.program.feedback.q_rate == 1.0e4);
+    assert_true(CFG.program.feedback.q_rate == 1.0e5);
     /* invalid values: key, line and range */
     expect_error("[control]\nfeedback = yes\n", "runtime.ini:5: [control] feedback = 'yes': allowed on|off");
     expect_error("[control]\nq_position = 0\n",
