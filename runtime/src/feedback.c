@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "craneruntime/feedback.h"
+#include "rt_checks.h"
 
 #define NZ CRANE_FB_NZ
 #define NX CRANE_FB_NX
@@ -22,43 +23,27 @@ static bool finite_pos(double v)
     return (isfinite(v) != 0) && (v > 0.0);
 }
 
-static crane_rt_status_t fb_fail(crane_diag_t *diag, const char *field, double value, double lo, double hi)
-{
-    if (diag != NULL) {
-        diag->field = field;
-        diag->value = value;
-        diag->min = lo;
-        diag->max = hi;
-    }
-    return CRANE_RT_E_CONFIG;
-}
-
-static bool fb_in_range(double v, double lo, double hi)
-{
-    return (isfinite(v) != 0) && (v >= lo) && (v <= hi);
-}
-
 crane_rt_status_t crane_fb_config_check(const crane_feedback_config_t *cfg, crane_diag_t *diag)
 {
     crane_rt_status_t st = CRANE_RT_OK;
     if (cfg == NULL) {
         st = CRANE_RT_E_NULL;
-    } else if (!fb_in_range(cfg->q_position, 1e-6, 1e9)) {
-        st = fb_fail(diag, "control.q_position", cfg->q_position, 1e-6, 1e9);
-    } else if (!fb_in_range(cfg->q_velocity, 0.0, 1e9)) {
-        st = fb_fail(diag, "control.q_velocity", cfg->q_velocity, 0.0, 1e9);
-    } else if (!fb_in_range(cfg->q_angle, 0.0, 1e12)) {
-        st = fb_fail(diag, "control.q_angle", cfg->q_angle, 0.0, 1e12);
-    } else if (!fb_in_range(cfg->q_rate, 0.0, 1e12)) {
-        st = fb_fail(diag, "control.q_rate", cfg->q_rate, 0.0, 1e12);
-    } else if (!fb_in_range(cfg->r_force, 1e-15, 1.0)) {
-        st = fb_fail(diag, "control.r_force", cfg->r_force, 1e-15, 1.0);
-    } else if (!fb_in_range(cfg->angle_noise, 1e-6, 0.1)) {
-        st = fb_fail(diag, "control.angle_noise", cfg->angle_noise, 1e-6, 0.1);
-    } else if (!fb_in_range(cfg->force_noise, 1.0, 1e7)) {
-        st = fb_fail(diag, "control.force_noise", cfg->force_noise, 1.0, 1e7);
+    } else if (!crane_rt_in_range(cfg->q_position, 1e-6, 1e9)) {
+        st = crane_rt_fail(diag, "control.q_position", cfg->q_position, 1e-6, 1e9);
+    } else if (!crane_rt_in_range(cfg->q_velocity, 0.0, 1e9)) {
+        st = crane_rt_fail(diag, "control.q_velocity", cfg->q_velocity, 0.0, 1e9);
+    } else if (!crane_rt_in_range(cfg->q_angle, 0.0, 1e12)) {
+        st = crane_rt_fail(diag, "control.q_angle", cfg->q_angle, 0.0, 1e12);
+    } else if (!crane_rt_in_range(cfg->q_rate, 0.0, 1e12)) {
+        st = crane_rt_fail(diag, "control.q_rate", cfg->q_rate, 0.0, 1e12);
+    } else if (!crane_rt_in_range(cfg->r_force, 1e-15, 1.0)) {
+        st = crane_rt_fail(diag, "control.r_force", cfg->r_force, 1e-15, 1.0);
+    } else if (!crane_rt_in_range(cfg->angle_noise, 1e-6, 0.1)) {
+        st = crane_rt_fail(diag, "control.angle_noise", cfg->angle_noise, 1e-6, 0.1);
+    } else if (!crane_rt_in_range(cfg->force_noise, 1.0, 1e7)) {
+        st = crane_rt_fail(diag, "control.force_noise", cfg->force_noise, 1.0, 1e7);
     } else if (cfg->hold_cycles > 100000U) {
-        st = fb_fail(diag, "control.hold_time", (double)cfg->hold_cycles, 0.0, 100000.0);
+        st = crane_rt_fail(diag, "control.hold_time", (double)cfg->hold_cycles, 0.0, 100000.0);
     } else {
         st = CRANE_RT_OK;
     }

@@ -8,6 +8,7 @@
 
 #include "craneruntime/program.h"
 #include "craneruntime/wire_limits.h"
+#include "rt_checks.h"
 
 #define CHECK_INTERVALS 2000        /* crane_plan_check grid (see craneopt/planner.h) */
 #define RATE_SLACK 1.000001         /* relative slack on the rate limits (rounding only) */
@@ -59,7 +60,7 @@ bool crane_program_axis_is_drive(crane_machine_kind_t kind, crane_axis_t axis)
     return (axis != CRANE_AXIS_ROPESENS) && crane_program_axis_required(kind, axis);
 }
 
-static crane_rt_status_t fail(crane_diag_t *diag, const char *field, double value, double lo, double hi)
+crane_rt_status_t crane_rt_fail(crane_diag_t *diag, const char *field, double value, double lo, double hi)
 {
     if (diag != NULL) {
         diag->field = field;
@@ -70,7 +71,7 @@ static crane_rt_status_t fail(crane_diag_t *diag, const char *field, double valu
     return CRANE_RT_E_CONFIG;
 }
 
-static bool in_range(double v, double lo, double hi)
+bool crane_rt_in_range(double v, double lo, double hi)
 {
     return (isfinite(v) != 0) && (v >= lo) && (v <= hi);
 }
@@ -81,24 +82,24 @@ crane_rt_status_t crane_program_config_check(const crane_program_config_t *cfg, 
     if (cfg == NULL) {
         st = CRANE_RT_E_NULL;
     } else if ((cfg->kind != CRANE_MACHINE_BRIDGE) && (cfg->kind != CRANE_MACHINE_HARBOUR)) {
-        st = fail(diag, "machine.kind", (double)cfg->kind, 0.0, 1.0);
+        st = crane_rt_fail(diag, "machine.kind", (double)cfg->kind, 0.0, 1.0);
     } else if ((cfg->transfer_machine.kind != cfg->kind) || (cfg->return_machine.kind != cfg->kind)) {
-        st = fail(diag, "machine.kind", (double)cfg->transfer_machine.kind, (double)cfg->kind,
+        st = crane_rt_fail(diag, "machine.kind", (double)cfg->transfer_machine.kind, (double)cfg->kind,
                   (double)cfg->kind);
     } else if (crane_limits_validate(&cfg->transfer_machine, &cfg->limits, diag) != CRANE_OK) {
         st = CRANE_RT_E_CONFIG;
     } else if (crane_machine_validate(&cfg->return_machine, diag) != CRANE_OK) {
         st = CRANE_RT_E_CONFIG;
-    } else if (!in_range(cfg->period, 0.001, 0.020)) {
-        st = fail(diag, "runtime.period", cfg->period, 0.001, 0.020);
-    } else if (!in_range(cfg->transfer_tc, CRANE_TC_MIN, CRANE_TC_MAX)) {
-        st = fail(diag, "cycle.transfer_tc", cfg->transfer_tc, CRANE_TC_MIN, CRANE_TC_MAX);
-    } else if (!in_range(cfg->return_tc, CRANE_TC_MIN, CRANE_TC_MAX)) {
-        st = fail(diag, "cycle.return_tc", cfg->return_tc, CRANE_TC_MIN, CRANE_TC_MAX);
+    } else if (!crane_rt_in_range(cfg->period, 0.001, 0.020)) {
+        st = crane_rt_fail(diag, "runtime.period", cfg->period, 0.001, 0.020);
+    } else if (!crane_rt_in_range(cfg->transfer_tc, CRANE_TC_MIN, CRANE_TC_MAX)) {
+        st = crane_rt_fail(diag, "cycle.transfer_tc", cfg->transfer_tc, CRANE_TC_MIN, CRANE_TC_MAX);
+    } else if (!crane_rt_in_range(cfg->return_tc, CRANE_TC_MIN, CRANE_TC_MAX)) {
+        st = crane_rt_fail(diag, "cycle.return_tc", cfg->return_tc, CRANE_TC_MIN, CRANE_TC_MAX);
     } else if ((cfg->feedback_timeout_cycles < 1U) || (cfg->feedback_timeout_cycles > 100U)) {
-        st = fail(diag, "safety.feedback_timeout_cycles", (double)cfg->feedback_timeout_cycles, 1.0, 100.0);
+        st = crane_rt_fail(diag, "safety.feedback_timeout_cycles", (double)cfg->feedback_timeout_cycles, 1.0, 100.0);
     } else if ((cfg->ramp_cycles < 1U) || (cfg->ramp_cycles > 10000U)) {
-        st = fail(diag, "safety.ramp_cycles", (double)cfg->ramp_cycles, 1.0, 10000.0);
+        st = crane_rt_fail(diag, "safety.ramp_cycles", (double)cfg->ramp_cycles, 1.0, 10000.0);
     } else if (cfg->feedback.enabled && (crane_fb_config_check(&cfg->feedback, diag) != CRANE_RT_OK)) {
         st = CRANE_RT_E_CONFIG;
     } else {
@@ -108,26 +109,26 @@ crane_rt_status_t crane_program_config_check(const crane_program_config_t *cfg, 
         if (cfg->kind == CRANE_MACHINE_BRIDGE) {
             const double fmax = fmin(cfg->limits.max[CRANE_LIMIT_DRIVE_FORCE], CRANE_WIRE_FORCE_MAX);
             if ((cfg->force_rate * ramp_time) < fmax) {
-                st = fail(diag, "safety.ramp_cycles", (double)cfg->ramp_cycles,
+                st = crane_rt_fail(diag, "safety.ramp_cycles", (double)cfg->ramp_cycles,
                           ceil(fmax / (cfg->force_rate * cfg->period)), 10000.0);
             }
         } else {
             const double tmax = fmax(fmin(cfg->limits.max[CRANE_LIMIT_JIB_TORQUE], CRANE_WIRE_TORQUE_MAX),
                                      fmin(cfg->limits.max[CRANE_LIMIT_LEVER_TORQUE], CRANE_WIRE_TORQUE_MAX));
             if ((cfg->torque_rate * ramp_time) < tmax) {
-                st = fail(diag, "safety.ramp_cycles", (double)cfg->ramp_cycles,
+                st = crane_rt_fail(diag, "safety.ramp_cycles", (double)cfg->ramp_cycles,
                           ceil(tmax / (cfg->torque_rate * cfg->period)), 10000.0);
             }
         }
         if (st == CRANE_RT_OK) {
             const double vmax = fmin(cfg->limits.max[CRANE_LIMIT_HOIST_SPEED], CRANE_WIRE_HOIST_SPEED_MAX);
             if ((cfg->hoist_accel * ramp_time) < vmax) {
-                st = fail(diag, "safety.ramp_cycles", (double)cfg->ramp_cycles,
+                st = crane_rt_fail(diag, "safety.ramp_cycles", (double)cfg->ramp_cycles,
                           ceil(vmax / (cfg->hoist_accel * cfg->period)), 10000.0);
             }
         }
         if ((st == CRANE_RT_OK) && (fabs(cfg->transfer_machine.bridge.zt - cfg->return_machine.bridge.zt) > 0.0)) {
-            st = fail(diag, "bridge.zt", cfg->return_machine.bridge.zt, cfg->transfer_machine.bridge.zt,
+            st = crane_rt_fail(diag, "bridge.zt", cfg->return_machine.bridge.zt, cfg->transfer_machine.bridge.zt,
                       cfg->transfer_machine.bridge.zt);
         }
     }
@@ -253,17 +254,17 @@ static crane_cause_t check_outputs(const crane_program_config_t *cfg, const cran
     const double bmax = fmin(cfg->limits.max[CRANE_LIMIT_LEVER_TORQUE], CRANE_WIRE_TORQUE_MAX);
     const double vmax = fmin(cfg->limits.max[CRANE_LIMIT_HOIST_SPEED], CRANE_WIRE_HOIST_SPEED_MAX);
     *axis = -1;
-    if ((cfg->kind == CRANE_MACHINE_BRIDGE) && !in_range(o->trolley_force, -fmax, fmax)) {
+    if ((cfg->kind == CRANE_MACHINE_BRIDGE) && !crane_rt_in_range(o->trolley_force, -fmax, fmax)) {
         c = CRANE_CAUSE_SETPOINT_LIMIT;
         *axis = (int32_t)CRANE_AXIS_TROLLEY;
-    } else if ((cfg->kind == CRANE_MACHINE_HARBOUR) && !in_range(o->slew_torque, -amax, amax)) {
+    } else if ((cfg->kind == CRANE_MACHINE_HARBOUR) && !crane_rt_in_range(o->slew_torque, -amax, amax)) {
         c = CRANE_CAUSE_SETPOINT_LIMIT;
         *axis = (int32_t)CRANE_AXIS_SLEW;
-    } else if ((cfg->kind == CRANE_MACHINE_HARBOUR) && !in_range(o->luff_torque, -bmax, bmax)) {
+    } else if ((cfg->kind == CRANE_MACHINE_HARBOUR) && !crane_rt_in_range(o->luff_torque, -bmax, bmax)) {
         c = CRANE_CAUSE_SETPOINT_LIMIT;
         *axis = (int32_t)CRANE_AXIS_LUFF;
-    } else if (!in_range(o->hoist_speed, -vmax, vmax) ||
-               !in_range(o->hoist_length, CRANE_WIRE_HOIST_LENGTH_MIN, CRANE_WIRE_HOIST_LENGTH_MAX)) {
+    } else if (!crane_rt_in_range(o->hoist_speed, -vmax, vmax) ||
+               !crane_rt_in_range(o->hoist_length, CRANE_WIRE_HOIST_LENGTH_MIN, CRANE_WIRE_HOIST_LENGTH_MAX)) {
         c = CRANE_CAUSE_SETPOINT_LIMIT;
         *axis = (int32_t)CRANE_AXIS_HOIST;
     } else if (check_rate) {
@@ -578,7 +579,7 @@ static void outputs_hold(const crane_program_t *p, crane_program_outputs_t *out,
     out->hoist_mode = CRANE_WIRE_HOIST_HOLD;
     out->hoist_speed = 0.0;
     out->hoist_length = p->meas_seen[CRANE_AXIS_HOIST] ? p->meas[CRANE_AXIS_HOIST].position : 0.0;
-    if (!in_range(out->hoist_length, CRANE_WIRE_HOIST_LENGTH_MIN, CRANE_WIRE_HOIST_LENGTH_MAX)) {
+    if (!crane_rt_in_range(out->hoist_length, CRANE_WIRE_HOIST_LENGTH_MIN, CRANE_WIRE_HOIST_LENGTH_MAX)) {
         out->hoist_length = 0.0;
     }
 }
@@ -752,11 +753,11 @@ crane_rt_status_t crane_program_init(crane_program_t *program, const crane_progr
 /* Final guard: every value finite and within the wire range (a program bug otherwise). */
 static bool outputs_sane(const crane_program_outputs_t *o)
 {
-    return in_range(o->trolley_force, -CRANE_WIRE_FORCE_MAX, CRANE_WIRE_FORCE_MAX) &&
-           in_range(o->slew_torque, -CRANE_WIRE_TORQUE_MAX, CRANE_WIRE_TORQUE_MAX) &&
-           in_range(o->luff_torque, -CRANE_WIRE_TORQUE_MAX, CRANE_WIRE_TORQUE_MAX) &&
-           in_range(o->hoist_speed, -CRANE_WIRE_HOIST_SPEED_MAX, CRANE_WIRE_HOIST_SPEED_MAX) &&
-           in_range(o->hoist_length, CRANE_WIRE_HOIST_LENGTH_MIN, CRANE_WIRE_HOIST_LENGTH_MAX);
+    return crane_rt_in_range(o->trolley_force, -CRANE_WIRE_FORCE_MAX, CRANE_WIRE_FORCE_MAX) &&
+           crane_rt_in_range(o->slew_torque, -CRANE_WIRE_TORQUE_MAX, CRANE_WIRE_TORQUE_MAX) &&
+           crane_rt_in_range(o->luff_torque, -CRANE_WIRE_TORQUE_MAX, CRANE_WIRE_TORQUE_MAX) &&
+           crane_rt_in_range(o->hoist_speed, -CRANE_WIRE_HOIST_SPEED_MAX, CRANE_WIRE_HOIST_SPEED_MAX) &&
+           crane_rt_in_range(o->hoist_length, CRANE_WIRE_HOIST_LENGTH_MIN, CRANE_WIRE_HOIST_LENGTH_MAX);
 }
 
 /* The automatic phases' own outputs; returns a trigger when the tick cannot be produced safely. */
