@@ -66,6 +66,10 @@ demo: build
 bench: build
 	$(PY) bench/bench_planner.py --build $(BUILD)
 
+# Control methods x plant cases, closed loop over vcan (docs/BENCHMARKS-control.md)
+bench-control: build
+	$(PY) bench/bench_control.py --build $(BUILD) --out out/bench_control
+
 fuzz: setup
 	rc=0; bash tools/run_fuzz.sh long & p1=$$!; bash tools/run_fuzz_all.sh long & p2=$$!
 	wait $$p1 || rc=1; wait $$p2 || rc=1; exit $$rc

@@ -92,12 +92,14 @@ class CanAdapter:
         self.delayed: deque = deque()
         self.rx_rejected: dict[str, int] = {}
         self.sent = 0
+        self.received = 0
         self._last_hb = None
         self.drives = tuple(plant.drive_logic)
 
     # -- receive -----------------------------------------------------------------------------
     def handle(self, msg) -> bool:
         """Process one received frame; returns True for a SYNC."""
+        self.received += 1
         if msg.arbitration_id == 0x080:
             return True
         d = self.cat.decode(msg.arbitration_id, bytes(msg.data))

@@ -51,6 +51,8 @@ def build_parser() -> argparse.ArgumentParser:
                     help="true-state trace, .npz or .csv (default out/sim_plant/<machine>_trace.npz)")
     ap.add_argument("--summary", type=Path, default=None,
                     help="summary JSON (default: next to the trace, _summary.json)")
+    ap.add_argument("--progress", type=_ranged(int, 0, 10**9), default=0,
+                    help="print 'sim_plant: cycle N t T' on stderr every N cycles (0: off)")
     ap.add_argument("--check", action="store_true", help="validate config and scenario, print them, exit")
     return ap
 
@@ -100,7 +102,14 @@ def main(argv=None) -> int:
     if duration is not None and args.mode == "lockstep":
         n = int(round(duration / p.cycle))
         max_cycles = n if max_cycles is None else min(max_cycles, n)
-    adapter = CanAdapter(plant, bus, scn.disturbances.can, on_cycle=lambda pl: trace.add(pl.true_state()))
+    every = args.progress
+
+    def on_cycle(pl):
+        trace.add(pl.true_state())
+        if every and pl.cycle % every == 0:
+            print(f"sim_plant: cycle {pl.cycle} t {pl.t:.2f}", file=sys.stderr, flush=True)
+    adapter = CanAdapter(plant, bus, scn.disturbances.can, on_cycle=on_cycle)
+    print(f"sim_plant: ready on {args.interface}:{args.channel} ({args.mode})", file=sys.stderr, flush=True)
     try:
         if args.mode == "lockstep":
             adapter.run_lockstep(stop, max_cycles)
@@ -109,6 +118,9 @@ def main(argv=None) -> int:
     finally:
         bus.shutdown()
         trace.save(trace_path)
-        save_summary(summary(trace, scn.phases, p.crane.g), summary_path)
+        s = summary(trace, scn.phases, p.crane.g)
+        s["can"] = {"frames_sent": adapter.sent, "frames_received": adapter.received,
+                    "setpoints_rejected": dict(adapter.rx_rejected)}
+        save_summary(s, summary_path)
     print(f"{plant.cycle} cycles, t = {plant.t:.3f} s; trace {trace_path}, summary {summary_path}")
     return 0

@@ -60,6 +60,31 @@ def rk4_step(f, t, y, h):
     return y + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
 
 
+def _small_solve(M, f):
+    """M x = f for the 1x1 / 2x2 / 3x3 mass matrices (symmetric positive definite): Cramer's rule in
+    plain floats, ~10x cheaper than numpy.linalg.solve's per-call overhead (the plant's hot path);
+    larger systems and (near-)singular ones go to numpy."""
+    n = len(f)
+    if n == 1:
+        return np.array([f[0] / M[0, 0]])
+    if n == 2:
+        a, b, c, d = float(M[0, 0]), float(M[0, 1]), float(M[1, 0]), float(M[1, 1])
+        det = a * d - b * c
+        if det != 0.0 and abs(det) > 1e-12 * (abs(a * d) + abs(b * c)):
+            f0, f1 = float(f[0]), float(f[1])
+            return np.array([(d * f0 - b * f1) / det, (a * f1 - c * f0) / det])
+    elif n == 3:
+        (a, b, c), (d, e, g), (h, i, j) = M.tolist()
+        A, B, C = e * j - g * i, g * h - d * j, d * i - e * h
+        det = a * A + b * B + c * C
+        if det != 0.0 and abs(det) > 1e-12 * (abs(a * A) + abs(b * B) + abs(c * C)):
+            f0, f1, f2 = float(f[0]), float(f[1]), float(f[2])
+            return np.array([(A * f0 + (c * i - b * j) * f1 + (b * g - c * e) * f2) / det,
+                             (B * f0 + (a * j - c * h) * f1 + (c * d - a * g) * f2) / det,
+                             (C * f0 + (b * h - a * i) * f1 + (a * e - b * d) * f2) / det])
+    return np.linalg.solve(M, f)
+
+
 @dataclass
 class InitialState:
     """Initial pose; None entries take the default (payload at rest at O, rope vertical)."""
@@ -188,9 +213,9 @@ class Plant:
         free = [i for i in range(self.n) if i >= self.k or not self.locked[i]]
         qdd = np.zeros(self.n)
         if len(free) == self.n:
-            qdd = np.linalg.solve(M, f)
+            qdd = _small_solve(M, f)
         else:
-            qdd[free] = np.linalg.solve(M[np.ix_(free, free)], f[free])
+            qdd[free] = _small_solve(M[np.ix_(free, free)], f[free])
         hold = M @ qdd - f     # generalised force the locks supply (0 on free coordinates)
         return qdd, hold
 

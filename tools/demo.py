@@ -11,7 +11,11 @@ Steps (each a function, so later issues can add the closed-loop simulation as fu
                (crane-plan --tc auto);
   3. figures   the paper's Figs. 3a-3f, 4, 5 and the harbour drives figure (tools/plot_paper_figs.py),
                for both directions;
-  4. report    out/demo/summary.json and a short table on stdout.
+  4. closed    the closed-loop bench (tools/closed_loop.py): crane-runtime + sim_plant over real vcan
+               (host vcan0 or the project's QEMU VM, one boot, both machines in parallel), lock-step,
+               three full automatic cycles (out, discharge, back) of each machine, lcm-logger capturing
+               the telemetry; then on the host: plots, per-phase metrics (tools/bench_lib/analysis.py);
+  5. report    out/demo/summary.json and short tables on stdout.
 """
 from __future__ import annotations
 
@@ -25,8 +29,11 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tools"))
 import plot_paper_figs  # noqa: E402
+import closed_loop  # noqa: E402
+from bench_lib import analysis  # noqa: E402
 
 MACHINES = ("bridge", "harbour")
+HOLD_TIME = 2.0   # [control] hold_time of the demo: HANDBACK's active hold (the 5 s settle window follows)
 DIRECTIONS = ("transfer", "return")
 
 
@@ -91,7 +98,7 @@ def _peaks(summary: dict) -> dict:
             for name, v in summary["peaks"].items()}
 
 
-def summary_json(plans: list[Plan], out: Path) -> Path:
+def summary_json(plans: list[Plan], out: Path, closed: dict | None = None) -> Path:
     doc = {"description": "crane-plan results for the seed paper's bridge example and the default harbour crane "
                           "(config/crane.ini); 'planned' at the configured tc, 'shortest_safe' with --tc auto",
            "plans": []}
@@ -104,6 +111,8 @@ def summary_json(plans: list[Plan], out: Path) -> Path:
             "shortest_safe": {"tc": a["tc"], "tau": a["tau"], "J": a["J"], "binding_limit": a["binding_limit"],
                               "utilisation": a["utilisation"], "peaks": _peaks(a)},
             "parameters": s["parameters"], "figures": p.figures})
+    if closed is not None:
+        doc["closed_loop"] = closed
     path = out / "summary.json"
     path.write_text(json.dumps(doc, indent=2) + "\n", encoding="utf-8")
     return path
@@ -118,20 +127,96 @@ def print_table(plans: list[Plan]) -> None:
               f"{100 * s['utilisation']:5.1f}% | {a['tc']:14.3f} s {a['binding_limit']:>17s}")
 
 
+def closed_loop_runs(out: Path, period: float, substeps: int, feedback: str) -> list[dict]:
+    run = out / "closed_loop"
+    ctl = f"[control]\nfeedback = {feedback}\nhold_time = {HOLD_TIME}\n"
+    hold = HOLD_TIME if feedback == "on" else 0.0
+    return [closed_loop.make_run("bridge", "bridge", run, period=period, substeps=substeps, channel="vcan0",
+                                 lcm_port=7667, extra_ini=ctl, hold=hold),
+            closed_loop.make_run("harbour", "harbour", run, period=period, substeps=substeps, channel="vcan1",
+                                 lcm_port=7668, extra_ini=ctl, hold=hold)]
+
+
+def closed_loop_step(build: Path, out: Path, period: float, substeps: int, feedback: str, reuse: bool = False) -> dict:
+    import time
+    specs = closed_loop_runs(out, period, substeps, feedback)
+    print(f"closed loop: {', '.join(s['machine'] + ' ' + str(s['cycles']) + ' scans' for s in specs)} "
+          f"({period * 1e3:.0f} ms), lock-step over vcan; starting (VM boot + python start-up ~1-2 min)", flush=True)
+    t0 = time.monotonic()
+    if reuse and all(Path(s["trace"]).exists() and Path(s["lcmlog"]).exists() for s in specs):
+        rc = 0      # --reuse: analyse the last run's files again (no VM)
+        prev = json.loads((out / "summary.json").read_text()).get("closed_loop", {}) if (out / "summary.json").exists() else {}
+        wall = prev.get("wall_s", 0.0)
+    else:
+        rc = closed_loop.run_specs(specs, out / "closed_loop" / "spec.json", build)
+        wall = time.monotonic() - t0
+    res = {"exit_code": rc, "wall_s": wall, "feedback": feedback, "period_s": period, "plant_substeps": substeps,
+           "machines": {}}
+    for s in specs:
+        if not Path(s["trace"]).exists():
+            res["machines"][s["machine"]] = {"error": "no trace (run failed)"}
+            continue
+        m = analysis.run_summary(s, build, wall)
+        m["figures"] = analysis.plot_run(s, build, out)
+        res["machines"][s["machine"]] = m
+    return res
+
+
+def print_closed_table(res: dict) -> None:
+    print(f"\nclosed loop (feedback {res['feedback']}, {res['period_s'] * 1e3:.0f} ms scan, lock-step over vcan, "
+          f"wall {res['wall_s']:.0f} s):")
+    print(f"{'machine':8s} {'cyc':>3s} {'phase':9s} {'sway end':>9s} {'sway +5s':>9s} {'pos err':>8s} "
+          f"{'+5s':>7s} {'peak':>12s} {'energy |P|':>11s}")
+    for mach, m in res["machines"].items():
+        if "phases" not in m:
+            print(f"{mach:8s} {m.get('error')}")
+            continue
+        for ph in m["phases"]:
+            if not ph["reached"]:
+                print(f"{mach:8s} {ph['cycle']:3d} {ph['phase']:9s} not reached")
+                continue
+            if not ph.get("ran", True):
+                names = ["WAIT", "TRANSFER", "DISCHARGE", "RETURN", "HANDBACK", "SAFE_STOP", "FAULT"]
+                print(f"{mach:8s} {ph['cycle']:3d} {ph['phase']:9s} did not run (runtime: "
+                      f"{', '.join(names[i] for i in ph['runtime_phases'])})")
+                continue
+            pk = " ".join(f"{v / (1e3 if 'force' in k else 1e6):.2f}" for k, v in ph["peak"].items())
+            unit = "kN" if mach == "bridge" else "MNm"
+            print(f"{mach:8s} {ph['cycle']:3d} {ph['phase']:9s} {ph['residual_sway_deg']:7.3f}deg "
+                  f"{ph['residual_sway_deg_5s']:7.3f}deg {ph['position_error_m']:7.3f}m {ph['position_error_m_5s']:6.3f}m "
+                  f"{pk:>8s} {unit:3s} {ph['energy_abs_J'] / 1e3:9.1f}kJ")
+        f = m["frames"]
+        print(f"{mach:8s} cycle time {', '.join(f'{c:.1f}' for c in m['cycle_time_s'])} s; frames runtime sent "
+              f"{f['runtime_sent']} received {f['runtime_received']} rejected {f['runtime_rejected']}, plant sent "
+              f"{f['plant_sent']} received {f['plant_received']} rejected {f['plant_rejected']}; lock-step timeouts "
+              f"{m['timing']['lockstep_timeouts']}; final {m['final_phase']}")
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description="Plan the paper's bridge and the default harbour crane, write figures "
                                              "and out/demo/summary.json.")
     ap.add_argument("--build", default=str(ROOT / "build"), help="CMake build directory [build]")
     ap.add_argument("--out", default=str(ROOT / "out" / "demo"), help="output directory [out/demo]")
+    ap.add_argument("--no-closed-loop", action="store_true", help="planning part only")
+    ap.add_argument("--reuse", action="store_true", help="analyse the last closed-loop run again (no VM run)")
+    ap.add_argument("--period", type=float, default=0.02, help="closed loop scan period [s] (0.02: see docs/DEMO.md)")
+    ap.add_argument("--substeps", type=int, default=2, help="plant RK4 substeps per scan")
+    ap.add_argument("--feedback", choices=("on", "off"), default="off", help="runtime [control] feedback (on: see docs/DEMO.md)")
     args = ap.parse_args(argv)
     build, out = Path(args.build).resolve(), Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     cli = CranePlanCli(build)
     plans = plan_all(cli)
     make_figures(build, out, plans)
-    path = summary_json(plans, out)
+    closed = None if args.no_closed_loop else closed_loop_step(build, out, args.period, args.substeps, args.feedback, args.reuse)
+    path = summary_json(plans, out, closed)
     print_table(plans)
+    if closed is not None:
+        print_closed_table(closed)
     print(f"wrote {path} and {len({f for p in plans for f in p.figures})} figures in {out / 'figures'}")
+    if closed is not None and closed["exit_code"] != 0:
+        print(f"closed loop failed (exit {closed['exit_code']})", file=sys.stderr)
+        return 1
     return 0
 
 

@@ -1,0 +1,127 @@
+#!/usr/bin/env python3
+"""make bench-control: control methods x plant cases on the non-linear plant, over the same vcan path.
+
+    .venv/bin/python bench/bench_control.py --build build [--methods ff,ff+fb] [--cases nominal,...]
+
+Each (method, case) is one closed-loop run (tools/closed_loop.py: crane-runtime + sim_plant lock-step
+over vcan, all runs in ONE vcan boot, in parallel): the paper's bridge example, one transfer to the
+hopper (tc 20 s) and the 5 s DISCHARGE dwell after it (the free swing that remains). Metrics at the
+transfer's end (tools/bench_lib/analysis.py): residual sway (deg, cm), payload position error, the
+same 5 s later, peak trolley force, drive energy. Ratios are to the feedforward's value in the same case.
+
+Methods implemented: ff (the paper's feedforward, [control] feedback = off), ff+fb (feedforward +
+the runtime's tracking LQR, feedback = on). NOT implemented (the runtime has no setpoint generator
+for them yet): trapezoidal velocity, ZV / ZVD input shapers -- they are listed as missing, never
+faked.
+
+Cases (plant side; the runtime always plans for the nominal crane.ini): the baseline sensors are
+noise-free (quantisation and the rope sensor's 20 ms latency stay) so that each case changes one
+thing: nominal; mass 0.8x / 1.2x (--payload-mass); rope +5 % (--rope-length-error: the true rope
+is 5 % longer than the encoder reads); gust (1-cos, 3 kN peak on the payload over 4 s from t = 8 s);
+noise (the plant's default rope-angle sensor noise, 0.05 deg std, and rope length noise 1 mm).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "tools"))
+import closed_loop  # noqa: E402
+from bench_lib import analysis  # noqa: E402
+
+CRANE = closed_loop.crane_section("bridge")
+CLEAN = {"sensors": {"rope_angle": {"noise_std": 0.0}, "rope_length": {"noise_std": 0.0}}}
+CASES = {
+    "nominal": (CLEAN, []),
+    "mass0.8": (CLEAN, ["--payload-mass", repr(0.8 * CRANE["m"])]),
+    "mass1.2": (CLEAN, ["--payload-mass", repr(1.2 * CRANE["m"])]),
+    "rope+5%": (CLEAN, ["--rope-length-error", repr(0.05 * CRANE["zt"])]),
+    "gust": ({**CLEAN, "wind": {"gust": [{"start": 8.0, "duration": 4.0, "amplitude": 3000.0}]}}, []),
+    "noise": ({"sensors": {"rope_angle": {"noise_std": 0.000872664626}, "rope_length": {"noise_std": 0.001}}}, []),
+}
+METHODS = {"ff": "off", "ff+fb": "on"}
+NOT_IMPLEMENTED = ("trapezoidal", "zv", "zvd")
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--build", default=str(ROOT / "build"))
+    ap.add_argument("--out", default=str(ROOT / "out" / "bench_control"))
+    ap.add_argument("--methods", default=",".join(METHODS))
+    ap.add_argument("--cases", default=",".join(CASES))
+    ap.add_argument("--fb-cases", default=None, help="cases for ff+fb (default: --cases)")
+    ap.add_argument("--period", type=float, default=0.02)
+    ap.add_argument("--substeps", type=int, default=2)
+    args = ap.parse_args(argv)
+    build, out = Path(args.build).resolve(), Path(args.out)
+    methods = [m for m in args.methods.split(",") if m]
+    cases = [c for c in args.cases.split(",") if c]
+    for m in methods:
+        if m not in METHODS:
+            raise SystemExit(f"unknown method {m} (implemented: {', '.join(METHODS)}; missing: {', '.join(NOT_IMPLEMENTED)})")
+    specs = []
+    i = 0
+    fb_cases = cases if args.fb_cases is None else [c for c in args.fb_cases.split(",") if c]
+    for m in methods:
+        for c in (fb_cases if m == "ff+fb" else cases):
+            scn, pa = CASES[c]
+            name = f"{m.replace('+', '_')}_{c.replace('+', 'p').replace('%', 'pc').replace('.', '_')}"
+            f = out / f"{name}_scenario.json"
+            out.mkdir(parents=True, exist_ok=True)
+            f.write_text(json.dumps(scn))
+            s = closed_loop.make_run(name, "bridge", out, cycles=1, period=args.period, substeps=args.substeps,
+                                     channel=f"vcan{i}", lcm_port=7667 + i,
+                                     extra_ini=f"[control]\nfeedback = {METHODS[m]}\n",
+                                     plant_args=("--scenario", str(f), *pa))
+            s["cycles"] = s["schedule"][1]["end"] + 1   # transfer + the 5 s dwell
+            s["method"], s["case"] = m, c
+            specs.append(s)
+            i += 1
+    t0 = time.monotonic()
+    rc = closed_loop.run_specs(specs, out / "spec.json", build)
+    wall = time.monotonic() - t0
+    rows = []
+    for s in specs:
+        r = {"method": s["method"], "case": s["case"]}
+        try:
+            sm = analysis.run_summary(s, build, wall)
+            ph = sm["phases"][0]
+            r.update(final_phase=sm["final_phase"], cause=sm["cause"])
+            if ph["reached"]:
+                r.update({k: ph[k] for k in ("residual_sway_deg", "residual_sway_cm", "position_error_m",
+                                             "residual_sway_deg_5s", "position_error_m_5s", "energy_abs_J")},
+                         peak_force_N=ph["peak"]["trolley_force_N"])
+            if sm["final_phase"] not in ("DISCHARGE",):
+                r["note"] = f"ended in {sm['final_phase']} ({sm['cause']})"
+        except (OSError, ValueError, KeyError) as e:
+            r["note"] = f"no result: {e}"
+        rows.append(r)
+    base = {r["case"]: r for r in rows if r["method"] == "ff"}
+    print(f"\nbench-control (bridge, transfer tc = {CRANE['tc']} s, {args.period * 1e3:.0f} ms scan, lock-step over vcan, "
+          f"wall {wall:.0f} s); ratio = value / ff's in the same case")
+    print(f"{'method':6s} {'case':8s} {'sway deg':>9s} {'sway cm':>8s} {'ratio':>6s} {'pos err m':>9s} {'ratio':>6s} "
+          f"{'+5s deg':>8s} {'peak kN':>8s} {'energy kJ':>9s}  note")
+    for r in rows:
+        b = base.get(r["case"], {})
+        if "residual_sway_deg" in r:
+            rs = r["residual_sway_deg"] / b["residual_sway_deg"] if b.get("residual_sway_deg") else float("nan")
+            rp = r["position_error_m"] / b["position_error_m"] if b.get("position_error_m") else float("nan")
+            print(f"{r['method']:6s} {r['case']:8s} {r['residual_sway_deg']:9.4f} {r['residual_sway_cm']:8.2f} {rs:6.2f} "
+                  f"{r['position_error_m']:9.4f} {rp:6.2f} {r['residual_sway_deg_5s']:8.4f} {r['peak_force_N'] / 1e3:8.2f} "
+                  f"{r['energy_abs_J'] / 1e3:9.1f}  {r.get('note', '')}")
+        else:
+            print(f"{r['method']:6s} {r['case']:8s} {'-':>9s}  {r.get('note', '')}")
+    print(f"not implemented (no numbers): {', '.join(NOT_IMPLEMENTED)}")
+    doc = {"machine": "bridge", "period_s": args.period, "plant_substeps": args.substeps, "wall_s": wall,
+           "exit_code": rc, "rows": rows, "not_implemented": list(NOT_IMPLEMENTED)}
+    (out / "bench_control.json").write_text(json.dumps(doc, indent=2) + "\n")
+    print(f"wrote {out / 'bench_control.json'}")
+    return 0 if rc == 0 else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

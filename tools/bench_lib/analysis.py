@@ -1,0 +1,181 @@
+"""Per-phase metrics and plots of one closed-loop run.
+
+Sources: the plant's true-state trace (``<run>_trace.npz``: row j = state after j SYNCs, t = j T,
+aligned with the runtime's virtual time cycle * T), the runtime's telemetry in the LCM log
+(reference path, setpoints, counters), the runtime's --stats-json and the plant's summary.
+
+Residual sway: amplitude of the free small-angle swing sqrt(psi^2 + (psi'/w)^2), w = sqrt(g/l), in deg
+and as a payload displacement l * amplitude in cm. Position error: |payload - phase target| (m).
+Energy: mechanical work of the planned drives (trolley; jib + lever) over the phase, integral of |P| dt
+and the net integral of P dt (hoist excluded).
+"""
+from __future__ import annotations
+
+import json
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+
+G = 9.81
+
+
+def load_telemetry(lcmlog: Path, build: Path) -> dict[str, np.ndarray]:
+    import lcm
+    sys.path.insert(0, str(build / "runtime" / "lcmgen" / "python"))
+    from craneruntime import telemetry_t  # noqa: E402
+    rows = []
+    for e in lcm.EventLog(str(lcmlog), "r"):
+        if e.channel == "CRANE_TELEMETRY":
+            m = telemetry_t.decode(e.data)
+            rows.append((m.cycle, m.t, m.phase, m.ref_x, m.ref_z, m.ref_psi, m.meas_x, m.meas_z, m.trolley_force,
+                         m.slew_torque, m.luff_torque, m.hoist_length, m.e2e_errors, m.rx_rejected, m.missing,
+                         m.lockstep_timeouts, m.tx_errors, m.exec_us, m.seq))
+    keys = ("cycle", "t", "phase", "ref_x", "ref_z", "ref_psi", "meas_x", "meas_z", "trolley_force", "slew_torque",
+            "luff_torque", "hoist_length", "e2e_errors", "rx_rejected", "missing", "lockstep_timeouts", "tx_errors",
+            "exec_us", "seq")
+    a = np.array(rows, dtype=float) if rows else np.zeros((0, len(keys)))
+    return {k: a[:, i] for i, k in enumerate(keys)}
+
+
+def _sway(tr, i):
+    psi, psid, l = tr["psi"][i], tr["psi_rate"][i], tr["rope_length"][i]
+    amp = math.hypot(psi, psid / math.sqrt(G / l))
+    return math.degrees(amp), 100.0 * l * amp
+
+
+def _poserr(tr, i, target):
+    return float(math.hypot(tr["payload_x"][i] - target[0], tr["payload_z"][i] - target[1]))
+
+
+def _power(tr, machine):
+    if machine == "bridge":
+        return tr["trolley_output"] * tr["xi_rate"]
+    return tr["jib_output"] * tr["phi_rate"] + tr["lever_output"] * tr["theta_rate"]
+
+
+PHASE_NO = {"transfer": 1, "discharge": 2, "return": 3}
+
+
+def phase_metrics(run: dict, tr: dict, after: float = 5.0, tel: dict | None = None) -> list[dict]:
+    """Per scheduled phase; a phase the runtime did not run as scheduled (start rejected, SAFE_STOP:
+    telemetry phase != the phase over its scans) is reported with ran = False and its real phase."""
+    T = run["period"]
+    n = len(tr["t"])
+    P = _power(tr, run["machine"])
+    ph_at = {}
+    if tel is not None and len(tel.get("cycle", ())):
+        ph_at = dict(zip(tel["cycle"].astype(int).tolist(), tel["phase"].astype(int).tolist()))
+    out = []
+    for ph in run["schedule"]:
+        i0, i1 = ph["start"], ph["end"]
+        if i1 >= n:
+            out.append({"cycle": ph["cycle"] + 1, "phase": ph["phase"], "reached": False})
+            continue
+        seen = {ph_at.get(k) for k in range(i0, i1) if k in ph_at}
+        if seen and seen != {PHASE_NO[ph["phase"]]}:
+            out.append({"cycle": ph["cycle"] + 1, "phase": ph["phase"], "reached": True, "ran": False,
+                        "runtime_phases": sorted(int(x) for x in seen if x is not None)})
+            continue
+        j = min(n - 1, i1 + int(round(after / T)))
+        sd, sc = _sway(tr, i1)
+        sd5, sc5 = _sway(tr, j)
+        if run["machine"] == "bridge":
+            peaks = {"trolley_force_N": float(np.max(np.abs(tr["trolley_output"][i0:i1 + 1])))}
+        else:
+            peaks = {"jib_torque_Nm": float(np.max(np.abs(tr["jib_output"][i0:i1 + 1]))),
+                     "lever_torque_Nm": float(np.max(np.abs(tr["lever_output"][i0:i1 + 1])))}
+        out.append({
+            "cycle": ph["cycle"] + 1, "phase": ph["phase"], "reached": True, "ran": True,
+            "t_start": i0 * T, "t_end": i1 * T, "target": ph["target"],
+            "residual_sway_deg": sd, "residual_sway_cm": sc,
+            "position_error_m": _poserr(tr, i1, ph["target"]),
+            "residual_sway_deg_5s": sd5, "residual_sway_cm_5s": sc5,
+            "position_error_m_5s": _poserr(tr, j, ph["target"]),
+            "window_5s_complete": bool(i1 + int(round(after / T)) < n),
+            "peak": peaks,
+            "max_abs_rope_angle_deg": float(np.degrees(np.max(np.abs(tr["psi"][i0:i1 + 1])))),
+            "energy_abs_J": float(np.sum(np.abs(P[i0:i1])) * T), "energy_net_J": float(np.sum(P[i0:i1]) * T),
+        })
+    return out
+
+
+def run_summary(run: dict, build: Path, wall_s: float | None = None) -> dict:
+    tr = dict(np.load(run["trace"]))
+    tel = load_telemetry(Path(run["lcmlog"]), build) if Path(run["lcmlog"]).exists() else {}
+    stats = json.loads(Path(run["stats"]).read_text()) if Path(run["stats"]).exists() else {}
+    ps = json.loads(Path(run["plant_summary"]).read_text()) if Path(run["plant_summary"]).exists() else {}
+    phases = phase_metrics(run, tr, tel=tel or None)
+    sch = run["schedule"]
+    cycle_times = [(sch[3 * k + 2]["end"] - sch[3 * k]["start"]) * run["period"] for k in range(len(sch) // 3)]
+    last = {k: (int(v[-1]) if len(v) else None) for k, v in tel.items()
+            if k in ("e2e_errors", "rx_rejected", "missing", "lockstep_timeouts", "tx_errors")}
+    seq = tel.get("seq", np.zeros(0))
+    return {
+        "machine": run["machine"], "period_s": run["period"], "tc_s": run["tc"], "dwell_s": run["dwell"],
+        "scan_cycles": run["cycles"], "simulated_s": run["cycles"] * run["period"],
+        "cycle_time_s": cycle_times,
+        "phases": phases,
+        "timing": {k: stats.get(k) for k in ("exec_min_us", "exec_mean_us", "exec_max_us", "overruns",
+                                              "lockstep_timeouts", "timebase")}
+                  | ({"wall_s": wall_s, "wall_ms_per_scan": 1e3 * wall_s / run["cycles"]} if wall_s else {}),
+        "frames": {"runtime_sent": stats.get("tx_frames"), "runtime_received": stats.get("rx_frames"),
+                   "runtime_rejected": last.get("rx_rejected"), "runtime_e2e_errors": stats.get("e2e_errors"),
+                   "runtime_missing": stats.get("missing"), "runtime_tx_errors": stats.get("tx_errors"),
+                   "plant_sent": ps.get("can", {}).get("frames_sent"),
+                   "plant_received": ps.get("can", {}).get("frames_received"),
+                   "plant_rejected": sum(ps.get("can", {}).get("setpoints_rejected", {}).values())
+                   if ps.get("can") else None},
+        "telemetry": {"messages_logged": int(len(seq)),
+                      "sequence_gaps": int(np.sum(np.diff(seq) != 1)) if len(seq) > 1 else 0},
+        "final_phase": stats.get("final_phase"), "cause": stats.get("cause"),
+        "files": {k: run[k] for k in ("trace", "lcmlog", "stats", "runtime_log", "plant_log", "ini", "commands")},
+    }
+
+
+def plot_run(run: dict, build: Path, out: Path) -> list[str]:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    tr = dict(np.load(run["trace"]))
+    tel = load_telemetry(Path(run["lcmlog"]), build)
+    name, machine = run["name"], run["machine"]
+    auto = tel["phase"] >= 1
+    files = []
+    fig, ax = plt.subplots(figsize=(8, 5))
+    ax.plot(tr["payload_x"], tr["payload_z"], label="actual payload (plant)", lw=1.2)
+    ax.plot(np.where(auto, tel["ref_x"], np.nan), np.where(auto, tel["ref_z"], np.nan), "--",
+            label="planned payload path (runtime reference)", lw=1.0)
+    ax.set_xlabel("x [m]"); ax.set_ylabel("z [m]"); ax.set_aspect("equal", adjustable="datalim")
+    ax.set_title(f"{machine}: payload path, 3 automatic cycles (closed loop over vcan)")
+    ax.grid(True); ax.legend()
+    p = out / f"{name}_path.png"; fig.tight_layout(); fig.savefig(p, dpi=110); plt.close(fig); files.append(str(p))
+
+    t = tr["t"]
+    fig, axs = plt.subplots(5, 1, figsize=(11, 12), sharex=True)
+    axs[0].plot(t, tr["payload_x"], label="x actual"); axs[0].plot(tel["t"], np.where(auto, tel["ref_x"], np.nan), "--", label="x planned")
+    axs[0].plot(t, tr["payload_z"], label="z actual"); axs[0].plot(tel["t"], np.where(auto, tel["ref_z"], np.nan), "--", label="z planned")
+    axs[0].set_ylabel("payload [m]")
+    axs[1].plot(t, np.degrees(tr["psi"]), label="actual"); axs[1].plot(tel["t"], np.where(auto, np.degrees(tel["ref_psi"]), np.nan), "--", label="planned")
+    axs[1].set_ylabel("rope angle [deg]")
+    if machine == "bridge":
+        axs[2].plot(t, tr["trolley_output"] / 1e3, label="drive output F (plant)")
+        axs[2].plot(tel["t"], tel["trolley_force"] / 1e3, "--", label="setpoint F_d (runtime)")
+        axs[2].set_ylabel("trolley force [kN]")
+    else:
+        axs[2].plot(t, tr["jib_output"] / 1e6, label="M_A output"); axs[2].plot(tel["t"], tel["slew_torque"] / 1e6, "--", label="M_A setpoint")
+        axs[2].plot(t, tr["lever_output"] / 1e6, label="M_B output"); axs[2].plot(tel["t"], tel["luff_torque"] / 1e6, "--", label="M_B setpoint")
+        axs[2].set_ylabel("torque [MN m]")
+    axs[3].plot(t, tr["rope_length"], label="actual")
+    axs[3].plot(tel["t"], np.where(tel["hoist_length"] > 0, tel["hoist_length"], np.nan), "--", label="setpoint")
+    axs[3].set_ylabel("rope length [m]")
+    axs[4].plot(tel["t"], tel["phase"], drawstyle="steps-post"); axs[4].set_ylabel("phase")
+    axs[4].set_yticks(range(5)); axs[4].set_yticklabels(["WAIT", "TRANSFER", "DISCHARGE", "RETURN", "HANDBACK"])
+    axs[4].set_xlabel("t [s]")
+    for a in axs[:4]:
+        a.grid(True); a.legend(loc="upper right", fontsize=8)
+    axs[4].grid(True)
+    fig.suptitle(f"{machine}: planned (runtime) vs actual (plant), lock-step over vcan")
+    p = out / f"{name}_signals.png"; fig.tight_layout(); fig.savefig(p, dpi=100); plt.close(fig); files.append(str(p))
+    return files
