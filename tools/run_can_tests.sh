@@ -46,7 +46,7 @@ t0=$(date +%s)
 # exit-code relay can never turn a failure into a pass.
 # Two suites, one boot: the CAN layer's (tests/can) and the runtime's against a scripted peer
 # (tests/vm). They run as two pytest processes because each folder has its own conftest module.
-CRANE_VCAN_VM_RW=$RESULTS CRANE_REQUIRE_VCAN=1 \
+CRANE_VCAN_VM_RW=$RESULTS CRANE_REQUIRE_VCAN=1 CRANE_VCAN_VM_TIMEOUT=${CRANE_VCAN_VM_TIMEOUT:-1800} \
   "$ROOT/tools/vcan-vm/with-vcan.sh" bash -c '
     rc=0
     "$0" -m pytest -q -p no:cacheprovider -m vcan tests/can --junitxml="$1/vcan-junit.xml" || rc=1

@@ -43,6 +43,20 @@ def bus():
     b.shutdown()
 
 
+_PLANTS: list = []
+
+
+@pytest.fixture(autouse=True)
+def _no_stray_plant():
+    """No plant process outlives its test: a stray one would answer the next test's SYNCs."""
+    yield
+    while _PLANTS:
+        proc = _PLANTS.pop()
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait(timeout=30)
+
+
 def start_plant(tmp_path, name, scenario: dict):
     scn = tmp_path / f"{name}.json"
     scn.write_text(json.dumps(scenario))
@@ -52,8 +66,10 @@ def start_plant(tmp_path, name, scenario: dict):
                              "--mode", "lockstep", "--scenario", str(scn), "--trace", str(trace)],
                             cwd=ROOT, stdout=log, stderr=subprocess.STDOUT, text=True)
     proc.log = log
-    # lock-step: the first SYNC must find the plant listening (Python starts slowly under TCG)
-    deadline = time.monotonic() + 120.0
+    _PLANTS.append(proc)
+    # lock-step: the first SYNC must find the plant listening (Python starts slowly under TCG: ~10 s
+    # on an idle 2-core host, far longer when other guests share the cores)
+    deadline = time.monotonic() + 600.0
     while "sim_plant: ready" not in (tmp_path / f"{name}.log").read_text():
         if proc.poll() is not None or time.monotonic() > deadline:
             raise RuntimeError(f"sim_plant did not start (rc {proc.poll()}): {(tmp_path / f'{name}.log').read_text()}")
