@@ -56,6 +56,7 @@ def main(argv=None) -> int:
     ap.add_argument("--fb-cases", default=None, help="cases for ff+fb (default: --cases)")
     ap.add_argument("--period", type=float, default=0.02)
     ap.add_argument("--substeps", type=int, default=2)
+    ap.add_argument("--reuse", action="store_true", help="analyse the last run's files again (no VM run)")
     args = ap.parse_args(argv)
     build, out = Path(args.build).resolve(), Path(args.out)
     methods = [m for m in args.methods.split(",") if m]
@@ -82,8 +83,11 @@ def main(argv=None) -> int:
             specs.append(s)
             i += 1
     t0 = time.monotonic()
-    rc = closed_loop.run_specs(specs, out / "spec.json", build)
-    wall = time.monotonic() - t0
+    if args.reuse and (out / "bench_control.json").exists():
+        rc, wall = 0, json.loads((out / "bench_control.json").read_text())["wall_s"]
+    else:
+        rc = closed_loop.run_specs(specs, out / "spec.json", build)
+        wall = time.monotonic() - t0
     rows = []
     for s in specs:
         r = {"method": s["method"], "case": s["case"]}
@@ -91,11 +95,13 @@ def main(argv=None) -> int:
             sm = analysis.run_summary(s, build, wall)
             ph = sm["phases"][0]
             r.update(final_phase=sm["final_phase"], cause=sm["cause"])
-            if ph["reached"]:
+            if ph["reached"] and not ph.get("ran", True):
+                r["note"] = f"transfer did not complete: {sm['final_phase']} ({sm['cause']})"
+            elif ph["reached"]:
                 r.update({k: ph[k] for k in ("residual_sway_deg", "residual_sway_cm", "position_error_m",
                                              "residual_sway_deg_5s", "position_error_m_5s", "energy_abs_J")},
                          peak_force_N=ph["peak"]["trolley_force_N"])
-            if sm["final_phase"] not in ("DISCHARGE",):
+            if "note" not in r and sm["final_phase"] not in ("DISCHARGE", "RETURN_TO_VESSEL"):
                 r["note"] = f"ended in {sm['final_phase']} ({sm['cause']})"
         except (OSError, ValueError, KeyError) as e:
             r["note"] = f"no result: {e}"
