@@ -66,7 +66,7 @@ demo: build
 bench: build
 	$(PY) bench/bench_planner.py --build $(BUILD)
 
-# Control methods x plant cases, closed loop over vcan (docs/BENCHMARKS-control.md)
+# Control methods x plant cases, closed loop over vcan (docs/BENCHMARKS.md)
 bench-control: build
 	$(PY) bench/bench_control.py --build $(BUILD) --out out/bench_control
 
