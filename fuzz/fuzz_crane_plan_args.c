@@ -29,15 +29,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 #define MAX_ARGS 64
 #define ERRBUF 8192
 
-#define CHECK(cond, ...)                                                                         \
-    do {                                                                                         \
-        if (!(cond)) {                                                                           \
-            (void)fprintf(stderr, "PROPERTY VIOLATED: %s\n  ", #cond);                           \
-            (void)fprintf(stderr, __VA_ARGS__);                                                  \
-            (void)fprintf(stderr, "\n");                                                         \
-            abort();                                                                             \
-        }                                                                                        \
-    } while (0)
+#include "fuzz_check.h"
 
 static char g_err[ERRBUF];
 

@@ -73,15 +73,7 @@ int LLVMFuzzerInitialize(int *argc, char ***argv)
     return 0;
 }
 
-#define CHECK(cond, ...)                                                                         \
-    do {                                                                                         \
-        if (!(cond)) {                                                                           \
-            (void)fprintf(stderr, "PROPERTY VIOLATED: %s\n  ", #cond);                           \
-            (void)fprintf(stderr, __VA_ARGS__);                                                  \
-            (void)fprintf(stderr, "\n");                                                         \
-            abort();                                                                             \
-        }                                                                                        \
-    } while (0)
+#include "fuzz_check.h"
 
 static void write_file(const char *path, const uint8_t *p, size_t n)
 {

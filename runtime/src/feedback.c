@@ -643,16 +643,22 @@ static void segment(const crane_fb_table_t *table, double l, uint32_t *seg, doub
     }
 }
 
+/* out = lo + f (hi - lo), element by element: the linear interpolation between two table rows. */
+static void lerp_rows(const double *lo, const double *hi, double f, double *out, uint32_t n)
+{
+    uint32_t j;
+    for (j = 0U; j < n; j++) {
+        out[j] = lo[j] + (f * (hi[j] - lo[j]));
+    }
+}
+
 void crane_fb_gains(const crane_fb_table_t *table, double l, double k[CRANE_FB_NZ])
 {
     if ((table != NULL) && (k != NULL)) {
         uint32_t i = 0U;
         double f = 0.0;
-        uint32_t j;
         segment(table, l, &i, &f);
-        for (j = 0U; j < NZ; j++) {
-            k[j] = table->k[i][j] + (f * (table->k[i + 1U][j] - table->k[i][j]));
-        }
+        lerp_rows(table->k[i], table->k[i + 1U], f, k, NZ);
     }
 }
 
@@ -661,11 +667,8 @@ void crane_fb_observer_data(const crane_fb_table_t *table, double l, double obs[
     if ((table != NULL) && (obs != NULL)) {
         uint32_t i = 0U;
         double f = 0.0;
-        uint32_t j;
         segment(table, l, &i, &f);
-        for (j = 0U; j < CRANE_FB_NOBS; j++) {
-            obs[j] = table->obs[i][j] + (f * (table->obs[i + 1U][j] - table->obs[i][j]));
-        }
+        lerp_rows(table->obs[i], table->obs[i + 1U], f, obs, CRANE_FB_NOBS);
     }
 }
 
