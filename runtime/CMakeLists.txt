@@ -48,7 +48,7 @@ target_link_libraries(crane_runtime_lcmtypes PUBLIC lcm)
 set_target_properties(crane_runtime_lcmtypes PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # The pure program + config + CAN mapping (testable with the memory port).
-add_library(crane_runtime_core STATIC src/program.c src/feedback.c src/canmap.c src/config.c)
+add_library(crane_runtime_core STATIC src/program.c src/feedback.c src/shaper.c src/canmap.c src/config.c)
 target_include_directories(crane_runtime_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include ${INIH_INCLUDE_DIR})
 target_link_libraries(crane_runtime_core PUBLIC craneopt crane_can ${INIH_LIBRARY} m)
 crane_strict(crane_runtime_core)

@@ -86,7 +86,7 @@ def run_offline(run: dict, build: Path) -> dict:
     cmds = parse_commands(Path(run["commands"]))
     proc = subprocess.Popen([str(build / "bin" / "crane-offline-loop"), "--config", run["ini"]],
                             stdin=subprocess.PIPE, stdout=subprocess.PIPE)
-    tel = {k: [] for k in ("cycle", "phase", "cause", *STATE_KEYS)}
+    tel = {k: [] for k in ("cycle", "phase", "cause", "detail", *STATE_KEYS)}
     try:
         for k in range(run["cycles"]):
             buf = bytearray()
@@ -102,7 +102,8 @@ def run_offline(run: dict, build: Path) -> dict:
             st = STATE.unpack(proc.stdout.read(STATE.size))
             tel["cycle"].append(k)
             tel["phase"].append(st[1])
-            tel["cause"].append(st[2])
+            tel["cause"].append(st[2] & 0xFF)
+            tel["detail"].append((st[2] >> 8) - 1)
             for name, v in zip(STATE_KEYS, st[3:]):
                 tel[name].append(v)
             for _, arb, dlc, _, data, _ in frames:

@@ -31,6 +31,7 @@ typedef enum {
     K_IFACE, K_N_CTRL, K_N_TROLLEY, K_N_SLEW, K_N_LUFF, K_N_HOIST, K_N_ROPE, K_HB_PERIOD,
     K_LCM_URL, K_LCM_TEL, K_LCM_EV, K_LCM_CMD,
     K_C_FEEDBACK, K_C_QPOS, K_C_QVEL, K_C_QANG, K_C_QRATE, K_C_RFORCE, K_C_ANGLE_NOISE, K_C_FORCE_NOISE, K_C_HOLD,
+    K_C_REFERENCE, K_C_FRIC_COEFF, K_C_FRIC_VISC, K_C_SERVO_BW,
     /* crane.ini [bridge] */
     K_B_ZT, K_B_M1, K_B_M, K_B_G, K_B_XK, K_B_ZK, K_B_TC,
     K_BL_SPEED, K_BL_ACCEL, K_BL_FORCE, K_BL_ANGLE, K_BL_HOIST,
@@ -112,6 +113,10 @@ static const key_t_ KEYS[K_COUNT] = {
     {F_RUNTIME, "control", "angle_noise", T_NUM, "rad", 1e-6, 0.1, 3.0e-3, NULL},
     {F_RUNTIME, "control", "force_noise", T_NUM, "N", 1.0, 1.0e7, 5000.0, NULL},
     {F_RUNTIME, "control", "hold_time", T_NUM, "s", 0.0, 60.0, 8.0, NULL},
+    {F_RUNTIME, "control", "reference", T_STR, "", 0.0, 0.0, NODEF, "optimal|trapezoid|zv|zvd"},
+    {F_RUNTIME, "control", "friction_coeff", T_NUM, "", 0.0, 0.1, 0.0, NULL},
+    {F_RUNTIME, "control", "friction_viscous", T_NUM, "N s/m", 0.0, 1.0e6, 0.0, NULL},
+    {F_RUNTIME, "control", "servo_bandwidth", T_NUM, "rad/s", 0.1, 100.0, 6.0, NULL},
     {F_CRANE, "bridge", "zt", T_NUM, "m", -200.0, 200.0, NODEF, NULL},
     {F_CRANE, "bridge", "m1", T_NUM, "kg", 1.0, 1.0e6, NODEF, NULL},
     {F_CRANE, "bridge", "m", T_NUM, "kg", 1.0, 1.0e6, NODEF, NULL},
@@ -463,6 +468,22 @@ static crane_hold_t hold_of(key_id_t k, const char *def)
     return (strcmp(s, "brake") == 0) ? CRANE_HOLD_BRAKE : CRANE_HOLD_ZERO;
 }
 
+/* The choices were checked by the parser ("optimal|trapezoid|zv|zvd"). */
+static crane_reference_t reference_of(const char *s)
+{
+    crane_reference_t r = CRANE_REF_OPTIMAL;
+    if (strcmp(s, "trapezoid") == 0) {
+        r = CRANE_REF_TRAPEZOID;
+    } else if (strcmp(s, "zv") == 0) {
+        r = CRANE_REF_ZV;
+    } else if (strcmp(s, "zvd") == 0) {
+        r = CRANE_REF_ZVD;
+    } else {
+        r = CRANE_REF_OPTIMAL;
+    }
+    return r;
+}
+
 /* Builds the configuration from the parsed values; cross-field checks. */
 static void build(crane_runtime_config_t *cfg)
 {
@@ -562,6 +583,13 @@ static void build(crane_runtime_config_t *cfg)
     pc->feedback.angle_noise = val(K_C_ANGLE_NOISE);
     pc->feedback.force_noise = val(K_C_FORCE_NOISE);
     pc->feedback.hold_cycles = cycles_of(val(K_C_HOLD), pc->period);
+    pc->reference = CRANE_REF_OPTIMAL;
+    if (g_parse.seen[K_C_REFERENCE]) {
+        pc->reference = reference_of(sval(K_C_REFERENCE));
+    }
+    pc->friction_coeff = val(K_C_FRIC_COEFF);
+    pc->friction_viscous = val(K_C_FRIC_VISC);
+    pc->servo_bandwidth = val(K_C_SERVO_BW);
 
     cfg->timebase = (strcmp(g_parse.seen[K_TIMEBASE] ? sval(K_TIMEBASE) : "realtime", "lockstep") == 0)
                         ? CRANE_TIMEBASE_LOCKSTEP : CRANE_TIMEBASE_REALTIME;

@@ -102,6 +102,20 @@ crane_rt_status_t crane_program_config_check(const crane_program_config_t *cfg, 
         st = crane_rt_fail(diag, "safety.ramp_cycles", (double)cfg->ramp_cycles, 1.0, 10000.0);
     } else if (cfg->feedback.enabled && (crane_fb_config_check(&cfg->feedback, diag) != CRANE_RT_OK)) {
         st = CRANE_RT_E_CONFIG;
+    } else if ((cfg->reference != CRANE_REF_OPTIMAL) && (cfg->reference != CRANE_REF_TRAPEZOID) &&
+               (cfg->reference != CRANE_REF_ZV) && (cfg->reference != CRANE_REF_ZVD)) {
+        st = crane_rt_fail(diag, "control.reference", (double)cfg->reference, 0.0, (double)CRANE_REF_ZVD);
+    } else if ((cfg->reference != CRANE_REF_OPTIMAL) &&
+               ((cfg->kind != CRANE_MACHINE_BRIDGE) || cfg->feedback.enabled)) {
+        /* the classic references are trolley moves with their own servo, not a tracking reference */
+        st = crane_rt_fail(diag, "control.reference (bridge, feedback = off only)", (double)cfg->reference,
+                           0.0, 0.0);
+    } else if ((cfg->reference != CRANE_REF_OPTIMAL) && !crane_rt_in_range(cfg->servo_bandwidth, 0.1, 100.0)) {
+        st = crane_rt_fail(diag, "control.servo_bandwidth", cfg->servo_bandwidth, 0.1, 100.0);
+    } else if (!crane_rt_in_range(cfg->friction_coeff, 0.0, 0.1)) {
+        st = crane_rt_fail(diag, "control.friction_coeff", cfg->friction_coeff, 0.0, 0.1);
+    } else if (!crane_rt_in_range(cfg->friction_viscous, 0.0, 1.0e6)) {
+        st = crane_rt_fail(diag, "control.friction_viscous", cfg->friction_viscous, 0.0, 1.0e6);
     } else {
         /* Cross-field: the safe-stop ramp must itself respect the rate limits, from any value the
          * limits allow, or the reaction would violate what it protects. */
@@ -212,7 +226,17 @@ static void setpoint_to_ref(crane_machine_kind_t kind, const crane_setpoint_t *s
  */
 static void apply_feedback_law(crane_program_t *p, crane_program_outputs_t *out)
 {
-    if (p->cfg.feedback.enabled) {
+    if (p->cfg.reference != CRANE_REF_OPTIMAL) {
+        /* classic references: a trolley position servo (the speed/position loop a drive would
+         * close), critically damped at servo_bandwidth on the rigid mass m1 + m; no sway term. */
+        const crane_axis_input_t *tr = &p->meas[CRANE_AXIS_TROLLEY];
+        const double mass = p->active_machine->bridge.m1 + p->active_machine->bridge.m;
+        const double w = p->cfg.servo_bandwidth;
+        const double df = (mass * w * w * (p->fb_ref.xi - tr->position)) +
+                          (2.0 * mass * w * (p->fb_ref.xi_dot - tr->velocity));
+        out->trolley_force += df;
+        out->fb_correction = df;
+    } else if (p->cfg.feedback.enabled) {
         const crane_axis_input_t *m = p->meas;
         const double l = m[CRANE_AXIS_HOIST].position;
         const double psi = m[CRANE_AXIS_ROPESENS].position;
@@ -291,21 +315,69 @@ static crane_cause_t check_outputs(const crane_program_config_t *cfg, const cran
     return c;
 }
 
-/* One tick of a planned phase: evaluate, convert, feedback law hook. */
+/*
+ * Trolley travel resistance the feedforward must supply (docs/CONTROL.md "Friction feedforward"):
+ * Coulomb (coefficient times the wheel load (m1 + m) g) plus viscous, on the reference speed, so
+ * the measured speed's noise never reaches it. The Coulomb sign is a linear ramp over
+ * +-FRICTION_V_RAMP: the reference starts from rest, a step would ask for a rate the drive does
+ * not need (the trolley sticks until the force passes the breakaway level anyway).
+ */
+#define FRICTION_V_RAMP 0.01
+static double friction_ff(const crane_program_config_t *cfg, const crane_machine_t *machine, double v_ref)
+{
+    const double wheel_load = (machine->bridge.m1 + machine->bridge.m) * cfg->g;
+    const double s = fmax(-1.0, fmin(1.0, v_ref / FRICTION_V_RAMP));
+    return (cfg->friction_coeff * wheel_load * s) + (cfg->friction_viscous * v_ref);
+}
+
+/*
+ * One tick of a planned phase: evaluate, convert, feedback law hook. move != NULL (a classic
+ * reference, bridge): the trolley follows the shaped move instead of the paper's path, with the
+ * rigid-body feedforward (m1 + m) a plus the friction, and the hoist keeps the planned rope path,
+ * so only the horizontal method differs between references.
+ */
 static crane_status_t eval_tick(const crane_program_config_t *cfg, const crane_machine_t *machine,
-                                const crane_trajectory_t *traj, double t, crane_program_outputs_t *out,
-                                crane_fb_ref_t *ref)
+                                const crane_trajectory_t *traj, const crane_shaped_move_t *move, double t,
+                                crane_program_outputs_t *out, crane_fb_ref_t *ref)
 {
     crane_setpoint_t sp;
     crane_diag_t diag;
-    const crane_status_t st = crane_machine_eval(machine, traj, t, CRANE_SIDE_RIGHT, &sp, &diag);
+    crane_status_t st = crane_machine_eval(machine, traj, t, CRANE_SIDE_RIGHT, &sp, &diag);
     if (st == CRANE_OK) {
         setpoint_to_outputs(cfg->kind, &sp, out);
         if (ref != NULL) {
             setpoint_to_ref(cfg->kind, &sp, ref);
         }
+        if (cfg->kind == CRANE_MACHINE_BRIDGE) {
+            if (move != NULL) {
+                double x = 0.0;
+                double v = 0.0;
+                double a = 0.0;
+                if (crane_shaped_move_eval(move, t, &x, &v, &a) != CRANE_RT_OK) {
+                    st = CRANE_E_NOT_FINITE;
+                } else {
+                    out->trolley_force = ((machine->bridge.m1 + machine->bridge.m) * a) + friction_ff(cfg, machine, v);
+                    out->ref_x = x;
+                    out->ref_psi = 0.0;
+                    if (ref != NULL) {
+                        ref->xi = x;
+                        ref->xi_dot = v;
+                        ref->psi = 0.0;
+                        ref->psi_dot = 0.0;
+                    }
+                }
+            } else {
+                out->trolley_force += friction_ff(cfg, machine, sp.bridge.rope.xi[1]);
+            }
+        }
     }
     return st;
+}
+
+/* The classic reference of the phase, or NULL for the paper's path. */
+static const crane_shaped_move_t *shaped_move(const crane_program_t *p)
+{
+    return (p->cfg.reference != CRANE_REF_OPTIMAL) ? &p->move : NULL;
 }
 
 /*
@@ -348,6 +420,27 @@ static crane_rt_status_t feedback_table(const crane_program_config_t *cfg, const
  * actually be sent (the tick grid k * period, right-hand limits) against the absolute and rate
  * limits, starting from the value sent last. A failure is a planning error; nothing is clamped.
  */
+/* The classic reference of a planned phase: from the measured trolley (a classic move starts where
+ * the trolley is, whatever the payload does) to the paper's trolley end point (the payload at rest
+ * under it); the design rope length is the mean of the planned start and end rope lengths. */
+static crane_rt_status_t classic_move(const crane_program_t *p, const crane_machine_t *machine,
+                                      const crane_trajectory_t *traj, crane_shaped_move_t *move, crane_diag_t *diag)
+{
+    crane_setpoint_t s0;
+    crane_setpoint_t s1;
+    crane_rt_status_t st = CRANE_RT_OK;
+    const double tc = traj->request.tc;
+    if ((crane_machine_eval(machine, traj, 0.0, CRANE_SIDE_RIGHT, &s0, diag) != CRANE_OK) ||
+        (crane_machine_eval(machine, traj, tc, CRANE_SIDE_LEFT, &s1, diag) != CRANE_OK)) {
+        st = CRANE_RT_E_PLAN;
+    } else {
+        const double x0 = p->meas_seen[CRANE_AXIS_TROLLEY] ? p->meas[CRANE_AXIS_TROLLEY].position : s0.bridge.rope.xi[0];
+        st = crane_shaped_move_init(move, p->cfg.reference, x0, s1.bridge.rope.xi[0], tc,
+                                    0.5 * (s0.bridge.rope.l[0] + s1.bridge.rope.l[0]), p->cfg.g, diag);
+    }
+    return st;
+}
+
 static crane_rt_status_t plan_phase(crane_program_t *p, const crane_machine_t *machine,
                                     crane_direction_t dir, double x0, double z0, double xe, double ze,
                                     double tc, bool handover, crane_diag_t *diag)
@@ -355,6 +448,8 @@ static crane_rt_status_t plan_phase(crane_program_t *p, const crane_machine_t *m
     crane_rt_status_t st = CRANE_RT_OK;
     crane_trajectory_request_t rq;
     crane_trajectory_t traj;
+    crane_shaped_move_t move_data;
+    crane_shaped_move_t *move = (p->cfg.reference != CRANE_REF_OPTIMAL) ? &move_data : NULL;
     rq.x0 = x0;
     rq.z0 = z0;
     rq.xk = xe - x0;
@@ -366,6 +461,8 @@ static crane_rt_status_t plan_phase(crane_program_t *p, const crane_machine_t *m
         st = CRANE_RT_E_PLAN;
     } else if (crane_plan_check(machine, &traj, &p->cfg.limits, CHECK_INTERVALS, NULL, diag) != CRANE_OK) {
         st = CRANE_RT_E_PLAN;
+    } else if ((p->cfg.reference != CRANE_REF_OPTIMAL) && (classic_move(p, machine, &traj, &move_data, diag) != CRANE_RT_OK)) {
+        st = CRANE_RT_E_PLAN;
     } else {
         crane_program_outputs_t prev = p->last;
         crane_program_outputs_t cur = p->last;
@@ -376,7 +473,7 @@ static crane_rt_status_t plan_phase(crane_program_t *p, const crane_machine_t *m
         while ((st == CRANE_RT_OK) && ((double)k <= ticks)) {
             const double t = (double)k * p->cfg.period;
             int32_t axis = -1;
-            if (eval_tick(&p->cfg, machine, &traj, t, &cur, NULL) != CRANE_OK) {
+            if (eval_tick(&p->cfg, machine, &traj, move, t, &cur, NULL) != CRANE_OK) {
                 st = CRANE_RT_E_PLAN;
                 if (diag != NULL) {
                     diag->field = "eval";
@@ -419,6 +516,9 @@ static crane_rt_status_t plan_phase(crane_program_t *p, const crane_machine_t *m
     if (st == CRANE_RT_OK) {
         p->traj = traj;
         p->active_machine = machine;
+        if (move != NULL) {
+            p->move = *move;
+        }
     }
     return st;
 }
@@ -706,9 +806,9 @@ static crane_status_t outputs_discharge(crane_program_t *p, crane_program_output
     crane_program_outputs_t full = *out;
     crane_program_outputs_t empty = *out;
     const double tc = p->traj.request.tc;
-    crane_status_t st = eval_tick(&p->cfg, &p->cfg.transfer_machine, &p->traj, tc, &full, &p->fb_ref);
+    crane_status_t st = eval_tick(&p->cfg, &p->cfg.transfer_machine, &p->traj, shaped_move(p), tc, &full, &p->fb_ref);
     if (st == CRANE_OK) {
-        st = eval_tick(&p->cfg, &p->cfg.return_machine, &p->traj, tc, &empty, NULL);
+        st = eval_tick(&p->cfg, &p->cfg.return_machine, &p->traj, shaped_move(p), tc, &empty, NULL);
     }
     if (st == CRANE_OK) {
         const uint32_t k = (uint32_t)(p->cycle - p->entry_cycle);
@@ -803,9 +903,9 @@ static crane_cause_t run_auto(crane_program_t *p, crane_program_outputs_t *out, 
             st = outputs_discharge(p, out);
         } else if (p->phase == CRANE_PHASE_HANDBACK) {
             /* active hold: the return's end point at rest */
-            st = eval_tick(&p->cfg, p->active_machine, &p->traj, p->traj.request.tc, out, &p->fb_ref);
+            st = eval_tick(&p->cfg, p->active_machine, &p->traj, shaped_move(p), p->traj.request.tc, out, &p->fb_ref);
         } else {
-            st = eval_tick(&p->cfg, p->active_machine, &p->traj, tp, out, &p->fb_ref);
+            st = eval_tick(&p->cfg, p->active_machine, &p->traj, shaped_move(p), tp, out, &p->fb_ref);
         }
         if (st != CRANE_OK) {
             c = CRANE_CAUSE_INTERNAL;

@@ -2,7 +2,7 @@
 # cycle count) against the CAN memory double, configuration validation, and the CLI.
 find_library(CMOCKA_RT_LIBRARY cmocka REQUIRED)
 find_path(CMOCKA_RT_INCLUDE_DIR cmocka.h REQUIRED)
-foreach(name program config feedback)
+foreach(name program config feedback shaper)
   add_executable(test_runtime_${name} test_runtime_${name}.c)
   target_include_directories(test_runtime_${name} PRIVATE ${CMOCKA_RT_INCLUDE_DIR})
   target_link_libraries(test_runtime_${name} PRIVATE crane_runtime_core ${CMOCKA_RT_LIBRARY} m)

@@ -32,6 +32,7 @@
 
 #include "craneopt/planner.h"
 #include "craneruntime/feedback.h"
+#include "craneruntime/shaper.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -126,6 +127,10 @@ typedef struct {
     double hoist_accel;                /**< [m/s^2] rope speed rate limit */
     crane_hold_t hold[CRANE_AXIS_COUNT];
     crane_feedback_config_t feedback;  /**< [control]: tracking feedback (docs/CONTROL.md) */
+    crane_reference_t reference;       /**< [control] reference: the paper's path or a classic one */
+    double friction_coeff;             /**< trolley travel resistance / wheel load [-] (feedforward) */
+    double friction_viscous;           /**< trolley viscous resistance [N s/m] (feedforward) */
+    double servo_bandwidth;            /**< trolley servo of the classic references [rad/s] */
 } crane_program_config_t;
 
 typedef struct {
@@ -213,6 +218,7 @@ typedef struct {
     double meas_z;
     crane_feedback_t fb;               /**< tracking feedback: gain table and loop state */
     crane_fb_ref_t fb_ref;             /**< reference of the current tick */
+    crane_shaped_move_t move;          /**< the phase's classic reference (reference != optimal) */
     bool hold_active;                  /**< HANDBACK: active position hold + sway damping */
     uint32_t hold_cycles_used;         /**< HANDBACK: cycles of active hold before the manual hold */
 } crane_program_t;
