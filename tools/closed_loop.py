@@ -32,10 +32,18 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 LCM_URL = "udpm://239.255.76.67:7667?ttl=0"
 PHASES = ("WAIT_HANDOVER", "TRANSFER_TO_HOPPER", "DISCHARGE", "RETURN_TO_VESSEL", "HANDBACK", "SAFE_STOP", "FAULT")
-END_POINTS = ((0.0, 0.0), (0.0, -2.0), (0.0, -4.0))
+# The vessel end points of the three cycles (the hold is emptied downwards). 2 m apart at most: the
+# return to -2 m lowers 10 m in tau = 10 s, 1.9 m/s peak against the 2 m/s hoist limit (-4 m would
+# need 2.25 m/s, a planning error at the hopper).
+END_POINTS = ((0.0, 0.0), (0.0, -1.0), (0.0, -2.0))
 
 
 # ----------------------------------------------------------------------------------------------- host side
+# sim_plant/params.py FrictionParams: 0.006 of the wheel load, 500 N s/m
+FRICTION_COEFF = 0.006
+FRICTION_VISCOUS = 500.0
+
+
 def crane_section(machine: str, path: Path = ROOT / "config" / "crane.ini") -> dict[str, float]:
     """[machine] keys of crane.ini as floats (the demo needs tc, m, xk, zk)."""
     import configparser
@@ -84,6 +92,10 @@ start_tolerance = {start_tolerance}
 interface = {channel}
 [lcm]
 url = udpm://239.255.76.67:{lcm_port}?ttl=0
+[control]
+; the trolley's travel resistance as identified at commissioning (the plant's nominal values)
+friction_coeff = {FRICTION_COEFF if machine == "bridge" else 0.0}
+friction_viscous = {FRICTION_VISCOUS if machine == "bridge" else 0.0}
 {extra_ini}""", encoding="utf-8")
     n_tc = math.ceil(tc / period - 1e-9)
     n_dw = int(round(dwell / period))

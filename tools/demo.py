@@ -127,14 +127,24 @@ def print_table(plans: list[Plan]) -> None:
               f"{100 * s['utilisation']:5.1f}% | {a['tc']:14.3f} s {a['binding_limit']:>17s}")
 
 
+def machine_feedback(feedback: str, machine: str) -> str:
+    """auto: the bridge with its tracking feedback, the harbour crane with its joint servo only (its
+    sway feedback is not validated yet, docs/CONTROL.md)."""
+    if feedback == "auto":
+        return "on" if machine == "bridge" else "off"
+    return feedback
+
+
 def closed_loop_runs(out: Path, period: float, substeps: int, feedback: str) -> list[dict]:
     run = out / "closed_loop"
-    ctl = f"[control]\nfeedback = {feedback}\nhold_time = {HOLD_TIME}\n"
-    hold = HOLD_TIME if feedback == "on" else 0.0
-    return [closed_loop.make_run("bridge", "bridge", run, period=period, substeps=substeps, channel="vcan0",
-                                 lcm_port=7667, extra_ini=ctl, hold=hold),
-            closed_loop.make_run("harbour", "harbour", run, period=period, substeps=substeps, channel="vcan1",
-                                 lcm_port=7668, extra_ini=ctl, hold=hold)]
+    specs = []
+    for i, machine in enumerate(("bridge", "harbour")):
+        fb = machine_feedback(feedback, machine)
+        ctl = f"[control]\nfeedback = {fb}\nhold_time = {HOLD_TIME}\n"
+        specs.append(closed_loop.make_run(machine, machine, run, period=period, substeps=substeps, channel=f"vcan{i}",
+                                          lcm_port=7667 + i, extra_ini=ctl,
+                                          hold=HOLD_TIME if (fb == "on" or machine == "harbour") else 0.0))
+    return specs
 
 
 def closed_loop_step(build: Path, out: Path, period: float, substeps: int, feedback: str, reuse: bool = False) -> dict:
@@ -201,7 +211,8 @@ def main(argv=None) -> int:
     ap.add_argument("--reuse", action="store_true", help="analyse the last closed-loop run again (no VM run)")
     ap.add_argument("--period", type=float, default=0.02, help="closed loop scan period [s] (0.02: see docs/DEMO.md)")
     ap.add_argument("--substeps", type=int, default=2, help="plant RK4 substeps per scan")
-    ap.add_argument("--feedback", choices=("on", "off"), default="off", help="runtime [control] feedback (on: see docs/DEMO.md)")
+    ap.add_argument("--feedback", choices=("auto", "on", "off"), default="auto",
+                    help="runtime [control] feedback; auto: on for the bridge, off for the harbour crane (docs/DEMO.md)")
     args = ap.parse_args(argv)
     build, out = Path(args.build).resolve(), Path(args.out)
     out.mkdir(parents=True, exist_ok=True)

@@ -110,7 +110,8 @@ crane_rt_status_t crane_program_config_check(const crane_program_config_t *cfg, 
         /* the classic references are trolley moves with their own servo, not a tracking reference */
         st = crane_rt_fail(diag, "control.reference (bridge, feedback = off only)", (double)cfg->reference,
                            0.0, 0.0);
-    } else if ((cfg->reference != CRANE_REF_OPTIMAL) && !crane_rt_in_range(cfg->servo_bandwidth, 0.1, 100.0)) {
+    } else if (((cfg->reference != CRANE_REF_OPTIMAL) || (cfg->kind == CRANE_MACHINE_HARBOUR)) &&
+               !crane_rt_in_range(cfg->servo_bandwidth, 0.1, 100.0)) {
         st = crane_rt_fail(diag, "control.servo_bandwidth", cfg->servo_bandwidth, 0.1, 100.0);
     } else if (!crane_rt_in_range(cfg->friction_coeff, 0.0, 0.1)) {
         st = crane_rt_fail(diag, "control.friction_coeff", cfg->friction_coeff, 0.0, 0.1);
@@ -216,6 +217,10 @@ static void setpoint_to_ref(crane_machine_kind_t kind, const crane_setpoint_t *s
     ref->xi_dot = r->xi[1];
     ref->psi = sp->payload.psi[0];
     ref->psi_dot = sp->payload.psi[1];
+    ref->phi = (kind == CRANE_MACHINE_HARBOUR) ? sp->harbour.phi[0] : 0.0;
+    ref->phi_dot = (kind == CRANE_MACHINE_HARBOUR) ? sp->harbour.phi[1] : 0.0;
+    ref->theta = (kind == CRANE_MACHINE_HARBOUR) ? sp->harbour.theta[0] : 0.0;
+    ref->theta_dot = (kind == CRANE_MACHINE_HARBOUR) ? sp->harbour.theta[1] : 0.0;
 }
 
 /*
@@ -224,42 +229,60 @@ static void setpoint_to_ref(crane_machine_kind_t kind, const crane_setpoint_t *s
  * outputs stay bit-identical to the feedforward. The sum goes through the program's limit and
  * rate checks like any setpoint; nothing is clamped here.
  */
+static void apply_sway_feedback(crane_program_t *p, crane_program_outputs_t *out)
+{
+    const crane_axis_input_t *m = p->meas;
+    const double l = m[CRANE_AXIS_HOIST].position;
+    const double psi = m[CRANE_AXIS_ROPESENS].position;
+    if (p->cfg.kind == CRANE_MACHINE_BRIDGE) {
+        const double df = crane_fb_step(&p->fb, &p->cfg.feedback, p->cfg.period, &p->fb_ref,
+                                        m[CRANE_AXIS_TROLLEY].position, m[CRANE_AXIS_TROLLEY].velocity, psi, l);
+        out->trolley_force += df;
+        out->fb_correction = df;
+    } else {
+        /* harbour: the sheave C is the suspension point; dM = J^T [dF, 0] */
+        const crane_harbour_params_t *h = &p->cfg.transfer_machine.harbour;
+        const double phi = m[CRANE_AXIS_SLEW].position;
+        const double th = m[CRANE_AXIS_LUFF].position;
+        const double cx = h->x_A - (h->l1 * cos(phi)) - (h->l2 * sin(th));
+        const double cxd = (h->l1 * sin(phi) * m[CRANE_AXIS_SLEW].velocity) -
+                           (h->l2 * cos(th) * m[CRANE_AXIS_LUFF].velocity);
+        const double df = crane_fb_step(&p->fb, &p->cfg.feedback, p->cfg.period, &p->fb_ref, cx, cxd, psi, l);
+        double dma = 0.0;
+        double dmb = 0.0;
+        crane_fb_harbour_torques(h, phi, th, df, &dma, &dmb);
+        out->slew_torque += dma;
+        out->luff_torque += dmb;
+        out->fb_correction = df;
+    }
+}
+
 static void apply_feedback_law(crane_program_t *p, crane_program_outputs_t *out)
 {
+    const crane_axis_input_t *m = p->meas;
     if (p->cfg.reference != CRANE_REF_OPTIMAL) {
         /* classic references: a trolley position servo (the speed/position loop a drive would
          * close), critically damped at servo_bandwidth on the rigid mass m1 + m; no sway term. */
-        const crane_axis_input_t *tr = &p->meas[CRANE_AXIS_TROLLEY];
         const double mass = p->active_machine->bridge.m1 + p->active_machine->bridge.m;
         const double w = p->cfg.servo_bandwidth;
-        const double df = (mass * w * w * (p->fb_ref.xi - tr->position)) +
-                          (2.0 * mass * w * (p->fb_ref.xi_dot - tr->velocity));
+        const double df = (mass * w * w * (p->fb_ref.xi - m[CRANE_AXIS_TROLLEY].position)) +
+                          (2.0 * mass * w * (p->fb_ref.xi_dot - m[CRANE_AXIS_TROLLEY].velocity));
         out->trolley_force += df;
         out->fb_correction = df;
-    } else if (p->cfg.feedback.enabled) {
-        const crane_axis_input_t *m = p->meas;
-        const double l = m[CRANE_AXIS_HOIST].position;
-        const double psi = m[CRANE_AXIS_ROPESENS].position;
-        if (p->cfg.kind == CRANE_MACHINE_BRIDGE) {
-            const double df = crane_fb_step(&p->fb, &p->cfg.feedback, p->cfg.period, &p->fb_ref,
-                                            m[CRANE_AXIS_TROLLEY].position, m[CRANE_AXIS_TROLLEY].velocity, psi, l);
-            out->trolley_force += df;
-            out->fb_correction = df;
-        } else {
-            /* harbour: the sheave C is the suspension point; dM = J^T [dF, 0] */
-            const crane_harbour_params_t *h = &p->cfg.transfer_machine.harbour;
-            const double phi = m[CRANE_AXIS_SLEW].position;
-            const double th = m[CRANE_AXIS_LUFF].position;
-            const double cx = h->x_A - (h->l1 * cos(phi)) - (h->l2 * sin(th));
-            const double cxd = (h->l1 * sin(phi) * m[CRANE_AXIS_SLEW].velocity) -
-                               (h->l2 * cos(th) * m[CRANE_AXIS_LUFF].velocity);
-            const double df = crane_fb_step(&p->fb, &p->cfg.feedback, p->cfg.period, &p->fb_ref, cx, cxd, psi, l);
+    } else {
+        if (p->cfg.kind == CRANE_MACHINE_HARBOUR) {
+            /* harbour: the jib and lever servo always -- the jib is statically unstable under
+             * torque control (the gravity moment falls as it luffs out); sway feedback on top */
             double dma = 0.0;
             double dmb = 0.0;
-            crane_fb_harbour_torques(h, phi, th, df, &dma, &dmb);
+            crane_fb_harbour_joint_servo(&p->active_machine->harbour, p->cfg.servo_bandwidth, &p->fb_ref,
+                                         m[CRANE_AXIS_SLEW].position, m[CRANE_AXIS_SLEW].velocity,
+                                         m[CRANE_AXIS_LUFF].position, m[CRANE_AXIS_LUFF].velocity, &dma, &dmb);
             out->slew_torque += dma;
             out->luff_torque += dmb;
-            out->fb_correction = df;
+        }
+        if (p->cfg.feedback.enabled) {
+            apply_sway_feedback(p, out);
         }
     }
 }
@@ -539,8 +562,11 @@ static void event_phase(crane_program_outputs_t *out, crane_phase_t from, crane_
 static void enter(crane_program_t *p, crane_program_outputs_t *out, crane_phase_t to, crane_cause_t cause,
                   int32_t detail, const char *text)
 {
+    /* the active hold needs a closed loop: the sway feedback, or the harbour crane's joint servo
+     * (its jib would otherwise be braked while still moving from the servo's tracking lag) */
     const bool hold = (to == CRANE_PHASE_HANDBACK) && (p->phase == CRANE_PHASE_RETURN_TO_VESSEL) &&
-                      p->cfg.feedback.enabled && (p->cfg.feedback.hold_cycles > 0U);
+                      (p->cfg.feedback.enabled || (p->cfg.kind == CRANE_MACHINE_HARBOUR)) &&
+                      (p->cfg.feedback.hold_cycles > 0U);
     event_phase(out, p->phase, to, cause, detail, text);
     p->phase = to;
     p->entry_cycle = p->cycle;

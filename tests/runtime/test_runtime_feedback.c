@@ -270,7 +270,7 @@ static void sim_hold(double l, double mass_factor, double psi0, double xi0, doub
     crane_fb_model_t mdl;
     crane_fb_model_t truth;
     crane_feedback_t fb;
-    crane_fb_ref_t ref = {0.0, 0.0, 0.0, 0.0};
+    crane_fb_ref_t ref = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
     double az[NZ][NZ];
     double bz[NZ];
     double x[4] = {0.0, 0.0, 0.0, 0.0};

@@ -43,6 +43,7 @@ typedef struct {
     bool fault_status;
     bool emcy;
     double pos[CRANE_AXIS_COUNT];
+    double vel[CRANE_AXIS_COUNT];
     /* what the runtime sent this cycle */
     uint32_t syncs;
     uint8_t sync_counter;
@@ -93,6 +94,7 @@ static void config_defaults(crane_program_config_t *c, crane_machine_kind_t kind
     c->hold[CRANE_AXIS_SLEW] = CRANE_HOLD_BRAKE;
     c->hold[CRANE_AXIS_LUFF] = CRANE_HOLD_BRAKE;
     c->hold[CRANE_AXIS_HOIST] = CRANE_HOLD_BRAKE;
+    c->servo_bandwidth = 6.0; /* the harbour joint servo (and the bridge's classic references) */
 }
 
 static void env_init(const crane_program_config_t *c)
@@ -135,7 +137,7 @@ static void peer_answer(void)
     uint32_t a;
     for (a = 0U; a < 4U; a++) {
         if (crane_program_axis_required(E.cfg.kind, (crane_axis_t)a)) {
-            crane_axis_feedback_t fb = {E.pos[a], 0.0};
+            crane_axis_feedback_t fb = {E.pos[a], E.vel[a]};
             crane_drive_status_t ds = {(uint16_t)(E.fault_status ? 0x0208U : 0x0237U), 10, 0U};
             if (!E.drop[a]) {
                 assert_int_equal(crane_encode_axis_feedback(&E.peer, FB[a], &fb, &f), CRANE_CAN_OK);
@@ -719,6 +721,11 @@ static void test_harbour_transfer_and_brake_hold(void **state)
     assert_int_equal(E.prog.phase, CRANE_PHASE_TRANSFER_TO_HOPPER);
     assert_true(fabs(E.slew_sent - E.out.slew_torque) <= 0.5 + 1e-9);
     for (k = 0U; k < 100U; k++) {
+        /* drives that follow the joint reference exactly: the joint servo adds nothing */
+        E.pos[CRANE_AXIS_SLEW] = E.prog.fb_ref.phi;
+        E.vel[CRANE_AXIS_SLEW] = E.prog.fb_ref.phi_dot;
+        E.pos[CRANE_AXIS_LUFF] = E.prog.fb_ref.theta;
+        E.vel[CRANE_AXIS_LUFF] = E.prog.fb_ref.theta_dot;
         step();
     }
     assert_true(E.out.slew_torque > 1.0e6);

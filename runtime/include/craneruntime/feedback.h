@@ -102,6 +102,10 @@ typedef struct {
     double xi_dot;   /**< [m/s] */
     double psi;      /**< [rad] */
     double psi_dot;  /**< [rad/s] */
+    double phi;      /**< harbour: jib angle [rad] (the joint servo's reference) */
+    double phi_dot;  /**< [rad/s] */
+    double theta;    /**< harbour: lever angle [rad] */
+    double theta_dot; /**< [rad/s] */
 } crane_fb_ref_t;
 
 /** Ranges of the [control] values; diag names the key ("control.q_position", ...). */
@@ -157,6 +161,15 @@ double crane_fb_step(crane_feedback_t *fb, const crane_feedback_config_t *cfg, d
  * matrix of jib and lever without the payload; and the torques dM = J^T [dF, 0].
  */
 double crane_fb_harbour_equiv_mass(const crane_harbour_params_t *h, double phi, double theta);
+/**
+ * Harbour crane: the joint servo's torques about the reference (docs/CONTROL.md "Harbour joint
+ * servo"), critically damped at bandwidth w on the diagonal inertias of jib and lever with the
+ * payload at the sheave: dM_A = m11 (w^2 e_phi + 2 w e_phi'), the same for the lever.
+ */
+void crane_fb_harbour_joint_servo(const crane_harbour_params_t *h, double w, const crane_fb_ref_t *ref,
+                                  double phi, double phi_dot, double theta, double theta_dot,
+                                  double *dm_a, double *dm_b);
+
 void crane_fb_harbour_torques(const crane_harbour_params_t *h, double phi, double theta, double df,
                               double *dm_a, double *dm_b);
 
