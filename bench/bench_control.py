@@ -9,10 +9,12 @@ hopper (tc 20 s) and the 5 s DISCHARGE dwell after it (the free swing that remai
 transfer's end (tools/bench_lib/analysis.py): residual sway (deg, cm), payload position error, the
 same 5 s later, peak trolley force, drive energy. Ratios are to the feedforward's value in the same case.
 
-Methods implemented: ff (the paper's feedforward, [control] feedback = off), ff+fb (feedforward +
-the runtime's tracking LQR, feedback = on). NOT implemented (the runtime has no setpoint generator
-for them yet): trapezoidal velocity, ZV / ZVD input shapers -- they are listed as missing, never
-faked.
+Methods (runtime [control], all with the trolley friction feedforward of commissioning):
+  ff         the paper's feedforward alone (feedback = off)
+  ff+fb      feedforward + the runtime's tracking LQR (feedback = on)
+  trapezoid  trapezoidal trolley velocity (thirds) over tc + the trolley servo (reference = trapezoid)
+  zv, zvd    the trapezoid shaped by ZV / ZVD tuned at the mid rope length, ending at tc (reference = zv|zvd)
+The hoist follows the paper's rope path in every method, so only the horizontal method differs.
 
 Cases (plant side; the runtime always plans for the nominal crane.ini): the baseline sensors are
 noise-free (quantisation and the rope sensor's 20 ms latency stay) so that each case changes one
@@ -43,8 +45,9 @@ CASES = {
     "gust": ({**CLEAN, "wind": {"gust": [{"start": 8.0, "duration": 4.0, "amplitude": 3000.0}]}}, []),
     "noise": ({"sensors": {"rope_angle": {"noise_std": 0.000872664626}, "rope_length": {"noise_std": 0.001}}}, []),
 }
-METHODS = {"ff": "off", "ff+fb": "on"}
-NOT_IMPLEMENTED = ("trapezoidal", "zv", "zvd")
+METHODS = {"ff": "feedback = off\n", "ff+fb": "feedback = on\n",
+           "trapezoid": "feedback = off\nreference = trapezoid\n",
+           "zv": "feedback = off\nreference = zv\n", "zvd": "feedback = off\nreference = zvd\n"}
 
 
 def main(argv=None) -> int:
@@ -57,13 +60,15 @@ def main(argv=None) -> int:
     ap.add_argument("--period", type=float, default=0.02)
     ap.add_argument("--substeps", type=int, default=2)
     ap.add_argument("--reuse", action="store_true", help="analyse the last run's files again (no VM run)")
+    ap.add_argument("--offline", action="store_true",
+                    help="tuning only: tools/offline_loop.py (memory port, no kernel CAN); NOT the bench's numbers")
     args = ap.parse_args(argv)
     build, out = Path(args.build).resolve(), Path(args.out)
     methods = [m for m in args.methods.split(",") if m]
     cases = [c for c in args.cases.split(",") if c]
     for m in methods:
         if m not in METHODS:
-            raise SystemExit(f"unknown method {m} (implemented: {', '.join(METHODS)}; missing: {', '.join(NOT_IMPLEMENTED)})")
+            raise SystemExit(f"unknown method {m} (implemented: {', '.join(METHODS)})")
     specs = []
     i = 0
     fb_cases = cases if args.fb_cases is None else [c for c in args.fb_cases.split(",") if c]
@@ -76,7 +81,7 @@ def main(argv=None) -> int:
             f.write_text(json.dumps(scn))
             s = closed_loop.make_run(name, "bridge", out, cycles=1, period=args.period, substeps=args.substeps,
                                      channel=f"vcan{i}", lcm_port=7667 + i,
-                                     extra_ini=f"[control]\nfeedback = {METHODS[m]}\n",
+                                     extra_ini=f"[control]\n{METHODS[m]}",
                                      plant_args=("--scenario", str(f), *pa))
             s["cycles"] = s["schedule"][1]["end"] + 1   # transfer + the 5 s dwell
             s["method"], s["case"] = m, c
@@ -85,6 +90,11 @@ def main(argv=None) -> int:
     t0 = time.monotonic()
     if args.reuse and (out / "bench_control.json").exists():
         rc, wall = 0, json.loads((out / "bench_control.json").read_text())["wall_s"]
+    elif args.offline:
+        import offline_loop
+        for s in specs:
+            offline_loop.run_offline(s, build)
+        rc, wall = 0, time.monotonic() - t0
     else:
         rc = closed_loop.run_specs(specs, out / "spec.json", build)
         wall = time.monotonic() - t0
@@ -99,31 +109,32 @@ def main(argv=None) -> int:
                 r["note"] = f"transfer did not complete: {sm['final_phase']} ({sm['cause']})"
             elif ph["reached"]:
                 r.update({k: ph[k] for k in ("residual_sway_deg", "residual_sway_cm", "position_error_m",
+                                             "position_error_x_m", "position_error_z_m",
                                              "residual_sway_deg_5s", "position_error_m_5s", "energy_abs_J")},
                          peak_force_N=ph["peak"]["trolley_force_N"])
-            if "note" not in r and sm["final_phase"] not in ("DISCHARGE", "RETURN_TO_VESSEL"):
+            if "note" not in r and not args.offline and sm["final_phase"] not in ("DISCHARGE", "RETURN_TO_VESSEL"):
                 r["note"] = f"ended in {sm['final_phase']} ({sm['cause']})"
         except (OSError, ValueError, KeyError) as e:
             r["note"] = f"no result: {e}"
         rows.append(r)
-    base = {r["case"]: r for r in rows if r["method"] == "ff"}
-    print(f"\nbench-control (bridge, transfer tc = {CRANE['tc']} s, {args.period * 1e3:.0f} ms scan, lock-step over vcan, "
-          f"wall {wall:.0f} s); ratio = value / ff's in the same case")
-    print(f"{'method':6s} {'case':8s} {'sway deg':>9s} {'sway cm':>8s} {'ratio':>6s} {'pos err m':>9s} {'ratio':>6s} "
+    zvd = {r["case"]: r for r in rows if r["method"] == "zvd"}
+    path = "memory port, offline (tuning, not the bench)" if args.offline else "lock-step over vcan"
+    print(f"\nbench-control (bridge, transfer tc = {CRANE['tc']} s, {args.period * 1e3:.0f} ms scan, {path}, "
+          f"wall {wall:.0f} s); x/z: payload error at the transfer's end; zvd/x: ZVD's residual sway over this one's")
+    print(f"{'method':9s} {'case':8s} {'sway deg':>9s} {'sway cm':>8s} {'zvd/x':>7s} {'x err m':>8s} {'z err m':>8s} "
           f"{'+5s deg':>8s} {'peak kN':>8s} {'energy kJ':>9s}  note")
     for r in rows:
-        b = base.get(r["case"], {})
+        b = zvd.get(r["case"], {})
         if "residual_sway_deg" in r:
-            rs = r["residual_sway_deg"] / b["residual_sway_deg"] if b.get("residual_sway_deg") else float("nan")
-            rp = r["position_error_m"] / b["position_error_m"] if b.get("position_error_m") else float("nan")
-            print(f"{r['method']:6s} {r['case']:8s} {r['residual_sway_deg']:9.4f} {r['residual_sway_cm']:8.2f} {rs:6.2f} "
-                  f"{r['position_error_m']:9.4f} {rp:6.2f} {r['residual_sway_deg_5s']:8.4f} {r['peak_force_N'] / 1e3:8.2f} "
-                  f"{r['energy_abs_J'] / 1e3:9.1f}  {r.get('note', '')}")
+            ratio = b["residual_sway_deg"] / r["residual_sway_deg"] if b.get("residual_sway_deg") else float("nan")
+            r["zvd_sway_ratio"] = ratio
+            print(f"{r['method']:9s} {r['case']:8s} {r['residual_sway_deg']:9.4f} {r['residual_sway_cm']:8.2f} {ratio:7.1f} "
+                  f"{r['position_error_x_m']:8.4f} {r['position_error_z_m']:8.4f} {r['residual_sway_deg_5s']:8.4f} "
+                  f"{r['peak_force_N'] / 1e3:8.2f} {r['energy_abs_J'] / 1e3:9.1f}  {r.get('note', '')}")
         else:
-            print(f"{r['method']:6s} {r['case']:8s} {'-':>9s}  {r.get('note', '')}")
-    print(f"not implemented (no numbers): {', '.join(NOT_IMPLEMENTED)}")
+            print(f"{r['method']:9s} {r['case']:8s} {'-':>9s}  {r.get('note', '')}")
     doc = {"machine": "bridge", "period_s": args.period, "plant_substeps": args.substeps, "wall_s": wall,
-           "exit_code": rc, "rows": rows, "not_implemented": list(NOT_IMPLEMENTED)}
+           "path": path, "exit_code": rc, "rows": rows}
     (out / "bench_control.json").write_text(json.dumps(doc, indent=2) + "\n")
     print(f"wrote {out / 'bench_control.json'}")
     return 0 if rc == 0 else 1

@@ -91,6 +91,8 @@ def phase_metrics(run: dict, tr: dict, after: float = 5.0, tel: dict | None = No
             "t_start": i0 * T, "t_end": i1 * T, "target": ph["target"],
             "residual_sway_deg": sd, "residual_sway_cm": sc,
             "position_error_m": _poserr(tr, i1, ph["target"]),
+            "position_error_x_m": float(tr["payload_x"][i1] - ph["target"][0]),
+            "position_error_z_m": float(tr["payload_z"][i1] - ph["target"][1]),
             "residual_sway_deg_5s": sd5, "residual_sway_cm_5s": sc5,
             "position_error_m_5s": _poserr(tr, j, ph["target"]),
             "window_5s_complete": bool(i1 + int(round(after / T)) < n),
