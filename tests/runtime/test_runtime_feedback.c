@@ -411,7 +411,17 @@ static uint32_t run_transfer(const crane_program_config_t *c, bool check_ff, dou
             break;
         }
         if (check_ff) {
-            assert_true(out.trolley_force == sp.bridge.Fd); /* bit-identical */
+            /* the paper's force plus the documented friction feedforward on the reference speed:
+             * Coulomb coeff (m1 + m) g with a linear sign ramp over +-1 cm/s, plus viscous */
+            const double v = sp.bridge.rope.xi[1];
+            const double sgn = fmax(-1.0, fmin(1.0, v / 0.01));
+            const double fr = (c->friction_coeff * (c->transfer_machine.bridge.m1 + c->transfer_machine.bridge.m) *
+                               c->g * sgn) + (c->friction_viscous * v);
+            if (fr == 0.0) {
+                assert_true(out.trolley_force == sp.bridge.Fd); /* bit-identical */
+            } else {
+                assert_true(fabs(out.trolley_force - (sp.bridge.Fd + fr)) <= 1e-9 * (1.0 + fabs(fr)));
+            }
             assert_true(out.fb_correction == 0.0);
         }
         *max_corr = fmax(*max_corr, fabs(out.fb_correction));
@@ -426,10 +436,16 @@ static void test_feedback_off_is_feedforward(void **state)
     uint32_t n;
     (void)state;
     program_config(&c, false);
+    assert_true(c.friction_coeff > 0.0); /* the shipped configuration compensates friction */
     n = run_transfer(&c, true, &mc);
     assert_int_equal(n, 2000U);
     assert_int_equal(PROG.phase, CRANE_PHASE_DISCHARGE);
     assert_true(mc == 0.0);
+    /* without friction terms the outputs are the planner's, bit for bit */
+    c.friction_coeff = 0.0;
+    c.friction_viscous = 0.0;
+    n = run_transfer(&c, true, &mc);
+    assert_int_equal(n, 2000U);
 }
 
 static void test_feedback_on_cycle_and_hold(void **state)
