@@ -51,7 +51,7 @@ def load(runtime_path: str):
     cp.read(crane_path)
     ctl = rp["control"] if rp.has_section("control") else {}
     d = {"q_position": 3.0e4, "q_velocity": 3.0e3, "q_angle": 1.0e6, "q_rate": 1.0e5,
-"r_force": 1.0e-7, "angle_noise": 3.0e-3, "force_noise": 5000.0,
+"r_force": 1.0e-7, "angle_noise": 6.0e-3, "force_noise": 5000.0,
          "hold_time": 8.0}
     w = {k: _num(ctl[k]) if k in ctl else v for k, v in d.items()}
     b = cp["bridge"]

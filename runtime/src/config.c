@@ -110,7 +110,7 @@ static const key_t_ KEYS[K_COUNT] = {
     {F_RUNTIME, "control", "q_angle", T_NUM, "", 0.0, 1e12, 1.0e6, NULL},
     {F_RUNTIME, "control", "q_rate", T_NUM, "", 0.0, 1e12, 1.0e5, NULL},
     {F_RUNTIME, "control", "r_force", T_NUM, "", 1e-15, 1.0, 1.0e-7, NULL},
-    {F_RUNTIME, "control", "angle_noise", T_NUM, "rad", 1e-6, 0.1, 3.0e-3, NULL},
+    {F_RUNTIME, "control", "angle_noise", T_NUM, "rad", 1e-6, 0.1, 6.0e-3, NULL},
     {F_RUNTIME, "control", "force_noise", T_NUM, "N", 1.0, 1.0e7, 5000.0, NULL},
     {F_RUNTIME, "control", "hold_time", T_NUM, "s", 0.0, 60.0, 8.0, NULL},
     {F_RUNTIME, "control", "reference", T_STR, "", 0.0, 0.0, NODEF, "optimal|trapezoid|zv|zvd"},

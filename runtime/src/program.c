@@ -102,6 +102,10 @@ crane_rt_status_t crane_program_config_check(const crane_program_config_t *cfg, 
         st = crane_rt_fail(diag, "safety.ramp_cycles", (double)cfg->ramp_cycles, 1.0, 10000.0);
     } else if (cfg->feedback.enabled && (crane_fb_config_check(&cfg->feedback, diag) != CRANE_RT_OK)) {
         st = CRANE_RT_E_CONFIG;
+    } else if (cfg->feedback.enabled && (cfg->kind != CRANE_MACHINE_BRIDGE)) {
+        /* the harbour crane's sway feedback (J^T mapping, equivalent sheave mass) has an unstable
+         * internal mode with the shipped observer tuning (docs/CONTROL.md): refused, not offered */
+        st = crane_rt_fail(diag, "control.feedback (bridge only; harbour: joint servo)", 1.0, 0.0, 0.0);
     } else if ((cfg->reference != CRANE_REF_OPTIMAL) && (cfg->reference != CRANE_REF_TRAPEZOID) &&
                (cfg->reference != CRANE_REF_ZV) && (cfg->reference != CRANE_REF_ZVD)) {
         st = crane_rt_fail(diag, "control.reference", (double)cfg->reference, 0.0, (double)CRANE_REF_ZVD);
@@ -576,6 +580,10 @@ static void enter(crane_program_t *p, crane_program_outputs_t *out, crane_phase_
         p->cause = cause;
         p->stop_from = p->last;
         p->reset_pending = false;
+    } else if (to == CRANE_PHASE_HANDBACK) {
+        p->stop_from = p->last; /* the brake-in of the manual hold starts from these outputs */
+    } else {
+        /* no latched outputs */
     }
 }
 
@@ -707,6 +715,39 @@ static void outputs_hold(const crane_program_t *p, crane_program_outputs_t *out,
     out->hoist_length = p->meas_seen[CRANE_AXIS_HOIST] ? p->meas[CRANE_AXIS_HOIST].position : 0.0;
     if (!crane_rt_in_range(out->hoist_length, CRANE_WIRE_HOIST_LENGTH_MIN, CRANE_WIRE_HOIST_LENGTH_MAX)) {
         out->hoist_length = 0.0;
+    }
+}
+
+static double ramp(double v0, uint32_t k, uint32_t n);
+
+/*
+ * HANDBACK's manual hold, cycle k of it: the brakes fall in first, under the held torque, and the
+ * torque is ramped out only once they have closed (brake_delay_cycles, then ramp_cycles), as in
+ * SAFE_STOP -- torque off and brake on at the same instant lets a loaded jib sag until the brake
+ * grips, and the payload swings from that jolt. Axes held at zero just ramp. Then the plain hold.
+ */
+static void outputs_brake_in(const crane_program_t *p, crane_program_outputs_t *out, uint32_t k)
+{
+    const uint32_t r = p->cfg.ramp_cycles;
+    const uint32_t b = p->cfg.brake_delay_cycles;
+    const crane_program_outputs_t *s = &p->stop_from;
+    outputs_hold(p, out, CRANE_WIRE_MODE_MANUAL);
+    if (k < (r + b)) {
+        const crane_axis_t ax[3] = {CRANE_AXIS_TROLLEY, CRANE_AXIS_SLEW, CRANE_AXIS_LUFF};
+        const double v0[3] = {s->trolley_force, s->slew_torque, s->luff_torque};
+        double v[3] = {0.0, 0.0, 0.0};
+        for (uint32_t i = 0U; i < 3U; i++) {
+            if (p->cfg.hold[ax[i]] == CRANE_HOLD_BRAKE) {
+                v[i] = (k < b) ? v0[i] : ramp(v0[i], k - b, r);
+            } else {
+                v[i] = ramp(v0[i], k, r);
+            }
+        }
+        out->enable = true;
+        out->trolley_force = v[0];
+        out->slew_torque = v[1];
+        out->luff_torque = v[2];
+        out->hoist_length = s->hoist_length;
     }
 }
 
@@ -918,6 +959,7 @@ static crane_cause_t run_auto(crane_program_t *p, crane_program_outputs_t *out, 
     } else if ((p->phase == CRANE_PHASE_HANDBACK) && p->hold_active &&
                ((p->cycle - p->entry_cycle) >= (uint64_t)p->hold_cycles_used)) {
         p->hold_active = false; /* the active hold ends; HANDBACK's manual hold follows */
+        p->stop_from = p->last;
     } else {
         c = CRANE_CAUSE_NONE;
     }
@@ -1001,7 +1043,10 @@ crane_rt_status_t crane_program_step(crane_program_t *program, const crane_progr
                 /* waiting */
             }
         } else if (p->phase == CRANE_PHASE_HANDBACK) {
-            if ((p->cycle - p->entry_cycle) >= ((uint64_t)p->hold_cycles_used + (uint64_t)p->cfg.handback_cycles)) {
+            /* the manual hold lasts handback, at least until the brake-in is complete */
+            const uint64_t manual = (uint64_t)p->cfg.handback_cycles;
+            const uint64_t brake_in = (uint64_t)p->cfg.ramp_cycles + (uint64_t)p->cfg.brake_delay_cycles;
+            if ((p->cycle - p->entry_cycle) >= ((uint64_t)p->hold_cycles_used + ((manual > brake_in) ? manual : brake_in))) {
                 enter(p, out, CRANE_PHASE_WAIT_HANDOVER, CRANE_CAUSE_NONE, -1, "handed back to manual");
             }
         } else {
@@ -1041,9 +1086,10 @@ crane_rt_status_t crane_program_step(crane_program_t *program, const crane_progr
             const bool fr = out->fault_reset;
             outputs_stop(p, out);
             out->fault_reset = fr;
-        } else if ((p->phase == CRANE_PHASE_WAIT_HANDOVER) ||
-                   ((p->phase == CRANE_PHASE_HANDBACK) && !p->hold_active)) {
+        } else if (p->phase == CRANE_PHASE_WAIT_HANDOVER) {
             outputs_hold(p, out, CRANE_WIRE_MODE_MANUAL);
+        } else if ((p->phase == CRANE_PHASE_HANDBACK) && !p->hold_active) {
+            outputs_brake_in(p, out, (uint32_t)(p->cycle - p->entry_cycle) - p->hold_cycles_used);
         } else if (!produced) {
             /* entered an automatic phase this cycle: its first tick, t = 0 */
             crane_program_outputs_t tick = *out;

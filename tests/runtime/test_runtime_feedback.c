@@ -596,9 +596,9 @@ static void test_harbour_mapping(void **state)
     }
 }
 
-/* Harbour (best effort): gains from the sheave's equivalent mass; a transfer against a perfect
- * plant with the feedback on runs through without a trip and without a correction; the linear
- * closed loop at the design point is stable. */
+/* Harbour: the sway feedback is refused (not validated); with it off, a transfer against a perfect
+ * plant (measured joints = the reference) runs through to DISCHARGE and the joint servo adds
+ * nothing to the feedforward. */
 static void test_harbour_program(void **state)
 {
     crane_program_config_t c;
@@ -616,12 +616,18 @@ static void test_harbour_program(void **state)
     (void)memset(&c, 0, sizeof(c));
     program_config(&c, true);
     c.kind = CRANE_MACHINE_HARBOUR;
+    c.servo_bandwidth = 6.0;
     assert_int_equal(crane_default_machine(CRANE_MACHINE_HARBOUR, &c.transfer_machine, &c.limits, &ex), CRANE_OK);
     c.return_machine = c.transfer_machine;
     c.return_machine.harbour.m = 10000.0;
     c.g = ex.g;
     c.hopper_x = ex.x0 + ex.xk;
     c.hopper_z = ex.z0 + ex.zk;
+    /* the harbour crane's sway feedback is not validated: refused, naming the key */
+    assert_int_equal(crane_program_init(&PROG, &c, &d), CRANE_RT_E_CONFIG);
+    assert_non_null(strstr(d.field, "control.feedback"));
+    /* feedback off: the joint servo; with a perfect plant it adds nothing to the feedforward */
+    c.feedback.enabled = false;
     assert_int_equal(crane_program_init(&PROG, &c, &d), CRANE_RT_OK);
     rq.x0 = 0.0;
     rq.z0 = 0.0;
@@ -654,26 +660,16 @@ static void test_harbour_program(void **state)
         if ((k > 1U) && (out.phase != (uint8_t)CRANE_PHASE_TRANSFER_TO_HOPPER)) {
             break;
         }
-        maxc = fmax(maxc, fabs(out.fb_correction));
+        if (k > 1U) {
+            maxc = fmax(maxc, fmax(fabs(out.slew_torque - sp.harbour.M_A), fabs(out.luff_torque - sp.harbour.M_B)));
+        }
+    }
+    if (PROG.phase != CRANE_PHASE_DISCHARGE) {
+        print_message("harbour: phase %d cause %d at step %u\n", (int)PROG.phase, (int)PROG.cause, (unsigned)k);
     }
     assert_int_equal(PROG.phase, CRANE_PHASE_DISCHARGE);
-    assert_true(PROG.fb.table.valid);
-    print_message("harbour perfect plant: max |dF| = %.3g N, K(l0) scaled = %.3g %.3g %.3g %.3g\n", maxc,
-                  PROG.fb.table.k[0][0], PROG.fb.table.k[0][1], PROG.fb.table.k[0][2], PROG.fb.table.k[0][3]);
-    assert_true(maxc < 1.0);
-    /* the design point's linear closed loop */
-    {
-        crane_fb_model_t mdl;
-        const double phi = sp.harbour.phi[0];
-        const double th = sp.harbour.theta[0];
-        mdl.m1 = crane_fb_harbour_equiv_mass(&c.transfer_machine.harbour, phi, th);
-        mdl.m = c.transfer_machine.harbour.m;
-        mdl.g = c.g;
-        mdl.l = PROG.fb.table.l[0];
-        mdl.period = c.period;
-        mdl.f_scale = (mdl.m1 + mdl.m) * c.limits.max[CRANE_LIMIT_SUSPENSION_ACCEL];
-        assert_true(spectral_radius_estimate(&mdl, PROG.fb.table.k[0]) < 0.999);
-    }
+    print_message("harbour perfect plant: max |M - M_ff| = %.3g N m\n", maxc);
+    assert_true(maxc < 1e-3); /* N m, of ~1e7: rounding of the servo's zero */
 }
 
 static int print_gains(void)

@@ -320,7 +320,8 @@ static void test_full_cycle_bridge(void **state)
     assert_true(fabs(E.pos[CRANE_AXIS_HOIST] - 19.0) < 1e-4); /* end point 1: z = -2, rope 17 + 2 */
     assert_int_equal(E.cmd_sent.mode, CRANE_MODE_MANUAL);
     n = run_until_change(1000U);
-    assert_int_equal(n, 50U);
+    /* HANDBACK lasts handback_cycles, at least the brake-in (brake delay + ramp) */
+    assert_int_equal(n, (50U > (R + B)) ? 50U : (R + B));
     assert_int_equal(E.prog.phase, CRANE_PHASE_WAIT_HANDOVER);
     assert_int_equal(E.map.counters.e2e_errors, 0U);
 }
@@ -610,7 +611,7 @@ static void test_restart(void **state)
     assert_true(E.cmd_sent.fault_reset);
     step();
     assert_int_equal(E.prog.phase, CRANE_PHASE_HANDBACK);
-    assert_int_equal(run_until_change(100U), 50U);
+    assert_int_equal(run_until_change(100U), (50U > (R + B)) ? 50U : (R + B));
     assert_int_equal(E.prog.phase, CRANE_PHASE_WAIT_HANDOVER);
     /* a new start works again */
     step_cmd(CRANE_CMD_START, E.prog.meas_x, E.prog.meas_z, 0U);
