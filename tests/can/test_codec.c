@@ -422,6 +422,291 @@ static void test_decode_any(void **state)
     assert_int_equal(crane_decode_any(&rx, &f, &d), CRANE_CAN_ERR_FORMAT);
 }
 
+/* Writes raw into an Intel (little-endian, @1) bit field, as the DBC lays it out. */
+static void put_bits(uint8_t *data, uint32_t start, uint32_t len, int64_t raw)
+{
+    const uint64_t u = (uint64_t)raw;
+    for (uint32_t i = 0U; i < len; i++) {
+        const uint32_t bit = start + i;
+        const uint8_t m = (uint8_t)(1U << (bit % 8U));
+        if (((u >> i) & 1U) != 0U) {
+            data[bit / 8U] |= m;
+        } else {
+            data[bit / 8U] &= (uint8_t)~m;
+        }
+    }
+}
+
+/* A frame of msg that is perfect (DLC, counter, CRC) except for the one raw value. */
+static crane_can_frame_t frame_with_raw(crane_msg_t msg, uint32_t start, uint32_t len, int64_t raw)
+{
+    const crane_msg_info_t *info = crane_catalogue_info(msg);
+    assert_non_null(info);
+    crane_can_frame_t f;
+    (void)memset(&f, 0, sizeof(f));
+    f.id = info->id;
+    f.dlc = info->dlc;
+    put_bits(f.data, start, len, raw);
+    if (info->e2e) {
+        crane_e2e_tx_state_t e = { 0U };
+        assert_int_equal(crane_e2e_protect(&e, info->data_id, f.data, f.dlc), CRANE_CAN_OK);
+    }
+    return f;
+}
+
+/* Every range-checked signal of every decoder, at its raw limit (accepted) and one step beyond
+ * (rejected, the signal named, counted once, the output untouched). Layout and range restated
+ * from can/crane.dbc: raw limit = physical limit / scale. */
+static void test_each_signal_raw_limit(void **state)
+{
+    (void)state;
+    static const struct {
+        crane_msg_t msg;
+        uint32_t start;
+        uint32_t len;
+        int64_t limit;     /* the last raw value inside the DBC range */
+        int64_t beyond;    /* the first one outside */
+        const char *signal;
+    } cases[] = {
+        { CRANE_MSG_COMMAND, 12U, 4U, 3, 4, "Command.Mode" },
+        { CRANE_MSG_TROLLEY_SETPOINT, 16U, 32U, -2000000, -2000001, "TrolleySetpoint.Force" },
+        { CRANE_MSG_SLEW_SETPOINT, 16U, 32U, 20000000, 20000001, "SlewSetpoint.Torque" },
+        { CRANE_MSG_LUFF_SETPOINT, 16U, 32U, -20000000, -20000001, "LuffSetpoint.Torque" },
+        { CRANE_MSG_HOIST_SETPOINT, 12U, 4U, 2, 3, "HoistSetpoint.Mode" },
+        { CRANE_MSG_HOIST_SETPOINT, 16U, 24U, 6000000, 6000001, "HoistSetpoint.Length" },
+        { CRANE_MSG_HOIST_SETPOINT, 40U, 24U, -500000, -500001, "HoistSetpoint.Speed" },
+        { CRANE_MSG_TROLLEY_FEEDBACK, 12U, 28U, 100000000, 100000001, "TrolleyFeedback.Position" },
+        { CRANE_MSG_TROLLEY_FEEDBACK, 40U, 24U, -8000000, -8000001, "TrolleyFeedback.Velocity" },
+        { CRANE_MSG_SLEW_FEEDBACK, 12U, 28U, -70000000, -70000001, "SlewFeedback.Angle" },
+        { CRANE_MSG_SLEW_FEEDBACK, 40U, 24U, 2000000, 2000001, "SlewFeedback.Rate" },
+        { CRANE_MSG_LUFF_FEEDBACK, 12U, 28U, -5000000, -5000001, "LuffFeedback.Angle" },
+        { CRANE_MSG_LUFF_FEEDBACK, 40U, 24U, -2000000, -2000001, "LuffFeedback.Rate" },
+        { CRANE_MSG_HOIST_FEEDBACK, 12U, 28U, 60000000, 60000001, "HoistFeedback.Length" },
+        { CRANE_MSG_HOIST_FEEDBACK, 40U, 24U, 8000000, 8000001, "HoistFeedback.Speed" },
+        { CRANE_MSG_ROPE_ANGLE, 16U, 24U, 5000000, 5000001, "RopeAngle.AngleX" },
+        { CRANE_MSG_ROPE_ANGLE, 40U, 24U, -5000000, -5000001, "RopeAngle.AngleY" },
+        { CRANE_MSG_SYNC, 0U, 8U, 1, 0, "Sync.SyncCounter" },
+        { CRANE_MSG_SYNC, 0U, 8U, 240, 241, "Sync.SyncCounter" },
+        { CRANE_MSG_HEARTBEAT_TROLLEY, 0U, 8U, 127, 128, "Heartbeat.NmtState" },
+        { CRANE_MSG_HEARTBEAT_ROPE_SENS, 0U, 8U, 127, 128, "Heartbeat.NmtState" },
+    };
+    for (size_t k = 0U; k < (sizeof(cases) / sizeof(cases[0])); k++) {
+        crane_decoded_t d;
+        crane_decoded_t before;
+        crane_can_frame_t f = frame_with_raw(cases[k].msg, cases[k].start, cases[k].len, cases[k].limit);
+        assert_int_equal(crane_rx_init(&rx, NULL), CRANE_CAN_OK);
+        if (crane_decode_any(&rx, &f, &d) != CRANE_CAN_OK) {
+            fail_msg("%s at its raw limit %lld rejected: %s", cases[k].signal, (long long)cases[k].limit,
+                     crane_can_strerror(crane_decode_any(&rx, &f, &d)));
+        }
+        assert_int_equal(d.msg, cases[k].msg);
+        assert_int_equal(rx.counters.accepted, 1U);
+
+        f = frame_with_raw(cases[k].msg, cases[k].start, cases[k].len, cases[k].beyond);
+        assert_int_equal(crane_rx_init(&rx, NULL), CRANE_CAN_OK);
+        (void)memset(&d, 0xA5, sizeof(d));
+        before = d;
+        before.msg = cases[k].msg;
+        assert_int_equal(crane_decode_any(&rx, &f, &d), CRANE_CAN_ERR_RANGE);
+        assert_non_null(rx.bad_signal);
+        assert_string_equal(rx.bad_signal, cases[k].signal);
+        assert_int_equal(rx.counters.out_of_range, 1U);
+        assert_int_equal(rx.counters.accepted, 0U);
+        assert_memory_equal(&d, &before, sizeof(d));
+    }
+}
+
+/* Each decoder on its own: NULL arguments are refused without counting; a frame of its message
+ * with a wrong DLC is rejected and counted before any signal is read; with the optional msg out
+ * argument the identifier comes back. */
+static void test_each_decoder_args_and_dlc(void **state)
+{
+    (void)state;
+    crane_command_t c;
+    crane_trolley_setpoint_t ts;
+    crane_torque_setpoint_t tq;
+    crane_hoist_setpoint_t hs;
+    crane_axis_feedback_t af;
+    crane_rope_angle_t ra;
+    crane_drive_status_t ds;
+    crane_emcy_t em;
+    uint8_t u8 = 0U;
+    crane_msg_t m = CRANE_MSG_COUNT;
+    crane_can_frame_t f;
+    (void)memset(&f, 0, sizeof(f));
+
+    assert_int_equal(crane_decode_command(NULL, &f, &c), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_decode_command(&rx, NULL, &c), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_decode_command(&rx, &f, NULL), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_decode_torque_setpoint(NULL, &f, &m, &tq), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_decode_torque_setpoint(&rx, NULL, &m, &tq), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_decode_torque_setpoint(&rx, &f, &m, NULL), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_decode_hoist_setpoint(NULL, &f, &hs), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_decode_hoist_setpoint(&rx, NULL, &hs), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_decode_hoist_setpoint(&rx, &f, NULL), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_decode_axis_feedback(NULL, &f, &m, &af), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_decode_axis_feedback(&rx, NULL, &m, &af), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_decode_rope_angle(NULL, &f, &ra), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_decode_rope_angle(&rx, NULL, &ra), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_decode_rope_angle(&rx, &f, NULL), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_decode_drive_status(NULL, &f, &m, &ds), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_decode_drive_status(&rx, NULL, &m, &ds), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_decode_drive_status(&rx, &f, &m, NULL), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_decode_sync(NULL, &f, &u8), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_decode_sync(&rx, NULL, &u8), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_decode_sync(&rx, &f, NULL), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_decode_heartbeat(NULL, &f, &m, &u8), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_decode_heartbeat(&rx, NULL, &m, &u8), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_decode_heartbeat(&rx, &f, &m, NULL), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_decode_emcy(NULL, &f, &m, &em), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_decode_emcy(&rx, NULL, &m, &em), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_decode_emcy(&rx, &f, &m, NULL), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_decode_any(NULL, &f, NULL), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_decode_any(&rx, NULL, NULL), CRANE_CAN_ERR_NULL);
+    assert_memory_equal(&rx.counters, &(crane_rx_counters_t){ 0U }, sizeof(rx.counters));
+
+    /* one wrong-DLC frame per decoder; each is counted exactly once */
+    static const crane_msg_t msgs[] = { CRANE_MSG_COMMAND, CRANE_MSG_TROLLEY_SETPOINT, CRANE_MSG_LUFF_SETPOINT,
+                                        CRANE_MSG_HOIST_SETPOINT, CRANE_MSG_HOIST_FEEDBACK, CRANE_MSG_ROPE_ANGLE,
+                                        CRANE_MSG_SLEW_STATUS, CRANE_MSG_SYNC, CRANE_MSG_HEARTBEAT_HOIST,
+                                        CRANE_MSG_EMCY_LUFF };
+    uint32_t want = 0U;
+    for (size_t k = 0U; k < (sizeof(msgs) / sizeof(msgs[0])); k++) {
+        const crane_msg_info_t *info = crane_catalogue_info(msgs[k]);
+        assert_non_null(info);
+        f.id = info->id;
+        f.dlc = (uint8_t)((info->dlc == 8U) ? 7U : 2U);
+        int32_t rc;
+        switch (msgs[k]) {
+        case CRANE_MSG_COMMAND: rc = crane_decode_command(&rx, &f, &c); break;
+        case CRANE_MSG_TROLLEY_SETPOINT: rc = crane_decode_trolley_setpoint(&rx, &f, &ts); break;
+        case CRANE_MSG_LUFF_SETPOINT: rc = crane_decode_torque_setpoint(&rx, &f, &m, &tq); break;
+        case CRANE_MSG_HOIST_SETPOINT: rc = crane_decode_hoist_setpoint(&rx, &f, &hs); break;
+        case CRANE_MSG_HOIST_FEEDBACK: rc = crane_decode_axis_feedback(&rx, &f, &m, &af); break;
+        case CRANE_MSG_ROPE_ANGLE: rc = crane_decode_rope_angle(&rx, &f, &ra); break;
+        case CRANE_MSG_SLEW_STATUS: rc = crane_decode_drive_status(&rx, &f, &m, &ds); break;
+        case CRANE_MSG_SYNC: rc = crane_decode_sync(&rx, &f, &u8); break;
+        case CRANE_MSG_HEARTBEAT_HOIST: rc = crane_decode_heartbeat(&rx, &f, &m, &u8); break;
+        default: rc = crane_decode_emcy(&rx, &f, &m, &em); break;
+        }
+        assert_int_equal(rc, CRANE_CAN_ERR_DLC);
+        want++;
+        assert_int_equal(rx.counters.wrong_dlc, want);
+    }
+    assert_int_equal(rx.counters.accepted, 0U);
+
+    /* the optional msg argument names the message of a multi-message decoder */
+    crane_torque_setpoint_t t = { 1234.0 };
+    assert_int_equal(crane_encode_torque_setpoint(&tx, CRANE_MSG_LUFF_SETPOINT, &t, &f), CRANE_CAN_OK);
+    m = CRANE_MSG_COUNT;
+    assert_int_equal(crane_decode_torque_setpoint(&rx, &f, &m, &tq), CRANE_CAN_OK);
+    assert_int_equal(m, CRANE_MSG_LUFF_SETPOINT);
+    assert_true(fabs(tq.torque_nm - 1234.0) <= STEP_TORQUE);
+    const crane_emcy_t e = { 0x8130U, 0x11U, 7U, 0x123456U };
+    assert_int_equal(crane_encode_emcy(CRANE_MSG_EMCY_SLEW, &e, &f), CRANE_CAN_OK);
+    m = CRANE_MSG_COUNT;
+    assert_int_equal(crane_decode_emcy(&rx, &f, &m, &em), CRANE_CAN_OK);
+    assert_int_equal(m, CRANE_MSG_EMCY_SLEW);
+    assert_int_equal(em.detail, 0x123456U);
+    assert_int_equal(crane_encode_heartbeat(CRANE_MSG_HEARTBEAT_LUFF, 5U, &f), CRANE_CAN_OK);
+    m = CRANE_MSG_COUNT;
+    assert_int_equal(crane_decode_heartbeat(&rx, &f, &m, &u8), CRANE_CAN_OK);
+    assert_int_equal(m, CRANE_MSG_HEARTBEAT_LUFF);
+    assert_int_equal(u8, 5U);
+}
+
+/* Each encoder refuses each NULL argument, and a message of another layout, without touching
+ * the alive counter: the next good frame still carries counter 0. */
+static void test_each_encoder_args(void **state)
+{
+    (void)state;
+    crane_can_frame_t f;
+    const crane_command_t c = { CRANE_MODE_AUTOMATIC, true, false, true, 3U, 7U };
+    const crane_torque_setpoint_t t = { 10.0 };
+    const crane_hoist_setpoint_t h = { CRANE_HOIST_SPEED, 0.0, 0.5 };
+    const crane_axis_feedback_t a = { 0.1, 0.0 };
+    const crane_rope_angle_t r = { true, 0.0, 0.0 };
+    const crane_drive_status_t d = { 0x0237U, 10, 0U };
+    const crane_emcy_t e = { 0U, 0U, 0U, 0U };
+    assert_int_equal(crane_encode_command(NULL, &c, &f), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_encode_command(&tx, NULL, &f), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_encode_command(&tx, &c, NULL), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_encode_torque_setpoint(NULL, CRANE_MSG_SLEW_SETPOINT, &t, &f), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_encode_torque_setpoint(&tx, CRANE_MSG_SLEW_SETPOINT, NULL, &f), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_encode_torque_setpoint(&tx, CRANE_MSG_SLEW_SETPOINT, &t, NULL), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_encode_torque_setpoint(&tx, CRANE_MSG_TROLLEY_SETPOINT, &t, &f),
+                     CRANE_CAN_ERR_WRONG_MESSAGE);
+    assert_int_equal(crane_encode_hoist_setpoint(NULL, &h, &f), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_encode_hoist_setpoint(&tx, NULL, &f), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_encode_hoist_setpoint(&tx, &h, NULL), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_encode_axis_feedback(NULL, CRANE_MSG_HOIST_FEEDBACK, &a, &f), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_encode_axis_feedback(&tx, CRANE_MSG_HOIST_FEEDBACK, NULL, &f), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_encode_axis_feedback(&tx, CRANE_MSG_HOIST_FEEDBACK, &a, NULL), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_encode_rope_angle(NULL, &r, &f), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_encode_rope_angle(&tx, NULL, &f), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_encode_rope_angle(&tx, &r, NULL), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_encode_drive_status(NULL, CRANE_MSG_LUFF_STATUS, &d, &f), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_encode_drive_status(&tx, CRANE_MSG_LUFF_STATUS, &d, NULL), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_encode_emcy(CRANE_MSG_EMCY_CTRL, &e, NULL), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_encode_emcy(CRANE_MSG_SYNC, &e, &f), CRANE_CAN_ERR_WRONG_MESSAGE);
+    assert_int_equal(crane_encode_heartbeat(CRANE_MSG_SYNC, 5U, &f), CRANE_CAN_ERR_WRONG_MESSAGE);
+    /* refusals left every alive counter at 0 (counter: low nibble of byte 1) */
+    assert_int_equal(crane_encode_command(&tx, &c, &f), CRANE_CAN_OK);
+    assert_int_equal(f.data[1] & 0x0FU, 0U);
+    assert_int_equal(crane_encode_drive_status(&tx, CRANE_MSG_LUFF_STATUS, &d, &f), CRANE_CAN_OK);
+    assert_int_equal(f.data[1] & 0x0FU, 0U);
+    assert_int_equal(crane_encode_hoist_setpoint(&tx, &h, &f), CRANE_CAN_OK);
+    assert_int_equal(f.data[1] & 0x0FU, 0U);
+}
+
+/* A caller-given E2E configuration is used: with max_delta 1 a single lost frame is already a
+ * sequence error, which the default (2) tolerates. */
+static void test_rx_init_config(void **state)
+{
+    (void)state;
+    const crane_e2e_config_t strict = { 1U, 10U };
+    crane_can_frame_t f;
+    const crane_axis_feedback_t v = { 1.0, 0.0 };
+    assert_int_equal(crane_rx_init(&rx, &strict), CRANE_CAN_OK);
+    assert_int_equal(rx.cfg.max_delta, 1U);
+    crane_axis_feedback_t out;
+    assert_int_equal(crane_encode_axis_feedback(&tx, CRANE_MSG_SLEW_FEEDBACK, &v, &f), CRANE_CAN_OK);
+    assert_int_equal(crane_decode_axis_feedback(&rx, &f, NULL, &out), CRANE_CAN_OK);
+    assert_int_equal(crane_encode_axis_feedback(&tx, CRANE_MSG_SLEW_FEEDBACK, &v, &f), CRANE_CAN_OK);
+    assert_int_equal(crane_encode_axis_feedback(&tx, CRANE_MSG_SLEW_FEEDBACK, &v, &f), CRANE_CAN_OK);
+    assert_int_equal(crane_decode_axis_feedback(&rx, &f, NULL, &out), CRANE_CAN_ERR_E2E_SEQUENCE);
+    const crane_e2e_config_t too_wide = { CRANE_E2E_COUNTER_MODULO, 10U };
+    assert_int_equal(crane_rx_init(&rx, &too_wide), CRANE_CAN_ERR_ARG);
+}
+
+/* Every status code's name is its identifier; anything else is "unknown". */
+static void test_status_names(void **state)
+{
+    (void)state;
+#define NAMED(c) { (c), #c }
+    static const struct { int32_t code; const char *name; } codes[] = {
+        NAMED(CRANE_CAN_OK), NAMED(CRANE_CAN_ERR_NULL), NAMED(CRANE_CAN_ERR_ARG),
+        NAMED(CRANE_CAN_ERR_UNKNOWN_ID), NAMED(CRANE_CAN_ERR_DLC), NAMED(CRANE_CAN_ERR_FORMAT),
+        NAMED(CRANE_CAN_ERR_RANGE), NAMED(CRANE_CAN_ERR_E2E_CRC), NAMED(CRANE_CAN_ERR_E2E_REPEATED),
+        NAMED(CRANE_CAN_ERR_E2E_SEQUENCE), NAMED(CRANE_CAN_ERR_WRONG_MESSAGE), NAMED(CRANE_CAN_ERR_SYS),
+        NAMED(CRANE_CAN_ERR_AGAIN), NAMED(CRANE_CAN_ERR_TX_FULL), NAMED(CRANE_CAN_ERR_BUS_OFF),
+        NAMED(CRANE_CAN_ERR_CLOSED), NAMED(CRANE_CAN_ERR_IFNAME),
+    };
+#undef NAMED
+    for (size_t k = 0U; k < (sizeof(codes) / sizeof(codes[0])); k++) {
+        assert_string_equal(crane_can_strerror(codes[k].code), codes[k].name);
+    }
+    assert_string_equal(crane_can_strerror(1), "unknown");
+    assert_string_equal(crane_can_strerror(-11), "unknown");
+    assert_string_equal(crane_can_strerror(-26), "unknown");
+    assert_string_equal(crane_e2e_status_name(CRANE_E2E_OK), "OK");
+    assert_string_equal(crane_e2e_status_name(CRANE_E2E_NO_NEW_DATA), "NO_NEW_DATA");
+    assert_string_equal(crane_e2e_status_name(CRANE_E2E_WRONG_CRC), "WRONG_CRC");
+    assert_string_equal(crane_e2e_status_name(CRANE_E2E_REPEATED), "REPEATED");
+    assert_string_equal(crane_e2e_status_name(CRANE_E2E_WRONG_SEQUENCE), "WRONG_SEQUENCE");
+    assert_string_equal(crane_e2e_status_name((crane_e2e_status_t)5), "INVALID");
+}
+
 int main(void)
 {
     srand(12345U);
@@ -435,6 +720,11 @@ int main(void)
         cmocka_unit_test_setup(test_bad_frames_rejected_and_counted, setup),
         cmocka_unit_test_setup(test_raw_out_of_range, setup),
         cmocka_unit_test_setup(test_decode_any, setup),
+        cmocka_unit_test_setup(test_each_signal_raw_limit, setup),
+        cmocka_unit_test_setup(test_each_decoder_args_and_dlc, setup),
+        cmocka_unit_test_setup(test_each_encoder_args, setup),
+        cmocka_unit_test_setup(test_rx_init_config, setup),
+        cmocka_unit_test_setup(test_status_names, setup),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
