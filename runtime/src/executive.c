@@ -70,6 +70,13 @@ static void sleep_until(int64_t t)
     } while ((rc == EINTR) && (g_signals == 0));
 }
 
+/* Only blanks left: a command with trailing text ("start 0 0 1.7", "stop now") is rejected, not
+ * half read (as is a start point that is not finite). */
+static bool only_blanks(const char *s)
+{
+    return s[strspn(s, " \t\r\n")] == '\0';
+}
+
 bool crane_exec_parse_command(const char *line, crane_operator_cmd_t *cmd)
 {
     bool ok = false;
@@ -78,19 +85,22 @@ bool crane_exec_parse_command(const char *line, crane_operator_cmd_t *cmd)
         double x0 = 0.0;
         double z0 = 0.0;
         int idx = 0;
+        int used = 0;
         (void)memset(cmd, 0, sizeof(*cmd));
-        if (sscanf(line, "%15s", word) == 1) {
-            if ((strcmp(word, "start") == 0) && (sscanf(line, "%15s %lf %lf %d", word, &x0, &z0, &idx) == 4) &&
-                (idx >= 0)) {
+        if (sscanf(line, " %15s%n", word, &used) == 1) {
+            const char *rest = &line[used];
+            int end = 0;
+            if ((strcmp(word, "start") == 0) && (sscanf(rest, "%lf %lf %d%n", &x0, &z0, &idx, &end) == 3) &&
+                (idx >= 0) && only_blanks(&rest[end]) && (isfinite(x0) != 0) && (isfinite(z0) != 0)) {
                 cmd->kind = CRANE_CMD_START;
                 cmd->x0 = x0;
                 cmd->z0 = z0;
                 cmd->end_point = (uint32_t)idx;
                 ok = true;
-            } else if (strcmp(word, "reset") == 0) {
+            } else if ((strcmp(word, "reset") == 0) && only_blanks(rest)) {
                 cmd->kind = CRANE_CMD_RESET;
                 ok = true;
-            } else if (strcmp(word, "stop") == 0) {
+            } else if ((strcmp(word, "stop") == 0) && only_blanks(rest)) {
                 cmd->kind = CRANE_CMD_STOP;
                 ok = true;
             } else {
