@@ -10,6 +10,14 @@ foreach(name program config feedback)
   crane_strict(test_runtime_${name})
   add_test(NAME runtime_${name} COMMAND test_runtime_${name})
 endforeach()
+# The executive's helpers and the LCM telemetry module (LCM's in-process memq:// provider only).
+add_executable(test_runtime_exec test_runtime_exec.c)
+target_include_directories(test_runtime_exec PRIVATE ${CMOCKA_RT_INCLUDE_DIR})
+target_link_libraries(test_runtime_exec PRIVATE crane_runtime_io ${CMOCKA_RT_LIBRARY} m)
+crane_strict(test_runtime_exec)
+add_test(NAME runtime_exec COMMAND test_runtime_exec)
+set_source_files_properties(test_runtime_exec.c PROPERTIES COMPILE_DEFINITIONS _POSIX_C_SOURCE=200809L)
+set_tests_properties(runtime_exec PROPERTIES ENVIRONMENT "LCM_DEFAULT_URL=memq://")
 add_test(NAME runtime_check_config
   COMMAND $<TARGET_FILE:crane-runtime> --check-config --config ${PROJECT_SOURCE_DIR}/config/runtime.ini)
 add_test(NAME runtime_memory_run
