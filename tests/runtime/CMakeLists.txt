@@ -23,3 +23,8 @@ add_test(NAME runtime_check_config
 add_test(NAME runtime_memory_run
   COMMAND $<TARGET_FILE:crane-runtime> --config ${PROJECT_SOURCE_DIR}/config/runtime.ini --interface memory
           --no-lcm --cycles 200 --timebase realtime --quiet)
+# The command line: usage/configuration/run-time errors, scripts, stdin, statistics, histogram,
+# SIGTERM, LCM on memq:// (tests/cli/test_runtime_cli.sh).
+add_test(NAME runtime_cli
+  COMMAND ${PROJECT_SOURCE_DIR}/tests/cli/test_runtime_cli.sh $<TARGET_FILE:crane-runtime> ${PROJECT_SOURCE_DIR}/config
+          ${CRANE_RT_PYTHON})
