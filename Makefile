@@ -39,13 +39,13 @@ test-install: build
 test-cross: setup
 	bash tools/run_cross_tests.sh
 
-# Coverage (lib/ enforced at 90 % lines / 80 % branches; can/ and runtime/ measured and reported
-# until their tests reach it, docs/RELIABILITY.md), gcc -fanalyzer, and the bounded fuzz runs of
-# the configuration parser and crane-plan's arguments alongside.
+# Coverage (lib/, can/ and runtime/ each enforced at 90 % lines / 80 % branches, the SocketCAN
+# port's vcan test in one VM boot, docs/RELIABILITY.md), gcc -fanalyzer, and the bounded fuzz runs
+# of the configuration parser and crane-plan's arguments alongside.
 test-reliability: setup
 	bash tools/run_fuzz_all.sh bounded > $(ROOT)/build-fuzz-all.log 2>&1 & fz=$$!
 	rc=0
-	CRANE_COV_ENFORCE=lib bash tools/coverage.sh | tail -n 12 || rc=1
+	bash tools/coverage.sh | grep -E '^(coverage|part |lib |can |runtime |never called)' || rc=1
 	bash tools/analyzer.sh | tail -n 3 || rc=1
 	wait $$fz || rc=1
 	grep run_fuzz_all $(ROOT)/build-fuzz-all.log

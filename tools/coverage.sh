@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Line and branch coverage of the production C of lib/, can/ and runtime/ under the project's ctest
 # suites (docs/RELIABILITY.md, "Coverage"). Own build dir, gcc --coverage, no top-level CMake option:
-#   tools/coverage.sh          build build-cov/, run ctest, report, fail below the thresholds
+#   tools/coverage.sh          build build-cov/, run ctest (and the vcan test in the VM), report,
+#                              fail below the thresholds
 # Output: a per-part table and the per-file gcovr text report on stdout, the HTML report in
 # build-cov/coverage/index.html, the gcovr JSON in build-cov/coverage/coverage.json.
 # Thresholds (each part separately): CRANE_COV_LINE (default 90) % lines, CRANE_COV_BRANCH
@@ -29,6 +30,21 @@ cmake --build "$BUILD" -j "$JOBS" >/dev/null
 ctest --test-dir "$BUILD" --output-on-failure -j "$JOBS" -E '^install_consumer$' >"$BUILD/ctest.log" 2>&1 || {
   tail -n 40 "$BUILD/ctest.log" >&2; echo "coverage: ctest failed (log: $BUILD/ctest.log)" >&2; exit 1; }
 grep -E 'tests passed' "$BUILD/ctest.log"
+
+# The SocketCAN port needs a real vcan0, which this host's kernel may not have: its cmocka test runs
+# once more inside the project's VM (one boot, ~10 s under TCG), with the build dir shared
+# read-write so that the guest's .gcda counters land here and are merged below. CRANE_COV_VM=0
+# skips it (can_port.c then counts as uncovered, and can/ fails its threshold).
+if [ "${CRANE_COV_VM:-1}" != 0 ]; then
+  CRANE_VCAN_VM_RW=$BUILD CRANE_VCAN_VM_TIMEOUT=${CRANE_VCAN_VM_TIMEOUT:-300} \
+    "$ROOT/tools/vcan-vm/run-in-vm.sh" "$BUILD/bin/test_can_can_port" >"$BUILD/vm-can-port.log" 2>&1 || {
+    tail -n 40 "$BUILD/vm-can-port.log" >&2
+    echo "coverage: the vcan test in the VM failed (log: $BUILD/vm-can-port.log)" >&2; exit 1; }
+  grep -E '^\[  (PASSED|SKIPPED) +\]' "$BUILD/vm-can-port.log" | sed 's/^/coverage: vcan VM: /'
+  if grep -qE '^\[  SKIPPED +\]' "$BUILD/vm-can-port.log"; then
+    echo "coverage: the vcan cases were skipped inside the VM (log: $BUILD/vm-can-port.log)" >&2; exit 1
+  fi
+fi
 
 OUT=$BUILD/coverage
 rm -rf "$OUT" && mkdir -p "$OUT"
