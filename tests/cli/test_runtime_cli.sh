@@ -34,6 +34,9 @@ make_ini() {
   done
 }
 make_ini "$T/rt.ini"
+# Real-time runs on a shared, loaded test machine overrun: these runs are about the executive's
+# files and signals, not its timing, so consecutive overruns must not fault them.
+make_ini "$T/rt-slack.ini" "overrun_fault_cycles=1000"
 
 # jcheck FILE PYTHON-EXPRESSION-ON-d: a property of the statistics JSON
 jcheck() {
@@ -115,7 +118,7 @@ expect_fail 2 "long.cmd:65: expected" --config "$T/rt.ini" --interface memory --
 # run RUN-NAME args...: a run that must exit 0; its statistics in $T/RUN-NAME.json
 run() {
   local name=$1; shift
-  "$RT" --config "$T/rt.ini" --interface memory --stats-json "$T/$name.json" "$@" >"$out" 2>"$err"
+  "$RT" --config "$T/rt-slack.ini" --interface memory --stats-json "$T/$name.json" "$@" >"$out" 2>"$err"
   local rc=$?
   if [ $rc -ne 0 ] || [ ! -s "$T/$name.json" ]; then bad "run $name: rc=$rc"; return 1; fi
   return 0
@@ -193,7 +196,7 @@ then ok; else bad "unwritable outputs -> rc=$rc"; fi
 
 # 6. SIGTERM: safe stop (ramp and brake), then exit 0 with the statistics written
 printf "5 start 0 0 0\n" >"$T/start.cmd"
-"$RT" --config "$T/rt.ini" --interface memory --no-lcm --timebase realtime --commands "$T/start.cmd" \
+"$RT" --config "$T/rt-slack.ini" --interface memory --no-lcm --timebase realtime --commands "$T/start.cmd" \
   --stats-json "$T/sig.json" >"$out" 2>"$err" &
 pid=$!
 sleep 1

@@ -2,7 +2,7 @@
 # cycle count) against the CAN memory double, configuration validation, and the CLI.
 find_library(CMOCKA_RT_LIBRARY cmocka REQUIRED)
 find_path(CMOCKA_RT_INCLUDE_DIR cmocka.h REQUIRED)
-foreach(name program config feedback)
+foreach(name program config feedback checks)
   add_executable(test_runtime_${name} test_runtime_${name}.c)
   target_include_directories(test_runtime_${name} PRIVATE ${CMOCKA_RT_INCLUDE_DIR})
   target_link_libraries(test_runtime_${name} PRIVATE crane_runtime_core ${CMOCKA_RT_LIBRARY} m)
@@ -10,6 +10,8 @@ foreach(name program config feedback)
   crane_strict(test_runtime_${name})
   add_test(NAME runtime_${name} COMMAND test_runtime_${name})
 endforeach()
+# mkstemp, chdir, getcwd
+set_source_files_properties(test_runtime_checks.c PROPERTIES COMPILE_DEFINITIONS _POSIX_C_SOURCE=200809L)
 # The executive's helpers and the LCM telemetry module (LCM's in-process memq:// provider only).
 add_executable(test_runtime_exec test_runtime_exec.c)
 target_include_directories(test_runtime_exec PRIVATE ${CMOCKA_RT_INCLUDE_DIR})
