@@ -1,10 +1,11 @@
 /* SocketCAN port (can/src/can_port.c) on a real vcan0, and its argument checks anywhere.
  *
  * The peers are other real sockets on the same interface: a second crane port, and a plain
- * CAN_RAW socket for what the port's API never sends (error frames). Where no vcan0 exists (the
- * host here has no CAN in its kernel) the vcan tests are skipped; tools/coverage.sh runs this
- * binary once more inside the project's VM (tools/vcan-vm), where they run. The last test takes
- * vcan0 down and up again, so it runs only inside that VM (VCAN_VM=1), never on a shared host. */
+ * CAN_RAW socket for what the port's API never sends (error frames). The vcan cases count frames
+ * exactly, so they need a bus nobody else uses: the throw-away VM's vcan0 (VCAN_VM=1, set by
+ * tools/vcan-vm/run-in-vm.sh; tools/coverage.sh runs this binary there), or an interface named by
+ * CRANE_TEST_VCAN. Elsewhere they are skipped (this host's kernel has no CAN at all). The last test
+ * takes the interface down and up again, so it runs only inside the VM. */
 #include <errno.h>
 #include <net/if.h>
 #include <poll.h>
@@ -27,7 +28,7 @@
 
 #include "cranecan/can_port.h"
 
-#define IFACE "vcan0"
+static const char *IFACE = "vcan0";
 
 static crane_can_port_t a;
 static crane_can_port_t b;
@@ -44,14 +45,14 @@ static crane_can_frame_t data_frame(uint32_t id, uint8_t dlc, uint8_t fill)
     return f;
 }
 
-/* Opens `port` on vcan0 or skips the test: absent interface = no CAN on this machine. */
+/* Opens `port` on the private test bus, or skips the test where there is none. */
 static void open_or_skip(crane_can_port_t *port, const crane_can_filter_t *filters, uint32_t n)
 {
-    const int32_t rc = crane_can_port_open(port, IFACE, filters, n);
-    if (rc == CRANE_CAN_ERR_IFNAME) {
+    if ((getenv("CRANE_TEST_VCAN") == NULL) && (getenv("VCAN_VM") == NULL)) {
         skip();
     }
-    assert_int_equal(rc, CRANE_CAN_OK);
+    /* a bus that was asked for must be there */
+    assert_int_equal(crane_can_port_open(port, IFACE, filters, n), CRANE_CAN_OK);
 }
 
 /* Receives one data frame, waiting up to 2 s (the VM is slow, never a timing verdict). */
@@ -418,6 +419,9 @@ static void test_vcan_link_down(void **state)
 
 int main(void)
 {
+    if (getenv("CRANE_TEST_VCAN") != NULL) {
+        IFACE = getenv("CRANE_TEST_VCAN");
+    }
     const struct CMUnitTest tests[] = {
         cmocka_unit_test_teardown(test_open_arguments, close_ports),
         cmocka_unit_test_teardown(test_closed_and_null, close_ports),
