@@ -31,19 +31,22 @@ ctest --test-dir "$BUILD" --output-on-failure -j "$JOBS" -E '^install_consumer$'
   tail -n 40 "$BUILD/ctest.log" >&2; echo "coverage: ctest failed (log: $BUILD/ctest.log)" >&2; exit 1; }
 grep -E 'tests passed' "$BUILD/ctest.log"
 
-# The SocketCAN port needs a real vcan0, which this host's kernel may not have: its cmocka test runs
-# once more inside the project's VM (one boot, ~10 s under TCG), with the build dir shared
-# read-write so that the guest's .gcda counters land here and are merged below. CRANE_COV_VM=0
-# skips it (can_port.c then counts as uncovered, and can/ fails its threshold).
+# The SocketCAN port needs a real vcan0, which this host's kernel may not have. In one boot of the
+# project's VM (~1 min under TCG), with the build dir shared read-write so that the guest's .gcda
+# counters land here and are merged below: the port's cmocka test (its vcan cases run only on such
+# a private bus) and crane-runtime in lock-step against a silent vcan0. CRANE_COV_VM=0 skips it
+# (can_port.c then counts as uncovered, and can/ fails its threshold).
 if [ "${CRANE_COV_VM:-1}" != 0 ]; then
-  CRANE_VCAN_VM_RW=$BUILD CRANE_VCAN_VM_TIMEOUT=${CRANE_VCAN_VM_TIMEOUT:-300} \
-    "$ROOT/tools/vcan-vm/run-in-vm.sh" "$BUILD/bin/test_can_can_port" >"$BUILD/vm-can-port.log" 2>&1 || {
-    tail -n 40 "$BUILD/vm-can-port.log" >&2
-    echo "coverage: the vcan test in the VM failed (log: $BUILD/vm-can-port.log)" >&2; exit 1; }
-  grep -E '^\[  (PASSED|SKIPPED) +\]' "$BUILD/vm-can-port.log" | sed 's/^/coverage: vcan VM: /'
-  if grep -qE '^\[  SKIPPED +\]' "$BUILD/vm-can-port.log"; then
-    echo "coverage: the vcan cases were skipped inside the VM (log: $BUILD/vm-can-port.log)" >&2; exit 1
+  CRANE_VCAN_VM_RW=$BUILD CRANE_VCAN_VM_TIMEOUT=${CRANE_VCAN_VM_TIMEOUT:-600} \
+    "$ROOT/tools/vcan-vm/run-in-vm.sh" bash -c '"$1" && "$2" "$3" "$4"' vm-coverage \
+    "$BUILD/bin/test_can_can_port" "$ROOT/tests/cli/test_runtime_lockstep_vcan.sh" \
+    "$BUILD/bin/crane-runtime" "$ROOT/config" >"$BUILD/vm-vcan.log" 2>&1 || {
+    tail -n 40 "$BUILD/vm-vcan.log" >&2
+    echo "coverage: the vcan tests in the VM failed (log: $BUILD/vm-vcan.log)" >&2; exit 1; }
+  if grep -qE '^\[  SKIPPED +\]' "$BUILD/vm-vcan.log"; then
+    echo "coverage: vcan cases were skipped inside the VM (log: $BUILD/vm-vcan.log)" >&2; exit 1
   fi
+  grep -E '^\[  PASSED +\]|^runtime lockstep vcan' "$BUILD/vm-vcan.log" | sed 's/^/coverage: vcan VM: /'
 fi
 
 OUT=$BUILD/coverage
