@@ -27,6 +27,7 @@
 #include <linux/can/raw.h>
 
 #include "cranecan/can_port.h"
+#include "cranecan/can_port_mem.h"
 
 static const char *IFACE = "vcan0";
 
@@ -143,6 +144,11 @@ static void test_closed_and_null(void **state)
     assert_int_equal(crane_can_port_counters(NULL, &c), CRANE_CAN_ERR_NULL);
     assert_int_equal(crane_can_port_counters(&a, NULL), CRANE_CAN_ERR_NULL);
     assert_int_equal(crane_can_port_apply_error_frame(&a, 0U, NULL), CRANE_CAN_ERR_NULL);
+    /* the test-double controls refuse a port that is not a memory port */
+    const uint8_t data[8] = { 0U };
+    assert_int_equal(crane_can_port_mem_inject_error(&a, CRANE_CAN_ERRCLASS_BUSOFF, data), CRANE_CAN_ERR_ARG);
+    assert_int_equal(crane_can_port_mem_set_tx_capacity(&a, 1U), CRANE_CAN_ERR_ARG);
+    assert_int_equal(a.state, CRANE_CAN_STATE_ERROR_ACTIVE);
 }
 
 static void test_state_names(void **state)

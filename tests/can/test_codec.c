@@ -647,6 +647,7 @@ static void test_each_encoder_args(void **state)
     assert_int_equal(crane_encode_rope_angle(&tx, &r, NULL), CRANE_CAN_ERR_NULL);
     assert_int_equal(crane_encode_drive_status(NULL, CRANE_MSG_LUFF_STATUS, &d, &f), CRANE_CAN_ERR_NULL);
     assert_int_equal(crane_encode_drive_status(&tx, CRANE_MSG_LUFF_STATUS, &d, NULL), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_encode_drive_status(&tx, CRANE_MSG_LUFF_FEEDBACK, &d, &f), CRANE_CAN_ERR_WRONG_MESSAGE);
     assert_int_equal(crane_encode_emcy(CRANE_MSG_EMCY_CTRL, &e, NULL), CRANE_CAN_ERR_NULL);
     assert_int_equal(crane_encode_emcy(CRANE_MSG_SYNC, &e, &f), CRANE_CAN_ERR_WRONG_MESSAGE);
     assert_int_equal(crane_encode_heartbeat(CRANE_MSG_SYNC, 5U, &f), CRANE_CAN_ERR_WRONG_MESSAGE);
