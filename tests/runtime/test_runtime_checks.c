@@ -410,6 +410,17 @@ static void test_config_values(void **state)
     assert_int_equal(crane_config_load_strings(text, crane, &CFG, &ERR), CRANE_RT_E_CONFIG);
     assert_true(has_error("INI syntax error"));
 
+    /* the harbour jib's angle range must not be empty */
+    char *phi = strstr(crane, "\nphi_min = ");
+    assert_non_null(phi);
+    static char crane2[16384];
+    (void)snprintf(crane2, sizeof(crane2), "%.*s\nphi_min = 1.4835298642 ;%s", (int)(phi - crane), crane,
+                   &phi[strlen("\nphi_min = ")]);
+    (void)snprintf(text, sizeof(text), "[machine]\nkind = harbour\ncrane = c\n");
+    assert_int_equal(crane_config_load_strings(text, crane, &CFG, &ERR), CRANE_RT_OK);
+    assert_int_equal(crane_config_load_strings(text, crane2, &CFG, &ERR), CRANE_RT_E_CONFIG);
+    assert_true(has_error("[harbour] phi_min = 1.48353 rad: allowed below phi_max = 1.48353 rad"));
+
     /* a heartbeat faster than the scan cycle is sent every cycle, not never */
     (void)snprintf(text, sizeof(text), "%s[can]\nheartbeat_period = 0.002\n", base);
     assert_int_equal(crane_config_load_strings(text, crane, &CFG, &ERR), CRANE_RT_OK);
