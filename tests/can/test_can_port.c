@@ -148,6 +148,9 @@ static void test_closed_and_null(void **state)
     const uint8_t data[8] = { 0U };
     assert_int_equal(crane_can_port_mem_inject_error(&a, CRANE_CAN_ERRCLASS_BUSOFF, data), CRANE_CAN_ERR_ARG);
     assert_int_equal(crane_can_port_mem_set_tx_capacity(&a, 1U), CRANE_CAN_ERR_ARG);
+    assert_int_equal(crane_can_port_mem_inject_error(NULL, 0U, data), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_can_port_mem_inject_error(&a, 0U, NULL), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_can_port_mem_set_tx_capacity(NULL, 1U), CRANE_CAN_ERR_NULL);
     assert_int_equal(a.state, CRANE_CAN_STATE_ERROR_ACTIVE);
 }
 
