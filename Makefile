@@ -45,7 +45,7 @@ test-cross: setup
 test-reliability: setup
 	bash tools/run_fuzz_all.sh bounded > $(ROOT)/build-fuzz-all.log 2>&1 & fz=$$!
 	rc=0
-	bash tools/coverage.sh | grep -E '^(coverage|part |lib |can |runtime |never called)' || rc=1
+	bash tools/coverage.sh | grep -E '^(coverage|part |lib |can |runtime |never called|[0-9]+% tests passed)' || rc=1
 	bash tools/analyzer.sh | tail -n 3 || rc=1
 	wait $$fz || rc=1
 	grep run_fuzz_all $(ROOT)/build-fuzz-all.log

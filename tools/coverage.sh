@@ -27,7 +27,10 @@ cmake -S "$ROOT" -B "$BUILD" -DCMAKE_BUILD_TYPE=Debug -DCMAKE_C_COMPILER=gcc -DC
   -DCMAKE_C_FLAGS="--coverage -O0" -DCMAKE_EXE_LINKER_FLAGS="--coverage" -DCRANE_PYTHON="$PY" >/dev/null
 cmake --build "$BUILD" -j "$JOBS" >/dev/null
 # install_consumer builds an out-of-tree consumer of the installed package: no production code runs.
-ctest --test-dir "$BUILD" --output-on-failure -j "$JOBS" -E '^install_consumer$' >"$BUILD/ctest.log" 2>&1 || {
+# deploy_runtime_notify measures watchdog gaps (timing): it runs alone after the parallel batch,
+# not beside the CLI tests' runtime processes.
+{ ctest --test-dir "$BUILD" --output-on-failure -j "$JOBS" -E '^(install_consumer|deploy_runtime_notify)$' &&
+  ctest --test-dir "$BUILD" --output-on-failure -R '^deploy_runtime_notify$'; } >"$BUILD/ctest.log" 2>&1 || {
   tail -n 40 "$BUILD/ctest.log" >&2; echo "coverage: ctest failed (log: $BUILD/ctest.log)" >&2; exit 1; }
 grep -E 'tests passed' "$BUILD/ctest.log"
 
