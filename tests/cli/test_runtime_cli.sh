@@ -199,7 +199,10 @@ printf "5 start 0 0 0\n" >"$T/start.cmd"
 "$RT" --config "$T/rt-slack.ini" --interface memory --no-lcm --timebase realtime --commands "$T/start.cmd" \
   --stats-json "$T/sig.json" >"$out" 2>"$err" &
 pid=$!
-sleep 1
+# signal once the loop runs (its handlers are installed before the first cycle): the start at
+# cycle 5 is logged; a slow start-up (qemu-user, sanitizers) must not meet the default action
+for _ in $(seq 1 300); do grep -qF "cycle 5:" "$err" && break; sleep 0.1; done
+sleep 0.5
 kill -TERM $pid
 wait $pid
 rc=$?

@@ -4,7 +4,8 @@
 # start without a measured start point is rejected, and a SIGTERM during such waits still ends the
 # run after the stop ramp instead of stretching it.
 # Needs a private bus: the VM's vcan0 (VCAN_VM=1) or CRANE_TEST_VCAN; otherwise exit 77 (skipped).
-# No Python: it also runs inside the TCG VM from tools/coverage.sh, where every process is slow.
+# Run by tools/coverage.sh inside the TCG VM (not a ctest test: on a host it could only skip), so
+# no Python: every process is slow there.
 #   test_runtime_lockstep_vcan.sh CRANE_RUNTIME CONFIG_DIR
 set -u
 RT=$1
@@ -52,9 +53,12 @@ fi
 #    timeout, which would take over two minutes. The bound is loose on purpose: no timing verdicts
 #    in the slow VM, only this factor-of-100 difference.
 sed -e 's|^lockstep_timeout = 0.05|lockstep_timeout = 1.0|' "$T/rt.ini" >"$T/rt1.ini"
-"$RT" --config "$T/rt1.ini" --timebase lockstep --no-lcm --stats-json "$T/b.json" >"$T/out" 2>"$T/err" &
+echo "1 start 0 0 0" >"$T/start1.cmd"
+"$RT" --config "$T/rt1.ini" --timebase lockstep --no-lcm --commands "$T/start1.cmd" --stats-json "$T/b.json" \
+  >"$T/out" 2>"$T/err" &
 pid=$!
-sleep 2
+# signal once the loop runs: the (rejected) start at cycle 1 is logged
+for _ in $(seq 1 600); do grep -qF "cycle 1:" "$T/err" && break; sleep 0.1; done
 t0=$(date +%s)
 kill -TERM $pid
 wait $pid

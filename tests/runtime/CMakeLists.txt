@@ -30,9 +30,3 @@ add_test(NAME runtime_memory_run
 add_test(NAME runtime_cli
   COMMAND ${PROJECT_SOURCE_DIR}/tests/cli/test_runtime_cli.sh $<TARGET_FILE:crane-runtime> ${PROJECT_SOURCE_DIR}/config
           ${CRANE_RT_PYTHON})
-# Lock-step against a silent real vcan0: needs a private bus (the VM's, or CRANE_TEST_VCAN), skipped
-# elsewhere; tools/coverage.sh runs it inside the VM.
-add_test(NAME runtime_lockstep_vcan
-  COMMAND ${PROJECT_SOURCE_DIR}/tests/cli/test_runtime_lockstep_vcan.sh $<TARGET_FILE:crane-runtime>
-          ${PROJECT_SOURCE_DIR}/config)
-set_tests_properties(runtime_lockstep_vcan PROPERTIES SKIP_RETURN_CODE 77)
