@@ -39,8 +39,8 @@ test-install: build
 test-cross: setup
 	bash tools/run_cross_tests.sh
 
-# Coverage (lib/, can/ and runtime/ each enforced at 90 % lines / 80 % branches, the SocketCAN
-# port's vcan test in one VM boot, docs/RELIABILITY.md), gcc -fanalyzer, and the bounded fuzz runs
+# Coverage (lib/, can/ and runtime/ each enforced at 90 % lines / 80 % branches, the vcan tests of
+# the SocketCAN port in one VM boot, docs/RELIABILITY.md), gcc -fanalyzer, and the bounded fuzz runs
 # of the configuration parser and crane-plan's arguments alongside.
 test-reliability: setup
 	bash tools/run_fuzz_all.sh bounded > $(ROOT)/build-fuzz-all.log 2>&1 & fz=$$!

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Line and branch coverage of the production C of lib/, can/ and runtime/ under the project's ctest
 # suites (docs/RELIABILITY.md, "Coverage"). Own build dir, gcc --coverage, no top-level CMake option:
-#   tools/coverage.sh          build build-cov/, run ctest (and the vcan test in the VM), report,
+#   tools/coverage.sh          build build-cov/, run ctest (and the vcan tests in the VM), report,
 #                              fail below the thresholds
 # Output: a per-part table and the per-file gcovr text report on stdout, the HTML report in
 # build-cov/coverage/index.html, the gcovr JSON in build-cov/coverage/coverage.json.
