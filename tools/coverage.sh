@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Line and branch coverage of the production C of lib/, can/ and runtime/ under the project's ctest
 # suites (docs/RELIABILITY.md, "Coverage"). Own build dir, gcc --coverage, no top-level CMake option:
-#   tools/coverage.sh          build build-cov/, run ctest, report, fail below the thresholds
+#   tools/coverage.sh          build build-cov/, run ctest (and the vcan tests in the VM), report,
+#                              fail below the thresholds
 # Output: a per-part table and the per-file gcovr text report on stdout, the HTML report in
 # build-cov/coverage/index.html, the gcovr JSON in build-cov/coverage/coverage.json.
 # Thresholds (each part separately): CRANE_COV_LINE (default 90) % lines, CRANE_COV_BRANCH
@@ -26,9 +27,30 @@ cmake -S "$ROOT" -B "$BUILD" -DCMAKE_BUILD_TYPE=Debug -DCMAKE_C_COMPILER=gcc -DC
   -DCMAKE_C_FLAGS="--coverage -O0" -DCMAKE_EXE_LINKER_FLAGS="--coverage" -DCRANE_PYTHON="$PY" >/dev/null
 cmake --build "$BUILD" -j "$JOBS" >/dev/null
 # install_consumer builds an out-of-tree consumer of the installed package: no production code runs.
-ctest --test-dir "$BUILD" --output-on-failure -j "$JOBS" -E '^install_consumer$' >"$BUILD/ctest.log" 2>&1 || {
+# deploy_runtime_notify measures watchdog gaps (timing): it runs alone after the parallel batch,
+# not beside the CLI tests' runtime processes.
+{ ctest --test-dir "$BUILD" --output-on-failure -j "$JOBS" -E '^(install_consumer|deploy_runtime_notify)$' &&
+  ctest --test-dir "$BUILD" --output-on-failure -R '^deploy_runtime_notify$'; } >"$BUILD/ctest.log" 2>&1 || {
   tail -n 40 "$BUILD/ctest.log" >&2; echo "coverage: ctest failed (log: $BUILD/ctest.log)" >&2; exit 1; }
 grep -E 'tests passed' "$BUILD/ctest.log"
+
+# The SocketCAN port needs a real vcan0, which this host's kernel may not have. In one boot of the
+# project's VM (~1 min under TCG), with the build dir shared read-write so that the guest's .gcda
+# counters land here and are merged below: the port's cmocka test (its vcan cases run only on such
+# a private bus) and crane-runtime in lock-step against a silent vcan0. CRANE_COV_VM=0 skips it
+# (can_port.c then counts as uncovered, and can/ fails its threshold).
+if [ "${CRANE_COV_VM:-1}" != 0 ]; then
+  CRANE_VCAN_VM_RW=$BUILD CRANE_VCAN_VM_TIMEOUT=${CRANE_VCAN_VM_TIMEOUT:-600} \
+    "$ROOT/tools/vcan-vm/run-in-vm.sh" bash -c '"$1" && "$2" "$3" "$4"' vm-coverage \
+    "$BUILD/bin/test_can_can_port" "$ROOT/tests/cli/test_runtime_lockstep_vcan.sh" \
+    "$BUILD/bin/crane-runtime" "$ROOT/config" >"$BUILD/vm-vcan.log" 2>&1 || {
+    tail -n 40 "$BUILD/vm-vcan.log" >&2
+    echo "coverage: the vcan tests in the VM failed (log: $BUILD/vm-vcan.log)" >&2; exit 1; }
+  if grep -qE '^\[  SKIPPED +\]' "$BUILD/vm-vcan.log"; then
+    echo "coverage: vcan cases were skipped inside the VM (log: $BUILD/vm-vcan.log)" >&2; exit 1
+  fi
+  grep -E '^\[  PASSED +\]|^runtime lockstep vcan' "$BUILD/vm-vcan.log" | sed 's/^/coverage: vcan VM: /'
+fi
 
 OUT=$BUILD/coverage
 rm -rf "$OUT" && mkdir -p "$OUT"

@@ -2,7 +2,7 @@
 # cycle count) against the CAN memory double, configuration validation, and the CLI.
 find_library(CMOCKA_RT_LIBRARY cmocka REQUIRED)
 find_path(CMOCKA_RT_INCLUDE_DIR cmocka.h REQUIRED)
-foreach(name program config feedback shaper)
+foreach(name program config feedback shaper checks)
   add_executable(test_runtime_${name} test_runtime_${name}.c)
   target_include_directories(test_runtime_${name} PRIVATE ${CMOCKA_RT_INCLUDE_DIR})
   target_link_libraries(test_runtime_${name} PRIVATE crane_runtime_core ${CMOCKA_RT_LIBRARY} m)
@@ -10,8 +10,23 @@ foreach(name program config feedback shaper)
   crane_strict(test_runtime_${name})
   add_test(NAME runtime_${name} COMMAND test_runtime_${name})
 endforeach()
+# mkstemp, chdir, getcwd
+set_source_files_properties(test_runtime_checks.c PROPERTIES COMPILE_DEFINITIONS _POSIX_C_SOURCE=200809L)
+# The executive's helpers and the LCM telemetry module (LCM's in-process memq:// provider only).
+add_executable(test_runtime_exec test_runtime_exec.c)
+target_include_directories(test_runtime_exec PRIVATE ${CMOCKA_RT_INCLUDE_DIR})
+target_link_libraries(test_runtime_exec PRIVATE crane_runtime_io ${CMOCKA_RT_LIBRARY} m)
+crane_strict(test_runtime_exec)
+add_test(NAME runtime_exec COMMAND test_runtime_exec)
+set_source_files_properties(test_runtime_exec.c PROPERTIES COMPILE_DEFINITIONS _POSIX_C_SOURCE=200809L)
+set_tests_properties(runtime_exec PROPERTIES ENVIRONMENT "LCM_DEFAULT_URL=memq://")
 add_test(NAME runtime_check_config
   COMMAND $<TARGET_FILE:crane-runtime> --check-config --config ${PROJECT_SOURCE_DIR}/config/runtime.ini)
 add_test(NAME runtime_memory_run
   COMMAND $<TARGET_FILE:crane-runtime> --config ${PROJECT_SOURCE_DIR}/config/runtime.ini --interface memory
           --no-lcm --cycles 200 --timebase realtime --quiet)
+# The command line: usage/configuration/run-time errors, scripts, stdin, statistics, histogram,
+# SIGTERM, LCM on memq:// (tests/cli/test_runtime_cli.sh).
+add_test(NAME runtime_cli
+  COMMAND ${PROJECT_SOURCE_DIR}/tests/cli/test_runtime_cli.sh $<TARGET_FILE:crane-runtime> ${PROJECT_SOURCE_DIR}/config
+          ${CRANE_RT_PYTHON})
