@@ -132,7 +132,8 @@ expect_log() {
 }
 
 # 1. a scripted cycle in lock-step: start, operator stop, reset, hand back, a rejected start
-printf '5 start 0 0 1\n20 stop\n200 reset\n270 start 4 0 0\n' >"$T/cycle.cmd"
+# HANDBACK after the reset lasts max(handback, brake delay + ramp) = 70 cycles: back at ~271
+printf '5 start 0 0 1\n20 stop\n200 reset\n290 start 4 0 0\n' >"$T/cycle.cmd"
 if run cycle --no-lcm --timebase lockstep --cycles 300 --commands "$T/cycle.cmd"; then
   expect_json cycle 'd["cycles"] == 300 and d["timebase"] == "lockstep"' "300 lock-step cycles"
   expect_json cycle 'd["final_phase"] == "WAIT_HANDOVER" and d["cause"] == "none"' "handed back after the reset"
@@ -142,7 +143,7 @@ if run cycle --no-lcm --timebase lockstep --cycles 300 --commands "$T/cycle.cmd"
   expect_log cycle "cycle 20: TRANSFER_TO_HOPPER -> SAFE_STOP (operator_stop"
   expect_log cycle "SAFE_STOP -> HANDBACK"
   expect_log cycle "HANDBACK -> WAIT_HANDOVER"
-  expect_log cycle "cycle 270: [rejected] WAIT_HANDOVER -> WAIT_HANDOVER"
+  expect_log cycle "cycle 290: [rejected] WAIT_HANDOVER -> WAIT_HANDOVER"
   expect_log cycle "crane-runtime: 300 cycles, phase WAIT_HANDOVER (cause none)"
 fi
 
