@@ -5,8 +5,7 @@ add_custom_command(
   COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_CURRENT_BINARY_DIR}/generated
   COMMAND ${CRANE_PYTHON} ${PROJECT_SOURCE_DIR}/tools/gen_crane_defaults.py
           ${PROJECT_SOURCE_DIR}/config/crane.ini ${CRANE_DEFAULTS_C}
-  DEPENDS ${PROJECT_SOURCE_DIR}/tools/gen_crane_defaults.py ${PROJECT_SOURCE_DIR}/config/crane.ini
-  COMMENT "Generating the default crane parameters from config/crane.ini")
+  DEPENDS ${PROJECT_SOURCE_DIR}/tools/gen_crane_defaults.py ${PROJECT_SOURCE_DIR}/config/crane.ini)
 
 add_library(craneopt STATIC
   src/status.c src/trajectory.c src/bridge.c src/harbour.c src/planner.c ${CRANE_DEFAULTS_C})
@@ -16,6 +15,18 @@ target_include_directories(craneopt
 target_link_libraries(craneopt PUBLIC m)
 crane_strict(craneopt)
 set_target_properties(craneopt PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# Single precision (craneopt/real.h). PUBLIC: the struct layouts change, so every consumer must
+# compile with the same definition (craneopt.pc carries it as well). -Wdouble-promotion makes any
+# double operation left in the float library a build error.
+if(CRANE_REAL STREQUAL "float")
+  target_compile_definitions(craneopt PUBLIC CRANE_REAL_FLOAT)
+  target_compile_options(craneopt PRIVATE -Wdouble-promotion)
+  # The generated defaults are plain decimal assignments written by tools/gen_crane_defaults.py for
+  # either type; here its literals are read as float literals (each rounded once, as CRANE_R does).
+  set_source_files_properties(${CRANE_DEFAULTS_C} PROPERTIES COMPILE_OPTIONS -fsingle-precision-constant)
+  set(CRANE_PC_CFLAGS " -DCRANE_REAL_FLOAT" PARENT_SCOPE)
+endif()
 
 install(TARGETS craneopt EXPORT craneoptTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/craneopt DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -1,14 +1,5 @@
-# C unit tests (cmocka), one executable per library module.
-find_library(CMOCKA_LIBRARY cmocka REQUIRED)
-find_path(CMOCKA_INCLUDE_DIR cmocka.h REQUIRED)
-
-foreach(name trajectory bridge harbour planner)
-  add_executable(test_${name} unit/test_${name}.c)
-  target_include_directories(test_${name} PRIVATE ${CMOCKA_INCLUDE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/unit)
-  target_link_libraries(test_${name} PRIVATE craneopt ${CMOCKA_LIBRARY} m)
-  crane_strict(test_${name})
-  add_test(NAME unit_${name} COMMAND test_${name})
-endforeach()
+# C unit tests (cmocka) of lib/ (also built alone by a CRANE_REAL=float build).
+add_subdirectory(unit)
 
 # The CLI's input handling: exit status 2, nothing on stdout, one line on stderr.
 add_test(NAME cli_errors COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli_errors.sh $<TARGET_FILE:crane-plan>)

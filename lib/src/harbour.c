@@ -7,18 +7,18 @@
 #include "craneopt/harbour.h"
 #include "internal.h"
 
-#define PI 3.14159265358979323846
+#define PI CRANE_R(3.14159265358979323846)
 
 crane_status_t crane_harbour_params_validate(const crane_harbour_params_t *p, crane_diag_t *diag)
 {
     crane_status_t st = CRANE_OK;
     if (p == NULL) {
-        st = crane_fail(CRANE_E_NULL, diag, NULL, 0.0, 0.0, 0.0);
+        st = crane_fail(CRANE_E_NULL, diag, NULL, CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0));
     } else {
         st = crane_check_range("l1", p->l1, CRANE_LINK_MIN, CRANE_LINK_MAX, diag);
         if (st == CRANE_OK) { st = crane_check_range("l2", p->l2, CRANE_LINK_MIN, CRANE_LINK_MAX, diag); }
-        if (st == CRANE_OK) { st = crane_check_range("lc1", p->lc1, 0.0, p->l1, diag); }
-        if (st == CRANE_OK) { st = crane_check_range("lc2", p->lc2, 0.0, p->l2, diag); }
+        if (st == CRANE_OK) { st = crane_check_range("lc1", p->lc1, CRANE_R(0.0), p->l1, diag); }
+        if (st == CRANE_OK) { st = crane_check_range("lc2", p->lc2, CRANE_R(0.0), p->l2, diag); }
         if (st == CRANE_OK) { st = crane_check_range("m1", p->m1, CRANE_MASS_MIN, CRANE_MASS_MAX, diag); }
         if (st == CRANE_OK) { st = crane_check_range("m2", p->m2, CRANE_MASS_MIN, CRANE_MASS_MAX, diag); }
         if (st == CRANE_OK) { st = crane_check_range("J_A", p->J_A, CRANE_INERTIA_MIN, CRANE_INERTIA_MAX, diag); }
@@ -30,9 +30,9 @@ crane_status_t crane_harbour_params_validate(const crane_harbour_params_t *p, cr
         }
         if (st == CRANE_OK) { st = crane_check_range("m", p->m, CRANE_MASS_MIN, CRANE_MASS_MAX, diag); }
         if (st == CRANE_OK) { st = crane_check_range("g", p->g, CRANE_G_MIN, CRANE_G_MAX, diag); }
-        if (st == CRANE_OK) { st = crane_check_range("phi_min", p->phi_min, 0.0, 0.5 * PI, diag); }
-        if (st == CRANE_OK) { st = crane_check_range("phi_max", p->phi_max, p->phi_min, 0.5 * PI, diag); }
-        if (st == CRANE_OK) { st = crane_check_range("min_cos_gamma", p->min_cos_gamma, 1e-6, 0.5, diag); }
+        if (st == CRANE_OK) { st = crane_check_range("phi_min", p->phi_min, CRANE_R(0.0), CRANE_R(0.5) * PI, diag); }
+        if (st == CRANE_OK) { st = crane_check_range("phi_max", p->phi_max, p->phi_min, CRANE_R(0.5) * PI, diag); }
+        if (st == CRANE_OK) { st = crane_check_range("min_cos_gamma", p->min_cos_gamma, CRANE_MIN_COS_GAMMA_MIN, CRANE_MIN_COS_GAMMA_MAX, diag); }
     }
     return st;
 }
@@ -43,7 +43,7 @@ crane_status_t crane_harbour_rope_level(const crane_harbour_params_t *params,
 {
     crane_status_t st = CRANE_OK;
     if ((params == NULL) || (payload == NULL) || (rope == NULL)) {
-        st = crane_fail(CRANE_E_NULL, diag, NULL, 0.0, 0.0, 0.0);
+        st = crane_fail(CRANE_E_NULL, diag, NULL, CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0));
     } else {
         st = crane_harbour_params_validate(params, diag);
     }
@@ -59,28 +59,28 @@ crane_status_t crane_harbour_rope_level(const crane_harbour_params_t *params,
 }
 
 /* Two-link inverse kinematics for the sheave at (px, pz) relative to A, branch cos(phi-theta) > 0. */
-static crane_status_t solve_pose(const crane_harbour_params_t *p, double px, double pz,
-                                 double *phi, double *theta, crane_diag_t *diag)
+static crane_status_t solve_pose(const crane_harbour_params_t *p, crane_real_t px, crane_real_t pz,
+                                 crane_real_t *phi, crane_real_t *theta, crane_diag_t *diag)
 {
     crane_status_t st = CRANE_OK;
-    const double d = hypot(px, pz);
-    const double reach_min = fabs(p->l1 - p->l2);
-    const double reach_max = p->l1 + p->l2;
+    const crane_real_t d = CRANE_HYPOT(px, pz);
+    const crane_real_t reach_min = CRANE_FABS(p->l1 - p->l2);
+    const crane_real_t reach_max = p->l1 + p->l2;
     if (!((d > reach_min) && (d < reach_max))) {
         st = crane_fail(CRANE_E_UNREACHABLE, diag, "sheave_distance", d, reach_min, reach_max);
     } else {
-        const double c = ((p->l1 * p->l1) + (d * d) - (p->l2 * p->l2)) / (2.0 * p->l1 * d);
+        const crane_real_t c = ((p->l1 * p->l1) + (d * d) - (p->l2 * p->l2)) / (CRANE_R(2.0) * p->l1 * d);
         /* jib direction (cos alpha, sin alpha) = (-cos phi, sin phi) */
-        const double alpha = atan2(pz, px) - acos(fmin(1.0, fmax(-1.0, c)));
-        const double ph = PI - alpha;
-        const double vx = px + (p->l1 * cos(ph));
-        const double vz = pz - (p->l1 * sin(ph));
-        const double th = atan2(-vx, -vz);
-        const double cg = cos(ph - th);
+        const crane_real_t alpha = CRANE_ATAN2(pz, px) - CRANE_ACOS(CRANE_FMIN(CRANE_R(1.0), CRANE_FMAX(-CRANE_R(1.0), c)));
+        const crane_real_t ph = PI - alpha;
+        const crane_real_t vx = px + (p->l1 * CRANE_COS(ph));
+        const crane_real_t vz = pz - (p->l1 * CRANE_SIN(ph));
+        const crane_real_t th = CRANE_ATAN2(-vx, -vz);
+        const crane_real_t cg = CRANE_COS(ph - th);
         if ((ph < p->phi_min) || (ph > p->phi_max)) {
             st = crane_fail(CRANE_E_UNREACHABLE, diag, "phi", ph, p->phi_min, p->phi_max);
-        } else if (fabs(cg) < p->min_cos_gamma) {
-            st = crane_fail(CRANE_E_SINGULAR_POSE, diag, "cos_gamma", cg, p->min_cos_gamma, 1.0);
+        } else if (CRANE_FABS(cg) < p->min_cos_gamma) {
+            st = crane_fail(CRANE_E_SINGULAR_POSE, diag, "cos_gamma", cg, p->min_cos_gamma, CRANE_R(1.0));
         } else {
             *phi = ph;
             *theta = th;
@@ -96,7 +96,7 @@ crane_status_t crane_harbour_eval(const crane_harbour_params_t *params,
 {
     crane_status_t st = CRANE_OK;
     if ((params == NULL) || (payload == NULL) || (rope == NULL) || (sp == NULL)) {
-        st = crane_fail(CRANE_E_NULL, diag, NULL, 0.0, 0.0, 0.0);
+        st = crane_fail(CRANE_E_NULL, diag, NULL, CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0));
     } else {
         st = crane_harbour_params_validate(params, diag);
     }
@@ -105,66 +105,66 @@ crane_status_t crane_harbour_eval(const crane_harbour_params_t *params,
         st = crane_fail(CRANE_E_RANGE, diag, "g", payload->g, params->g, params->g);
     }
     if (st == CRANE_OK) {
-        st = crane_check_range("rope_length", rope->l[0], CRANE_ROPE_MIN, params->l1 + params->l2 + 200.0, diag);
+        st = crane_check_range("rope_length", rope->l[0], CRANE_ROPE_MIN, params->l1 + params->l2 + CRANE_R(200.0), diag);
     }
     if (st == CRANE_OK) {
-        st = crane_check_range("rope_speed", rope->l[1], -1e3, 1e3, diag);
+        st = crane_check_range("rope_speed", rope->l[1], -CRANE_R(1e3), CRANE_R(1e3), diag);
     }
     if (st == CRANE_OK) {
-        st = crane_check_range("rope_accel", rope->l[2], -1e4, 1e4, diag);
+        st = crane_check_range("rope_accel", rope->l[2], -CRANE_R(1e4), CRANE_R(1e4), diag);
     }
-    double phi = 0.0;
-    double theta = 0.0;
-    double C[3][2] = {{0.0, 0.0}, {0.0, 0.0}, {0.0, 0.0}}; /* sheave position, velocity, acceleration */
+    crane_real_t phi = CRANE_R(0.0);
+    crane_real_t theta = CRANE_R(0.0);
+    crane_real_t C[3][2] = {{CRANE_R(0.0), CRANE_R(0.0)}, {CRANE_R(0.0), CRANE_R(0.0)}, {CRANE_R(0.0), CRANE_R(0.0)}}; /* sheave position, velocity, acceleration */
     if (st == CRANE_OK) {
-        const double sp0 = sin(payload->psi[0]);
-        const double cp0 = cos(payload->psi[0]);
-        const double w = payload->psi[1];
-        const double l0 = rope->l[0];
-        const double l1d = rope->l[1];
-        const double l2d = rope->l[2];
+        const crane_real_t sp0 = CRANE_SIN(payload->psi[0]);
+        const crane_real_t cp0 = CRANE_COS(payload->psi[0]);
+        const crane_real_t w = payload->psi[1];
+        const crane_real_t l0 = rope->l[0];
+        const crane_real_t l1d = rope->l[1];
+        const crane_real_t l2d = rope->l[2];
         /* C = P + l (sin psi, cos psi), differentiated twice */
         C[0][0] = payload->x[0] + (l0 * sp0);
         C[0][1] = payload->z[0] + (l0 * cp0);
         C[1][0] = payload->x[1] + (l1d * sp0) + (l0 * w * cp0);
         C[1][1] = payload->z[1] + (l1d * cp0) - (l0 * w * sp0);
-        C[2][0] = payload->x[2] + (l2d * sp0) + (((2.0 * l1d * w) + (l0 * payload->psi[2])) * cp0) - (l0 * w * w * sp0);
-        C[2][1] = payload->z[2] + (l2d * cp0) - (((2.0 * l1d * w) + (l0 * payload->psi[2])) * sp0) - (l0 * w * w * cp0);
+        C[2][0] = payload->x[2] + (l2d * sp0) + (((CRANE_R(2.0) * l1d * w) + (l0 * payload->psi[2])) * cp0) - (l0 * w * w * sp0);
+        C[2][1] = payload->z[2] + (l2d * cp0) - (((CRANE_R(2.0) * l1d * w) + (l0 * payload->psi[2])) * sp0) - (l0 * w * w * cp0);
         st = solve_pose(params, C[0][0] - params->x_A, C[0][1] - params->z_A, &phi, &theta, diag);
     }
     if (st == CRANE_OK) {
-        const double l1 = params->l1;
-        const double l2 = params->l2;
-        const double sf = sin(phi);
-        const double cf = cos(phi);
-        const double st_ = sin(theta);
-        const double ct = cos(theta);
+        const crane_real_t l1 = params->l1;
+        const crane_real_t l2 = params->l2;
+        const crane_real_t sf = CRANE_SIN(phi);
+        const crane_real_t cf = CRANE_COS(phi);
+        const crane_real_t st_ = CRANE_SIN(theta);
+        const crane_real_t ct = CRANE_COS(theta);
         /* Jacobian of C - A = (-l1 cos phi - l2 sin theta, l1 sin phi - l2 cos theta) */
-        const double j11 = l1 * sf;
-        const double j12 = -l2 * ct;
-        const double j21 = l1 * cf;
-        const double j22 = l2 * st_;
-        const double det = (j11 * j22) - (j12 * j21); /* = l1 l2 cos(phi - theta) */
-        const double dphi = ((j22 * C[1][0]) - (j12 * C[1][1])) / det;
-        const double dth = ((j11 * C[1][1]) - (j21 * C[1][0])) / det;
+        const crane_real_t j11 = l1 * sf;
+        const crane_real_t j12 = -l2 * ct;
+        const crane_real_t j21 = l1 * cf;
+        const crane_real_t j22 = l2 * st_;
+        const crane_real_t det = (j11 * j22) - (j12 * j21); /* = l1 l2 cos(phi - theta) */
+        const crane_real_t dphi = ((j22 * C[1][0]) - (j12 * C[1][1])) / det;
+        const crane_real_t dth = ((j11 * C[1][1]) - (j21 * C[1][0])) / det;
         /* J q'' = C'' - J' q' */
-        const double bx = C[2][0] - ((l1 * cf * dphi * dphi) + (l2 * st_ * dth * dth));
-        const double bz = C[2][1] - ((-l1 * sf * dphi * dphi) + (l2 * ct * dth * dth));
-        const double ddphi = ((j22 * bx) - (j12 * bz)) / det;
-        const double ddth = ((j11 * bz) - (j21 * bx)) / det;
+        const crane_real_t bx = C[2][0] - ((l1 * cf * dphi * dphi) + (l2 * st_ * dth * dth));
+        const crane_real_t bz = C[2][1] - ((-l1 * sf * dphi * dphi) + (l2 * ct * dth * dth));
+        const crane_real_t ddphi = ((j22 * bx) - (j12 * bz)) / det;
+        const crane_real_t ddth = ((j11 * bz) - (j21 * bx)) / det;
         /* eq. (1a), Lagrangian form */
-        const double g = params->g;
-        const double F = params->m * payload->S[0];
-        const double psi = payload->psi[0];
-        const double k12 = params->m2 * l1 * params->lc2;
-        const double sg = sin(phi - theta);
-        const double cg = cos(phi - theta);
-        const double m11 = params->J_A + (params->m2 * l1 * l1);
-        const double m22 = params->J_c2 + (params->m2 * params->lc2 * params->lc2);
+        const crane_real_t g = params->g;
+        const crane_real_t F = params->m * payload->S[0];
+        const crane_real_t psi = payload->psi[0];
+        const crane_real_t k12 = params->m2 * l1 * params->lc2;
+        const crane_real_t sg = CRANE_SIN(phi - theta);
+        const crane_real_t cg = CRANE_COS(phi - theta);
+        const crane_real_t m11 = params->J_A + (params->m2 * l1 * l1);
+        const crane_real_t m22 = params->J_c2 + (params->m2 * params->lc2 * params->lc2);
         sp->M_A = (m11 * ddphi) - (k12 * sg * ddth) + (k12 * cg * dth * dth) +
-                  (params->m1 * g * params->lc1 * cf) + (params->m2 * g * l1 * cf) + (F * l1 * cos(psi - phi));
+                  (params->m1 * g * params->lc1 * cf) + (params->m2 * g * l1 * cf) + (F * l1 * CRANE_COS(psi - phi));
         sp->M_B = (-k12 * sg * ddphi) + (m22 * ddth) - (k12 * cg * dphi * dphi) +
-                  (params->m2 * g * params->lc2 * st_) - (F * l2 * sin(psi - theta));
+                  (params->m2 * g * params->lc2 * st_) - (F * l2 * CRANE_SIN(psi - theta));
         sp->F = F;
         sp->cos_gamma = cg;
         sp->phi[0] = phi;

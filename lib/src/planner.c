@@ -40,13 +40,13 @@ crane_status_t crane_machine_validate(const crane_machine_t *machine, crane_diag
 {
     crane_status_t st = CRANE_OK;
     if (machine == NULL) {
-        st = crane_fail(CRANE_E_NULL, diag, NULL, 0.0, 0.0, 0.0);
+        st = crane_fail(CRANE_E_NULL, diag, NULL, CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0));
     } else if (machine->kind == CRANE_MACHINE_BRIDGE) {
         st = crane_bridge_params_validate(&machine->bridge, diag);
     } else if (machine->kind == CRANE_MACHINE_HARBOUR) {
         st = crane_harbour_params_validate(&machine->harbour, diag);
     } else {
-        st = crane_fail(CRANE_E_RANGE, diag, "machine", (double)machine->kind, 0.0, 1.0);
+        st = crane_fail(CRANE_E_RANGE, diag, "machine", (crane_real_t)machine->kind, CRANE_R(0.0), CRANE_R(1.0));
     }
     return st;
 }
@@ -56,23 +56,23 @@ crane_status_t crane_limits_validate(const crane_machine_t *machine, const crane
 {
     crane_status_t st = crane_machine_validate(machine, diag);
     if ((st == CRANE_OK) && (limits == NULL)) {
-        st = crane_fail(CRANE_E_NULL, diag, NULL, 0.0, 0.0, 0.0);
+        st = crane_fail(CRANE_E_NULL, diag, NULL, CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0));
     }
     for (int32_t i = 0; (i < (int32_t)CRANE_LIMIT_COUNT) && (st == CRANE_OK); i++) {
         const crane_limit_t lim = (crane_limit_t)i;
         if (crane_limit_applies(machine->kind, lim)) {
-            st = crane_check_range(LIMIT_NAMES[i], limits->max[i], 1e-9, 1e12, diag);
+            st = crane_check_range(LIMIT_NAMES[i], limits->max[i], CRANE_R(1e-9), CRANE_R(1e12), diag);
         }
     }
     return st;
 }
 
 crane_status_t crane_machine_eval(const crane_machine_t *machine, const crane_trajectory_t *trajectory,
-                                  double t, crane_side_t side, crane_setpoint_t *out, crane_diag_t *diag)
+                                  crane_real_t t, crane_side_t side, crane_setpoint_t *out, crane_diag_t *diag)
 {
     crane_status_t st = CRANE_OK;
     if ((machine == NULL) || (out == NULL)) {
-        st = crane_fail(CRANE_E_NULL, diag, NULL, 0.0, 0.0, 0.0);
+        st = crane_fail(CRANE_E_NULL, diag, NULL, CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0));
     } else {
         st = crane_trajectory_eval(trajectory, t, side, &out->payload, diag);
     }
@@ -86,7 +86,7 @@ crane_status_t crane_machine_eval(const crane_machine_t *machine, const crane_tr
                 st = crane_harbour_eval(&machine->harbour, &out->payload, &rope, &out->harbour, diag);
             }
         } else {
-            st = crane_fail(CRANE_E_RANGE, diag, "machine", (double)machine->kind, 0.0, 1.0);
+            st = crane_fail(CRANE_E_RANGE, diag, "machine", (crane_real_t)machine->kind, CRANE_R(0.0), CRANE_R(1.0));
         }
     }
     return st;
@@ -94,26 +94,26 @@ crane_status_t crane_machine_eval(const crane_machine_t *machine, const crane_tr
 
 /* The limited quantities of one tick, indexed by crane_limit_t (0 where not applicable). */
 static void limited_values(const crane_machine_t *machine, const crane_setpoint_t *sp,
-                           double v[CRANE_LIMIT_COUNT])
+                           crane_real_t v[CRANE_LIMIT_COUNT])
 {
     const crane_rope_state_t *rope =
         (machine->kind == CRANE_MACHINE_BRIDGE) ? &sp->bridge.rope : &sp->harbour.rope;
-    v[CRANE_LIMIT_SUSPENSION_SPEED] = fabs(rope->xi[1]);
-    v[CRANE_LIMIT_SUSPENSION_ACCEL] = fabs(rope->xi[2]);
-    v[CRANE_LIMIT_DRIVE_FORCE] = (machine->kind == CRANE_MACHINE_BRIDGE) ? fabs(sp->bridge.Fd) : 0.0;
-    v[CRANE_LIMIT_JIB_TORQUE] = (machine->kind == CRANE_MACHINE_HARBOUR) ? fabs(sp->harbour.M_A) : 0.0;
-    v[CRANE_LIMIT_LEVER_TORQUE] = (machine->kind == CRANE_MACHINE_HARBOUR) ? fabs(sp->harbour.M_B) : 0.0;
-    v[CRANE_LIMIT_ROPE_ANGLE] = fabs(sp->payload.psi[0]);
-    v[CRANE_LIMIT_HOIST_SPEED] = fabs(rope->l[1]);
+    v[CRANE_LIMIT_SUSPENSION_SPEED] = CRANE_FABS(rope->xi[1]);
+    v[CRANE_LIMIT_SUSPENSION_ACCEL] = CRANE_FABS(rope->xi[2]);
+    v[CRANE_LIMIT_DRIVE_FORCE] = (machine->kind == CRANE_MACHINE_BRIDGE) ? CRANE_FABS(sp->bridge.Fd) : CRANE_R(0.0);
+    v[CRANE_LIMIT_JIB_TORQUE] = (machine->kind == CRANE_MACHINE_HARBOUR) ? CRANE_FABS(sp->harbour.M_A) : CRANE_R(0.0);
+    v[CRANE_LIMIT_LEVER_TORQUE] = (machine->kind == CRANE_MACHINE_HARBOUR) ? CRANE_FABS(sp->harbour.M_B) : CRANE_R(0.0);
+    v[CRANE_LIMIT_ROPE_ANGLE] = CRANE_FABS(sp->payload.psi[0]);
+    v[CRANE_LIMIT_HOIST_SPEED] = CRANE_FABS(rope->l[1]);
 }
 
 static crane_status_t peak_at(const crane_machine_t *machine, const crane_trajectory_t *trajectory,
-                              double t, crane_side_t side, crane_peaks_t *peaks, crane_diag_t *diag)
+                              crane_real_t t, crane_side_t side, crane_peaks_t *peaks, crane_diag_t *diag)
 {
     crane_setpoint_t sp;
     crane_status_t st = crane_machine_eval(machine, trajectory, t, side, &sp, diag);
     if (st == CRANE_OK) {
-        double v[CRANE_LIMIT_COUNT];
+        crane_real_t v[CRANE_LIMIT_COUNT];
         limited_values(machine, &sp, v);
         for (int32_t i = 0; i < (int32_t)CRANE_LIMIT_COUNT; i++) {
             if (v[i] > peaks->value[i]) {
@@ -130,22 +130,22 @@ crane_status_t crane_plan_peaks(const crane_machine_t *machine, const crane_traj
 {
     crane_status_t st = CRANE_OK;
     if ((machine == NULL) || (trajectory == NULL) || (peaks == NULL)) {
-        st = crane_fail(CRANE_E_NULL, diag, NULL, 0.0, 0.0, 0.0);
+        st = crane_fail(CRANE_E_NULL, diag, NULL, CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0));
     } else if ((intervals < CRANE_CHECK_INTERVALS_MIN) || (intervals > CRANE_CHECK_INTERVALS_MAX)) {
-        st = crane_fail(CRANE_E_RANGE, diag, "intervals", (double)intervals,
-                        (double)CRANE_CHECK_INTERVALS_MIN, (double)CRANE_CHECK_INTERVALS_MAX);
+        st = crane_fail(CRANE_E_RANGE, diag, "intervals", (crane_real_t)intervals,
+                        (crane_real_t)CRANE_CHECK_INTERVALS_MIN, (crane_real_t)CRANE_CHECK_INTERVALS_MAX);
     } else {
         st = crane_machine_validate(machine, diag);
     }
     if (st == CRANE_OK) {
-        const double tc = trajectory->request.tc;
-        const double joints[3] = {0.0, trajectory->half, tc};
+        const crane_real_t tc = trajectory->request.tc;
+        const crane_real_t joints[3] = {CRANE_R(0.0), trajectory->half, tc};
         for (int32_t i = 0; i < (int32_t)CRANE_LIMIT_COUNT; i++) {
-            peaks->value[i] = 0.0;
-            peaks->time[i] = 0.0;
+            peaks->value[i] = CRANE_R(0.0);
+            peaks->time[i] = CRANE_R(0.0);
         }
         for (int32_t k = 0; (k <= intervals) && (st == CRANE_OK); k++) {
-            st = peak_at(machine, trajectory, tc * ((double)k / (double)intervals), CRANE_SIDE_RIGHT, peaks, diag);
+            st = peak_at(machine, trajectory, tc * ((crane_real_t)k / (crane_real_t)intervals), CRANE_SIDE_RIGHT, peaks, diag);
         }
         for (int32_t j = 0; (j < 3) && (st == CRANE_OK); j++) {
             st = peak_at(machine, trajectory, joints[j], CRANE_SIDE_LEFT, peaks, diag);
@@ -159,13 +159,13 @@ crane_status_t crane_plan_peaks(const crane_machine_t *machine, const crane_traj
 
 /* Most utilised applicable limit, and its utilisation peak / (limit * scale). */
 static crane_limit_t most_utilised(const crane_machine_t *machine, const crane_peaks_t *peaks,
-                                   const crane_limits_t *limits, double *utilisation)
+                                   const crane_limits_t *limits, crane_real_t *utilisation)
 {
     crane_limit_t best = CRANE_LIMIT_SUSPENSION_SPEED;
-    double best_u = -1.0;
+    crane_real_t best_u = -CRANE_R(1.0);
     for (int32_t i = 0; i < (int32_t)CRANE_LIMIT_COUNT; i++) {
         if (crane_limit_applies(machine->kind, (crane_limit_t)i)) {
-            const double u = peaks->value[i] / limits->max[i];
+            const crane_real_t u = peaks->value[i] / limits->max[i];
             if (u > best_u) {
                 best_u = u;
                 best = (crane_limit_t)i;
@@ -178,8 +178,8 @@ static crane_limit_t most_utilised(const crane_machine_t *machine, const crane_p
 
 /* Checks one trajectory against limits scaled by `scale`; fills peaks and the binding limit. */
 static crane_status_t check_scaled(const crane_machine_t *machine, const crane_trajectory_t *trajectory,
-                                   const crane_limits_t *limits, double scale, int32_t intervals,
-                                   crane_peaks_t *peaks, crane_limit_t *binding, double *utilisation,
+                                   const crane_limits_t *limits, crane_real_t scale, int32_t intervals,
+                                   crane_peaks_t *peaks, crane_limit_t *binding, crane_real_t *utilisation,
                                    crane_diag_t *diag)
 {
     crane_status_t st = crane_plan_peaks(machine, trajectory, intervals, peaks, diag);
@@ -187,7 +187,7 @@ static crane_status_t check_scaled(const crane_machine_t *machine, const crane_t
         const crane_limit_t b = most_utilised(machine, peaks, limits, utilisation);
         *binding = b;
         if (*utilisation > scale) {
-            st = crane_fail(CRANE_E_INFEASIBLE, diag, LIMIT_NAMES[b], peaks->value[b], 0.0,
+            st = crane_fail(CRANE_E_INFEASIBLE, diag, LIMIT_NAMES[b], peaks->value[b], CRANE_R(0.0),
                             limits->max[b] * scale);
         }
     }
@@ -200,13 +200,13 @@ crane_status_t crane_plan_check(const crane_machine_t *machine, const crane_traj
 {
     crane_status_t st = crane_limits_validate(machine, limits, diag);
     if ((st == CRANE_OK) && (trajectory == NULL)) {
-        st = crane_fail(CRANE_E_NULL, diag, NULL, 0.0, 0.0, 0.0);
+        st = crane_fail(CRANE_E_NULL, diag, NULL, CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0));
     }
     if (st == CRANE_OK) {
         crane_peaks_t peaks;
         crane_limit_t b = CRANE_LIMIT_SUSPENSION_SPEED;
-        double u = 0.0;
-        st = check_scaled(machine, trajectory, limits, 1.0, intervals, &peaks, &b, &u, diag);
+        crane_real_t u = CRANE_R(0.0);
+        st = check_scaled(machine, trajectory, limits, CRANE_R(1.0), intervals, &peaks, &b, &u, diag);
         if (binding != NULL) {
             *binding = b;
         }
@@ -218,7 +218,7 @@ crane_status_t crane_plan_check(const crane_machine_t *machine, const crane_traj
  * A path the rope or the crane's workspace cannot follow (DOMAIN, UNREACHABLE, SINGULAR_POSE) at a
  * short tc is treated as infeasible too: it gets gentler as tc grows. */
 static crane_status_t feasible_at(const crane_machine_t *machine, const crane_trajectory_request_t *request,
-                                  const crane_limits_t *limits, double tc, int32_t intervals,
+                                  const crane_limits_t *limits, crane_real_t tc, int32_t intervals,
                                   crane_tc_result_t *res, crane_diag_t *diag)
 {
     crane_trajectory_request_t rq = *request;
@@ -226,7 +226,7 @@ static crane_status_t feasible_at(const crane_machine_t *machine, const crane_tr
     rq.tc = tc;
     crane_status_t st = crane_trajectory_solve(&rq, &tr, diag);
     if (st == CRANE_OK) {
-        st = check_scaled(machine, &tr, limits, 1.0 - CRANE_LIMIT_MARGIN, intervals, &res->peaks,
+        st = check_scaled(machine, &tr, limits, CRANE_R(1.0) - CRANE_LIMIT_MARGIN, intervals, &res->peaks,
                           &res->binding, &res->utilisation, diag);
     }
     if ((st == CRANE_E_DOMAIN) || (st == CRANE_E_UNREACHABLE) || (st == CRANE_E_SINGULAR_POSE)) {
@@ -240,13 +240,13 @@ static crane_status_t feasible_at(const crane_machine_t *machine, const crane_tr
 
 crane_status_t crane_plan_shortest_tc(const crane_machine_t *machine,
                                       const crane_trajectory_request_t *request,
-                                      const crane_limits_t *limits, double tc_min, double tc_max,
-                                      double tolerance, int32_t intervals, crane_tc_result_t *result,
+                                      const crane_limits_t *limits, crane_real_t tc_min, crane_real_t tc_max,
+                                      crane_real_t tolerance, int32_t intervals, crane_tc_result_t *result,
                                       crane_diag_t *diag)
 {
     crane_status_t st = crane_limits_validate(machine, limits, diag);
     if ((st == CRANE_OK) && ((request == NULL) || (result == NULL))) {
-        st = crane_fail(CRANE_E_NULL, diag, NULL, 0.0, 0.0, 0.0);
+        st = crane_fail(CRANE_E_NULL, diag, NULL, CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0));
     }
     if (st == CRANE_OK) {
         st = crane_check_range("tc_min", tc_min, CRANE_TC_MIN, CRANE_TC_MAX, diag);
@@ -255,7 +255,7 @@ crane_status_t crane_plan_shortest_tc(const crane_machine_t *machine,
         st = crane_check_range("tc_max", tc_max, tc_min, CRANE_TC_MAX, diag);
     }
     if (st == CRANE_OK) {
-        st = crane_check_range("tolerance", tolerance, 1e-6, 10.0, diag);
+        st = crane_check_range("tolerance", tolerance, CRANE_TC_TOLERANCE_MIN, CRANE_R(10.0), diag);
     }
     crane_tc_result_t best;
     if (st == CRANE_OK) {
@@ -265,13 +265,13 @@ crane_status_t crane_plan_shortest_tc(const crane_machine_t *machine,
     if (st == CRANE_OK) {
         /* Geometric scan upwards: the first feasible point brackets the shortest tc with the
          * infeasible one before it. */
-        double lo = tc_min;
-        double hi = tc_max;
-        const double ratio = pow(tc_max / tc_min, 1.0 / (double)SCAN_STEPS);
+        crane_real_t lo = tc_min;
+        crane_real_t hi = tc_max;
+        const crane_real_t ratio = CRANE_POW(tc_max / tc_min, CRANE_R(1.0) / (crane_real_t)SCAN_STEPS);
         bool bracketed = false;
-        double prev = tc_min;
+        crane_real_t prev = tc_min;
         for (int32_t k = 0; (k <= SCAN_STEPS) && !bracketed && (st == CRANE_OK); k++) {
-            const double tc = (k == SCAN_STEPS) ? tc_max : (tc_min * pow(ratio, (double)k));
+            const crane_real_t tc = (k == SCAN_STEPS) ? tc_max : (tc_min * CRANE_POW(ratio, (crane_real_t)k));
             crane_tc_result_t r;
             const crane_status_t f = feasible_at(machine, request, limits, tc, intervals, &r, NULL);
             if (f == CRANE_OK) {
@@ -288,10 +288,10 @@ crane_status_t crane_plan_shortest_tc(const crane_machine_t *machine,
         if (bracketed && (hi > tc_min)) {
             /* halvings needed to bring the bracket below the tolerance, computed up front so the
              * loop has an integer bound */
-            const double halvings = ceil(log2((hi - lo) / tolerance));
-            const int32_t steps = (halvings < (double)BISECT_MAX) ? (int32_t)fmax(halvings, 0.0) : BISECT_MAX;
+            const crane_real_t halvings = CRANE_CEIL(CRANE_LOG2((hi - lo) / tolerance));
+            const int32_t steps = (halvings < (crane_real_t)BISECT_MAX) ? (int32_t)CRANE_FMAX(halvings, CRANE_R(0.0)) : BISECT_MAX;
             for (int32_t k = 0; (k < steps) && (st == CRANE_OK); k++) {
-                const double mid = 0.5 * (lo + hi);
+                const crane_real_t mid = CRANE_R(0.5) * (lo + hi);
                 crane_tc_result_t r;
                 const crane_status_t f = feasible_at(machine, request, limits, mid, intervals, &r, NULL);
                 if (f == CRANE_OK) {

@@ -25,7 +25,7 @@ const char *crane_status_name(crane_status_t status)
 }
 
 crane_status_t crane_fail(crane_status_t status, crane_diag_t *diag, const char *field,
-                          double value, double min, double max)
+                          crane_real_t value, crane_real_t min, crane_real_t max)
 {
     if (diag != NULL) {
         diag->field = field;
@@ -36,12 +36,12 @@ crane_status_t crane_fail(crane_status_t status, crane_diag_t *diag, const char 
     return status;
 }
 
-bool crane_is_finite(double value)
+bool crane_is_finite(crane_real_t value)
 {
     return (isnan(value) == 0) && (isinf(value) == 0);
 }
 
-crane_status_t crane_check_range(const char *field, double value, double min, double max,
+crane_status_t crane_check_range(const char *field, crane_real_t value, crane_real_t min, crane_real_t max,
                                  crane_diag_t *diag)
 {
     crane_status_t status = CRANE_OK;

@@ -19,27 +19,27 @@ extern "C" {
 #endif
 
 /** Allowed ranges (closed) of the bridge parameters. */
-#define CRANE_BRIDGE_ZT_MAX 200.0     /**< [m] |zt| */
-#define CRANE_MASS_MIN 1.0            /**< [kg] */
-#define CRANE_MASS_MAX 1.0e6          /**< [kg] */
-#define CRANE_ROPE_MIN 0.5            /**< [m] shortest rope the models accept (the grab's own height) */
+#define CRANE_BRIDGE_ZT_MAX CRANE_R(200.0)     /**< [m] |zt| */
+#define CRANE_MASS_MIN CRANE_R(1.0)   /**< [kg] */
+#define CRANE_MASS_MAX CRANE_R(1.0e6) /**< [kg] */
+#define CRANE_ROPE_MIN CRANE_R(0.5)   /**< [m] shortest rope the models accept (the grab's own height) */
 
 typedef struct {
-    double zt; /**< height of the rope suspension point (trolley) in the crane frame [m] */
-    double m1; /**< trolley mass [kg] */
-    double m;  /**< grab + cargo mass [kg] */
+    crane_real_t zt; /**< height of the rope suspension point (trolley) in the crane frame [m] */
+    crane_real_t m1; /**< trolley mass [kg] */
+    crane_real_t m;  /**< grab + cargo mass [kg] */
 } crane_bridge_params_t;
 
 /** Rope suspension point and rope length, with first and second derivatives. */
 typedef struct {
-    double xi[3]; /**< trolley (suspension point) position, speed, acceleration [m ...] */
-    double l[3];  /**< rope length and its derivatives [m, m/s, m/s^2] */
+    crane_real_t xi[3]; /**< trolley (suspension point) position, speed, acceleration [m ...] */
+    crane_real_t l[3];  /**< rope length and its derivatives [m, m/s, m/s^2] */
 } crane_rope_state_t;
 
 typedef struct {
     crane_rope_state_t rope; /**< trolley and rope */
-    double Fd;               /**< trolley drive force [N] */
-    double F;                /**< rope force m S [N] */
+    crane_real_t Fd;         /**< trolley drive force [N] */
+    crane_real_t F;          /**< rope force m S [N] */
 } crane_bridge_setpoint_t;
 
 /** Validates every field; diag names the first offending one. */
@@ -52,7 +52,7 @@ crane_status_t crane_bridge_params_validate(const crane_bridge_params_t *params,
  * payload reaches the suspension: field "suspension_height", value zs, min the lowest zs that works
  * at this instant (crane_bridge_eval reports it as "zt", crane_harbour_rope_level as "tip_height").
  */
-crane_status_t crane_rope_from_height(double zs, const crane_payload_state_t *payload,
+crane_status_t crane_rope_from_height(crane_real_t zs, const crane_payload_state_t *payload,
                                       crane_rope_state_t *rope, crane_diag_t *diag);
 
 /**

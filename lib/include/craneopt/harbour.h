@@ -34,40 +34,42 @@
 extern "C" {
 #endif
 
-#define CRANE_LINK_MIN 1.0      /**< [m] l1, l2 */
-#define CRANE_LINK_MAX 100.0    /**< [m] */
-#define CRANE_INERTIA_MIN 1.0   /**< [kg m^2] */
-#define CRANE_INERTIA_MAX 1.0e10
-#define CRANE_PIVOT_MAX 1000.0  /**< [m] |x_A|, |z_A| */
+#define CRANE_LINK_MIN CRANE_R(1.0)      /**< [m] l1, l2 */
+#define CRANE_LINK_MAX CRANE_R(100.0)    /**< [m] */
+#define CRANE_INERTIA_MIN CRANE_R(1.0)   /**< [kg m^2] */
+#define CRANE_INERTIA_MAX CRANE_R(1.0e10)
+#define CRANE_PIVOT_MAX CRANE_R(1000.0)  /**< [m] |x_A|, |z_A| */
+#define CRANE_MIN_COS_GAMMA_MIN CRANE_REAL_COS_GAMMA_MIN /**< smallest min_cos_gamma: 1e-6 (double), 1e-3 (float) */
+#define CRANE_MIN_COS_GAMMA_MAX CRANE_R(0.5)
 
 typedef struct {
-    double l1;    /**< jib length A-B [m] */
-    double l2;    /**< lever length B-C [m] */
-    double lc1;   /**< A to jib centre of gravity [m], in [0, l1] */
-    double lc2;   /**< B to lever centre of gravity [m], in [0, l2] */
-    double m1;    /**< jib mass [kg] */
-    double m2;    /**< lever mass [kg] */
-    double J_A;   /**< jib inertia about A [kg m^2] */
-    double J_c2;  /**< lever inertia about its centre of gravity [kg m^2] */
-    double x_A;   /**< pivot A in the crane frame [m] */
-    double z_A;   /**< pivot A in the crane frame [m] */
-    double tip_height;    /**< level-luffing sheave height above A [m] (crane_harbour_rope_level) */
-    double m;     /**< grab + cargo mass [kg] */
-    double g;     /**< gravity [m/s^2]; must equal the trajectory's */
-    double phi_min;       /**< smallest jib angle [rad] */
-    double phi_max;       /**< largest jib angle [rad] */
-    double min_cos_gamma; /**< singularity guard on |cos(phi - theta)|, in (0, 1) */
+    crane_real_t l1;    /**< jib length A-B [m] */
+    crane_real_t l2;    /**< lever length B-C [m] */
+    crane_real_t lc1;   /**< A to jib centre of gravity [m], in [0, l1] */
+    crane_real_t lc2;   /**< B to lever centre of gravity [m], in [0, l2] */
+    crane_real_t m1;    /**< jib mass [kg] */
+    crane_real_t m2;    /**< lever mass [kg] */
+    crane_real_t J_A;   /**< jib inertia about A [kg m^2] */
+    crane_real_t J_c2;  /**< lever inertia about its centre of gravity [kg m^2] */
+    crane_real_t x_A;   /**< pivot A in the crane frame [m] */
+    crane_real_t z_A;   /**< pivot A in the crane frame [m] */
+    crane_real_t tip_height;    /**< level-luffing sheave height above A [m] (crane_harbour_rope_level) */
+    crane_real_t m;     /**< grab + cargo mass [kg] */
+    crane_real_t g;     /**< gravity [m/s^2]; must equal the trajectory's */
+    crane_real_t phi_min; /**< smallest jib angle [rad] */
+    crane_real_t phi_max; /**< largest jib angle [rad] */
+    crane_real_t min_cos_gamma; /**< singularity guard on |cos(phi - theta)|, in [CRANE_MIN_COS_GAMMA_MIN, 0.5] */
 } crane_harbour_params_t;
 
 typedef struct {
     crane_rope_state_t rope; /**< sheave C (xi = its horizontal position) and rope length */
-    double sheave_z[3];      /**< sheave height and its derivatives [m ...] */
-    double phi[3];           /**< jib angle and derivatives [rad, rad/s, rad/s^2] */
-    double theta[3];         /**< lever angle and derivatives */
-    double M_A;              /**< jib drive torque [N m] */
-    double M_B;              /**< lever drive torque [N m] */
-    double F;                /**< rope force m S [N] */
-    double cos_gamma;        /**< cos(phi - theta): distance from the singular pose */
+    crane_real_t sheave_z[3];      /**< sheave height and its derivatives [m ...] */
+    crane_real_t phi[3];     /**< jib angle and derivatives [rad, rad/s, rad/s^2] */
+    crane_real_t theta[3];   /**< lever angle and derivatives */
+    crane_real_t M_A;        /**< jib drive torque [N m] */
+    crane_real_t M_B;        /**< lever drive torque [N m] */
+    crane_real_t F;          /**< rope force m S [N] */
+    crane_real_t cos_gamma;  /**< cos(phi - theta): distance from the singular pose */
 } crane_harbour_setpoint_t;
 
 crane_status_t crane_harbour_params_validate(const crane_harbour_params_t *params, crane_diag_t *diag);

@@ -29,7 +29,8 @@
 extern "C" {
 #endif
 
-#define CRANE_LIMIT_MARGIN 1e-4       /**< relative margin kept by the tc search */
+#define CRANE_LIMIT_MARGIN CRANE_R(1e-4)       /**< relative margin kept by the tc search */
+#define CRANE_TC_TOLERANCE_MIN CRANE_REAL_TC_TOLERANCE_MIN /**< [s] finest tc search tolerance: 1e-6 (double), 1e-4 (float) */
 #define CRANE_CHECK_INTERVALS_MIN 16
 #define CRANE_CHECK_INTERVALS_MAX 1000000
 
@@ -58,13 +59,13 @@ typedef enum {
 
 /** Maximum of each limited quantity; the entries that do not apply to the machine are ignored. */
 typedef struct {
-    double max[CRANE_LIMIT_COUNT];
+    crane_real_t max[CRANE_LIMIT_COUNT];
 } crane_limits_t;
 
 /** Peak absolute value of each quantity over a transfer, and when it occurs. */
 typedef struct {
-    double value[CRANE_LIMIT_COUNT];
-    double time[CRANE_LIMIT_COUNT];
+    crane_real_t value[CRANE_LIMIT_COUNT];
+    crane_real_t time[CRANE_LIMIT_COUNT];
 } crane_peaks_t;
 
 /** Everything one tick produces. */
@@ -75,9 +76,9 @@ typedef struct {
 } crane_setpoint_t;
 
 typedef struct {
-    double tc;                 /**< shortest feasible transfer time found [s] */
+    crane_real_t tc;           /**< shortest feasible transfer time found [s] */
     crane_limit_t binding;     /**< the limit with the highest utilisation at tc */
-    double utilisation;        /**< peak / limit of the binding limit (<= 1 - CRANE_LIMIT_MARGIN) */
+    crane_real_t utilisation;  /**< peak / limit of the binding limit (<= 1 - CRANE_LIMIT_MARGIN) */
     crane_peaks_t peaks;       /**< peaks at tc */
 } crane_tc_result_t;
 
@@ -95,7 +96,7 @@ crane_status_t crane_limits_validate(const crane_machine_t *machine, const crane
 
 /** One tick: payload state and the machine's drive setpoint at time t (one-sided at joints). */
 crane_status_t crane_machine_eval(const crane_machine_t *machine, const crane_trajectory_t *trajectory,
-                                  double t, crane_side_t side, crane_setpoint_t *out, crane_diag_t *diag);
+                                  crane_real_t t, crane_side_t side, crane_setpoint_t *out, crane_diag_t *diag);
 
 /** Peaks of every limited quantity over the transfer (see the header comment for the grid). */
 crane_status_t crane_plan_peaks(const crane_machine_t *machine, const crane_trajectory_t *trajectory,
@@ -119,8 +120,8 @@ crane_status_t crane_plan_check(const crane_machine_t *machine, const crane_traj
  */
 crane_status_t crane_plan_shortest_tc(const crane_machine_t *machine,
                                       const crane_trajectory_request_t *request,
-                                      const crane_limits_t *limits, double tc_min, double tc_max,
-                                      double tolerance, int32_t intervals, crane_tc_result_t *result,
+                                      const crane_limits_t *limits, crane_real_t tc_min, crane_real_t tc_max,
+                                      crane_real_t tolerance, int32_t intervals, crane_tc_result_t *result,
                                       crane_diag_t *diag);
 
 #ifdef __cplusplus

@@ -16,6 +16,8 @@
 
 #include <stdint.h>
 
+#include "craneopt/real.h"
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -43,9 +45,9 @@ typedef int32_t crane_status_t;
 /** Which field failed, its value, and its allowed closed range. */
 typedef struct {
     const char *field; /**< name of the offending field (a string literal), NULL when none */
-    double value;      /**< the offending value */
-    double min;        /**< smallest allowed value */
-    double max;        /**< largest allowed value */
+    crane_real_t value;      /**< the offending value */
+    crane_real_t min;  /**< smallest allowed value */
+    crane_real_t max;  /**< largest allowed value */
 } crane_diag_t;
 
 /** Name of a status code, e.g. "CRANE_E_RANGE"; "CRANE_E_UNKNOWN" for an unknown code. */

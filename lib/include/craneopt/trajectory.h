@@ -36,13 +36,13 @@ extern "C" {
 #endif
 
 /** Allowed input ranges (closed). Outside them the solve fails with CRANE_E_RANGE. */
-#define CRANE_TC_MIN 1.0          /**< [s] shorter transfers are not grab-crane motions */
-#define CRANE_TC_MAX 600.0        /**< [s] keeps e^{-a tc} far above the double underflow */
-#define CRANE_XK_MAX 1000.0       /**< [m] |xk| */
-#define CRANE_ZK_MAX 200.0        /**< [m] |zk| */
-#define CRANE_START_MAX 10000.0   /**< [m] |x0|, |z0| */
-#define CRANE_G_MIN 9.7           /**< [m/s^2] gravity on the Earth's surface is 9.78 .. 9.84 */
-#define CRANE_G_MAX 10.0
+#define CRANE_TC_MIN CRANE_R(1.0) /**< [s] shorter transfers are not grab-crane motions */
+#define CRANE_TC_MAX CRANE_REAL_TC_MAX    /**< [s] 600 (double), 60 (float): e^{-a tc} must stay far above the underflow (craneopt/real.h) */
+#define CRANE_XK_MAX CRANE_R(1000.0)       /**< [m] |xk| */
+#define CRANE_ZK_MAX CRANE_R(200.0)        /**< [m] |zk| */
+#define CRANE_START_MAX CRANE_R(10000.0)   /**< [m] |x0|, |z0| */
+#define CRANE_G_MIN CRANE_R(9.7)  /**< [m/s^2] gravity on the Earth's surface is 9.78 .. 9.84 */
+#define CRANE_G_MAX CRANE_R(10.0)
 
 typedef enum {
     CRANE_DIRECTION_TO_HOPPER = 0, /**< vessel -> hopper: lift in the first half, then travel */
@@ -56,33 +56,33 @@ typedef enum {
 
 /** One transfer of one cycle phase, in the crane frame (x towards the hopper, z up). */
 typedef struct {
-    double x0;  /**< measured start point, horizontal [m] */
-    double z0;  /**< measured start point, vertical [m] */
-    double xk;  /**< horizontal displacement to the end point [m], signed */
-    double zk;  /**< vertical displacement to the end point [m], signed (positive = up) */
-    double tc;  /**< duration of the transfer [s] */
-    double g;   /**< gravity [m/s^2] */
+    crane_real_t x0;  /**< measured start point, horizontal [m] */
+    crane_real_t z0;  /**< measured start point, vertical [m] */
+    crane_real_t xk;  /**< horizontal displacement to the end point [m], signed */
+    crane_real_t zk;  /**< vertical displacement to the end point [m], signed (positive = up) */
+    crane_real_t tc;  /**< duration of the transfer [s] */
+    crane_real_t g;   /**< gravity [m/s^2] */
     crane_direction_t direction;
 } crane_trajectory_request_t;
 
 /** Solved coefficients. Plain data: copy freely; fill only with crane_trajectory_solve. */
 typedef struct {
     crane_trajectory_request_t request; /**< the validated request it was solved for */
-    double half;  /**< T = tc / 2 [s] */
-    double c1;    /**< coefficient of sigma = (t - T)/T (normalised by xk) */
-    double c3;    /**< coefficient of sigma^3 */
-    double wr;    /**< Re w: x contains Re[w sinh(r s)] / cosh(a T) */
-    double wi;    /**< Im w */
-    double e2aT;  /**< e^{-2 a T}, used to evaluate sinh/cosh(a s)/cosh(a T) without overflow */
+    crane_real_t half;  /**< T = tc / 2 [s] */
+    crane_real_t c1;    /**< coefficient of sigma = (t - T)/T (normalised by xk) */
+    crane_real_t c3;    /**< coefficient of sigma^3 */
+    crane_real_t wr;    /**< Re w: x contains Re[w sinh(r s)] / cosh(a T) */
+    crane_real_t wi;    /**< Im w */
+    crane_real_t e2aT;  /**< e^{-2 a T}, used to evaluate sinh/cosh(a s)/cosh(a T) without overflow */
 } crane_trajectory_t;
 
 /** The payload's state at one instant: derivatives 0..4 of x and z, rope angle and rope force. */
 typedef struct {
-    double x[5];   /**< x, x', x'', x''', x'''' [m, m/s, ...] */
-    double z[5];   /**< z, z', z'', z''', z'''' */
-    double psi[3]; /**< rope angle psi = atan2(x'', z'' + g) and its first two derivatives [rad ...] */
-    double S[2];   /**< rope force per unit payload mass S = F/m and S' [m/s^2, m/s^3] */
-    double g;      /**< gravity the state was computed with [m/s^2] */
+    crane_real_t x[5];   /**< x, x', x'', x''', x'''' [m, m/s, ...] */
+    crane_real_t z[5];   /**< z, z', z'', z''', z'''' */
+    crane_real_t psi[3]; /**< rope angle psi = atan2(x'', z'' + g) and its first two derivatives [rad ...] */
+    crane_real_t S[2];   /**< rope force per unit payload mass S = F/m and S' [m/s^2, m/s^3] */
+    crane_real_t g;      /**< gravity the state was computed with [m/s^2] */
 } crane_payload_state_t;
 
 /**
@@ -98,19 +98,19 @@ crane_status_t crane_trajectory_solve(const crane_trajectory_request_t *request,
  * limit `side` at the joints 0, tau and tc. Any finite t is allowed (rest outside [0, tc]).
  * Errors: CRANE_E_NULL, CRANE_E_NOT_FINITE (t), CRANE_E_RANGE (side).
  */
-crane_status_t crane_trajectory_eval(const crane_trajectory_t *trajectory, double t,
+crane_status_t crane_trajectory_eval(const crane_trajectory_t *trajectory, crane_real_t t,
                                      crane_side_t side, crane_payload_state_t *state,
                                      crane_diag_t *diag);
 
 /** The instant tau [s] at which the vertical motion starts (TO_VESSEL) or ends (TO_HOPPER). */
-crane_status_t crane_trajectory_tau(const crane_trajectory_t *trajectory, double *tau);
+crane_status_t crane_trajectory_tau(const crane_trajectory_t *trajectory, crane_real_t *tau);
 
 /**
  * The paper's cost J = int 1/2 (x''^2 + x'''^2 + x''''^2 + z'''^2) dt of the solved path, by
  * composite Gauss-Legendre quadrature (exact for the quintic, ~1e-13 relative for x).
  * O(1) but ~1000 evaluations: a reporting function, not for the scan cycle.
  */
-crane_status_t crane_trajectory_cost(const crane_trajectory_t *trajectory, double *cost);
+crane_status_t crane_trajectory_cost(const crane_trajectory_t *trajectory, crane_real_t *cost);
 
 #ifdef __cplusplus
 }
