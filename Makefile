@@ -12,7 +12,7 @@ TBUILD := $(ROOT)/build-test
 JOBS   ?= $(shell nproc)
 export PATH := $(VENV)/bin:$(PATH)
 
-.PHONY: all setup build build-test test test-unit test-python test-static test-can test-install test-cross test-reliability demo bench fuzz clean
+.PHONY: all setup build build-test test test-unit test-float test-python test-static test-can test-install test-cross test-reliability demo bench fuzz clean
 
 all: build
 
@@ -29,6 +29,13 @@ build-test: setup
 
 test-unit: build-test
 	ctest --test-dir $(TBUILD) --output-on-failure -j $(JOBS)
+
+# lib/ in single precision (CRANE_REAL=float, docs/DEPLOYMENT.md section 3): its unit tests with
+# sanitizers; the rest of the tree is double-only.
+test-float: setup
+	cmake -S . -B $(ROOT)/build-float -DCMAKE_BUILD_TYPE=Debug -DCRANE_SANITIZE=ON -DCRANE_REAL=float -DCRANE_PYTHON=$(PY) >/dev/null
+	cmake --build $(ROOT)/build-float -j $(JOBS)
+	ctest --test-dir $(ROOT)/build-float --output-on-failure -j $(JOBS)
 
 test-python: build
 	CRANE_BUILD=$(BUILD) $(PY) -m pytest -q tests/python
@@ -57,7 +64,7 @@ test-static: setup
 test-can: build
 	@if [ -x tools/run_can_tests.sh ]; then bash tools/run_can_tests.sh; else echo "no CAN tests"; fi
 
-test: test-unit test-python test-install test-static test-cross test-reliability test-can
+test: test-unit test-float test-python test-install test-static test-cross test-reliability test-can
 	@echo "make test: all suites passed"
 
 demo: build
@@ -75,4 +82,4 @@ fuzz: setup
 	wait $$p1 || rc=1; wait $$p2 || rc=1; exit $$rc
 
 clean:
-	rm -rf $(BUILD) $(TBUILD) out build-cov build-analyzer build-fuzz-all build-fuzz build-cross-* build-baremetal
+	rm -rf $(BUILD) $(TBUILD) $(ROOT)/build-float out build-cov build-analyzer build-fuzz-all build-fuzz build-cross-* build-baremetal

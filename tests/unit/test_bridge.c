@@ -22,7 +22,7 @@ static void check_direction(crane_direction_t dir)
     const crane_machine_t m = default_machine(CRANE_MACHINE_BRIDGE, NULL, &rq);
     rq.direction = dir;
     const crane_trajectory_t tr = solve_ok(&rq);
-    const double h = 1e-3;
+    const double h = FD_STEP;
     for (size_t i = 0; i < (sizeof TIMES / sizeof TIMES[0]); i++) {
         crane_payload_state_t p;
         crane_bridge_setpoint_t s[5];
@@ -31,8 +31,8 @@ static void check_direction(crane_direction_t dir)
         }
         const crane_bridge_setpoint_t *c = &s[2];
         /* the payload hangs from the trolley at the rope's end */
-        assert_close(c->rope.xi[0] - (c->rope.l[0] * sin(p.psi[0])), p.x[0], 1e-12, 10.0);
-        assert_close(m.bridge.zt - (c->rope.l[0] * cos(p.psi[0])), p.z[0], 1e-12, 10.0);
+        assert_close(c->rope.xi[0] - (c->rope.l[0] * sin(p.psi[0])), p.x[0], TOL(1e-12, VALUE_ULPS), 10.0);
+        assert_close(m.bridge.zt - (c->rope.l[0] * cos(p.psi[0])), p.z[0], TOL(1e-12, VALUE_ULPS), 10.0);
         double f[3][5];
         for (int32_t j = 0; j < 5; j++) {
             f[0][j] = s[j].rope.xi[0];
@@ -41,21 +41,21 @@ static void check_direction(crane_direction_t dir)
         }
         double g[5];
         for (int32_t j = 0; j < 5; j++) { g[j] = s[j].rope.l[0]; }
-        assert_close(central_diff(f[0], h), c->rope.xi[1], 1e-9, 1.0);
-        assert_close(central_diff(f[1], h), c->rope.xi[2], 1e-9, 1.0);
-        assert_close(central_diff(g, h), c->rope.l[1], 1e-9, 1.0);
-        assert_close(central_diff(f[2], h), c->rope.l[2], 1e-9, 1.0);
+        assert_close(central_diff(f[0], h), c->rope.xi[1], FD_TOL(1e-9), 1.0);
+        assert_close(central_diff(f[1], h), c->rope.xi[2], FD_TOL(1e-9), 1.0);
+        assert_close(central_diff(g, h), c->rope.l[1], FD_TOL(1e-9), 1.0);
+        assert_close(central_diff(f[2], h), c->rope.l[2], FD_TOL(1e-9), 1.0);
         /* eq. (1b): m1 xi'' = F_d - F sin(psi), with xi'' from differencing xi', F = m S */
         const double xi_dd = central_diff(f[1], h);
-        assert_close(c->Fd - (m.bridge.m * p.S[0] * sin(p.psi[0])), m.bridge.m1 * xi_dd, 1e-7, fabs(c->Fd));
-        assert_close(c->F, m.bridge.m * p.S[0], 1e-15, c->F);
+        assert_close(c->Fd - (m.bridge.m * p.S[0] * sin(p.psi[0])), m.bridge.m1 * xi_dd, FD_TOL(1e-7), fabs(c->Fd));
+        assert_close(c->F, m.bridge.m * p.S[0], TOL(1e-15, 4.0), c->F); /* one rounded product */
     }
     /* at rest the rope hangs vertically and the drive holds no force */
     crane_payload_state_t rest;
     const crane_bridge_setpoint_t r = bridge_at(&m.bridge, &tr, -1.0, &rest);
     assert_true(r.Fd == 0.0);
-    assert_close(r.rope.l[0], m.bridge.zt - rest.z[0], 1e-15, 10.0);
-    assert_close(r.F, m.bridge.m * rq.g, 1e-15, r.F);
+    assert_close(r.rope.l[0], m.bridge.zt - rest.z[0], TOL(1e-15, 4.0), 10.0); /* one rounded difference */
+    assert_close(r.F, m.bridge.m * rq.g, TOL(1e-15, 4.0), r.F);
 }
 
 static void test_bridge_transfer(void **state)
@@ -84,13 +84,13 @@ static void test_bridge_invalid(void **state)
         crane_bridge_params_t a = m.bridge;
         crane_bridge_params_t b = m.bridge;
         *(&a.zt + f) = NAN;
-        *(&b.zt + f) = bad[f];
+        *(&b.zt + f) = R(bad[f]);
         crane_diag_t d = {NULL, 0.0, 0.0, 0.0};
         assert_int_equal(crane_bridge_eval(&a, &p, &sp, &d), CRANE_E_NOT_FINITE);
         assert_string_equal(d.field, names[f]);
         assert_int_equal(crane_bridge_eval(&b, &p, &sp, &d), CRANE_E_RANGE);
         assert_string_equal(d.field, names[f]);
-        assert_true(d.value == bad[f]);
+        assert_true(d.value == R(bad[f]));
     }
     /* the trolley rail below the payload's path: no rope can do that */
     crane_bridge_params_t low = m.bridge;

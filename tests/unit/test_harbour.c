@@ -5,6 +5,12 @@
  */
 #include "test_support.h"
 
+/* Error budget of the power balance in ulp of its scale. In float it is a finite difference of the
+ * total energy, whose potential part (jib and lever lifted by tens of metres) is far larger than the
+ * power scale times the step, so the FD_TOL budget (3.1e3 ulp) is not enough: measured 3.8e3 ulp,
+ * bound twice that. Negligible against the double build's 1e-5. */
+#define POWER_ULPS 8192.0
+
 typedef struct {
     crane_payload_state_t p;
     crane_harbour_setpoint_t s;
@@ -36,7 +42,7 @@ static void check_direction(crane_direction_t dir)
     const crane_harbour_params_t *h = &m.harbour;
     rq.direction = dir;
     const crane_trajectory_t tr = solve_ok(&rq);
-    const double dt = 1e-3;
+    const double dt = FD_STEP;
     for (int32_t i = 1; i < 20; i++) {
         const double t = rq.tc * (double)i / 20.0 + 0.013;
         sample_t s[5];
@@ -46,12 +52,12 @@ static void check_direction(crane_direction_t dir)
         /* section 4.1: both constraints hold with the solved angles */
         const double e1 = (h->l1 * cos(c->phi[0])) + (h->l2 * sin(c->theta[0])) + (c->rope.l[0] * sin(p->psi[0])) + p->x[0] - h->x_A;
         const double e2 = (h->l1 * sin(c->phi[0])) - (h->l2 * cos(c->theta[0])) - (c->rope.l[0] * cos(p->psi[0])) - p->z[0] + h->z_A;
-        assert_close(e1, 0.0, 1e-12, 30.0);
-        assert_close(e2, 0.0, 1e-12, 30.0);
+        assert_close(e1, 0.0, TOL(1e-12, VALUE_ULPS), 30.0);
+        assert_close(e2, 0.0, TOL(1e-12, VALUE_ULPS), 30.0);
         assert_true(c->cos_gamma > h->min_cos_gamma);
         /* level luffing: the sheave stays at its height */
-        assert_close(c->sheave_z[0], h->z_A + h->tip_height, 1e-12, 30.0);
-        assert_close(c->sheave_z[1], 0.0, 1e-12, 1.0);
+        assert_close(c->sheave_z[0], h->z_A + h->tip_height, TOL(1e-12, VALUE_ULPS), 30.0);
+        assert_close(c->sheave_z[1], 0.0, TOL(1e-12, VALUE_ULPS), 1.0);
         double f[4][5];
         for (int32_t j = 0; j < 5; j++) {
             f[0][j] = s[j].s.phi[0];
@@ -59,10 +65,10 @@ static void check_direction(crane_direction_t dir)
             f[2][j] = s[j].s.theta[0];
             f[3][j] = s[j].s.theta[1];
         }
-        assert_close(central_diff(f[0], dt), c->phi[1], 1e-9, 1.0);
-        assert_close(central_diff(f[1], dt), c->phi[2], 1e-8, 1.0);
-        assert_close(central_diff(f[2], dt), c->theta[1], 1e-9, 1.0);
-        assert_close(central_diff(f[3], dt), c->theta[2], 1e-8, 1.0);
+        assert_close(central_diff(f[0], dt), c->phi[1], FD_TOL(1e-9), 1.0);
+        assert_close(central_diff(f[1], dt), c->phi[2], FD_TOL(1e-8), 1.0);
+        assert_close(central_diff(f[2], dt), c->theta[1], FD_TOL(1e-9), 1.0);
+        assert_close(central_diff(f[3], dt), c->theta[2], FD_TOL(1e-8), 1.0);
         /* power balance: M_A phi' + M_B theta' + (rope force on C) . v_C = d/dt (T + V) */
         double energy[5];
         for (int32_t j = 0; j < 5; j++) {
@@ -84,7 +90,7 @@ static void check_direction(crane_direction_t dir)
         const double rope_power = c->F * ((-sin(p->psi[0]) * c->rope.xi[1]) - (cos(p->psi[0]) * c->sheave_z[1]));
         const double drive_power = (c->M_A * c->phi[1]) + (c->M_B * c->theta[1]);
         const double scale = fabs(c->M_A * c->phi[1]) + fabs(c->M_B * c->theta[1]) + fabs(rope_power);
-        assert_close(drive_power + rope_power, central_diff(energy, dt), 1e-5, scale);
+        assert_close(drive_power + rope_power, central_diff(energy, dt), TOL(1e-5, POWER_ULPS), scale);
     }
 }
 
@@ -123,8 +129,8 @@ static void test_harbour_static(void **state)
             v[k][j] = h->g * ((h->m1 * c1[1]) + (h->m2 * c2[1]) + (h->m * zc));
         }
     }
-    assert_close(s.s.M_A, (v[0][1] - v[0][0]) / (2.0 * e), 1e-6, s.s.M_A);
-    assert_close(s.s.M_B, (v[1][1] - v[1][0]) / (2.0 * e), 1e-6, s.s.M_B);
+    assert_close(s.s.M_A, (v[0][1] - v[0][0]) / (2.0 * e), TOL(1e-6, VALUE_ULPS), s.s.M_A);
+    assert_close(s.s.M_B, (v[1][1] - v[1][0]) / (2.0 * e), TOL(1e-6, VALUE_ULPS), s.s.M_B);
     assert_true((s.s.phi[1] == 0.0) || (fabs(s.s.phi[1]) < 1e-15));
 }
 
@@ -140,22 +146,22 @@ static void test_harbour_poses(void **state)
     crane_diag_t d = {NULL, 0.0, 0.0, 0.0};
     /* sheave beyond the links' reach */
     crane_harbour_params_t far = m.harbour;
-    far.x_A += 20.0;
+    far.x_A += CRANE_R(20.0);
     assert_int_equal(crane_harbour_rope_level(&far, &p, &rope, NULL), CRANE_OK);
     assert_int_equal(crane_harbour_eval(&far, &p, &rope, &sp, &d), CRANE_E_UNREACHABLE);
     assert_string_equal(d.field, "sheave_distance");
     assert_true((d.min == fabs(far.l1 - far.l2)) && (d.max == (far.l1 + far.l2)) && (d.value > d.max));
     /* jib steeper than its end stop */
     crane_harbour_params_t steep = m.harbour;
-    steep.phi_max = 0.5;
+    steep.phi_max = CRANE_R(0.5);
     assert_int_equal(crane_harbour_rope_level(&steep, &p, &rope, NULL), CRANE_OK);
     assert_int_equal(crane_harbour_eval(&steep, &p, &rope, &sp, &d), CRANE_E_UNREACHABLE);
     assert_string_equal(d.field, "phi");
     /* near-aligned links: the sheave just inside full reach */
     crane_harbour_params_t aligned = m.harbour;
-    aligned.phi_min = 0.01;
-    aligned.min_cos_gamma = 0.3;
-    aligned.x_A = p.x[0] + sqrt(pow(0.999 * (aligned.l1 + aligned.l2), 2.0) - pow(aligned.tip_height, 2.0));
+    aligned.phi_min = CRANE_R(0.01);
+    aligned.min_cos_gamma = CRANE_R(0.3);
+    aligned.x_A = p.x[0] + R(sqrt(pow(0.999 * (aligned.l1 + aligned.l2), 2.0) - pow(aligned.tip_height, 2.0)));
     assert_int_equal(crane_harbour_rope_level(&aligned, &p, &rope, NULL), CRANE_OK);
     assert_int_equal(crane_harbour_eval(&aligned, &p, &rope, &sp, &d), CRANE_E_SINGULAR_POSE);
     assert_string_equal(d.field, "cos_gamma");
@@ -179,17 +185,17 @@ static void test_harbour_invalid(void **state)
         crane_harbour_params_t a = m.harbour;
         crane_harbour_params_t b = m.harbour;
         *(&a.l1 + f) = NAN;
-        *(&b.l1 + f) = bad[f];
+        *(&b.l1 + f) = R(bad[f]);
         crane_diag_t d = {NULL, 0.0, 0.0, 0.0};
         assert_int_equal(crane_harbour_eval(&a, &p, &rope, &sp, &d), CRANE_E_NOT_FINITE);
         assert_string_equal(d.field, names[f]);
         assert_int_equal(crane_harbour_eval(&b, &p, &rope, &sp, &d), CRANE_E_RANGE);
         assert_string_equal(d.field, names[f]);
-        assert_true(d.value == bad[f]);
+        assert_true(d.value == R(bad[f]));
     }
     crane_diag_t d = {NULL, 0.0, 0.0, 0.0};
     crane_rope_state_t bad_rope = rope;
-    bad_rope.l[0] = 0.1;
+    bad_rope.l[0] = CRANE_R(0.1);
     assert_int_equal(crane_harbour_eval(&m.harbour, &p, &bad_rope, &sp, &d), CRANE_E_RANGE);
     assert_string_equal(d.field, "rope_length");
     bad_rope = rope;
@@ -198,9 +204,17 @@ static void test_harbour_invalid(void **state)
     assert_string_equal(d.field, "rope_accel");
     /* phase I and phase II must use one gravity */
     crane_harbour_params_t g2 = m.harbour;
-    g2.g = 9.80;
+    g2.g = CRANE_R(9.80);
     assert_int_equal(crane_harbour_eval(&g2, &p, &rope, &sp, &d), CRANE_E_RANGE);
     assert_string_equal(d.field, "g");
+    /* the singularity guard cannot be set below what the real type resolves (1e-6 double, 1e-3 float) */
+    crane_harbour_params_t guard = m.harbour;
+    guard.min_cos_gamma = CRANE_R(0.5) * CRANE_MIN_COS_GAMMA_MIN;
+    assert_int_equal(crane_harbour_eval(&guard, &p, &rope, &sp, &d), CRANE_E_RANGE);
+    assert_string_equal(d.field, "min_cos_gamma");
+    assert_true((d.min == CRANE_MIN_COS_GAMMA_MIN) && (d.max == CRANE_MIN_COS_GAMMA_MAX));
+    guard.min_cos_gamma = CRANE_MIN_COS_GAMMA_MIN;
+    assert_int_equal(crane_harbour_params_validate(&guard, &d), CRANE_OK);
     assert_int_equal(crane_harbour_eval(NULL, &p, &rope, &sp, NULL), CRANE_E_NULL);
     assert_int_equal(crane_harbour_rope_level(&m.harbour, NULL, &rope, NULL), CRANE_E_NULL);
 }

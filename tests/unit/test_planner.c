@@ -4,20 +4,22 @@
 #include "test_support.h"
 
 #define INTERVALS 2000
+/* [s] upper end of the tc searches: 120 s, or the real type's cap (60 s in float) */
+#define TC_SEARCH_MAX R(fmin(120.0, (double)CRANE_TC_MAX))
 
 static crane_tc_result_t shortest(const crane_machine_t *m, const crane_trajectory_request_t *rq,
                                   const crane_limits_t *lim)
 {
     crane_tc_result_t r;
     crane_diag_t d = {NULL, 0.0, 0.0, 0.0};
-    assert_int_equal(crane_plan_shortest_tc(m, rq, lim, 2.0, 120.0, 1e-3, INTERVALS, &r, &d), CRANE_OK);
+    assert_int_equal(crane_plan_shortest_tc(m, rq, lim, CRANE_R(2.0), TC_SEARCH_MAX, CRANE_R(1e-3), INTERVALS, &r, &d), CRANE_OK);
     return r;
 }
 
 static crane_status_t check_at(const crane_machine_t *m, crane_trajectory_request_t rq, const crane_limits_t *lim,
                                double tc, crane_limit_t *binding, crane_diag_t *d)
 {
-    rq.tc = tc;
+    rq.tc = R(tc);
     const crane_trajectory_t tr = solve_ok(&rq);
     return crane_plan_check(m, &tr, lim, INTERVALS, binding, d);
 }
@@ -37,7 +39,7 @@ static void shortest_is_tight(crane_machine_kind_t kind, crane_direction_t dir)
     assert_true(r.peaks.value[r.binding] <= lim.max[r.binding]);
     /* ... and the binding limit is violated 10 ms sooner once the margin is taken away */
     crane_limits_t tight = lim;
-    for (int32_t i = 0; i < (int32_t)CRANE_LIMIT_COUNT; i++) { tight.max[i] *= (1.0 - CRANE_LIMIT_MARGIN); }
+    for (int32_t i = 0; i < (int32_t)CRANE_LIMIT_COUNT; i++) { tight.max[i] *= (CRANE_R(1.0) - CRANE_LIMIT_MARGIN); }
     crane_diag_t d = {NULL, 0.0, 0.0, 0.0};
     assert_int_equal(check_at(&m, rq, &tight, r.tc - 0.01, NULL, &d), CRANE_E_INFEASIBLE);
     assert_string_equal(d.field, crane_limit_name(r.binding));
@@ -64,13 +66,14 @@ static void test_binding_follows_the_limits(void **state)
     crane_limits_t lim;
     crane_trajectory_request_t rq;
     const crane_machine_t m = default_machine(CRANE_MACHINE_BRIDGE, &lim, &rq);
-    /* make each limit in turn the only tight one: the search must name it */
+    /* make each limit in turn the only tight one: the search must name it (0.3 of the default: the
+     * hoist-speed-bound transfer then takes 50 s, inside the float build's 60 s cap) */
     const crane_limit_t order[5] = {CRANE_LIMIT_SUSPENSION_SPEED, CRANE_LIMIT_SUSPENSION_ACCEL, CRANE_LIMIT_DRIVE_FORCE,
                                     CRANE_LIMIT_ROPE_ANGLE, CRANE_LIMIT_HOIST_SPEED};
     for (int32_t k = 0; k < 5; k++) {
         crane_limits_t one = lim;
         for (int32_t i = 0; i < (int32_t)CRANE_LIMIT_COUNT; i++) { one.max[i] = 1e9; }
-        one.max[order[k]] = lim.max[order[k]] * 0.25;
+        one.max[order[k]] = lim.max[order[k]] * CRANE_R(0.3);
         const crane_tc_result_t r = shortest(&m, &rq, &one);
         assert_int_equal(r.binding, order[k]);
         assert_true(r.tc > 2.0);
@@ -78,9 +81,9 @@ static void test_binding_follows_the_limits(void **state)
     /* a rope-angle limit on psi scales like xk/tc^2 for long tc: halving the limit lengthens tc */
     crane_limits_t a = lim;
     for (int32_t i = 0; i < (int32_t)CRANE_LIMIT_COUNT; i++) { a.max[i] = 1e9; }
-    a.max[CRANE_LIMIT_ROPE_ANGLE] = 0.01;
+    a.max[CRANE_LIMIT_ROPE_ANGLE] = CRANE_R(0.01);
     const double t1 = shortest(&m, &rq, &a).tc;
-    a.max[CRANE_LIMIT_ROPE_ANGLE] = 0.005;
+    a.max[CRANE_LIMIT_ROPE_ANGLE] = CRANE_R(0.005);
     const double t2 = shortest(&m, &rq, &a).tc;
     assert_true(t2 > t1);
 }
@@ -96,7 +99,7 @@ static void test_infeasible(void **state)
     /* a jib drive weaker than the static moment: no tc helps */
     crane_limits_t weak = lim;
     weak.max[CRANE_LIMIT_JIB_TORQUE] = 5e6;
-    assert_int_equal(crane_plan_shortest_tc(&h, &rq, &weak, 2.0, 120.0, 1e-3, INTERVALS, &r, &d), CRANE_E_INFEASIBLE);
+    assert_int_equal(crane_plan_shortest_tc(&h, &rq, &weak, CRANE_R(2.0), TC_SEARCH_MAX, CRANE_R(1e-3), INTERVALS, &r, &d), CRANE_E_INFEASIBLE);
     assert_string_equal(d.field, "jib_torque");
     assert_true(d.value > 5e6);
     /* the planned example checked against a drive force below its peak: a planning error naming it */
@@ -105,7 +108,7 @@ static void test_infeasible(void **state)
     crane_peaks_t pk;
     assert_int_equal(crane_plan_peaks(&b, &tr, INTERVALS, &pk, NULL), CRANE_OK);
     crane_limits_t low = lim;
-    low.max[CRANE_LIMIT_DRIVE_FORCE] = 0.5 * pk.value[CRANE_LIMIT_DRIVE_FORCE];
+    low.max[CRANE_LIMIT_DRIVE_FORCE] = CRANE_R(0.5) * pk.value[CRANE_LIMIT_DRIVE_FORCE];
     assert_int_equal(crane_plan_check(&b, &tr, &low, INTERVALS, NULL, &d), CRANE_E_INFEASIBLE);
     assert_string_equal(d.field, "drive_force");
     assert_true(d.value == pk.value[CRANE_LIMIT_DRIVE_FORCE]);
@@ -133,12 +136,23 @@ static void test_invalid(void **state)
         bad.max[i] = 0.0;
         assert_int_equal(crane_limits_validate(&m, &bad, &d), (want == CRANE_OK) ? CRANE_OK : CRANE_E_RANGE);
     }
-    assert_int_equal(crane_plan_shortest_tc(&m, &rq, &lim, 0.5, 120.0, 1e-3, INTERVALS, &r, &d), CRANE_E_RANGE);
+    assert_int_equal(crane_plan_shortest_tc(&m, &rq, &lim, CRANE_R(0.5), TC_SEARCH_MAX, CRANE_R(1e-3), INTERVALS, &r, &d), CRANE_E_RANGE);
     assert_string_equal(d.field, "tc_min");
-    assert_int_equal(crane_plan_shortest_tc(&m, &rq, &lim, 20.0, 10.0, 1e-3, INTERVALS, &r, &d), CRANE_E_RANGE);
+    assert_int_equal(crane_plan_shortest_tc(&m, &rq, &lim, CRANE_R(20.0), CRANE_R(10.0), CRANE_R(1e-3), INTERVALS, &r, &d), CRANE_E_RANGE);
     assert_string_equal(d.field, "tc_max");
     assert_int_equal(crane_plan_shortest_tc(&m, &rq, &lim, 2.0, 10.0, 0.0, INTERVALS, &r, &d), CRANE_E_RANGE);
     assert_string_equal(d.field, "tolerance");
+    /* the finest tolerance follows the real type: below a few ulp of tc a bisection step would not
+     * move the bracket (1e-6 s double, 1e-4 s float) */
+    assert_int_equal(crane_plan_shortest_tc(&m, &rq, &lim, CRANE_R(2.0), CRANE_R(10.0), CRANE_R(0.5) * CRANE_TC_TOLERANCE_MIN,
+                                            INTERVALS, &r, &d), CRANE_E_RANGE);
+    assert_string_equal(d.field, "tolerance");
+    assert_true(d.min == CRANE_TC_TOLERANCE_MIN);
+    /* a search above the real type's tc cap is a range error on tc_max, never a silent clamp */
+    assert_int_equal(crane_plan_shortest_tc(&m, &rq, &lim, CRANE_R(2.0), CRANE_TC_MAX * CRANE_R(1.01), CRANE_R(1e-3),
+                                            INTERVALS, &r, &d), CRANE_E_RANGE);
+    assert_string_equal(d.field, "tc_max");
+    assert_true(d.max == CRANE_TC_MAX);
     const crane_trajectory_t tr = solve_ok(&rq);
     crane_peaks_t pk;
     assert_int_equal(crane_plan_peaks(&m, &tr, 3, &pk, &d), CRANE_E_RANGE);

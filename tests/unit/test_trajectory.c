@@ -6,6 +6,7 @@
 
 #define N_CASES 8
 
+/* The cases; a tc above the real type's cap (120 s in float) is run at CRANE_TC_MAX instead. */
 static crane_trajectory_request_t case_request(int32_t i)
 {
     static const double TC[N_CASES] = {20.0, 5.0, 37.3, 60.0, 12.0, 120.0, 20.0, 8.5};
@@ -13,7 +14,7 @@ static crane_trajectory_request_t case_request(int32_t i)
     static const double ZK[N_CASES] = {8.0, 2.0, -12.0, 30.0, 0.0, -40.0, 6.0, -9.0};
     static const double X0[N_CASES] = {0.0, 1.25, -40.0, 3.0, 0.0, 7.0, -2.0, 0.5};
     static const double Z0[N_CASES] = {0.0, -0.5, 11.0, -8.0, 2.0, 0.0, 0.0, 1.0};
-    crane_trajectory_request_t r = {X0[i], Z0[i], XK[i], ZK[i], TC[i], 9.81,
+    crane_trajectory_request_t r = {R(X0[i]), R(Z0[i]), R(XK[i]), R(ZK[i]), R(fmin(TC[i], (double)CRANE_TC_MAX)), CRANE_R(9.81),
                                     ((i % 2) == 0) ? CRANE_DIRECTION_TO_HOPPER : CRANE_DIRECTION_TO_VESSEL};
     return r;
 }
@@ -29,31 +30,31 @@ static void test_boundary_conditions(void **state)
         const crane_payload_state_t s0 = eval_ok(&tr, 0.0, CRANE_SIDE_RIGHT);
         const crane_payload_state_t s1 = eval_ok(&tr, rq.tc, CRANE_SIDE_LEFT);
         /* eqs. (3), (4), (8): rest at both ends, x''' included */
-        assert_close(s0.x[0], rq.x0, 1e-12, sx);
-        assert_close(s1.x[0], rq.x0 + rq.xk, 1e-12, sx);
+        assert_close(s0.x[0], rq.x0, TOL(1e-12, VALUE_ULPS), sx);
+        assert_close(s1.x[0], rq.x0 + rq.xk, TOL(1e-12, VALUE_ULPS), sx);
         for (int32_t k = 1; k < 4; k++) {
-            assert_close(s0.x[k], 0.0, 1e-12, sx);
-            assert_close(s1.x[k], 0.0, 1e-12, sx);
+            assert_close(s0.x[k], 0.0, TOL(1e-12, VALUE_ULPS), sx);
+            assert_close(s1.x[k], 0.0, TOL(1e-12, VALUE_ULPS), sx);
         }
-        assert_close(s0.z[0], rq.z0, 1e-12, rq.zk);
-        assert_close(s1.z[0], rq.z0 + rq.zk, 1e-12, rq.zk);
+        assert_close(s0.z[0], rq.z0, TOL(1e-12, VALUE_ULPS), rq.zk);
+        assert_close(s1.z[0], rq.z0 + rq.zk, TOL(1e-12, VALUE_ULPS), rq.zk);
         for (int32_t k = 1; k < 3; k++) {
-            assert_close(s0.z[k], 0.0, 1e-12, rq.zk);
-            assert_close(s1.z[k], 0.0, 1e-12, rq.zk);
+            assert_close(s0.z[k], 0.0, TOL(1e-12, VALUE_ULPS), rq.zk);
+            assert_close(s1.z[k], 0.0, TOL(1e-12, VALUE_ULPS), rq.zk);
         }
         /* eq. (6): vertical rope, no swing rate, S = g at both ends */
-        assert_close(s0.psi[0], 0.0, 1e-12, 1.0);
-        assert_close(s0.psi[1], 0.0, 1e-12, 1.0);
-        assert_close(s0.S[0], rq.g, 1e-12, 1.0);
-        assert_close(s1.psi[0], 0.0, 1e-12, 1.0);
-        assert_close(s1.psi[1], 0.0, 1e-12, 1.0);
-        assert_close(s1.S[0], rq.g, 1e-12, 1.0);
+        assert_close(s0.psi[0], 0.0, TOL(1e-12, VALUE_ULPS), 1.0);
+        assert_close(s0.psi[1], 0.0, TOL(1e-12, VALUE_ULPS), 1.0);
+        assert_close(s0.S[0], rq.g, TOL(1e-12, VALUE_ULPS), 1.0);
+        assert_close(s1.psi[0], 0.0, TOL(1e-12, VALUE_ULPS), 1.0);
+        assert_close(s1.psi[1], 0.0, TOL(1e-12, VALUE_ULPS), 1.0);
+        assert_close(s1.S[0], rq.g, TOL(1e-12, VALUE_ULPS), 1.0);
         /* the vertical joint at tau: reached (transfer) or left (return) at rest */
         const crane_payload_state_t st = eval_ok(&tr, 0.5 * rq.tc,
                                                  (rq.direction == CRANE_DIRECTION_TO_HOPPER) ? CRANE_SIDE_LEFT : CRANE_SIDE_RIGHT);
-        assert_close(st.z[0], (rq.direction == CRANE_DIRECTION_TO_HOPPER) ? (rq.z0 + rq.zk) : rq.z0, 1e-12, rq.zk);
-        assert_close(st.z[1], 0.0, 1e-12, rq.zk);
-        assert_close(st.z[2], 0.0, 1e-12, rq.zk);
+        assert_close(st.z[0], (rq.direction == CRANE_DIRECTION_TO_HOPPER) ? (rq.z0 + rq.zk) : rq.z0, TOL(1e-12, VALUE_ULPS), rq.zk);
+        assert_close(st.z[1], 0.0, TOL(1e-12, VALUE_ULPS), rq.zk);
+        assert_close(st.z[2], 0.0, TOL(1e-12, VALUE_ULPS), rq.zk);
     }
 }
 
@@ -90,17 +91,17 @@ static void test_one_sided_limits(void **state)
     assert_true(l0.z[3] == 0.0);
     assert_true(r0.x[4] > 0.0);
     /* min-jerk quintic: z'''(0+) = 60 zk / tau^3, z'''(tau-) = 60 zk / tau^3, z'''(tau+) = 0 */
-    assert_close(r0.z[3], 60.0 * rq.zk / (tau * tau * tau), 1e-12, 1.0);
-    assert_close(eval_ok(&tr, tau, CRANE_SIDE_LEFT).z[3], 60.0 * rq.zk / (tau * tau * tau), 1e-12, 1.0);
+    assert_close(r0.z[3], 60.0 * rq.zk / (tau * tau * tau), TOL(1e-12, VALUE_ULPS), 1.0);
+    assert_close(eval_ok(&tr, tau, CRANE_SIDE_LEFT).z[3], 60.0 * rq.zk / (tau * tau * tau), TOL(1e-12, VALUE_ULPS), 1.0);
     assert_true(eval_ok(&tr, tau, CRANE_SIDE_RIGHT).z[3] == 0.0);
     /* at tc the control steps back to zero; the motion is antisymmetric, so x''''(tc-) = -x''''(0+) */
     const crane_payload_state_t lt = eval_ok(&tr, rq.tc, CRANE_SIDE_LEFT);
     const crane_payload_state_t rt = eval_ok(&tr, rq.tc, CRANE_SIDE_RIGHT);
-    assert_close(lt.x[4], -r0.x[4], 1e-12, r0.x[4]);
+    assert_close(lt.x[4], -r0.x[4], TOL(1e-12, VALUE_ULPS), r0.x[4]);
     assert_true(rt.x[4] == 0.0);
     assert_true(rt.x[0] == (rq.x0 + rq.xk));
     /* the tick convention: psi'' (hence F_d) jumps at 0 by x''''(0+)/g */
-    assert_close(r0.psi[2], r0.x[4] / rq.g, 1e-12, 1.0);
+    assert_close(r0.psi[2], r0.x[4] / rq.g, TOL(1e-12, VALUE_ULPS), 1.0);
     assert_true(l0.psi[2] == 0.0);
     /* outside [0, tc]: rest */
     const crane_payload_state_t before = eval_ok(&tr, -3.0, CRANE_SIDE_RIGHT);
@@ -131,11 +132,11 @@ static void test_return_mirrors_transfer(void **state)
             const crane_payload_state_t b = eval_ok(&tra, fw.tc - t, CRANE_SIDE_LEFT);
             const double sign[5] = {1.0, -1.0, 1.0, -1.0, 1.0};
             for (int32_t j = 0; j < 5; j++) {
-                assert_close(a.x[j], sign[j] * b.x[j], 1e-11, fabs(fw.xk) + fabs(fw.x0));
-                assert_close(a.z[j], sign[j] * b.z[j], 1e-11, fabs(fw.zk) + fabs(fw.z0));
+                assert_close(a.x[j], sign[j] * b.x[j], TOL(1e-11, VALUE_ULPS), fabs(fw.xk) + fabs(fw.x0));
+                assert_close(a.z[j], sign[j] * b.z[j], TOL(1e-11, VALUE_ULPS), fabs(fw.zk) + fabs(fw.z0));
             }
-            assert_close(a.psi[0], b.psi[0], 1e-12, 1.0);
-            assert_close(a.psi[1], -b.psi[1], 1e-12, 1.0);
+            assert_close(a.psi[0], b.psi[0], TOL(1e-12, VALUE_ULPS), 1.0);
+            assert_close(a.psi[1], -b.psi[1], TOL(1e-12, VALUE_ULPS), 1.0);
         }
     }
 }
@@ -146,16 +147,16 @@ static void test_tau_symmetry(void **state)
     for (int32_t c = 0; c < N_CASES; c++) {
         const crane_trajectory_request_t rq = case_request(c);
         const crane_trajectory_t tr = solve_ok(&rq);
-        double tau = 0.0;
+        crane_real_t tau = CRANE_R(0.0);
         assert_int_equal(crane_trajectory_tau(&tr, &tau), CRANE_OK);
         assert_true(tau == (0.5 * rq.tc));
         /* tau = x^{-1}(xk/2): half the distance at half the time */
-        assert_close(eval_ok(&tr, tau, CRANE_SIDE_RIGHT).x[0], rq.x0 + (0.5 * rq.xk), 1e-12, rq.xk);
+        assert_close(eval_ok(&tr, tau, CRANE_SIDE_RIGHT).x[0], rq.x0 + (0.5 * rq.xk), TOL(1e-12, VALUE_ULPS), rq.xk);
         for (int32_t k = 0; k <= 20; k++) {
             const double t = rq.tc * (double)k / 20.0;
             const double a = eval_ok(&tr, t, CRANE_SIDE_RIGHT).x[0] - rq.x0;
             const double b = eval_ok(&tr, rq.tc - t, CRANE_SIDE_LEFT).x[0] - rq.x0;
-            assert_close(a + b, rq.xk, 1e-12, rq.xk);
+            assert_close(a + b, rq.xk, TOL(1e-12, VALUE_ULPS), rq.xk);
         }
     }
 }
@@ -189,7 +190,7 @@ static void test_ode_residual(void **state)
                 lag += w * qn[i];
             }
             const crane_payload_state_t s = eval_ok(&tr, t, CRANE_SIDE_RIGHT);
-            assert_close(s.x[4] - s.x[2] + (s.x[0] - rq.x0), lag, 1e-9, fmax(qmax, fabs(rq.xk)));
+            assert_close(s.x[4] - s.x[2] + (s.x[0] - rq.x0), lag, TOL(1e-9, VALUE_ULPS), fmax(qmax, fabs(rq.xk)));
         }
     }
 }
@@ -198,32 +199,32 @@ static void test_ode_residual(void **state)
 static void test_derivatives_consistent(void **state)
 {
     (void)state;
-    const double h = 1e-3;
+    const double h = FD_STEP;
     for (int32_t c = 0; c < N_CASES; c++) {
         const crane_trajectory_request_t rq = case_request(c);
         const crane_trajectory_t tr = solve_ok(&rq);
         for (int32_t k = 1; k < 12; k++) {
             double t = rq.tc * (double)k / 12.0;
-            if (fabs(t - (0.5 * rq.tc)) < (3.0 * h)) { t += 0.01 * rq.tc; } /* keep off the joint at tau */
+            if (fabs(t - (0.5 * rq.tc)) < (3.0 * h)) { t += fmax(0.01 * rq.tc, 3.0 * h); } /* keep the stencil off the joint at tau */
             crane_payload_state_t s[5];
             for (int32_t j = 0; j < 5; j++) { s[j] = eval_ok(&tr, t + ((double)(j - 2) * h), CRANE_SIDE_RIGHT); }
             for (int32_t d = 0; d < 4; d++) {
                 double fx[5];
                 double fz[5];
                 for (int32_t j = 0; j < 5; j++) { fx[j] = s[j].x[d]; fz[j] = s[j].z[d]; }
-                assert_close(central_diff(fx, h), s[2].x[d + 1], 1e-7, fabs(rq.xk));
-                assert_close(central_diff(fz, h), s[2].z[d + 1], 1e-7, fabs(rq.zk));
+                assert_close(central_diff(fx, h), s[2].x[d + 1], FD_TOL(1e-7), fabs(rq.xk));
+                assert_close(central_diff(fz, h), s[2].z[d + 1], FD_TOL(1e-7), fabs(rq.zk));
             }
             double fp[5];
             double fq[5];
             double fs[5];
             for (int32_t j = 0; j < 5; j++) { fp[j] = s[j].psi[0]; fq[j] = s[j].psi[1]; fs[j] = s[j].S[0]; }
-            assert_close(central_diff(fp, h), s[2].psi[1], 1e-8, 1.0);
-            assert_close(central_diff(fq, h), s[2].psi[2], 1e-8, 1.0);
-            assert_close(central_diff(fs, h), s[2].S[1], 1e-8, 1.0);
+            assert_close(central_diff(fp, h), s[2].psi[1], FD_TOL(1e-8), 1.0);
+            assert_close(central_diff(fq, h), s[2].psi[2], FD_TOL(1e-8), 1.0);
+            assert_close(central_diff(fs, h), s[2].S[1], FD_TOL(1e-8), 1.0);
             /* eq. (2): x'' = S sin psi, z'' = S cos psi - g */
-            assert_close(s[2].S[0] * sin(s[2].psi[0]), s[2].x[2], 1e-13, 1.0);
-            assert_close((s[2].S[0] * cos(s[2].psi[0])) - rq.g, s[2].z[2], 1e-13, 1.0);
+            assert_close(s[2].S[0] * sin(s[2].psi[0]), s[2].x[2], TOL(1e-13, VALUE_ULPS), 1.0);
+            assert_close((s[2].S[0] * cos(s[2].psi[0])) - rq.g, s[2].z[2], TOL(1e-13, VALUE_ULPS), 1.0);
         }
     }
 }
@@ -289,12 +290,12 @@ static void test_optimality(void **state)
         rq.direction = CRANE_DIRECTION_TO_HOPPER;
         const crane_trajectory_t tr = solve_ok(&rq);
         const variation_t v0 = perturbed(&tr, 0.0, 0.0);
-        double jl = 0.0;
+        crane_real_t jl = CRANE_R(0.0);
         assert_int_equal(crane_trajectory_cost(&tr, &jl), CRANE_OK);
-        assert_close(jl, v0.cost, 1e-10, v0.cost);
+        assert_close(jl, v0.cost, TOL(1e-10, VALUE_ULPS), v0.cost);
         /* stationary: the first variation vanishes against the size of its integrand */
-        assert_true(fabs(v0.dx) <= (1e-9 * v0.nx));
-        assert_true(fabs(v0.dz) <= (1e-9 * fmax(v0.nz, 1e-300)));
+        assert_true(fabs(v0.dx) <= (TOL(1e-9, VALUE_ULPS) * v0.nx));
+        assert_true(fabs(v0.dz) <= (TOL(1e-9, VALUE_ULPS) * fmax(v0.nz, 1e-300)));
         const double scale = fmax(fabs(rq.xk), 1.0);
         for (int32_t s = -1; s <= 1; s += 2) {
             const double e = (double)s * 1e-2 * scale;
@@ -312,9 +313,9 @@ static void test_cost_closed_form_lift(void **state)
     crane_trajectory_request_t rq = case_request(6);
     const crane_trajectory_t tr = solve_ok(&rq);
     const double tau = 0.5 * rq.tc;
-    double j = 0.0;
+    crane_real_t j = CRANE_R(0.0);
     assert_int_equal(crane_trajectory_cost(&tr, &j), CRANE_OK);
-    assert_close(j, 360.0 * rq.zk * rq.zk / pow(tau, 5.0), 1e-12, 1.0);
+    assert_close(j, 360.0 * rq.zk * rq.zk / pow(tau, 5.0), TOL(1e-12, VALUE_ULPS), 1.0);
 }
 
 static void expect_request_error(crane_trajectory_request_t rq, crane_status_t want, const char *field)
@@ -336,16 +337,16 @@ static void test_invalid_request(void **state)
         crane_trajectory_request_t a = ok;
         crane_trajectory_request_t b = ok;
         crane_trajectory_request_t c = ok;
-        double *fa = &a.x0 + f;
-        double *fb = &b.x0 + f;
-        double *fc = &c.x0 + f;
+        crane_real_t *fa = &a.x0 + f;
+        crane_real_t *fb = &b.x0 + f;
+        crane_real_t *fc = &c.x0 + f;
         *fa = NAN;
         *fb = INFINITY;
-        *fc = too_big[f];
+        *fc = R(too_big[f]);
         expect_request_error(a, CRANE_E_NOT_FINITE, names[f]);
         expect_request_error(b, CRANE_E_NOT_FINITE, names[f]);
         if ((f == 3)) {
-            c.tc = 600.0; /* zk = 201 with a long tc: a range error, not the slack-rope one */
+            c.tc = CRANE_TC_MAX; /* zk = 201 with a long tc: a range error, not the slack-rope one */
         }
         expect_request_error(c, CRANE_E_RANGE, names[f]);
     }
@@ -356,6 +357,16 @@ static void test_invalid_request(void **state)
     assert_int_equal(crane_trajectory_solve(&r, &tr, &d), CRANE_E_RANGE);
     assert_string_equal(d.field, "tc");
     assert_true((d.min == CRANE_TC_MIN) && (d.max == CRANE_TC_MAX) && (d.value == 0.5));
+    r = ok;
+    /* the cap of the real type: accepted at CRANE_TC_MAX, a range error naming tc just above it
+     * (60 s in float, where 120 s would underflow the basis' scaling; 600 s in double) */
+    r = ok;
+    r.tc = CRANE_TC_MAX;
+    assert_int_equal(crane_trajectory_solve(&r, &tr, &d), CRANE_OK);
+    r.tc = CRANE_TC_MAX * CRANE_R(1.01);
+    assert_int_equal(crane_trajectory_solve(&r, &tr, &d), CRANE_E_RANGE);
+    assert_string_equal(d.field, "tc");
+    assert_true((d.value == r.tc) && (d.min == CRANE_TC_MIN) && (d.max == CRANE_TC_MAX));
     r = ok;
     r.direction = (crane_direction_t)7;
     expect_request_error(r, CRANE_E_RANGE, "direction");
@@ -382,7 +393,7 @@ static void test_invalid_eval(void **state)
     assert_string_equal(d.field, "side");
     assert_int_equal(crane_trajectory_eval(NULL, 1.0, CRANE_SIDE_RIGHT, &s, NULL), CRANE_E_NULL);
     assert_int_equal(crane_trajectory_eval(&tr, 1.0, CRANE_SIDE_RIGHT, NULL, NULL), CRANE_E_NULL);
-    double v = 0.0;
+    crane_real_t v = CRANE_R(0.0);
     assert_int_equal(crane_trajectory_cost(NULL, &v), CRANE_E_NULL);
     assert_int_equal(crane_trajectory_tau(&tr, NULL), CRANE_E_NULL);
     assert_string_equal(crane_status_name(CRANE_E_DOMAIN), "CRANE_E_DOMAIN");
