@@ -1,10 +1,9 @@
 /*
  * Driver of the float-vs-double accuracy study (bench/float_accuracy.py builds and runs it).
  *
- * Compiled twice against the library's own C sources: once as they are (double), once from a
- * temporary copy with every `double` turned into `float`, the math calls into their f variants and
- * -fsingle-precision-constant (the proposed crane_real_t switch, docs/DEPLOYMENT.md). The field
- * types therefore follow the build; everything is printed as %.17g.
+ * Compiled twice, against a CRANE_REAL=double and a CRANE_REAL=float build of lib/ (craneopt/real.h,
+ * docs/DEPLOYMENT.md section 3). The field types follow the build; everything is printed as %.17g.
+ * A case the library rejects prints "ERROR" with the status code in the time column.
  *
  * Output, one line per value:  case <tab> quantity <tab> t <tab> value
  *   - the paper example (bridge, xk 9 m, zk 8 m, tc 20 s) and a sweep over tc, xk, zk and both
@@ -12,12 +11,16 @@
  *   - the default harbour crane over a tc sweep: jib/lever angles and torques
  *   - planning: shortest safe tc, the cost J, the peaks of the limited quantities
  */
+#include <math.h>
 #include <stdio.h>
 
 #include "craneopt/defaults.h"
 #include "craneopt/planner.h"
 
 #define SAMPLES 400
+/* [s] upper end of the tc search, the same in both builds (the float build's CRANE_TC_MAX), so that
+ * both scan the same grid and the comparison is not blurred by the search tolerance */
+#define PLAN_TC_MAX 60.0
 
 static void emit(const char *c, const char *q, double t, double v)
 {
@@ -27,15 +30,16 @@ static void emit(const char *c, const char *q, double t, double v)
 static void bridge_case(const char *name, const crane_machine_t *m, crane_trajectory_request_t rq)
 {
     crane_trajectory_t tr;
-    if (crane_trajectory_solve(&rq, &tr, NULL) != CRANE_OK) {
-        printf("%s\tERROR\t0\t0\n", name);
+    const crane_status_t st = crane_trajectory_solve(&rq, &tr, NULL);
+    if (st != CRANE_OK) {
+        printf("%s\tERROR\t%d\t0\n", name, (int)st);
         return;
     }
     for (int k = 0; k <= SAMPLES; k++) {
-        const double t = (double)rq.tc * (double)k / (double)SAMPLES;
+        const crane_real_t t = rq.tc * (crane_real_t)k / (crane_real_t)SAMPLES;
         crane_setpoint_t sp;
         if (crane_machine_eval(m, &tr, t, CRANE_SIDE_RIGHT, &sp, NULL) != CRANE_OK) {
-            emit(name, "ERROR", t, 0.0);
+            emit(name, "ERROR", (double)t, 0.0);
             continue;
         }
         static const char *const XN[5] = {"x", "xd", "xdd", "xddd", "xdddd"};
@@ -55,7 +59,7 @@ static void bridge_case(const char *name, const crane_machine_t *m, crane_trajec
         emit(name, "l_d", t, (double)sp.bridge.rope.l[1]);
         emit(name, "Fd", t, (double)sp.bridge.Fd);
     }
-    __typeof__(tr.half) cost = 0; /* the build's real type */
+    crane_real_t cost = CRANE_R(0.0);
     if (crane_trajectory_cost(&tr, &cost) == CRANE_OK) {
         emit(name, "J", 0.0, (double)cost);
     }
@@ -64,15 +68,16 @@ static void bridge_case(const char *name, const crane_machine_t *m, crane_trajec
 static void harbour_case(const char *name, const crane_machine_t *m, crane_trajectory_request_t rq)
 {
     crane_trajectory_t tr;
-    if (crane_trajectory_solve(&rq, &tr, NULL) != CRANE_OK) {
-        printf("%s\tERROR\t0\t0\n", name);
+    const crane_status_t st = crane_trajectory_solve(&rq, &tr, NULL);
+    if (st != CRANE_OK) {
+        printf("%s\tERROR\t%d\t0\n", name, (int)st);
         return;
     }
     for (int k = 0; k <= SAMPLES; k++) {
-        const double t = (double)rq.tc * (double)k / (double)SAMPLES;
+        const crane_real_t t = rq.tc * (crane_real_t)k / (crane_real_t)SAMPLES;
         crane_setpoint_t sp;
         if (crane_machine_eval(m, &tr, t, CRANE_SIDE_RIGHT, &sp, NULL) != CRANE_OK) {
-            emit(name, "ERROR", t, 0.0);
+            emit(name, "ERROR", (double)t, 0.0);
             continue;
         }
         emit(name, "phi", t, (double)sp.harbour.phi[0]);
@@ -92,7 +97,7 @@ static void plan_case(const char *name, crane_machine_kind_t kind)
     crane_tc_result_t res;
     crane_diag_t d = {0};
     if ((crane_default_machine(kind, &m, &lim, &rq) != CRANE_OK) ||
-        (crane_plan_shortest_tc(&m, &rq, &lim, 5.0, 120.0, 1e-3, 2000, &res, &d) != CRANE_OK)) {
+        (crane_plan_shortest_tc(&m, &rq, &lim, CRANE_R(5.0), CRANE_R(PLAN_TC_MAX), CRANE_R(1e-3), 2000, &res, &d) != CRANE_OK)) {
         printf("%s\tERROR\t0\t0\n", name);
         return;
     }
@@ -120,9 +125,10 @@ int main(void)
     }
     bridge_case("paper", &bridge, paper);
 
-    static const double TC[] = {8.0, 12.0, 20.0, 30.0, 60.0, 120.0, 300.0, 600.0};
-    static const double XK[] = {3.0, 9.0, 30.0};
-    static const double ZK[] = {-5.0, 8.0};
+    static const crane_real_t TC[] = {CRANE_R(8.0), CRANE_R(12.0), CRANE_R(20.0), CRANE_R(30.0), CRANE_R(60.0),
+                                      CRANE_R(120.0), CRANE_R(300.0), CRANE_R(600.0)};
+    static const crane_real_t XK[] = {CRANE_R(3.0), CRANE_R(9.0), CRANE_R(30.0)};
+    static const crane_real_t ZK[] = {-CRANE_R(5.0), CRANE_R(8.0)};
     char name[64];
     for (size_t i = 0; i < sizeof TC / sizeof TC[0]; i++) {
         for (size_t j = 0; j < sizeof XK / sizeof XK[0]; j++) {
@@ -132,21 +138,21 @@ int main(void)
                     rq.tc = TC[i];
                     rq.xk = XK[j];
                     rq.zk = ZK[k];
-                    rq.x0 = 120.0; /* a start point away from the origin, as on a real quay */
-                    rq.z0 = 3.0;
+                    rq.x0 = CRANE_R(120.0); /* a start point away from the origin, as on a real quay */
+                    rq.z0 = CRANE_R(3.0);
                     rq.direction = (dir == 0) ? CRANE_DIRECTION_TO_HOPPER : CRANE_DIRECTION_TO_VESSEL;
-                    (void)snprintf(name, sizeof name, "sweep_tc%g_xk%g_zk%g_%s", TC[i], XK[j], ZK[k],
+                    (void)snprintf(name, sizeof name, "sweep_tc%g_xk%g_zk%g_%s", (double)TC[i], (double)XK[j], (double)ZK[k],
                                    dir == 0 ? "hopper" : "vessel");
                     bridge_case(name, &bridge, rq);
                 }
             }
         }
     }
-    static const double HTC[] = {12.0, 20.0, 40.0, 120.0};
+    static const crane_real_t HTC[] = {CRANE_R(12.0), CRANE_R(20.0), CRANE_R(40.0), CRANE_R(120.0)};
     for (size_t i = 0; i < sizeof HTC / sizeof HTC[0]; i++) {
         crane_trajectory_request_t rq = hex;
         rq.tc = HTC[i];
-        (void)snprintf(name, sizeof name, "harbour_tc%g", HTC[i]);
+        (void)snprintf(name, sizeof name, "harbour_tc%g", (double)HTC[i]);
         harbour_case(name, &harbour, rq);
     }
     plan_case("plan_bridge", CRANE_MACHINE_BRIDGE);

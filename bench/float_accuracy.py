@@ -3,10 +3,10 @@
 
     .venv/bin/python bench/float_accuracy.py [--cc gcc] [--json out.json]
 
-1. Builds bench/float_accuracy.c twice against the library's own C code: lib/src as it is (double),
-   and a temporary copy under a fresh temp directory in which every `double` is `float`, every math
-   call its f variant and constants single precision (-fsingle-precision-constant) - exactly what
-   the proposed crane_real_t switch does. The copy is deleted afterwards; nothing is committed.
+1. Builds lib/ twice with its own CMake switch (craneopt/real.h): CRANE_REAL=double and
+   CRANE_REAL=float (whose library target compiles with -Wdouble-promotion -Werror: a double
+   operation left anywhere in it fails the build), in a fresh temp directory that is deleted
+   afterwards, and links bench/float_accuracy.c against each.
 2. Reference at 50 significant digits (mpmath): phase I in the library's odd 4x4 basis, first checked
    against the paper's raw 8x8 exponential basis at 50 digits, the quintic lift, psi and S from
    eq. (2), and the bridge's rope and trolley force (bridge.c's formulas, transcribed). For the
@@ -38,58 +38,32 @@ UNITS = {'x': 'm', 'xd': 'm/s', 'xdd': 'm/s²', 'xddd': 'm/s³', 'xdddd': 'm/s�
          'S': 'm/s²', 'xi_d': 'm/s', 'xi_dd': 'm/s²', 'l_d': 'm/s', 'Fd': 'N', 'J': '',
          'phi': 'rad', 'theta': 'rad', 'phi_dd': 'rad/s²', 'M_A': 'N m', 'M_B': 'N m',
          'sheave_dd': 'm/s²'}
+STATUS = {-3: 'CRANE_E_RANGE', -4: 'CRANE_E_SINGULAR_SYSTEM', -8: 'CRANE_E_DOMAIN'}
 mp.mp.dps = 50
 
 
 # --------------------------------------------------------------------------------------------
 # builds
 # --------------------------------------------------------------------------------------------
-def floatify(src_dir, dst_dir):
-    """Copy of lib/ with the proposed switch applied textually: double -> float, f math calls."""
-    shutil.copytree(src_dir, dst_dir)
-    call = re.compile(r'\b(' + '|'.join(MATH_FUNCS) + r')\(')
-    for dp, _, files in os.walk(dst_dir):
-        for f in files:
-            if f.endswith(('.c', '.h')):
-                p = os.path.join(dp, f)
-                with open(p, encoding='utf-8') as fh:
-                    s = fh.read()
-                s = re.sub(r'\bdouble\b', 'float', s)
-                s = call.sub(lambda m: m.group(1) + 'f(', s)
-                with open(p, 'w', encoding='utf-8') as fh:
-                    fh.write(s)
-
-
 def build(cc, work, real):
-    lib = os.path.join(work, f'lib_{real}')
-    if real == 'float':
-        floatify(os.path.join(ROOT, 'lib'), lib)
-    else:
-        shutil.copytree(os.path.join(ROOT, 'lib'), lib)
-    gen = os.path.join(lib, 'crane_defaults.c')
-    subprocess.run([sys.executable, os.path.join(ROOT, 'tools', 'gen_crane_defaults.py'),
-                    os.path.join(ROOT, 'config', 'crane.ini'), gen], check=True)
-    if real == 'float':
-        floatify_file(gen)
-    srcs = sorted(os.path.join(lib, 'src', f) for f in os.listdir(os.path.join(lib, 'src')) if f.endswith('.c'))
+    """lib/ configured with CRANE_REAL=real (lib + nothing else), and the driver linked against it."""
+    bdir = os.path.join(work, f'build_{real}')
+    flags = '-O2 -ffp-contract=off'
+    cfg = ['cmake', '-S', ROOT, '-B', bdir, f'-DCRANE_REAL={real}', f'-DCMAKE_C_COMPILER={cc}',
+           '-DCMAKE_BUILD_TYPE=Release', f'-DCMAKE_C_FLAGS_RELEASE={flags}', f'-DCRANE_PYTHON={sys.executable}',
+           '-DCRANE_BUILD_TESTS=OFF', '-DCRANE_WITH_CAN=OFF', '-DCRANE_WITH_RUNTIME=OFF', '-DCRANE_BUILD_TOOLS=OFF']
+    for cmd in (cfg, ['cmake', '--build', bdir, '--target', 'craneopt', '-j', '2']):
+        p = subprocess.run(cmd, capture_output=True, text=True)
+        if p.returncode != 0:
+            sys.exit(p.stdout + p.stderr)
     exe = os.path.join(work, f'float_accuracy_{real}')
-    flags = ['-std=c11', '-O2', '-ffp-contract=off', '-I', os.path.join(lib, 'include'),
-             '-I', os.path.join(lib, 'src')]
-    if real == 'float':
-        flags += ['-fsingle-precision-constant', '-Wdouble-promotion']
-    p = subprocess.run([cc] + flags + srcs + [gen, os.path.join(ROOT, 'bench', 'float_accuracy.c'),
+    defs = ['-DCRANE_REAL_FLOAT'] if real == 'float' else []
+    p = subprocess.run([cc, '-std=c11'] + flags.split() + defs + ['-I', os.path.join(ROOT, 'lib', 'include'),
+                        os.path.join(ROOT, 'bench', 'float_accuracy.c'), os.path.join(bdir, 'lib', 'libcraneopt.a'),
                         '-lm', '-o', exe], capture_output=True, text=True)
     if p.returncode != 0:
         sys.exit(p.stderr)
-    promos = [ln for ln in p.stderr.splitlines() if 'Wdouble-promotion' in ln and '/lib_float/' in ln]
-    return exe, promos
-
-
-def floatify_file(p):
-    with open(p, encoding='utf-8') as fh:
-        s = fh.read()
-    with open(p, 'w', encoding='utf-8') as fh:
-        fh.write(re.sub(r'\bdouble\b', 'float', s))
+    return exe
 
 
 def run(exe):
@@ -240,8 +214,8 @@ def main():
 
     work = tempfile.mkdtemp(prefix='crane-float-')
     try:
-        exe_d, _ = build(a.cc, work, 'double')
-        exe_f, promos = build(a.cc, work, 'float')
+        exe_d = build(a.cc, work, 'double')
+        exe_f = build(a.cc, work, 'float')
         dbl, flt = run(exe_d), run(exe_f)
     finally:
         shutil.rmtree(work)
@@ -269,14 +243,17 @@ def main():
             m = pat.match(c)
             tc, xk, zk, d = float(m.group(1)), float(m.group(2)), float(m.group(3)), m.group(4)
             x0, z0 = 120.0, 3.0
-        if 'ERROR' in dbl[c] or 'ERROR' in flt.get(c, {'ERROR': 1}):
-            for real, data in (('double', dbl), ('float', flt)):
-                if 'ERROR' in data.get(c, {'ERROR': 1}):
-                    failed[real].append(c)
+        ran = []
+        for real, data in (('double', dbl), ('float', flt)):
+            if 'ERROR' in data.get(c, {'ERROR': [(0, 0)]}):
+                failed[real].append((c, STATUS.get(int(data.get(c, {'ERROR': [(0, 0)]})['ERROR'][0][0]), '?')))
+            else:
+                ran.append((real, data))
+        if 'ERROR' in dbl[c]:
             continue
         times = [t for t, _ in dbl[c]['x']]
         ref = reference_bridge(c, tc, xk, zk, x0, z0, d, times, par)
-        for real, data in (('double', dbl), ('float', flt)):
+        for real, data in ran:
             for q, rv in ref.items():
                 vals = [v for _, v in data[c][q]]
                 results[real][c][q] = rel_err(vals, rv)
@@ -284,6 +261,9 @@ def main():
     # 3. harbour and planning: float against the double build
     hp = {}
     for c in sorted(k for k in dbl if k.startswith(('harbour_', 'plan_'))):
+        if list(flt.get(c, {})) == ['ERROR']:
+            hp[c] = {'(every quantity)': None}
+            continue
         for q in dbl[c]:
             if q == 'ERROR' or q not in flt.get(c, {}):
                 hp.setdefault(c, {})[q] = None
@@ -317,7 +297,8 @@ def main():
     print(f'\nDouble build, worst over every bridge quantity and case: {dworst:.1e} (rel).')
     for real in ('double', 'float'):
         if failed[real]:
-            print(f'{real}: {len(failed[real])} sweep cases failed to plan: {", ".join(failed[real][:6])}')
+            print(f'{real}: {len(failed[real])} sweep cases rejected by the solve: ' +
+                  ', '.join(f'{c.replace("sweep_", "")} ({st})' for c, st in failed[real]))
     by_tc = defaultdict(float)
     for c in sweep:
         tc = float(pat.match(c).group(1))
@@ -330,12 +311,11 @@ def main():
     for c, qd in hp.items():
         for q, e in qd.items():
             if e is None:
-                print(f'| {c} | {q} | float build FAILED | |')
+                code = int(flt.get(c, {}).get('ERROR', [(0, 0)])[0][0])
+                print(f'| {c} | {q} | float: {STATUS.get(code, "FAILED")} | |')
             else:
                 print(f'| {c} | {q} | {e[0]:.1e} | {e[1]:.3g} |')
-    print(f'\nDouble promotions left in the float copy of lib/ (-Wdouble-promotion): {len(promos)}')
-    for p in promos[:10]:
-        print('  ' + p.split('/lib_float/')[-1])
+    print('\nThe float library compiled with -Wdouble-promotion -Werror: 0 double operations.')
     if a.json:
         with open(a.json, 'w', encoding='utf-8') as fh:
             json.dump({'check_4x4_vs_8x8': check, 'bridge': summary,

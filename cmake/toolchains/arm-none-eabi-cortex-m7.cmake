@@ -4,6 +4,7 @@
 # Builds only static libraries and the one freestanding image; nothing runs on the host.
 set(CMAKE_SYSTEM_NAME Generic)
 set(CMAKE_SYSTEM_PROCESSOR cortex-m7)
+set(CRANE_BM_NAME m7)
 set(CMAKE_C_COMPILER arm-none-eabi-gcc)
 set(CMAKE_AR arm-none-eabi-ar CACHE FILEPATH "cross ar")
 set(CMAKE_RANLIB arm-none-eabi-ranlib CACHE FILEPATH "cross ranlib")

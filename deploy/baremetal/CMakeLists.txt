@@ -1,13 +1,15 @@
-# Bare-metal Cortex-M7 image of the planner core (lib/): proves lib/ is freestanding-clean.
+# Bare-metal images of the planner core (lib/): prove lib/ is freestanding-clean.
 #
 #   cmake -S deploy/baremetal -B build-m7 --toolchain cmake/toolchains/arm-none-eabi-cortex-m7.cmake
-#   cmake --build build-m7        # or: tools/check_baremetal.sh (build + link-map check + tables)
+#   cmake -S deploy/baremetal -B build-m4f --toolchain cmake/toolchains/arm-none-eabi-cortex-m4f.cmake -DCRANE_REAL=float
+#   cmake --build build-m7        # or: tools/check_baremetal.sh (both images + link-map checks + tables)
 #
 # A separate project (not add_subdirectory(lib)): lib/CMakeLists.txt builds a host/Linux library
 # (PIC, -lm as a link item, install rules). Here every lib/src/*.c is compiled with the same
 # warnings-as-errors flags as everywhere else, plus -fstack-usage and -fcallgraph-info=su for the
 # worst-case stack table, and linked with newlib-nano's libm but without any syscall stubs
 # (no -lnosys, no -lc beyond what libm itself needs), so any OS call is an undefined symbol.
+# The toolchain file names the image (CRANE_BM_NAME: m7, m4f); CRANE_REAL picks lib/'s real type.
 cmake_minimum_required(VERSION 3.20)
 project(craneopt_baremetal LANGUAGES C)
 set(CMAKE_C_STANDARD 11)
@@ -23,6 +25,21 @@ set(CRANE_WARNINGS -Wall -Wextra -Wconversion -Wshadow -Wpedantic -Werror)
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 
 set(CRANE_STACK_SIZE 4096 CACHE STRING "stack reserved by the linker script [bytes]")
+if(NOT CRANE_BM_NAME)
+  set(CRANE_BM_NAME m7)
+endif()
+set(CRANE_REAL double CACHE STRING "Real type of lib/ (craneopt/real.h): double or float")
+if(NOT CRANE_REAL MATCHES "^(double|float)$")
+  message(FATAL_ERROR "CRANE_REAL must be double or float, not '${CRANE_REAL}'")
+endif()
+# In float every double operation is an error (-Wdouble-promotion): on a single-precision FPU it
+# would be a call into libgcc's software double.
+if(CRANE_REAL STREQUAL "float")
+  set(CRANE_REAL_DEFS CRANE_REAL_FLOAT)
+  list(APPEND CRANE_WARNINGS -Wdouble-promotion)
+else()
+  set(CRANE_REAL_DEFS)
+endif()
 
 # The crane parameters, generated on the host exactly as lib/CMakeLists.txt does.
 set(CRANE_DEFAULTS_C ${CMAKE_CURRENT_BINARY_DIR}/generated/crane_defaults.c)
@@ -34,20 +51,27 @@ add_custom_command(
   DEPENDS ${CRANE_ROOT}/tools/gen_crane_defaults.py ${CRANE_ROOT}/config/crane.ini)
 
 file(GLOB CRANE_LIB_SOURCES CONFIGURE_DEPENDS ${CRANE_ROOT}/lib/src/*.c)
-add_library(craneopt_m7 STATIC ${CRANE_LIB_SOURCES} ${CRANE_DEFAULTS_C})
-target_include_directories(craneopt_m7 PUBLIC ${CRANE_ROOT}/lib/include PRIVATE ${CRANE_ROOT}/lib/src)
+set(LIB craneopt_${CRANE_BM_NAME})
+set(ELF crane_${CRANE_BM_NAME}.elf)
+add_library(${LIB} STATIC ${CRANE_LIB_SOURCES} ${CRANE_DEFAULTS_C})
+target_include_directories(${LIB} PUBLIC ${CRANE_ROOT}/lib/include PRIVATE ${CRANE_ROOT}/lib/src)
+target_compile_definitions(${LIB} PUBLIC ${CRANE_REAL_DEFS})
+if(CRANE_REAL STREQUAL "float")
+  # the generated defaults' decimal literals read as float literals (as in lib/CMakeLists.txt)
+  set_source_files_properties(${CRANE_DEFAULTS_C} PROPERTIES COMPILE_OPTIONS -fsingle-precision-constant)
+endif()
 # -fno-math-errno: the library never reads errno (it checks finiteness itself), so sqrt/fabs/fmin
 # become single FPU instructions instead of libm calls that would also drag in newlib's reent data.
-target_compile_options(craneopt_m7 PRIVATE ${CRANE_WARNINGS} -fno-math-errno
+target_compile_options(${LIB} PRIVATE ${CRANE_WARNINGS} -fno-math-errno
   -fstack-usage -fcallgraph-info=su)
-add_executable(crane_m7.elf startup.c main.c)
-target_compile_options(crane_m7.elf PRIVATE ${CRANE_WARNINGS} -fno-math-errno
+add_executable(${ELF} startup.c main.c)
+target_compile_options(${ELF} PRIVATE ${CRANE_WARNINGS} -fno-math-errno
   -fstack-usage -fcallgraph-info=su)
-target_link_libraries(crane_m7.elf PRIVATE craneopt_m7 m)
-target_link_options(crane_m7.elf PRIVATE
+target_link_libraries(${ELF} PRIVATE ${LIB} m)
+target_link_options(${ELF} PRIVATE
   -T${CMAKE_CURRENT_SOURCE_DIR}/cortex-m7.ld -Wl,--defsym=CRANE_STACK_SIZE=${CRANE_STACK_SIZE}
-  -Wl,-Map=${CMAKE_CURRENT_BINARY_DIR}/crane_m7.map -Wl,--cref -Wl,--no-warn-rwx-segments)
-set_target_properties(crane_m7.elf PROPERTIES LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cortex-m7.ld)
-add_custom_command(TARGET crane_m7.elf POST_BUILD
-  COMMAND ${CMAKE_SIZE} -A -x $<TARGET_FILE:crane_m7.elf> > ${CMAKE_CURRENT_BINARY_DIR}/crane_m7.size
-  COMMAND ${CMAKE_SIZE} $<TARGET_FILE:crane_m7.elf>)
+  -Wl,-Map=${CMAKE_CURRENT_BINARY_DIR}/crane_${CRANE_BM_NAME}.map -Wl,--cref -Wl,--no-warn-rwx-segments)
+set_target_properties(${ELF} PROPERTIES LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cortex-m7.ld)
+add_custom_command(TARGET ${ELF} POST_BUILD
+  COMMAND ${CMAKE_SIZE} -A -x $<TARGET_FILE:${ELF}> > ${CMAKE_CURRENT_BINARY_DIR}/crane_${CRANE_BM_NAME}.size
+  COMMAND ${CMAKE_SIZE} $<TARGET_FILE:${ELF}>)

@@ -1,7 +1,9 @@
 /*
  * Minimal linker script for a Cortex-M7 with FPv5-D16 (double-precision FPU), laid out like the
  * STM32F7/H7 family: 1 MiB of flash at 0x08000000, 128 KiB of tightly-coupled data RAM (DTCM) at
- * 0x20000000. Adjust MEMORY for the real part; nothing else depends on the addresses.
+ * 0x20000000. The Cortex-M4F image (single-precision FPU) uses it too: STM32F405/407 have the
+ * same map (1 MiB flash at 0x08000000, 112 + 16 KiB contiguous SRAM at 0x20000000). Adjust MEMORY
+ * for the real part; nothing else depends on the addresses.
  *
  * The stack is a fixed NOLOAD section at the top of RAM, so `size` reports it as RAM and the link
  * fails when data + bss + stack do not fit. CRANE_STACK_SIZE must cover the worst-case stack of the

@@ -1,5 +1,6 @@
 /*
- * Reset handler and vector table for the bare-metal Cortex-M7 image (no OS, no C library start-up).
+ * Reset handler and vector table for the bare-metal Cortex-M7 and Cortex-M4F images (no OS, no C
+ * library start-up).
  *
  * Reset: copy .data from flash, zero .bss, enable the FPU (CP10/CP11 full access), call main().
  * Every other exception parks the core in a loop: on a drive controller the watchdog then resets
@@ -43,7 +44,7 @@ void Reset_Handler(void)
     Default_Handler();
 }
 
-/* Cortex-M7 core exceptions: initial SP, reset, NMI, HardFault, MemManage, BusFault, UsageFault,
+/* Cortex-M core exceptions (the same on M4 and M7): initial SP, reset, NMI, HardFault, MemManage, BusFault, UsageFault,
  * 4 reserved, SVCall, DebugMonitor, reserved, PendSV, SysTick. No peripheral interrupts are used. */
 __attribute__((section(".isr_vector"), used)) const uintptr_t crane_vectors[16] = {
     (uintptr_t)&_estack,        (uintptr_t)&Reset_Handler,   (uintptr_t)&Default_Handler,
