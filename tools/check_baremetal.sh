@@ -24,6 +24,8 @@
 #      referenced in the image, and no libgcc double member (_arm_*df*) is named in the link map.
 #      The same lib/ built in double for the M4 (<build-dir>-m4d) is the control: there the check
 #      must find them, or it would prove nothing.
+# and, with qemu-arm-static installed, the instructions one solve and one tick execute in each
+# (deploy/baremetal/icount.py): what double costs on the M4F.
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 B=${1:-$ROOT/build-baremetal}
@@ -124,6 +126,9 @@ check_image "Cortex-M4F (FPv4-SP-D16)" m4f float "$B-m4f"
 sd_float=$(soft_double "$ELF" "$MAP")
 build_image m4f arm-none-eabi-cortex-m4f.cmake double "$B-m4d"
 sd_double=$(soft_double "$ELF" "$MAP")
+m4d_rom=$(arm-none-eabi-size -A "$ELF" | awk '$1==".isr_vector"||$1==".text"||$1==".ARM.exidx"||$1==".ARM.extab"||$1==".init_array"||$1==".fini_array"||$1==".data"{s+=$2} END{print s}')
+m4d_lib=$(arm-none-eabi-size -t "$LIB" | awk '/TOTALS/{print $1}')
+SUMMARY+=("| Cortex-M4F, control: lib/ in double (software double, not checked further) | double | $m4d_rom | $m4d_lib | | | |")
 echo "### Software double on the Cortex-M4F"
 echo
 if [ -n "$sd_float" ]; then
@@ -144,5 +149,20 @@ echo "| image | lib/ real type | ROM [B] | of which lib/ [B] | RAM static [B] | 
 echo "|---|---|---:|---:|---:|---:|---:|"
 printf '%s\n' "${SUMMARY[@]}"
 echo
+# 6. what double costs on the M4F, in instructions: one solve and one tick of each machine, traced
+#    under qemu's user mode (deploy/baremetal/icount.py); skipped without qemu-arm-static.
+M4FLAGS="-mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard"
+if command -v qemu-arm-static >/dev/null; then
+  echo "### Instructions executed (qemu-arm single-stepped trace, deploy/baremetal/icount.py)"
+  echo
+  python3 "$ROOT/deploy/baremetal/icount.py" \
+    --lib "Cortex-M4F, lib/ in float:$B-m4f/libcraneopt_m4f.a:$M4FLAGS -DCRANE_REAL_FLOAT" \
+    --lib "Cortex-M4F, lib/ in double (software double):$B-m4d/libcraneopt_m4f.a:$M4FLAGS" \
+    --lib "Cortex-M7, lib/ in double (FPv5-D16):$B/libcraneopt_m7.a:-mcpu=cortex-m7 -mthumb -mfpu=fpv5-d16 -mfloat-abi=hard" \
+    || fail=1
+  echo
+else
+  echo "qemu-arm-static not installed: instruction counts skipped (apt-get install qemu-user-static)"
+fi
 if [ $fail != 0 ]; then echo "baremetal: FAILED" >&2; exit 1; fi
 echo "baremetal: images link; no heap, stdio or OS calls; stack bounded and reserved; no software double in the M4F image"

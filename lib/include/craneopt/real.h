@@ -22,7 +22,8 @@
 typedef float crane_real_t;
 
 /* A floating literal of the real type: CRANE_R(0.5) is 0.5f here, so float code never touches a
- * double constant (which would promote the whole expression) and the value is rounded once. */
+ * double constant (which would promote the whole expression) and the value is rounded once. The
+ * argument must be the literal itself, not a macro: token pasting does not expand it first. */
 /* cppcheck-suppress misra-c2012-20.10 ; token pasting is the only portable way to write a literal of the configured type */
 #define CRANE_R(c) (c##f)
 
@@ -41,8 +42,8 @@ typedef float crane_real_t;
 #define CRANE_FABS fabsf
 #define CRANE_SQRT sqrtf
 
+/* cppcheck-suppress misra-c2012-2.5 ; for the library's users and tests: error bounds in ulp of the real type */
 #define CRANE_REAL_EPSILON FLT_EPSILON
-#define CRANE_REAL_NAME "float"
 
 /* [s] e^{-sqrt(3) tc/2} reaches FLT_MIN (1.2e-38) at tc ~ 101 s; at 60 s it is 2.7e-23 and the
  * measured error is still ~5e-6 (docs/DEPLOYMENT.md), at 120 s it is O(1). */
@@ -77,8 +78,8 @@ typedef double crane_real_t;
 #define CRANE_FABS fabs
 #define CRANE_SQRT sqrt
 
+/* cppcheck-suppress misra-c2012-2.5 ; for the library's users and tests: error bounds in ulp of the real type */
 #define CRANE_REAL_EPSILON DBL_EPSILON
-#define CRANE_REAL_NAME "double"
 
 /* [s] e^{-sqrt(3) tc/2} = 1.4e-226 at 600 s: far above the double underflow (2.2e-308) */
 #define CRANE_REAL_TC_MAX 600.0
