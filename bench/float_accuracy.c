@@ -20,7 +20,7 @@
 #define SAMPLES 400
 /* [s] upper end of the tc search, the same in both builds (the float build's CRANE_TC_MAX), so that
  * both scan the same grid and the comparison is not blurred by the search tolerance */
-#define PLAN_TC_MAX 60.0
+#define PLAN_TC_MAX CRANE_R(60.0)
 
 static void emit(const char *c, const char *q, double t, double v)
 {
@@ -97,7 +97,7 @@ static void plan_case(const char *name, crane_machine_kind_t kind)
     crane_tc_result_t res;
     crane_diag_t d = {0};
     if ((crane_default_machine(kind, &m, &lim, &rq) != CRANE_OK) ||
-        (crane_plan_shortest_tc(&m, &rq, &lim, CRANE_R(5.0), CRANE_R(PLAN_TC_MAX), CRANE_R(1e-3), 2000, &res, &d) != CRANE_OK)) {
+        (crane_plan_shortest_tc(&m, &rq, &lim, CRANE_R(5.0), PLAN_TC_MAX, CRANE_R(1e-3), 2000, &res, &d) != CRANE_OK)) {
         printf("%s\tERROR\t0\t0\n", name);
         return;
     }

@@ -141,7 +141,7 @@ def quintic(u, k, T):
     return sum(ci * u ** i for i, ci in enumerate(coef)) / T ** k
 
 
-def reference_bridge(case, tc, xk, zk, x0, z0, direction, times, par):
+def reference_bridge(case, tc, xk, zk, x0, z0, direction, times, par, with_cost=True):
     g = mp.mpf(par['g'])
     path = OddPath(tc)
     T = path.T
@@ -183,6 +183,8 @@ def reference_bridge(case, tc, xk, zk, x0, z0, direction, times, par):
                 'xi_dd': xi2, 'l_d': l1, 'Fd': par['m1'] * xi2 + par['m'] * x[2]}
         for q, v in vals.items():
             out[q].append(float(v))
+    if not with_cost:
+        return out
     # the paper's cost J = int 1/2 (x''^2 + x'''^2 + x''''^2 + z'''^2) dt, 50-digit quadrature
     def integrand(t):
         if direction == 'hopper':
@@ -252,7 +254,8 @@ def main():
         if 'ERROR' in dbl[c]:
             continue
         times = [t for t, _ in dbl[c]['x']]
-        ref = reference_bridge(c, tc, xk, zk, x0, z0, d, times, par)
+        # the 50-digit quadrature of J takes minutes at tc = 300..600 s: only where float ran too
+        ref = reference_bridge(c, tc, xk, zk, x0, z0, d, times, par, with_cost=(len(ran) == 2))
         for real, data in ran:
             for q, rv in ref.items():
                 vals = [v for _, v in data[c][q]]
@@ -293,7 +296,7 @@ def main():
                       'float_sweep_rel': fw[0], 'float_sweep_case': worst_c, 'float_sweep_abs': worst_abs}
         print(f'| {q} | {UNITS[q]} | {dp:.1e} | {fp[0]:.1e} | {fp[1]:.2e} | {fw[0]:.1e} | '
               f'{worst_c.replace("sweep_", "")} | {worst_abs:.2e} |')
-    dworst = max(results['double'][c][q][0] for c in results['double'] for q in qs)
+    dworst = max(e[0] for c in results['double'] for q, e in results['double'][c].items())
     print(f'\nDouble build, worst over every bridge quantity and case: {dworst:.1e} (rel).')
     for real in ('double', 'float'):
         if failed[real]:
