@@ -70,6 +70,41 @@ static void test_bridge_return(void **state)
     check_direction(CRANE_DIRECTION_TO_VESSEL);
 }
 
+/* The paper's example (xk 9 m, zk 8 m, tc 20 s; zt 17 m, m1 15 t, m 12.5 t) against an independent
+ * 50-digit mpmath evaluation of the same model (bench/float_accuracy.py's reference_bridge, at
+ * t + 1e-30: the right-hand limit). Parameters are spelled out so a change of config/crane.ini
+ * does not move the reference. Measured error: <= 2.5 ulp of max(1, scale) in either build; the
+ * budget is 16 ulp (a pointwise comparison, no error chain beyond one evaluation). */
+#define REFERENCE_ULPS 16.0
+static void test_paper_example_reference(void **state)
+{
+    (void)state;
+    const crane_trajectory_request_t rq = {CRANE_R(0.0), CRANE_R(0.0), CRANE_R(9.0), CRANE_R(8.0), CRANE_R(20.0),
+                                           CRANE_R(9.81), CRANE_DIRECTION_TO_HOPPER};
+    const crane_bridge_params_t bp = {CRANE_R(17.0), CRANE_R(15000.0), CRANE_R(12500.0)};
+    static const double T[4] = {3.0, 7.0, 11.0, 15.0};
+    static const double X[4] = {0.23371070185860848, 2.1950359909618449, 5.3004296243881805, 8.0199008512559686};
+    static const double XDD[4] = {0.13877949469468026, 0.072481545115691812, -0.024047515491713758, -0.11906612559916059};
+    static const double Z[4] = {1.30464, 6.69536, 8.0, 8.0};
+    static const double PSI[4] = {0.01358741180071955, 0.007705076194215477, -0.002451321847572973, -0.012136623801096686};
+    static const double XI_DD[4] = {0.091082167213064294, 0.079063478359278447, -0.024148091798916357, -0.11433769843297567};
+    static const double FD[4] = {3100.9761918794675, 2091.9714893353243, -662.81532063016732, -3203.3920464841426};
+    const crane_trajectory_t tr = solve_ok(&rq);
+    for (int32_t i = 0; i < 4; i++) {
+        crane_payload_state_t p;
+        const crane_bridge_setpoint_t sp = bridge_at(&bp, &tr, T[i], &p);
+        assert_close(p.x[0], X[i], TOL(1e-13, REFERENCE_ULPS), 9.0);
+        assert_close(p.x[2], XDD[i], TOL(1e-13, REFERENCE_ULPS), 0.14);
+        assert_close(p.z[0], Z[i], TOL(1e-13, REFERENCE_ULPS), 8.0);
+        assert_close(p.psi[0], PSI[i], TOL(1e-13, REFERENCE_ULPS), 0.014);
+        assert_close(sp.rope.xi[2], XI_DD[i], TOL(1e-13, REFERENCE_ULPS), 0.12);
+        assert_close(sp.Fd, FD[i], TOL(1e-13, REFERENCE_ULPS), 3300.0);
+    }
+    crane_real_t j = CRANE_R(0.0);
+    assert_int_equal(crane_trajectory_cost(&tr, &j), CRANE_OK);
+    assert_close(j, 0.3378862341132633, TOL(1e-13, REFERENCE_ULPS), 1.0);
+}
+
 static void test_bridge_invalid(void **state)
 {
     (void)state;
@@ -111,6 +146,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_bridge_transfer),
         cmocka_unit_test(test_bridge_return),
+        cmocka_unit_test(test_paper_example_reference),
         cmocka_unit_test(test_bridge_invalid),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
