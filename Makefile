@@ -82,4 +82,4 @@ fuzz: setup
 	wait $$p1 || rc=1; wait $$p2 || rc=1; exit $$rc
 
 clean:
-	rm -rf $(BUILD) $(TBUILD) $(ROOT)/build-float out build-cov build-analyzer build-fuzz-all build-fuzz build-cross-* build-baremetal
+	rm -rf $(BUILD) $(TBUILD) $(ROOT)/build-float out build-cov build-analyzer build-fuzz-all build-fuzz build-cross-* build-baremetal build-baremetal-m4f build-baremetal-m4d
