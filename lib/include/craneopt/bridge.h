@@ -19,10 +19,10 @@ extern "C" {
 #endif
 
 /** Allowed ranges (closed) of the bridge parameters. */
-#define CRANE_BRIDGE_ZT_MAX CRANE_R(200.0)     /**< [m] |zt| */
-#define CRANE_MASS_MIN CRANE_R(1.0)   /**< [kg] */
-#define CRANE_MASS_MAX CRANE_R(1.0e6) /**< [kg] */
-#define CRANE_ROPE_MIN CRANE_R(0.5)   /**< [m] shortest rope the models accept (the grab's own height) */
+#define CRANE_BRIDGE_ZT_MAX CRANE_R(200.0) /**< [m] |zt| */
+#define CRANE_MASS_MIN CRANE_R(1.0)        /**< [kg] */
+#define CRANE_MASS_MAX CRANE_R(1.0e6)      /**< [kg] */
+#define CRANE_ROPE_MIN CRANE_R(0.5)        /**< [m] shortest rope the models accept (the grab's own height) */
 
 typedef struct {
     crane_real_t zt; /**< height of the rope suspension point (trolley) in the crane frame [m] */

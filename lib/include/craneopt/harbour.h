@@ -34,11 +34,11 @@
 extern "C" {
 #endif
 
-#define CRANE_LINK_MIN CRANE_R(1.0)      /**< [m] l1, l2 */
-#define CRANE_LINK_MAX CRANE_R(100.0)    /**< [m] */
-#define CRANE_INERTIA_MIN CRANE_R(1.0)   /**< [kg m^2] */
+#define CRANE_LINK_MIN CRANE_R(1.0)                      /**< [m] l1, l2 */
+#define CRANE_LINK_MAX CRANE_R(100.0)                    /**< [m] */
+#define CRANE_INERTIA_MIN CRANE_R(1.0)                   /**< [kg m^2] */
 #define CRANE_INERTIA_MAX CRANE_R(1.0e10)
-#define CRANE_PIVOT_MAX CRANE_R(1000.0)  /**< [m] |x_A|, |z_A| */
+#define CRANE_PIVOT_MAX CRANE_R(1000.0)                  /**< [m] |x_A|, |z_A| */
 #define CRANE_MIN_COS_GAMMA_MIN CRANE_REAL_COS_GAMMA_MIN /**< smallest min_cos_gamma: 1e-6 (double), 1e-3 (float) */
 #define CRANE_MIN_COS_GAMMA_MAX CRANE_R(0.5)
 

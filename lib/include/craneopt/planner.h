@@ -29,7 +29,7 @@
 extern "C" {
 #endif
 
-#define CRANE_LIMIT_MARGIN CRANE_R(1e-4)       /**< relative margin kept by the tc search */
+#define CRANE_LIMIT_MARGIN CRANE_R(1e-4)                   /**< relative margin kept by the tc search */
 #define CRANE_TC_TOLERANCE_MIN CRANE_REAL_TC_TOLERANCE_MIN /**< [s] finest tc search tolerance: 1e-6 (double), 1e-4 (float) */
 #define CRANE_CHECK_INTERVALS_MIN 16
 #define CRANE_CHECK_INTERVALS_MAX 1000000

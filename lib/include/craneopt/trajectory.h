@@ -36,12 +36,12 @@ extern "C" {
 #endif
 
 /** Allowed input ranges (closed). Outside them the solve fails with CRANE_E_RANGE. */
-#define CRANE_TC_MIN CRANE_R(1.0) /**< [s] shorter transfers are not grab-crane motions */
-#define CRANE_TC_MAX CRANE_REAL_TC_MAX    /**< [s] 600 (double), 60 (float): e^{-a tc} must stay far above the underflow (craneopt/real.h) */
-#define CRANE_XK_MAX CRANE_R(1000.0)       /**< [m] |xk| */
-#define CRANE_ZK_MAX CRANE_R(200.0)        /**< [m] |zk| */
-#define CRANE_START_MAX CRANE_R(10000.0)   /**< [m] |x0|, |z0| */
-#define CRANE_G_MIN CRANE_R(9.7)  /**< [m/s^2] gravity on the Earth's surface is 9.78 .. 9.84 */
+#define CRANE_TC_MIN CRANE_R(1.0)        /**< [s] shorter transfers are not grab-crane motions */
+#define CRANE_TC_MAX CRANE_REAL_TC_MAX   /**< [s] 600 (double), 60 (float): e^{-a tc} must stay far above the underflow (craneopt/real.h) */
+#define CRANE_XK_MAX CRANE_R(1000.0)     /**< [m] |xk| */
+#define CRANE_ZK_MAX CRANE_R(200.0)      /**< [m] |zk| */
+#define CRANE_START_MAX CRANE_R(10000.0) /**< [m] |x0|, |z0| */
+#define CRANE_G_MIN CRANE_R(9.7)         /**< [m/s^2] gravity on the Earth's surface is 9.78 .. 9.84 */
 #define CRANE_G_MAX CRANE_R(10.0)
 
 typedef enum {
