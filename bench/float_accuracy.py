@@ -300,8 +300,12 @@ def main():
     print(f'\nDouble build, worst over every bridge quantity and case: {dworst:.1e} (rel).')
     for real in ('double', 'float'):
         if failed[real]:
+            by = defaultdict(list)
+            for c, st in failed[real]:
+                m = pat.match(c)
+                by[(float(m.group(1)) if m else c, st)].append(c)
             print(f'{real}: {len(failed[real])} sweep cases rejected by the solve: ' +
-                  ', '.join(f'{c.replace("sweep_", "")} ({st})' for c, st in failed[real]))
+                  ', '.join(f'tc {k[0]:g} s: {len(v)} ({k[1]})' for k, v in sorted(by.items(), key=str)))
     by_tc = defaultdict(float)
     for c in sweep:
         tc = float(pat.match(c).group(1))
