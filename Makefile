@@ -12,7 +12,7 @@ TBUILD := $(ROOT)/build-test
 JOBS   ?= $(shell nproc)
 export PATH := $(VENV)/bin:$(PATH)
 
-.PHONY: all setup build build-test test test-unit test-python test-static test-can test-install test-cross test-reliability demo bench fuzz clean
+.PHONY: all setup build build-test test test-unit test-python test-static test-can test-install test-cross test-reliability demo bench bench-time-optimal fuzz clean
 
 all: build
 
@@ -69,6 +69,16 @@ bench: build
 # Control methods x plant cases, closed loop over vcan (docs/BENCHMARKS.md)
 bench-control: build
 	$(PY) bench/bench_control.py --build $(BUILD) --out out/bench_control
+
+# Cycle time vs the time-optimal bound by direct collocation (docs/BENCHMARKS.md). CasADi is a
+# bench-only dependency: installed here from tools/requirements-bench.txt, once per change of it.
+bench-time-optimal: build
+	want=$$(sha256sum tools/requirements-bench.txt | cut -d' ' -f1)
+	if [ "$$(cat $(VENV)/.requirements-bench.sha256 2>/dev/null)" != "$$want" ]; then
+	  $(PY) -m pip install -q -r tools/requirements-bench.txt
+	  echo "$$want" > $(VENV)/.requirements-bench.sha256
+	fi
+	$(PY) bench/time_optimal.py --build $(BUILD) --out out/bench_time_optimal
 
 fuzz: setup
 	rc=0; bash tools/run_fuzz.sh long & p1=$$!; bash tools/run_fuzz_all.sh long & p2=$$!
