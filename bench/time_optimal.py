@@ -534,7 +534,9 @@ def run_case(exe: str, machine: str, hoist: str, tol: float, resim_tol: float, n
 
 
 def active_text(lims: dict) -> str:
-    on = [f"{n} ({100 * v['active_share']:.0f} %)" if v["active_share"] >= 0.005 else
+    # a limit touched at an isolated peak is named with its time, one held along an arc with the
+    # share of the transfer spent on it
+    on = [f"{n} ({100 * v['active_share']:.0f} %)" if v["active_share"] >= 0.03 else
           f"{n} (at t = {v['peak_time']:.2f} s)" for n, v in lims.items() if v["peak"] >= ACTIVE]
     return ", ".join(on) if on else "none"
 
