@@ -10,7 +10,7 @@ have, whatever the numbers.
   variables, bring the payload to rest at the end point within the limits. The only excess allowed
   is the transcription's: the hoist may start and stop within one interval (the planner has no
   hoist acceleration limit), so l' and what depends on l'' overshoot by O(h) between collocation
-  points: halving with each mesh doubling, 10 %, 4.9 %, 2.5 %, 1.3 % of l' at N = 50 ... 400 for the
+  points: shrinking with each mesh doubling, 10 %, 4.9 %, 2.2 %, 0.3 % of l' at N = 50 ... 400 for the
   bridge with a free hoist, the worst case. At the N = 100 used here the test allows 6 %. The end
   point drifts by the transcription's integration error, largest (~1 cm at N = 100) where the
   payload follows the planner's quintic, whose jerk steps at 0 and tf/2.
