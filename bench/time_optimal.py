@@ -49,8 +49,12 @@ Verification of every returned solution: the controls (interpolated as the trans
 re-simulated with solve_ivp (rtol 1e-10) and the limits, the end state and the residual sway are
 evaluated on that trajectory, not on the NLP's variables.
 
+Study beyond the planner's limits: --hoist-accel A adds |l''| <= A (refused below the planner's own
+peak |l''|, so that its transfer stays feasible); files get the suffix _laA.
+
 Usage: bench/time_optimal.py [--build build] [--out out/bench_time_optimal] [--machine bridge|harbour|all]
-                             [--hoist free|monotone|planner|all] [--tol 1e-3] [--n0 25] [--nmax 800]
+                             [--hoist free|monotone|planner|all] [--tol 1e-3] [--resim-tol 0.02]
+                             [--n0 50] [--nmax 800] [--hoist-accel A]
 Writes OUT/summary.json, OUT/<machine>_<hoist>.png and prints a markdown table.
 """
 from __future__ import annotations
@@ -114,6 +118,7 @@ class Machine:
     p: dict                               # crane-plan JSON "parameters"
     limits: dict = field(default_factory=dict)
     zt: float = 0.0                       # suspension point height
+    hoist_accel: float = math.inf         # |l''| bound: none in the planner (--hoist-accel to study one)
 
     @staticmethod
     def from_summary(summary: dict) -> "Machine":
@@ -260,6 +265,8 @@ def solve_collocation(mc: Machine, N: int, guess_t, guess_s, guess_u, guess_tf: 
     # path constraints at every knot and midpoint, as utilisations
     Q = qf.map(K)(S, U)
     opti.subject_to(opti.bounded(-1.0, ca.diag(ca.DM(1.0 / lim)) @ Q, 1.0))
+    if math.isfinite(mc.hoist_accel):
+        opti.subject_to(opti.bounded(-mc.hoist_accel / su[1], V[1, :], mc.hoist_accel / su[1]))
     opti.subject_to(ca.vec(df.map(K)(S, U)) >= 0.0)
     # boundary conditions: rest, no sway, from (0, 0) to (xk, zk)
     xk, zk = mc.p["xk"], mc.p["zk"]
@@ -280,11 +287,12 @@ def solve_collocation(mc: Machine, N: int, guess_t, guess_s, guess_u, guess_tf: 
         zdd = aux_f.map(K)(S, U)[aux_names.index("zdd"), :]
         opti.subject_to((zdd - quintic_accel(tk, T, zk)) / mc.limits["suspension_accel"] == 0)
     opti.subject_to(opti.bounded(0.2 * guess_tf, T, 2.0 * guess_tf))
-    # A time-optimal control is bang-bang or singular, and l'' enters nothing the limits bound
-    # directly: without a penalty the transcription's free midpoint controls ring from point to
-    # point (the NLP's tf is unaffected, but its trajectory is not what the controls do between
-    # the points). reg [s] per squared scaled control step removes the ringing; a bang-bang
-    # switch costs ~4 reg, so tf moves by O(reg) (the report gives tf at reg = 0 as well).
+    # A time-optimal control is bang-bang or singular, and l'' has no bound of its own: without a
+    # penalty the free midpoint controls ring against the knots (Hermite-Simpson's null mode; tf
+    # barely moves, but the trajectory is not what the controls do between the points). reg [s]
+    # per squared deviation of a scaled midpoint control from the mean of its two knots damps
+    # exactly that mode: a control linear across the interval costs nothing, a switch inside one
+    # interval about reg, so tf moves by O(reg) (run_case reports tf at reg = 0 as well).
     ring = V[:, km] - 0.5 * (V[:, k0] + V[:, k1])
     opti.minimize(T + reg * ca.sumsqr(ring))
     # warm start: interpolate the guess onto this mesh in normalised time
@@ -352,10 +360,10 @@ def refine(mc: Machine, plan_csv: dict, plan_tc: float, hoist: str, tol: float, 
 # Verification: re-simulate the collocation controls and measure everything on that trajectory
 # ----------------------------------------------------------------------------------------------
 
-def control_interpolant(sol: Solution, accel_limit: float):
+def control_interpolant(sol: Solution, bound: np.ndarray):
     """The transcription's own control: quadratic through (u_k, u_k+1/2, u_k+1) on each interval,
-    xi'' clipped to its bound. (Where the bang-bang trolley acceleration switches inside an
-    interval the quadratic overshoots the bound the NLP enforced only at the three points.)"""
+    clipped to the control bounds. (Where a bang-bang control switches inside an interval the
+    quadratic overshoots the bound the NLP enforced only at the three points.)"""
     h = sol.tf / sol.N
 
     def u_of(t: float) -> np.ndarray:
@@ -363,14 +371,13 @@ def control_interpolant(sol: Solution, accel_limit: float):
         r = t / h - k
         u0, um, u1 = sol.u[:, 2 * k], sol.u[:, 2 * k + 1], sol.u[:, 2 * k + 2]
         u = (2.0 * (r - 0.5) * (r - 1.0)) * u0 + (-4.0 * r * (r - 1.0)) * um + (2.0 * r * (r - 0.5)) * u1
-        u[0] = min(max(u[0], -accel_limit), accel_limit)
-        return u
+        return np.clip(u, -bound, bound)
     return u_of
 
 
 def resimulate(mc: Machine, sol: Solution, samples_per_interval: int = 6) -> dict:
     f, qf, df, auxf, names = model_functions(mc)
-    u_of = control_interpolant(sol, mc.limits["suspension_accel"])
+    u_of = control_interpolant(sol, np.array([mc.limits["suspension_accel"], mc.hoist_accel]))
     h = 0.5 * sol.tf / sol.N
     s = sol.s[:, 0].copy()
     ts, ss, us = [0.0], [s.copy()], [u_of(0.0)]
@@ -507,9 +514,13 @@ def other_starts(mc: Machine, tc: float, hoist: str) -> list[dict]:
 
 
 def run_case(exe: str, machine: str, hoist: str, tol: float, resim_tol: float, n0: int, nmax: int, out: str,
-             log=print) -> dict:
+             hoist_accel: float = math.inf, log=print) -> dict:
     summary, csv = planner_transfer(exe, machine)
     mc = Machine.from_summary(summary)
+    mc.hoist_accel = hoist_accel
+    if np.max(np.abs(csv["ldd"])) > hoist_accel:
+        raise ValueError(f"--hoist-accel {hoist_accel} is below the planner's own peak |l''| "
+                         f"{np.max(np.abs(csv['ldd'])):.3f} m/s^2: the comparison would not be like for like")
     tc = summary["tc"]
     xcheck = model_crosscheck(mc, csv)
     log(f"{machine}: planner shortest tc {tc:.4f} s ({summary['binding_limit']}); model cross-check "
@@ -521,10 +532,12 @@ def run_case(exe: str, machine: str, hoist: str, tol: float, resim_tol: float, n
     starts = other_starts(mc, tc, hoist)
     log(f"  {machine}/{hoist} N={MULTISTART_N} from straight-line guesses: "
         + ", ".join(f"tf0 {s0['tf0']:.2f} s -> {s0['tf']:.6f} s" for s0 in starts))
-    png = os.path.join(out, f"{machine}_{hoist}.png")
+    tag = f"{machine}_{hoist}" + ("" if math.isinf(hoist_accel) else f"_la{hoist_accel:g}")
+    png = os.path.join(out, f"{tag}.png")
     plot(mc, csv, tc, sol, sim, hoist, png)
     col = active_limits(sim["q"], mc, sim["t"])
-    return {"machine": machine, "hoist": hoist, "planner_tc": tc, "planner_binding": summary["binding_limit"],
+    return {"machine": machine, "hoist": hoist, "hoist_accel": None if math.isinf(hoist_accel) else hoist_accel,
+            "planner_tc": tc, "planner_binding": summary["binding_limit"],
             "planner_limits": planner_active(summary, csv, mc), "tf": sol.tf, "ratio": tc / sol.tf,
             "tf_unpenalised": raw.tf, "unpenalised_status": raw.status,
             "mesh": history, "collocation_limits": col,
@@ -548,8 +561,9 @@ def markdown(results: list[dict]) -> str:
             "|---|---|---:|---:|---:|---|---|---|---:|---|"]
     for r in results:
         rs = r["resim"]
+        hoist = r["hoist"] + ("" if r["hoist_accel"] is None else f", l'' within {r['hoist_accel']:g} m/s^2")
         rows.append(
-            f"| {r['machine']} | {r['hoist']} | {r['planner_tc']:.3f} | {r['tf']:.3f} | {r['ratio']:.3f} | "
+            f"| {r['machine']} | {hoist} | {r['planner_tc']:.3f} | {r['tf']:.3f} | {r['ratio']:.3f} | "
             f"{'met' if r['ratio'] <= 1.25 else 'missed'} | {active_text(r['planner_limits'])} | "
             f"{active_text(r['collocation_limits'])} | {r['mesh'][-1]['N']} | "
             f"{max(rs['utilisation'].values()):.4f}, {1e3 * rs['position_error_m']:.2f} mm, "
@@ -566,6 +580,8 @@ def main(argv=None) -> int:
     ap.add_argument("--tol", type=float, default=1e-3, help="mesh refinement stops when tf changes less")
     ap.add_argument("--resim-tol", type=float, default=0.02,
                     help="...and the re-simulated trajectory exceeds no limit by more (relative)")
+    ap.add_argument("--hoist-accel", type=float, default=math.inf,
+                    help="study only: add |l''| <= this [m/s^2] (the planner has no such limit)")
     ap.add_argument("--n0", type=int, default=50, help="first mesh (even: tf/2 is then a knot)")
     ap.add_argument("--nmax", type=int, default=800)
     a = ap.parse_args(argv)
@@ -579,8 +595,9 @@ def main(argv=None) -> int:
     results = []
     for m in machines:
         for h in hoists:
-            results.append(run_case(exe, m, h, a.tol, a.resim_tol, a.n0, a.nmax, a.out))
-    with open(os.path.join(a.out, "summary.json"), "w", encoding="utf-8") as fh:
+            results.append(run_case(exe, m, h, a.tol, a.resim_tol, a.n0, a.nmax, a.out, a.hoist_accel))
+    name = "summary.json" if math.isinf(a.hoist_accel) else f"summary_la{a.hoist_accel:g}.json"
+    with open(os.path.join(a.out, name), "w", encoding="utf-8") as fh:
         json.dump({"casadi": ca.__version__, "results": results}, fh, indent=2)
     print(markdown(results))
     return 0
