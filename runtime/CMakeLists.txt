@@ -53,7 +53,7 @@ target_include_directories(crane_runtime_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
 target_link_libraries(crane_runtime_core PUBLIC craneopt crane_can ${INIH_LIBRARY} m)
 crane_strict(crane_runtime_core)
 
-add_library(crane_runtime_io STATIC src/telemetry.c src/executive.c src/sd_notify.c)
+add_library(crane_runtime_io STATIC src/telemetry.c src/executive.c src/sd_notify.c src/memory_peer.c)
 target_link_libraries(crane_runtime_io PUBLIC crane_runtime_core crane_runtime_lcmtypes)
 crane_strict(crane_runtime_io)
 set_source_files_properties(src/executive.c PROPERTIES COMPILE_DEFINITIONS _GNU_SOURCE)

@@ -21,8 +21,8 @@
 #include <time.h>   /* cppcheck-suppress misra-c2012-21.10 ; clock_nanosleep(CLOCK_MONOTONIC) is the executive's clock */
 #include <unistd.h>
 
-#include "cranecan/can_port_mem.h"
 #include "craneruntime/executive.h"
+#include "craneruntime/memory_peer.h"
 #include "craneruntime/sd_notify.h"
 
 #define NS_PER_S 1000000000LL
@@ -32,7 +32,6 @@ static volatile sig_atomic_t g_signals = 0;
 /* The executive's state lives in static storage: no heap after initialisation. */
 static crane_exec_stats_t g_stats;
 static crane_program_t g_program;
-static crane_can_port_t g_port;
 static crane_canmap_t g_map;
 static crane_telemetry_t g_tel;
 static crane_script_entry_t g_script[CRANE_EXEC_SCRIPT_MAX];
@@ -228,58 +227,6 @@ double crane_exec_percentile(const crane_exec_stats_t *st, double q)
     return v;
 }
 
-/* In-process echo peer of the memory port (host benchmark): answers every SYNC with the machine's
- * feedback set at rest, statuses, and heartbeats, so the scan cycle does its full work. */
-static crane_tx_t g_peer_tx;
-
-static void memory_peer(crane_machine_kind_t kind, uint64_t cycle)
-{
-    crane_can_frame_t f;
-    crane_axis_feedback_t fb;
-    crane_drive_status_t ds;
-    crane_rope_angle_t ra;
-    uint32_t a;
-    static const crane_msg_t FB[4] = {CRANE_MSG_TROLLEY_FEEDBACK, CRANE_MSG_SLEW_FEEDBACK, CRANE_MSG_LUFF_FEEDBACK,
-                                      CRANE_MSG_HOIST_FEEDBACK};
-    static const crane_msg_t STS[4] = {CRANE_MSG_TROLLEY_STATUS, CRANE_MSG_SLEW_STATUS, CRANE_MSG_LUFF_STATUS,
-                                       CRANE_MSG_HOIST_STATUS};
-    static const crane_msg_t HB[5] = {CRANE_MSG_HEARTBEAT_TROLLEY, CRANE_MSG_HEARTBEAT_SLEW, CRANE_MSG_HEARTBEAT_LUFF,
-                                      CRANE_MSG_HEARTBEAT_HOIST, CRANE_MSG_HEARTBEAT_ROPE_SENS};
-    static const double POS[4] = {0.0, 0.8, 1.25, 17.0};
-    while (crane_can_port_mem_take_tx(&g_port, &f) == CRANE_CAN_OK) {
-        /* the drives would apply these */
-    }
-    for (a = 0U; a < 4U; a++) {
-        if (crane_program_axis_required(kind, (crane_axis_t)a)) {
-            fb.position = POS[a];
-            fb.velocity = 0.0;
-            if (crane_encode_axis_feedback(&g_peer_tx, FB[a], &fb, &f) == CRANE_CAN_OK) {
-                (void)crane_can_port_mem_inject(&g_port, &f, 0U);
-            }
-            ds.status_word = 0x0237U;
-            ds.mode_display = 10;
-            ds.error_code = 0U;
-            if (crane_encode_drive_status(&g_peer_tx, STS[a], &ds, &f) == CRANE_CAN_OK) {
-                (void)crane_can_port_mem_inject(&g_port, &f, 0U);
-            }
-        }
-    }
-    ra.valid = true;
-    ra.angle_x_rad = 0.0;
-    ra.angle_y_rad = 0.0;
-    if (crane_encode_rope_angle(&g_peer_tx, &ra, &f) == CRANE_CAN_OK) {
-        (void)crane_can_port_mem_inject(&g_port, &f, 0U);
-    }
-    if ((cycle % 10U) == 0U) {
-        for (a = 0U; a < 5U; a++) {
-            if (crane_program_axis_required(kind, (crane_axis_t)a) &&
-                (crane_encode_heartbeat(HB[a], 5U, &f) == CRANE_CAN_OK)) {
-                (void)crane_can_port_mem_inject(&g_port, &f, 0U);
-            }
-        }
-    }
-}
-
 static void write_stats(const char *path, const crane_runtime_config_t *cfg, double period)
 {
     FILE *f = fopen(path, "w");
@@ -294,7 +241,8 @@ static void write_stats(const char *path, const crane_runtime_config_t *cfg, dou
                       "\"wake_p99_us\": %.0f, \"wake_p999_us\": %.0f, \"wake_max_us\": %.3f, "
                       "\"final_phase\": \"%s\", \"cause\": \"%s\", \"e2e_errors\": %llu, \"missing\": %llu, "
                       "\"rx_frames\": %llu, \"tx_frames\": %llu, \"tx_errors\": %llu, "
-                      "\"telemetry_published\": %lld, \"telemetry_failures\": %llu, \"events\": %lld}\n",
+                      "\"telemetry_published\": %lld, \"telemetry_failures\": %llu, \"events\": %lld, "
+                      "\"peer_errors\": %llu}\n",
                       (unsigned long long)g_stats.cycles, period,
                       (cfg->timebase == CRANE_TIMEBASE_LOCKSTEP) ? "lockstep" : "realtime",
                       (unsigned long long)g_stats.overruns, (unsigned long long)g_stats.lockstep_timeouts,
@@ -305,7 +253,8 @@ static void write_stats(const char *path, const crane_runtime_config_t *cfg, dou
                       (unsigned long long)g_map.counters.e2e_errors, (unsigned long long)g_map.counters.missing,
                       (unsigned long long)g_map.counters.rx_frames, (unsigned long long)g_map.counters.tx_frames,
                       (unsigned long long)g_map.counters.tx_errors, (long long)g_tel.seq,
-                      (unsigned long long)g_tel.failures, (long long)g_tel.event_seq);
+                      (unsigned long long)g_tel.failures, (long long)g_tel.event_seq,
+                      (unsigned long long)g_stats.peer_errors);
         (void)fclose(f);
     }
 }
@@ -382,6 +331,8 @@ int32_t crane_exec_run(const crane_runtime_config_t *cfg_in, const crane_exec_op
 {
     int32_t rc = 0;
     static crane_runtime_config_t cfg;
+    static crane_can_port_t port;
+    static crane_memory_peer_t peer; /* the other node of the memory bus (--interface memory) */
     crane_diag_t diag = {NULL, 0.0, 0.0, 0.0};
     crane_can_filter_t filters[8];
     uint32_t n_filters = 0U;
@@ -405,15 +356,22 @@ int32_t crane_exec_run(const crane_runtime_config_t *cfg_in, const crane_exec_op
         (void)fprintf(stderr, "crane-runtime: configuration: %s = %g, allowed [%g, %g]\n",
                       (diag.field != NULL) ? diag.field : "?", diag.value, diag.min, diag.max);
         rc = 2;
+    } else if ((opt->peer_log != NULL) && !memory) {
+        (void)fprintf(stderr, "crane-runtime: --peer-log needs --interface memory\n");
+        rc = 2;
     } else if (crane_canmap_filters(cfg.program.kind, filters, 8U, &n_filters) != CRANE_RT_OK) {
         rc = 1;
-    } else if ((memory ? crane_can_port_open_memory(&g_port, filters, n_filters)
-                       : crane_can_port_open(&g_port, cfg.can_interface, filters, n_filters)) != CRANE_CAN_OK) {
+    } else if ((memory ? crane_can_port_open_memory(&port, filters, n_filters)
+                       : crane_can_port_open(&port, cfg.can_interface, filters, n_filters)) != CRANE_CAN_OK) {
         (void)fprintf(stderr, "crane-runtime: cannot open CAN interface %s\n", cfg.can_interface);
         rc = 1;
+    } else if (memory && (crane_memory_peer_init(&peer, &cfg.program, opt->peer_log) != CRANE_RT_OK)) {
+        (void)fprintf(stderr, "crane-runtime: memory peer: cannot start (log %s)\n",
+                      (opt->peer_log != NULL) ? opt->peer_log : "none");
+        (void)crane_can_port_close(&port);
+        rc = 2;
     } else {
-        (void)crane_canmap_init(&g_map, &g_port, cfg.program.kind, cfg.heartbeat_cycles);
-        (void)crane_tx_init(&g_peer_tx);
+        (void)crane_canmap_init(&g_map, &port, cfg.program.kind, cfg.heartbeat_cycles);
         (void)memset(&g_tel, 0, sizeof(g_tel));
         if (!opt->no_lcm) {
             if (crane_telemetry_open(&g_tel, cfg.lcm_url, cfg.telemetry_channel, cfg.events_channel,
@@ -463,8 +421,8 @@ int32_t crane_exec_run(const crane_runtime_config_t *cfg_in, const crane_exec_op
                     t0 = now_ns();
                 }
                 /* 1. read inputs */
-                if (memory) {
-                    memory_peer(cfg.program.kind, cycle);
+                if (memory && (crane_memory_peer_step(&peer, &port, cycle) != CRANE_RT_OK)) {
+                    g_stats.peer_errors++;
                 }
                 (void)crane_canmap_drain(&g_map);
                 (void)crane_canmap_take_inputs(&g_map, &in);
@@ -566,7 +524,7 @@ int32_t crane_exec_run(const crane_runtime_config_t *cfg_in, const crane_exec_op
                         if (left <= 0) {
                             break;
                         }
-                        (void)crane_can_port_poll(&g_port, (int32_t)((left / 1000000LL) + 1LL), &readable);
+                        (void)crane_can_port_poll(&port, (int32_t)((left / 1000000LL) + 1LL), &readable);
                         (void)crane_canmap_drain(&g_map);
                         complete = crane_canmap_feedback_complete(&g_map);
                     }
@@ -599,7 +557,10 @@ int32_t crane_exec_run(const crane_runtime_config_t *cfg_in, const crane_exec_op
             write_hist(opt->hist_path);
         }
         crane_telemetry_close(&g_tel);
-        (void)crane_can_port_close(&g_port);
+        if (memory) {
+            (void)crane_memory_peer_close(&peer);
+        }
+        (void)crane_can_port_close(&port);
     }
     return rc;
 }

@@ -3,7 +3,7 @@
  *
  *   crane-runtime --config config/runtime.ini [--check-config] [--interface vcan0|memory]
  *                 [--timebase realtime|lockstep] [--period S] [--cycles N] [--commands FILE]
- *                 [--stdin-commands] [--no-lcm] [--stats-json FILE] [--quiet]
+ *                 [--stdin-commands] [--no-lcm] [--stats-json FILE] [--hist FILE] [--peer-log FILE] [--quiet]
  * Exit status: 0 ok, 1 run-time error (CAN interface), 2 usage or configuration error.
  */
 #include <errno.h>
@@ -19,7 +19,8 @@ static void usage(void)
     (void)fprintf(stderr,
                   "usage: crane-runtime --config FILE [--check-config] [--interface IF|memory]\n"
                   "         [--timebase realtime|lockstep] [--period SECONDS] [--cycles N]\n"
-                  "         [--commands FILE] [--stdin-commands] [--no-lcm] [--stats-json FILE] [--hist FILE] [--quiet]\n"
+                  "         [--commands FILE] [--stdin-commands] [--no-lcm] [--stats-json FILE] [--hist FILE]\n"
+                  "         [--peer-log FILE] [--quiet]\n"
                   "commands (stdin, FILE lines prefixed by the cycle number, or LCM CRANE_COMMAND):\n"
                   "  start X0 Z0 IDX   operator handover: declared start point [m], return end point 0..2\n"
                   "  reset             explicit restart after SAFE_STOP / FAULT\n"
@@ -73,6 +74,9 @@ int main(int argc, char **argv)
         } else if (strcmp(a, "--hist") == 0) {
             i++;
             opt.hist_path = argv[i];
+        } else if (strcmp(a, "--peer-log") == 0) {
+            i++;
+            opt.peer_log = argv[i];
         } else if (strcmp(a, "--stats-json") == 0) {
             i++;
             opt.stats_json = argv[i];

@@ -18,7 +18,7 @@
 extern "C" {
 #endif
 
-#define CRANE_EXEC_SCRIPT_MAX 64U
+#define CRANE_EXEC_SCRIPT_MAX 2048U /**< command script lines: a start per automatic cycle of the 1000-cycle soak */
 #define CRANE_EXEC_HIST_BINS 20000U   /**< 1 us bins of the wake-up latency histogram */
 
 typedef struct {
@@ -31,6 +31,7 @@ typedef struct {
     uint64_t overruns;
     uint32_t consecutive_overruns;
     uint64_t lockstep_timeouts;
+    uint64_t peer_errors;      /**< memory bus: cycles in which the peer could not send its frames */
     double exec_min_us;
     double exec_max_us;
     double exec_sum_us;
@@ -41,7 +42,8 @@ typedef struct {
 
 typedef struct {
     const char *config_path;
-    const char *interface;     /**< overrides [can] interface; "memory" = in-process echo peer */
+    const char *interface;     /**< overrides [can] interface; "memory" = in-process peer (memory_peer.h) */
+    const char *peer_log;      /**< memory bus: the peer's per-automatic-cycle CSV log */
     const char *commands_path; /**< scripted commands "CYCLE start X0 Z0 IDX" / reset / stop */
     const char *stats_json;    /**< write the statistics here at exit */
     const char *hist_path;     /**< write the wake-up latency histogram ("us count" lines) here */
