@@ -1,7 +1,9 @@
 /*
  * LCM telemetry and events (craneruntime/telemetry.h).
  */
+#include <stdbool.h>
 #include <stddef.h>
+#include <stdint.h>
 #include <string.h>
 
 #include <lcm/lcm.h>
@@ -10,6 +12,19 @@
 #include "craneruntime_event_t.h"
 #include "craneruntime_telemetry_t.h"
 #include "craneruntime/telemetry.h"
+
+/* One encode buffer for every message: lcm-gen's *_publish() mallocs one per message, which would
+ * put the heap in the scan cycle (found by the soak's valgrind allocation count, tests/soak). The
+ * scan cycle is single-threaded, so one static buffer serves telemetry and events. */
+#define TELEMETRY_BUF_BYTES 2048
+static uint8_t g_buf[TELEMETRY_BUF_BYTES];
+
+/* n: the message's encoded size (hash included), encoded: what the encoder wrote. */
+static bool publish_encoded(crane_telemetry_t *tel, const char *channel, int n, int encoded)
+{
+    return (tel->lcm != NULL) && (n > 0) && (n <= TELEMETRY_BUF_BYTES) && (encoded == n) &&
+           (lcm_publish((lcm_t *)tel->lcm, channel, g_buf, (unsigned int)n) == 0);
+}
 
 static void on_command(const lcm_recv_buf_t *rbuf, const char *channel, const craneruntime_command_t *msg,
                        void *user)
@@ -98,9 +113,13 @@ void crane_telemetry_publish(crane_telemetry_t *tel, const crane_telemetry_sampl
         m.overruns = (int64_t)s->overruns;
         /* the sequence number advances per attempt: a failed publish shows as a gap and a count */
         tel->seq++;
-        if ((tel->lcm == NULL) ||
-            (craneruntime_telemetry_t_publish((lcm_t *)tel->lcm, tel->telemetry_channel, &m) != 0)) {
-            tel->failures++;
+        {
+            const int n = craneruntime_telemetry_t_encoded_size(&m);
+            const int encoded = ((n > 0) && (n <= TELEMETRY_BUF_BYTES))
+                                    ? craneruntime_telemetry_t_encode(g_buf, 0, n, &m) : -1;
+            if (!publish_encoded(tel, tel->telemetry_channel, n, encoded)) {
+                tel->failures++;
+            }
         }
     }
 }
@@ -124,8 +143,13 @@ void crane_telemetry_event(crane_telemetry_t *tel, uint64_t cycle, double t, con
         m.cause_name = (char *)crane_cause_name(cause);    /* cppcheck-suppress misra-c2012-11.8 ; as above */
         m.text = (ev->text != NULL) ? (char *)ev->text : empty; /* cppcheck-suppress misra-c2012-11.8 ; as above */
         tel->event_seq++;
-        if ((tel->lcm == NULL) || (craneruntime_event_t_publish((lcm_t *)tel->lcm, tel->events_channel, &m) != 0)) {
-            tel->failures++;
+        {
+            const int n = craneruntime_event_t_encoded_size(&m);
+            const int encoded = ((n > 0) && (n <= TELEMETRY_BUF_BYTES))
+                                    ? craneruntime_event_t_encode(g_buf, 0, n, &m) : -1;
+            if (!publish_encoded(tel, tel->events_channel, n, encoded)) {
+                tel->failures++;
+            }
         }
     }
 }
