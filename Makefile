@@ -12,7 +12,7 @@ TBUILD := $(ROOT)/build-test
 JOBS   ?= $(shell nproc)
 export PATH := $(VENV)/bin:$(PATH)
 
-.PHONY: all setup build build-test test test-unit test-python test-static test-can test-install test-cross test-reliability demo bench fuzz clean
+.PHONY: all setup build build-test test test-unit test-python test-static test-can test-install test-cross test-reliability test-soak soak demo bench fuzz clean
 
 all: build
 
@@ -57,7 +57,22 @@ test-static: setup
 test-can: build
 	@if [ -x tools/run_can_tests.sh ]; then bash tools/run_can_tests.sh; else echo "no CAN tests"; fi
 
-test: test-unit test-python test-install test-static test-cross test-reliability test-can
+# Soak (docs/RELIABILITY.md, "Soak"): the real crane-runtime on the memory CAN bus with its plant
+# peer, automatic cycles in lock-step, telemetry logged by lcm-logger in a network namespace of its
+# own, once under ASan/UBSan/LSan (build-test) and once under valgrind (the plain build).
+# test-soak is the bounded run of `make test`; `make soak` the full one (SOAK_CYCLES each).
+SOAK_CYCLES ?= 1000
+test-soak: build-test build
+	$(PY) tests/soak/soak.py --sanitizer asan --build $(TBUILD) --cycles 20 --out $(ROOT)/out/soak-bounded/asan
+	$(PY) tests/soak/soak.py --sanitizer valgrind --build $(BUILD) --cycles 10 --out $(ROOT)/out/soak-bounded/valgrind
+
+soak: build-test build
+	rc=0
+	$(PY) tests/soak/soak.py --sanitizer asan --build $(TBUILD) --cycles $(SOAK_CYCLES) --out $(ROOT)/out/soak/asan || rc=1
+	$(PY) tests/soak/soak.py --sanitizer valgrind --build $(BUILD) --cycles $(SOAK_CYCLES) --out $(ROOT)/out/soak/valgrind || rc=1
+	exit $$rc
+
+test: test-unit test-python test-install test-static test-cross test-reliability test-can test-soak
 	@echo "make test: all suites passed"
 
 demo: build
