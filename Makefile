@@ -60,9 +60,11 @@ test-can: build
 # Soak (docs/RELIABILITY.md, "Soak"): the real crane-runtime on the memory CAN bus with its plant
 # peer, automatic cycles in lock-step, telemetry logged by lcm-logger in a network namespace of its
 # own, once under ASan/UBSan/LSan (build-test) and once under valgrind (the plain build).
-# test-soak is the bounded run of `make test`; `make soak` the full one (SOAK_CYCLES each).
+# test-soak is the bounded run of `make test` (and the checks' own tests, tests/soak/test_soak_checks.py);
+# `make soak` the full one (SOAK_CYCLES each).
 SOAK_CYCLES ?= 1000
 test-soak: build-test build
+	CRANE_TBUILD=$(TBUILD) $(PY) -m pytest -q tests/soak
 	$(PY) tests/soak/soak.py --sanitizer asan --build $(TBUILD) --cycles 20 --out $(ROOT)/out/soak-bounded/asan
 	$(PY) tests/soak/soak.py --sanitizer valgrind --build $(BUILD) --cycles 10 --out $(ROOT)/out/soak-bounded/valgrind
 

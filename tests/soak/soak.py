@@ -406,7 +406,7 @@ def outer(args) -> int:
     return 0 if not res["failures"] else 1
 
 
-def main() -> int:
+def main_args(argv: list[str]) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--sanitizer", choices=("asan", "valgrind"), required=True)
     ap.add_argument("--build", help="build directory (asan: build-test, valgrind: a build without sanitizers)")
@@ -416,7 +416,7 @@ def main() -> int:
     ap.add_argument("--exe", help=argparse.SUPPRESS)
     ap.add_argument("--scans", type=int, help=argparse.SUPPRESS)
     ap.add_argument("--ref-scans", type=int, help=argparse.SUPPRESS)
-    args = ap.parse_args()
+    args = ap.parse_args(argv)
     if args.inner:
         return inner(args)
     if args.build is None or args.cycles < 1:
@@ -425,4 +425,4 @@ def main() -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(main_args(sys.argv[1:]))
