@@ -325,6 +325,10 @@ def analyse(out: Path, build: Path, sanitizer: str, n_cycles: int, starts: list[
             per["wall_ms"].append((tel["wall_ns"][a + n] - tel["wall_ns"][a]) * 1e-6)
         per["residual_mm"].append(1e3 * math.hypot(float(r["x"]) - end[0], float(r["z"]) - end[1]))
         per["residual_psi_mdeg"].append(1e3 * math.degrees(abs(float(r["psi"]))))
+    with (out / "cycles.csv").open("w") as f:  # the per-cycle series, for plots and a second look
+        f.write("index," + ",".join(per) + "\n")
+        for i in range(len(peer)):
+            f.write(f"{i}," + ",".join(f"{per[k][i]:.6g}" if i < len(per[k]) else "" for k in per) + "\n")
     summary = {}
     for key, vals in per.items():
         if not vals:
