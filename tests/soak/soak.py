@@ -54,11 +54,14 @@ PHASES = ["WAIT_HANDOVER", "TRANSFER_TO_HOPPER", "DISCHARGE", "RETURN_TO_VESSEL"
 CYCLE_PATH = [(0, 1), (1, 2), (2, 3), (3, 4), (4, 0)]   # the phase changes of one automatic cycle
 
 # Drift tolerances between the first and the last 10 % of the cycles (means). Scans and frames
-# are exact in lock-step (a heartbeat every 5 scans may fall either side of a cycle boundary);
-# the residual settles at the zero-order hold's error (23 mm at 20 ms) within ~50 cycles, swinging
+# are exact in lock-step (a heartbeat every 5 scans may fall either side of a cycle boundary).
+# The residual settles at the zero-order hold's error (23 mm at 20 ms) within ~50 cycles, swinging
 # between 4 and 46 mm before (the undamped pendulum carries a cycle's residual sway into the next
-# start), so a trend is a change beyond that half-width, 25 mm; the execution time is the host's (2 shared cores), so only a
-# factor of 2 counts as one. RSS must not grow over the second half of the run.
+# start), so a trend is a change beyond that half-width, 25 mm. The execution time is the host's
+# (2 shared cores): each cycle counts with its median scan (one scan preempted for 40 ms moves a
+# 530-scan mean by 75 us, not the median), and a trend is every one of the last 10 % slower than
+# twice the first 10 %'s median (the host's load slows some cycles, a trend all). RSS must not grow
+# over the second half of the run.
 DRIFT_TOL = {"scans": 0.0, "frames": 1.0, "residual_mm": 25.0, "residual_psi_mdeg": 20.0}
 EXEC_RATIO_MAX = 2.0
 RSS_GROWTH_MAX_KIB = 512
@@ -309,8 +312,8 @@ def analyse(out: Path, build: Path, sanitizer: str, n_cycles: int, starts: list[
     cfg = configparser.ConfigParser(inline_comment_prefixes=(";",))
     cfg.read(SOAK_INI)
     end = (cfg.getfloat("cycle", "end_x0"), cfg.getfloat("cycle", "end_z0"))
-    per = {k: [] for k in ("scans", "frames", "exec_mean_us", "exec_max_us", "wall_ms", "residual_mm",
-                           "residual_psi_mdeg")}
+    per = {k: [] for k in ("scans", "frames", "exec_median_us", "exec_mean_us", "exec_max_us", "wall_ms",
+                           "residual_mm", "residual_psi_mdeg")}
     for r in peer:
         for key in ("decode_errors", "sync_errors", "tick_errors"):
             if int(r[key]) != 0:
@@ -320,6 +323,7 @@ def analyse(out: Path, build: Path, sanitizer: str, n_cycles: int, starts: list[
         per["frames"].append(int(r["frames"]))
         if a + n < n_tel and tel["seq"] == list(range(n_tel)):
             ex = tel["exec_us"][a:a + n]
+            per["exec_median_us"].append(statistics.median(ex))
             per["exec_mean_us"].append(statistics.fmean(ex))
             per["exec_max_us"].append(max(ex))
             per["wall_ms"].append((tel["wall_ns"][a + n] - tel["wall_ns"][a]) * 1e-6)
@@ -339,10 +343,13 @@ def analyse(out: Path, build: Path, sanitizer: str, n_cycles: int, starts: list[
         if key in DRIFT_TOL and abs(last - first) > DRIFT_TOL[key]:
             fail.append(f"drift: {key} first 10 % {first:.6g}, last 10 % {last:.6g} (tolerance {DRIFT_TOL[key]})")
     res["per_cycle"] = summary
-    if "exec_mean_us" in summary:
-        s = summary["exec_mean_us"]
-        if s["last10_mean"] > EXEC_RATIO_MAX * s["first10_mean"]:
-            fail.append(f"drift: exec time first 10 % {s['first10_mean']:.1f} us, last {s['last10_mean']:.1f} us")
+    if per["exec_median_us"]:
+        # a trend slows every one of the last cycles; the host's load slows some of them
+        ex = per["exec_median_us"]
+        k = summary["exec_median_us"]["cycles_each_end"]
+        if min(ex[-k:]) > EXEC_RATIO_MAX * statistics.median(ex[:k]):
+            fail.append(f"drift: exec time (cycle medians) first 10 % {statistics.median(ex[:k]):.1f} us, "
+                        f"every one of the last 10 % above {min(ex[-k:]):.1f} us")
     elif n_cycles:
         fail.append("per-cycle execution times unavailable (telemetry incomplete)")
     if per["residual_mm"] and max(per["residual_mm"]) > RESIDUAL_MAX_MM:

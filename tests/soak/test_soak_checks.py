@@ -2,8 +2,8 @@
 
 One real two-cycle soak under ASan (build-test, or $CRANE_TBUILD) is run once; each test copies its
 output, breaks one thing the way a defect would (a telemetry message or an event missing from the
-LCM log, a cycle not completed, a frame more per cycle, a residual beyond the bound, a counter, RSS
-growth, a sanitizer or valgrind report) and asserts that soak.analyse() names it. The unbroken
+LCM log, a cycle not completed, a frame more per cycle, a residual beyond the bound, every scan of
+the last cycle slower, a counter, RSS growth, a sanitizer or valgrind report) and asserts that soak.analyse() names it. The unbroken
 copy must pass.
 """
 import json
@@ -144,3 +144,24 @@ def test_valgrind_leak_and_heap_growth(run):
     assert "valgrind: 1 errors" in fails
     assert "valgrind: definitely lost 16 B, indirectly lost 0 B" in fails
     assert any(f.startswith("heap allocations grow with the run: 2119 vs 2118") for f in fails)
+
+
+def test_exec_time_trend(run):
+    sys.path.insert(0, str(TBUILD / "runtime" / "lcmgen" / "python"))
+    import lcm
+    from craneruntime import telemetry_t
+    last_start = int((run / "commands.txt").read_text().splitlines()[-1].split()[0])
+    src, dst = run / "soak.lcmlog", run / "new.lcmlog"
+    r, w = lcm.EventLog(str(src), "r"), lcm.EventLog(str(dst), "w")
+    for ev in r:
+        data = ev.data
+        if ev.channel == "CRANE_TELEMETRY":
+            m = telemetry_t.decode(data)
+            if m.cycle >= last_start:
+                m.exec_us *= 5.0  # every scan of the last cycle slower: a trend, not a load spike
+                data = m.encode()
+        w.write_event(ev.timestamp, ev.channel, data)
+    r.close()
+    w.close()
+    dst.replace(src)
+    assert any(f.startswith("drift: exec time") for f in analyse(run))
