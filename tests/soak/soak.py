@@ -6,7 +6,8 @@ drives and a trolley-pendulum plant, so every cycle really moves the payload to 
 back), a --commands script that starts a cycle after each handback, short transfers
 (tests/soak/soak.ini: 0.25 m in 5 s, 20 ms scan: 530 scans a cycle), real LCM telemetry captured
 by the real lcm-logger. LCM multicast stays inside a network namespace of our own that has only
-`lo` (this script re-runs itself under `unshare --net`).
+`lo` (this script re-runs itself under `unshare --net --mount`; the mount namespace holds the
+tmpfs the logger writes to).
 
   --sanitizer asan      the ASan/UBSan build (build-test): ASan, UBSan and LeakSanitizer clean
   --sanitizer valgrind  a plain build under valgrind memcheck: no error, definitely/indirectly lost
@@ -30,6 +31,7 @@ import json
 import math
 import os
 import re
+import shutil
 import signal
 import statistics
 import subprocess
@@ -42,9 +44,10 @@ ROOT = Path(__file__).resolve().parents[2]
 SOAK_INI = ROOT / "tests" / "soak" / "soak.ini"
 # ttl=0: the datagrams never leave the host, and the namespace has no interface but lo anyway.
 LCM_URL = "udpm://239.255.76.67:7667?ttl=0"
-# The logger's socket buffer: 4 MiB (the host's net.core.rmem_max here) holds some thousand
-# messages, so a logger descheduled for a while on a loaded host loses none.
+# The logger's socket buffer: 4 MiB (the host's net.core.rmem_max here), so the kernel has room
+# for a burst too (see start_logger for where the losses really happen).
 LOGGER_URL = LCM_URL + "&recv_buf_size=4194304"
+LOGGER_UNWRITTEN_MB = 2048  # lcm-logger's in-memory backlog before it drops (its default: 100 MB)
 PROBE_CHANNEL = "SOAK_PROBE"
 SOAK_CPU = min(os.sched_getaffinity(0))   # the runtime and the logger share it (see start_logger)
 FIRST_START = 5          # scan of the first start command
@@ -128,16 +131,21 @@ def namespace_ready():
     run_quiet(["ip", "route", "add", "224.0.0.0/4", "dev", "lo"])
 
 
-def start_logger(log: Path, env) -> subprocess.Popen:
+def start_logger(log: Path, env, report: Path) -> subprocess.Popen:
     import lcm
-    # The runtime publishes as fast as lock-step on the memory bus allows (~10 000 messages/s under
-    # ASan). liblcm queues at most 30 messages per subscription and lcm-logger keeps that default, so
-    # a logger that falls 30 messages behind (descheduled by the other loads of the host) drops the
-    # excess in user space; the kernel counts no drop at its socket. So the logger runs SCHED_FIFO
-    # on the runtime's CPU: each datagram wakes it ahead of the runtime, and it is never behind.
+    # The runtime publishes as fast as lock-step on the memory bus allows (20 000 to 30 000 messages/s
+    # under ASan, ~11 MB/s), and lcm-logger loses messages in user space two ways, silently for the
+    # kernel's counters:
+    # - liblcm queues at most 30 messages per subscription and lcm-logger keeps that default, so a
+    #   logger descheduled for ~1.5 ms drops the excess. It runs SCHED_FIFO on the runtime's CPU:
+    #   each datagram wakes it ahead of the runtime, and it is never behind.
+    # - its writer thread keeps at most -m MB unwritten; a disk stalled by the host's other jobs
+    #   filled the default 100 MB. The log is written to a tmpfs of the private mount namespace
+    #   (inner()) with a 2 GiB backlog allowed.
     logger = subprocess.Popen(["taskset", "-c", str(SOAK_CPU), "chrt", "-f", "20",
                                str(site_packages() / "bin" / "lcm-logger"), f"--lcm-url={LOGGER_URL}", "-f", "-q",
-                               str(log)], env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+                               "-m", str(LOGGER_UNWRITTEN_MB), str(log)],
+                              env=env, stdout=report.open("w"), stderr=subprocess.STDOUT)
     # Ready when a probe message has reached the file: nothing the runtime sends can be missed.
     lc = lcm.LCM(LCM_URL)
     deadline = time.monotonic() + 30.0
@@ -149,12 +157,15 @@ def start_logger(log: Path, env) -> subprocess.Popen:
         if logger.poll() is not None:
             break
     logger.kill()
-    raise SystemExit(f"soak: lcm-logger did not start: {logger.stdout.read().decode(errors='replace')}")
+    raise SystemExit(f"soak: lcm-logger did not start: {report.read_text(errors='replace')}")
 
 
 def inner(args) -> int:
     namespace_ready()
     out = Path(args.out)
+    ram = out / "ram"  # tmpfs of this mount namespace only: gone with it
+    ram.mkdir(exist_ok=True)
+    run_quiet(["mount", "-t", "tmpfs", "-o", "size=3g", "soak", str(ram)])
     env = dict(os.environ, LCM_DEFAULT_URL=LCM_URL)
     if args.sanitizer == "valgrind":
         # The same run with one automatic cycle (LCM on, nobody listening): its allocation count is
@@ -163,7 +174,7 @@ def inner(args) -> int:
                         "--commands", str(out / "commands-ref.txt"), "--cycles", str(args.ref_scans), "--quiet",
                         "--peer-log", str(out / "ref.peer.csv"), "--stats-json", str(out / "ref.stats.json")],
                        env=env, check=True, stdout=subprocess.DEVNULL)
-    logger = start_logger(out / "soak.lcmlog", env)
+    logger = start_logger(ram / "soak.lcmlog", env, out / "lcm-logger.txt")
     cmd = [args.exe, "--config", str(SOAK_INI), "--commands", str(out / "commands.txt"),
            "--cycles", str(args.scans), "--peer-log", str(out / "peer.csv"), "--stats-json", str(out / "stats.json"),
            "--quiet"]
@@ -188,7 +199,10 @@ def inner(args) -> int:
     # the namespace's UDP counters and per-socket drops, to tell a kernel drop from a logger's
     (out / "net.txt").write_text(Path("/proc/net/snmp").read_text() + run_quiet(["ss", "-uamnp"]).stdout)
     logger.send_signal(signal.SIGINT)
-    logger.wait(timeout=60)
+    logger.wait(timeout=120)
+    shutil.move(str(ram / "soak.lcmlog"), str(out / "soak.lcmlog"))
+    run_quiet(["umount", str(ram)])
+    ram.rmdir()
     (out / "rss.csv").write_text("t_s,rss_kib\n" + "".join(f"{t:.3f},{k}\n" for t, k in rss.samples))
     (out / "run.json").write_text(json.dumps({"rc": rc, "wall_s": wall, "cmd": cmd}))
     return 0
@@ -280,6 +294,9 @@ def analyse(out: Path, build: Path, sanitizer: str, n_cycles: int, starts: list[
     # --- telemetry and events in the LCM log
     tel, events, other = read_lcm_log(out / "soak.lcmlog", build)
     n_tel = len(tel["seq"])
+    logger_txt = out / "lcm-logger.txt"
+    said = logger_txt.read_text(errors="replace").splitlines() if logger_txt.exists() else []
+    res["lcm_logger_output"] = [ln for ln in said if ln.strip() and ln.strip() != "Logger exiting"][:5]
     res.update({"telemetry_logged": n_tel, "telemetry_published": st["telemetry_published"],
                 "events_logged": len(events), "events_published": st["events"], "other_messages": other})
     if tel["seq"] != list(range(st["telemetry_published"])):
@@ -312,6 +329,7 @@ def analyse(out: Path, build: Path, sanitizer: str, n_cycles: int, starts: list[
     cfg = configparser.ConfigParser(inline_comment_prefixes=(";",))
     cfg.read(SOAK_INI)
     end = (cfg.getfloat("cycle", "end_x0"), cfg.getfloat("cycle", "end_z0"))
+    tel_complete = tel["seq"] == list(range(n_tel))
     per = {k: [] for k in ("scans", "frames", "exec_median_us", "exec_mean_us", "exec_max_us", "wall_ms",
                            "residual_mm", "residual_psi_mdeg")}
     for r in peer:
@@ -321,7 +339,7 @@ def analyse(out: Path, build: Path, sanitizer: str, n_cycles: int, starts: list[
         a, n = int(r["start_scan"]), int(r["scans"])
         per["scans"].append(n)
         per["frames"].append(int(r["frames"]))
-        if a + n < n_tel and tel["seq"] == list(range(n_tel)):
+        if a + n < n_tel and tel_complete:
             ex = tel["exec_us"][a:a + n]
             per["exec_median_us"].append(statistics.median(ex))
             per["exec_mean_us"].append(statistics.fmean(ex))
@@ -389,6 +407,8 @@ def report(res: dict) -> None:
     for key, s in p.items():
         print(f"  {key:18s} first 10 % {s['first10_mean']:12.4f}  last 10 % {s['last10_mean']:12.4f}  "
               f"min {s['min']:12.4f}  max {s['max']:12.4f}")
+    for line in res.get("lcm_logger_output", []):
+        print(f"  lcm-logger: {line}")
     for f in res["failures"]:
         print(f"  FAIL: {f}")
     print(f"soak [{res['sanitizer']}]: {'ok' if not res['failures'] else 'FAILED'}")
@@ -405,7 +425,8 @@ def outer(args) -> int:
     length = calibrate(exe, out)
     starts, scans = write_script(out / "commands.txt", args.cycles, length)
     (out / "commands-ref.txt").write_text(f"{starts[0]} start 0 0 0\n")
-    subprocess.run(["unshare", "--net", "--", sys.executable, __file__, "--inner", "--sanitizer", args.sanitizer,
+    subprocess.run(["unshare", "--net", "--mount", "--propagation", "private", "--", sys.executable, __file__,
+                    "--inner", "--sanitizer", args.sanitizer,
                     "--exe", str(exe), "--out", str(out), "--scans", str(scans),
                     "--ref-scans", str(starts[0] + length + HANDOVER_GAP)], check=True)
     ref_allocs = None
