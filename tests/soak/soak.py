@@ -64,10 +64,12 @@ CYCLE_PATH = [(0, 1), (1, 2), (2, 3), (3, 4), (4, 0)]   # the phase changes of o
 # (2 shared cores): each cycle counts with its median scan (one scan preempted for 40 ms moves a
 # 530-scan mean by 75 us, not the median), and a trend is every one of the last 10 % slower than
 # twice the first 10 %'s median (the host's load slows some cycles, a trend all). RSS must not grow
-# over the second half of the run.
+# over the second half of the run (RSS_GROWTH_MAX_KIB).
 DRIFT_TOL = {"scans": 0.0, "frames": 1.0, "residual_mm": 25.0, "residual_psi_mdeg": 20.0}
 EXEC_RATIO_MAX = 2.0
-RSS_GROWTH_MAX_KIB = 512
+# RSS growth allowed over the second half of the run: valgrind's own tables grew by up to 372 KiB
+# there in 1000-cycle runs (memcheck found nothing, the allocation count stayed flat), ASan's none.
+RSS_GROWTH_MAX_KIB = {"asan": 512, "valgrind": 1024}
 RESIDUAL_MAX_MM = 100.0   # no single cycle may end further than this from its end point
 
 
@@ -381,7 +383,7 @@ def analyse(out: Path, build: Path, sanitizer: str, n_cycles: int, starts: list[
         after = [k for t, k in rss if t >= 0.5 * t_end]
         res["rss_kib"] = {"first": rss[0][1], "at_50pct": after[0], "max": max(k for _, k in rss), "last": rss[-1][1],
                           "samples": len(rss)}
-        if max(after) - after[0] > RSS_GROWTH_MAX_KIB:
+        if max(after) - after[0] > RSS_GROWTH_MAX_KIB[sanitizer]:
             fail.append(f"RSS grew {max(after) - after[0]} KiB over the second half of the run")
     else:
         res["rss_kib"] = {"samples": len(rss), "note": "run too short to sample"}
