@@ -63,7 +63,7 @@ static plant_state_t add_scaled(const plant_state_t *y, const plant_state_t *d, 
 
 /* The trolley moves only while its drive is enabled with the brake released; the hoist follows its
  * mode. At exact rest with a locked trolley and a still rope nothing moves, so the integration is
- * skipped (the idle runtime's scan then costs what the echo peer cost). */
+ * skipped: the idle runtime's scan (the latency benchmark's) pays only for the peer's decoding. */
 static void advance_plant(crane_memory_peer_t *p)
 {
     const bool driven = p->have_cmd && p->cmd.enable && p->cmd.brake_release;
