@@ -28,7 +28,7 @@ build-test: setup
 	cmake --build $(TBUILD) -j $(JOBS)
 
 test-unit: build-test
-	ctest --test-dir $(TBUILD) --output-on-failure -j $(JOBS)
+	ctest --test-dir $(TBUILD) --output-on-failure --timeout 900 -j $(JOBS)
 
 # lib/ in single precision (CRANE_REAL=float, docs/DEPLOYMENT.md section 3): its unit tests with
 # sanitizers; the rest of the tree is double-only.

@@ -108,12 +108,12 @@ expect_fail 2 "configuration: safety.ramp_cycles = 50, allowed [200, 10000]" \
 expect_fail 1 "cannot open CAN interface nosuchcan0" --config "$T/rt.ini" --interface nosuchcan0 --no-lcm --cycles 5
 expect_fail 2 "$T/nofile: cannot open" --config "$T/rt.ini" --interface memory --no-lcm --commands "$T/nofile"
 printf '# a comment\n\n10 start 0 0 0\n20 jump\n' >"$T/bad.cmd"
-expect_fail 2 "bad.cmd:4: expected 'CYCLE start X0 Z0 IDX|reset|stop' (at most 64 lines)" \
+expect_fail 2 "bad.cmd:4: expected 'CYCLE start X0 Z0 IDX|reset|stop' (at most 2048 lines)" \
   --config "$T/rt.ini" --interface memory --no-lcm --commands "$T/bad.cmd"
 printf 'start 0 0 0\n' >"$T/nocycle.cmd"
 expect_fail 2 "nocycle.cmd:1: expected" --config "$T/rt.ini" --interface memory --no-lcm --commands "$T/nocycle.cmd"
-for k in $(seq 0 64); do echo "$k stop"; done >"$T/long.cmd"
-expect_fail 2 "long.cmd:65: expected" --config "$T/rt.ini" --interface memory --no-lcm --commands "$T/long.cmd"
+for k in $(seq 0 2048); do echo "$k stop"; done >"$T/long.cmd"   # CRANE_EXEC_SCRIPT_MAX + 1 lines
+expect_fail 2 "long.cmd:2049: expected" --config "$T/rt.ini" --interface memory --no-lcm --commands "$T/long.cmd"
 
 # run RUN-NAME args...: a run that must exit 0; its statistics in $T/RUN-NAME.json
 run() {
