@@ -8,7 +8,9 @@ Trolley model: the centre of mass of trolley + payload, (m1 + m) x'' = F_d, whic
 horizontal motion (F_d is the only external horizontal force), so at rest it equals the trolley
 position. Hoist: follows the length setpoint (mode 1), integrates the speed (mode 2), holds (0).
 
-Faults (SYNC index ranges, half-open): --drop MSG:A:B, --corrupt MSG:A:B, --fault-status A:B.
+Faults (SYNC index ranges, half-open): --drop MSG:A:B, --corrupt MSG:A:B, --fault-status A:B;
+--mute-from K: from SYNC K on the peer answers nothing at all (feedback, status, heartbeat): the plant
+stops responding. --payload-mass: the true grab mass when it differs from the configured one.
 At exit it writes a JSON log: one record per SYNC with what the runtime sent before it.
 """
 from __future__ import annotations
@@ -34,7 +36,9 @@ def span(s):
     return name, int(a), int(b)
 
 
-def main() -> int:
+def main(argv=None, cat=None) -> int:
+    """argv: as on the command line; cat: an unused Catalogue to start from (a forked test
+    process passes its own, so the DBC is not parsed again)."""
     ap = argparse.ArgumentParser()
     ap.add_argument("--channel", default="vcan0")
     ap.add_argument("--log", required=True)
@@ -46,15 +50,17 @@ def main() -> int:
     ap.add_argument("--drop", action="append", default=[], type=span)
     ap.add_argument("--corrupt", action="append", default=[], type=span)
     ap.add_argument("--fault-status", action="append", default=[], type=lambda s: span("x:" + s))
-    a = ap.parse_args()
+    ap.add_argument("--mute-from", type=int, default=None)
+    ap.add_argument("--payload-mass", type=float, default=None, help="true full grab mass [kg]")
+    a = ap.parse_args(argv)
 
     ini = configparser.ConfigParser(inline_comment_prefixes=(";",))
     ini.read(a.crane)
     m1 = float(ini["bridge"]["m1"])
-    m_full = float(ini["bridge"]["m"])
+    m_full = float(ini["bridge"]["m"]) if a.payload_mass is None else a.payload_mass
     zt = float(ini["bridge"]["zt"])
 
-    cat = Catalogue()
+    cat = cat if cat is not None else Catalogue()
     bus = can.Bus(interface="socketcan", channel=a.channel,
                   can_filters=[{"can_id": 0x080, "can_mask": 0x7FF}, {"can_id": 0x181, "can_mask": 0x7FF},
                                {"can_id": 0x200, "can_mask": 0x7F8}, {"can_id": 0x701, "can_mask": 0x7FF}])
@@ -106,7 +112,7 @@ def main() -> int:
             cur.update(hmode=int(d.values["Mode"]), hlen=d.values["Length"], hspeed=d.values["Speed"])
         elif d.name == "Sync":
             i = n_sync
-            records.append(dict(i=i, sync=int(d.values["SyncCounter"]), bad=bad, frames=frames, **cur))
+            records.append(dict(i=i, sync=int(d.values["SyncCounter"]), bad=bad, frames=frames, x=x, **cur))
             bad = 0
             frames = 0
             n_sync += 1
@@ -127,6 +133,8 @@ def main() -> int:
                 length += lspeed * dt
             else:
                 lspeed = 0.0
+            if a.mute_from is not None and i >= a.mute_from:
+                continue
             fault = in_span(a.fault_status, "x", i)
             if not in_span(a.drop, "TrolleyFeedback", i):
                 send("TrolleyFeedback", {"Position": round(x, 6), "Velocity": round(v, 6)},

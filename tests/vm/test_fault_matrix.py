@@ -1,0 +1,633 @@
+"""Fault-injection matrix (issue 7) on real vcan: crane-runtime on vcan1, the plant on vcan0, the
+fault-injecting gateway (gateway.py) between them, candump on the runtime's interface checking
+every frame (busmon.py). Lock-step, the bridge crane, short transfers (2 s).
+
+Each row asserts the cycle of detection and of the safe state against bounds taken from the
+documented timeouts (docs/RUNTIME.md, "Safety reactions and their bounds"): N =
+feedback_timeout_cycles, R = ramp_cycles, B = brake_delay_cycles, "detection" counted from the
+first cycle in which the fault is visible (an answer to SYNC k is read in cycle k + 1), the safe
+state = the holding sequence done (bridge: Enable 0 and brakes closed, R + B cycles after the
+trigger). The rows record what they measured through the `matrix_row` fixture;
+tools/fault_matrix.py turns them into the table in docs/RELIABILITY.md.
+"""
+from __future__ import annotations
+
+import configparser
+import json
+import math
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from conftest import LCM_URL, ROOT
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+sys.path.insert(0, ROOT)
+sys.path.insert(0, os.path.join(ROOT, "can", "python"))
+import busmon  # noqa: E402
+import gateway  # noqa: E402
+import peer  # noqa: E402
+from cranecan.catalogue import Catalogue  # noqa: E402
+
+PY = sys.executable
+PERIOD = 0.010
+# N is the runtime's default; R and B are shorter than the defaults (50, 20) so that the rows in which
+# the plant is silent cost fewer lock-step timeouts in the VM. The ramp still passes the runtime's
+# cross-field check (R * rate * T >= limit: 10 * 2e6 * 0.01 >= 6e4 N, 10 * 20 * 0.01 >= 2 m/s).
+N_FB, R, B = 3, 10, 5
+HOIST_ACCEL = 20.0
+LT = 1.0                          # lock-step timeout [s]: long enough for a loaded TCG VM
+START = 10                        # start command cycle: the first heartbeats and statuses are in
+# A short transfer the drives can do in 2 s (crane-plan --tc auto: 2 s for 1 cm, the acceleration
+# binds): every row stays inside the transfer, which keeps the VM time of the matrix short.
+TC = 2.0
+HOPPER_X, HOPPER_Z = 0.01, 0.3
+TC_CYCLES = int(round(TC / PERIOD))
+F = START + 15                    # the SYNC whose answer a fault first hits: mid-transfer
+STOP_RUN = F + N_FB + R + B + 6   # cycles: a fault, its detection and the whole holding sequence
+WINDOW = 80                       # cycles of the rows in which control must go on
+TRANSFER = [(START, "TRANSFER_TO_HOPPER")]
+REQUIRED = ("TrolleyFeedback", "HoistFeedback", "RopeAngle")   # the bridge's feedback set
+
+_crane = configparser.ConfigParser(inline_comment_prefixes=(";",))
+_crane.read(os.path.join(ROOT, "config", "crane.ini"))
+_rt = configparser.ConfigParser(inline_comment_prefixes=(";",))
+_rt.read(os.path.join(ROOT, "config", "runtime.ini"))
+LIMITS = dict(max_force=float(_crane["bridge.limits"]["drive_force"]),
+              max_hoist_speed=float(_crane["bridge.limits"]["hoist_speed"]),
+              force_rate=float(_rt["safety"]["force_rate"]), hoist_accel=HOIST_ACCEL,
+              period=PERIOD)
+
+RUNTIME_INI = """
+[machine]
+kind = bridge
+crane = {root}/config/crane.ini
+[runtime]
+period = {period}
+timebase = {timebase}
+lockstep_timeout = {lt}
+rt_priority = {prio}
+[cycle]
+hopper_x = {hopper_x}
+hopper_z = {hopper_z}
+end_x0 = 0.0
+end_z0 = 0.0
+transfer_tc = {tc}
+return_tc = {tc}
+dwell = 0.1
+handback = 0.1
+empty_grab_mass = 5000.0
+[safety]
+feedback_timeout_cycles = {n}
+ramp_cycles = {r}
+brake_delay_cycles = {b}
+hoist_accel = {hoist_accel}
+[can]
+interface = vcan1
+[lcm]
+url = {url}
+"""
+
+EVENT = re.compile(r"crane-runtime: cycle (\d+): (\[rejected\] )?(\w+) -> (\w+) \((\w+), detail (-?\d+)\) ?(.*)")
+
+
+def events(stderr: str) -> list[dict]:
+    out = []
+    for line in stderr.splitlines():
+        m = EVENT.match(line)
+        if m:
+            out.append(dict(cycle=int(m[1]), rejected=bool(m[2]), frm=m[3], to=m[4], cause=m[5], text=m[7]))
+    return out
+
+
+def changes(ev):
+    return [(e["cycle"], e["to"]) for e in ev if not e["rejected"]]
+
+
+def write_ini(path, *, lt=LT, timebase="lockstep", prio=0, hopper_x=HOPPER_X, url=""):
+    path.write_text(RUNTIME_INI.format(root=ROOT, period=PERIOD, timebase=timebase, lt=lt, prio=prio,
+                                       hopper_x=hopper_x, hopper_z=HOPPER_Z, tc=TC, n=N_FB, r=R, b=B, hoist_accel=HOIST_ACCEL, url=url))
+
+
+_TEMPLATE = Catalogue()   # never used here: each forked helper starts from its own copy
+
+
+class Proc:
+    """A helper (peer, gateway, sim_plant) forked from this test process, which has imported python-can,
+    cantools, numpy and parsed the DBC already: under TCG on a busy host a fresh Python needs tens
+    of seconds to get that far, more than a whole row. It prints 'ready' on stdout once bound."""
+
+    def __init__(self, fn, argv, log, ready="ready", now=True, wait=600.0):
+        self.log_path, self.ready, self.wait, self.name = log, ready, wait, fn.__module__
+        r, w = os.pipe()
+        logf = open(log, "w")
+        pid = os.fork()
+        if pid == 0:   # child: never returns into pytest
+            rc = 1
+            try:
+                os.close(r)
+                os.dup2(w, 1)
+                os.dup2(logf.fileno(), 2)
+                sys.stdout = open(1, "w", buffering=1, closefd=False)
+                sys.stderr = open(2, "w", buffering=1, closefd=False)
+                signal.signal(signal.SIGTERM, signal.SIG_DFL)
+                signal.signal(signal.SIGINT, signal.SIG_DFL)
+                rc = fn(argv) or 0
+            except SystemExit as e:
+                rc = e.code if isinstance(e.code, int) else 1
+            except BaseException:  # noqa: B902 - the child reports everything, then exits
+                import traceback
+                traceback.print_exc()
+            finally:
+                sys.stdout.flush()
+                sys.stderr.flush()
+                os._exit(rc)
+        os.close(w)
+        logf.close()
+        self.pid, self.rc = pid, None
+        self.out = os.fdopen(r, "r")
+        if now:
+            self.wait_ready()
+
+    def poll(self):
+        if self.rc is None:
+            pid, status = os.waitpid(self.pid, os.WNOHANG)
+            if pid == self.pid:
+                self.rc = os.waitstatus_to_exitcode(status)
+        return self.rc
+
+    def readline(self):
+        return self.out.readline()
+
+    def wait_ready(self):
+        deadline = time.monotonic() + self.wait
+        while self.ready is not None:
+            line = self.out.readline()
+            if line.strip() == self.ready or not line or time.monotonic() > deadline:
+                break
+        if self.poll() is not None:
+            raise RuntimeError(f"{self.name} did not start: {open(self.log_path).read()[-2000:]}")
+
+    def stop(self, timeout=60.0):
+        if self.poll() is None:
+            os.kill(self.pid, signal.SIGTERM)
+        deadline = time.monotonic() + timeout
+        while self.poll() is None:
+            if time.monotonic() > deadline:
+                os.kill(self.pid, signal.SIGKILL)
+                os.waitpid(self.pid, 0)
+                self.rc = -9
+                break
+            time.sleep(0.05)
+        self.out.close()
+
+
+def peer_main(argv):
+    return peer.main(argv, cat=_TEMPLATE)
+
+
+def gateway_main(argv):
+    return gateway.main(argv, cat=_TEMPLATE)
+
+
+def start_capture(path):
+    p = subprocess.Popen(["candump", "-L", "vcan1"], stdout=open(path, "w"), stderr=subprocess.DEVNULL)
+    time.sleep(0.3)   # bound before the first frame: the monitor must see every frame
+    return p
+
+
+def run_row(tmp_path, build, name, *, cycles, gw=(), peer_args=(), lt=LT, script=f"{START} start 0 0 0\n",
+            hopper_x=HOPPER_X, url="", no_lcm=True, env=None):
+    """One lock-step run through the gateway; returns stats, events, gateway log, monitor result."""
+    ini = tmp_path / f"{name}.ini"
+    write_ini(ini, lt=lt, hopper_x=hopper_x, url=url)
+    cmds = tmp_path / f"{name}.cmd"
+    cmds.write_text(script)
+    stats, cap = tmp_path / f"{name}.stats.json", tmp_path / f"{name}.candump"
+    dump = start_capture(cap)
+    pe = Proc(peer_main, ["--channel", "vcan0", "--log", str(tmp_path / f"{name}.peer.json"), "--idle", "30",
+                          *peer_args], tmp_path / f"{name}.peer.log", now=False)
+    g = Proc(gateway_main, ["--a", "vcan1", "--b", "vcan0", "--idle", "30", "--log", str(tmp_path / f"{name}.gw.json"),
+                            *gw], tmp_path / f"{name}.gw.log", now=False)
+    pe.wait_ready()     # both start in parallel: Python starts slowly in the VM
+    g.wait_ready()
+    try:
+        argv = [os.path.join(build, "bin", "crane-runtime"), "--config", str(ini), "--commands", str(cmds),
+                "--cycles", str(cycles), "--stats-json", str(stats)] + (["--no-lcm"] if no_lcm else [])
+        rt = subprocess.run(argv, capture_output=True, text=True, timeout=600, env=env)
+    finally:
+        g.stop()
+        pe.stop()
+        dump.send_signal(signal.SIGTERM)
+        dump.wait(timeout=10)
+    assert rt.returncode == 0, rt.stderr
+    mon = busmon.check(busmon.parse_candump(str(cap)), **LIMITS)
+    return dict(stats=json.loads(stats.read_text()), ev=events(rt.stderr), err=rt.stderr,
+                peer=json.loads((tmp_path / f"{name}.peer.json").read_text()),
+                gw=json.loads((tmp_path / f"{name}.gw.json").read_text()), mon=mon)
+
+
+def holding_cycle(mon, after):
+    """First cycle >= after whose Command has Enable 0 and the brakes closed: the holding state."""
+    for c in mon["cycles"]:
+        cmd = c.get("Command")
+        if cmd and int(cmd["Tick"]) >= after and int(cmd["Enable"]) == 0 and int(cmd["BrakeRelease"]) == 0:
+            return int(cmd["Tick"])
+    return None
+
+
+def stop_of(ev):
+    return next(((e["cycle"], e["cause"]) for e in ev if e["to"] == "SAFE_STOP" and not e["rejected"]), None)
+
+
+def record_stop(row, r, fault_sync, cause):
+    """Detection and safe-state cycles of a SAFE_STOP expected for a fault first answering SYNC fault_sync."""
+    stop = stop_of(r["ev"])
+    row.update(detect_bound=N_FB if cause == "feedback_missing" else 1, safe_bound=None)
+    row["safe_bound"] = row["detect_bound"] + R + B
+    if stop is not None:
+        row["detect"] = stop[0] - fault_sync
+        row["cause"] = stop[1]
+        hold = holding_cycle(r["mon"], stop[0])
+        row["safe"] = None if hold is None else hold - fault_sync
+    row["violations"] = len(r["mon"]["violations"])
+    return stop
+
+
+def assert_monitor_clean(r):
+    assert r["mon"]["violations"] == [], r["mon"]["violations"][:10]
+    assert r["mon"]["runtime_frames"] > 0
+
+
+def assert_stop(row, r, fault_sync, cause):
+    stop = record_stop(row, r, fault_sync, cause)
+    assert stop is not None, f"no SAFE_STOP; {r['err'][-1500:]}"
+    assert stop[1] == cause, r["err"][-1500:]
+    assert 1 <= row["detect"] <= row["detect_bound"], (row, r["err"][-1500:])
+    assert row["safe"] is not None and row["safe"] <= row["safe_bound"], (row, r["err"][-1500:])
+    assert_monitor_clean(r)
+
+
+def bad_cycles(actions, names=REQUIRED):
+    """Cycles in which a required feedback message is missing, from what the gateway did."""
+    return sorted({i + 1 for i, name, act in actions if name in names and act in ("drop", "loss")})
+
+
+def predicted_stop(bad, n=N_FB, first=START + 1):
+    """The documented rule: SAFE_STOP in the N-th consecutive bad cycle of an automatic phase."""
+    run, last = 0, None
+    for c in bad:
+        run = run + 1 if last == c - 1 else 1
+        last = c
+        if run >= n and c > first:
+            return c
+    return None
+
+
+# ---------------------------------------------------------------------------------------------
+
+def test_reference_run_is_clean(tmp_path, build, vcan1, matrix_row):
+    """No fault: the schedule of the automatic cycle, and a clean bus. Every row is measured against it."""
+    matrix_row.update(id="reference", fault="none (reference run through the gateway)",
+                      injection="gateway forwards everything", reaction="full automatic cycle, 0 timeouts")
+    r = run_row(tmp_path, build, "ref", cycles=WINDOW)
+    matrix_row["violations"] = len(r["mon"]["violations"])
+    assert changes(r["ev"]) == TRANSFER, r["err"][-1500:]
+    assert r["stats"]["lockstep_timeouts"] == 0 and r["stats"]["e2e_errors"] == 0
+    assert_monitor_clean(r)
+    assert len(r["mon"]["cycles"]) == WINDOW
+
+
+def test_plant_stops_responding(tmp_path, build, vcan1, matrix_row):
+    f = F
+    matrix_row.update(id="plant_silent", fault="the plant stops responding mid-transfer",
+                      injection=f"peer answers nothing from SYNC {f} on (feedback, status, heartbeat)",
+                      reaction="SAFE_STOP (feedback_missing), ramp, brakes, disabled")
+    r = run_row(tmp_path, build, "silent", cycles=STOP_RUN, peer_args=["--mute-from", str(f)])
+    assert_stop(matrix_row, r, f, "feedback_missing")
+    assert r["stats"]["lockstep_timeouts"] >= N_FB
+
+
+def test_runtime_killed_drive_watchdog_brakes(tmp_path, build, vcan1, matrix_row):
+    """SIGKILL of the runtime mid-transfer: nothing more from it; the plant's drive-side watchdog
+    (sim_plant, 50 ms) must report the RPDO timeout and brake. In lock-step the plant's clock is the
+    SYNC, so after the kill the test keeps that clock with SYNC alone (as the drive's own timer does
+    on a real bus)."""
+    import can
+    import numpy as np
+    cut = START + 90   # 0.9 s into the transfer: the trolley at its top speed (crane-plan: 0.12 m/s)
+    wd_cycles = int(math.ceil(0.05 / PERIOD))
+    matrix_row.update(id="runtime_killed", fault="the runtime is killed mid-transfer (SIGKILL)",
+                      injection=f"gateway cuts after SYNC {cut}, the runtime is SIGKILLed; SYNC goes on",
+                      reaction="drive watchdog (sim_plant): RPDO timeout 0x8250, brake",
+                      detect_bound=wd_cycles + 2)
+    scn = tmp_path / "kill.scn.json"
+    scn.write_text(json.dumps({"friction": {"coulomb_coeff": 0.0, "viscous": 0.0},
+                               "sensors": {"rope_angle": {"noise_std": 0.0, "quantum": 0.0, "latency": 0.0}}}))
+    ini = tmp_path / "kill.ini"
+    write_ini(ini)
+    cmds = tmp_path / "kill.cmd"
+    cmds.write_text(f"{START} start 0 0 0\n")
+    cap = tmp_path / "kill.candump"
+    trace = tmp_path / "kill.npz"
+    dump = start_capture(cap)
+    import sim_plant.cli
+    plant = Proc(sim_plant.cli.main, ["--machine", "bridge", "--channel", "vcan0", "--mode", "lockstep",
+                                      "--scenario", str(scn), "--trace", str(trace)], tmp_path / "kill.plant.log",
+                 ready=None)
+    # sim_plant says it is ready on stderr
+    deadline = time.monotonic() + 600.0
+    while "sim_plant: ready" not in open(plant.log_path).read():
+        assert plant.poll() is None and time.monotonic() < deadline, open(plant.log_path).read()
+        time.sleep(0.1)
+    g = Proc(gateway_main, ["--a", "vcan1", "--b", "vcan0", "--idle", "60", "--log", str(tmp_path / "kill.gw.json"),
+                            "--cut-at", str(cut)], tmp_path / "kill.gw.log")
+    bus = None
+    try:
+        rt = subprocess.Popen([os.path.join(build, "bin", "crane-runtime"), "--config", str(ini), "--commands",
+                               str(cmds), "--no-lcm"], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        line = g.readline()
+        assert line.strip() == f"cut {cut}", line
+        rt.send_signal(signal.SIGKILL)
+        rt.wait(timeout=30)
+        bus = can.Bus(interface="socketcan", channel="vcan0")
+        time.sleep(0.5)
+        while bus.recv(timeout=0.0) is not None:
+            pass                       # the answers to the runtime's last SYNC
+        cat = Catalogue()
+        statuses = []
+        for k in range(60):
+            bus.send(can.Message(arbitration_id=0x080, data=[(cut + 1 + k) % 240 + 1], is_extended_id=False))
+            got = {}
+            while "TrolleyFeedback" not in got or "TrolleyStatus" not in got:
+                m = bus.recv(timeout=30.0)
+                assert m is not None, "the plant stopped answering SYNC"
+                d = cat.decode(m.arbitration_id, bytes(m.data))
+                if d.name is not None and d.reason in ("ok", "wrong_sequence"):  # first frame after our gap
+                    got[d.name] = d.values
+            statuses.append(got["TrolleyStatus"])
+    finally:
+        if bus is not None:
+            bus.shutdown()
+        g.stop()
+        plant.stop(timeout=120)
+        dump.send_signal(signal.SIGTERM)
+        dump.wait(timeout=10)
+    tr = dict(np.load(trace))
+    mon = busmon.check(busmon.parse_candump(str(cap)), **LIMITS)
+    matrix_row["violations"] = len(mon["violations"])
+    first = next((k for k, s in enumerate(statuses) if int(s["ErrorCode"]) == 0x8250), None)
+    v = np.abs(tr["xi_rate"])
+    n_cut = cut + 1                      # plant cycles run with the runtime's setpoints (SYNC 0..cut)
+    v_cut = float(v[n_cut])
+    brake_cycles = wd_cycles + 2 + int(math.ceil(v_cut / 1.0 / PERIOD))   # watchdog, then 1 m/s^2 brake
+    rest = next((k for k in range(n_cut, len(v)) if v[k] < 1e-6), None)
+    matrix_row.update(detect=None if first is None else first + 1, safe_bound=brake_cycles,
+                      safe=None if rest is None else rest - n_cut,
+                      note=f"trolley at {v_cut:.2f} m/s when the runtime died")
+    assert_monitor_clean({"mon": mon})
+    assert 0.02 < v_cut < 0.5      # moving when the runtime died (the test is not idle); 60 SYNCs brake it
+    assert first is not None and first + 1 <= matrix_row["detect_bound"], statuses[:10]
+    assert rest is not None and rest - n_cut <= brake_cycles, (v_cut, v[n_cut:n_cut + 80])
+
+
+@pytest.mark.parametrize("p,seed", [(0.01, 1), (0.10, 1)], ids=["1pct", "10pct"])
+def test_frame_loss(tmp_path, build, vcan1, matrix_row, p, seed):
+    """Seeded loss of every plant frame after the start. The expected reaction is computed from what
+    the gateway dropped by the documented rule (N consecutive cycles with a required frame missing ->
+    SAFE_STOP), independently of the runtime."""
+    pct = int(round(p * 100))
+    matrix_row.update(id=f"loss_{pct}pct", fault=f"{pct} % frame loss (every plant frame)",
+                      injection=f"gateway drops with p = {p}, seed {seed}, from SYNC {START}",
+                      detect_bound=N_FB)
+    r = run_row(tmp_path, build, f"loss{pct}", cycles=WINDOW, gw=["--loss", f"{p}:{START}", "--seed", str(seed)])
+    bad = bad_cycles(r["gw"]["actions"])
+    pred = predicted_stop([c for c in bad if c < WINDOW])
+    drops = sum(1 for a in r["gw"]["actions"] if a[2] == "loss")
+    matrix_row["note"] = f"{drops} frames dropped, {len(bad)} cycles with a required frame missing"
+    stop = stop_of(r["ev"])
+    spurious = r["stats"]["lockstep_timeouts"] - len(bad)
+    if pred is None:
+        matrix_row.update(reaction="no N-cycle gap: the cycle completes, losses counted", safe_bound=None)
+        matrix_row["violations"] = len(r["mon"]["violations"])
+        assert stop is None or spurious > 0, (stop, bad)
+        if stop is None:
+            assert changes(r["ev"]) == TRANSFER
+        assert r["stats"]["missing"] >= len(bad)
+        assert_monitor_clean(r)
+    else:
+        # the first cycle of the N-cycle gap is pred - N + 1: detection counted from there
+        matrix_row["reaction"] = f"SAFE_STOP at cycle {pred} predicted from the drops"
+        assert_stop(matrix_row, r, pred - N_FB, "feedback_missing")
+        if spurious == 0:
+            assert stop[0] == pred, (stop, pred, bad)
+        else:
+            assert stop[0] <= pred
+
+
+@pytest.mark.parametrize("d", [1, 4])
+def test_delayed_frames(tmp_path, build, vcan1, matrix_row, d):
+    f = F
+    matrix_row.update(id=f"delay_{d}", fault=f"every plant frame delayed by {d} cycle{'s' if d > 1 else ''}",
+                      injection=f"gateway holds frames from SYNC {f} on for {d} SYNCs")
+    r = run_row(tmp_path, build, f"delay{d}", cycles=WINDOW if d < N_FB else STOP_RUN,
+                gw=["--delay", f"{d}:{f}"])
+    if d < N_FB:
+        # d cycles without feedback at the onset (fewer than N), then feedback d cycles old: the E2E
+        # counters are continuous, so nothing is detectable beyond the onset gap
+        matrix_row.update(reaction=f"{d} missing cycle(s) at the onset, then feedback {d} cycle(s) old, "
+                                   "no reaction (below N)", detect_bound=N_FB, safe_bound=None)
+        matrix_row["violations"] = len(r["mon"]["violations"])
+        assert changes(r["ev"]) == TRANSFER, r["err"][-1500:]
+        assert r["stats"]["e2e_errors"] == 0
+        assert_monitor_clean(r)
+    else:
+        matrix_row["reaction"] = "SAFE_STOP (feedback_missing): the first N cycles get nothing"
+        assert_stop(matrix_row, r, f, "feedback_missing")
+
+
+def test_corrupted_frames(tmp_path, build, vcan1, matrix_row):
+    one, f = F - 10, F
+    matrix_row.update(id="corrupt_crc", fault="corrupted frames (one payload bit flipped)",
+                      injection=f"TrolleyFeedback corrupted at SYNC {one} (once) and {f}..{f + N_FB - 1}",
+                      reaction="CRC error counted; one frame: no reaction; N in a row: SAFE_STOP")
+    r = run_row(tmp_path, build, "corrupt", cycles=STOP_RUN,
+                gw=["--corrupt", f"TrolleyFeedback:{one}:{one + 1}", "--corrupt", f"TrolleyFeedback:{f}:{f + N_FB}"])
+    assert r["stats"]["e2e_errors"] >= 1 + N_FB, r["err"][-1500:]
+    assert stop_of(r["ev"])[0] > one + 1, r["err"][-1500:]        # the single one did not stop it
+    assert_stop(matrix_row, r, f, "feedback_missing")
+
+
+def test_replayed_single_frame(tmp_path, build, vcan1, matrix_row):
+    f, k = F, 5
+    matrix_row.update(id="replay_one", fault="a replayed frame (stale counter)",
+                      injection=f"TrolleyFeedback of SYNC {f - k} sent again in place of SYNC {f}'s",
+                      reaction="E2E error counted (and the next frame: counter jump), below N: no stop",
+                      detect_bound=1)
+    r = run_row(tmp_path, build, "replay1", cycles=WINDOW, gw=["--replay", f"TrolleyFeedback:{f}:{f + 1}:{k}"])
+    matrix_row["violations"] = len(r["mon"]["violations"])
+    matrix_row["detect"] = 1 if r["stats"]["e2e_errors"] >= 1 else None
+    assert r["stats"]["e2e_errors"] in (1, 2)
+    assert changes(r["ev"]) == TRANSFER
+    assert_monitor_clean(r)
+
+
+REPLAY_GAP = ("E2E gap: a replayed run of old frames is a valid counter sequence after its first frame; "
+              "only its first frame and the first real one after it fail, so the runtime acts on stale "
+              "feedback with no bounded reaction")
+HEAVY_GAP = ("no load or tracking supervision: with the feedback off the runtime runs a grab three times "
+             "heavier than configured through the transfer into the discharge; nothing reacts")
+
+
+def test_replayed_sequence(tmp_path, build, vcan1, matrix_row):
+    f, k, n = F, 5, 10
+    matrix_row.update(id="replay_run", fault="a replayed run of frames (old sequence)",
+                      injection=f"TrolleyFeedback of SYNC i-{k} in place of SYNC i's, i = {f}..{f + n - 1}",
+                      reaction="expected: SAFE_STOP within N cycles", detect_bound=N_FB)
+    r = run_row(tmp_path, build, "replayn", cycles=STOP_RUN + n,
+                gw=["--replay", f"TrolleyFeedback:{f}:{f + n}:{k}"])
+    matrix_row["note"] = f"E2E errors {r['stats']['e2e_errors']}, phase changes {changes(r['ev'])}"
+    assert sum(1 for x in r["gw"]["actions"] if x[2].startswith("replay")) == n   # the fault happened
+    assert_monitor_clean(r)
+    if stop_of(r["ev"]) is None:
+        pytest.xfail(REPLAY_GAP)
+    assert_stop(matrix_row, r, f, "feedback_missing")
+
+
+def test_error_frames_error_passive(tmp_path, build, vcan1, matrix_row):
+    a, b, n = F, F + 40, 40
+    matrix_row.update(id="error_frames", fault="error-frame flood (controller error passive)",
+                      injection=f"{n} error frames (CRTL|PROT, RX passive) per cycle on vcan1, SYNC {a}..{b - 1}",
+                      reaction="counted by the port, error passive still communicates: no reaction")
+    r = run_row(tmp_path, build, "errfr", cycles=WINDOW, gw=["--error-frames", f"{a}:{b}:{n}"])
+    matrix_row["violations"] = len(r["mon"]["violations"])
+    assert changes(r["ev"]) == TRANSFER, r["err"][-1500:]
+    assert r["stats"]["e2e_errors"] == 0
+    assert_monitor_clean(r)
+
+
+def test_bus_off(tmp_path, build, vcan1, matrix_row):
+    f = F
+    matrix_row.update(id="bus_off", fault="bus-off of the runtime's controller",
+                      injection=f"bus-off error frame after SYNC {f}; 'restarted' after 2.5 s of silence",
+                      reaction="SAFE_STOP (bus_off) the cycle it is read; nothing sent while off; "
+                               "the holding sequence goes on from where it is after the restart")
+    r = run_row(tmp_path, build, "busoff", cycles=STOP_RUN, gw=["--bus-off", f"{f}:2.5"])
+    assert_stop(matrix_row, r, f, "bus_off")
+    assert stop_of(r["ev"])[0] == f + 1
+    # while bus-off the port sends nothing: the Command ticks on the wire skip the silent cycles
+    ticks = [int(c["Command"]["Tick"]) for c in r["mon"]["cycles"] if "Command" in c]
+    gaps = [(t0, t1) for t0, t1 in zip(ticks, ticks[1:]) if t1 != t0 + 1]
+    matrix_row["note"] = f"silent cycles on the wire: {gaps}"
+    assert len(gaps) == 1 and gaps[0][0] == f, gaps   # cycle f + 1 already knows: silent from there
+
+
+@pytest.mark.skipif(not os.path.exists("/usr/bin/stress-ng"), reason="stress-ng missing")
+def test_cpu_overload_overruns(tmp_path, build, vcan1, lcm_env, matrix_row):
+    """Real-time timebase (SCHED_FIFO 80) on the memory interface, so a slow Python peer cannot stop it
+    first; stress-ng at SCHED_FIFO 90 on the same CPU takes 90 % of it in 40 ms slices."""
+    import lcm
+    from craneruntime import telemetry_t
+    k = int(_rt["runtime"]["overrun_fault_cycles"])
+    matrix_row.update(id="overrun", fault="CPU overload forcing overruns (stress-ng)",
+                      injection="stress-ng --cpu 1 --cpu-load 90 --cpu-load-slice 40, SCHED_FIFO 90, same CPU",
+                      reaction=f"FAULT (overrun) after {k} consecutive overruns", detect_bound=1)
+    ini = tmp_path / "ovr.ini"
+    write_ini(ini, timebase="realtime", prio=80, url=LCM_URL)
+    stats = tmp_path / "ovr.json"
+    tel = []
+    lc = lcm.LCM(LCM_URL)
+    lc.subscribe("CRANE_TELEMETRY", lambda c, d: tel.append(telemetry_t.decode(d)))
+    stress = subprocess.Popen(["taskset", "-c", "1", "stress-ng", "--cpu", "1", "--cpu-load", "90",
+                               "--cpu-load-slice", "40", "--sched", "fifo", "--sched-prio", "90", "-t", "60"],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        time.sleep(1.0)
+        rt = subprocess.Popen(["taskset", "-c", "1", os.path.join(build, "bin", "crane-runtime"), "--config",
+                               str(ini), "--interface", "memory", "--cycles", "150", "--stats-json", str(stats)],
+                              env=lcm_env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        while rt.poll() is None:
+            lc.handle_timeout(50)
+        err = rt.stderr.read()
+        for _ in range(20):
+            lc.handle_timeout(20)
+    finally:
+        stress.send_signal(signal.SIGTERM)
+        stress.wait(timeout=30)
+    assert rt.returncode == 0, err
+    st = json.loads(stats.read_text())
+    ev = events(err)
+    fault = next((e["cycle"] for e in ev if e["to"] == "FAULT"), None)
+    matrix_row["note"] = f"{st['overruns']} overruns in {st['cycles']} cycles, {len(tel)} telemetry messages"
+    assert st["overruns"] >= k, st
+    assert fault is not None and st["final_phase"] == "FAULT" and st["cause"] == "overrun", (st, ev)
+    by_cycle = {m.cycle: m.overruns for m in tel}
+    # telemetry of cycle c carries the overruns counted up to the end of cycle c - 1: the k-th
+    # consecutive one ended cycle fault - 1
+    if all(c in by_cycle for c in (fault - k, fault)):
+        assert by_cycle[fault] - by_cycle[fault - k] == k
+        matrix_row["detect"] = 1
+    matrix_row.update(safe_bound=1, safe=1)
+
+
+def test_lcm_unavailable(tmp_path, build, vcan1, lcm_env, matrix_row):
+    """LCM cannot even be opened (no multicast route): control runs the whole cycle unchanged and every
+    publish is counted as failed."""
+    matrix_row.update(id="lcm_down", fault="LCM unavailable (no multicast route)",
+                      injection="the 224.0.0.0/4 route removed before the start",
+                      reaction="control goes on, every publish counted as failed")
+    subprocess.run(["ip", "route", "del", "224.0.0.0/4", "dev", "lo"], check=True)
+    try:
+        r = run_row(tmp_path, build, "lcm", cycles=WINDOW, url=LCM_URL, no_lcm=False)
+    finally:
+        subprocess.run(["ip", "route", "add", "224.0.0.0/4", "dev", "lo"], check=True)
+    st = r["stats"]
+    matrix_row["note"] = f"telemetry {st['telemetry_published']} sent, {st['telemetry_failures']} failed"
+    matrix_row["violations"] = len(r["mon"]["violations"])
+    assert changes(r["ev"]) == TRANSFER, r["err"][-1500:]
+    assert st["telemetry_failures"] >= WINDOW
+    assert_monitor_clean(r)
+
+
+def test_infeasible_limits_reject_the_start(tmp_path, build, vcan1, matrix_row):
+    """A transfer the drive cannot do (9 m in 2 s needs more than 60 kN): the start is rejected at
+    phase entry, nothing automatic is ever sent (never a clamp)."""
+    matrix_row.update(id="infeasible", fault="infeasible limits (9 m in 2 s beyond the 60 kN drive)",
+                      injection="start command for a plan beyond drive_force", detect_bound=0,
+                      reaction="start rejected at phase entry, stays WAIT_HANDOVER, MANUAL")
+    r = run_row(tmp_path, build, "infeas", cycles=START + 20, hopper_x=9.0)
+    rej = [e for e in r["ev"] if e["rejected"]]
+    matrix_row["note"] = rej[0]["text"] if rej else "no rejection"
+    matrix_row["violations"] = len(r["mon"]["violations"])
+    assert changes(r["ev"]) == [] and [e["cycle"] for e in rej] == [START], r["err"]
+    matrix_row["detect"] = 0
+    assert all(int(c["Command"]["Mode"]) != busmon.MODE_AUTOMATIC and int(c["Command"]["Enable"]) == 0
+               for c in r["mon"]["cycles"] if "Command" in c)
+    assert_monitor_clean(r)
+
+
+def test_heavier_grab(tmp_path, build, vcan1, matrix_row):
+    m = 3.0 * float(_crane["bridge"]["m"])
+    matrix_row.update(id="heavy_grab", fault=f"a grab far heavier than configured ({m / 1000:.1f} t vs "
+                                             f"{float(_crane['bridge']['m']) / 1000:.1f} t)",
+                      injection="peer's true mass", reaction="expected: detected before the discharge",
+                      detect_bound=TC_CYCLES)
+    end = START + TC_CYCLES
+    r = run_row(tmp_path, build, "heavy", cycles=end + 20, peer_args=["--payload-mass", str(m)])
+    matrix_row["violations"] = len(r["mon"]["violations"])
+    x_end = r["peer"][end]["x"]
+    matrix_row["note"] = (f"at the end of the transfer the payload is at x = {x_end * 1000:.1f} mm of "
+                          f"{HOPPER_X * 1000:.1f} mm planned; phase changes {changes(r['ev'])}")
+    assert_monitor_clean(r)
+    assert abs(x_end - HOPPER_X) > 0.2 * HOPPER_X      # the fault is real: the grab ends far off
+    nominal = [(START, "TRANSFER_TO_HOPPER"), (end, "DISCHARGE"), (end + 10, "RETURN_TO_VESSEL")]
+    if changes(r["ev"]) == nominal:
+        pytest.xfail(HEAVY_GAP)
+    stop = stop_of(r["ev"])
+    assert stop is not None and stop[0] <= end, r["ev"]
