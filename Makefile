@@ -12,7 +12,7 @@ TBUILD := $(ROOT)/build-test
 JOBS   ?= $(shell nproc)
 export PATH := $(VENV)/bin:$(PATH)
 
-.PHONY: all setup build build-test test test-unit test-python test-static test-can test-install test-cross test-reliability demo bench fuzz clean
+.PHONY: all setup build build-test test test-unit test-python test-static test-can test-install test-cross test-reliability demo bench fuzz fault-matrix clean
 
 all: build
 
@@ -69,6 +69,10 @@ bench: build
 # Control methods x plant cases, closed loop over vcan (docs/BENCHMARKS.md)
 bench-control: build
 	$(PY) bench/bench_control.py --build $(BUILD) --out out/bench_control
+
+# Fault-injection matrix (issue 7): host rows + one vcan boot, rewrites its table in docs/RELIABILITY.md
+fault-matrix: build
+	$(PY) tools/fault_matrix.py --build $(BUILD)
 
 fuzz: setup
 	rc=0; bash tools/run_fuzz.sh long & p1=$$!; bash tools/run_fuzz_all.sh long & p2=$$!

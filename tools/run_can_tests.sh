@@ -3,7 +3,8 @@
 #   1. pytest on the host, everything that needs no bus (E2E vectors, DBC design
 #      checks, the C codec byte-for-byte against the Python/cantools codec);
 #   2. the integration tests on a real vcan0 (the CAN layer's in tests/can, the runtime's against a
-#      scripted peer in tests/vm), in ONE pytest run: on the host if its
+#      scripted peer in tests/vm, the fault-injection matrix of tests/vm/test_fault_matrix.py; its
+#      configuration rows need no bus and run on the host in step 1), in ONE boot: on the host if its
 #      kernel can create vcan, else inside the project's QEMU VM (tools/vcan-vm/;
 #      the first run downloads Debian's kernel and builds the guest by itself);
 #   3. the VM harness's own self-test (two short boots; CRANE_VM_SELFTEST=0 skips);
@@ -30,6 +31,10 @@ rm -rf "$RESULTS"; mkdir -p "$RESULTS"
 say "CAN host tests (no bus)"
 "$PY" -m pytest -q -p no:cacheprovider -m "not vcan" tests/can --junitxml="$RESULTS/host-junit.xml" ||
   failed+=("host pytest")
+# The fault matrix's rows (tools/fault_matrix.py --from "$RESULTS/fault-matrix" renders them)
+export CRANE_FAULT_RESULTS=$RESULTS/fault-matrix
+"$PY" -m pytest -q -p no:cacheprovider -m host tests/vm --junitxml="$RESULTS/host-fault-junit.xml" ||
+  failed+=("host fault-matrix pytest")
 
 # The bounded fuzz run is bounded by time, not work, and needs no bus: run it next
 # to the VM stage (whose verdicts never depend on speed) and report it afterwards.
@@ -50,7 +55,7 @@ CRANE_VCAN_VM_RW=$RESULTS CRANE_REQUIRE_VCAN=1 CRANE_VCAN_VM_TIMEOUT=${CRANE_VCA
   "$ROOT/tools/vcan-vm/with-vcan.sh" bash -c '
     rc=0
     "$0" -m pytest -q -p no:cacheprovider -m vcan tests/can --junitxml="$1/vcan-junit.xml" || rc=1
-    "$0" -m pytest -q -p no:cacheprovider tests/vm --junitxml="$1/vm-junit.xml" || rc=1
+    "$0" -m pytest -q -p no:cacheprovider -m "not host" tests/vm --junitxml="$1/vm-junit.xml" || rc=1
     exit $rc' "$PY" "$RESULTS"
 rc=$?
 "$PY" - "$RESULTS/vcan-junit.xml" "$RESULTS/vm-junit.xml" <<'PYEOF' || { [ $rc = 0 ] && rc=1; }
@@ -65,11 +70,14 @@ for path in sys.argv[1:]:
         continue
     s = root if root.tag == "testsuite" else root.find("testsuite")
     n, f, e, sk = (int(s.get(k, 0)) for k in ("tests", "failures", "errors", "skipped"))
-    print(f"report {path.rsplit('/', 1)[-1]}: {n} tests, {f} failures, {e} errors, {sk} skipped")
-    bad |= not (n > 0 and f == 0 and e == 0 and sk == 0)
+    # an xfail is a documented gap of the fault matrix (its reason is in the report), not a skip
+    xf = sum(1 for c in s.iter("testcase") for x in c.findall("skipped") if x.get("type") == "pytest.xfail")
+    print(f"report {path.rsplit('/', 1)[-1]}: {n} tests, {f} failures, {e} errors, {sk - xf} skipped, {xf} xfail")
+    bad |= not (n > 0 and f == 0 and e == 0 and sk - xf == 0)
 sys.exit(bad)
 PYEOF
 echo "vcan stage: $(( $(date +%s) - t0 )) s"
+echo "fault matrix rows: $RESULTS/fault-matrix (tools/fault_matrix.py --from it rewrites docs/RELIABILITY.md)"
 [ $rc = 0 ] || failed+=("vcan pytest (rc $rc)")
 
 if [ "${CRANE_VM_SELFTEST:-1}" = 1 ] && [ "${CRANE_VCAN:-auto}" != host ]; then

@@ -6,7 +6,6 @@ Everything the runtime sends on A goes to B unchanged; what the plant answers on
 rule says otherwise. Rules are keyed on the SYNC index: a frame from B that arrives after the
 gateway has forwarded SYNC number i (0-based) answers SYNC i, the runtime reads it in cycle i + 1.
 
-  --drop MSG:A:B          drop MSG's answers to SYNCs A..B-1 (MSG '*' = every frame from B)
   --loss P:A              from SYNC A on, drop every frame from B with probability P (seeded: --seed)
   --corrupt MSG:A:B       flip one payload bit (byte 2, not the CRC or counter byte) of MSG
   --replay MSG:A:B:K      send MSG's frame from K cycles earlier instead of the current one
@@ -58,7 +57,6 @@ def main(argv=None, cat=None) -> int:
     ap.add_argument("--idle", type=float, default=5.0)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--loss", default=(0.0, 0), type=lambda s: (float(s.split(":")[0]), int(s.split(":")[1])))
-    ap.add_argument("--drop", action="append", default=[], type=rng_span)
     ap.add_argument("--corrupt", action="append", default=[], type=rng_span)
     ap.add_argument("--replay", action="append", default=[],
                     type=lambda s: (lambda p: (p[0], int(p[1]), int(p[2]), int(p[3])))(s.split(":")))
@@ -84,10 +82,10 @@ def main(argv=None, cat=None) -> int:
     fwd = {"a_to_b": 0, "b_to_a": 0}
     last_rx = time.monotonic()
     bus_off_at = None
-    killed = False
+    cut = False
 
     def hit(rules, name, i):
-        return any((n == name or n == "*") and lo <= i < hi for n, lo, hi in rules)
+        return any(n == name and lo <= i < hi for n, lo, hi in rules)
 
     def err_frame(cls, d1=0):
         bus_a.send(can.Message(arbitration_id=cls, is_error_frame=True, is_extended_id=False,
@@ -110,7 +108,7 @@ def main(argv=None, cat=None) -> int:
             continue
         if bus_a in r:
             msg = bus_a.recv(0)
-            if msg is not None and not msg.is_error_frame and not killed:
+            if msg is not None and not msg.is_error_frame and not cut:
                 last_rx = now
                 bus_b.send(can.Message(arbitration_id=msg.arbitration_id, data=bytes(msg.data),
                                        is_extended_id=False))
@@ -134,20 +132,17 @@ def main(argv=None, cat=None) -> int:
                     if a.cut_at is not None and i == a.cut_at:
                         print(f"cut {i}", flush=True)
                         actions.append([i, "-", "cut"])
-                        killed = True
+                        cut = True
         if bus_b in r:
             msg = bus_b.recv(0)
             if msg is None or msg.is_error_frame:
                 continue
             last_rx = now
-            if killed:
+            if cut:
                 continue
             i = syncs - 1
             name = names.get(msg.arbitration_id, hex(msg.arbitration_id))
             history.setdefault(msg.arbitration_id, {})[i] = bytes(msg.data)
-            if hit(a.drop, name, i):
-                actions.append([i, name, "drop"])
-                continue
             if a.loss[0] > 0.0 and i >= a.loss[1] and rnd.random() < a.loss[0]:
                 actions.append([i, name, "loss"])
                 continue

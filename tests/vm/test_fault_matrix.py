@@ -35,7 +35,6 @@ import gateway  # noqa: E402
 import peer  # noqa: E402
 from cranecan.catalogue import Catalogue  # noqa: E402
 
-PY = sys.executable
 PERIOD = 0.010
 # N is the runtime's default; R and B are shorter than the defaults (50, 20) so that the rows in which
 # the plant is silent cost fewer lock-step timeouts in the VM. The ramp still passes the runtime's
@@ -276,7 +275,7 @@ def assert_stop(row, r, fault_sync, cause):
 
 def bad_cycles(actions, names=REQUIRED):
     """Cycles in which a required feedback message is missing, from what the gateway did."""
-    return sorted({i + 1 for i, name, act in actions if name in names and act in ("drop", "loss")})
+    return sorted({i + 1 for i, name, act in actions if name in names and act == "loss"})
 
 
 def predicted_stop(bad, n=N_FB, first=START + 1):
@@ -295,7 +294,8 @@ def predicted_stop(bad, n=N_FB, first=START + 1):
 def test_reference_run_is_clean(tmp_path, build, vcan1, matrix_row):
     """No fault: the schedule of the automatic cycle, and a clean bus. Every row is measured against it."""
     matrix_row.update(id="reference", fault="none (reference run through the gateway)",
-                      injection="gateway forwards everything", reaction="full automatic cycle, 0 timeouts")
+                      injection="gateway forwards everything",
+                      reaction="the transfer runs as planned: 0 lock-step timeouts, 0 E2E errors")
     r = run_row(tmp_path, build, "ref", cycles=WINDOW)
     matrix_row["violations"] = len(r["mon"]["violations"])
     assert changes(r["ev"]) == TRANSFER, r["err"][-1500:]
@@ -493,6 +493,7 @@ def test_replayed_sequence(tmp_path, build, vcan1, matrix_row):
     r = run_row(tmp_path, build, "replayn", cycles=STOP_RUN + n,
                 gw=["--replay", f"TrolleyFeedback:{f}:{f + n}:{k}"])
     matrix_row["note"] = f"E2E errors {r['stats']['e2e_errors']}, phase changes {changes(r['ev'])}"
+    matrix_row["violations"] = len(r["mon"]["violations"])
     assert sum(1 for x in r["gw"]["actions"] if x[2].startswith("replay")) == n   # the fault happened
     assert_monitor_clean(r)
     if stop_of(r["ev"]) is None:
@@ -503,7 +504,7 @@ def test_replayed_sequence(tmp_path, build, vcan1, matrix_row):
 def test_error_frames_error_passive(tmp_path, build, vcan1, matrix_row):
     a, b, n = F, F + 40, 40
     matrix_row.update(id="error_frames", fault="error-frame flood (controller error passive)",
-                      injection=f"{n} error frames (CRTL|PROT, RX passive) per cycle on vcan1, SYNC {a}..{b - 1}",
+                      injection=f"{n} error frames (CRTL + PROT, RX passive) per cycle on vcan1, SYNC {a}..{b - 1}",
                       reaction="counted by the port, error passive still communicates: no reaction")
     r = run_row(tmp_path, build, "errfr", cycles=WINDOW, gw=["--error-frames", f"{a}:{b}:{n}"])
     matrix_row["violations"] = len(r["mon"]["violations"])
@@ -588,7 +589,8 @@ def test_lcm_unavailable(tmp_path, build, vcan1, lcm_env, matrix_row):
     finally:
         subprocess.run(["ip", "route", "add", "224.0.0.0/4", "dev", "lo"], check=True)
     st = r["stats"]
-    matrix_row["note"] = f"telemetry {st['telemetry_published']} sent, {st['telemetry_failures']} failed"
+    matrix_row["note"] = (f"{st['telemetry_published']} telemetry publish attempts, "
+                          f"{st['telemetry_failures']} failures counted (telemetry and events)")
     matrix_row["violations"] = len(r["mon"]["violations"])
     assert changes(r["ev"]) == TRANSFER, r["err"][-1500:]
     assert st["telemetry_failures"] >= WINDOW
@@ -598,8 +600,9 @@ def test_lcm_unavailable(tmp_path, build, vcan1, lcm_env, matrix_row):
 def test_infeasible_limits_reject_the_start(tmp_path, build, vcan1, matrix_row):
     """A transfer the drive cannot do (9 m in 2 s needs more than 60 kN): the start is rejected at
     phase entry, nothing automatic is ever sent (never a clamp)."""
-    matrix_row.update(id="infeasible", fault="infeasible limits (9 m in 2 s beyond the 60 kN drive)",
-                      injection="start command for a plan beyond drive_force", detect_bound=0,
+    matrix_row.update(id="infeasible", fault="infeasible limits (a 9 m transfer in 2 s)",
+                      injection="start command for a plan far beyond the drive's force, speed and "
+                                "acceleration limits", detect_bound=0,
                       reaction="start rejected at phase entry, stays WAIT_HANDOVER, MANUAL")
     r = run_row(tmp_path, build, "infeas", cycles=START + 20, hopper_x=9.0)
     rej = [e for e in r["ev"] if e["rejected"]]
