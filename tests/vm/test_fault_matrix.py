@@ -436,8 +436,10 @@ def test_delayed_frames(tmp_path, build, vcan1, matrix_row, d):
     f = F
     matrix_row.update(id=f"delay_{d}", fault=f"every plant frame delayed by {d} cycle{'s' if d > 1 else ''}",
                       injection=f"gateway holds frames from SYNC {f} on for {d} SYNCs")
-    r = run_row(tmp_path, build, f"delay{d}", cycles=WINDOW if d < N_FB else STOP_RUN,
-                gw=["--delay", f"{d}:{f}"])
+    cycles = WINDOW if d < N_FB else STOP_RUN
+    r = run_row(tmp_path, build, f"delay{d}", cycles=cycles, gw=["--delay", f"{d}:{f}"])
+    # the feedback set of every SYNC from f on went through the delay line
+    assert sum(1 for x in r["gw"]["actions"] if x[2] == "delay") >= len(REQUIRED) * (cycles - f - 1)
     if d < N_FB:
         # d cycles without feedback at the onset (fewer than N), then feedback d cycles old: the E2E
         # counters are continuous, so nothing is detectable beyond the onset gap
@@ -508,6 +510,7 @@ def test_error_frames_error_passive(tmp_path, build, vcan1, matrix_row):
                       reaction="counted by the port, error passive still communicates: no reaction")
     r = run_row(tmp_path, build, "errfr", cycles=WINDOW, gw=["--error-frames", f"{a}:{b}:{n}"])
     matrix_row["violations"] = len(r["mon"]["violations"])
+    assert sum(1 for x in r["gw"]["actions"] if x[2] == f"error_frames {n}") == b - a   # the flood happened
     assert changes(r["ev"]) == TRANSFER, r["err"][-1500:]
     assert r["stats"]["e2e_errors"] == 0
     assert_monitor_clean(r)
