@@ -12,7 +12,7 @@ TBUILD := $(ROOT)/build-test
 JOBS   ?= $(shell nproc)
 export PATH := $(VENV)/bin:$(PATH)
 
-.PHONY: all setup build build-test test test-unit test-float test-python test-static test-can test-install test-cross test-reliability test-soak soak demo bench bench-time-optimal fuzz clean
+.PHONY: all setup build build-test test test-unit test-float test-python test-static test-can test-install test-cross test-reliability test-soak soak demo bench bench-time-optimal fuzz fault-matrix clean
 
 all: build
 
@@ -103,6 +103,10 @@ bench-time-optimal: build
 	  echo "$$want" > $(VENV)/.requirements-bench.sha256
 	fi
 	$(PY) bench/time_optimal.py --build $(BUILD) --out out/bench_time_optimal
+
+# Fault-injection matrix (issue 7): host rows + one vcan boot, rewrites its table in docs/RELIABILITY.md
+fault-matrix: build
+	$(PY) tools/fault_matrix.py --build $(BUILD)
 
 fuzz: setup
 	rc=0; bash tools/run_fuzz.sh long & p1=$$!; bash tools/run_fuzz_all.sh long & p2=$$!
