@@ -16,6 +16,7 @@ receiver's check fails) / delayed by N cycles; from stop_responding_at on nothin
 """
 from __future__ import annotations
 
+import math
 import sys
 import threading
 import time
@@ -33,13 +34,14 @@ _CAN_PY = Path(__file__).resolve().parent.parent / "can" / "python"
 
 
 def load_catalogue():
+    """The DBC codec without cantools at run time (cranecan.layout; tested against cantools)."""
     try:
-        from cranecan.catalogue import Catalogue
+        from cranecan.layout import Codec
     except ImportError:
         if str(_CAN_PY) not in sys.path:
             sys.path.insert(0, str(_CAN_PY))
-        from cranecan.catalogue import Catalogue
-    return Catalogue()
+        from cranecan.layout import Codec
+    return Codec()
 
 
 SETPOINT_MSGS = {"TrolleySetpoint": ("trolley", "Force"), "SlewSetpoint": ("jib", "Torque"),
@@ -95,6 +97,7 @@ class CanAdapter:
         self.received = 0
         self._last_hb = None
         self.drives = tuple(plant.drive_logic)
+        self._ranges: dict[str, tuple] = {}
 
     # -- receive -----------------------------------------------------------------------------
     def handle(self, msg) -> bool:
@@ -166,14 +169,15 @@ class CanAdapter:
         return frames
 
     def _encode(self, name, values):
-        m = self.cat.message(name)
+        ranges = self._ranges.get(name)
+        if ranges is None:
+            ranges = self._ranges[name] = tuple(
+                (s.name, -math.inf if s.minimum is None else s.minimum, math.inf if s.maximum is None else s.maximum)
+                for s in self.cat.message(name).signals)
         clipped = {}
-        for sgn in m.signals:       # a physical value outside the DBC range is sent at the range
-            if sgn.name in values:  # edge (a real sensor saturates); the true value is in the trace
-                v = values[sgn.name]
-                lo = sgn.minimum if sgn.minimum is not None else v
-                hi = sgn.maximum if sgn.maximum is not None else v
-                clipped[sgn.name] = min(max(v, lo), hi)
+        for sname, lo, hi in ranges:  # a physical value outside the DBC range is sent at the range
+            if sname in values:       # edge (a real sensor saturates); the true value is in the trace
+                clipped[sname] = min(max(values[sname], lo), hi)
         return self.cat.encode(name, clipped)
 
     def send_feedback(self, fb: Feedback):

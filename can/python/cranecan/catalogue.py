@@ -14,32 +14,11 @@ reasons the C codec counts ("unknown_id", "wrong_dlc", "wrong_crc", "repeated",
 from __future__ import annotations
 
 import math
-import os
-from dataclasses import dataclass, field
 
 import cantools
 
 from .e2e import Checker, Sender, Status
-
-DBC_PATH = os.path.normpath(os.path.join(os.path.dirname(__file__), "..", "..", "crane.dbc"))
-E2E_SIGNALS = ("E2eCrc", "E2eCounter")
-
-
-def _round_half_away(x: float) -> int:
-    """C's round(): ties away from zero (Python's round() goes to even)."""
-    return int(math.copysign(math.floor(abs(x) + 0.5), x))
-
-
-@dataclass
-class Decoded:
-    name: str | None
-    values: dict = field(default_factory=dict)
-    status: Status | None = None   # E2E status for protected messages
-    reason: str = "ok"
-
-    @property
-    def ok(self) -> bool:
-        return self.reason == "ok"
+from .layout import DBC_PATH, E2E_SIGNALS, Decoded, round_half_away
 
 
 class Catalogue:
@@ -85,7 +64,7 @@ class Catalogue:
         raw = {}
         for s in m.signals:
             v = full[s.name]
-            raw[s.name] = _round_half_away((v - s.offset) / s.scale) if s.name not in E2E_SIGNALS else 0
+            raw[s.name] = round_half_away((v - s.offset) / s.scale) if s.name not in E2E_SIGNALS else 0
         data = m.encode(raw, scaling=False, strict=True)
         if did is not None:
             data = self._senders.setdefault(name, Sender()).protect(did, data)

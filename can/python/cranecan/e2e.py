@@ -29,13 +29,23 @@ def crc8_sae_j1850(data: bytes, init: int = INIT, xorout: int = XOROUT) -> int:
     return crc ^ xorout
 
 
+# Byte-wise table derived from the bitwise definition above (not copied from the C side, so the two
+# stay independent): the sim plant checks and protects ~10 frames per scan, and the bitwise loop was
+# its largest single cost inside the TCG VM.  init = xorout = 0 gives the raw register transition.
+_TABLE = tuple(crc8_sae_j1850(bytes([i]), init=0, xorout=0) for i in range(256))
+
+
 def e2e_crc(data_id: int, frame: bytes) -> int:
     """The E2E CRC of a frame (byte 0 is ignored)."""
     if not 2 <= len(frame) <= 8:
         raise ValueError(f"E2E frame needs 2..8 bytes, got {len(frame)}")
     if not 0 <= data_id <= 0xFFFF:
         raise ValueError(f"data ID {data_id} outside 0..0xFFFF")
-    return crc8_sae_j1850(bytes([data_id & 0xFF, data_id >> 8]) + bytes(frame[1:]))
+    crc = _TABLE[INIT ^ (data_id & 0xFF)]
+    crc = _TABLE[crc ^ (data_id >> 8)]
+    for byte in frame[1:]:
+        crc = _TABLE[crc ^ byte]
+    return crc ^ XOROUT
 
 
 class Status(IntEnum):
