@@ -41,19 +41,26 @@ class BridgeModel:
     n_q = 2
     coords = ("xi", "psi")
 
-    def mass_matrix(self, q, l):
+    def mass_rows(self, q, l):
+        """M(q, l) as nested tuples of floats (the integrator's hot path: no numpy on 2x2)."""
         m, m1 = self.m, self.crane.m1
         c = math.cos(q[1])
-        return np.array([[m1 + m, -m * l * c], [-m * l * c, m * l * l]])
+        return ((m1 + m, -m * l * c), (-m * l * c, m * l * l))
 
-    def forces(self, q, qd, l, ld, ldd, Q, f_wind=0.0):
-        """Right-hand side f (applied + velocity + gravity terms) of M q'' = f."""
+    def force_list(self, q, qd, l, ld, ldd, Q, f_wind=0.0):
+        """Right-hand side f (applied + velocity + gravity terms) of M q'' = f, as a list."""
         m, g = self.m, self.crane.g
         s, c = math.sin(q[1]), math.cos(q[1])
         psid = qd[1]
         f0 = Q[0] + f_wind + m * (ldd * s + 2.0 * ld * psid * c - l * psid * psid * s)
         f1 = Q[1] - f_wind * l * c - 2.0 * m * l * ld * psid - m * g * l * s
-        return np.array([f0, f1])
+        return [f0, f1]
+
+    def mass_matrix(self, q, l):
+        return np.array(self.mass_rows(q, l))
+
+    def forces(self, q, qd, l, ld, ldd, Q, f_wind=0.0):
+        return np.array(self.force_list(q, qd, l, ld, ldd, Q, f_wind))
 
     # --- kinematics and invariants --------------------------------------------------------------
     def payload(self, q, l):
@@ -114,19 +121,26 @@ class HarbourModel:
     n_q = 3
     coords = ("phi", "theta", "psi")
 
-    def mass_matrix(self, q, l):
+    def mass_rows(self, q, l):
+        """M(q, l) as nested tuples of floats (the integrator's hot path: no numpy on 3x3)."""
         cr, m = self.crane, self.m
         phi, th, psi = q
         k2 = cr.m2 * cr.lc2 + m * cr.l2
         M12 = -k2 * cr.l1 * math.sin(phi - th)
         M13 = m * cr.l1 * l * math.sin(psi - phi)
         M23 = m * cr.l2 * l * math.cos(th - psi)
-        return np.array([
-            [cr.J_A + (cr.m2 + m) * cr.l1 ** 2, M12, M13],
-            [M12, cr.J_c2 + cr.m2 * cr.lc2 ** 2 + m * cr.l2 ** 2, M23],
-            [M13, M23, m * l * l]])
+        return (
+            (cr.J_A + (cr.m2 + m) * cr.l1 ** 2, M12, M13),
+            (M12, cr.J_c2 + cr.m2 * cr.lc2 ** 2 + m * cr.l2 ** 2, M23),
+            (M13, M23, m * l * l))
+
+    def mass_matrix(self, q, l):
+        return np.array(self.mass_rows(q, l))
 
     def forces(self, q, qd, l, ld, ldd, Q, f_wind=0.0):
+        return np.array(self.force_list(q, qd, l, ld, ldd, Q, f_wind))
+
+    def force_list(self, q, qd, l, ld, ldd, Q, f_wind=0.0):
         cr, m, g = self.crane, self.m, self.crane.g
         phi, th, psi = q
         phid, thd, psid = qd
@@ -145,7 +159,7 @@ class HarbourModel:
         f_psi = (Q[2] - m * g * l * math.sin(psi)
                  - m * l * (-l1 * phid * phid * c_pp + l2 * thd * thd * s_pt + 2.0 * ld * psid)
                  - f_wind * l * math.cos(psi))
-        return np.array([f_phi, f_th, f_psi])
+        return [f_phi, f_th, f_psi]
 
     # --- kinematics and invariants (O frame) ---------------------------------------------------
     def points(self, q, l):

@@ -52,37 +52,43 @@ class Feedback:
 
 
 def rk4_step(f, t, y, h):
-    """One classical fourth-order Runge-Kutta step."""
+    """One classical fourth-order Runge-Kutta step on a list of floats.
+
+    Lists, not numpy arrays: the state has 6-9 entries, where numpy's per-operation overhead is
+    ~10x the arithmetic (the plant runs inside a TCG VM).  Same operation order as the array form
+    y + h/6 (k1 + 2 k2 + 2 k3 + k4), so the result is the same in every bit."""
+    hh = 0.5 * h
     k1 = f(t, y)
-    k2 = f(t + 0.5 * h, y + 0.5 * h * k1)
-    k3 = f(t + 0.5 * h, y + 0.5 * h * k2)
-    k4 = f(t + h, y + h * k3)
-    return y + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    k2 = f(t + 0.5 * h, [a + hh * b for a, b in zip(y, k1)])
+    k3 = f(t + 0.5 * h, [a + hh * b for a, b in zip(y, k2)])
+    k4 = f(t + h, [a + h * b for a, b in zip(y, k3)])
+    h6 = h / 6.0
+    return [a + h6 * (b1 + 2.0 * b2 + 2.0 * b3 + b4) for a, b1, b2, b3, b4 in zip(y, k1, k2, k3, k4)]
 
 
 def _small_solve(M, f):
-    """M x = f for the 1x1 / 2x2 / 3x3 mass matrices (symmetric positive definite): Cramer's rule in
-    plain floats, ~10x cheaper than numpy.linalg.solve's per-call overhead (the plant's hot path);
-    larger systems and (near-)singular ones go to numpy."""
+    """M x = f for the 1x1 / 2x2 / 3x3 mass matrices (rows of floats, symmetric positive definite):
+    Cramer's rule in plain floats, ~10x cheaper than numpy.linalg.solve's per-call overhead (the
+    plant's hot path); larger systems and (near-)singular ones go to numpy."""
     n = len(f)
     if n == 1:
-        return np.array([f[0] / M[0, 0]])
+        return [f[0] / M[0][0]]
     if n == 2:
-        a, b, c, d = float(M[0, 0]), float(M[0, 1]), float(M[1, 0]), float(M[1, 1])
+        (a, b), (c, d) = M
         det = a * d - b * c
         if det != 0.0 and abs(det) > 1e-12 * (abs(a * d) + abs(b * c)):
-            f0, f1 = float(f[0]), float(f[1])
-            return np.array([(d * f0 - b * f1) / det, (a * f1 - c * f0) / det])
+            f0, f1 = f
+            return [(d * f0 - b * f1) / det, (a * f1 - c * f0) / det]
     elif n == 3:
-        (a, b, c), (d, e, g), (h, i, j) = M.tolist()
+        (a, b, c), (d, e, g), (h, i, j) = M
         A, B, C = e * j - g * i, g * h - d * j, d * i - e * h
         det = a * A + b * B + c * C
         if det != 0.0 and abs(det) > 1e-12 * (abs(a * A) + abs(b * B) + abs(c * C)):
-            f0, f1, f2 = float(f[0]), float(f[1]), float(f[2])
-            return np.array([(A * f0 + (c * i - b * j) * f1 + (b * g - c * e) * f2) / det,
-                             (B * f0 + (a * j - c * h) * f1 + (c * d - a * g) * f2) / det,
-                             (C * f0 + (b * h - a * i) * f1 + (a * e - b * d) * f2) / det])
-    return np.linalg.solve(M, f)
+            f0, f1, f2 = f
+            return [(A * f0 + (c * i - b * j) * f1 + (b * g - c * e) * f2) / det,
+                    (B * f0 + (a * j - c * h) * f1 + (c * d - a * g) * f2) / det,
+                    (C * f0 + (b * h - a * i) * f1 + (a * e - b * d) * f2) / det]
+    return [float(x) for x in np.linalg.solve(np.array(M, dtype=float), np.array(f, dtype=float))]
 
 
 @dataclass
@@ -152,7 +158,8 @@ class Plant:
         self.sensors = {nm: Sensor(nm, params.sensors[nm], r, self._true_sensor(nm))
                         for nm, r in zip(names, rngs)}
         self._update_capacity()
-        self._decide_modes(0.0)
+        self._freeze_drives()
+        self._decide_modes(0.0, self.y.tolist())
         self.last_feedback: Feedback | None = None
 
     # ------------------------------------------------------------------------------------------
@@ -183,13 +190,25 @@ class Plant:
                 c += self._brake_capacity(j)
             self.capacity[j] = c
 
-    def _hoist_ldd(self, l, ld):
+    def _freeze_drives(self):
+        """Snapshot what the ODE reads from the drive logic; it changes only in begin_cycle, and
+        property look-ups per derivative evaluation were a large part of the plant's cost."""
         hl = self.drive_logic["hoist"]
-        if hl.braking:
+        self._act_targets = tuple((0.0 if self.drive_logic[name].braking
+                                   else self.drive_logic[name].saturated_command(), self.p.drives[name].tau)
+                                  for name in self.force_drives)
+        self._hoist = (hl.braking, hl.limit, hl.mode == 2, hl.speed, hl.command, self.p.hoist.kp,
+                       self.p.rope_length_error, self.p.hoist.tau)
+        self._viscous = self.p.friction.viscous if self.machine == "bridge" else 0.0
+
+    def _hoist_ldd(self, l, ld):
+        braking, lim, speed_mode, speed, command, kp, rle, tau = self._hoist
+        if braking:
             v_cmd = 0.0
         else:
-            v_cmd = max(-hl.limit, min(hl.limit, self._hoist_v(l)))
-        return (v_cmd - ld) / self.p.hoist.tau
+            v = speed if speed_mode else speed + kp * (command - (l - rle))
+            v_cmd = max(-lim, min(lim, v))
+        return (v_cmd - ld) / tau
 
     def _hoist_v(self, l):
         """Unsaturated hoist speed command: mode 1 length loop + feed-forward, mode 2 speed."""
@@ -198,63 +217,65 @@ class Plant:
             return hl.speed
         return hl.speed + self.p.hoist.kp * (hl.command - (l - self.p.rope_length_error))
 
-    def _gen_forces(self, q, qd, act, kinetic):
-        Q = np.zeros(self.n)
+    def _gen_forces(self, qd, act):
+        Q = [0.0] * self.n
         Q[: self.k] = act
         if self.machine == "bridge":
-            Q[0] -= self.p.friction.viscous * qd[0]
+            Q[0] -= self._viscous * qd[0]
         for j in range(self.k):
             if not self.locked[j]:
-                Q[j] += kinetic[j]
+                Q[j] += -self.capacity[j] * self.slip_dir[j]    # kinetic friction (+ brake)
         return Q
 
     def _solve(self, M, f):
         """q'' with the locked coordinates held; returns (q'', hold forces)."""
-        free = [i for i in range(self.n) if i >= self.k or not self.locked[i]]
-        qdd = np.zeros(self.n)
-        if len(free) == self.n:
+        n = self.n
+        if not any(self.locked):
             qdd = _small_solve(M, f)
         else:
-            qdd[free] = _small_solve(M[np.ix_(free, free)], f[free])
-        hold = M @ qdd - f     # generalised force the locks supply (0 on free coordinates)
+            free = [i for i in range(n) if i >= self.k or not self.locked[i]]
+            qdd = [0.0] * n
+            for i, x in zip(free, _small_solve([[M[r][c] for c in free] for r in free], [f[r] for r in free])):
+                qdd[i] = x
+        # generalised force the locks supply (0 on free coordinates)
+        hold = [sum(M[r][c] * qdd[c] for c in range(n)) - f[r] for r in range(n)]
         return qdd, hold
 
     def _accel(self, t, y):
-        q, qd, l, ld, act = self._unpack(y)
+        n = self.n
+        q, qd, l, ld = y[:n], y[n:2 * n], y[2 * n], y[2 * n + 1]
         ldd = self._hoist_ldd(l, ld)
-        kinetic = [-self.capacity[j] * self.slip_dir[j] for j in range(self.k)]
-        Q = self._gen_forces(q, qd, act, kinetic)
-        M = self.model.mass_matrix(q, l)
-        f = self.model.forces(q, qd, l, ld, ldd, Q, self.dist.wind.force(t))
+        Q = self._gen_forces(qd, y[2 * n + 2:])
+        M = self.model.mass_rows(q, l)
+        f = self.model.force_list(q, qd, l, ld, ldd, Q, self.dist.wind.force(t))
         qdd, hold = self._solve(M, f)
         return qdd, ldd, hold
 
-    def derivative(self, t, y):
-        """dy/dt with the current cycle's drive commands and the current stick/slip modes."""
+    def _derivative(self, t, y):
         n = self.n
-        _, qd, _, ld, act = self._unpack(y)
         qdd, ldd, _ = self._accel(t, y)
-        dy = np.empty_like(y)
-        dy[:n] = qd
-        dy[n:2 * n] = qdd
+        dy = y[n:2 * n] + qdd
         for j in range(self.k):
             if self.locked[j]:
                 dy[j] = 0.0
                 dy[n + j] = 0.0
-        dy[2 * n] = ld
-        dy[2 * n + 1] = ldd
-        for i, name in enumerate(self.force_drives):
-            dl = self.drive_logic[name]
-            target = 0.0 if dl.braking else dl.saturated_command()
-            dy[2 * n + 2 + i] = (target - act[i]) / self.p.drives[name].tau
+        dy.append(y[2 * n + 1])
+        dy.append(ldd)
+        for i, (target, tau) in enumerate(self._act_targets):
+            dy.append((target - y[2 * n + 2 + i]) / tau)
         return dy
 
-    def _decide_modes(self, t):
+    def derivative(self, t, y):
+        """dy/dt with the current cycle's drive commands and the current stick/slip modes."""
+        self._freeze_drives()
+        return np.array(self._derivative(t, [float(v) for v in y]))
+
+    def _decide_modes(self, t, y):
         """Stick/slip decision at a substep start (see module doc)."""
         n = self.n
         for j in range(self.k):
             if not self.locked[j]:
-                v = self.y[n + j]
+                v = y[n + j]
                 if v != 0.0:
                     self.slip_dir[j] = math.copysign(1.0, v)
                 elif self.capacity[j] > 0.0:
@@ -262,7 +283,7 @@ class Plant:
         for _ in range(self.k + 1):
             if not any(self.locked):
                 break
-            _, _, hold = self._accel(t, self.y)
+            _, _, hold = self._accel(t, y)
             worst, ratio = None, 1.0
             for j in range(self.k):
                 if self.locked[j]:
@@ -279,12 +300,12 @@ class Plant:
             if not self.locked[j]:
                 self.hold[j] = 0.0
 
-    def _after_substep(self):
+    def _after_substep(self, y):
         n = self.n
         for j in range(self.k):
             if not self.locked[j] and self.capacity[j] > 0.0:
-                if self.y[n + j] * self.slip_dir[j] <= 0.0:
-                    self.y[n + j] = 0.0
+                if y[n + j] * self.slip_dir[j] <= 0.0:
+                    y[n + j] = 0.0
                     self.locked[j] = True
 
     # ------------------------------------------------------------------------------------------
@@ -310,11 +331,11 @@ class Plant:
                 self.limit_active[name] = (not dl.braking) and abs(dl.command) > dl.limit
         hl = self.drive_logic["hoist"]
         if not hl.braking:
-            _, _, l, _, _ = self._unpack(self.y)
-            self.limit_active["hoist"] = abs(self._hoist_v(l)) > hl.limit
+            self.limit_active["hoist"] = abs(self._hoist_v(float(self.y[2 * n]))) > hl.limit
         else:
             self.limit_active["hoist"] = False
         self._update_capacity()
+        self._freeze_drives()
 
     def advance(self, dt_ns: int):
         """Integrate one cycle of dt_ns with the commands set by begin_cycle."""
@@ -322,11 +343,14 @@ class Plant:
         h_ns = dt_ns / steps
         h = h_ns * 1e-9
         t0 = self.t_ns
+        self._freeze_drives()
+        y = self.y.tolist()       # plain floats inside the cycle (see rk4_step); y stays an array
         for s in range(steps):
             ts = (t0 + s * h_ns) * 1e-9
-            self._decide_modes(ts)
-            self.y = rk4_step(self.derivative, ts, self.y, h)
-            self._after_substep()
+            self._decide_modes(ts, y)
+            y = rk4_step(self._derivative, ts, y, h)
+            self._after_substep(y)
+        self.y[:] = y
         self.t_ns = t0 + dt_ns
         self.cycle += 1
 
@@ -342,7 +366,7 @@ class Plant:
 
     # ------------------------------------------------------------------------------------------
     def _true_sensor(self, name: str) -> float:
-        q, qd, l, ld, act = self._unpack(self.y)
+        q, qd, l, ld, act = self._unpack(self.y.tolist())
         if name == "rope_length":
             return l - self.p.rope_length_error
         if name == "rope_angle":
@@ -356,7 +380,7 @@ class Plant:
         raise KeyError(f"unknown sensor {name!r}")
 
     def feedback(self) -> Feedback:
-        q, qd, l, ld, act = self._unpack(self.y)
+        q, qd, l, ld, act = self._unpack(self.y.tolist())
         drives = {}
         for i, name in enumerate(self.force_drives):
             drives[name] = DriveFeedback(self.drive_logic[name].status(self.limit_active[name]),
@@ -368,8 +392,8 @@ class Plant:
 
     def true_state(self) -> dict[str, float]:
         """The true state at the current time, flat (one trace row)."""
-        q, qd, l, ld, act = self._unpack(self.y)
-        qdd, ldd, _ = self._accel(self.t, self.y)
+        q, qd, l, ld, act = self._unpack(self.y.tolist())
+        qdd, ldd, _ = self._accel(self.t, self.y.tolist())
         for j in range(self.k):
             if self.locked[j]:
                 qdd[j] = 0.0
