@@ -199,16 +199,8 @@ class Plant:
                                   for name in self.force_drives)
         self._hoist = (hl.braking, hl.limit, hl.mode == 2, hl.speed, hl.command, self.p.hoist.kp,
                        self.p.rope_length_error, self.p.hoist.tau)
-        self._viscous = self.p.friction.viscous if self.machine == "bridge" else 0.0
-
-    def _hoist_ldd(self, l, ld):
-        braking, lim, speed_mode, speed, command, kp, rle, tau = self._hoist
-        if braking:
-            v_cmd = 0.0
-        else:
-            v = speed if speed_mode else speed + kp * (command - (l - rle))
-            v_cmd = max(-lim, min(lim, v))
-        return (v_cmd - ld) / tau
+        self._bridge = self.machine == "bridge"
+        self._viscous = self.p.friction.viscous
 
     def _hoist_v(self, l):
         """Unsaturated hoist speed command: mode 1 length loop + feed-forward, mode 2 speed."""
@@ -217,43 +209,48 @@ class Plant:
             return hl.speed
         return hl.speed + self.p.hoist.kp * (hl.command - (l - self.p.rope_length_error))
 
-    def _gen_forces(self, qd, act):
-        Q = [0.0] * self.n
-        Q[: self.k] = act
-        if self.machine == "bridge":
-            Q[0] -= self._viscous * qd[0]
-        for j in range(self.k):
-            if not self.locked[j]:
-                Q[j] += -self.capacity[j] * self.slip_dir[j]    # kinetic friction (+ brake)
-        return Q
-
     def _solve(self, M, f):
-        """q'' with the locked coordinates held; returns (q'', hold forces)."""
-        n = self.n
+        """q'' with the locked coordinates held (their rows dropped)."""
         if not any(self.locked):
-            qdd = _small_solve(M, f)
-        else:
-            free = [i for i in range(n) if i >= self.k or not self.locked[i]]
-            qdd = [0.0] * n
-            for i, x in zip(free, _small_solve([[M[r][c] for c in free] for r in free], [f[r] for r in free])):
-                qdd[i] = x
-        # generalised force the locks supply (0 on free coordinates)
-        hold = [sum(M[r][c] * qdd[c] for c in range(n)) - f[r] for r in range(n)]
-        return qdd, hold
-
-    def _accel(self, t, y):
+            return _small_solve(M, f)
         n = self.n
+        free = [i for i in range(n) if i >= self.k or not self.locked[i]]
+        qdd = [0.0] * n
+        for i, x in zip(free, _small_solve([[M[r][c] for c in free] for r in free], [f[r] for r in free])):
+            qdd[i] = x
+        return qdd
+
+    def _accel(self, t, y, hold=False):
+        """(q'', l'') and, with hold, also the generalised forces the locks supply (0 on free
+        coordinates): only the stick/slip decision needs them, so the ODE does not pay for them."""
+        n, k = self.n, self.k
         q, qd, l, ld = y[:n], y[n:2 * n], y[2 * n], y[2 * n + 1]
-        ldd = self._hoist_ldd(l, ld)
-        Q = self._gen_forces(qd, y[2 * n + 2:])
+        # hoist: l'' = (sat(v_cmd) - l') / tau_h (v_cmd = 0 while it holds)
+        braking, lim, speed_mode, speed, command, kp, rle, tau = self._hoist
+        if braking:
+            v_cmd = 0.0
+        else:
+            v = speed if speed_mode else speed + kp * (command - (l - rle))
+            v_cmd = max(-lim, min(lim, v))
+        ldd = (v_cmd - ld) / tau
+        # generalised forces: drives, viscous trolley friction, kinetic Coulomb (+ brake) when sliding
+        Q = y[2 * n + 2:] + [0.0] * (n - k)
+        if self._bridge:
+            Q[0] -= self._viscous * qd[0]
+        locked, capacity, slip_dir = self.locked, self.capacity, self.slip_dir
+        for j in range(k):
+            if not locked[j]:
+                Q[j] += -capacity[j] * slip_dir[j]
         M = self.model.mass_rows(q, l)
         f = self.model.force_list(q, qd, l, ld, ldd, Q, self.dist.wind.force(t))
-        qdd, hold = self._solve(M, f)
-        return qdd, ldd, hold
+        qdd = self._solve(M, f)
+        if not hold:
+            return qdd, ldd
+        return qdd, ldd, [sum(M[r][c] * qdd[c] for c in range(n)) - f[r] for r in range(n)]
 
     def _derivative(self, t, y):
         n = self.n
-        qdd, ldd, _ = self._accel(t, y)
+        qdd, ldd = self._accel(t, y)
         dy = y[n:2 * n] + qdd
         for j in range(self.k):
             if self.locked[j]:
@@ -283,7 +280,7 @@ class Plant:
         for _ in range(self.k + 1):
             if not any(self.locked):
                 break
-            _, _, hold = self._accel(t, y)
+            _, _, hold = self._accel(t, y, hold=True)
             worst, ratio = None, 1.0
             for j in range(self.k):
                 if self.locked[j]:
@@ -393,7 +390,7 @@ class Plant:
     def true_state(self) -> dict[str, float]:
         """The true state at the current time, flat (one trace row)."""
         q, qd, l, ld, act = self._unpack(self.y.tolist())
-        qdd, ldd, _ = self._accel(self.t, self.y.tolist())
+        qdd, ldd = self._accel(self.t, self.y.tolist())
         for j in range(self.k):
             if self.locked[j]:
                 qdd[j] = 0.0

@@ -8,6 +8,7 @@ quantum.
 """
 from __future__ import annotations
 
+import math
 from collections import deque
 
 import numpy as np
@@ -32,5 +33,8 @@ class Sensor:
         if self.p.noise_std > 0.0:
             v += self.p.noise_std * float(self.rng.standard_normal())
         if self.p.quantum > 0.0:
-            v = self.p.quantum * float(np.round(v / self.p.quantum))
+            x = v / self.p.quantum
+            # round() is half-to-even like np.round, without numpy's per-call cost; copysign keeps
+            # np.round's sign of zero, so the value is the same in every bit
+            v = self.p.quantum * (math.copysign(float(round(x)), x) if math.isfinite(x) else x)
         return v

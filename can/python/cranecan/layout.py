@@ -187,7 +187,8 @@ class Codec:
                 raise ValueError(f"{name}.{sname}: {v} is not finite")
             if (lo is not None and v < lo) or (hi is not None and v > hi):
                 raise ValueError(f"{name}.{sname}: {v} outside [{lo}, {hi}] {unit or ''}")
-            word |= (round_half_away((v - offset) / scale) & mask) << start
+            x = (v - offset) / scale      # round_half_away, inlined: the plant's hottest loop
+            word |= (int(math.copysign(math.floor(abs(x) + 0.5), x)) & mask) << start
         data = word.to_bytes(length, "little")
         if did is not None:
             data = self._senders.setdefault(name, Sender()).protect(did, data)

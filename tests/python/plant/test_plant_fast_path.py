@@ -101,3 +101,19 @@ def test_public_derivative_matches_the_reference():
     for _ in range(50):
         y = ref.y + rng.normal(scale=1e-2, size=ref.y.size)
         np.testing.assert_allclose(fast.derivative(0.3, y), ref.derivative(0.3, y), rtol=RTOL, atol=1e-9)
+
+
+def test_sensor_quantisation_equals_numpy_round_in_every_bit():
+    """The reference plant shares sim_plant's Sensor, so the round() rewrite is checked here:
+    against quantum * np.round(v / quantum), ties (half-to-even), signs of zero, large values."""
+    from sim_plant.params import SensorParams
+    from sim_plant.sensors import Sensor
+    q = 1e-3
+    rng = np.random.default_rng(7)
+    values = list(rng.normal(scale=5.0, size=2000)) + [k * q / 2 for k in range(-41, 42)] + \
+        [-0.0, 0.0, -1e-4, 1e-4, 0.4999 * q, -0.4999 * q, 1e12, -1e12]
+    s = Sensor("x", SensorParams(0.0, q, 0.0), np.random.default_rng(0), 0.0)
+    for k, v in enumerate(values):
+        got = s.sample(k, float(v))
+        want = q * float(np.round(v / q))
+        assert got == want and math.copysign(1.0, got) == math.copysign(1.0, want), v
