@@ -187,9 +187,12 @@ class CanAdapter:
         if f.stop_responding_at is not None and t >= f.stop_responding_at:
             return
         out = []
+        # without drop/corrupt faults the draw decides nothing (and the generator serves nothing
+        # else), so it is skipped: a numpy call per frame is expensive inside the TCG VM
+        frame_faults = f.drop_probability > 0.0 or f.corrupt_probability > 0.0
         for name, values in self.feedback_frames(fb):
             arb, data = self._encode(name, values)
-            r = self.rng.random()
+            r = self.rng.random() if frame_faults else 1.0
             if r < f.drop_probability:
                 continue
             if r < f.drop_probability + f.corrupt_probability:

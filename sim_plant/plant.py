@@ -362,8 +362,8 @@ class Plant:
         return self.last_feedback
 
     # ------------------------------------------------------------------------------------------
-    def _true_sensor(self, name: str) -> float:
-        q, qd, l, ld, act = self._unpack(self.y.tolist())
+    def _true_sensor(self, name: str, y=None) -> float:
+        q, qd, l, ld, act = self._unpack(self.y.tolist() if y is None else y)
         if name == "rope_length":
             return l - self.p.rope_length_error
         if name == "rope_angle":
@@ -377,20 +377,22 @@ class Plant:
         raise KeyError(f"unknown sensor {name!r}")
 
     def feedback(self) -> Feedback:
-        q, qd, l, ld, act = self._unpack(self.y.tolist())
+        y = self.y.tolist()
+        q, qd, l, ld, act = self._unpack(y)
         drives = {}
         for i, name in enumerate(self.force_drives):
             drives[name] = DriveFeedback(self.drive_logic[name].status(self.limit_active[name]),
                                          float(act[i]), float(qd[i]))
         drives["hoist"] = DriveFeedback(self.drive_logic["hoist"].status(self.limit_active["hoist"]),
                                         float(ld), float(ld))
-        sensors = {nm: s.sample(self.t_ns, self._true_sensor(nm)) for nm, s in self.sensors.items()}
+        sensors = {nm: s.sample(self.t_ns, self._true_sensor(nm, y)) for nm, s in self.sensors.items()}
         return Feedback(self.cycle, self.t, drives, sensors)
 
     def true_state(self) -> dict[str, float]:
         """The true state at the current time, flat (one trace row)."""
-        q, qd, l, ld, act = self._unpack(self.y.tolist())
-        qdd, ldd = self._accel(self.t, self.y.tolist())
+        y = self.y.tolist()
+        q, qd, l, ld, act = self._unpack(y)
+        qdd, ldd = self._accel(self.t, y)
         for j in range(self.k):
             if self.locked[j]:
                 qdd[j] = 0.0
