@@ -85,12 +85,14 @@ def worker(tree: str, frames_file: str, machine: str, scans: int, cycle: float, 
 
     adapter = CanAdapter(plant, bus, on_cycle=on_cycle)
     t_ready = time.perf_counter()
+    cpu_ready = time.process_time()       # CPU since exec: interpreter start-up included
     print("ready", flush=True)
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     n = adapter.run_lockstep(threading.Event(), scans)
-    t1 = time.perf_counter()
+    t1, c1 = time.perf_counter(), time.process_time()
     per = [b - a for a, b in zip([t0] + stamps[:-1], stamps)]
-    print(json.dumps({"startup_inproc_s": t_ready - t_start, "scans": n, "scan_mean_ms": (t1 - t0) / n * 1e3,
+    print(json.dumps({"startup_inproc_s": t_ready - t_start, "startup_cpu_s": cpu_ready,
+                      "scan_cpu_ms": (c1 - c0) / n * 1e3, "scans": n, "scan_mean_ms": (t1 - t0) / n * 1e3,
                       "scan_median_ms": statistics.median(per) * 1e3,
                       "scan_p90_ms": sorted(per)[int(0.9 * len(per))] * 1e3,
                       "frames_sent": bus.n_sent, "digest": bus.sent.hexdigest(),
@@ -186,7 +188,9 @@ def main() -> int:
                     runs[k].append(run_worker(tree, ff, a, machine))
             m = {}
             for k, rs in runs.items():
-                m[k] = {"scan_mean_ms_min": min(r["scan_mean_ms"] for r in rs),
+                m[k] = {"scan_cpu_ms_min": min(r["scan_cpu_ms"] for r in rs),
+                        "startup_cpu_s_min": min(r["startup_cpu_s"] for r in rs),
+                        "scan_mean_ms_min": min(r["scan_mean_ms"] for r in rs),
                         "scan_mean_ms_median": statistics.median(r["scan_mean_ms"] for r in rs),
                         "scan_median_ms_min": min(r["scan_median_ms"] for r in rs),
                         "startup_spawn_s_min": min(r["startup_spawn_s"] for r in rs),
@@ -201,6 +205,8 @@ def main() -> int:
                 same = m["old"]["digest"] == m["new"]["digest"]
                 m["same_frames"] = same
                 m["ratio_scan"] = m["old"]["scan_mean_ms_min"] / m["new"]["scan_mean_ms_min"]
+                m["ratio_scan_cpu"] = m["old"]["scan_cpu_ms_min"] / m["new"]["scan_cpu_ms_min"]
+                m["ratio_startup_cpu"] = m["old"]["startup_cpu_s_min"] / m["new"]["startup_cpu_s_min"]
                 m["ratio_startup_inproc"] = m["old"]["startup_inproc_s_min"] / m["new"]["startup_inproc_s_min"]
                 m["ratio_startup_spawn"] = m["old"]["startup_spawn_s_min"] / m["new"]["startup_spawn_s_min"]
                 if not same:
@@ -211,19 +217,21 @@ def main() -> int:
     with open(a.out, "w", encoding="utf-8") as f:
         json.dump(result, f, indent=1)
     print(f"sim_plant speed: {a.scans} scans of {a.cycle * 1e3:g} ms, {a.substeps} substeps, "
-          f"best of {a.repeat} (median in brackets); baseline {a.baseline[:12] or '-'}\n")
-    print("| machine | code | per scan [ms] | start-up, spawn to ready [s] | imports + init [s] | frames sent |")
-    print("|---|---|---|---|---|---|")
+          f"best of {a.repeat} (wall: median in brackets); baseline {a.baseline[:12] or '-'}\n")
+    print("| machine | code | per scan, CPU [ms] | per scan, wall [ms] | start-up, CPU [s] | "
+          "start-up, spawn to ready [s] | frames sent |")
+    print("|---|---|---|---|---|---|---|")
     for machine, m in result["machines"].items():
         for k in ("old", "new"):
             if k in m:
                 r = m[k]
-                print(f"| {machine} | {k} | {r['scan_mean_ms_min']:.3f} ({r['scan_mean_ms_median']:.3f}) | "
-                      f"{r['startup_spawn_s_min']:.3f} ({r['startup_spawn_s_median']:.3f}) | "
-                      f"{r['startup_inproc_s_min']:.3f} | {r['frames_sent']} |")
+                print(f"| {machine} | {k} | {r['scan_cpu_ms_min']:.3f} | {r['scan_mean_ms_min']:.3f} "
+                      f"({r['scan_mean_ms_median']:.3f}) | {r['startup_cpu_s_min']:.3f} | "
+                      f"{r['startup_spawn_s_min']:.3f} ({r['startup_spawn_s_median']:.3f}) | {r['frames_sent']} |")
         if "old" in m:
-            print(f"| {machine} | old/new | **{m['ratio_scan']:.2f}x** | **{m['ratio_startup_spawn']:.2f}x** | "
-                  f"{m['ratio_startup_inproc']:.2f}x | same bytes: {'yes' if m['same_frames'] else 'NO'} |")
+            print(f"| {machine} | old/new | **{m['ratio_scan_cpu']:.2f}x** | {m['ratio_scan']:.2f}x | "
+                  f"**{m['ratio_startup_cpu']:.2f}x** | {m['ratio_startup_spawn']:.2f}x | "
+                  f"same bytes: {'yes' if m['same_frames'] else 'NO'} |")
     print(f"\nJSON: {a.out}")
     return 1 if bad else 0
 

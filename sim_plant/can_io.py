@@ -17,6 +17,9 @@ receiver's check fails) / delayed by N cycles; from stop_responding_at on nothin
 from __future__ import annotations
 
 import math
+import select
+import socket
+import struct
 import sys
 import threading
 import time
@@ -77,10 +80,79 @@ def error_code(w: int) -> int:
     return 0
 
 
+# struct can_frame of <linux/can.h>, packed the way python-can's socketcan build_can_frame does
+# for a classical frame: can_id (+ flags), len, flags 0, pad, len8_dlc = len, 8 data bytes.
+_CAN_FRAME = struct.Struct("=IBB1xB8s")
+_CAN_EFF_FLAG = 0x80000000
+_CANFD_MTU = 72
+
+
+class FrameIO:
+    """Frames as (arbitration id, data) on a python-can bus.
+
+    On python-can's socketcan bus the frames go through that bus's own CAN_RAW socket: inside the
+    TCG VM python-can's send and recv cost ~0.8 and ~1.2 ms per frame (select per call, logging,
+    timestamps, Message objects) against ~20 us for the bare syscalls, and the plant moves ~13 frames
+    per scan.  The socket was opened and configured by python-can (channel, loopback, error frames),
+    and frames are packed and read exactly as its socketcan module does (tested against it).
+    Any other interface (virtual in the tests, ...) goes through bus.send / bus.recv."""
+
+    def __init__(self, bus, sock: socket.socket | None = None):
+        self.bus = bus
+        if sock is None:           # tests hand in a datagram socket pair instead (no AF_CAN on hosts)
+            s = getattr(bus, "socket", None)
+            if isinstance(s, socket.socket) and s.family == socket.AF_CAN and s.type == socket.SOCK_RAW:
+                sock = s
+        self.sock = sock
+
+    def send(self, arb: int, data: bytes) -> None:
+        if self.sock is None:
+            import can
+            self.bus.send(can.Message(arbitration_id=arb, data=data, is_extended_id=False))
+            return
+        try:
+            self.sock.send(pack_frame(arb, data), socket.MSG_DONTWAIT)   # python-can: no wait either
+        except BlockingIOError:
+            import can
+            raise can.CanOperationError("Transmit buffer full") from None
+        except OSError as e:
+            import can
+            raise can.CanOperationError(f"Failed to transmit: {e.strerror}", e.errno) from e
+
+    def recv(self, timeout: float):
+        """(arbitration id, data) or None after ``timeout`` s without a frame."""
+        if self.sock is None:
+            msg = self.bus.recv(timeout=timeout)
+            return None if msg is None else (msg.arbitration_id, bytes(msg.data))
+        try:
+            try:
+                cf = self.sock.recv(_CANFD_MTU, socket.MSG_DONTWAIT)   # a burst: already queued
+            except BlockingIOError:
+                if not select.select([self.sock], [], [], max(timeout, 0.0))[0]:
+                    return None
+                cf = self.sock.recv(_CANFD_MTU)
+        except OSError as e:
+            import can
+            raise can.CanOperationError(f"Error receiving: {e.strerror}", e.errno) from e
+        return unpack_frame(cf)
+
+
+def pack_frame(arb: int, data: bytes) -> bytes:
+    """A classical standard-id frame, byte for byte what python-can's build_can_frame sends."""
+    return _CAN_FRAME.pack(arb, len(data), 0, len(data), bytes(data))
+
+
+def unpack_frame(cf: bytes) -> tuple[int, bytes]:
+    """(arbitration id, data) with python-can's capture_message rules (EFF: 29-bit id, else 11)."""
+    can_id, n = struct.unpack_from("=IB", cf)
+    return can_id & (0x1FFFFFFF if can_id & _CAN_EFF_FLAG else 0x7FF), bytes(cf[8:8 + n])
+
+
 class CanAdapter:
     def __init__(self, plant: Plant, bus, faults: CanFaults | None = None, catalogue=None,
                  heartbeat_period: float = 0.1, on_cycle=None):
         self.plant, self.bus = plant, bus
+        self.io = FrameIO(bus)
         self.cat = catalogue or load_catalogue()
         self.faults = faults or CanFaults()
         self.rng = np.random.Generator(np.random.PCG64(np.random.SeedSequence([plant.p.seed, 0xCA])))
@@ -101,11 +173,14 @@ class CanAdapter:
 
     # -- receive -----------------------------------------------------------------------------
     def handle(self, msg) -> bool:
-        """Process one received frame; returns True for a SYNC."""
+        """Process one received python-can message; returns True for a SYNC."""
+        return self._handle(msg.arbitration_id, bytes(msg.data))
+
+    def _handle(self, arb: int, data: bytes) -> bool:
         self.received += 1
-        if msg.arbitration_id == 0x080:
+        if arb == 0x080:
             return True
-        d = self.cat.decode(msg.arbitration_id, bytes(msg.data))
+        d = self.cat.decode(arb, data)
         if d.name is None:
             return False
         if d.name == "Command":
@@ -181,7 +256,6 @@ class CanAdapter:
         return self.cat.encode(name, clipped)
 
     def send_feedback(self, fb: Feedback):
-        import can
         t = fb.t
         f = self.faults
         if f.stop_responding_at is not None and t >= f.stop_responding_at:
@@ -200,18 +274,16 @@ class CanAdapter:
                 bit = int(self.rng.integers(8, 8 * len(b)))
                 b[bit // 8] ^= 1 << (bit % 8)
                 data = bytes(b)
-            out.append(can.Message(arbitration_id=arb, data=data, is_extended_id=False))
+            out.append((arb, data))
         if self._last_hb is None or t - self._last_hb >= self.heartbeat_period - 1e-9:
             self._last_hb = t
             for name in self.drives:
-                arb, data = self.cat.encode(f"Heartbeat{NODE[name]}", {"NmtState": NMT_OPERATIONAL})
-                out.append(can.Message(arbitration_id=arb, data=data, is_extended_id=False))
-            arb, data = self.cat.encode("HeartbeatRopeSens", {"NmtState": NMT_OPERATIONAL})
-            out.append(can.Message(arbitration_id=arb, data=data, is_extended_id=False))
+                out.append(self.cat.encode(f"Heartbeat{NODE[name]}", {"NmtState": NMT_OPERATIONAL}))
+            out.append(self.cat.encode("HeartbeatRopeSens", {"NmtState": NMT_OPERATIONAL}))
         self.delayed.append(out)
         while len(self.delayed) > f.delay_cycles:
-            for m in self.delayed.popleft():
-                self.bus.send(m)
+            for arb, data in self.delayed.popleft():
+                self.io.send(arb, data)
                 self.sent += 1
 
     # -- loops -----------------------------------------------------------------------------------
@@ -219,10 +291,10 @@ class CanAdapter:
         """Advance exactly one cycle per SYNC until ``stop`` is set (or max_cycles)."""
         n = 0
         while not stop.is_set() and (max_cycles is None or n < max_cycles):
-            msg = self.bus.recv(timeout=poll)
-            if msg is None:
+            frame = self.io.recv(poll)
+            if frame is None:
                 continue
-            if self.handle(msg):
+            if self._handle(*frame):
                 self.cycle()
                 n += 1
         return n
@@ -237,9 +309,9 @@ class CanAdapter:
                 timeout = t_next - time.monotonic()
                 if timeout <= 0:
                     break
-                msg = self.bus.recv(timeout=timeout)
-                if msg is not None:
-                    self.handle(msg)
+                frame = self.io.recv(timeout)
+                if frame is not None:
+                    self._handle(*frame)
             self.cycle()
             n += 1
             t_next += period
