@@ -17,6 +17,11 @@ process spawn to "ready" (interpreter, imports, crane.ini, DBC, plant and adapte
 CLI's ready line.  Both trees must send the same bytes for the same input: the frame digests are
 compared and a mismatch is an error (exit 1).
 
+--io N (needs a real vcan0, i.e. inside tools/vcan-vm/run-in-vm.sh): also the per-frame cost of
+the CAN I/O itself, N frames sent and received one at a time on vcan0, through python-can's
+socketcan send/recv (the old path) and through sim_plant.can_io.FrameIO on the same bus's socket
+(the new path).  --io-only skips the plant part.
+
 Prints a Markdown table and writes JSON (--out, default out/bench/plant_speed.json).
 """
 from __future__ import annotations
@@ -100,6 +105,44 @@ def worker(tree: str, frames_file: str, machine: str, scans: int, cycle: float, 
     return 0
 
 
+def socketcan_io(n: int, channel: str = "vcan0") -> dict:
+    """Per-frame send and recv cost [us] on a real vcan: python-can's calls vs FrameIO's."""
+    sys.path[:0] = [ROOT, os.path.join(ROOT, "can", "python")]
+    import can
+    from sim_plant.can_io import FrameIO
+    tx = can.Bus(interface="socketcan", channel=channel)
+    rx = can.Bus(interface="socketcan", channel=channel)
+    out = {}
+    try:
+        msg = can.Message(arbitration_id=0x182, data=bytes(range(8)), is_extended_id=False)
+        ts = tr = 0.0
+        for _ in range(n):          # one at a time: the receive queue never overflows
+            t0 = time.perf_counter()
+            tx.send(msg)
+            t1 = time.perf_counter()
+            got = rx.recv(timeout=1.0)
+            t2 = time.perf_counter()
+            assert got is not None and got.arbitration_id == 0x182
+            ts, tr = ts + t1 - t0, tr + t2 - t1
+        out["python_can"] = {"send_us": ts / n * 1e6, "recv_us": tr / n * 1e6}
+        io_tx, io_rx = FrameIO(tx), FrameIO(rx)
+        assert io_tx.sock is not None and io_rx.sock is not None
+        ts = tr = 0.0
+        for _ in range(n):
+            t0 = time.perf_counter()
+            io_tx.send(0x182, bytes(range(8)))
+            t1 = time.perf_counter()
+            got = io_rx.recv(1.0)
+            t2 = time.perf_counter()
+            assert got == (0x182, bytes(range(8)))
+            ts, tr = ts + t1 - t0, tr + t2 - t1
+        out["frame_io"] = {"send_us": ts / n * 1e6, "recv_us": tr / n * 1e6}
+    finally:
+        tx.shutdown()
+        rx.shutdown()
+    return out
+
+
 # ---------------------------------------------------------------------------------------- parent
 def scripted_frames(machine: str, scans: int, cycle: float) -> list:
     """The runtime's side of the lock-step, encoded once by the cantools reference catalogue:
@@ -167,9 +210,23 @@ def main() -> int:
     ap.add_argument("--baseline", default=BASELINE, help="git revision of the old code ('' : new only)")
     ap.add_argument("--machine", nargs="+", default=["bridge", "harbour"], choices=["bridge", "harbour"])
     ap.add_argument("--out", default=os.path.join(ROOT, "out", "bench", "plant_speed.json"))
+    ap.add_argument("--io", type=int, default=0, help="frames for the vcan0 I/O measurement (0: skip)")
+    ap.add_argument("--io-only", action="store_true", help="only the vcan0 I/O measurement")
     a = ap.parse_args()
     result = {"scans": a.scans, "repeat": a.repeat, "cycle": a.cycle, "substeps": a.substeps,
               "baseline": a.baseline, "machines": {}}
+    if a.io or a.io_only:
+        if not os.path.isdir("/sys/class/net/vcan0"):
+            print("plant_speed: --io needs vcan0 (run inside tools/vcan-vm/run-in-vm.sh)", file=sys.stderr)
+            return 2
+        result["io"] = socketcan_io(a.io or 1000)
+        for k, v in result["io"].items():
+            print(f"CAN I/O on vcan0, {k}: send {v['send_us']:.0f} us/frame, recv {v['recv_us']:.0f} us/frame")
+        if a.io_only:
+            os.makedirs(os.path.dirname(a.out), exist_ok=True)
+            with open(a.out, "w", encoding="utf-8") as f:
+                json.dump(result, f, indent=1)
+            return 0
     with tempfile.TemporaryDirectory() as tmp:
         trees = {"new": ROOT}
         if a.baseline:
