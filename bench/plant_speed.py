@@ -14,7 +14,8 @@ Old vs new in one invocation: the old code is ``git archive`` of --baseline (def
 before the speed work) unpacked into a temporary tree; each tree runs in its own worker process,
 alternating --repeat times so both see the same background load.  Start-up is measured from
 process spawn to "ready" (interpreter, imports, crane.ini, DBC, plant and adapter built), like the
-CLI's ready line.  Both trees must send the same bytes for the same input: the frame digests are
+CLI's ready line, and separately as the real ``python -m sim_plant`` (virtual bus) to its ready
+line on stderr, each tree as it sets itself up.  Both trees must send the same bytes for the same input: the frame digests are
 compared and a mismatch is an error (exit 1).
 
 --io N (needs a real vcan0, i.e. inside tools/vcan-vm/run-in-vm.sh): also the per-frame cost of
@@ -183,11 +184,31 @@ def unpack_baseline(rev: str, dest: str) -> None:
         t.extractall(dest, filter="data")
 
 
+def cli_startup(tree: str, machine: str, tmp: str) -> float:
+    """Wall time from spawning the real ``python -m sim_plant`` (python-can's virtual bus) to its
+    'ready' line: interpreter, imports, crane.ini, scenario, plant, bus, DBC codec."""
+    trace = os.path.join(tmp, f"startup_{machine}.npz")
+    t0 = time.perf_counter()
+    p = subprocess.Popen([sys.executable, "-m", "sim_plant", "--machine", machine, "--interface", "virtual",
+                          "--channel", "plant_speed", "--trace", trace], cwd=tree,
+                         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    line = p.stderr.readline()
+    t = time.perf_counter() - t0
+    p.terminate()
+    p.communicate(timeout=60)
+    if "ready" not in line:
+        raise SystemExit(f"plant_speed: python -m sim_plant in {tree} did not start: {line!r}")
+    return t
+
+
 def run_worker(tree, frames_file, a, machine) -> dict:
     t0 = time.perf_counter()
     p = subprocess.Popen([sys.executable, os.path.abspath(__file__), "--worker", tree, frames_file, machine,
                           str(a.scans), repr(a.cycle), str(a.substeps)],
-                         stdout=subprocess.PIPE, text=True, cwd=tree)
+                         stdout=subprocess.PIPE, text=True, cwd=tree,
+                         # one BLAS thread in both trees (python -m sim_plant now sets it itself):
+                         # idle OpenBLAS workers otherwise add CPU time that is not the plant's
+                         env=dict(os.environ, OPENBLAS_NUM_THREADS="1"))
     line = p.stdout.readline()
     t_ready = time.perf_counter()
     if line.strip() != "ready":
@@ -243,6 +264,7 @@ def main() -> int:
             for _ in range(a.repeat):
                 for k, tree in trees.items():
                     runs[k].append(run_worker(tree, ff, a, machine))
+                    runs[k][-1]["startup_cli_s"] = cli_startup(tree, machine, tmp)
             m = {}
             for k, rs in runs.items():
                 m[k] = {"scan_cpu_ms_min": min(r["scan_cpu_ms"] for r in rs),
@@ -253,6 +275,8 @@ def main() -> int:
                         "startup_spawn_s_min": min(r["startup_spawn_s"] for r in rs),
                         "startup_spawn_s_median": statistics.median(r["startup_spawn_s"] for r in rs),
                         "startup_inproc_s_min": min(r["startup_inproc_s"] for r in rs),
+                        "startup_cli_s_min": min(r["startup_cli_s"] for r in rs),
+                        "startup_cli_s_median": statistics.median(r["startup_cli_s"] for r in rs),
                         "frames_sent": rs[0]["frames_sent"], "digest": rs[0]["digest"],
                         "final_state": rs[0]["final_state"]}
                 if len({r["digest"] for r in rs}) != 1:
@@ -266,6 +290,7 @@ def main() -> int:
                 m["ratio_startup_cpu"] = m["old"]["startup_cpu_s_min"] / m["new"]["startup_cpu_s_min"]
                 m["ratio_startup_inproc"] = m["old"]["startup_inproc_s_min"] / m["new"]["startup_inproc_s_min"]
                 m["ratio_startup_spawn"] = m["old"]["startup_spawn_s_min"] / m["new"]["startup_spawn_s_min"]
+                m["ratio_startup_cli"] = m["old"]["startup_cli_s_min"] / m["new"]["startup_cli_s_min"]
                 if not same:
                     print(f"plant_speed: {machine}: old and new code sent different frames", file=sys.stderr)
                     bad = True
@@ -276,19 +301,20 @@ def main() -> int:
     print(f"sim_plant speed: {a.scans} scans of {a.cycle * 1e3:g} ms, {a.substeps} substeps, "
           f"best of {a.repeat} (wall: median in brackets); baseline {a.baseline[:12] or '-'}\n")
     print("| machine | code | per scan, CPU [ms] | per scan, wall [ms] | start-up, CPU [s] | "
-          "start-up, spawn to ready [s] | frames sent |")
-    print("|---|---|---|---|---|---|---|")
+          "start-up, spawn to ready [s] | CLI to ready [s] | frames sent |")
+    print("|---|---|---|---|---|---|---|---|")
     for machine, m in result["machines"].items():
         for k in ("old", "new"):
             if k in m:
                 r = m[k]
                 print(f"| {machine} | {k} | {r['scan_cpu_ms_min']:.3f} | {r['scan_mean_ms_min']:.3f} "
                       f"({r['scan_mean_ms_median']:.3f}) | {r['startup_cpu_s_min']:.3f} | "
-                      f"{r['startup_spawn_s_min']:.3f} ({r['startup_spawn_s_median']:.3f}) | {r['frames_sent']} |")
+                      f"{r['startup_spawn_s_min']:.3f} ({r['startup_spawn_s_median']:.3f}) | "
+                      f"{r['startup_cli_s_min']:.3f} ({r['startup_cli_s_median']:.3f}) | {r['frames_sent']} |")
         if "old" in m:
             print(f"| {machine} | old/new | **{m['ratio_scan_cpu']:.2f}x** | {m['ratio_scan']:.2f}x | "
-                  f"**{m['ratio_startup_cpu']:.2f}x** | {m['ratio_startup_spawn']:.2f}x | "
-                  f"same bytes: {'yes' if m['same_frames'] else 'NO'} |")
+                  f"{m['ratio_startup_cpu']:.2f}x | {m['ratio_startup_spawn']:.2f}x | "
+                  f"**{m['ratio_startup_cli']:.2f}x** | same bytes: {'yes' if m['same_frames'] else 'NO'} |")
     print(f"\nJSON: {a.out}")
     return 1 if bad else 0
 
