@@ -20,6 +20,10 @@ coordinate stays stuck while the force needed to hold it is <= C (else it breaks
 net force); a sliding one gets the kinetic force -C sign(q') for the whole substep, and sticks
 (q' := 0) at the end of the substep in which q' reaches or crosses zero.  So the ODE is smooth
 inside every substep and RK4 keeps its order there; the stick event costs at most one substep.
+A sliding coordinate that the resistance left over from holding it (C - |hold|) stops within the
+coming substep (|q'| M_jj <= (C - |hold|) h) is stuck at the substep's start instead: applying the
+full kinetic force for the whole substep would reverse it, and with a brake's large C on a nearly
+stopped jib that reversal is a jolt through the rest of the machine (a payload swing from nothing).
 """
 from __future__ import annotations
 
@@ -267,12 +271,20 @@ class Plant:
         self._freeze_drives()
         return np.array(self._derivative(t, [float(v) for v in y]))
 
-    def _decide_modes(self, t, y):
-        """Stick/slip decision at a substep start (see module doc)."""
+    def _decide_modes(self, t, y, h=0.0):
+        """Stick/slip decision at a substep start (see module doc); h: the substep (0: no early stop)."""
         n = self.n
+        early = {}          # coordinates tried as stuck because they would stop within the substep
         for j in range(self.k):
             if not self.locked[j]:
                 v = y[n + j]
+                if v != 0.0 and h > 0.0 and self.capacity[j] > 0.0:
+                    mjj = self.model.mass_rows(y[:n], y[2 * n])[j][j]
+                    if abs(v) * mjj <= self.capacity[j] * h:
+                        early[j] = (v, mjj)
+                        y[n + j] = 0.0
+                        self.locked[j] = True
+                        continue
                 if v != 0.0:
                     self.slip_dir[j] = math.copysign(1.0, v)
                 elif self.capacity[j] > 0.0:
@@ -293,6 +305,13 @@ class Plant:
                 break
             self.locked[worst] = False
             self.slip_dir[worst] = -math.copysign(1.0, self.hold[worst])
+        for j, (v, mjj) in early.items():
+            # keep the early stop only where the resistance left over from holding removes the
+            # momentum within the substep; else it slides on as it was
+            if not self.locked[j] or abs(v) * mjj > (self.capacity[j] - abs(self.hold[j])) * h:
+                self.locked[j] = False
+                y[n + j] = v
+                self.slip_dir[j] = math.copysign(1.0, v)
         for j in range(self.k):
             if not self.locked[j]:
                 self.hold[j] = 0.0
@@ -344,7 +363,7 @@ class Plant:
         y = self.y.tolist()       # plain floats inside the cycle (see rk4_step); y stays an array
         for s in range(steps):
             ts = (t0 + s * h_ns) * 1e-9
-            self._decide_modes(ts, y)
+            self._decide_modes(ts, y, h)
             y = rk4_step(self._derivative, ts, y, h)
             self._after_substep(y)
         self.y[:] = y

@@ -39,6 +39,8 @@ END_POINTS = ((0.0, 0.0), (0.0, -1.0), (0.0, -2.0))
 
 
 # ----------------------------------------------------------------------------------------------- host side
+# [safety] ramp_cycles + brake_delay_cycles of the runtime (defaults; the generated ini keeps them)
+BRAKE_IN_CYCLES = 50 + 20
 # sim_plant/params.py FrictionParams: 0.006 of the wheel load, 500 N s/m
 FRICTION_COEFF = 0.006
 FRICTION_VISCOUS = 500.0
@@ -99,7 +101,9 @@ friction_viscous = {FRICTION_VISCOUS if machine == "bridge" else 0.0}
 {extra_ini}""", encoding="utf-8")
     n_tc = math.ceil(tc / period - 1e-9)
     n_dw = int(round(dwell / period))
-    n_hb = int(round((handback + hold) / period))
+    # HANDBACK: the active hold, then the manual hold of at least the brake-in (the runtime's
+    # default ramp_cycles + brake_delay_cycles, docs/CONTROL.md "HANDBACK's brake-in")
+    n_hb = int(round(hold / period)) + max(int(round(handback / period)), BRAKE_IN_CYCLES)
     n_settle = int(round(settle / period))
     c = int(round(start_delay / period))
     cmds, sched = [], []

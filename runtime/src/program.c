@@ -939,10 +939,12 @@ static crane_cause_t run_auto(crane_program_t *p, crane_program_outputs_t *out, 
         enter(p, out, CRANE_PHASE_DISCHARGE, CRANE_CAUSE_NONE, -1, "arrived at hopper");
     } else if ((p->phase == CRANE_PHASE_DISCHARGE) &&
                ((p->cycle - p->entry_cycle) >= (uint64_t)p->cfg.dwell_cycles)) {
-        /* Feedback on: the return starts at the reference the loop held (the hopper point), so the
-         * reference is continuous and a payload hanging off (steady wind) gives no step in the
-         * error. Off: from the measured payload, as the open-loop method does. */
-        const bool fb = p->cfg.feedback.enabled;
+        /* A closed loop (the sway feedback, or the harbour crane's joint servo): the return starts
+         * at the reference the loop held (the hopper point), so the reference is continuous and a
+         * swinging or wind-blown payload gives no step in the error (for the joint servo, a joint
+         * error of l sin(psi) through the inverse kinematics: a torque step beyond the rate limit).
+         * Open loop: from the measured payload, as the paper's method does. */
+        const bool fb = p->cfg.feedback.enabled || (p->cfg.kind == CRANE_MACHINE_HARBOUR);
         const double x0 = fb ? p->cfg.hopper_x : p->meas_x;
         const double z0 = fb ? p->cfg.hopper_z : p->meas_z;
         if (plan_phase(p, &p->cfg.return_machine, CRANE_DIRECTION_TO_VESSEL, x0, z0,

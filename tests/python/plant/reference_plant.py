@@ -205,12 +205,21 @@ class ReferencePlant:
             dy[2 * n + 2 + i] = (target - act[i]) / self.p.drives[name].tau
         return dy
 
-    def _decide_modes(self, t):
-        """Stick/slip decision at a substep start (see module doc)."""
+    def _decide_modes(self, t, h=0.0):
+        """Stick/slip decision at a substep start (see module doc), with the early stop of a
+        coordinate the left-over resistance stops within the substep (sim_plant/plant.py)."""
         n = self.n
+        early = {}
         for j in range(self.k):
             if not self.locked[j]:
                 v = self.y[n + j]
+                if v != 0.0 and h > 0.0 and self.capacity[j] > 0.0:
+                    mjj = float(self.model.mass_matrix(self.y[:n], self.y[2 * n])[j, j])
+                    if abs(v) * mjj <= self.capacity[j] * h:
+                        early[j] = (v, mjj)
+                        self.y[n + j] = 0.0
+                        self.locked[j] = True
+                        continue
                 if v != 0.0:
                     self.slip_dir[j] = math.copysign(1.0, v)
                 elif self.capacity[j] > 0.0:
@@ -231,6 +240,11 @@ class ReferencePlant:
                 break
             self.locked[worst] = False
             self.slip_dir[worst] = -math.copysign(1.0, self.hold[worst])
+        for j, (v, mjj) in early.items():
+            if not self.locked[j] or abs(v) * mjj > (self.capacity[j] - abs(self.hold[j])) * h:
+                self.locked[j] = False
+                self.y[n + j] = v
+                self.slip_dir[j] = math.copysign(1.0, v)
         for j in range(self.k):
             if not self.locked[j]:
                 self.hold[j] = 0.0
@@ -280,7 +294,7 @@ class ReferencePlant:
         t0 = self.t_ns
         for s in range(steps):
             ts = (t0 + s * h_ns) * 1e-9
-            self._decide_modes(ts)
+            self._decide_modes(ts, h)
             self.y = rk4_step(self.derivative, ts, self.y, h)
             self._after_substep()
         self.t_ns = t0 + dt_ns

@@ -197,3 +197,25 @@ def test_two_identical_runs_are_bit_identical(machine):
     assert a.tobytes() == b.tobytes()
     c = _noisy_run(machine, 43)                  # and the seed matters (noise is on)
     assert a.tobytes() != c.tobytes()
+
+
+def test_brake_on_a_nearly_stopped_jib_does_not_jolt_the_payload(harbour):
+    """A jib creeping at 1e-4 rad/s braked with its torque removed: the brake stops it within one
+    substep, so it is stuck at once; the payload, at rest, must stay at rest. (Before the early
+    stop, the brake's kinetic torque over a whole substep reversed the jib and the jolt left
+    ~1.8 deg of sway at a 30 m rope.)"""
+    plant = Plant(harbour)
+    st = plant.model.static_forces(plant.y[:3], plant.y[6])
+    sp = {"jib": Setpoint(st[0]), "lever": Setpoint(st[1]), "hoist": Setpoint(plant.y[6])}
+    for _ in range(50):
+        plant.step(sp)
+    plant.y[3] = 1.0e-4                        # phi' : the servo's last tracking lag
+    plant.locked[0] = False
+    plant.slip_dir[0] = 1.0
+    l = plant.y[6]
+    w = math.sqrt(harbour.crane.g / l)
+    for _ in range(150):                       # 3 s: brakes in, torque off (BrakeRelease = 0)
+        plant.step({"jib": Setpoint(0.0, mode=0), "lever": Setpoint(0.0, mode=0), "hoist": Setpoint(l, mode=0)})
+    assert plant.locked[0] and plant.locked[1]
+    amp = math.hypot(plant.y[2], plant.y[5] / w)
+    assert math.degrees(amp) < 0.01
