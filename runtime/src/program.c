@@ -476,7 +476,11 @@ static crane_rt_status_t plan_phase(crane_program_t *p, const crane_machine_t *m
     crane_trajectory_request_t rq;
     crane_trajectory_t traj;
     crane_shaped_move_t move_data;
-    crane_shaped_move_t *move = (p->cfg.reference != CRANE_REF_OPTIMAL) ? &move_data : NULL;
+    crane_shaped_move_t *move = NULL;
+    (void)memset(&move_data, 0, sizeof(move_data));
+    if (p->cfg.reference != CRANE_REF_OPTIMAL) {
+        move = &move_data;
+    }
     rq.x0 = x0;
     rq.z0 = z0;
     rq.xk = xe - x0;
