@@ -96,7 +96,7 @@ def main(argv=None) -> int:
             offline_loop.run_offline(s, build)
         rc, wall = 0, time.monotonic() - t0
     else:
-        rc = closed_loop.run_specs(specs, out / "spec.json", build)
+        rc = closed_loop.run_specs(specs, out / "spec.json", build, timeout=3600.0)
         wall = time.monotonic() - t0
     rows = []
     for s in specs:

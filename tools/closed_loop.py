@@ -135,12 +135,16 @@ friction_viscous = {FRICTION_VISCOUS if machine == "bridge" else 0.0}
             "runtime_log": str(out / f"{name}_runtime.log"), "plant_log": str(out / f"{name}_plant.log")}
 
 
-def run_specs(specs: list[dict], spec_file: Path, build: Path, timeout: float = 1500.0) -> int:
-    """Run every spec in one vcan boot; returns the exit code. Output is streamed."""
+def run_specs(specs: list[dict], spec_file: Path, build: Path, timeout: float = 1500.0, parallel: int = 6) -> int:
+    """Run every spec in one vcan boot, at most `parallel` at a time (the plants' Python start-up in
+    the TCG VM takes ~7 s each, tens of them at once miss the start-up timeout); returns the exit
+    code. Output is streamed."""
     spec_file.parent.mkdir(parents=True, exist_ok=True)
-    spec_file.write_text(json.dumps({"build": str(build), "runs": specs}, indent=1), encoding="utf-8")
+    spec_file.write_text(json.dumps({"build": str(build), "runs": specs, "parallel": parallel}, indent=1),
+                         encoding="utf-8")
     env = dict(os.environ, CRANE_VCAN_VM_TIMEOUT=str(int(timeout)), PYTHONUNBUFFERED="1")
-    env.setdefault("CRANE_VCAN_VM_MEM", str(max(1024, 512 + 200 * len(specs))))   # ~150 MB per plant + runtime
+    # ~150 MB per plant + runtime
+    env.setdefault("CRANE_VCAN_VM_MEM", str(max(1024, 512 + 200 * min(len(specs), parallel))))
     cmd = [str(ROOT / "tools" / "vcan-vm" / "with-vcan.sh"), sys.executable, str(Path(__file__).resolve()),
            "inside", str(spec_file.resolve())]
     return subprocess.call(cmd, env=env, cwd=str(ROOT))
@@ -320,8 +324,11 @@ def inside(spec_file: Path) -> int:
     progs = [Progress(r, t0) for r in spec["runs"]]
     rcs = [None] * len(progs)
 
+    slots = threading.Semaphore(int(spec.get("parallel", len(progs))))
+
     def worker(i):
-        rcs[i] = run_one(spec["runs"][i], build, progs[i], env)
+        with slots:
+            rcs[i] = run_one(spec["runs"][i], build, progs[i], env)
     ths = [threading.Thread(target=worker, args=(i,), daemon=True) for i in range(len(progs))]
     for th in ths:              # in parallel: lock-step round trips in the VM are latency-bound
         th.start()

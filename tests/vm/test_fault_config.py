@@ -19,7 +19,7 @@ from conftest import ROOT
 
 pytestmark = pytest.mark.host
 
-CHOICES = {"kind", "timebase", "trolley_hold", "slew_hold", "luff_hold", "feedback"}
+CHOICES = {"kind", "timebase", "trolley_hold", "slew_hold", "luff_hold", "feedback", "reference"}
 # string fields and their limits (docs/RUNTIME.md): one character over
 TOO_LONG = {("can", "interface"): 16, ("lcm", "telemetry_channel"): 64, ("lcm", "events_channel"): 64,
             ("lcm", "command_channel"): 64}
