@@ -24,6 +24,9 @@ from conftest import LCM_URL, ROOT
 HERE = os.path.dirname(os.path.abspath(__file__))
 PY = sys.executable
 N_FB, R, B = 3, 50, 20
+HANDBACK = 10                  # handback = 0.1 s at 10 ms
+# HANDBACK lasts handback, at least the brake-in (brake delay, then ramp: docs/CONTROL.md)
+HB_CYCLES = max(HANDBACK, R + B)
 
 RUNTIME_INI = """
 [machine]
@@ -127,7 +130,7 @@ def check_telemetry(sub, logged, cycles):
 
 
 def test_full_automatic_cycle(tmp_path, build, lcm_env):
-    cycles = 1670
+    cycles = 1660 + HB_CYCLES
     st, recs, sub, logged, err = run(tmp_path, build, lcm_env, "full", "20 start 0 0 0\n", cycles)
     assert st["cycles"] == cycles and st["lockstep_timeouts"] == 0 and st["e2e_errors"] == 0
     assert st["final_phase"] == "WAIT_HANDOVER"
@@ -135,7 +138,7 @@ def test_full_automatic_cycle(tmp_path, build, lcm_env):
     changes = [(e.cycle, e.phase_name) for e in sub.ev if not e.rejected]
     # tc = 8 s at 10 ms: 800 cycles per transfer; dwell 20, handback 10
     assert changes == [(20, "TRANSFER_TO_HOPPER"), (820, "DISCHARGE"), (840, "RETURN_TO_VESSEL"),
-                       (1640, "HANDBACK"), (1650, "WAIT_HANDOVER")], err
+                       (1640, "HANDBACK"), (1640 + HB_CYCLES, "WAIT_HANDOVER")], err
     assert all(r["mode"] == 2 for r in recs[20:1640]) and recs[10]["mode"] == 1
     assert max(abs(r["force"]) for r in recs) < 60000.0
     tel = sub.tel
@@ -145,7 +148,7 @@ def test_full_automatic_cycle(tmp_path, build, lcm_env):
 
 
 def test_e2e_timeout_safe_stop_restart(tmp_path, build, lcm_env):
-    cycles = 270
+    cycles = 260 + HB_CYCLES
     st, recs, sub, logged, err = run(
         tmp_path, build, lcm_env, "faults", "20 start 0 0 0\n240 reset\n", cycles,
         ["--corrupt", "HoistFeedback:100:101", "--drop", "TrolleyFeedback:150:154"])
@@ -170,8 +173,8 @@ def test_e2e_timeout_safe_stop_restart(tmp_path, build, lcm_env):
     assert recs[stop + R - 1]["force"] == 0.0
     assert recs[stop + R]["hmode"] == 0 and not recs[stop + R]["brake"]
     assert recs[stop + R + B - 1]["enable"] and not recs[stop + R + B]["enable"]
-    # stays stopped without a command; reset at 240 pulses FaultReset, HANDBACK at 241, WAIT at 251
+    # stays stopped without a command; reset at 240 pulses FaultReset, HANDBACK at 241, WAIT after it
     assert all(r["phase"] == 5 for r in recs[stop:240])
     assert recs[240]["reset"]
-    assert changes[2:] == [(241, "HANDBACK", "none"), (251, "WAIT_HANDOVER", "none")]
+    assert changes[2:] == [(241, "HANDBACK", "none"), (241 + HB_CYCLES, "WAIT_HANDOVER", "none")]
     check_telemetry(sub, logged, cycles)
