@@ -575,6 +575,7 @@ static void enter(crane_program_t *p, crane_program_outputs_t *out, crane_phase_
     const bool hold = (to == CRANE_PHASE_HANDBACK) && (p->phase == CRANE_PHASE_RETURN_TO_VESSEL) &&
                       (p->cfg.feedback.enabled || (p->cfg.kind == CRANE_MACHINE_HARBOUR)) &&
                       (p->cfg.feedback.hold_cycles > 0U);
+    const crane_phase_t from = p->phase;
     event_phase(out, p->phase, to, cause, detail, text);
     p->phase = to;
     p->entry_cycle = p->cycle;
@@ -585,7 +586,17 @@ static void enter(crane_program_t *p, crane_program_outputs_t *out, crane_phase_
         p->stop_from = p->last;
         p->reset_pending = false;
     } else if (to == CRANE_PHASE_HANDBACK) {
-        p->stop_from = p->last; /* the brake-in of the manual hold starts from these outputs */
+        /* the brake-in of the manual hold starts from these outputs: the active hold's, or, without
+         * one, the phase's rest values at tc (the last tick sent is F_d(tc-), the paper's force
+         * still decelerating, which must not be held or ramped at standstill) */
+        p->stop_from = p->last;
+        if ((from == CRANE_PHASE_RETURN_TO_VESSEL) && !hold) {
+            crane_program_outputs_t rest = p->last;
+            if (eval_tick(&p->cfg, p->active_machine, &p->traj, shaped_move(p), p->traj.request.tc, &rest, NULL) ==
+                CRANE_OK) {
+                p->stop_from = rest;
+            }
+        }
     } else {
         /* no latched outputs */
     }

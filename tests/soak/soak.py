@@ -60,12 +60,14 @@ CYCLE_PATH = [(0, 1), (1, 2), (2, 3), (3, 4), (4, 0)]   # the phase changes of o
 # are exact in lock-step (a heartbeat every 5 scans may fall either side of a cycle boundary).
 # The residual settles at the zero-order hold's error (23 mm at 20 ms) within ~50 cycles, swinging
 # between 4 and 46 mm before (the undamped pendulum carries a cycle's residual sway into the next
-# start), so a trend is a change beyond that half-width, 25 mm. The execution time is the host's
+# start), so a trend is a change beyond that half-width, 25 mm; the rope angle at handback swings the
+# same way (13 to 41 mdeg over the first cycles since HANDBACK's brake-in, which moved the next start
+# to another phase of the swing), a trend is a change beyond 60 mdeg. The execution time is the host's
 # (2 shared cores): each cycle counts with its median scan (one scan preempted for 40 ms moves a
 # 530-scan mean by 75 us, not the median), and a trend is every one of the last 10 % slower than
 # twice the first 10 %'s median (the host's load slows some cycles, a trend all). RSS must not grow
 # over the second half of the run (RSS_GROWTH_MAX_KIB).
-DRIFT_TOL = {"scans": 0.0, "frames": 1.0, "residual_mm": 25.0, "residual_psi_mdeg": 20.0}
+DRIFT_TOL = {"scans": 0.0, "frames": 1.0, "residual_mm": 25.0, "residual_psi_mdeg": 60.0}
 EXEC_RATIO_MAX = 2.0
 # RSS growth allowed over the second half of the run: valgrind's own tables grew by up to 372 KiB
 # there in 1000-cycle runs (memcheck found nothing, the allocation count stayed flat), ASan's none.
