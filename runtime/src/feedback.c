@@ -765,6 +765,11 @@ double crane_fb_harbour_equiv_mass(const crane_harbour_params_t *h, double phi, 
     return meq;
 }
 
+double crane_fb_servo(double mass, double w, double e, double e_dot)
+{
+    return mass * ((w * w * e) + (2.0 * w * e_dot));
+}
+
 void crane_fb_harbour_joint_servo(const crane_harbour_params_t *h, double w, const crane_fb_ref_t *ref,
                                   double phi, double phi_dot, double theta, double theta_dot,
                                   double *dm_a, double *dm_b)
@@ -772,8 +777,8 @@ void crane_fb_harbour_joint_servo(const crane_harbour_params_t *h, double w, con
     if ((h != NULL) && (ref != NULL) && (dm_a != NULL) && (dm_b != NULL)) {
         const double m11 = h->J_A + ((h->m2 + h->m) * h->l1 * h->l1);
         const double m22 = h->J_c2 + (h->m2 * h->lc2 * h->lc2) + (h->m * h->l2 * h->l2);
-        *dm_a = m11 * ((w * w * (ref->phi - phi)) + (2.0 * w * (ref->phi_dot - phi_dot)));
-        *dm_b = m22 * ((w * w * (ref->theta - theta)) + (2.0 * w * (ref->theta_dot - theta_dot)));
+        *dm_a = crane_fb_servo(m11, w, ref->phi - phi, ref->phi_dot - phi_dot);
+        *dm_b = crane_fb_servo(m22, w, ref->theta - theta, ref->theta_dot - theta_dot);
     }
 }
 

@@ -268,9 +268,8 @@ static void apply_feedback_law(crane_program_t *p, crane_program_outputs_t *out)
         /* classic references: a trolley position servo (the speed/position loop a drive would
          * close), critically damped at servo_bandwidth on the rigid mass m1 + m; no sway term. */
         const double mass = p->active_machine->bridge.m1 + p->active_machine->bridge.m;
-        const double w = p->cfg.servo_bandwidth;
-        const double df = (mass * w * w * (p->fb_ref.xi - m[CRANE_AXIS_TROLLEY].position)) +
-                          (2.0 * mass * w * (p->fb_ref.xi_dot - m[CRANE_AXIS_TROLLEY].velocity));
+        const double df = crane_fb_servo(mass, p->cfg.servo_bandwidth, p->fb_ref.xi - m[CRANE_AXIS_TROLLEY].position,
+                                         p->fb_ref.xi_dot - m[CRANE_AXIS_TROLLEY].velocity);
         out->trolley_force += df;
         out->fb_correction = df;
     } else {

@@ -161,6 +161,10 @@ double crane_fb_step(crane_feedback_t *fb, const crane_feedback_config_t *cfg, d
  * matrix of jib and lever without the payload; and the torques dM = J^T [dF, 0].
  */
 double crane_fb_harbour_equiv_mass(const crane_harbour_params_t *h, double phi, double theta);
+/** A position servo on a rigid mass (or inertia), critically damped at bandwidth w:
+ *  mass (w^2 e + 2 w e'). The classic references' trolley servo and the harbour joint servo. */
+double crane_fb_servo(double mass, double w, double e, double e_dot);
+
 /**
  * Harbour crane: the joint servo's torques about the reference (docs/CONTROL.md "Harbour joint
  * servo"), critically damped at bandwidth w on the diagonal inertias of jib and lever with the
