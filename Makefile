@@ -19,23 +19,25 @@ all: build
 setup:
 	bash tools/setup.sh
 
+# Build directories and their options are CMakePresets.json's (release = build/, test = build-test/,
+# float = build-float/, cov = build-cov/); ctest runs every C test through the same presets.
 build: setup
-	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release -DCRANE_PYTHON=$(PY) >/dev/null
-	cmake --build $(BUILD) -j $(JOBS)
+	cmake --preset release >/dev/null
+	cmake --build --preset release -j $(JOBS)
 
 build-test: setup
-	cmake -S . -B $(TBUILD) -DCMAKE_BUILD_TYPE=Debug -DCRANE_SANITIZE=ON -DCRANE_PYTHON=$(PY) >/dev/null
-	cmake --build $(TBUILD) -j $(JOBS)
+	cmake --preset test >/dev/null
+	cmake --build --preset test -j $(JOBS)
 
 test-unit: build-test
-	ctest --test-dir $(TBUILD) --output-on-failure --timeout 900 -j $(JOBS)
+	ctest --preset test -j $(JOBS)
 
 # lib/ in single precision (CRANE_REAL=float, docs/DEPLOYMENT.md section 3): its unit tests with
 # sanitizers; the rest of the tree is double-only.
 test-float: setup
-	cmake -S . -B $(ROOT)/build-float -DCMAKE_BUILD_TYPE=Debug -DCRANE_SANITIZE=ON -DCRANE_REAL=float -DCRANE_PYTHON=$(PY) >/dev/null
-	cmake --build $(ROOT)/build-float -j $(JOBS)
-	ctest --test-dir $(ROOT)/build-float --output-on-failure -j $(JOBS)
+	cmake --preset float >/dev/null
+	cmake --build --preset float -j $(JOBS)
+	ctest --preset float -j $(JOBS)
 
 test-python: build
 	CRANE_BUILD=$(BUILD) $(PY) -m pytest -q tests/python

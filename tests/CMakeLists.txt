@@ -14,3 +14,14 @@ endif()
 if(TARGET crane-runtime)
   add_subdirectory(deploy)
 endif()
+
+# Tests that need a private vcan bus (label vcan; the host runs exclude it, CMakePresets.json).
+# tools/coverage.sh runs them inside the project's VM with `ctest -L vcan`, so ctest stays the one
+# runner of the C tests. Outside such a bus the cmocka cases skip and the script exits 77.
+if(TARGET test_can_can_port AND TARGET crane-runtime)
+  add_test(NAME can_port_vcan COMMAND test_can_can_port)
+  add_test(NAME runtime_lockstep_vcan
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_runtime_lockstep_vcan.sh
+                   $<TARGET_FILE:crane-runtime> ${PROJECT_SOURCE_DIR}/config)
+  set_tests_properties(can_port_vcan runtime_lockstep_vcan PROPERTIES LABELS vcan SKIP_RETURN_CODE 77)
+endif()

@@ -23,13 +23,13 @@ command -v gcovr >/dev/null || { echo "coverage: gcovr not found (apt-get instal
 
 # Stale counters from an earlier run would inflate the numbers.
 [ -d "$BUILD" ] && find "$BUILD" -name '*.gcda' -delete
-cmake -S "$ROOT" -B "$BUILD" -DCMAKE_BUILD_TYPE=Debug -DCMAKE_C_COMPILER=gcc -DCRANE_SANITIZE=OFF \
-  -DCMAKE_C_FLAGS="--coverage -O0" -DCMAKE_EXE_LINKER_FLAGS="--coverage" -DCRANE_PYTHON="$PY" >/dev/null
+# The options are CMakePresets.json's "cov" preset; -B keeps CRANE_COV_BUILD working.
+(cd "$ROOT" && cmake --preset cov -B "$BUILD" -DCRANE_PYTHON="$PY" >/dev/null)
 cmake --build "$BUILD" -j "$JOBS" >/dev/null
 # install_consumer builds an out-of-tree consumer of the installed package: no production code runs.
 # deploy_runtime_notify measures watchdog gaps (timing): it runs alone after the parallel batch,
 # not beside the CLI tests' runtime processes.
-{ ctest --test-dir "$BUILD" --output-on-failure -j "$JOBS" -E '^(install_consumer|deploy_runtime_notify)$' &&
+{ ctest --test-dir "$BUILD" --output-on-failure -j "$JOBS" -LE vcan -E '^(install_consumer|deploy_runtime_notify)$' &&
   ctest --test-dir "$BUILD" --output-on-failure -R '^deploy_runtime_notify$'; } >"$BUILD/ctest.log" 2>&1 || {
   tail -n 40 "$BUILD/ctest.log" >&2; echo "coverage: ctest failed (log: $BUILD/ctest.log)" >&2; exit 1; }
 grep -E 'tests passed' "$BUILD/ctest.log"
@@ -41,15 +41,14 @@ grep -E 'tests passed' "$BUILD/ctest.log"
 # (can_port.c then counts as uncovered, and can/ fails its threshold).
 if [ "${CRANE_COV_VM:-1}" != 0 ]; then
   CRANE_VCAN_VM_RW=$BUILD CRANE_VCAN_VM_TIMEOUT=${CRANE_VCAN_VM_TIMEOUT:-600} \
-    "$ROOT/tools/vcan-vm/run-in-vm.sh" bash -c '"$1" && "$2" "$3" "$4"' vm-coverage \
-    "$BUILD/bin/test_can_can_port" "$ROOT/tests/cli/test_runtime_lockstep_vcan.sh" \
-    "$BUILD/bin/crane-runtime" "$ROOT/config" >"$BUILD/vm-vcan.log" 2>&1 || {
+    "$ROOT/tools/vcan-vm/run-in-vm.sh" ctest --test-dir "$BUILD" -L vcan -V --timeout 600 \
+    >"$BUILD/vm-vcan.log" 2>&1 || {
     tail -n 40 "$BUILD/vm-vcan.log" >&2
     echo "coverage: the vcan tests in the VM failed (log: $BUILD/vm-vcan.log)" >&2; exit 1; }
-  if grep -qE '^\[  SKIPPED +\]' "$BUILD/vm-vcan.log"; then
+  if grep -qE '\[  SKIPPED +\]|\*\*\*Skipped' "$BUILD/vm-vcan.log"; then
     echo "coverage: vcan cases were skipped inside the VM (log: $BUILD/vm-vcan.log)" >&2; exit 1
   fi
-  grep -E '^\[  PASSED +\]|^runtime lockstep vcan' "$BUILD/vm-vcan.log" | sed 's/^/coverage: vcan VM: /'
+  grep -E '\[  PASSED +\]|runtime lockstep vcan|tests passed' "$BUILD/vm-vcan.log" | sed 's/^[0-9]*: //; s/^/coverage: vcan VM: /'
 fi
 
 OUT=$BUILD/coverage

@@ -4,8 +4,9 @@
 # start without a measured start point is rejected, and a SIGTERM during such waits still ends the
 # run after the stop ramp instead of stretching it.
 # Needs a private bus: the VM's vcan0 (VCAN_VM=1) or CRANE_TEST_VCAN; otherwise exit 77 (skipped).
-# Run by tools/coverage.sh inside the TCG VM (not a ctest test: on a host it could only skip), so
-# no Python: every process is slow there.
+# A ctest test labelled vcan (tests/CMakeLists.txt): tools/coverage.sh runs it inside the TCG VM
+# with `ctest -L vcan` (on a host without a private bus it exits 77, skipped), so no Python: every
+# process is slow there.
 #   test_runtime_lockstep_vcan.sh CRANE_RUNTIME CONFIG_DIR
 set -u
 RT=$1
