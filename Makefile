@@ -12,7 +12,7 @@ TBUILD := $(ROOT)/build-test
 JOBS   ?= $(shell nproc)
 export PATH := $(VENV)/bin:$(PATH)
 
-.PHONY: all setup build build-test test test-unit test-float test-python test-static test-can test-install test-cross test-reliability test-soak soak demo bench bench-time-optimal fuzz fault-matrix clean
+.PHONY: lcm-spy all setup build build-test test test-unit test-float test-python test-static test-can test-install test-cross test-reliability test-soak soak demo bench bench-time-optimal fuzz fault-matrix clean
 
 all: build
 
@@ -113,6 +113,12 @@ fault-matrix: build
 fuzz: setup
 	rc=0; bash tools/run_fuzz.sh long & p1=$$!; bash tools/run_fuzz_all.sh long & p2=$$!
 	wait $$p1 || rc=1; wait $$p2 || rc=1; exit $$rc
+
+# Replay a demo telemetry log into lcm-spy (tools/lcm_spy.sh; installs the JDK on demand, only here).
+# LOG=FILE picks the log (default: the newest out/demo/*.lcmlog); LCM_SPY_SCREENSHOT=FILE.png runs
+# it under Xvfb and saves a screenshot instead of opening a window.
+lcm-spy: setup
+	bash tools/lcm_spy.sh $(LOG)
 
 clean:
 	rm -rf $(BUILD) $(TBUILD) $(ROOT)/build-float out build-cov build-analyzer build-fuzz-all build-fuzz build-cross-* build-baremetal build-baremetal-m4f build-baremetal-m4d
