@@ -126,8 +126,11 @@ def gen_c_keys(out_dir: Path) -> None:
 
 
 def write_if_changed(path: Path, text: str) -> None:
-    if not path.exists() or path.read_text(encoding="utf-8") != text:
-        path.write_text(text, encoding="utf-8")
+    """Writes text; an unchanged docs/CONFIG.md keeps its time stamp (the build's outputs are always
+    written, so make sees them newer than the schema)."""
+    if path.suffix == ".md" and path.exists() and path.read_text(encoding="utf-8") == text:
+        return
+    path.write_text(text, encoding="utf-8")
 
 
 def gen_lib_defaults(crane_ini: Path, out_c: Path) -> None:

@@ -12,9 +12,11 @@
  *   P2 the result is CRANE_RT_OK or CRANE_RT_E_CONFIG;
  *   P3 a rejection has at least one error, every stored message is one non-empty line that names
  *      where: "FILE:LINE:" with 1 <= LINE <= the file's line count, a missing key "[section] key",
- *      "FILE: cannot open" (or not a regular file, too large, unreadable), or a cross-field "configuration: KEY = ... allowed [..]" with a key;
+ *      "FILE: cannot open (REASON): WHAT TO DO" (or not a regular file, too large, unreadable), or a
+ *      cross-field "configuration: KEY = ... allowed [..]" with a key; a runtime file that cannot be
+ *      read is the one error (no "missing key" lines after it);
  *   P4 an acceptance has no errors, every numeric field finite and within the range
- *      docs/RUNTIME.md documents for it, every string terminated, the node IDs the DBC's, and the
+ *      docs/CONFIG.md documents for it, every string terminated, the node IDs the DBC's, and the
  *      program accepts the configuration (crane_program_config_check);
  *   P5 (differential) when the runtime text names "crane.ini" and has no NUL in the crane text, the
  *      string loader decides the same and, on acceptance, yields the same configuration.
@@ -28,6 +30,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "cranecan/catalogue.h"
 #include "craneruntime/config.h"
 
 int LLVMFuzzerInitialize(int *argc, char ***argv);
@@ -120,7 +123,7 @@ static int terminated(const char *s, size_t cap)
 /* The file-level rejections: they name the file (the [machine] crane value), no line or key. */
 static int file_problem(const char *rest)
 {
-    return (strcmp(rest, " cannot open") == 0) || (strcmp(rest, " not a regular file") == 0) ||
+    return (strncmp(rest, " cannot open (", 14) == 0) || (strcmp(rest, " not a regular file") == 0) ||
            (strcmp(rest, " read error") == 0) || (strncmp(rest, " larger than ", 13) == 0);
 }
 
@@ -158,7 +161,7 @@ static void check_message(const char *msg, const char *rt_name, long rt_lines, c
     }
     /* a crane file named otherwise ("crane = other.ini"): "PATH: cannot open" or "PATH:LINE: ..." */
     const char *colon = strrchr(msg, ':');
-    if ((colon != NULL) && file_problem(&colon[1])) {
+    if (((colon != NULL) && file_problem(&colon[1])) || (strstr(msg, ": cannot open (") != NULL)) {
         return;
     }
     for (const char *q = strchr(msg, ':'); q != NULL; q = strchr(&q[1], ':')) {
@@ -182,7 +185,7 @@ static void check_message(const char *msg, const char *rt_name, long rt_lines, c
     CHECK(0, "message names no file/line/key: %s", msg);
 }
 
-/* P4: the documented ranges (docs/RUNTIME.md, config/crane.ini), written independently of config.c. */
+/* P4: the documented ranges (docs/CONFIG.md), written independently of config.c. */
 static void check_accepted(const crane_runtime_config_t *c)
 {
     const crane_program_config_t *p = &c->program;
@@ -221,7 +224,8 @@ static void check_accepted(const crane_runtime_config_t *c)
     }
     CHECK((c->heartbeat_cycles >= 1U) && (c->heartbeat_cycles <= (uint32_t)ceil(10.0 / per)), "heartbeat_cycles %u",
           (unsigned)c->heartbeat_cycles);
-    const uint32_t dbc[(uint32_t)CRANE_AXIS_COUNT + 1U] = {2U, 3U, 4U, 5U, 6U, 1U};
+    const uint32_t dbc[(uint32_t)CRANE_AXIS_COUNT + 1U] = {CRANE_NODE_TROLLEY, CRANE_NODE_SLEW, CRANE_NODE_LUFF,
+                                                           CRANE_NODE_HOIST, CRANE_NODE_ROPESENS, CRANE_NODE_CTRL};
     for (uint32_t i = 0U; i <= (uint32_t)CRANE_AXIS_COUNT; i++) {
         CHECK(c->node_id[i] == dbc[i], "node id %u = %u", (unsigned)i, (unsigned)c->node_id[i]);
     }
@@ -275,8 +279,12 @@ static void check_result(crane_rt_status_t st, const crane_runtime_config_t *c, 
     } else {
         CHECK(e->count >= 1U, "rejected without an error");
         const uint32_t n = (e->count < CRANE_CFG_ERRORS_MAX) ? e->count : CRANE_CFG_ERRORS_MAX;
+        const size_t rl = strlen(rt_name);
         for (uint32_t i = 0U; i < n; i++) {
             check_message(e->text[i], rt_name, rt_lines, crane_name, crane_lines);
+            if ((strncmp(e->text[i], rt_name, rl) == 0) && (strncmp(&e->text[i][rl], ": cannot open", 13) == 0)) {
+                CHECK(e->count == 1U, "an unreadable runtime file and %u more errors", (unsigned)(e->count - 1U));
+            }
         }
     }
 }

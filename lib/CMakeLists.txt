@@ -1,11 +1,8 @@
 # lib/: the maths. Pure C11, no I/O, no heap, no state.
+# The compiled-in defaults come from config/crane.ini through the one schema (config/config.cmake).
+include(${PROJECT_SOURCE_DIR}/config/config.cmake)
 set(CRANE_DEFAULTS_C ${CMAKE_CURRENT_BINARY_DIR}/generated/crane_defaults.c)
-add_custom_command(
-  OUTPUT ${CRANE_DEFAULTS_C}
-  COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_CURRENT_BINARY_DIR}/generated
-  COMMAND ${CRANE_PYTHON} ${PROJECT_SOURCE_DIR}/tools/gen_crane_defaults.py
-          ${PROJECT_SOURCE_DIR}/config/crane.ini ${CRANE_DEFAULTS_C}
-  DEPENDS ${PROJECT_SOURCE_DIR}/tools/gen_crane_defaults.py ${PROJECT_SOURCE_DIR}/config/crane.ini)
+crane_config_lib_defaults(${CRANE_DEFAULTS_C})
 
 add_library(craneopt STATIC
   src/status.c src/trajectory.c src/bridge.c src/harbour.c src/planner.c ${CRANE_DEFAULTS_C})
@@ -22,7 +19,7 @@ set_target_properties(craneopt PROPERTIES POSITION_INDEPENDENT_CODE ON)
 if(CRANE_REAL STREQUAL "float")
   target_compile_definitions(craneopt PUBLIC CRANE_REAL_FLOAT)
   target_compile_options(craneopt PRIVATE -Wdouble-promotion)
-  # The generated defaults are plain decimal assignments written by tools/gen_crane_defaults.py for
+  # The generated defaults are plain decimal assignments written by config/gen_config.py for
   # either type; here its literals are read as float literals (each rounded once, as CRANE_R does).
   set_source_files_properties(${CRANE_DEFAULTS_C} PROPERTIES COMPILE_OPTIONS -fsingle-precision-constant)
   set(CRANE_PC_CFLAGS " -DCRANE_REAL_FLOAT" PARENT_SCOPE)

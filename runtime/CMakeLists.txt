@@ -52,6 +52,9 @@ add_library(crane_runtime_core STATIC src/program.c src/feedback.c src/shaper.c 
 target_include_directories(crane_runtime_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include ${INIH_INCLUDE_DIR})
 target_link_libraries(crane_runtime_core PUBLIC craneopt crane_can ${INIH_LIBRARY} m)
 crane_strict(crane_runtime_core)
+# config.c's key table, generated from config/schema.toml (config/config.cmake)
+include(${PROJECT_SOURCE_DIR}/config/config.cmake)
+crane_config_schema_sources(crane_runtime_core)
 
 add_library(crane_runtime_io STATIC src/telemetry.c src/executive.c src/sd_notify.c src/memory_peer.c)
 target_link_libraries(crane_runtime_io PUBLIC crane_runtime_core crane_runtime_lcmtypes)

@@ -2,7 +2,7 @@
 # GCC's static analyzer (-fanalyzer, gcc 12) over every production C source of lib/, can/ and
 # runtime/, with the project's strict warnings, each file compiled exactly as the build compiles it
 # (compile_commands.json of build-analyzer/). Any analyzer diagnostic fails the run
-# (docs/RELIABILITY.md, "Static analyzer"). Generated code (cantools, lcm-gen, the crane defaults)
+# (docs/RELIABILITY.md, "Static analyzer"). Generated code (cantools, lcm-gen, the crane defaults, the configuration key table)
 # is compiled for its headers only and not analysed.
 #   tools/analyzer.sh            all of lib/src, can/src, runtime/src
 #   tools/analyzer.sh FILE...    only these sources (paths relative to the repository)
@@ -19,7 +19,7 @@ CC_AN=${CRANE_ANALYZER_CC:-gcc}
 cmake -S "$ROOT" -B "$BUILD" -DCMAKE_BUILD_TYPE=Debug -DCMAKE_C_COMPILER="$CC_AN" -DCRANE_SANITIZE=OFF \
   -DCMAKE_EXPORT_COMPILE_COMMANDS=ON -DCRANE_PYTHON="$PY" >/dev/null
 # Only the generated sources/headers are needed before the per-file analysis.
-cmake --build "$BUILD" -j "$JOBS" --target craneopt crane_can crane_runtime_lcmtypes >/dev/null
+cmake --build "$BUILD" -j "$JOBS" --target craneopt crane_can crane_runtime_lcmtypes crane_config_schema >/dev/null
 
 if [ $# -gt 0 ]; then
   files=("$@")

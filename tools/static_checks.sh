@@ -24,7 +24,8 @@ check() {  # check NAME [cppcheck args...]
 }
 
 # lib/: the defaults are generated C (plain data assignments) and are checked too.
-python3 tools/gen_crane_defaults.py config/crane.ini "$GEN/crane_defaults.c"
+python3 config/gen_config.py lib-defaults config/crane.ini "$GEN/crane_defaults.c"
+python3 config/gen_config.py c-keys "$GEN/config"
 check lib --suppress=misra-c2012-8.7 -I lib/include lib/src/*.c "$GEN/crane_defaults.c"
 
 # can/: the cantools output is generated into $GEN for its headers only, not analysed.
@@ -37,6 +38,6 @@ fi
 # runtime/
 if [ -d runtime/src ]; then
   check runtime --suppress=misra-c2012-8.7 --suppress=misra-c2012-2.5 --suppress=misra-c2012-15.5 \
-    -I runtime/include -I lib/include -I can/include -I "$GEN/can" -I "$GEN/can/dbc" runtime/src/*.c
+    -I runtime/include -I lib/include -I can/include -I "$GEN/can" -I "$GEN/can/dbc" -I "$GEN/config" runtime/src/*.c
 fi
 exit $status

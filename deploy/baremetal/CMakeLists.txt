@@ -43,12 +43,8 @@ endif()
 
 # The crane parameters, generated on the host exactly as lib/CMakeLists.txt does.
 set(CRANE_DEFAULTS_C ${CMAKE_CURRENT_BINARY_DIR}/generated/crane_defaults.c)
-add_custom_command(
-  OUTPUT ${CRANE_DEFAULTS_C}
-  COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_CURRENT_BINARY_DIR}/generated
-  COMMAND ${Python3_EXECUTABLE} ${CRANE_ROOT}/tools/gen_crane_defaults.py
-          ${CRANE_ROOT}/config/crane.ini ${CRANE_DEFAULTS_C}
-  DEPENDS ${CRANE_ROOT}/tools/gen_crane_defaults.py ${CRANE_ROOT}/config/crane.ini)
+include(${CRANE_ROOT}/config/config.cmake)
+crane_config_lib_defaults(${CRANE_DEFAULTS_C})
 
 file(GLOB CRANE_LIB_SOURCES CONFIGURE_DEPENDS ${CRANE_ROOT}/lib/src/*.c)
 set(LIB craneopt_${CRANE_BM_NAME})

@@ -2,12 +2,15 @@
  * cmocka tests of the configuration: the shipped files load; every error names the key, the line
  * and the allowed range; unknown keys, duplicates, units, ranges and cross-field checks.
  */
+#define _POSIX_C_SOURCE 200809L /* mkdtemp, rmdir */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include <cmocka.h>
 
@@ -115,6 +118,35 @@ static void test_errors(void **state)
     assert_int_equal(crane_config_load("/nonexistent/runtime.ini", &CFG, &ERR), CRANE_RT_E_CONFIG);
 }
 
+/* Issue 17: a file that cannot be read is one error naming it and what to do, not a cascade of
+ * "missing key" lines for every key it would have held. */
+static void test_missing_file_one_error(void **state)
+{
+    static char dir[] = "/tmp/crane-cfg-test-XXXXXX";
+    char rt[128];
+    FILE *f;
+    (void)state;
+    assert_int_equal(crane_config_load("/nonexistent/runtime.ini", &CFG, &ERR), CRANE_RT_E_CONFIG);
+    assert_int_equal(ERR.count, 1U);
+    assert_non_null(strstr(ERR.text[0], "/nonexistent/runtime.ini: cannot open ("));
+    assert_non_null(strstr(ERR.text[0], "--config FILE"));
+    assert_null(strchr(ERR.text[0], '\n'));
+
+    /* the crane file named by a readable runtime file: one error naming it and the key to fix */
+    assert_non_null(mkdtemp(dir));
+    (void)snprintf(rt, sizeof(rt), "%s/runtime.ini", dir);
+    f = fopen(rt, "w");
+    assert_non_null(f);
+    (void)fputs("[machine]\nkind = harbour\ncrane = no-such-crane.ini\n", f);
+    (void)fclose(f);
+    assert_int_equal(crane_config_load(rt, &CFG, &ERR), CRANE_RT_E_CONFIG);
+    assert_int_equal(ERR.count, 1U);
+    assert_non_null(strstr(ERR.text[0], "/no-such-crane.ini: cannot open ("));
+    assert_non_null(strstr(ERR.text[0], "[machine] crane"));
+    (void)remove(rt);
+    (void)rmdir(dir);
+}
+
 static void test_control(void **state)
 {
     (void)state;
@@ -164,6 +196,7 @@ int main(void)
         cmocka_unit_test(test_defaults_and_units),
         cmocka_unit_test(test_harbour),
         cmocka_unit_test(test_errors),
+        cmocka_unit_test(test_missing_file_one_error),
         cmocka_unit_test(test_control),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -4,7 +4,8 @@
  *
  * Strict: unknown sections and keys, duplicate keys, a value that is not a number, a unit that is
  * not the key's, a value outside its range and cross-field inconsistencies are errors. Every error
- * names the file, the line, the key and the allowed range (docs/RUNTIME.md lists every key).
+ * names the file, the line, the key and the allowed range (docs/CONFIG.md lists every key, generated
+ * from config/schema.toml, the one schema runtime/src/config.c's key table is generated from).
  * Numbers may carry their unit after a space ("0.010 s", "10 ms", "60000 N"); without one the
  * key's SI unit is meant. [control] (the tracking feedback) is described in docs/CONTROL.md.
  */
@@ -53,7 +54,9 @@ typedef struct {
 
 /**
  * Loads runtime.ini (and the crane file named by [machine] crane, relative to runtime.ini's
- * directory). Returns CRANE_RT_OK or CRANE_RT_E_CONFIG with every error in *errors.
+ * directory). Returns CRANE_RT_OK or CRANE_RT_E_CONFIG with every error in *errors. A file that
+ * cannot be read gives one error naming it and what to do, not one per key it would have held.
+ * The parser's state lives on this call's stack (about 90 kB, at start-up only).
  */
 crane_rt_status_t crane_config_load(const char *path, crane_runtime_config_t *cfg,
                                     crane_config_errors_t *errors);
