@@ -3,10 +3,12 @@
 Two kinds of parameters live here:
 
 * The crane description (geometry, masses, drive limits) is NOT defined here: it is read at run time
-  from the project's one shared file ``config/crane.ini`` (the same file the C library's defaults
-  and the runtime's configuration come from), so the plant cannot drift from the controller's
-  model.  The dataclasses ``BridgeCrane`` and ``HarbourCrane`` only name the fields; every field must
-  be present in the file, and a missing or non-numeric field is an error naming section and key.
+  from the project's one shared file ``config/crane.ini`` through ``craneconfig`` and the one schema
+  ``config/schema.toml`` (the same file and schema the C library's defaults and the runtime's
+  configuration come from), so the plant cannot drift from the controller's model.  The
+  dataclasses ``BridgeCrane`` and ``HarbourCrane`` only name the fields; every field must be present
+  in the file, and a missing, non-numeric or out-of-range field is an error naming file, section,
+  key and range.
 * Plant-only parameters (friction, drive lags, brakes, watchdog, sensor noise / quantisation /
   latency, integration step, RNG seed) are defined below with their defaults and the reason for
   each value.  Scenario files and the CLI may override them (see ``scenario.py``).
@@ -15,7 +17,6 @@ SI units throughout: m, s, kg, N, N m, rad, kg m^2.
 """
 from __future__ import annotations
 
-import configparser
 import dataclasses
 import math
 import os
@@ -23,12 +24,15 @@ from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Mapping
 
+import craneconfig
+from craneconfig import ConfigError
+
 #: The shared crane description: <repo>/config/crane.ini (override with $CRANE_CONFIG or --config).
 DEFAULT_CONFIG = Path(__file__).resolve().parent.parent / "config" / "crane.ini"
 
 
-class ConfigError(ValueError):
-    """The crane description file is missing, incomplete or has a bad value."""
+# ConfigError (imported above, craneconfig's): the crane description file is missing, incomplete or
+# has a bad value.
 
 
 # ----------------------------------------------------------------------------------------------
@@ -88,52 +92,31 @@ class HarbourCrane:
     min_cos_gamma: float
     limits: HarbourLimits
 
+    def __post_init__(self):
+        # derived once, where the schema describes it (config/schema.toml [[derived]], craneconfig)
+        object.__setattr__(self, "_pivot", craneconfig.pivot_a(self))
+
     @property
     def pivot(self) -> tuple[float, float]:
-        """Jib pivot A in the O frame: (xk + a, zk + b)."""
-        return (self.xk + self.a, self.zk + self.b)
-
-
-def _read_section(cp: configparser.ConfigParser, section: str, cls, path: Path):
-    if not cp.has_section(section):
-        raise ConfigError(f"{path}: missing section [{section}]")
-    values = {}
-    for f in fields(cls):
-        if f.name == "limits":
-            continue
-        if not cp.has_option(section, f.name):
-            raise ConfigError(f"{path}: [{section}] missing key '{f.name}'")
-        raw = cp.get(section, f.name)
-        try:
-            v = float(raw)
-        except ValueError:
-            raise ConfigError(f"{path}: [{section}] {f.name} = {raw!r} is not a number") from None
-        if not math.isfinite(v):
-            raise ConfigError(f"{path}: [{section}] {f.name} = {raw!r} is not finite")
-        values[f.name] = v
-    return values
+        """Jib pivot A in the O frame: (x_A, z_A) = (xk + a, zk + b)."""
+        return self._pivot
 
 
 def load_crane(machine: str, path: str | os.PathLike | None = None):
     """Read the crane description of ``machine`` ('bridge' or 'harbour') from crane.ini."""
     path = Path(path or os.environ.get("CRANE_CONFIG") or DEFAULT_CONFIG)
-    if not path.is_file():
-        raise ConfigError(f"{path}: crane description file not found")
-    cp = configparser.ConfigParser(inline_comment_prefixes=(";",))
-    cp.optionxform = str  # keys are case sensitive (J_A, J_c2)
-    cp.read(path, encoding="utf-8")
     if machine == "bridge":
         cls, lcls = BridgeCrane, BridgeLimits
     elif machine == "harbour":
         cls, lcls = HarbourCrane, HarbourLimits
     else:
         raise ConfigError(f"unknown machine {machine!r} (allowed: bridge, harbour)")
-    vals = _read_section(cp, machine, cls, path)
-    lim = lcls(**_read_section(cp, f"{machine}.limits", lcls, path))
-    for k in ("m", "g") + (("m1",) if machine == "bridge" else ("m1", "m2", "J_A", "J_c2", "l1", "l2")):
-        if vals[k] <= 0.0:
-            raise ConfigError(f"{path}: [{machine}] {k} = {vals[k]} must be > 0")
-    return cls(limits=lim, **vals)
+    if not path.is_file():
+        raise ConfigError(f"{path}: crane description file not found")
+    cc = craneconfig.load_crane(path, machine=machine)
+    sec, lsec = getattr(cc, machine), getattr(cc, f"{machine}_limits")
+    lim = lcls(**{f.name: getattr(lsec, f.name) for f in fields(lcls)})
+    return cls(limits=lim, **{f.name: getattr(sec, f.name) for f in fields(cls) if f.name != "limits"})
 
 
 # ----------------------------------------------------------------------------------------------

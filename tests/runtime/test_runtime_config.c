@@ -91,7 +91,9 @@ static void test_harbour(void **state)
     assert_int_equal(crane_config_load_strings("[machine]\nkind = harbour\ncrane = c\n", CRANE, &CFG, &ERR),
                      CRANE_RT_OK);
     assert_int_equal(CFG.program.kind, CRANE_MACHINE_HARBOUR);
-    assert_true(CFG.program.transfer_machine.harbour.x_A == 32.0); /* xk + a */
+    /* pivot A = (xk + a, zk + b) of config/crane.ini: the expectation tests/python/config checks too */
+    assert_true(CFG.program.transfer_machine.harbour.x_A == 20.0 + 12.0);
+    assert_true(CFG.program.transfer_machine.harbour.z_A == 8.0 + 4.0);
     assert_true(CFG.program.hopper_x == 20.0);
 }
 
