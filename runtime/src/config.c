@@ -233,10 +233,11 @@ static bool read_file(parse_t *ps, const char *path)
             add_error(ps, "%s: larger than %d bytes", path, CFG_FILE_MAX);
             ok = false;
         } else {
+            const char *text = ps->file_text;
             int line = 1;
             size_t i = 0U;
-            while ((i < len) && (ps->file_text[i] != '\0')) {
-                line += (ps->file_text[i] == '\n') ? 1 : 0;
+            while ((i < len) && (text[i] != '\0')) {
+                line += (text[i] == '\n') ? 1 : 0;
                 i++;
             }
             ps->file_text[len] = '\0';
