@@ -638,3 +638,20 @@ crane_rt_status_t crane_config_load(const char *path, crane_runtime_config_t *cf
     }
     return st;
 }
+
+crane_rt_status_t crane_config_range(const char *section, const char *name, double *min, double *max)
+{
+    crane_rt_status_t st = CRANE_RT_OK;
+    if ((section == NULL) || (name == NULL) || (min == NULL) || (max == NULL)) {
+        st = CRANE_RT_E_NULL;
+    } else {
+        const int32_t i = find_key(section, name, CRANE_CFG_FILE_RUNTIME);
+        if ((i < 0) || (KEYS[i].type == CRANE_CFG_T_STR)) {
+            st = CRANE_RT_E_CONFIG;
+        } else {
+            *min = KEYS[i].min;
+            *max = KEYS[i].max;
+        }
+    }
+    return st;
+}

@@ -149,6 +149,20 @@ static void test_missing_file_one_error(void **state)
     (void)rmdir(dir);
 }
 
+static void test_range_lookup(void **state)
+{
+    double lo = 0.0;
+    double hi = 0.0;
+    (void)state;
+    /* the documented scan period range (docs/CONFIG.md) */
+    assert_int_equal(crane_config_range("runtime", "period", &lo, &hi), CRANE_RT_OK);
+    assert_true((lo == 0.001) && (hi == 0.020));
+    assert_int_equal(crane_config_range("runtime", "timebase", &lo, &hi), CRANE_RT_E_CONFIG);
+    assert_int_equal(crane_config_range("runtime", "nope", &lo, &hi), CRANE_RT_E_CONFIG);
+    assert_int_equal(crane_config_range("bridge", "zt", &lo, &hi), CRANE_RT_E_CONFIG); /* crane.ini's */
+    assert_int_equal(crane_config_range(NULL, "period", &lo, &hi), CRANE_RT_E_NULL);
+}
+
 static void test_control(void **state)
 {
     (void)state;
@@ -199,6 +213,7 @@ int main(void)
         cmocka_unit_test(test_harbour),
         cmocka_unit_test(test_errors),
         cmocka_unit_test(test_missing_file_one_error),
+        cmocka_unit_test(test_range_lookup),
         cmocka_unit_test(test_control),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

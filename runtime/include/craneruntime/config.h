@@ -61,6 +61,13 @@ typedef struct {
 crane_rt_status_t crane_config_load(const char *path, crane_runtime_config_t *cfg,
                                     crane_config_errors_t *errors);
 
+/**
+ * The allowed range of a numeric key of runtime.ini (config/schema.toml), so that other inputs of the
+ * same value (the command line's --period) need not restate it. CRANE_RT_E_CONFIG for an unknown or
+ * non-numeric key.
+ */
+crane_rt_status_t crane_config_range(const char *section, const char *name, double *min, double *max);
+
 /** Same from strings (unit tests): runtime text, crane text; names are used in messages. */
 crane_rt_status_t crane_config_load_strings(const char *runtime_text, const char *crane_text,
                                             crane_runtime_config_t *cfg, crane_config_errors_t *errors);
