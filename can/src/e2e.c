@@ -1,8 +1,13 @@
 /* E2E protection (see cranecan/e2e.h for the frame layout and the why). */
 #include "cranecan/e2e.h"
 
+/* Crc_CalculateCRC8 of the AUTOSAR CRC library (first call). */
 #define CRC8_INIT   (0xFFU)
 #define CRC8_XOROUT (0xFFU)
+/* Profile 11 chains Crc_CalculateCRC8 with start value 0xFF on a non-first call,
+ * which the library XORs with its 0xFF: the register starts at 0x00. The profile
+ * XORs the library's final 0xFF away again: no final XOR. */
+#define E2E_CRC_START (0x00U)
 #define E2E_COUNTER_MASK (0x0FU)
 
 static uint8_t crc8_update(uint8_t crc, const uint8_t *data, size_t len)
@@ -75,11 +80,11 @@ int32_t crane_e2e_crc(uint16_t data_id, const uint8_t *frame, uint8_t dlc, uint8
     if ((dlc < 2U) || (dlc > CRANE_CAN_MAX_DLC)) {
         return CRANE_CAN_ERR_DLC;
     }
-    /* Data ID low byte first, as AUTOSAR Profile 1 in its "both bytes" mode. */
+    /* Data ID low byte first, then high byte: Profile 11 E2E_P11_DATAID_BOTH. */
     const uint8_t id_bytes[2] = { (uint8_t)(data_id & 0xFFU), (uint8_t)(data_id >> 8U) };
-    uint8_t c = crc8_update(CRC8_INIT, id_bytes, 2U);
+    uint8_t c = crc8_update(E2E_CRC_START, id_bytes, 2U);
     c = crc8_update(c, &frame[1], (size_t)dlc - 1U);
-    *crc = (uint8_t)(c ^ CRC8_XOROUT);
+    *crc = c;
     return CRANE_CAN_OK;
 }
 
@@ -97,9 +102,10 @@ int32_t crane_e2e_rx_init(crane_e2e_rx_state_t *rx)
     if (rx == NULL) {
         return CRANE_CAN_ERR_NULL;
     }
-    rx->last_counter = 0U;
+    /* E2E_P11CheckInit: the reference is the last counter value, so that a sender
+     * starting at 0 (E2E_P11ProtectInit) is in sequence from its first frame. */
+    rx->last_counter = CRANE_E2E_MAX_COUNTER;
     rx->no_new_data = 0U;
-    rx->synced = false;
     rx->lost = 0U;
     return CRANE_CAN_OK;
 }
@@ -112,25 +118,28 @@ int32_t crane_e2e_protect(crane_e2e_tx_state_t *tx, uint16_t data_id, uint8_t *f
     if ((dlc < 2U) || (dlc > CRANE_CAN_MAX_DLC)) {
         return CRANE_CAN_ERR_DLC;
     }
-    const uint8_t counter = (uint8_t)(tx->counter & E2E_COUNTER_MASK);
+    if (tx->counter > CRANE_E2E_MAX_COUNTER) {
+        return CRANE_CAN_ERR_ARG;
+    }
+    const uint8_t counter = tx->counter;
     frame[1] = (uint8_t)((frame[1] & (uint8_t)~E2E_COUNTER_MASK) | counter);
     uint8_t crc = 0U;
     (void)crane_e2e_crc(data_id, frame, dlc, &crc); /* arguments validated above */
     frame[0] = crc;
-    tx->counter = (uint8_t)((counter + 1U) & E2E_COUNTER_MASK);
+    tx->counter = (uint8_t)((counter + 1U) % CRANE_E2E_COUNTER_MODULO);
     return CRANE_CAN_OK;
 }
 
-/* Counts a NO_NEW_DATA or REPEATED cycle; past the limit the receiver forgets the
- * reference counter so that a restarted sender (counter back at 0) is accepted
- * instead of being reported as WRONG_SEQUENCE forever. */
+/* Counts a NO_NEW_DATA or REPEATED cycle; past the limit the receiver is
+ * re-initialised as by E2E_P11CheckInit, so that a sender that restarted (counter
+ * back at 0) is in sequence at once instead of costing a WRONG_SEQUENCE frame. */
 static void note_stale(crane_e2e_rx_state_t *rx, const crane_e2e_config_t *cfg)
 {
     if (rx->no_new_data < UINT8_MAX) {
         rx->no_new_data++;
     }
     if (rx->no_new_data > cfg->max_no_new_data) {
-        rx->synced = false;
+        rx->last_counter = CRANE_E2E_MAX_COUNTER;
     }
 }
 
@@ -140,7 +149,8 @@ int32_t crane_e2e_check(crane_e2e_rx_state_t *rx, const crane_e2e_config_t *cfg,
     if ((rx == NULL) || (cfg == NULL) || (status == NULL)) {
         return CRANE_CAN_ERR_NULL;
     }
-    if ((cfg->max_delta < 1U) || (cfg->max_delta >= CRANE_E2E_COUNTER_MODULO)) {
+    if ((cfg->max_delta < 1U) || (cfg->max_delta >= CRANE_E2E_COUNTER_MODULO) ||
+        (rx->last_counter > CRANE_E2E_MAX_COUNTER)) {
         return CRANE_CAN_ERR_ARG;
     }
     if (frame == NULL) {
@@ -151,34 +161,28 @@ int32_t crane_e2e_check(crane_e2e_rx_state_t *rx, const crane_e2e_config_t *cfg,
     if ((dlc < 2U) || (dlc > CRANE_CAN_MAX_DLC)) {
         return CRANE_CAN_ERR_DLC;
     }
+    const uint8_t counter = (uint8_t)(frame[1] & E2E_COUNTER_MASK);
     uint8_t crc = 0U;
     (void)crane_e2e_crc(data_id, frame, dlc, &crc); /* arguments validated above */
-    if (crc != frame[0]) {
+    if ((counter > CRANE_E2E_MAX_COUNTER) || (crc != frame[0])) {
+        /* Profile 11 rejects counter 15 before the CRC; both mean "not trusted". */
         *status = CRANE_E2E_WRONG_CRC; /* nothing in the frame is trusted, state kept */
         return CRANE_CAN_OK;
     }
-    const uint8_t counter = (uint8_t)(frame[1] & E2E_COUNTER_MASK);
-    if (!rx->synced) {
-        rx->synced = true;
-        rx->last_counter = counter;
-        rx->no_new_data = 0U;
-        rx->lost = 0U;
-        *status = CRANE_E2E_OK;
-        return CRANE_CAN_OK;
-    }
-    const uint8_t delta = (uint8_t)((uint8_t)(counter - rx->last_counter) & E2E_COUNTER_MASK);
+    /* Both values are 0..14, so adding the modulus keeps the difference positive. */
+    const uint8_t delta =
+        (uint8_t)(((uint8_t)(counter + CRANE_E2E_COUNTER_MODULO) - rx->last_counter) % CRANE_E2E_COUNTER_MODULO);
+    /* Every CRC-valid frame becomes the reference (E2E_P11Check): after a jump the
+     * next consecutive frame is OK again, so a single jump costs exactly one frame. */
+    rx->last_counter = counter;
     if (delta == 0U) {
         note_stale(rx, cfg);
         *status = CRANE_E2E_REPEATED;
     } else if (delta <= cfg->max_delta) {
-        rx->last_counter = counter;
         rx->no_new_data = 0U;
         rx->lost = (uint8_t)(delta - 1U);
         *status = CRANE_E2E_OK;
     } else {
-        /* Adopt the new counter: the next consecutive frame is OK again, so a
-         * single jump costs exactly one rejected frame. */
-        rx->last_counter = counter;
         rx->no_new_data = 0U;
         rx->lost = 0U;
         *status = CRANE_E2E_WRONG_SEQUENCE;

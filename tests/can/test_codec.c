@@ -100,7 +100,7 @@ static void test_roundtrip_trolley_setpoint(void **state)
         assert_int_equal(crane_encode_trolley_setpoint(&tx, &in, &f), CRANE_CAN_OK);
         assert_int_equal(f.id, 0x202U);
         assert_int_equal(f.dlc, 8U);
-        assert_int_equal(f.data[1] & 0x0FU, (unsigned)i % 16U);
+        assert_int_equal(f.data[1] & 0x0FU, (unsigned)i % CRANE_E2E_COUNTER_MODULO);
         assert_int_equal(crane_decode_trolley_setpoint(&rx, &f, &out), CRANE_CAN_OK);
         assert_true(fabs(out.force_n - v) <= (STEP_FORCE / 2.0) + 1e-9);
     }

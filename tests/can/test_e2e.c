@@ -1,5 +1,6 @@
-/* E2E: CRC-8 SAE J1850 against published values and a bitwise reference, the
- * shared C/Python vectors, and the checker's state machine. */
+/* E2E (AUTOSAR Profile 11, DATAID_BOTH): CRC-8 SAE J1850 against published values
+ * and a bitwise reference, the vectors of the third-party autosar-e2e package, and
+ * the receiver's counter check as E2E_P11Check defines it. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stdbool.h>
@@ -27,6 +28,23 @@ static uint8_t ref_crc8(const uint8_t *d, size_t n)
         }
     }
     return (uint8_t)(crc ^ 0xFFU);
+}
+
+/* Reference of the Profile 11 CRC, bit by bit: register 0x00, data ID lo, hi, then
+ * bytes 1..7, no final XOR (what Profile 11's chained Crc_CalculateCRC8 calls reduce to). */
+static uint8_t ref_e2e_crc(uint16_t did, const uint8_t *f)
+{
+    uint8_t buf[9] = { (uint8_t)(did & 0xFFU), (uint8_t)(did >> 8U) };
+    (void)memcpy(&buf[2], &f[1], 7U);
+    uint8_t crc = 0x00U;
+    for (size_t i = 0U; i < 9U; i++) {
+        crc = (uint8_t)(crc ^ buf[i]);
+        for (int b = 0; b < 8; b++) {
+            const uint8_t shifted = (uint8_t)(crc << 1U);
+            crc = ((crc & 0x80U) != 0U) ? (uint8_t)(shifted ^ 0x1DU) : shifted;
+        }
+    }
+    return crc;
 }
 
 static uint8_t crc_of(const uint8_t *d, size_t n)
@@ -99,7 +117,8 @@ static int hexbytes(const char *s, uint8_t *out, size_t max)
     return (int)n;
 }
 
-/* Shared vectors: expected values from the independent Python implementation. */
+/* Vectors: expected values from the third-party autosar-e2e package
+ * (tests/can/vectors/make_vectors.py). */
 static void test_shared_vectors(void **state)
 {
     (void)state;
@@ -109,6 +128,9 @@ static void test_shared_vectors(void **state)
     char line[512];
     int n_crc = 0;
     int n_e2e = 0;
+    int n_bad = 0;
+    int n_wrap = 0;
+    int last_counter = -1;
     while (fgets(line, sizeof(line), fp) != NULL) {
         char a[128], b[128], c[128], d[128];
         if (strncmp(line, "crc8 ", 5U) == 0) {
@@ -125,24 +147,136 @@ static void test_shared_vectors(void **state)
             uint8_t in[8], want[8];
             assert_int_equal(hexbytes(c, in, 8U), 8);
             assert_int_equal(hexbytes(d, want, 8U), 8);
+            assert_true(counter <= CRANE_E2E_MAX_COUNTER);
             crane_e2e_tx_state_t tx = { (uint8_t)counter };
             assert_int_equal(crane_e2e_protect(&tx, did, in, 8U), CRANE_CAN_OK);
             assert_memory_equal(in, want, 8U);
-            assert_int_equal(tx.counter, (counter + 1U) % 16U);
+            assert_int_equal(tx.counter, (counter + 1U) % 15U);
+            /* in sequence after its predecessor (mod 15), with no loss tolerated */
             crane_e2e_rx_state_t rx;
             (void)crane_e2e_rx_init(&rx);
+            rx.last_counter = (uint8_t)((counter + 14U) % 15U);
             const crane_e2e_config_t cfg = { 1U, 3U };
             crane_e2e_status_t st = CRANE_E2E_NO_NEW_DATA;
             assert_int_equal(crane_e2e_check(&rx, &cfg, did, want, 8U, &st), CRANE_CAN_OK);
             assert_int_equal(st, CRANE_E2E_OK);
+            assert_int_equal(rx.lost, 0);
+            if ((last_counter == 14) && (counter == 0U)) {
+                n_wrap++;
+            }
+            last_counter = (int)counter;
             n_e2e++;
+        } else if (strncmp(line, "bad ", 4U) == 0) {
+            assert_int_equal(sscanf(line, "bad %127s %127s", a, c), 2);
+            const uint16_t did = (uint16_t)strtoul(a, NULL, 16);
+            uint8_t frame[8];
+            assert_int_equal(hexbytes(c, frame, 8U), 8);
+            for (uint8_t last = 0U; last <= CRANE_E2E_MAX_COUNTER; last++) {
+                crane_e2e_rx_state_t rx;
+                (void)crane_e2e_rx_init(&rx);
+                rx.last_counter = last;
+                const crane_e2e_config_t cfg = { 14U, 3U };
+                crane_e2e_status_t st = CRANE_E2E_OK;
+                assert_int_equal(crane_e2e_check(&rx, &cfg, did, frame, 8U, &st), CRANE_CAN_OK);
+                assert_int_equal(st, CRANE_E2E_WRONG_CRC);
+                assert_int_equal(rx.last_counter, last); /* state kept */
+            }
+            n_bad++;
         } else {
             /* comment */
         }
     }
     (void)fclose(fp);
     assert_true(n_crc >= 40);
-    assert_true(n_e2e >= 100);
+    assert_true(n_e2e >= 14 * 16);
+    assert_true(n_bad >= 14 * 9);
+    assert_true(n_wrap >= 14); /* the wrap 14 -> 0 of every protected message */
+}
+
+/* The E2E CRC equals the bitwise Profile 11 definition for every data ID byte pair
+ * against a few payloads, and every frame with counter 15 is rejected even with
+ * the CRC computed over it. */
+static void test_e2e_crc_matches_bitwise_and_counter_15(void **state)
+{
+    (void)state;
+    uint8_t f[8] = { 0, 0x3A, 0x11, 0x22, 0x33, 0x44, 0x55, 0x66 };
+    for (unsigned did = 0U; did < 0x10000U; did += 0x0101U) {
+        for (unsigned k = 0U; k < 4U; k++) {
+            f[3] = (uint8_t)(k * 0x45U);
+            uint8_t crc = 0U;
+            assert_int_equal(crane_e2e_crc((uint16_t)did, f, 8U, &crc), CRANE_CAN_OK);
+            assert_int_equal(crc, ref_e2e_crc((uint16_t)did, f));
+        }
+    }
+    uint8_t g[8] = { 0, 0x5F, 1, 2, 3, 4, 5, 6 }; /* counter nibble 15 */
+    g[0] = ref_e2e_crc(0x1202U, g);
+    crane_e2e_rx_state_t rx;
+    (void)crane_e2e_rx_init(&rx);
+    const crane_e2e_config_t cfg = { 14U, 3U };
+    crane_e2e_status_t st = CRANE_E2E_OK;
+    assert_int_equal(crane_e2e_check(&rx, &cfg, 0x1202U, g, 8U, &st), CRANE_CAN_OK);
+    assert_int_equal(st, CRANE_E2E_WRONG_CRC);
+    assert_int_equal(rx.last_counter, CRANE_E2E_MAX_COUNTER);
+}
+
+/* E2E_P11Check's counter rule for every (reference, received, window) triple:
+ * delta = (received - reference) mod 15; 0 REPEATED, 1 OK, 2..max OK with delta-1
+ * lost (OKSOMELOST), beyond WRONG_SEQUENCE; every CRC-valid frame becomes the
+ * reference. Written from the profile's definition, not from the code's loop. */
+static void test_p11_counter_window(void **state)
+{
+    (void)state;
+    for (uint8_t max = 1U; max <= 14U; max++) {
+        const crane_e2e_config_t cfg = { max, 200U };
+        for (uint8_t ref = 0U; ref <= 14U; ref++) {
+            for (uint8_t got = 0U; got <= 14U; got++) {
+                const unsigned delta = (got >= ref) ? (unsigned)(got - ref) : (unsigned)(15U + got - ref);
+                crane_e2e_tx_state_t tx = { got };
+                uint8_t f[8] = { 0, 0x90, 7, 6, 5, 4, 3, 2 };
+                assert_int_equal(crane_e2e_protect(&tx, 0x1305U, f, 8U), CRANE_CAN_OK);
+                crane_e2e_rx_state_t rx;
+                (void)crane_e2e_rx_init(&rx);
+                rx.last_counter = ref;
+                crane_e2e_status_t st = CRANE_E2E_NO_NEW_DATA;
+                assert_int_equal(crane_e2e_check(&rx, &cfg, 0x1305U, f, 8U, &st), CRANE_CAN_OK);
+                if (delta == 0U) {
+                    assert_int_equal(st, CRANE_E2E_REPEATED);
+                } else if (delta <= max) {
+                    assert_int_equal(st, CRANE_E2E_OK);
+                    assert_int_equal(rx.lost, delta - 1U);
+                } else {
+                    assert_int_equal(st, CRANE_E2E_WRONG_SEQUENCE);
+                }
+                assert_int_equal(rx.last_counter, got);
+            }
+        }
+    }
+}
+
+/* E2E_P11CheckInit: the reference is 14, so a sender starting at 0 is in sequence
+ * from its first frame; one starting elsewhere costs what its distance costs. */
+static void test_p11_initial_state(void **state)
+{
+    (void)state;
+    const crane_e2e_config_t cfg = { 2U, 3U };
+    const struct { uint8_t first; crane_e2e_status_t want; uint8_t lost; } v[] = {
+        { 0U, CRANE_E2E_OK, 0U }, { 1U, CRANE_E2E_OK, 1U }, { 2U, CRANE_E2E_WRONG_SEQUENCE, 0U },
+        { 14U, CRANE_E2E_REPEATED, 0U },
+    };
+    for (size_t i = 0U; i < (sizeof(v) / sizeof(v[0])); i++) {
+        crane_e2e_rx_state_t rx;
+        assert_int_equal(crane_e2e_rx_init(&rx), CRANE_CAN_OK);
+        assert_int_equal(rx.last_counter, CRANE_E2E_MAX_COUNTER);
+        crane_e2e_tx_state_t tx = { v[i].first };
+        uint8_t f[8] = { 0 };
+        assert_int_equal(crane_e2e_protect(&tx, 0x1102U, f, 8U), CRANE_CAN_OK);
+        crane_e2e_status_t st = CRANE_E2E_NO_NEW_DATA;
+        assert_int_equal(crane_e2e_check(&rx, &cfg, 0x1102U, f, 8U, &st), CRANE_CAN_OK);
+        assert_int_equal(st, v[i].want);
+        if (st == CRANE_E2E_OK) {
+            assert_int_equal(rx.lost, v[i].lost);
+        }
+    }
 }
 
 static const crane_e2e_config_t CFG1 = { 1U, 3U }; /* no loss tolerated */
@@ -188,8 +322,9 @@ static void test_sequence_and_wrap(void **state)
     crane_e2e_rx_state_t rx;
     (void)crane_e2e_rx_init(&rx);
     uint8_t f[8];
-    for (int i = 0; i < 40; i++) { /* more than two wraps of the 4-bit counter */
+    for (int i = 0; i < 40; i++) { /* more than two wraps of the counter 0..14 */
         make(&tx, 0x1202U, f, (uint8_t)i);
+        assert_int_equal(f[1] & 0x0FU, (unsigned)i % 15U);
         assert_int_equal(check(&rx, &CFG1, 0x1202U, f), CRANE_E2E_OK);
         assert_int_equal(rx.lost, 0);
     }
@@ -346,14 +481,20 @@ static void test_no_new_data_and_resync(void **state)
         assert_int_equal(crane_e2e_check(&rx, &CFG1, 1U, NULL, 0U, &st), CRANE_CAN_OK);
         assert_int_equal(st, CRANE_E2E_NO_NEW_DATA);
     }
-    assert_true(rx.synced);
-    tx.counter = 9U; /* a jump while synced is a wrong sequence */
+    assert_int_equal(rx.last_counter, 0);
+    tx.counter = 0U; /* the sender restarted: within the limit that is a repetition */
     make(&tx, 1U, f, 0U);
     crane_e2e_rx_state_t copy = rx;
-    assert_int_equal(check(&copy, &CFG1, 1U, f), CRANE_E2E_WRONG_SEQUENCE);
-    assert_int_equal(crane_e2e_check(&rx, &CFG1, 1U, NULL, 0U, &st), CRANE_CAN_OK); /* 4th: sync lost */
-    assert_false(rx.synced);
+    assert_int_equal(check(&copy, &CFG1, 1U, f), CRANE_E2E_REPEATED);
+    assert_int_equal(crane_e2e_check(&rx, &CFG1, 1U, NULL, 0U, &st), CRANE_CAN_OK); /* 4th: re-initialised */
+    assert_int_equal(rx.last_counter, CRANE_E2E_MAX_COUNTER);
     assert_int_equal(check(&rx, &CFG1, 1U, f), CRANE_E2E_OK); /* restart accepted */
+    /* A sender that kept counting while the link was down costs one frame. */
+    tx.counter = 9U;
+    make(&tx, 1U, f, 0U);
+    assert_int_equal(check(&rx, &CFG1, 1U, f), CRANE_E2E_WRONG_SEQUENCE);
+    make(&tx, 1U, f, 0U);
+    assert_int_equal(check(&rx, &CFG1, 1U, f), CRANE_E2E_OK);
 }
 
 static void test_check_bad_args(void **state)
@@ -364,12 +505,20 @@ static void test_check_bad_args(void **state)
     crane_e2e_status_t st = CRANE_E2E_OK;
     const uint8_t f[8] = { 0 };
     const crane_e2e_config_t bad0 = { 0U, 3U };
-    const crane_e2e_config_t bad16 = { 16U, 3U };
+    const crane_e2e_config_t bad15 = { 15U, 3U }; /* the window must stay below the modulus */
     assert_int_equal(crane_e2e_check(NULL, &CFG1, 1U, f, 8U, &st), CRANE_CAN_ERR_NULL);
     assert_int_equal(crane_e2e_check(&rx, NULL, 1U, f, 8U, &st), CRANE_CAN_ERR_NULL);
     assert_int_equal(crane_e2e_check(&rx, &CFG1, 1U, f, 8U, NULL), CRANE_CAN_ERR_NULL);
     assert_int_equal(crane_e2e_check(&rx, &bad0, 1U, f, 8U, &st), CRANE_CAN_ERR_ARG);
-    assert_int_equal(crane_e2e_check(&rx, &bad16, 1U, f, 8U, &st), CRANE_CAN_ERR_ARG);
+    assert_int_equal(crane_e2e_check(&rx, &bad15, 1U, f, 8U, &st), CRANE_CAN_ERR_ARG);
+    rx.last_counter = 15U; /* corrupt state */
+    assert_int_equal(crane_e2e_check(&rx, &CFG1, 1U, f, 8U, &st), CRANE_CAN_ERR_ARG);
+    (void)crane_e2e_rx_init(&rx);
+    crane_e2e_tx_state_t tx = { 15U };
+    uint8_t g[8] = { 0xAAU, 0x55U };
+    assert_int_equal(crane_e2e_protect(&tx, 1U, g, 8U), CRANE_CAN_ERR_ARG);
+    assert_int_equal(g[0], 0xAAU); /* frame untouched */
+    assert_int_equal(g[1], 0x55U);
     assert_int_equal(crane_e2e_check(&rx, &CFG1, 1U, f, 1U, &st), CRANE_CAN_ERR_DLC);
     assert_int_equal(crane_e2e_check(&rx, &CFG1, 1U, f, 9U, &st), CRANE_CAN_ERR_DLC);
     assert_string_equal(crane_e2e_status_name(CRANE_E2E_WRONG_SEQUENCE), "WRONG_SEQUENCE");
@@ -384,6 +533,9 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_crc_table_matches_bitwise),
         cmocka_unit_test(test_crc_bad_args),
         cmocka_unit_test(test_shared_vectors),
+        cmocka_unit_test(test_e2e_crc_matches_bitwise_and_counter_15),
+        cmocka_unit_test(test_p11_counter_window),
+        cmocka_unit_test(test_p11_initial_state),
         cmocka_unit_test(test_protect_keeps_high_nibble),
         cmocka_unit_test(test_sequence_and_wrap),
         cmocka_unit_test(test_repeated),

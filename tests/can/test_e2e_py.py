@@ -1,4 +1,5 @@
-"""Python E2E: published CRC values, the shared vector file, checker rules."""
+"""Python E2E (Profile 11): published CRC values, the third-party vector file, checker rules.
+The cross-check against the autosar-e2e package itself is tests/can/test_e2e_autosar.py."""
 import os
 import sys
 
@@ -23,7 +24,7 @@ def test_autosar_example_table(data, crc):
 
 
 def test_vector_file_is_current():
-    """The checked-in vectors are exactly what the Python implementation gives."""
+    """The checked-in vectors are exactly what the autosar-e2e package gives today."""
     sys.path.insert(0, os.path.join(HERE, "vectors"))
     import make_vectors
     with open(os.path.join(HERE, "vectors", "e2e_vectors.txt")) as f:
@@ -34,14 +35,29 @@ def test_vectors_check_ok_and_any_byte_change_fails():
     with open(os.path.join(HERE, "vectors", "e2e_vectors.txt")) as f:
         lines = [ln.split() for ln in f if ln.startswith("e2e ")]
     assert len(lines) >= 100
-    for _, did, counter, _, out in lines:
+    for _, did, counter, inp, out in lines:
         frame = bytes.fromhex(out)
         assert frame[1] & 0x0F == int(counter)
-        assert e2e.Checker().check(int(did, 16), frame) == e2e.Status.OK
+        s = e2e.Sender()
+        s.counter = int(counter)
+        assert s.protect(int(did, 16), bytes.fromhex(inp)) == frame
+        c = e2e.Checker(max_delta=1, last_counter=(int(counter) - 1) % 15)
+        assert c.check(int(did, 16), frame) == e2e.Status.OK
         for i in range(8):
             bad = bytearray(frame)
             bad[i] ^= 0x01
-            assert e2e.Checker().check(int(did, 16), bytes(bad)) == e2e.Status.WRONG_CRC
+            assert e2e.Checker(max_delta=14).check(int(did, 16), bytes(bad)) == e2e.Status.WRONG_CRC
+
+
+def test_vector_rejections():
+    with open(os.path.join(HERE, "vectors", "e2e_vectors.txt")) as f:
+        lines = [ln.split() for ln in f if ln.startswith("bad ")]
+    assert len(lines) >= 14 * 9
+    for _, did, frame in lines:
+        for last in range(15):
+            c = e2e.Checker(max_delta=14, last_counter=last)
+            assert c.check(int(did, 16), bytes.fromhex(frame)) == e2e.Status.WRONG_CRC
+            assert c.last_counter == last
 
 
 def test_checker_rules_match_the_c_contract():
@@ -57,12 +73,22 @@ def test_checker_rules_match_the_c_contract():
     assert c.check(did, s.protect(did, bytes(8))) == e2e.Status.OK
     assert c.check(did, None) == e2e.Status.NO_NEW_DATA
     assert c.check(did, None) == e2e.Status.NO_NEW_DATA
-    assert c.synced
+    assert c.last_counter == 7
     assert c.check(did, None) == e2e.Status.NO_NEW_DATA
-    assert not c.synced                           # restart accepted next
-    s.counter = 11
+    assert c.last_counter == 14                   # re-initialised (E2E_P11CheckInit)
+    s.counter = 0                                 # a restarted sender is in sequence at once
     assert c.check(did, s.protect(did, bytes(8))) == e2e.Status.OK
+    s.counter = 11                                # one that kept counting costs one frame
+    assert c.check(did, s.protect(did, bytes(8))) == e2e.Status.WRONG_SEQUENCE
+    assert c.check(did, s.protect(did, bytes(8))) == e2e.Status.OK
+    for _ in range(3):                            # counters 13, 14, 0: the wrap is in sequence
+        assert c.check(did, s.protect(did, bytes(8))) == e2e.Status.OK and c.lost == 0
+    s.counter = 15
+    with pytest.raises(ValueError):
+        s.protect(did, bytes(8))
     with pytest.raises(ValueError):
         e2e.Checker(max_delta=0)
+    with pytest.raises(ValueError):
+        e2e.Checker(max_delta=15)
     with pytest.raises(ValueError):
         e2e.Sender().protect(did, b"\x00")

@@ -25,6 +25,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.normpath(os.path.join(HERE, "..", ".."))
 sys.path.insert(0, os.path.join(ROOT, "can", "python"))
 from cranecan.catalogue import Catalogue  # noqa: E402
+from cranecan.e2e import COUNTER_MODULO  # noqa: E402
 
 RUNTIME_IDS = {0x080: "Sync", 0x181: "Command", 0x202: "TrolleySetpoint", 0x203: "SlewSetpoint",
                0x204: "LuffSetpoint", 0x205: "HoistSetpoint", 0x701: "HeartbeatCtrl"}
@@ -105,14 +106,15 @@ def check(frames, *, max_force: float, max_hoist_speed: float, force_rate: float
             cur = {}
             continue
         # every frame is checked on its own (CRC, range); the counter against the cycles elapsed
-        cat.checker(name).synced = False
+        if len(data) > 1:                  # the frame's own counter is taken as in sequence
+            cat.checker(name).last_counter = ((data[1] & 0x0F) - 1) % COUNTER_MODULO
         d = cat.decode(ident, data)
         if d.ok and name == "Command":
             tick = int(d.values["Tick"])
         if d.ok and cat.data_id(name) is not None and tick is not None:
             ctr = data[1] & 0x0F
             if name in alive:
-                want = (alive[name][0] + tick - alive[name][1]) % 16
+                want = (alive[name][0] + tick - alive[name][1]) % COUNTER_MODULO
                 if ctr != want or tick == alive[name][1]:
                     bad.append(f"{name} tick {tick}: alive counter {ctr}, expected {want}")
             alive[name] = (ctr, tick)

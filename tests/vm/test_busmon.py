@@ -60,7 +60,7 @@ def test_each_violation_is_reported(tmp_path, what):
     if what == "crc":
         b[3] ^= 0x01
     elif what == "counter":
-        b[1] = (b[1] & 0xF0) | (((b[1] & 0x0F) + 1) % 16)
+        b[1] = (b[1] & 0xF0) | (((b[1] & 0x0F) + 1) % 15)
         from cranecan.e2e import e2e_crc
         b[0] = e2e_crc(Catalogue().data_id("TrolleySetpoint"), bytes(b))
     if what == "no_setpoint":

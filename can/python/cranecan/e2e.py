@@ -1,7 +1,10 @@
-"""E2E protection of CAN frames, AUTOSAR Profile 1 style (see docs/CAN.md).
+"""E2E protection of CAN frames: AUTOSAR E2E Profile 11, Data ID mode BOTH (docs/CAN.md).
 
-Frame layout: byte 0 = CRC-8 SAE J1850 over (data ID low byte, data ID high byte,
-bytes 1..n-1); byte 1 bits 0..3 = alive counter (+1 mod 16 per transmission).
+Frame layout: byte 0 = CRC-8 SAE J1850 (poly 0x1D, register start 0x00, no final
+XOR, as Profile 11 chains the CRC library) over (data ID low byte, data ID high byte,
+bytes 1..n-1); byte 1 bits 0..3 = alive counter 0..14 (+1 mod 15 per transmission,
+15 is invalid). The receiver's check is E2E_P11Check: delta = (counter - last) mod
+15, 0 repeated, 1..max_delta ok (delta - 1 lost), larger wrong sequence.
 
 This is deliberately a second, independent implementation of what can/src/e2e.c
 does: the CRC here is computed bit by bit from the polynomial, the C one from a
@@ -14,13 +17,17 @@ from dataclasses import dataclass
 from enum import IntEnum
 
 POLY = 0x1D
-INIT = 0xFF
+INIT = 0xFF               # Crc_CalculateCRC8 (first call) of the AUTOSAR CRC library
 XOROUT = 0xFF
-COUNTER_MODULO = 16
+E2E_CRC_START = 0x00      # Profile 11: start value 0xFF on a non-first call = register 0x00
+E2E_CRC_XOROUT = 0x00     # and the profile's XOR cancels the library's final 0xFF
+COUNTER_MODULO = 15
+MAX_COUNTER = 14
 
 
 def crc8_sae_j1850(data: bytes, init: int = INIT, xorout: int = XOROUT) -> int:
-    """CRC-8 SAE J1850: poly 0x1D, MSB first, no reflection. check("123456789") = 0x4B."""
+    """CRC-8 SAE J1850: poly 0x1D, MSB first, no reflection. check("123456789") = 0x4B
+    with the library's init = xorout = 0xFF."""
     crc = init
     for byte in data:
         crc ^= byte
@@ -41,33 +48,35 @@ def e2e_crc(data_id: int, frame: bytes) -> int:
         raise ValueError(f"E2E frame needs 2..8 bytes, got {len(frame)}")
     if not 0 <= data_id <= 0xFFFF:
         raise ValueError(f"data ID {data_id} outside 0..0xFFFF")
-    crc = _TABLE[INIT ^ (data_id & 0xFF)]
+    crc = _TABLE[E2E_CRC_START ^ (data_id & 0xFF)]
     crc = _TABLE[crc ^ (data_id >> 8)]
     for byte in frame[1:]:
         crc = _TABLE[crc ^ byte]
-    return crc ^ XOROUT
+    return crc ^ E2E_CRC_XOROUT
 
 
 class Status(IntEnum):
-    """Same numbering as crane_e2e_status_t in cranecan/e2e.h."""
-    OK = 0
-    NO_NEW_DATA = 1
-    WRONG_CRC = 2
-    REPEATED = 3
-    WRONG_SEQUENCE = 4
+    """Same numbering as crane_e2e_status_t in cranecan/e2e.h; Profile 11 status in brackets."""
+    OK = 0              # OK (lost == 0) or OKSOMELOST (lost > 0)
+    NO_NEW_DATA = 1     # NONEWDATA
+    WRONG_CRC = 2       # ERROR: CRC mismatch or the invalid counter 15
+    REPEATED = 3        # REPEATED
+    WRONG_SEQUENCE = 4  # WRONGSEQUENCE
 
 
 class Sender:
     """Alive counter of one message on the sending side."""
 
     def __init__(self) -> None:
-        self.counter = 0
+        self.counter = 0        # E2E_P11ProtectInit
 
     def protect(self, data_id: int, frame: bytes) -> bytes:
         """Returns the frame with counter (byte 1 low nibble) and CRC (byte 0) set."""
         b = bytearray(frame)
         if not 2 <= len(b) <= 8:
             raise ValueError(f"E2E frame needs 2..8 bytes, got {len(b)}")
+        if not 0 <= self.counter <= MAX_COUNTER:
+            raise ValueError(f"alive counter {self.counter} outside 0..{MAX_COUNTER}")
         b[1] = (b[1] & 0xF0) | self.counter
         b[0] = e2e_crc(data_id, bytes(b))
         self.counter = (self.counter + 1) % COUNTER_MODULO
@@ -79,36 +88,37 @@ class Checker:
     """Receiver state of one message; same rules as crane_e2e_check()."""
     max_delta: int = 2
     max_no_new_data: int = 10
-    synced: bool = False
-    last_counter: int = 0
+    last_counter: int = MAX_COUNTER     # E2E_P11CheckInit
     no_new_data: int = 0
     lost: int = 0
 
     def __post_init__(self) -> None:
-        if not 1 <= self.max_delta <= 15:
-            raise ValueError("max_delta must be 1..15")
+        if not 1 <= self.max_delta <= MAX_COUNTER:
+            raise ValueError(f"max_delta {self.max_delta} outside 1..{MAX_COUNTER}")
+
+    def reset(self) -> None:
+        """Back to the initial state (E2E_P11CheckInit): a sender starting at counter 0 is in sequence."""
+        self.last_counter, self.no_new_data, self.lost = MAX_COUNTER, 0, 0
 
     def _stale(self) -> None:
         self.no_new_data = min(self.no_new_data + 1, 255)
         if self.no_new_data > self.max_no_new_data:
-            self.synced = False
+            self.last_counter = MAX_COUNTER
 
     def check(self, data_id: int, frame: bytes | None) -> Status:
         """Checks a received frame, or the absence of one (frame=None)."""
         if frame is None:
             self._stale()
             return Status.NO_NEW_DATA
-        if e2e_crc(data_id, frame) != frame[0]:
-            return Status.WRONG_CRC
         counter = frame[1] & 0x0F
-        if not self.synced:
-            self.synced, self.last_counter, self.no_new_data, self.lost = True, counter, 0, 0
-            return Status.OK
+        if counter > MAX_COUNTER or e2e_crc(data_id, frame) != frame[0]:
+            return Status.WRONG_CRC
         delta = (counter - self.last_counter) % COUNTER_MODULO
+        self.last_counter = counter
         if delta == 0:
             self._stale()
             return Status.REPEATED
-        self.last_counter, self.no_new_data = counter, 0
+        self.no_new_data = 0
         if delta <= self.max_delta:
             self.lost = delta - 1
             return Status.OK

@@ -113,7 +113,8 @@ def test_table_crc_equals_the_bitwise_definition():
     for _ in range(2000):
         did = r.randrange(0x10000)
         frame = bytes(r.randrange(256) for _ in range(r.randint(2, 8)))
-        want = e2e.crc8_sae_j1850(bytes([did & 0xFF, did >> 8]) + frame[1:])
+        want = e2e.crc8_sae_j1850(bytes([did & 0xFF, did >> 8]) + frame[1:],
+                                  init=e2e.E2E_CRC_START, xorout=e2e.E2E_CRC_XOROUT)
         assert e2e.e2e_crc(did, frame) == want
 
 
@@ -150,12 +151,12 @@ def test_plant_start_imports_no_cantools():
 
 
 def test_decode_of_encode_is_within_half_a_step():
-    c = Codec()
+    c, dec = Codec(), Codec()       # one receiver: the counters are in sequence (E2E Profile 11)
     r = random.Random(9)
     for name in ("TrolleyFeedback", "HoistFeedback", "RopeAngle", "SlewFeedback", "LuffFeedback"):
         for _ in range(50):
             v = random_values(r, name)
-            d = Codec().decode(*c.encode(name, v))
+            d = dec.decode(*c.encode(name, v))
             assert d.ok
             for s in c.message(name).signals:
                 if s.name in v:
