@@ -1,9 +1,12 @@
 #!/usr/bin/env python3
 """Writes the seed inputs of the fuzz corpus (can/fuzz/corpus/seed-*): for each
-catalogue message a short valid sequence (counters 0..3, values from the Python
-codec), so the fuzzer starts past the CRC check instead of having to find CRCs
-by chance. Record format: see fuzz_decode.c. Longer runs (make fuzz) merge what
-they find into the same directory."""
+catalogue message a valid sequence of 17 frames (E2E Profile 11 counters 0..14,
+the wrap to 0 and 1; values from the Python codec; one "cycle without data" flag),
+so the fuzzer starts past the CRC check instead of having to find CRCs by chance,
+and has the counter wrap to mutate. The CRCs depend on the E2E definition: rerun
+after any change to it (.venv/bin/python can/fuzz/make_seeds.py). Record format:
+see fuzz_decode.c. Longer runs (make fuzz) merge what they find into the same
+directory."""
 import os
 import sys
 
@@ -28,7 +31,7 @@ def main() -> None:
             lo, hi = s.minimum or 0, s.maximum or 0
             values[s.name] = lo + (hi - lo) * 0.37 if s.scale != 1 else int(lo + (hi - lo) // 3)
         blob = bytes([0x32])
-        for k in range(4):
+        for k in range(17):
             i, d = cat.encode(m.name, values)
             blob += record(i, d, 0x20 if k == 2 else 0)
         with open(os.path.join(out, f"seed-{m.name}"), "wb") as f:
