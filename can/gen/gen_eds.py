@@ -1,0 +1,406 @@
+#!/usr/bin/env python3
+"""Generate one CANopen EDS file (CiA 306) per node of can/crane.dbc.
+
+The DBC is the single source: node IDs (attribute NodeId), which PDOs a node sends
+and receives (the frames in the PDO range 0x181..0x57F it transmits, or of which it
+receives at least one signal), their COB-IDs, the mapped signals with their bit
+positions and lengths, the transmission type (SYNC-cyclic: the frame's cycle time
+over the SYNC cycle time), the heartbeat producer time (the cycle time of the node's
+heartbeat frame), the SYNC and EMCY COB-IDs. Nothing in an EDS is typed in here.
+
+Objects of every node:
+  0x1000 device type, 0x1001 error register, 0x1005 COB-ID SYNC, 0x1006 communication
+  cycle period, 0x1008 device name, 0x1014 COB-ID EMCY, 0x1017 producer heartbeat
+  time, 0x1018 identity;
+  0x1400+k / 0x1600+k  RPDO communication / mapping parameters,
+  0x1800+k / 0x1A00+k  TPDO communication / mapping parameters;
+  0x2000+i  one RECORD per PDO frame of the DBC (i = its position among the DBC's
+            PDO frames, so a frame has the same index in its producer's and its
+            consumers' EDS), sub-index k = the frame's k-th signal in DBC order.
+Unused bits of a PDO (between signals, after the last one, and the signals of a
+received frame that the DBC does not route to this node) are mapped to the CiA 301
+dummy objects 0x0001 (BOOLEAN, 1 bit) and 0x0005..0x0007 (UNSIGNED8..32), so every
+PDO map covers the frame's DLC exactly.
+
+PDO numbering: a frame on the node's predefined COB-ID of PDO k (CiA 301: TPDO k =
+0x080 + k*0x100 + node, RPDO k = 0x100 + k*0x100 + node) is PDO k; the others take
+the lowest free numbers in COB-ID order.
+
+Usage: gen_eds.py [--dbc can/crane.dbc] [--out can/eds] [--profile native]
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import re
+import sys
+from dataclasses import dataclass, field
+
+import cantools
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+DBC = os.path.normpath(os.path.join(HERE, "..", "crane.dbc"))
+OUT = os.path.normpath(os.path.join(HERE, "..", "eds"))
+
+# CiA 301 data types (the index of their dummy objects).
+BOOLEAN, INTEGER8, INTEGER16, INTEGER32 = 0x0001, 0x0002, 0x0003, 0x0004
+UNSIGNED8, UNSIGNED16, UNSIGNED32 = 0x0005, 0x0006, 0x0007
+VISIBLE_STRING, INTEGER24, UNSIGNED24 = 0x0009, 0x0010, 0x0016
+SIGNED_TYPES = ((8, INTEGER8), (16, INTEGER16), (24, INTEGER24), (32, INTEGER32))
+UNSIGNED_TYPES = ((8, UNSIGNED8), (16, UNSIGNED16), (24, UNSIGNED24), (32, UNSIGNED32))
+DUMMIES = ((32, UNSIGNED32), (16, UNSIGNED16), (8, UNSIGNED8))
+
+PDO_COB_RANGE = range(0x181, 0x580)
+TPDO_COM, TPDO_MAP, RPDO_COM, RPDO_MAP = 0x1800, 0x1A00, 0x1400, 0x1600
+MANUFACTURER_BASE = 0x2000
+COB_ID_TPDO_NO_RTR = 0x40000000     # bit 30: no remote request of this PDO (none on this bus)
+COB_ID_SYNC_PRODUCER = 0x40000000   # 0x1005 bit 30: this node generates SYNC
+
+
+class DbcError(ValueError):
+    pass
+
+
+def attr(obj, name, default=None):
+    a = obj.dbc.attributes.get(name) if obj.dbc is not None else None
+    return default if a is None else a.value
+
+
+@dataclass
+class Entry:
+    """One mapping entry: an object (index, sub-index) over `length` bits at `start`."""
+    start: int
+    length: int
+    index: int
+    subindex: int = 0
+
+
+@dataclass
+class Pdo:
+    number: int                 # 1-based PDO number of this node
+    message: object             # cantools Message
+    transmit: bool
+    trans_type: int
+    entries: list[Entry] = field(default_factory=list)
+
+
+@dataclass
+class Node:
+    name: str
+    node_id: int
+    comment: str
+    heartbeat_ms: int
+    emcy_id: int
+    tpdos: list[Pdo] = field(default_factory=list)
+    rpdos: list[Pdo] = field(default_factory=list)
+
+
+# ---------------------------------------------------------------------------------------------
+# Device profile. Only the project's native profile exists today.
+# >>> CiA 402 PLACE (issue 16, a later step; not built yet) <<<
+# A `cia402` profile adds here, for the drive nodes: device type 0x1000 = 0x00000192
+# (CiA 402, servo drive), the objects 0x6040 controlword, 0x6041 statusword, 0x6060 /
+# 0x6061 modes of operation (display), 0x6071 target torque, 0x6076 rated torque,
+# 0x6077 torque actual, 0x6064 position actual, 0x606C velocity actual, 0x603F error
+# code, and PDO maps onto them instead of the 0x2000+ records. The DBC of that profile
+# (or its frame set) stays the source of the maps.
+PROFILES = ("native",)
+
+
+def device_type(profile: str, node: Node) -> int:
+    """0x1000. Native profile: 0, no standardised device profile (CiA 301)."""
+    if profile == "native":
+        return 0x00000000
+    raise NotImplementedError(f"profile {profile!r}: only 'native' is built (CiA 402 is a later step)")
+
+
+def profile_objects(profile: str, node: Node) -> list[str]:
+    """Profile-specific objects (0x6000..): none in the native profile."""
+    if profile == "native":
+        return []
+    raise NotImplementedError(f"profile {profile!r}: only 'native' is built (CiA 402 is a later step)")
+# ---------------------------------------------------------------------------------------------
+
+
+def signal_type(sig, msg_name: str) -> int:
+    if sig.byte_order != "little_endian":
+        raise DbcError(f"{msg_name}.{sig.name}: byte order {sig.byte_order}, CANopen PDOs are little endian")
+    if sig.offset != 0:
+        raise DbcError(f"{msg_name}.{sig.name}: offset {sig.offset}, an EDS Factor has no offset (limit 0)")
+    if sig.length == 1 and not sig.is_signed:
+        return BOOLEAN
+    for bits, dtype in (SIGNED_TYPES if sig.is_signed else UNSIGNED_TYPES):
+        if sig.length <= bits:
+            return dtype
+    raise DbcError(f"{msg_name}.{sig.name}: {sig.length} bits, limit 32")
+
+
+def dummy_entries(start: int, end: int) -> list[Entry]:
+    """Dummy objects over the unused bits [start, end): byte-aligned whole types where they fit."""
+    out = []
+    while start < end:
+        for bits, dtype in DUMMIES:
+            if start % 8 == 0 and end - start >= bits:
+                out.append(Entry(start, bits, dtype))
+                start += bits
+                break
+        else:
+            out.append(Entry(start, 1, BOOLEAN))
+            start += 1
+    return out
+
+
+def pdo_messages(db) -> list:
+    return [m for m in db.messages if m.frame_id in PDO_COB_RANGE]
+
+
+def build_nodes(db) -> list[Node]:
+    by_name = {n.name: n for n in db.nodes}
+    msgs = pdo_messages(db)
+    sync = [m for m in db.messages if m.frame_id == 0x080]
+    if len(sync) != 1:
+        raise DbcError(f"SYNC frame 0x080: {len(sync)} in the DBC, need exactly 1")
+    sync_ms = int(attr(sync[0], "GenMsgCycleTime", 0))
+    if sync_ms <= 0:
+        raise DbcError(f"{sync[0].name}: GenMsgCycleTime {sync_ms} ms, need > 0")
+    nodes = []
+    for bu in db.nodes:
+        nid = int(attr(bu, "NodeId", 0))
+        if not 1 <= nid <= 127:
+            raise DbcError(f"node {bu.name}: NodeId {nid} outside 1..127")
+        hb = [m for m in db.messages if m.frame_id == 0x700 + nid]
+        emcy = [m for m in db.messages if m.frame_id == 0x080 + nid]
+        if len(hb) != 1 or hb[0].senders != [bu.name]:
+            raise DbcError(f"node {bu.name}: no heartbeat frame 0x{0x700 + nid:03X} sent by it")
+        if len(emcy) != 1 or emcy[0].senders != [bu.name]:
+            raise DbcError(f"node {bu.name}: no EMCY frame 0x{0x080 + nid:03X} sent by it")
+        nodes.append(Node(bu.name, nid, (bu.comment or "").strip(), int(attr(hb[0], "GenMsgCycleTime", 0)),
+                          emcy[0].frame_id))
+    ids = [n.node_id for n in nodes]
+    if len(set(ids)) != len(ids):
+        raise DbcError(f"duplicate NodeId in {ids}")
+    for node in nodes:
+        for transmit in (True, False):
+            mine = []
+            for m in msgs:
+                sends = node.name in m.senders
+                receives = any(node.name in s.receivers for s in m.signals)
+                if (transmit and sends) or (not transmit and receives and not sends):
+                    mine.append(m)
+            pdos = assign_numbers(node, mine, transmit)
+            for number, m in pdos:
+                cycle = int(attr(m, "GenMsgCycleTime", 0))
+                if cycle <= 0 or cycle % sync_ms != 0 or not 1 <= cycle // sync_ms <= 240:
+                    raise DbcError(f"{m.name}: GenMsgCycleTime {cycle} ms is not 1..240 SYNC cycles of {sync_ms} ms")
+                pdo = Pdo(number, m, transmit, cycle // sync_ms)
+                pdo.entries = map_entries(m, msgs.index(m), node.name, transmit)
+                (node.tpdos if transmit else node.rpdos).append(pdo)
+        if by_name[node.name] is None:
+            raise DbcError(node.name)
+    return nodes
+
+
+def assign_numbers(node: Node, mine: list, transmit: bool) -> list[tuple[int, object]]:
+    base = 0x080 if transmit else 0x100
+    taken, out, rest = set(), [], []
+    for m in sorted(mine, key=lambda x: x.frame_id):
+        k, rem = divmod(m.frame_id - node.node_id - base, 0x100)
+        if rem == 0 and 1 <= k <= 4 and k not in taken:
+            taken.add(k)
+            out.append((k, m))
+        else:
+            rest.append(m)
+    k = 1
+    for m in rest:
+        while k in taken:
+            k += 1
+        taken.add(k)
+        out.append((k, m))
+    return sorted(out, key=lambda p: p[0])
+
+
+def map_entries(m, position: int, node_name: str, transmit: bool) -> list[Entry]:
+    index = MANUFACTURER_BASE + position
+    used = []
+    for sub, s in enumerate(m.signals, start=1):
+        signal_type(s, m.name)
+        if transmit or node_name in s.receivers:
+            used.append(Entry(s.start, s.length, index, sub))
+    used.sort(key=lambda e: e.start)
+    out, bit = [], 0
+    for e in used:
+        if e.start < bit:
+            raise DbcError(f"{m.name}: signals overlap at bit {e.start}")
+        out += dummy_entries(bit, e.start)
+        out.append(e)
+        bit = e.start + e.length
+    out += dummy_entries(bit, 8 * m.length)
+    if bit > 8 * m.length or len(out) > 64:
+        raise DbcError(f"{m.name}: {len(out)} mapping entries over {bit} bits, limits 64 entries / {8 * m.length} bits")
+    return out
+
+
+# ---------------------------------------------------------------------------------------------
+# EDS text
+def section(name: str, **keys) -> str:
+    return f"[{name}]\n" + "".join(f"{k}={v}\n" for k, v in keys.items()) + "\n"
+
+
+def var(index: int, sub: int | None, name: str, dtype: int, access: str, default, pdo: bool = False,
+        **extra) -> str:
+    sec = f"{index:04X}" if sub is None else f"{index:04X}sub{sub:X}"
+    keys = {"ParameterName": name, "ObjectType": "0x7", "DataType": f"0x{dtype:04X}", "AccessType": access,
+            "DefaultValue": default if isinstance(default, str) else f"0x{default:X}" if default >= 0 else str(default),
+            "PDOMapping": "1" if pdo else "0"}
+    keys.update(extra)
+    return section(sec, **keys)
+
+
+def record(index: int, name: str, subs: list[str], highest: int) -> str:
+    head = section(f"{index:04X}", ParameterName=name, ObjectType="0x9", SubNumber=f"0x{len(subs) + 1:X}")
+    sub0 = var(index, 0, "Highest sub-index supported", UNSIGNED8, "const", highest)
+    return head + sub0 + "".join(subs)
+
+
+def comm_record(pdo: Pdo, node: Node) -> str:
+    base = TPDO_COM if pdo.transmit else RPDO_COM
+    kind = "TPDO" if pdo.transmit else "RPDO"
+    index = base + pdo.number - 1
+    cob = pdo.message.frame_id | (COB_ID_TPDO_NO_RTR if pdo.transmit else 0)
+    subs = [var(index, 1, "COB-ID used by PDO", UNSIGNED32, "rw", cob),
+            var(index, 2, "Transmission type", UNSIGNED8, "rw", pdo.trans_type)]
+    if pdo.transmit:
+        subs += [var(index, 3, "Inhibit time", UNSIGNED16, "rw", 0),
+                 var(index, 5, "Event timer", UNSIGNED16, "rw", 0)]
+    return record(index, f"{kind} {pdo.number} communication parameter ({pdo.message.name})", subs,
+                  5 if pdo.transmit else 2)
+
+
+def map_record(pdo: Pdo) -> str:
+    base = TPDO_MAP if pdo.transmit else RPDO_MAP
+    kind = "TPDO" if pdo.transmit else "RPDO"
+    index = base + pdo.number - 1
+    head = section(f"{index:04X}", ParameterName=f"{kind} {pdo.number} mapping parameter ({pdo.message.name})",
+                   ObjectType="0x9", SubNumber=f"0x{len(pdo.entries) + 1:X}")
+    sub0 = var(index, 0, "Number of mapped objects", UNSIGNED8, "rw", len(pdo.entries))
+    subs = [var(index, k, f"Mapped object {k}", UNSIGNED32, "rw", (e.index << 16) | (e.subindex << 8) | e.length)
+            for k, e in enumerate(pdo.entries, start=1)]
+    return head + sub0 + "".join(subs)
+
+
+def signal_record(m, position: int, access: str) -> str:
+    index = MANUFACTURER_BASE + position
+    subs = []
+    for sub, s in enumerate(m.signals, start=1):
+        lo = round(s.minimum / s.scale) if s.minimum is not None else None
+        hi = round(s.maximum / s.scale) if s.maximum is not None else None
+        extra = {}
+        if lo is not None:
+            extra["LowLimit"] = f"0x{lo:X}" if lo >= 0 else str(lo)
+        if hi is not None:
+            extra["HighLimit"] = f"0x{hi:X}" if hi >= 0 else str(hi)
+        if s.scale != 1:
+            extra["Factor"] = repr(float(s.scale))
+        if s.unit:
+            extra["Unit"] = s.unit
+        desc = (s.comment or "").strip()
+        extra["Description"] = (f"{desc}; " if desc else "") + f"DBC bits {s.start}..{s.start + s.length - 1}"
+        default = 0 if (lo is None or lo <= 0 <= (hi if hi is not None else 0)) else lo
+        subs.append(var(index, sub, s.name, signal_type(s, m.name), access, default, pdo=True, **extra))
+    return record(index, m.name, subs, len(m.signals))
+
+
+def render(db, node: Node, profile: str = "native") -> str:
+    msgs = pdo_messages(db)
+    version = re.match(r"^\D*(\d+)\.(\d+)", db.version or "")
+    revision = (int(version.group(1)) << 16) | int(version.group(2)) if version else 0
+    sync_ms = int(attr([m for m in db.messages if m.frame_id == 0x080][0], "GenMsgCycleTime"))
+    is_sync_producer = any(m.frame_id == 0x080 and node.name in m.senders for m in db.messages)
+    dummies = {e.index for p in node.tpdos + node.rpdos for e in p.entries if e.index < 0x20}
+    name = node.comment.split(":", 1)[-1].strip() or node.name
+    out = [f"; Generated by can/gen/gen_eds.py from can/crane.dbc ({db.version}); do not edit.\n"
+           f"; Node {node.node_id} ({node.name}), profile {profile}. See docs/CAN.md, section EDS files.\n\n"]
+    out.append(section("FileInfo", FileName=f"node{node.node_id}_{node.name.lower()}.eds", FileVersion=1,
+                       FileRevision=revision & 0xFF, EDSVersion="4.0",
+                       Description=f"craneopt node {node.node_id} {node.name}, {profile} profile",
+                       CreatedBy="can/gen/gen_eds.py"))
+    out.append(section("DeviceInfo", VendorName="craneopt", VendorNumber="0x0", ProductName=name[:60],
+                       ProductNumber=f"0x{node.node_id:X}", RevisionNumber=f"0x{revision:X}", OrderCode=node.name,
+                       # the bit rate is the interface's (docs/CAN.md, deployment), not the node's
+                       **{f"BaudRate_{r}": 1 for r in (10, 20, 50, 125, 250, 500, 800, 1000)},
+                       SimpleBootUpMaster=int(is_sync_producer), SimpleBootUpSlave=int(not is_sync_producer),
+                       Granularity=1, DynamicChannelsSupported=0, GroupMessaging=0,
+                       NrOfRXPDO=len(node.rpdos), NrOfTXPDO=len(node.tpdos), LSS_Supported=0))
+    out.append(section("DummyUsage", **{f"Dummy{i:04d}": int(i in dummies) for i in range(1, 8)}))
+    lines = [f"Node {node.node_id} {node.name}: {node.comment}",
+             "PDO maps, COB-IDs and cycle times are those of can/crane.dbc; objects 0x2000+ hold the",
+             "frames' signals as raw DBC values (physical = raw * Factor)."]
+    out.append(section("Comments", Lines=len(lines), **{f"Line{i}": t for i, t in enumerate(lines, start=1)}))
+    mandatory = [0x1000, 0x1001, 0x1018]
+    optional = [0x1005, 0x1006, 0x1008, 0x1014, 0x1017]
+    optional += sorted(RPDO_COM + p.number - 1 for p in node.rpdos) + sorted(RPDO_MAP + p.number - 1 for p in node.rpdos)
+    optional += sorted(TPDO_COM + p.number - 1 for p in node.tpdos) + sorted(TPDO_MAP + p.number - 1 for p in node.tpdos)
+    optional.sort()
+    positions = sorted({msgs.index(p.message) for p in node.tpdos + node.rpdos})
+    manufacturer = [MANUFACTURER_BASE + i for i in positions]
+    for title, idx in (("MandatoryObjects", mandatory), ("OptionalObjects", optional),
+                       ("ManufacturerObjects", manufacturer)):
+        out.append(section(title, SupportedObjects=len(idx), **{str(i): f"0x{x:04X}" for i, x in enumerate(idx, 1)}))
+    objs = {
+        0x1000: var(0x1000, None, "Device type", UNSIGNED32, "ro", device_type(profile, node)),
+        0x1001: var(0x1001, None, "Error register", UNSIGNED8, "ro", 0),
+        0x1005: var(0x1005, None, "COB-ID SYNC", UNSIGNED32, "rw",
+                    0x080 | (COB_ID_SYNC_PRODUCER if is_sync_producer else 0)),
+        0x1006: var(0x1006, None, "Communication cycle period", UNSIGNED32, "rw", sync_ms * 1000),
+        0x1008: var(0x1008, None, "Manufacturer device name", VISIBLE_STRING, "const", name),
+        0x1014: var(0x1014, None, "COB-ID EMCY", UNSIGNED32, "rw", node.emcy_id),
+        0x1017: var(0x1017, None, "Producer heartbeat time", UNSIGNED16, "rw", node.heartbeat_ms),
+        0x1018: record(0x1018, "Identity object", [
+            var(0x1018, 1, "Vendor-ID", UNSIGNED32, "ro", 0),
+            var(0x1018, 2, "Product code", UNSIGNED32, "ro", node.node_id),
+            var(0x1018, 3, "Revision number", UNSIGNED32, "ro", revision),
+            var(0x1018, 4, "Serial number", UNSIGNED32, "ro", 0)], 4),
+    }
+    for p in node.tpdos + node.rpdos:
+        base_c, base_m = (TPDO_COM, TPDO_MAP) if p.transmit else (RPDO_COM, RPDO_MAP)
+        objs[base_c + p.number - 1] = comm_record(p, node)
+        objs[base_m + p.number - 1] = map_record(p)
+    for i in positions:
+        m = msgs[i]
+        objs[MANUFACTURER_BASE + i] = signal_record(m, i, "ro" if node.name in m.senders else "rww")
+    for idx in mandatory + optional + manufacturer:
+        out.append(objs[idx])
+    out += profile_objects(profile, node)
+    return "".join(out).rstrip("\n") + "\n"
+
+
+def file_name(node: Node) -> str:
+    return f"node{node.node_id}_{node.name.lower()}.eds"
+
+
+def generate(dbc: str = DBC, profile: str = "native") -> dict[str, str]:
+    """{file name: EDS text} for every node of the DBC."""
+    db = cantools.database.load_file(dbc, strict=True)
+    return {file_name(n): render(db, n, profile) for n in build_nodes(db)}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--dbc", default=DBC)
+    ap.add_argument("--out", default=OUT)
+    ap.add_argument("--profile", default="native", choices=PROFILES)
+    args = ap.parse_args(argv)
+    try:
+        files = generate(args.dbc, args.profile)
+    except DbcError as e:
+        print(f"gen_eds.py: {args.dbc}: {e}", file=sys.stderr)
+        return 2
+    os.makedirs(args.out, exist_ok=True)
+    for name, text in files.items():
+        with open(os.path.join(args.out, name), "w", encoding="ascii", newline="\n") as f:
+            f.write(text)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
