@@ -3,11 +3,17 @@
 Payload mass and rope length error are plant parameters (``PlantParams.payload_mass`` /
 ``rope_length_error``); the time-dependent ones are here.  CAN faults (drop, delay, corruption,
 stop responding) are applied by the CAN adapter, not by the physics.
+The grab cycle (``grab``: discharge and digging, ``grab.py``) and the load cell (``load_cell``,
+``sensors.py``) are scenario inputs of the plant too and travel here, so whatever builds the plant
+from a scenario (CLI, offline loop) gets them; both None (off) by default.
 """
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+
+from .grab import GrabConfig
+from .params import SensorParams
 
 
 @dataclass(frozen=True)
@@ -67,3 +73,5 @@ class Disturbances:
     wind: Wind = field(default_factory=Wind)
     drive_faults: tuple[DriveFault, ...] = ()
     can: CanFaults = field(default_factory=CanFaults)
+    grab: GrabConfig | None = None            # None: constant payload mass
+    load_cell: SensorParams | None = None     # None: no load cell

@@ -11,6 +11,25 @@ with Q the applied generalised forces (drives, friction, brakes, wind).  Derived
 (T - V with l prescribed), see sim_plant/README.md for the derivation; the tests check them
 against an independent numerical Lagrangian (mpmath), energy conservation, the pendulum period and
 the library-style inverse dynamics.
+
+Variable payload mass (the grab cycle, ``grab.py``; every function takes an optional ``m``, None =
+the constant ``self.m``).  The payload P is a body of mass m(t) whose mass changes by cargo leaving
+(discharge) or entering (digging) with velocity u.  Over dt, with F the forces on P (rope,
+gravity, wind):  (m + dm)(v + dv) - dm u = m v + F dt, so  m v' = F + m' (u - v).
+* Discharge: the cargo falls out of the opening grab with the grab's own velocity, u = v: no
+  thrust, m(t) v' = F.  The remaining body's velocity is continuous through the mass change, and
+  the momentum of remaining body + outflow (the outflow keeps what it carried away, -m' v dt) is
+  changed by the external forces only.  In Lagrange's form this means: M(q, l; m(t)) q'' =
+  f(q, q', l, l', l''; m(t)), the equations above with the instantaneous mass and WITHOUT the
+  d/dt(m) dT_P/dq' term (that term would be u = 0, cargo leaving at rest, a thrust -m' v).  What
+  changes with m: every payload entry of M (bridge: m1 + m, -m l cos psi, m l^2; harbour:
+  (m2 + m) l1^2, k2 = m2 lc2 + m l2, the m l1 l, m l2 l, m l^2 couplings) and of f (the rope-length
+  terms m l'', m l' psi', gravity m g); the rope force m (a_P - g - F_w / m) . e_rope follows
+  m(t) at once (no step, since m(t) is continuous).  Energy E = T + V of crane + remaining
+  payload: dE/dt = Q . q' + m' (|v_P|^2 / 2 + g z_P), the drive power plus what the outflow
+  carries away (plus the hoist's power on the rope).
+* Digging: the cargo comes from the pile at rest, u = 0: an extra force -m' v_P on the payload,
+  generalised J_P^T (-m' v_P) (``payload_force``); zero while the grab hangs at rest.
 """
 from __future__ import annotations
 
@@ -41,15 +60,16 @@ class BridgeModel:
     n_q = 2
     coords = ("xi", "psi")
 
-    def mass_rows(self, q, l):
-        """M(q, l) as nested tuples of floats (the integrator's hot path: no numpy on 2x2)."""
-        m, m1 = self.m, self.crane.m1
+    def mass_rows(self, q, l, m=None):
+        """M(q, l) as nested tuples of floats (the integrator's hot path: no numpy on 2x2).
+        m: the payload mass now (grab cycle, see the module doc); None: the constant self.m."""
+        m, m1 = self.m if m is None else m, self.crane.m1
         c = math.cos(q[1])
         return ((m1 + m, -m * l * c), (-m * l * c, m * l * l))
 
-    def force_list(self, q, qd, l, ld, ldd, Q, f_wind=0.0):
+    def force_list(self, q, qd, l, ld, ldd, Q, f_wind=0.0, m=None):
         """Right-hand side f (applied + velocity + gravity terms) of M q'' = f, as a list."""
-        m, g = self.m, self.crane.g
+        m, g = self.m if m is None else m, self.crane.g
         s, c = math.sin(q[1]), math.cos(q[1])
         psid = qd[1]
         f0 = Q[0] + f_wind + m * (ldd * s + 2.0 * ld * psid * c - l * psid * psid * s)
@@ -61,6 +81,15 @@ class BridgeModel:
 
     def forces(self, q, qd, l, ld, ldd, Q, f_wind=0.0):
         return np.array(self.force_list(q, qd, l, ld, ldd, Q, f_wind))
+
+    def payload_force(self, q, l, fx, fz):
+        """Generalised forces J_P^T (fx, fz) of a force (fx, fz) on the payload (J_P = dP/dq)."""
+        s, c = math.sin(q[1]), math.cos(q[1])
+        return [fx, -l * c * fx + l * s * fz]
+
+    def suspension(self, q, l):
+        """The rope's suspension point (trolley sheave)."""
+        return (q[0], self.crane.zt)
 
     # --- kinematics and invariants --------------------------------------------------------------
     def payload(self, q, l):
@@ -77,13 +106,14 @@ class BridgeModel:
         az = -ldd * c + 2.0 * ld * psid * s + l * psidd * s + l * psid * psid * c
         return (ax, az)
 
-    def energy(self, q, qd, l, ld):
+    def energy(self, q, qd, l, ld, m=None):
+        m = self.m if m is None else m
         vx, vz = self.payload_velocity(q, qd, l, ld)
-        T = 0.5 * self.crane.m1 * qd[0] ** 2 + 0.5 * self.m * (vx * vx + vz * vz)
-        V = self.m * self.crane.g * self.payload(q, l)[1]
+        T = 0.5 * self.crane.m1 * qd[0] ** 2 + 0.5 * m * (vx * vx + vz * vz)
+        V = m * self.crane.g * self.payload(q, l)[1]
         return T + V
 
-    def static_forces(self, q, l):
+    def static_forces(self, q, l, m=None):
         """Generalised drive forces that hold the machine at rest in pose q (psi = 0): none."""
         return np.zeros(2)
 
@@ -121,9 +151,9 @@ class HarbourModel:
     n_q = 3
     coords = ("phi", "theta", "psi")
 
-    def mass_rows(self, q, l):
+    def mass_rows(self, q, l, m=None):
         """M(q, l) as nested tuples of floats (the integrator's hot path: no numpy on 3x3)."""
-        cr, m = self.crane, self.m
+        cr, m = self.crane, self.m if m is None else m
         phi, th, psi = q
         k2 = cr.m2 * cr.lc2 + m * cr.l2
         M12 = -k2 * cr.l1 * math.sin(phi - th)
@@ -140,8 +170,8 @@ class HarbourModel:
     def forces(self, q, qd, l, ld, ldd, Q, f_wind=0.0):
         return np.array(self.force_list(q, qd, l, ld, ldd, Q, f_wind))
 
-    def force_list(self, q, qd, l, ld, ldd, Q, f_wind=0.0):
-        cr, m, g = self.crane, self.m, self.crane.g
+    def force_list(self, q, qd, l, ld, ldd, Q, f_wind=0.0, m=None):
+        cr, m, g = self.crane, self.m if m is None else m, self.crane.g
         phi, th, psi = q
         phid, thd, psid = qd
         l1, l2 = cr.l1, cr.l2
@@ -174,6 +204,18 @@ class HarbourModel:
     def payload(self, q, l):
         return self.points(q, l)["P"]
 
+    def suspension(self, q, l):
+        """The rope's suspension point (the sheave C at the lever tip)."""
+        return self.points(q, l)["C"]
+
+    def payload_force(self, q, l, fx, fz):
+        """Generalised forces J_P^T (fx, fz) of a force (fx, fz) on the payload (J_P = dP/dq)."""
+        cr = self.crane
+        phi, th, psi = q
+        return [cr.l1 * (math.sin(phi) * fx + math.cos(phi) * fz),
+                cr.l2 * (-math.cos(th) * fx + math.sin(th) * fz),
+                l * (-math.cos(psi) * fx + math.sin(psi) * fz)]
+
     def _vel(self, q, qd, l, ld):
         cr = self.crane
         phi, th, psi = q
@@ -201,21 +243,21 @@ class HarbourModel:
               - ldd * cp + 2.0 * ld * psid * sp + l * (psidd * sp + psid * psid * cp))
         return (ax, az)
 
-    def energy(self, q, qd, l, ld):
-        cr = self.crane
+    def energy(self, q, qd, l, ld, m=None):
+        cr, m = self.crane, self.m if m is None else m
         phi, th, psi = q
         vG2, vP = self._vel(q, qd, l, ld)
         T = (0.5 * cr.J_A * qd[0] ** 2 + 0.5 * cr.m2 * (vG2[0] ** 2 + vG2[1] ** 2)
-             + 0.5 * cr.J_c2 * qd[1] ** 2 + 0.5 * self.m * (vP[0] ** 2 + vP[1] ** 2))
+             + 0.5 * cr.J_c2 * qd[1] ** 2 + 0.5 * m * (vP[0] ** 2 + vP[1] ** 2))
         zG1 = cr.lc1 * math.sin(phi)
         zG2 = cr.l1 * math.sin(phi) - cr.lc2 * math.cos(th)
         zP = cr.l1 * math.sin(phi) - cr.l2 * math.cos(th) - l * math.cos(psi)
-        V = cr.g * (cr.m1 * zG1 + cr.m2 * zG2 + self.m * zP)
+        V = cr.g * (cr.m1 * zG1 + cr.m2 * zG2 + m * zP)
         return T + V
 
-    def static_forces(self, q, l):
+    def static_forces(self, q, l, m=None):
         """Drive torques (M_A, M_B, 0) that hold the crane at rest in pose (phi, theta, psi = 0)."""
-        cr, m = self.crane, self.m
+        cr, m = self.crane, self.m if m is None else m
         MA = (cr.m1 * cr.lc1 + (cr.m2 + m) * cr.l1) * cr.g * math.cos(q[0])
         MB = (cr.m2 * cr.lc2 + m * cr.l2) * cr.g * math.sin(q[1])
         return np.array([MA, MB, 0.0])

@@ -24,6 +24,16 @@ A sliding coordinate that the resistance left over from holding it (C - |hold|) 
 coming substep (|q'| M_jj <= (C - |hold|) h) is stuck at the substep's start instead: applying the
 full kinetic force for the whole substep would reverse it, and with a brake's large C on a nearly
 stopped jib that reversal is a jolt through the rest of the machine (a payload swing from nothing).
+
+Grab cycle (``Disturbances.grab``, off by default; physics in ``models.py`` and ``grab.py``): the
+payload mass m(t) is evaluated at every RK4 stage time (a smooth function of t, so RK4 keeps its
+order; a transfer starts at a cycle start when the runtime's phase triggers it, at its scheduled
+time otherwise).  The runtime's phase comes from the Command frame (``set_runtime_phase``); the
+grab's events are decided once per cycle in ``begin_cycle`` (discharge in DISCHARGE; dig in
+WAIT_HANDOVER / HANDBACK near O; optional "settled at the dig point" reset of the pendulum when the
+closing ends).  Friction and brake capacities use the payload mass at the cycle start (wheel
+load).  Load cell (``Disturbances.load_cell``, off by default): the rope force through a
+``Sensor`` (noise, quantisation, latency), ``Feedback.sensors["load_cell"]``.
 """
 from __future__ import annotations
 
@@ -35,9 +45,10 @@ import numpy as np
 
 from .disturbances import Disturbances
 from .drives import DriveLogic, Setpoint, to_ns
+from .grab import GrabCycle
 from .models import make_model
 from .params import PlantParams
-from .sensors import Sensor
+from .sensors import Sensor, load_cell_rng
 
 
 @dataclass
@@ -137,7 +148,11 @@ class Plant:
         y[:n] = q0
         y[n + n - 1] = ini.psi_rate
         y[2 * n] = l_true
-        static = self.model.static_forces(np.array(q0), l_true)
+        self.runtime_phase: int | None = None
+        self.grab = (None if self.dist.grab is None else
+                     GrabCycle.create(self.dist.grab, cr.m, params.mass, params.seed))
+        self._m_cycle = None if self.grab is None else self.grab.mass0   # mass at the cycle start
+        static = self.model.static_forces(np.array(q0), l_true, self._m_cycle)
         # The drives start holding the load (the manual part of the cycle left the crane at rest),
         # within their limits: a limit below the static torque is a real deficit, not hidden here.
         for i, name in enumerate(params.drives):
@@ -164,6 +179,10 @@ class Plant:
         self._update_capacity()
         self._freeze_drives()
         self._decide_modes(0.0, self.y.tolist())
+        self.load_cell = None
+        if self.dist.load_cell is not None:
+            self.load_cell = Sensor("load_cell", self.dist.load_cell, load_cell_rng(params.seed),
+                                    self.rope_force())
         self.last_feedback: Feedback | None = None
 
     # ------------------------------------------------------------------------------------------
@@ -175,17 +194,36 @@ class Plant:
         n = self.n
         return y[:n], y[n:2 * n], y[2 * n], y[2 * n + 1], y[2 * n + 2:]
 
+    def _mass_now(self) -> float:
+        return self.p.mass if self._m_cycle is None else self._m_cycle
+
     def _coulomb_level(self, j: int) -> float:
         p = self.p
         if self.machine == "bridge":
-            return p.friction.coulomb_coeff * (p.crane.m1 + p.mass) * p.crane.g
+            return p.friction.coulomb_coeff * (p.crane.m1 + self._mass_now()) * p.crane.g
         return 0.0
 
     def _brake_capacity(self, j: int) -> float:
         p, name = self.p, self.force_drives[j]
         if self.machine == "bridge":
-            return p.drives[name].brake_decel * (p.crane.m1 + p.mass)
+            return p.drives[name].brake_decel * (p.crane.m1 + self._mass_now())
         return p.drives[name].brake_factor * p.drive_limit(name)
+
+    def set_runtime_phase(self, phase: int | None):
+        """The runtime's cycle phase (Command frame, field Phase; crane_phase_t), applied to the
+        grab at the next cycle start.  Without a grab cycle it is only recorded."""
+        self.runtime_phase = None if phase is None else int(phase)
+
+    def payload_mass(self, t: float | None = None) -> tuple[float, float]:
+        """(m, m') of the payload at time t (default: now)."""
+        if self.grab is None:
+            return self.p.mass, 0.0
+        return self.grab.mass(self.t if t is None else t)
+
+    def _capture_force(self, q, qd, l, ld, mdot):
+        """Force on the payload of cargo entering from the pile at rest: -m' v_P (models.py)."""
+        vx, vz = self.model.payload_velocity(q, qd, l, ld)
+        return -mdot * vx, -mdot * vz
 
     def _update_capacity(self):
         for j, name in enumerate(self.force_drives):
@@ -245,8 +283,16 @@ class Plant:
         for j in range(k):
             if not locked[j]:
                 Q[j] += -capacity[j] * slip_dir[j]
-        M = self.model.mass_rows(q, l)
-        f = self.model.force_list(q, qd, l, ld, ldd, Q, self.dist.wind.force(t))
+        if self.grab is None:
+            M = self.model.mass_rows(q, l)
+            f = self.model.force_list(q, qd, l, ld, ldd, Q, self.dist.wind.force(t))
+        else:
+            m, mdot = self.grab.mass(t)
+            M = self.model.mass_rows(q, l, m)
+            f = self.model.force_list(q, qd, l, ld, ldd, Q, self.dist.wind.force(t), m)
+            if mdot > 0.0:
+                fc = self.model.payload_force(q, l, *self._capture_force(q, qd, l, ld, mdot))
+                f = [a + b for a, b in zip(f, fc)]
         qdd = self._solve(M, f)
         if not hold:
             return qdd, ldd
@@ -279,7 +325,8 @@ class Plant:
             if not self.locked[j]:
                 v = y[n + j]
                 if v != 0.0 and h > 0.0 and self.capacity[j] > 0.0:
-                    mjj = self.model.mass_rows(y[:n], y[2 * n])[j][j]
+                    mjj = self.model.mass_rows(y[:n], y[2 * n], None if self.grab is None
+                                               else self.grab.mass(t)[0])[j][j]
                     if abs(v) * mjj <= self.capacity[j] * h:
                         early[j] = (v, mjj)
                         y[n + j] = 0.0
@@ -329,6 +376,8 @@ class Plant:
         """Drive logic for the cycle that starts now (watchdog, faults, brakes)."""
         t = self.t
         n = self.n
+        if self.grab is not None:
+            self._grab_events(t, dt_ns)
         for name, dl in self.drive_logic.items():
             was_braking = dl.braking
             dl.just_tripped = False
@@ -352,6 +401,27 @@ class Plant:
             self.limit_active["hoist"] = False
         self._update_capacity()
         self._freeze_drives()
+
+    def _grab_events(self, t: float, dt_ns: int):
+        q, l = self.y[:self.n].tolist(), float(self.y[2 * self.n])
+        px = self.model.payload(q, l)[0]
+        if self.grab.begin_cycle(t, (self.t_ns + dt_ns) * 1e-9, self.runtime_phase, px) == "settle":
+            self.settle_at(*self.grab.dig_point)
+        self._m_cycle = self.grab.mass(t)[0]
+
+    def settle_at(self, dx: float, dz: float):
+        """Payload at rest at O + (dx, dz), relative to the suspension point (which stays): rope
+        angle and true rope length from the geometry, their rates 0 (grab.py: dig point)."""
+        n = self.n
+        q, l = self.y[:n].tolist(), float(self.y[2 * n])
+        sx, sz = self.model.suspension(q, l)
+        ex, ez = sx - dx, sz - dz
+        l_new, psi = math.hypot(ex, ez), math.atan2(ex, ez)
+        if l_new < 0.5 or abs(psi) > 1.0:
+            raise ValueError(f"dig point ({dx}, {dz}) m: rope length {l_new:.3f} m (>= 0.5) / rope "
+                             f"angle {psi:.3f} rad (|psi| <= 1.0) from the suspension point "
+                             f"({sx:.3f}, {sz:.3f}) m")
+        self.y[n - 1], self.y[2 * n - 1], self.y[2 * n], self.y[2 * n + 1] = psi, 0.0, l_new, 0.0
 
     def advance(self, dt_ns: int):
         """Integrate one cycle of dt_ns with the commands set by begin_cycle."""
@@ -405,7 +475,29 @@ class Plant:
         drives["hoist"] = DriveFeedback(self.drive_logic["hoist"].status(self.limit_active["hoist"]),
                                         float(ld), float(ld))
         sensors = {nm: s.sample(self.t_ns, self._true_sensor(nm, y)) for nm, s in self.sensors.items()}
+        if self.load_cell is not None:
+            sensors["load_cell"] = self.load_cell.sample(self.t_ns, self.rope_force())
         return Feedback(self.cycle, self.t, drives, sensors)
+
+    def _rope_force(self, y, qdd, ldd, m, mdot):
+        """Rope tension [N] from the payload's balance along the rope (e_rope = (sin psi, cos psi)):
+        m a_P = F e_rope + (0, -m g) + (F_w, 0) (+ the capture force while digging)."""
+        q, qd, l, ld, _ = self._unpack(y)
+        ax, az = self.model.payload_acceleration(q, qd, qdd, l, ld, ldd)
+        fw, g, psi = self.dist.wind.force(self.t), self.p.crane.g, q[-1]
+        if mdot > 0.0:
+            fcx, fcz = self._capture_force(q, qd, l, ld, mdot)
+            return (m * ax - fw - fcx) * math.sin(psi) + (m * (az + g) - fcz) * math.cos(psi)
+        return m * ((ax - fw / m) * math.sin(psi) + (az + g) * math.cos(psi))
+
+    def rope_force(self) -> float:
+        """The true rope tension now [N] (what the load cell measures)."""
+        y = self.y.tolist()
+        qdd, ldd = self._accel(self.t, y)
+        for j in range(self.k):
+            if self.locked[j]:
+                qdd[j] = 0.0
+        return self._rope_force(y, qdd, ldd, *self.payload_mass())
 
     def true_state(self) -> dict[str, float]:
         """The true state at the current time, flat (one trace row)."""
@@ -419,8 +511,8 @@ class Plant:
         vx, vz = self.model.payload_velocity(q, qd, l, ld)
         ax, az = self.model.payload_acceleration(q, qd, qdd, l, ld, ldd)
         fw = self.dist.wind.force(self.t)
-        m, g, psi = self.p.mass, self.p.crane.g, q[-1]
-        rope_force = m * ((ax - fw / m) * math.sin(psi) + (az + g) * math.cos(psi))
+        m, mdot = self.payload_mass()
+        rope_force = self._rope_force(y, qdd, ldd, m, mdot)
         row = {"t": self.t}
         for i, c in enumerate(self.model.coords):
             row[c] = float(q[i])
@@ -434,5 +526,14 @@ class Plant:
             row[name + "_status"] = dl.status(self.limit_active[name])
         row.update(payload_x=px, payload_z=pz, payload_vx=vx, payload_vz=vz,
                    payload_ax=ax, payload_az=az, rope_force=rope_force, wind=fw)
-        row["energy"] = self.model.energy(q, qd, l, ld)
+        if self.grab is None:
+            row["energy"] = self.model.energy(q, qd, l, ld)
+        else:
+            row["energy"] = self.model.energy(q, qd, l, ld, m)
+            row.update(payload_mass=m, payload_mass_rate=mdot, grab_state=self.grab.state,
+                       cargo_discharged=self.grab.cargo_discharged,
+                       runtime_phase=-1 if self.runtime_phase is None else self.runtime_phase)
+        if self.load_cell is not None:
+            fb = self.last_feedback
+            row["load_cell"] = fb.sensors["load_cell"] if fb is not None else self.load_cell.hist[0][1]
         return row

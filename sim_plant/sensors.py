@@ -5,6 +5,14 @@ Latency: the sensor reports the true value sampled at the latest cycle end t_s <
 Gaussian, from the sensor's own generator (spawned from the plant seed, so switching one sensor's
 noise on or off does not change the others').  Quantisation: round to the nearest multiple of the
 quantum.
+
+Load cell (issue 15, off unless the scenario has ``[sensors.load_cell]``): the rope force [N] at
+the payload (the plant's true rope tension, ``Plant.rope_force``), as a load pin in the trolley's
+rope sheave or a strain-gauge rope anchor measures it.  Defaults (``LOAD_CELL_DEFAULT``) of a
+load pin of ~ 500 kN range: noise 200 N rms (0.04 % of range, a strain-gauge amplifier at this
+bandwidth), 16-bit over +-330 kN -> 10 N steps, 50 ms latency (the amplifier's low-pass filter
+and the sensor bus).  Its generator is its own ([seed, 0x10AD]): switching it on changes no other
+sensor's noise.
 """
 from __future__ import annotations
 
@@ -14,6 +22,13 @@ from collections import deque
 import numpy as np
 
 from .params import SensorParams
+
+#: [sensors.load_cell] keys not given in the scenario (rationale in the module doc)
+LOAD_CELL_DEFAULT = SensorParams(noise_std=200.0, quantum=10.0, latency=0.05)
+
+
+def load_cell_rng(seed: int) -> np.random.Generator:
+    return np.random.Generator(np.random.PCG64(np.random.SeedSequence([seed, 0x10AD])))
 
 
 class Sensor:
