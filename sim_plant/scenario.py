@@ -42,6 +42,25 @@ TOML (``.toml``) or JSON (``.json``); every section and field is optional.  Exam
     t_end = 20.0
     x = 9.0
     z = 8.0
+    [grab]                           # the grab cycle (grab.py); absent: constant payload mass
+    empty_mass = 5000.0              # runtime.ini [cycle] empty_grab_mass [kg], required
+    opening_time = 3.0               # discharge: cargo out over this time [s]
+    discharge_at = [20.0]            # also open at these times (plant-only runs; else the phase)
+    [grab.dig]                       # digging at the vessel; absent: the grab stays empty
+    fill_min = 0.7                   # fill drawn per dig in [fill_min, fill_max] x rated cargo
+    fill_max = 1.1
+    closing_time = 3.0               # [s]
+    at = []                          # also dig at these times [s]
+    reach = 2.0                      # phase-driven dig only within this |x| of O [m]
+    settle = false                   # re-initialise the pendulum at rest at the dig point
+    x_min = -1.0                     # dig point = O + (dx, dz), dx in [x_min, x_max] [m]
+    x_max = 1.0
+    z_min = -1.0                     # dz in [z_min, z_max] [m]
+    z_max = 0.0
+    [sensors.load_cell]              # the load cell (sensors.py); absent: none
+    noise_std = 200.0                # [N]
+    quantum = 10.0                   # [N]
+    latency = 0.05                   # [s]
 
 Errors raise ``ScenarioError`` with one message naming the file, the field (dotted path, list
 index in brackets), the value and the allowed range or type, e.g.
@@ -56,8 +75,10 @@ import tomllib
 from pathlib import Path
 
 from .disturbances import CanFaults, DriveFault, Disturbances, Gust, Phase, Wind
+from .grab import DigConfig, GrabConfig
 from .params import DriveParams, FrictionParams, HoistParams, PlantParams, SensorParams
 from .plant import InitialState
+from .sensors import LOAD_CELL_DEFAULT
 
 
 class ScenarioError(ValueError):
@@ -94,6 +115,74 @@ SCHEMA = {
 REQUIRED = {"wind.gust": ("start", "duration", "amplitude"), "drive_fault": ("drive", "at"),
             "phase": ("name", "t_end", "x", "z")}
 LISTS = {"wind.gust", "drive_fault", "phase"}
+
+# The grab cycle and the load cell (issue 15): kinds as SCHEMA, plus "times" (a list of times [s])
+# and "bool".  Ranges: opening / closing 0.1 to 60 s (typically 2 to 4 s); fills 0 to 2 x the rated
+# cargo; dig-point offsets within +-20 m of O.
+GRAB_SCHEMA = {
+    "grab": {"empty_mass": NUM(1.0, 1e6, "kg"), "opening_time": NUM(0.1, 60.0, "s"),
+             "discharge_at": ("times", 0.0, 1e6, "s")},
+    "grab.dig": {"fill_min": NUM(0.0, 2.0), "fill_max": NUM(0.0, 2.0), "closing_time": NUM(0.1, 60.0, "s"),
+                 "at": ("times", 0.0, 1e6, "s"), "reach": NUM(0.0, 1e3, "m"), "settle": ("bool", None, None, ""),
+                 "x_min": NUM(-20.0, 20.0, "m"), "x_max": NUM(-20.0, 20.0, "m"),
+                 "z_min": NUM(-20.0, 20.0, "m"), "z_max": NUM(-20.0, 20.0, "m")},
+    "sensors.load_cell": {"noise_std": NUM(0.0, 1e5, "N"), "quantum": NUM(0.0, 1e5, "N"),
+                          "latency": NUM(0.0, 10.0, "s")},
+}
+
+
+def _check_grab_table(src, path, table, schema):
+    if not isinstance(table, dict):
+        raise ScenarioError(f"{src}: {path} must be a table")
+    out = {}
+    for k, v in table.items():
+        if k not in schema:
+            raise ScenarioError(f"{src}: unknown field {path}.{k} (allowed: {', '.join(schema)})")
+        kind, lo, hi, unit = schema[k]
+        if kind == "bool":
+            if not isinstance(v, bool):
+                raise ScenarioError(f"{src}: {path}.{k} = {v!r} must be true or false")
+            out[k] = v
+        elif kind == "times":
+            if not isinstance(v, list):
+                raise ScenarioError(f"{src}: {path}.{k} = {v!r} must be a list of times [s]")
+            out[k] = tuple(_check_leaf(src, f"{path}.{k}[{i}]", x, NUM(lo, hi, unit)) for i, x in enumerate(v))
+        else:
+            out[k] = _check_leaf(src, f"{path}.{k}", v, schema[k])
+    return out
+
+
+def _ordered(src, path, t, lo_key, hi_key, lo_default, hi_default, unit=""):
+    lo, hi = t.get(lo_key, lo_default), t.get(hi_key, hi_default)
+    if lo > hi:
+        raise ScenarioError(f"{src}: {path}.{lo_key} = {lo!r} must be <= {path}.{hi_key} = {hi!r}{unit}")
+
+
+def _parse_grab(src, v, p, payload_mass_set):
+    """[grab] and [grab.dig] -> GrabConfig (checked against crane.ini's rated mass m)."""
+    if not isinstance(v, dict):
+        raise ScenarioError(f"{src}: grab must be a table")
+    g = dict(v)
+    dig_table = g.pop("dig", None)
+    t = _check_grab_table(src, "grab", g, GRAB_SCHEMA["grab"])
+    if "empty_mass" not in t:
+        raise ScenarioError(f"{src}: grab.empty_mass is required (runtime.ini [cycle] empty_grab_mass)")
+    m_rated = p.crane.m
+    if t["empty_mass"] >= m_rated:
+        raise ScenarioError(f"{src}: grab.empty_mass = {t['empty_mass']!r} must be below the rated grab + "
+                            f"cargo mass m = {m_rated} kg of crane.ini [{p.machine}]")
+    dig = None
+    if dig_table is not None:
+        d = _check_grab_table(src, "grab.dig", dig_table, GRAB_SCHEMA["grab.dig"])
+        ref = DigConfig()
+        _ordered(src, "grab.dig", d, "fill_min", "fill_max", ref.fill_min, ref.fill_max)
+        _ordered(src, "grab.dig", d, "x_min", "x_max", ref.x_min, ref.x_max, " m")
+        _ordered(src, "grab.dig", d, "z_min", "z_max", ref.z_min, ref.z_max, " m")
+        if payload_mass_set:
+            raise ScenarioError(f"{src}: payload.mass and grab.dig both set the payload mass "
+                                f"(with grab.dig it is empty_mass + the drawn fill x rated cargo)")
+        dig = DigConfig(**d)
+    return GrabConfig(dig=dig, **t)
 
 
 def _check_leaf(src, path, value, spec):
@@ -143,7 +232,7 @@ def load_scenario_data(data: dict, params: PlantParams, src: str = "<scenario>")
     if not isinstance(data, dict):
         raise ScenarioError(f"{src}: the document must be a table")
     p = dataclasses.replace(params, drives=dict(params.drives), sensors=dict(params.sensors))
-    top_tables = {k.split(".")[0] for k in SCHEMA}
+    top_tables = {k.split(".")[0] for k in SCHEMA} | {"grab"}
     duration = None
     for k, v in data.items():
         if k in SCHEMA_TOP:
@@ -160,6 +249,7 @@ def load_scenario_data(data: dict, params: PlantParams, src: str = "<scenario>")
     mean = 0.0
     initial = InitialState()
     can = CanFaults()
+    grab, load_cell = None, None
     for sect, v in data.items():
         if sect in SCHEMA_TOP:
             continue
@@ -191,10 +281,17 @@ def load_scenario_data(data: dict, params: PlantParams, src: str = "<scenario>")
                 raise ScenarioError(f"{src}: {sect} must be a table")
             target = p.drives if sect == "drives" else p.sensors
             for name, sub in v.items():
+                if sect == "sensors" and name == "load_cell":
+                    t = _check_grab_table(src, "sensors.load_cell", sub, GRAB_SCHEMA["sensors.load_cell"])
+                    load_cell = dataclasses.replace(LOAD_CELL_DEFAULT, **t)
+                    continue
                 if name not in target:
                     raise ScenarioError(f"{src}: unknown field {sect}.{name} (allowed: {', '.join(target)})")
                 t = _check_table(src, f"{sect}.{name}", sub, SCHEMA[f"{sect}.*"])
                 target[name] = dataclasses.replace(target[name], **t)
+        elif sect == "grab":
+            payload = data.get("payload")
+            grab = _parse_grab(src, v, p, isinstance(payload, dict) and "mass" in payload)
         else:
             t = _check_table(src, sect, v, SCHEMA[sect])
             if sect == "payload" and "mass" in t:
@@ -216,8 +313,8 @@ def load_scenario_data(data: dict, params: PlantParams, src: str = "<scenario>")
     if not phases:
         cr = p.crane
         phases = [Phase("transfer", cr.tc, cr.xk, cr.zk)]
-    return Scenario(p, Disturbances(Wind(mean, tuple(gusts)), tuple(faults), can), initial,
-                    tuple(phases), duration)
+    return Scenario(p, Disturbances(Wind(mean, tuple(gusts)), tuple(faults), can, grab, load_cell),
+                    initial, tuple(phases), duration)
 
 
 def load_scenario(path: str | Path, params: PlantParams) -> Scenario:
