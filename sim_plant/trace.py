@@ -1,4 +1,10 @@
-"""Trace of the true states (one row per cycle) and the end-of-phase summary."""
+"""Trace of the true states (one row per cycle) and the end-of-phase summary.
+
+Columns: ``Plant.true_state``.  With a grab cycle (scenario ``[grab]``) also payload_mass [kg],
+payload_mass_rate [kg/s], grab_state (0 FULL, 1 OPENING, 2 EMPTY, 3 CLOSING), cargo_discharged
+[kg] (total so far) and runtime_phase (the Command frame's phase, -1 before one arrived); with a
+load cell (``[sensors.load_cell]``) load_cell [N], the reading sent in that cycle's feedback.
+Without them the columns are exactly those of the constant-mass plant."""
 from __future__ import annotations
 
 import csv
@@ -64,6 +70,13 @@ def summary(trace: Trace, phases, g: float) -> dict:
             "max_abs_psi_next_period": float(np.max(np.abs(a["psi"][win]))),
             "period_covered": bool(t[-1] >= t[i] + T),
         })
+        for col in ("payload_mass", "load_cell"):       # grab cycle / load cell runs only
+            if col in a:
+                out["phases"][-1][col] = float(a[col][i])
+    if "cargo_discharged" in a:
+        out["grab"] = {"cargo_discharged": float(a["cargo_discharged"][-1]),
+                       "payload_mass_min": float(np.min(a["payload_mass"])),
+                       "payload_mass_max": float(np.max(a["payload_mass"]))}
     return out
 
 
