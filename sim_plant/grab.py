@@ -91,17 +91,20 @@ class GrabConfig:
     dig: DigConfig | None = None
 
 
-def dig_sequence(seed: int, dig: DigConfig, n: int) -> list[tuple[float, float, float]]:
-    """The first n (fill, dx, dz) draws of a run with this seed: three uniform draws per dig, in
-    that order, from a generator of the grab's own ([seed, 0x6AB] seed sequence)."""
+def dig_draws(seed: int, dig: DigConfig):
+    """The (fill, dx, dz) of every dig of a run with this seed, in order: three uniform draws per
+    dig from a generator of the grab's own ([seed, 0x6AB] seed sequence)."""
     rng = np.random.Generator(np.random.PCG64(np.random.SeedSequence([seed, 0x6AB])))
-    out = []
-    for _ in range(n):
+    while True:
         f, x, z = (float(v) for v in rng.random(3))
-        out.append((dig.fill_min + (dig.fill_max - dig.fill_min) * f,
-                    dig.x_min + (dig.x_max - dig.x_min) * x,
-                    dig.z_min + (dig.z_max - dig.z_min) * z))
-    return out
+        yield (dig.fill_min + (dig.fill_max - dig.fill_min) * f, dig.x_min + (dig.x_max - dig.x_min) * x,
+               dig.z_min + (dig.z_max - dig.z_min) * z)
+
+
+def dig_sequence(seed: int, dig: DigConfig, n: int) -> list[tuple[float, float, float]]:
+    """The first n draws of ``dig_draws`` (draw 0: the first transfer's fill)."""
+    draws = dig_draws(seed, dig)
+    return [next(draws) for _ in range(n)]
 
 
 def _due(times: list, t: float, t_next: float):
@@ -141,7 +144,7 @@ class GrabCycle:
     dig_point: tuple[float, float] | None = None   # pending settle target (dx, dz)
     cargo_discharged: float = 0.0  # total cargo that left the grab [kg]
     fills: list = field(default_factory=list)      # (t, fill, mass) of every closing, for reports
-    _rng: np.random.Generator | None = None
+    _draws: object = None
     _pending_discharge: list = field(default_factory=list)
     _pending_dig: list = field(default_factory=list)
 
@@ -151,7 +154,7 @@ class GrabCycle:
         g = cls(cfg, plan_mass - cfg.empty_mass, mass, seed)
         g._pending_discharge = sorted(cfg.discharge_at)
         if cfg.dig is not None:
-            g._rng = np.random.Generator(np.random.PCG64(np.random.SeedSequence([seed, 0x6AB])))
+            g._draws = dig_draws(seed, cfg.dig)
             g._pending_dig = sorted(cfg.dig.at)
             fill, _, _ = g._draw()
             g.mass0 = cfg.empty_mass + fill * g.rated_cargo
@@ -160,11 +163,8 @@ class GrabCycle:
         return g
 
     def _draw(self):
-        d = self.cfg.dig
-        f, x, z = (float(v) for v in self._rng.random(3))
         self.digs += 1
-        return (d.fill_min + (d.fill_max - d.fill_min) * f, d.x_min + (d.x_max - d.x_min) * x,
-                d.z_min + (d.z_max - d.z_min) * z)
+        return next(self._draws)
 
     def mass(self, t: float) -> tuple[float, float]:
         """(m, m') at time t (inside the current cycle)."""
