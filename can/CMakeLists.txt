@@ -13,27 +13,32 @@ endif()
 
 set(CRANECAN_DBC ${CMAKE_CURRENT_SOURCE_DIR}/crane.dbc)
 set(CRANECAN_GEN ${CMAKE_CURRENT_BINARY_DIR}/generated)
+# gen_can.py writes the rest of what follows from the DBC: the catalogue and node IDs, the
+# checked codec wrappers, the runtime's wire limits and the Python layout (cranecan.layout
+# finds it in build*/can/generated/python/ by the DBC's hash).
 set(CRANECAN_GEN_SOURCES
   ${CRANECAN_GEN}/dbc/crane_dbc.c ${CRANECAN_GEN}/dbc/crane_dbc.h
-  ${CRANECAN_GEN}/catalogue_gen.c ${CRANECAN_GEN}/cranecan/catalogue_gen.h)
+  ${CRANECAN_GEN}/catalogue_gen.c ${CRANECAN_GEN}/cranecan/catalogue_gen.h
+  ${CRANECAN_GEN}/codec_gen.c ${CRANECAN_GEN}/cranecan/wire_gen.h
+  ${CRANECAN_GEN}/python/crane_dbc_layout.json)
 add_custom_command(
   OUTPUT ${CRANECAN_GEN_SOURCES}
   COMMAND ${CMAKE_COMMAND} -E make_directory ${CRANECAN_GEN}/dbc
   COMMAND ${CRANECAN_PYTHON} -m cantools generate_c_source ${CRANECAN_DBC}
           --database-name crane_dbc --use-round -o ${CRANECAN_GEN}/dbc
-  COMMAND ${CRANECAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/gen/gen_catalogue.py ${CRANECAN_DBC} ${CRANECAN_GEN}
-  DEPENDS ${CRANECAN_DBC} ${CMAKE_CURRENT_SOURCE_DIR}/gen/gen_catalogue.py
-  COMMENT "cantools: generating C codec from crane.dbc"
+  COMMAND ${CRANECAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/gen/gen_can.py ${CRANECAN_DBC} ${CRANECAN_GEN}
+  DEPENDS ${CRANECAN_DBC} ${CMAKE_CURRENT_SOURCE_DIR}/gen/gen_can.py
+  COMMENT "cantools + gen_can.py: generating the CAN layer from crane.dbc"
   VERBATIM)
 
 add_library(crane_can STATIC
   src/status.c src/e2e.c src/codec.c src/can_port.c src/can_port_mem.c
-  ${CRANECAN_GEN}/dbc/crane_dbc.c ${CRANECAN_GEN}/catalogue_gen.c)
+  ${CRANECAN_GEN}/dbc/crane_dbc.c ${CRANECAN_GEN}/catalogue_gen.c ${CRANECAN_GEN}/codec_gen.c)
 target_include_directories(crane_can
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
          $<BUILD_INTERFACE:${CRANECAN_GEN}>
          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
-  PRIVATE ${CRANECAN_GEN}/dbc)
+  PRIVATE ${CRANECAN_GEN}/dbc ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(crane_can PUBLIC m)
 crane_strict(crane_can)
 # The SocketCAN port needs the POSIX/Linux socket API (struct timespec, recvmsg
@@ -44,7 +49,7 @@ set_target_properties(crane_can PROPERTIES POSITION_INDEPENDENT_CODE ON)
 install(TARGETS crane_can EXPORT craneoptTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/cranecan DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(FILES ${CRANECAN_GEN}/cranecan/catalogue_gen.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/cranecan)
+install(FILES ${CRANECAN_GEN}/cranecan/catalogue_gen.h ${CRANECAN_GEN}/cranecan/wire_gen.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/cranecan)
 install(FILES crane.dbc DESTINATION ${CMAKE_INSTALL_DATADIR}/craneopt)
 
 # Command-line tool for the interop tests and for humans at a candump.

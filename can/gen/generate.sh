@@ -2,11 +2,12 @@
 # generate.sh OUTDIR [PYTHON]: the generated C of can/, outside CMake (static
 # checks, IDE indexing). Same commands as the build (can/CMakeLists.txt):
 #   OUTDIR/dbc/crane_dbc.[ch]            cantools generate_c_source --use-round
-#   OUTDIR/cranecan/catalogue_gen.h, OUTDIR/catalogue_gen.c   gen_catalogue.py
+#   OUTDIR/cranecan/{catalogue_gen,wire_gen}.h, OUTDIR/{catalogue_gen,codec_gen}.c,
+#   OUTDIR/python/crane_dbc_layout.json                         gen_can.py
 set -euo pipefail
 HERE=$(cd "$(dirname "$0")" && pwd)
 OUT=${1:?usage: generate.sh OUTDIR [PYTHON]}
 PY=${2:-$HERE/../../.venv/bin/python}
 mkdir -p "$OUT/dbc"
 "$PY" -m cantools generate_c_source "$HERE/../crane.dbc" --database-name crane_dbc --use-round -o "$OUT/dbc" >/dev/null
-"$PY" "$HERE/gen_catalogue.py" "$HERE/../crane.dbc" "$OUT"
+"$PY" "$HERE/gen_can.py" "$HERE/../crane.dbc" "$OUT"

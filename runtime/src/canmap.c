@@ -10,9 +10,11 @@
 #define NMT_OPERATIONAL ((uint8_t)5U)
 #define SYNC_COUNTER_MAX ((uint8_t)240U)
 
-/* The restated wire enumerations must equal the codec's. */
-_Static_assert(CRANE_MODE_AUTOMATIC == 2U, "Command.Mode");
-_Static_assert(CRANE_HOIST_SPEED == 2U, "HoistSetpoint.Mode");
+/* The program's wire enumerations (generated from the DBC) must equal the codec's. */
+_Static_assert((CRANE_WIRE_MODE_DISABLED == CRANE_MODE_DISABLED) && (CRANE_WIRE_MODE_MANUAL == CRANE_MODE_MANUAL) &&
+               (CRANE_WIRE_MODE_AUTOMATIC == CRANE_MODE_AUTOMATIC), "Command.Mode");
+_Static_assert((CRANE_WIRE_HOIST_HOLD == CRANE_HOIST_HOLD) && (CRANE_WIRE_HOIST_LENGTH == CRANE_HOIST_LENGTH) &&
+               (CRANE_WIRE_HOIST_SPEED == CRANE_HOIST_SPEED), "HoistSetpoint.Mode");
 
 static uint32_t required_mask(crane_machine_kind_t kind)
 {

@@ -2,10 +2,11 @@
  * @file catalogue.h
  * @brief The message catalogue, generated from can/crane.dbc at build time.
  *
- * crane_msg_t (the message index enum) and the CRANE_E2E_DATA_ID_* macros come
- * from the generated catalogue_gen.h; the table from catalogue_gen.c. Nothing in
- * here is written by hand except the lookup, so the C side cannot drift from the
- * DBC.
+ * crane_msg_t (the message index enum), the CRANE_E2E_DATA_ID_* and the
+ * CRANE_NODE_* (CANopen node IDs, the DBC's BU_ attribute NodeId) macros come from
+ * the generated catalogue_gen.h; the tables from catalogue_gen.c. Nothing in here
+ * is written by hand except the types and the lookup, so the C side cannot drift
+ * from the DBC.
  */
 #ifndef CRANECAN_CATALOGUE_H
 #define CRANECAN_CATALOGUE_H
@@ -16,14 +17,6 @@
 #ifdef __cplusplus
 extern "C" {
 #endif
-
-/** CANopen node IDs (docs/CAN.md). */
-#define CRANE_NODE_CTRL     (1U) /**< crane-runtime: NMT master, SYNC producer */
-#define CRANE_NODE_TROLLEY  (2U) /**< trolley drive (unloading bridge) */
-#define CRANE_NODE_SLEW     (3U) /**< slewing drive, jib torque M_A (harbour crane) */
-#define CRANE_NODE_LUFF     (4U) /**< luffing drive, torque M_B (harbour crane) */
-#define CRANE_NODE_HOIST    (5U) /**< hoist drive */
-#define CRANE_NODE_ROPESENS (6U) /**< rope-angle sensor */
 
 /** One row of the catalogue. */
 typedef struct {
@@ -37,6 +30,18 @@ typedef struct {
 } crane_msg_info_t;
 
 extern const crane_msg_info_t crane_catalogue[CRANE_MSG_COUNT];
+
+/** One value signal of the catalogue (the E2E bytes left out), for tools and help texts. */
+typedef struct {
+    crane_msg_t msg;      /**< message it belongs to */
+    const char *name;     /**< DBC signal name */
+    const char *unit;     /**< DBC unit, "" when none */
+    double minimum;       /**< DBC range */
+    double maximum;
+} crane_signal_info_t;
+
+/** Every value signal, by message in catalogue order, each message's in DBC order. */
+extern const crane_signal_info_t crane_catalogue_signals[CRANE_CATALOGUE_SIGNAL_COUNT];
 
 /**
  * Finds a message by identifier (binary search; the table is sorted).

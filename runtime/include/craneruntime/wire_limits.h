@@ -1,22 +1,33 @@
 /*
- * craneruntime/wire_limits.h - the wire (DBC) ranges and enumerations the program must respect,
- * restated so that the program module stays free of the CAN layer. runtime/src/canmap.c checks at
- * compile time that they equal cranecan/codec.h's values; the ranges are can/crane.dbc's.
+ * craneruntime/wire_limits.h - the wire (DBC) ranges and enumerations the program must respect.
+ *
+ * CRANE_WIRE_* are generated at build time from the ranges and value tables of the can/crane.dbc
+ * signals that carry a WireName attribute (can/gen/gen_can.py -> cranecan/wire_gen.h), as plain
+ * macros, so the program module stays free of the CAN layer's types. They are checked at compile
+ * time: the value tables against cantools' generated codec and codec.h (codec_gen.c), each range
+ * against the bits of its signal (codec_gen.c), and the enumerations against codec.h (canmap.c).
+ *
+ *   CRANE_WIRE_FORCE_{MIN,MAX}          TrolleySetpoint.Force [N]
+ *   CRANE_WIRE_TORQUE_{MIN,MAX}         Slew/LuffSetpoint.Torque [N m]
+ *   CRANE_WIRE_HOIST_SPEED_{MIN,MAX}    HoistSetpoint.Speed [m/s]
+ *   CRANE_WIRE_HOIST_LENGTH_{MIN,MAX}   HoistSetpoint.Length [m]
+ *   CRANE_WIRE_MODE_*                   Command.Mode (CRANE_MODE_*)
+ *   CRANE_WIRE_HOIST_{HOLD,LENGTH,SPEED} HoistSetpoint.Mode (CRANE_HOIST_*)
  */
 #ifndef CRANERUNTIME_WIRE_LIMITS_H
 #define CRANERUNTIME_WIRE_LIMITS_H
 
-#define CRANE_WIRE_FORCE_MAX 200000.0        /**< TrolleySetpoint.Force [N] */
-#define CRANE_WIRE_TORQUE_MAX 20000000.0     /**< Slew/LuffSetpoint.Torque [N m] */
-#define CRANE_WIRE_HOIST_SPEED_MAX 5.0       /**< HoistSetpoint.Speed [m/s] */
-#define CRANE_WIRE_HOIST_LENGTH_MIN 0.0      /**< HoistSetpoint.Length [m] */
-#define CRANE_WIRE_HOIST_LENGTH_MAX 60.0
+#include "cranecan/wire_gen.h"
 
-#define CRANE_WIRE_MODE_DISABLED ((uint8_t)0U)   /**< Command.Mode (CRANE_MODE_*) */
-#define CRANE_WIRE_MODE_MANUAL ((uint8_t)1U)
-#define CRANE_WIRE_MODE_AUTOMATIC ((uint8_t)2U)
-#define CRANE_WIRE_HOIST_HOLD ((uint8_t)0U)      /**< HoistSetpoint.Mode (CRANE_HOIST_*) */
-#define CRANE_WIRE_HOIST_LENGTH ((uint8_t)1U)
-#define CRANE_WIRE_HOIST_SPEED ((uint8_t)2U)
+/*
+ * A configured drive limit may not exceed what the wire can carry. For a configuration key whose
+ * maximum is a compile-time constant (a double literal, e.g. the schema's range of
+ * bridge.limits.drive_force), write CRANE_WIRE_ASSERT_CFG_MAX(<that maximum>, CRANE_WIRE_FORCE_MAX,
+ * "bridge.limits.drive_force") next to it. C11 admits floating constants in a static assertion only
+ * as the immediate operands of casts, so the comparison is in whole units of the signal (N, N m,
+ * m/s); the program's run-time fmin() against the same macro stays the exact guard.
+ */
+#define CRANE_WIRE_ASSERT_CFG_MAX(cfg_max, wire_max, key) \
+    _Static_assert((long long)(cfg_max) <= (long long)(wire_max), key ": the configured maximum exceeds the wire range")
 
 #endif /* CRANERUNTIME_WIRE_LIMITS_H */
