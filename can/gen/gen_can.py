@@ -165,11 +165,13 @@ def gen_catalogue(db, msgs):
 
     c = [HEADER, '#include "cranecan/catalogue.h"', "",
          "const crane_msg_info_t crane_catalogue[CRANE_MSG_COUNT] = {"]
+    first = 0
     for m in msgs:
         cyc = m.m.cycle_time or 0
         sender = m.m.senders[0] if m.m.senders else ""
         c.append(f'    {{ 0x{m.m.frame_id:03X}u, {m.m.length}u, {"true" if m.e2e else "false"}, 0x{m.data_id:04X}u, '
-                 f'{cyc}u, "{m.name}", "{sender}" }},')
+                 f'{cyc}u, "{m.name}", "{sender}", {first}u, {len(m.values)}u }},')
+        first += len(m.values)
     c += ["};", "", "const crane_signal_info_t crane_catalogue_signals[CRANE_CATALOGUE_SIGNAL_COUNT] = {"]
     for m in msgs:
         for s in m.values:
@@ -354,6 +356,70 @@ def gen_decode_any(groups):
     return o
 
 
+C_LIMITS = {"uint8_t": ("0.0", "255.0"), "uint16_t": ("0.0", "65535.0"), "uint32_t": ("0.0", "4294967295.0"),
+            "int8_t": ("-128.0", "127.0"), "int16_t": ("-32768.0", "32767.0"), "int32_t": ("-2147483648.0", "2147483647.0")}
+
+
+def gen_values(groups):
+    """crane_encode_values / crane_decoded_values: physical values as doubles in DBC signal order,
+    for tools that take a message by name (crane-can-tool)."""
+    o = ["int32_t crane_encode_values(crane_tx_t *tx, crane_msg_t msg, const double *values, uint32_t count,",
+         "                            crane_can_frame_t *out)", "{",
+         "    if ((tx == NULL) || (values == NULL) || (out == NULL)) {", "        return CRANE_CAN_ERR_NULL;", "    }",
+         "    const crane_msg_info_t *info = crane_catalogue_info(msg);",
+         "    if ((info == NULL) || (count != info->n_signals)) {", "        return CRANE_CAN_ERR_ARG;", "    }",
+         "    int32_t rc;", "    switch (msg) {"]
+    for g in groups:
+        m0 = g.members[0]
+        for m in g.members:
+            o.append(f"    case {m.enum}:")
+        o.append("    {")
+        for i, sg in enumerate(m0.values):
+            if sg.kind == "raw":
+                ct = ctype_of(m0, sg)
+                lo, hi = C_LIMITS[ct]
+                o += [f"        if (!((values[{i}] >= {lo}) && (values[{i}] <= {hi}))) {{ /* also NaN */",
+                      f'            return crane_codec_tx_range_error(tx, "{m0.name if not g.multi else g.name}.{sg.name}");',
+                      "        }"]
+        def conv(i, sg):
+            if sg.kind == "bool":
+                return f"(values[{i}] != 0.0)"
+            if sg.kind == "phys":
+                return f"values[{i}]"
+            return f"({ctype_of(m0, sg)})values[{i}]"
+        args = (["tx"] if g.e2e else []) + (["msg"] if g.multi else [])
+        if g.scalar:
+            args.append(conv(0, m0.values[0]))
+        else:
+            inits = ", ".join(conv(i, sg) for i, sg in enumerate(m0.values))
+            o.append(f"        const {g.ctype} v = {{ {inits} }};")
+            args.append("&v")
+        args.append("out")
+        o += [f"        rc = crane_encode_{g.snake}({', '.join(args)});", "        break;", "    }"]
+    o += ["    default:", "        rc = CRANE_CAN_ERR_WRONG_MESSAGE;", "        break;", "    }", "    return rc;", "}", ""]
+    o += ["int32_t crane_decoded_values(const crane_decoded_t *d, double *values, uint32_t count)", "{",
+          "    if ((d == NULL) || (values == NULL)) {", "        return CRANE_CAN_ERR_NULL;", "    }",
+          "    const crane_msg_info_t *info = crane_catalogue_info(d->msg);",
+          "    if ((info == NULL) || (count != info->n_signals)) {", "        return CRANE_CAN_ERR_ARG;", "    }",
+          "    switch (d->msg) {"]
+    for g in groups:
+        m0 = g.members[0]
+        for m in g.members:
+            o.append(f"    case {m.enum}:")
+        for i, sg in enumerate(m0.values):
+            src = f"d->{sg.member}" if g.scalar else f"d->{g.snake}.{sg.field}"
+            if sg.kind == "bool":
+                o.append(f"        values[{i}] = {src} ? 1.0 : 0.0;")
+            elif sg.kind == "phys":
+                o.append(f"        values[{i}] = {src};")
+            else:
+                o.append(f"        values[{i}] = (double){src};")
+        o.append("        break;")
+    o += ["    default:", "        break; /* unreachable: crane_catalogue_info() rejected it */", "    }",
+          "    return CRANE_CAN_OK;", "}", ""]
+    return o
+
+
 def gen_codec(msgs, groups):
     o = [HEADER,
          "/* The checked wrappers of cranecan/codec.h, one pair per CodecGroup of the DBC; the generic",
@@ -385,6 +451,7 @@ def gen_codec(msgs, groups):
         o += gen_encoder(g)
         o += gen_decoder(g)
     o += gen_decode_any(groups)
+    o += gen_values(groups)
     return "\n".join(o)
 
 

@@ -1,23 +1,11 @@
 /* crane-can-tool: the C codec and port on a real interface, for interop tests
- * and for a human at a bus.
- *
- *   crane-can-tool send IFACE MESSAGE [Signal=value ...] [--count N] [--period-ms P]
- *       encodes MESSAGE (DBC name) from physical values with the C codec (E2E
- *       counter and CRC filled in) and sends it N times (counter advancing).
- *   crane-can-tool recv IFACE [--count N] [--timeout-ms T] [--filter ID ...]
- *       receives through crane_can_port, decodes and checks every frame with the
- *       C codec, prints one JSON object per data frame, then a summary object
- *       with the codec's reject counters and the port's state and counters.
- *       Prints "READY" on stderr once the socket is bound.
- *   crane-can-tool encode MESSAGE [Signal=value ...] [--count N]
- *       prints the encoded frames as ID#HEX (cansend syntax), no bus needed.
- *   crane-can-tool decode ID#HEX ...
- *       decodes and checks frames (one receive context, so E2E counters matter).
- *   crane-can-tool list
- *       prints the catalogue.
- * Exit: 0 ok, 1 a send failed, 2 usage.
+ * and for a human at a bus. `crane-can-tool --help` describes the subcommands and
+ * lists every message with its signals, from the generated catalogue.
+ * Exit: 0 ok, 1 a send/encode/open failed, 2 usage (the offending argument is named).
  */
+#include <errno.h>
 #include <inttypes.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -26,13 +14,48 @@
 #include "cranecan/can_port.h"
 #include "cranecan/codec.h"
 
-static int usage(void)
+#define TOOL "crane-can-tool"
+
+static void help(FILE *to)
 {
-    (void)fprintf(stderr, "usage: crane-can-tool send IFACE MESSAGE [Sig=val ...] [--count N] [--period-ms P]\n"
-                          "       crane-can-tool recv IFACE [--count N] [--timeout-ms T] [--filter ID ...]\n"
-                          "       crane-can-tool encode MESSAGE [Sig=val ...] [--count N]\n"
-                          "       crane-can-tool decode ID#HEX ...\n"
-                          "       crane-can-tool list\n");
+    (void)fprintf(to,
+        "usage: " TOOL " COMMAND ARGS...   (" TOOL " --help: this text)\n"
+        "\n"
+        "commands:\n"
+        "  send IFACE MESSAGE [Signal=value ...] [--count N] [--period-ms P]\n"
+        "      encode MESSAGE from physical values with the C codec (E2E counter and CRC filled in)\n"
+        "      and send it N times (default 1) every P ms (default 10), the counter advancing.\n"
+        "  recv IFACE [--count N] [--timeout-ms T] [--filter ID ...]\n"
+        "      receive through crane_can_port, decode and check every frame; print one JSON object\n"
+        "      per frame, then a summary with the codec's reject counters and the port's counters.\n"
+        "      Stops after N frames or T ms (default 5000); prints READY on stderr once bound.\n"
+        "  encode MESSAGE [Signal=value ...] [--count N]\n"
+        "      print the encoded frames as ID#HEX (cansend syntax); no bus needed.\n"
+        "  decode ID#HEX ...\n"
+        "      decode and check frames through one receive context (E2E counters matter).\n"
+        "  list\n"
+        "      print the catalogue (identifier, name, DLC, sender, cycle, E2E).\n"
+        "\n"
+        "IFACE is a SocketCAN interface (vcan0, can0). A signal left out is 0 (or the nearest end of\n"
+        "its range); Valid defaults to 1 and NmtState to 5 (operational). Messages and signals\n"
+        "(can/crane.dbc):\n");
+    for (uint32_t i = 0U; i < (uint32_t)CRANE_MSG_COUNT; i++) {
+        const crane_msg_info_t *m = &crane_catalogue[i];
+        (void)fprintf(to, "  %-18s 0x%03" PRIX32 "", m->name, m->id);
+        for (uint32_t k = 0U; k < m->n_signals; k++) {
+            const crane_signal_info_t *sg = &crane_catalogue_signals[m->first_signal + k];
+            (void)fprintf(to, " %s[%.10g..%.10g%s%s]", sg->name, sg->minimum, sg->maximum, (sg->unit[0] != '\0') ? " " : "",
+                          sg->unit);
+        }
+        (void)fprintf(to, "\n");
+    }
+}
+
+/* A usage error: one line naming what is wrong, exit status 2. */
+static int usage_error(const char *what, const char *arg)
+{
+    (void)fprintf(stderr, TOOL ": %s%s%s (see " TOOL " --help)\n", what, (arg != NULL) ? " " : "",
+                  (arg != NULL) ? arg : "");
     return 2;
 }
 
@@ -43,117 +66,154 @@ static uint64_t now_ms(void)
     return ((uint64_t)ts.tv_sec * 1000U) + ((uint64_t)ts.tv_nsec / 1000000U);
 }
 
-/* Looks up "Name=value" in argv[first..argc); returns the default when absent. */
-static double arg_value(int argc, char **argv, int first, const char *name, double dflt)
+static const crane_signal_info_t *signal_of(const crane_msg_info_t *m, const char *name, size_t len)
 {
-    const size_t n = strlen(name);
-    for (int i = first; i < argc; i++) {
-        if ((strncmp(argv[i], name, n) == 0) && (argv[i][n] == '=')) {
-            return strtod(&argv[i][n + 1U], NULL);
+    for (uint32_t k = 0U; k < m->n_signals; k++) {
+        const crane_signal_info_t *sg = &crane_catalogue_signals[m->first_signal + k];
+        if ((strlen(sg->name) == len) && (strncmp(sg->name, name, len) == 0)) {
+            return sg;
         }
     }
-    return dflt;
+    return NULL;
 }
 
-static int find_msg(const char *name, crane_msg_t *msg)
+/* The value of a signal nobody named: 0 where the DBC range allows it, else the nearest end. */
+static double default_value(const crane_signal_info_t *sg)
 {
-    for (int i = 0; i < (int)CRANE_MSG_COUNT; i++) {
-        if (strcmp(crane_catalogue[i].name, name) == 0) {
-            *msg = (crane_msg_t)i;
-            return 0;
-        }
-    }
-    return -1;
-}
-
-static int32_t encode(crane_tx_t *tx, crane_msg_t msg, int argc, char **argv, int first, crane_can_frame_t *f)
-{
-    const crane_msg_info_t *info = crane_catalogue_info(msg);
-    int32_t rc;
-    if (msg == CRANE_MSG_COMMAND) {
-        crane_command_t v = { (uint8_t)arg_value(argc, argv, first, "Mode", 0.0),
-                              arg_value(argc, argv, first, "Enable", 0.0) != 0.0,
-                              arg_value(argc, argv, first, "FaultReset", 0.0) != 0.0,
-                              arg_value(argc, argv, first, "BrakeRelease", 0.0) != 0.0,
-                              (uint8_t)arg_value(argc, argv, first, "Phase", 0.0),
-                              (uint16_t)arg_value(argc, argv, first, "Tick", 0.0) };
-        rc = crane_encode_command(tx, &v, f);
-    } else if (msg == CRANE_MSG_TROLLEY_SETPOINT) {
-        crane_trolley_setpoint_t v = { arg_value(argc, argv, first, "Force", 0.0) };
-        rc = crane_encode_trolley_setpoint(tx, &v, f);
-    } else if ((msg == CRANE_MSG_SLEW_SETPOINT) || (msg == CRANE_MSG_LUFF_SETPOINT)) {
-        crane_torque_setpoint_t v = { arg_value(argc, argv, first, "Torque", 0.0) };
-        rc = crane_encode_torque_setpoint(tx, msg, &v, f);
-    } else if (msg == CRANE_MSG_HOIST_SETPOINT) {
-        crane_hoist_setpoint_t v = { (uint8_t)arg_value(argc, argv, first, "Mode", 0.0),
-                                     arg_value(argc, argv, first, "Length", 0.0),
-                                     arg_value(argc, argv, first, "Speed", 0.0) };
-        rc = crane_encode_hoist_setpoint(tx, &v, f);
-    } else if ((msg >= CRANE_MSG_TROLLEY_FEEDBACK) && (msg <= CRANE_MSG_HOIST_FEEDBACK)) {
-        const bool rot = (msg == CRANE_MSG_SLEW_FEEDBACK) || (msg == CRANE_MSG_LUFF_FEEDBACK);
-        const bool hoist = (msg == CRANE_MSG_HOIST_FEEDBACK);
-        crane_axis_feedback_t v = {
-            arg_value(argc, argv, first, rot ? "Angle" : (hoist ? "Length" : "Position"), 0.0),
-            arg_value(argc, argv, first, rot ? "Rate" : (hoist ? "Speed" : "Velocity"), 0.0) };
-        rc = crane_encode_axis_feedback(tx, msg, &v, f);
-    } else if (msg == CRANE_MSG_ROPE_ANGLE) {
-        crane_rope_angle_t v = { arg_value(argc, argv, first, "Valid", 1.0) != 0.0,
-                                 arg_value(argc, argv, first, "AngleX", 0.0),
-                                 arg_value(argc, argv, first, "AngleY", 0.0) };
-        rc = crane_encode_rope_angle(tx, &v, f);
-    } else if ((msg >= CRANE_MSG_TROLLEY_STATUS) && (msg <= CRANE_MSG_HOIST_STATUS)) {
-        crane_drive_status_t v = { (uint16_t)arg_value(argc, argv, first, "StatusWord", 0.0),
-                                   (int8_t)arg_value(argc, argv, first, "ModeDisplay", 0.0),
-                                   (uint16_t)arg_value(argc, argv, first, "ErrorCode", 0.0) };
-        rc = crane_encode_drive_status(tx, msg, &v, f);
-    } else if (msg == CRANE_MSG_SYNC) {
-        rc = crane_encode_sync((uint8_t)arg_value(argc, argv, first, "SyncCounter", 1.0), f);
-    } else if ((msg >= CRANE_MSG_HEARTBEAT_CTRL) && (msg <= CRANE_MSG_HEARTBEAT_ROPE_SENS)) {
-        rc = crane_encode_heartbeat(msg, (uint8_t)arg_value(argc, argv, first, "NmtState", 5.0), f);
+    double v = 0.0;
+    if (strcmp(sg->name, "Valid") == 0) {
+        v = 1.0;
+    } else if (strcmp(sg->name, "NmtState") == 0) {
+        v = 5.0; /* CiA 301 operational */
     } else {
-        crane_emcy_t v = { (uint16_t)arg_value(argc, argv, first, "ErrorCode", 0.0),
-                           (uint8_t)arg_value(argc, argv, first, "ErrorRegister", 0.0),
-                           (uint16_t)arg_value(argc, argv, first, "CraneFault", 0.0),
-                           (uint32_t)arg_value(argc, argv, first, "Detail", 0.0) };
-        rc = crane_encode_emcy(msg, &v, f);
+        v = fmin(fmax(v, sg->minimum), sg->maximum);
     }
-    (void)info;
-    return rc;
+    return v;
+}
+
+static int parse_long(const char *opt, const char *text, long lo, long hi, long *out)
+{
+    char *end = NULL;
+    errno = 0;
+    const long v = strtol(text, &end, 0);
+    if ((end == text) || (*end != '\0') || (errno != 0) || (v < lo) || (v > hi)) {
+        (void)fprintf(stderr, TOOL ": %s: '%s' is not an integer in [%ld, %ld] (see " TOOL " --help)\n", opt, text,
+                      lo, hi);
+        return 2;
+    }
+    *out = v;
+    return 0;
+}
+
+/* What send and encode share: MESSAGE [Signal=value ...] and the options. */
+typedef struct {
+    crane_msg_t msg;
+    double values[CRANE_CAN_MAX_DLC * 8U];
+    long count;
+    long period_ms;
+} frame_args_t;
+
+static int parse_frame_args(int argc, char **argv, int first, bool with_period, frame_args_t *a)
+{
+    if (first >= argc) {
+        return usage_error("missing MESSAGE", NULL);
+    }
+    const char *name = argv[first];
+    a->msg = CRANE_MSG_COUNT;
+    for (uint32_t i = 0U; i < (uint32_t)CRANE_MSG_COUNT; i++) {
+        if (strcmp(crane_catalogue[i].name, name) == 0) {
+            a->msg = (crane_msg_t)i;
+        }
+    }
+    if (a->msg == CRANE_MSG_COUNT) {
+        return usage_error("unknown message", name);
+    }
+    const crane_msg_info_t *m = &crane_catalogue[a->msg];
+    for (uint32_t k = 0U; k < m->n_signals; k++) {
+        a->values[k] = default_value(&crane_catalogue_signals[m->first_signal + k]);
+    }
+    a->count = 1;
+    a->period_ms = 10;
+    for (int i = first + 1; i < argc; i++) {
+        const char *arg = argv[i];
+        const char *eq = strchr(arg, '=');
+        int rc = 0;
+        if ((strcmp(arg, "--count") == 0) || (with_period && (strcmp(arg, "--period-ms") == 0))) {
+            if ((i + 1) >= argc) {
+                return usage_error("missing value of", arg);
+            }
+            rc = (arg[2] == 'c') ? parse_long(arg, argv[i + 1], 0, 1000000000L, &a->count)
+                                 : parse_long(arg, argv[i + 1], 0, 3600000L, &a->period_ms);
+            i++;
+        } else if (strncmp(arg, "--", 2U) == 0) {
+            rc = usage_error("unknown option", arg);
+        } else if (eq == NULL) {
+            rc = usage_error("expected Signal=value, got", arg);
+        } else {
+            const crane_signal_info_t *sg = signal_of(m, arg, (size_t)(eq - arg));
+            char *end = NULL;
+            const double v = strtod(&eq[1], &end);
+            if (sg == NULL) {
+                (void)fprintf(stderr, TOOL ": %s has no signal '%.*s' (see " TOOL " --help)\n", m->name,
+                              (int)(eq - arg), arg);
+                rc = 2;
+            } else if ((end == &eq[1]) || (*end != '\0')) {
+                (void)fprintf(stderr, TOOL ": %s.%s: '%s' is not a number\n", m->name, sg->name, &eq[1]);
+                rc = 2;
+            } else {
+                a->values[sg - &crane_catalogue_signals[m->first_signal]] = v;
+            }
+        }
+        if (rc != 0) {
+            return rc;
+        }
+    }
+    return 0;
+}
+
+/* An interface that cannot be opened: say which and what to do about it. */
+static int open_failed(const char *iface, int32_t rc, int err)
+{
+    if (rc == CRANE_CAN_ERR_IFNAME) {
+        (void)fprintf(stderr,
+                      TOOL ": no CAN interface '%s' on this host. Create a virtual one with "
+                      "'sudo modprobe vcan && sudo ip link add dev %s type vcan && sudo ip link set up %s' "
+                      "on a kernel with CAN support, or run inside the project's VM: "
+                      "tools/vcan-vm/with-vcan.sh " TOOL " ...\n",
+                      iface, iface, iface);
+    } else {
+        (void)fprintf(stderr, TOOL ": cannot open CAN interface '%s': %s (%s)\n", iface, crane_can_strerror(rc),
+                      (err != 0) ? strerror(err) : "no system error");
+    }
+    return 1;
+}
+
+static int32_t encode(crane_tx_t *tx, const frame_args_t *a, crane_can_frame_t *f)
+{
+    return crane_encode_values(tx, a->msg, a->values, crane_catalogue[a->msg].n_signals, f);
 }
 
 static int cmd_send(int argc, char **argv)
 {
-    if (argc < 4) {
-        return usage();
+    if (argc < 3) {
+        return usage_error("send: missing IFACE", NULL);
     }
-    crane_msg_t msg = CRANE_MSG_COUNT;
-    if (find_msg(argv[3], &msg) != 0) {
-        (void)fprintf(stderr, "unknown message %s\n", argv[3]);
-        return 2;
-    }
-    long count = 1;
-    long period_ms = 10;
-    for (int i = 4; i < (argc - 1); i++) {
-        if (strcmp(argv[i], "--count") == 0) {
-            count = strtol(argv[i + 1], NULL, 0);
-        } else if (strcmp(argv[i], "--period-ms") == 0) {
-            period_ms = strtol(argv[i + 1], NULL, 0);
-        } else {
-            /* a Signal=value argument */
-        }
+    frame_args_t a;
+    const int prc = parse_frame_args(argc, argv, 3, true, &a);
+    if (prc != 0) {
+        return prc;
     }
     crane_can_port_t port;
     int32_t rc = crane_can_port_open(&port, argv[2], NULL, 0U);
     if (rc != CRANE_CAN_OK) {
-        (void)fprintf(stderr, "open %s: %s (errno %d)\n", argv[2], crane_can_strerror(rc), port.last_errno);
-        return 1;
+        return open_failed(argv[2], rc, port.last_errno);
     }
     crane_tx_t tx;
     (void)crane_tx_init(&tx);
     int status = 0;
-    for (long k = 0; (k < count) && (status == 0); k++) {
+    for (long k = 0; (k < a.count) && (status == 0); k++) {
         crane_can_frame_t f;
-        rc = encode(&tx, msg, argc, argv, 4, &f);
+        rc = encode(&tx, &a, &f);
         if (rc == CRANE_CAN_OK) {
             rc = crane_can_port_send(&port, &f);
         }
@@ -161,8 +221,8 @@ static int cmd_send(int argc, char **argv)
             (void)fprintf(stderr, "send %s: %s%s%s\n", argv[3], crane_can_strerror(rc),
                           (tx.bad_signal != NULL) ? " signal " : "", (tx.bad_signal != NULL) ? tx.bad_signal : "");
             status = 1;
-        } else if ((k + 1) < count) {
-            const struct timespec ts = { period_ms / 1000, (period_ms % 1000) * 1000000L };
+        } else if ((k + 1) < a.count) {
+            const struct timespec ts = { a.period_ms / 1000, (a.period_ms % 1000) * 1000000L };
             (void)nanosleep(&ts, NULL);
         } else {
             /* last frame sent */
@@ -174,40 +234,21 @@ static int cmd_send(int argc, char **argv)
     return status;
 }
 
+/* {"Signal":value,...} in DBC order: integers as integers, physical values to 17 digits. */
 static void print_values(const crane_decoded_t *d)
 {
-    const crane_msg_t m = d->msg;
-    if (m == CRANE_MSG_COMMAND) {
-        (void)printf("{\"Mode\":%u,\"Enable\":%d,\"FaultReset\":%d,\"BrakeRelease\":%d,\"Phase\":%u,\"Tick\":%u}",
-                     d->command.mode, d->command.enable ? 1 : 0, d->command.fault_reset ? 1 : 0,
-                     d->command.brake_release ? 1 : 0, d->command.phase, d->command.tick);
-    } else if (m == CRANE_MSG_TROLLEY_SETPOINT) {
-        (void)printf("{\"Force\":%.17g}", d->trolley_setpoint.force_n);
-    } else if ((m == CRANE_MSG_SLEW_SETPOINT) || (m == CRANE_MSG_LUFF_SETPOINT)) {
-        (void)printf("{\"Torque\":%.17g}", d->torque_setpoint.torque_nm);
-    } else if (m == CRANE_MSG_HOIST_SETPOINT) {
-        (void)printf("{\"Mode\":%u,\"Length\":%.17g,\"Speed\":%.17g}", d->hoist_setpoint.mode,
-                     d->hoist_setpoint.length_m, d->hoist_setpoint.speed_mps);
-    } else if ((m >= CRANE_MSG_TROLLEY_FEEDBACK) && (m <= CRANE_MSG_HOIST_FEEDBACK)) {
-        const bool rot = (m == CRANE_MSG_SLEW_FEEDBACK) || (m == CRANE_MSG_LUFF_FEEDBACK);
-        const bool hoist = (m == CRANE_MSG_HOIST_FEEDBACK);
-        (void)printf("{\"%s\":%.17g,\"%s\":%.17g}", rot ? "Angle" : (hoist ? "Length" : "Position"),
-                     d->axis_feedback.position, rot ? "Rate" : (hoist ? "Speed" : "Velocity"),
-                     d->axis_feedback.velocity);
-    } else if (m == CRANE_MSG_ROPE_ANGLE) {
-        (void)printf("{\"Valid\":%d,\"AngleX\":%.17g,\"AngleY\":%.17g}", d->rope_angle.valid ? 1 : 0,
-                     d->rope_angle.angle_x_rad, d->rope_angle.angle_y_rad);
-    } else if ((m >= CRANE_MSG_TROLLEY_STATUS) && (m <= CRANE_MSG_HOIST_STATUS)) {
-        (void)printf("{\"StatusWord\":%u,\"ModeDisplay\":%d,\"ErrorCode\":%u}", d->drive_status.status_word,
-                     d->drive_status.mode_display, d->drive_status.error_code);
-    } else if (m == CRANE_MSG_SYNC) {
-        (void)printf("{\"SyncCounter\":%u}", d->sync_counter);
-    } else if ((m >= CRANE_MSG_HEARTBEAT_CTRL) && (m <= CRANE_MSG_HEARTBEAT_ROPE_SENS)) {
-        (void)printf("{\"NmtState\":%u}", d->nmt_state);
-    } else {
-        (void)printf("{\"ErrorCode\":%u,\"ErrorRegister\":%u,\"CraneFault\":%u,\"Detail\":%" PRIu32 "}",
-                     d->emcy.error_code, d->emcy.error_register, d->emcy.crane_fault, d->emcy.detail);
+    const crane_msg_info_t *m = crane_catalogue_info(d->msg);
+    double v[CRANE_CAN_MAX_DLC * 8U];
+    if ((m == NULL) || (crane_decoded_values(d, v, m->n_signals) != CRANE_CAN_OK)) {
+        (void)printf("{}");
+        return;
     }
+    (void)printf("{");
+    for (uint32_t k = 0U; k < m->n_signals; k++) {
+        const crane_signal_info_t *sg = &crane_catalogue_signals[m->first_signal + k];
+        (void)printf((sg->unit[0] != '\0') ? "%s\"%s\":%.17g" : "%s\"%s\":%.0f", (k > 0U) ? "," : "", sg->name, v[k]);
+    }
+    (void)printf("}");
 }
 
 /* One JSON object per frame: identifier, codec verdict, E2E status, values. */
@@ -251,25 +292,16 @@ static int hexval(char c)
 /* crane-can-tool encode MESSAGE [Sig=val ...] [--count N]: frames as ID#HEX lines. */
 static int cmd_encode(int argc, char **argv)
 {
-    if (argc < 3) {
-        return usage();
-    }
-    crane_msg_t msg = CRANE_MSG_COUNT;
-    if (find_msg(argv[2], &msg) != 0) {
-        (void)fprintf(stderr, "unknown message %s\n", argv[2]);
-        return 2;
-    }
-    long count = 1;
-    for (int i = 3; i < (argc - 1); i++) {
-        if (strcmp(argv[i], "--count") == 0) {
-            count = strtol(argv[i + 1], NULL, 0);
-        }
+    frame_args_t a;
+    const int prc = parse_frame_args(argc, argv, 2, false, &a);
+    if (prc != 0) {
+        return prc;
     }
     crane_tx_t tx;
     (void)crane_tx_init(&tx);
-    for (long k = 0; k < count; k++) {
+    for (long k = 0; k < a.count; k++) {
         crane_can_frame_t f;
-        const int32_t rc = encode(&tx, msg, argc, argv, 3, &f);
+        const int32_t rc = encode(&tx, &a, &f);
         if (rc != CRANE_CAN_OK) {
             (void)printf("ERROR %s %s\n", crane_can_strerror(rc), (tx.bad_signal != NULL) ? tx.bad_signal : "-");
             return 1;
@@ -293,8 +325,8 @@ static int cmd_decode(int argc, char **argv)
         (void)memset(&f, 0, sizeof(f));
         char *rest = NULL;
         f.id = (uint32_t)strtoul(argv[i], &rest, 16);
-        if ((rest == NULL) || (*rest != '#')) {
-            return usage();
+        if ((rest == argv[i]) || (rest == NULL) || (*rest != '#')) {
+            return usage_error("decode: expected ID#HEX (e.g. 182#00), got", argv[i]);
         }
         rest++;
         if (*rest == 'R') {
@@ -307,7 +339,7 @@ static int cmd_decode(int argc, char **argv)
             const int hi = hexval(rest[0]);
             const int lo = hexval(rest[1]);
             if ((hi < 0) || (lo < 0)) {
-                return usage();
+                return usage_error("decode: not a hex byte string:", argv[i]);
             }
             f.data[n] = (uint8_t)((hi * 16) + lo);
             n++;
@@ -322,30 +354,44 @@ static int cmd_decode(int argc, char **argv)
 static int cmd_recv(int argc, char **argv)
 {
     if (argc < 3) {
-        return usage();
+        return usage_error("recv: missing IFACE", NULL);
     }
     long count = -1;
     long timeout_ms = 5000;
     crane_can_filter_t filters[CRANE_CAN_PORT_MAX_FILTERS];
     uint32_t n_filters = 0U;
-    for (int i = 3; i < (argc - 1); i++) {
-        if (strcmp(argv[i], "--count") == 0) {
-            count = strtol(argv[i + 1], NULL, 0);
-        } else if (strcmp(argv[i], "--timeout-ms") == 0) {
-            timeout_ms = strtol(argv[i + 1], NULL, 0);
-        } else if ((strcmp(argv[i], "--filter") == 0) && (n_filters < CRANE_CAN_PORT_MAX_FILTERS)) {
-            filters[n_filters].id = (uint32_t)strtoul(argv[i + 1], NULL, 0);
+    for (int i = 3; i < argc; i++) {
+        const char *opt = argv[i];
+        long v = 0;
+        int prc = 0;
+        if ((strcmp(opt, "--count") != 0) && (strcmp(opt, "--timeout-ms") != 0) && (strcmp(opt, "--filter") != 0)) {
+            return usage_error((strncmp(opt, "--", 2U) == 0) ? "unknown option" : "unexpected argument", opt);
+        }
+        if ((i + 1) >= argc) {
+            return usage_error("missing value of", opt);
+        }
+        if (strcmp(opt, "--count") == 0) {
+            prc = parse_long(opt, argv[i + 1], 0, 1000000000L, &count);
+        } else if (strcmp(opt, "--timeout-ms") == 0) {
+            prc = parse_long(opt, argv[i + 1], 0, 86400000L, &timeout_ms);
+        } else if (n_filters >= CRANE_CAN_PORT_MAX_FILTERS) {
+            (void)fprintf(stderr, TOOL ": --filter %s: at most %u filters\n", argv[i + 1], CRANE_CAN_PORT_MAX_FILTERS);
+            return 2;
+        } else {
+            prc = parse_long(opt, argv[i + 1], 0, 0x7FF, &v);
+            filters[n_filters].id = (uint32_t)v;
             filters[n_filters].mask = 0x7FFU;
             n_filters++;
-        } else {
-            /* value of a preceding option */
         }
+        if (prc != 0) {
+            return prc;
+        }
+        i++;
     }
     crane_can_port_t port;
     int32_t rc = crane_can_port_open(&port, argv[2], filters, n_filters);
     if (rc != CRANE_CAN_OK) {
-        (void)fprintf(stderr, "open %s: %s (errno %d)\n", argv[2], crane_can_strerror(rc), port.last_errno);
-        return 1;
+        return open_failed(argv[2], rc, port.last_errno);
     }
     (void)fprintf(stderr, "READY\n");
     (void)fflush(stderr);
@@ -396,7 +442,10 @@ int main(int argc, char **argv)
 {
     int rc;
     if (argc < 2) {
-        rc = usage();
+        rc = usage_error("missing COMMAND", NULL);
+    } else if ((strcmp(argv[1], "--help") == 0) || (strcmp(argv[1], "-h") == 0) || (strcmp(argv[1], "help") == 0)) {
+        help(stdout);
+        rc = 0;
     } else if (strcmp(argv[1], "send") == 0) {
         rc = cmd_send(argc, argv);
     } else if (strcmp(argv[1], "recv") == 0) {
@@ -413,7 +462,7 @@ int main(int argc, char **argv)
         }
         rc = 0;
     } else {
-        rc = usage();
+        rc = usage_error((strncmp(argv[1], "-", 1U) == 0) ? "unknown option" : "unknown command", argv[1]);
     }
     return rc;
 }

@@ -27,6 +27,8 @@ typedef struct {
     uint16_t cycle_ms;    /**< nominal period; 0 = event-driven */
     const char *name;     /**< DBC message name */
     const char *sender;   /**< DBC transmitting node */
+    uint16_t first_signal; /**< its value signals: crane_catalogue_signals[first_signal ..] */
+    uint8_t n_signals;     /**< how many (the E2E bytes not counted) */
 } crane_msg_info_t;
 
 extern const crane_msg_info_t crane_catalogue[CRANE_MSG_COUNT];

@@ -195,6 +195,23 @@ typedef struct {
 /** Looks the identifier up and dispatches to the matching decoder. */
 int32_t crane_decode_any(crane_rx_t *rx, const crane_can_frame_t *f, crane_decoded_t *out);
 
+/* ---- by signal list: physical values as doubles, in the DBC's signal order ------------- */
+
+/**
+ * Encodes any catalogue message from values[0 .. count) in the order of its value signals
+ * (crane_catalogue_signals[info->first_signal ..]); a 1-bit signal is true when non-zero, an
+ * integer signal is truncated. For tools that take a message by name.
+ * @return CRANE_CAN_ERR_ARG when count differs from the message's n_signals,
+ *         CRANE_CAN_ERR_RANGE (tx->bad_signal set) for a value outside the signal's integer type,
+ *         else the message's encoder's result
+ */
+int32_t crane_encode_values(crane_tx_t *tx, crane_msg_t msg, const double *values, uint32_t count,
+                            crane_can_frame_t *out);
+
+/** The decoded values of d->msg into values[0 .. count), in its signal order (see above).
+ *  @return CRANE_CAN_OK, CRANE_CAN_ERR_NULL, CRANE_CAN_ERR_ARG (count or d->msg wrong) */
+int32_t crane_decoded_values(const crane_decoded_t *d, double *values, uint32_t count);
+
 /**
  * Reports that no frame of `msg` arrived in this control cycle: runs the E2E
  * NO_NEW_DATA path (which after cfg.max_no_new_data cycles forgets the counter)

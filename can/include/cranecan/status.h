@@ -17,23 +17,29 @@
 extern "C" {
 #endif
 
+/* can/ has its own status space, -100..-199, apart from lib/ (craneopt/status.h) and the
+ * runtime, so that a code that crosses a layer still says where it came from. Compare codes
+ * only with these names, never with numbers. */
+#define CRANE_CAN_STATUS_FIRST       (-100) /**< highest (least negative) code of can/ */
+#define CRANE_CAN_STATUS_LAST        (-199) /**< lowest code reserved for can/ */
+
 #define CRANE_CAN_OK                 (0)
-#define CRANE_CAN_ERR_NULL           (-1)  /**< a required pointer argument is NULL */
-#define CRANE_CAN_ERR_ARG            (-2)  /**< an argument is outside its documented domain */
-#define CRANE_CAN_ERR_UNKNOWN_ID     (-3)  /**< identifier not in the catalogue */
-#define CRANE_CAN_ERR_DLC            (-4)  /**< data length differs from the catalogue's */
-#define CRANE_CAN_ERR_FORMAT         (-5)  /**< extended identifier or remote frame */
-#define CRANE_CAN_ERR_RANGE          (-6)  /**< a signal is outside its DBC range (see bad_signal) */
-#define CRANE_CAN_ERR_E2E_CRC        (-7)  /**< E2E: CRC mismatch */
-#define CRANE_CAN_ERR_E2E_REPEATED   (-8)  /**< E2E: alive counter did not advance */
-#define CRANE_CAN_ERR_E2E_SEQUENCE   (-9)  /**< E2E: counter jumped by more than allowed */
-#define CRANE_CAN_ERR_WRONG_MESSAGE  (-10) /**< known identifier, but not one this decoder handles */
-#define CRANE_CAN_ERR_SYS            (-20) /**< operating-system call failed (see port's last_errno) */
-#define CRANE_CAN_ERR_AGAIN          (-21) /**< nothing to receive now / would block */
-#define CRANE_CAN_ERR_TX_FULL        (-22) /**< transmit queue full, frame not queued */
-#define CRANE_CAN_ERR_BUS_OFF        (-23) /**< controller is bus-off, frame not sent */
-#define CRANE_CAN_ERR_CLOSED         (-24) /**< port is not open */
-#define CRANE_CAN_ERR_IFNAME         (-25) /**< no such CAN interface */
+#define CRANE_CAN_ERR_NULL           (-100) /**< a required pointer argument is NULL */
+#define CRANE_CAN_ERR_ARG            (-101) /**< an argument is outside its documented domain */
+#define CRANE_CAN_ERR_UNKNOWN_ID     (-102) /**< identifier not in the catalogue */
+#define CRANE_CAN_ERR_DLC            (-103) /**< data length differs from the catalogue's */
+#define CRANE_CAN_ERR_FORMAT         (-104) /**< extended identifier or remote frame */
+#define CRANE_CAN_ERR_RANGE          (-105) /**< a signal is outside its DBC range (see bad_signal) */
+#define CRANE_CAN_ERR_E2E_CRC        (-106) /**< E2E: CRC mismatch */
+#define CRANE_CAN_ERR_E2E_REPEATED   (-107) /**< E2E: alive counter did not advance */
+#define CRANE_CAN_ERR_E2E_SEQUENCE   (-108) /**< E2E: counter jumped by more than allowed */
+#define CRANE_CAN_ERR_WRONG_MESSAGE  (-109) /**< known identifier, but not one this decoder handles */
+#define CRANE_CAN_ERR_SYS            (-120) /**< operating-system call failed (see port's last_errno) */
+#define CRANE_CAN_ERR_AGAIN          (-121) /**< nothing to receive now / would block */
+#define CRANE_CAN_ERR_TX_FULL        (-122) /**< transmit queue full, frame not queued */
+#define CRANE_CAN_ERR_BUS_OFF        (-123) /**< controller is bus-off, frame not sent */
+#define CRANE_CAN_ERR_CLOSED         (-124) /**< port is not open */
+#define CRANE_CAN_ERR_IFNAME         (-125) /**< no such CAN interface */
 
 #define CRANE_CAN_MAX_DLC (8U)
 

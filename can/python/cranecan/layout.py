@@ -10,18 +10,21 @@ checks cost seconds at start and milliseconds per scan.  ``Catalogue`` stays the
 cantools reference; tests/python/plant/test_plant_codec.py checks this codec against it byte for
 byte (every message, random in-range values, E2E counters) and the rejection reasons.
 
-The layouts still come from cantools, parsed once per DBC content: ``load_layout`` uses the
-committed ``crane_dbc_layout.json`` when its recorded SHA-256 matches the DBC, else a cache file in
-this package's ``__pycache__`` keyed by the hash, else it parses the DBC with cantools and writes
-that cache (best effort: a read-only tree only costs the parse).  After a DBC change run
-``python -m cranecan.layout --write`` to refresh the committed file (a test fails until then).
+The layouts come from the DBC alone, parsed with cantools once per DBC content: the build generates
+them (can/gen/gen_can.py -> ``build*/can/generated/python/crane_dbc_layout.json``, nothing committed),
+and ``load_layout`` takes the first file whose recorded SHA-256 matches the DBC from: the file named
+by ``$CRANECAN_LAYOUT``, the build trees of this checkout, a cache in this package's ``__pycache__``;
+else it parses the DBC with cantools (the generator's own code) and writes that cache (best effort:
+a read-only tree only costs the parse).  A stale file can therefore never be used.
 
 Only little-endian (Intel) signals exist in crane.dbc; a big-endian one is rejected when the layout
 is built, not mis-encoded.
 """
 from __future__ import annotations
 
+import glob
 import hashlib
+import importlib.util
 import json
 import math
 import os
@@ -31,7 +34,10 @@ from dataclasses import dataclass, field
 from .e2e import Checker, Sender, Status
 
 DBC_PATH = os.path.normpath(os.path.join(os.path.dirname(__file__), "..", "..", "crane.dbc"))
-COMMITTED = os.path.join(os.path.dirname(__file__), "crane_dbc_layout.json")
+ROOT = os.path.normpath(os.path.join(os.path.dirname(DBC_PATH), ".."))
+# where the build writes the layout (can/CMakeLists.txt): every build tree of this checkout
+GENERATED_GLOBS = [os.path.join(ROOT, "build*", "can", "generated", "python", "crane_dbc_layout.json")]
+GENERATOR = os.path.join(ROOT, "can", "gen", "gen_can.py")
 CACHE_DIR = os.path.join(os.path.dirname(__file__), "__pycache__")
 E2E_SIGNALS = ("E2eCrc", "E2eCounter")
 FORMAT = 1      # bump when the JSON layout's fields change
@@ -82,24 +88,29 @@ def dbc_sha256(dbc_path: str) -> str:
         return hashlib.sha256(f.read()).hexdigest()
 
 
+def _generator():
+    """can/gen/gen_can.py, the build's generator, so that the layout is built by one piece of code."""
+    spec = importlib.util.spec_from_file_location("cranecan_gen_can", GENERATOR)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
 def layout_from_dbc(dbc_path: str = DBC_PATH) -> dict:
     """Parse the DBC with cantools (the slow path) into the JSON-able layout document."""
-    import cantools
-    db = cantools.database.load_file(dbc_path, strict=True)
-    msgs = []
-    for m in db.messages:
-        attrs = m.dbc.attributes
-        prot = "E2EProtected" in attrs and attrs["E2EProtected"].value in (1, "Yes")
-        sigs = []
-        for s in m.signals:
-            if s.byte_order != "little_endian":
-                raise ValueError(f"{m.name}.{s.name}: big-endian signals are not supported by cranecan.layout")
-            sigs.append({"name": s.name, "start": s.start, "length": s.length, "signed": s.is_signed,
-                         "scale": s.scale, "offset": s.offset, "minimum": s.minimum, "maximum": s.maximum,
-                         "unit": s.unit})
-        msgs.append({"name": m.name, "frame_id": m.frame_id, "length": m.length,
-                     "data_id": int(attrs["E2EDataID"].value) if prot else None, "signals": sigs})
-    return {"format": FORMAT, "dbc_sha256": dbc_sha256(dbc_path), "messages": msgs}
+    gen = _generator()
+    _db, msgs, _groups = gen.load(dbc_path)
+    doc = gen.gen_layout(dbc_path, msgs)
+    assert doc["format"] == FORMAT, "cranecan.layout.FORMAT and gen_can.LAYOUT_FORMAT differ"
+    return doc
+
+
+def generated_candidates() -> list[str]:
+    """Layout files the build may have written, most specific first."""
+    out = [os.environ["CRANECAN_LAYOUT"]] if os.environ.get("CRANECAN_LAYOUT") else []
+    for pattern in GENERATED_GLOBS:
+        out += sorted(glob.glob(pattern))
+    return out
 
 
 def _read(path: str, sha: str) -> dict | None:
@@ -122,10 +133,10 @@ def _write_atomic(path: str, doc: dict) -> None:
 
 
 def load_layout(dbc_path: str = DBC_PATH) -> dict:
-    """The layout document of ``dbc_path``: committed file, cache, or a fresh cantools parse."""
+    """The layout document of ``dbc_path``: a generated file, the cache, or a fresh cantools parse."""
     sha = dbc_sha256(dbc_path)
     cache = os.path.join(CACHE_DIR, f"crane_dbc_layout-{sha[:16]}.json")
-    for path in (COMMITTED, cache):
+    for path in generated_candidates() + [cache]:
         doc = _read(path, sha)
         if doc is not None:
             return doc
@@ -233,17 +244,11 @@ class Codec:
 def main(argv=None) -> int:
     import argparse
     ap = argparse.ArgumentParser(prog="python -m cranecan.layout",
-                                 description="Parse can/crane.dbc with cantools into cranecan's layout JSON.")
-    ap.add_argument("--write", action="store_true", help=f"refresh the committed {os.path.basename(COMMITTED)}")
+                                 description="Print the layout JSON of can/crane.dbc and where it was found.")
     ap.add_argument("--dbc", default=DBC_PATH)
     a = ap.parse_args(argv)
-    doc = layout_from_dbc(a.dbc)
-    if a.write:
-        _write_atomic(COMMITTED, doc)
-        print(f"wrote {COMMITTED} (dbc sha256 {doc['dbc_sha256'][:16]}...)")
-    else:
-        json.dump(doc, sys.stdout, indent=1)
-        print()
+    json.dump(layout_from_dbc(a.dbc), sys.stdout, indent=1)
+    print()
     return 0
 
 

@@ -117,26 +117,38 @@ def test_table_crc_equals_the_bitwise_definition():
         assert e2e.e2e_crc(did, frame) == want
 
 
-def test_committed_layout_is_current():
-    """Fails after a DBC edit until `python -m cranecan.layout --write` refreshes the file."""
-    committed = json.loads(Path(layout.COMMITTED).read_text(encoding="utf-8"))
-    assert committed == layout.layout_from_dbc(layout.DBC_PATH), \
-        "run: .venv/bin/python -m cranecan.layout --write (from can/python)"
+def test_generated_layout_is_current_and_a_stale_one_is_ignored(tmp_path, monkeypatch):
+    """The build's layout files (nothing committed) equal a fresh parse; one of another DBC is skipped."""
+    fresh = layout.layout_from_dbc(layout.DBC_PATH)
+    for path in layout.generated_candidates():
+        doc = json.loads(Path(path).read_text(encoding="utf-8"))
+        if doc["dbc_sha256"] == fresh["dbc_sha256"]:
+            assert doc == fresh, path
+    stale = dict(fresh, dbc_sha256="0" * 64, messages=[])
+    (tmp_path / "stale.json").write_text(json.dumps(stale), encoding="utf-8")
+    monkeypatch.setenv("CRANECAN_LAYOUT", str(tmp_path / "stale.json"))
+    monkeypatch.setattr(layout, "CACHE_DIR", str(tmp_path / "cache"))
+    assert layout.load_layout(layout.DBC_PATH) == fresh
 
 
 def test_changed_dbc_is_parsed_once_then_cached(tmp_path, monkeypatch):
     dbc = tmp_path / "crane.dbc"
     dbc.write_bytes(Path(layout.DBC_PATH).read_bytes() + b'\nCM_ "a changed DBC";\n')
     monkeypatch.setattr(layout, "CACHE_DIR", str(tmp_path / "cache"))
+    generated = tmp_path / "build" / "crane_dbc_layout.json"
+    generated.parent.mkdir()
+    generated.write_text(json.dumps(layout.layout_from_dbc(layout.DBC_PATH)), encoding="utf-8")
+    monkeypatch.setattr(layout, "GENERATED_GLOBS", [str(generated)])
+    monkeypatch.delenv("CRANECAN_LAYOUT", raising=False)
     parses = []
     real = layout.layout_from_dbc
     monkeypatch.setattr(layout, "layout_from_dbc", lambda p: parses.append(p) or real(p))
     first = layout.load_layout(str(dbc))
-    assert parses == [str(dbc)] and first["dbc_sha256"] != json.loads(Path(layout.COMMITTED).read_text())["dbc_sha256"]
+    assert parses == [str(dbc)] and first["dbc_sha256"] != layout.dbc_sha256(layout.DBC_PATH)
     assert len(list((tmp_path / "cache").glob("crane_dbc_layout-*.json"))) == 1
     assert layout.load_layout(str(dbc)) == first and len(parses) == 1     # second start: the cache
     assert layout.load_layout(layout.DBC_PATH)["dbc_sha256"] == layout.dbc_sha256(layout.DBC_PATH)
-    assert len(parses) == 1                                                 # the committed file
+    assert len(parses) == 1                                                 # the generated file
 
 
 def test_plant_start_imports_no_cantools():
