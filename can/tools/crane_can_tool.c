@@ -171,16 +171,21 @@ static int parse_frame_args(int argc, char **argv, int first, bool with_period, 
     return 0;
 }
 
-/* An interface that cannot be opened: say which and what to do about it. */
+/* An interface that cannot be opened: say which, why and what to do about it. */
 static int open_failed(const char *iface, int32_t rc, int err)
 {
+    static const char hint[] =
+        "On a host with CAN support create it with 'sudo modprobe vcan && sudo ip link add dev %s type vcan && "
+        "sudo ip link set up %s', or run inside the project's VM: tools/vcan-vm/with-vcan.sh " TOOL " ...\n";
     if (rc == CRANE_CAN_ERR_IFNAME) {
-        (void)fprintf(stderr,
-                      TOOL ": no CAN interface '%s' on this host. Create a virtual one with "
-                      "'sudo modprobe vcan && sudo ip link add dev %s type vcan && sudo ip link set up %s' "
-                      "on a kernel with CAN support, or run inside the project's VM: "
-                      "tools/vcan-vm/with-vcan.sh " TOOL " ...\n",
-                      iface, iface, iface);
+        (void)fprintf(stderr, TOOL ": no CAN interface '%s' on this host. ", iface);
+        (void)fprintf(stderr, hint, iface, iface);
+    } else if ((rc == CRANE_CAN_ERR_ARG) && (strlen(iface) >= CRANE_CAN_PORT_IFNAME_LEN)) {
+        (void)fprintf(stderr, TOOL ": interface name '%s' is longer than %u characters\n", iface,
+                      CRANE_CAN_PORT_IFNAME_LEN - 1U);
+    } else if ((rc == CRANE_CAN_ERR_SYS) && (err == EAFNOSUPPORT)) {
+        (void)fprintf(stderr, TOOL ": cannot open '%s': this kernel has no SocketCAN (%s). ", iface, strerror(err));
+        (void)fprintf(stderr, hint, iface, iface);
     } else {
         (void)fprintf(stderr, TOOL ": cannot open CAN interface '%s': %s (%s)\n", iface, crane_can_strerror(rc),
                       (err != 0) ? strerror(err) : "no system error");

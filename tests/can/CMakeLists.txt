@@ -19,3 +19,6 @@ add_test(NAME can_port_mem COMMAND test_can_can_port_mem)
 # inside the project's VM from tools/coverage.sh (docs/RELIABILITY.md, "Coverage").
 add_test(NAME can_port COMMAND test_can_can_port)
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/test_can_port.c PROPERTIES COMPILE_DEFINITIONS _GNU_SOURCE)
+# crane-can-tool's command line: help, usage errors, a missing interface (no CAN kernel needed).
+add_test(NAME can_tool_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/../cli/test_can_tool_cli.sh
+         $<TARGET_FILE:crane-can-tool> ${CMAKE_CURRENT_SOURCE_DIR}/../../can/crane.dbc)
