@@ -6,7 +6,7 @@ endif()
 find_library(CMOCKA_LIBRARY cmocka REQUIRED)
 find_path(CMOCKA_INCLUDE_DIR cmocka.h REQUIRED)
 
-foreach(name e2e codec can_port_mem can_port)
+foreach(name e2e codec generated can_port_mem can_port)
   add_executable(test_can_${name} ${CMAKE_CURRENT_SOURCE_DIR}/test_${name}.c)
   target_include_directories(test_can_${name} PRIVATE ${CMOCKA_INCLUDE_DIR})
   target_link_libraries(test_can_${name} PRIVATE crane_can ${CMOCKA_LIBRARY} m)
@@ -14,6 +14,7 @@ foreach(name e2e codec can_port_mem can_port)
 endforeach()
 add_test(NAME can_e2e COMMAND test_can_e2e ${CMAKE_CURRENT_SOURCE_DIR}/vectors/e2e_vectors.txt)
 add_test(NAME can_codec COMMAND test_can_codec)
+add_test(NAME can_generated COMMAND test_can_generated)
 add_test(NAME can_port_mem COMMAND test_can_can_port_mem)
 # The SocketCAN port: argument checks everywhere; its vcan cases skip where no vcan0 exists and run
 # inside the project's VM from tools/coverage.sh (docs/RELIABILITY.md, "Coverage").
