@@ -15,6 +15,12 @@ endforeach()
 add_test(NAME can_e2e COMMAND test_can_e2e ${CMAKE_CURRENT_SOURCE_DIR}/vectors/e2e_vectors.txt)
 add_test(NAME can_codec COMMAND test_can_codec)
 add_test(NAME can_generated COMMAND test_can_generated)
+target_include_directories(test_can_generated PRIVATE ${PROJECT_SOURCE_DIR}/runtime/include)
+# CRANE_WIRE_ASSERT_CFG_MAX really stops the build: a file that exceeds the wire must not compile.
+add_test(NAME can_wire_cfg_assert_fires
+         COMMAND ${CMAKE_C_COMPILER} -std=c11 -fsyntax-only -I${PROJECT_SOURCE_DIR}/runtime/include
+                 -I${CMAKE_CURRENT_BINARY_DIR}/../generated ${CMAKE_CURRENT_SOURCE_DIR}/wire_cfg_exceeds.c)
+set_tests_properties(can_wire_cfg_assert_fires PROPERTIES WILL_FAIL TRUE)
 add_test(NAME can_port_mem COMMAND test_can_can_port_mem)
 # The SocketCAN port: argument checks everywhere; its vcan cases skip where no vcan0 exists and run
 # inside the project's VM from tools/coverage.sh (docs/RELIABILITY.md, "Coverage").

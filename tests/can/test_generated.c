@@ -13,6 +13,13 @@
 
 #include "cranecan/codec.h"
 #include "cranecan/wire_gen.h"
+#include "craneruntime/wire_limits.h"
+
+/* config/crane.ini's drive limits, as a compile-time-known configuration maximum would be
+ * checked (the negative case is wire_cfg_exceeds.c) */
+CRANE_WIRE_ASSERT_CFG_MAX(60000.0, CRANE_WIRE_FORCE_MAX);
+CRANE_WIRE_ASSERT_CFG_MAX(14.0e6, CRANE_WIRE_TORQUE_MAX);
+CRANE_WIRE_ASSERT_CFG_MAX(2.0, CRANE_WIRE_HOIST_SPEED_MAX);
 
 /* encode one setpoint signal at v through the typed encoder */
 static int32_t encode_at(crane_msg_t msg, double v)

@@ -22,12 +22,12 @@
 /*
  * A configured drive limit may not exceed what the wire can carry. For a configuration key whose
  * maximum is a compile-time constant (a double literal, e.g. the schema's range of
- * bridge.limits.drive_force), write CRANE_WIRE_ASSERT_CFG_MAX(<that maximum>, CRANE_WIRE_FORCE_MAX,
- * "bridge.limits.drive_force") next to it. C11 admits floating constants in a static assertion only
+ * bridge.limits.drive_force), write CRANE_WIRE_ASSERT_CFG_MAX(<that maximum>, CRANE_WIRE_FORCE_MAX); next to it (the
+ * compiler's message shows both operands). C11 admits floating constants in a static assertion only
  * as the immediate operands of casts, so the comparison is in whole units of the signal (N, N m,
  * m/s); the program's run-time fmin() against the same macro stays the exact guard.
  */
-#define CRANE_WIRE_ASSERT_CFG_MAX(cfg_max, wire_max, key) \
-    _Static_assert((long long)(cfg_max) <= (long long)(wire_max), key ": the configured maximum exceeds the wire range")
+#define CRANE_WIRE_ASSERT_CFG_MAX(cfg_max, wire_max) \
+    _Static_assert((long long)(cfg_max) <= (long long)(wire_max), "a configured maximum exceeds the wire range")
 
 #endif /* CRANERUNTIME_WIRE_LIMITS_H */
