@@ -211,31 +211,17 @@ def gen_wire(msgs):
 
 
 # ---- codec wrappers ---------------------------------------------------------------------------------
-def enc_signature(g):
-    args = []
-    if g.e2e:
-        args.append("crane_tx_t *tx")
-    if g.multi:
-        args.append("crane_msg_t msg")
-    if g.scalar:
-        s = g.members[0].values[0]
-        args.append(f"{ctype_of(g.members[0], s)} {s.member}")
+def signature(g, encode: bool) -> str:
+    """codec.h's prototype of the group's encoder or decoder."""
+    s = g.members[0].values[0]
+    value = (f"{ctype_of(g.members[0], s)} {'' if encode else '*'}{s.member}" if g.scalar
+             else f"{'const ' if encode else ''}{g.ctype} *v")
+    if encode:
+        args = (["crane_tx_t *tx"] if g.e2e else []) + (["crane_msg_t msg"] if g.multi else []) + \
+            [value, "crane_can_frame_t *out"]
     else:
-        args.append(f"const {g.ctype} *v")
-    args.append("crane_can_frame_t *out")
-    return f"int32_t crane_encode_{g.snake}({', '.join(args)})"
-
-
-def dec_signature(g):
-    args = ["crane_rx_t *rx", "const crane_can_frame_t *f"]
-    if g.multi:
-        args.append("crane_msg_t *msg")
-    if g.scalar:
-        s = g.members[0].values[0]
-        args.append(f"{ctype_of(g.members[0], s)} *{s.member}")
-    else:
-        args.append(f"{g.ctype} *v")
-    return f"int32_t crane_decode_{g.snake}({', '.join(args)})"
+        args = ["crane_rx_t *rx", "const crane_can_frame_t *f"] + (["crane_msg_t *msg"] if g.multi else []) + [value]
+    return f"int32_t crane_{'encode' if encode else 'decode'}_{g.snake}({', '.join(args)})"
 
 
 def ctype_of(m, s):
@@ -244,6 +230,15 @@ def ctype_of(m, s):
     while bits < s.s.length:
         bits *= 2
     return f"{'int' if s.s.is_signed else 'uint'}{bits}_t"
+
+
+def convert(s, src, encode: bool) -> str:
+    """A signal's value between the API type and cantools' raw field (see the module docstring)."""
+    if s.kind == "bool":
+        return f"{src} ? 1U : 0U" if encode else f"({src} != 0U)"
+    if s.kind == "phys":
+        return f"{s.fn}_{'encode' if encode else 'decode'}({src})"
+    return src
 
 
 def enc_body(g, m, ind):
@@ -259,19 +254,13 @@ def enc_body(g, m, ind):
         o += [f"{ind}if (!{test}) {{", f"{ind}    return {fail};", f"{ind}}}"]
     o += [f"{ind}struct {m.dbc_name}_t m;", f"{ind}(void){m.dbc_name}_init(&m);"]
     for s in m.values:
-        val = s.member if g.scalar else f"v->{s.field}"
-        if s.kind == "bool":
-            o.append(f"{ind}m.{s.member} = {val} ? 1U : 0U;")
-        elif s.kind == "phys":
-            o.append(f"{ind}m.{s.member} = {s.fn}_encode({val});")
-        else:
-            o.append(f"{ind}m.{s.member} = {val};")
+        o.append(f"{ind}m.{s.member} = {convert(s, s.member if g.scalar else f'v->{s.field}', True)};")
     o.append(f"{ind}pack_rc = {m.dbc_name}_pack(buf, &m, sizeof(buf));")
     return o
 
 
 def gen_encoder(g):
-    o = [enc_signature(g), "{"]
+    o = [signature(g, True), "{"]
     ptrs = (["tx"] if g.e2e else []) + ([] if g.scalar else ["v"]) + ["out"]
     cond = " || ".join(f"({p} == NULL)" for p in ptrs) if len(ptrs) > 1 else f"{ptrs[0]} == NULL"
     o += [f"    if ({cond}) {{", "        return CRANE_CAN_ERR_NULL;", "    }"]
@@ -300,20 +289,14 @@ def dec_body(g, m, ind):
             o += [f"{ind}if (!{s.fn}_is_in_range(m.{s.member})) {{",
                   f'{ind}    return crane_codec_rx_range_error(rx, "{prefix}.{s.name}");', f"{ind}}}"]
     for s in m.values:
-        dst = "value" if g.scalar else f"value.{s.field}"
-        if s.kind == "bool":
-            o.append(f"{ind}{dst} = (m.{s.member} != 0U);")
-        elif s.kind == "phys":
-            o.append(f"{ind}{dst} = {s.fn}_decode(m.{s.member});")
-        else:
-            o.append(f"{ind}{dst} = m.{s.member};")
+        o.append(f"{ind}{'value' if g.scalar else f'value.{s.field}'} = {convert(s, f'm.{s.member}', False)};")
     return o
 
 
 def gen_decoder(g):
     first, last = g.members[0], g.members[-1]
     out = g.members[0].values[0].member if g.scalar else "v"
-    o = [dec_signature(g), "{",
+    o = [signature(g, False), "{",
          f"    if ((rx == NULL) || (f == NULL) || ({out} == NULL)) {{", "        return CRANE_CAN_ERR_NULL;", "    }",
          "    crane_msg_t m_id = CRANE_MSG_COUNT;",
          f"    int32_t rc = crane_codec_rx_precheck(rx, f, {first.enum}, {last.enum}, &m_id);",
