@@ -134,7 +134,7 @@ static int parse_frame_args(int argc, char **argv, int first, bool with_period, 
     }
     a->count = 1;
     a->period_ms = 10;
-    for (int i = first + 1; i < argc; i++) {
+    for (int i = first + 1; i < argc; i += 1) {
         const char *arg = argv[i];
         const char *eq = strchr(arg, '=');
         int rc = 0;
@@ -144,7 +144,7 @@ static int parse_frame_args(int argc, char **argv, int first, bool with_period, 
             }
             rc = (arg[2] == 'c') ? parse_long(arg, argv[i + 1], 0, 1000000000L, &a->count)
                                  : parse_long(arg, argv[i + 1], 0, 3600000L, &a->period_ms);
-            i++;
+            i += 1; /* the option's value */
         } else if (strncmp(arg, "--", 2U) == 0) {
             rc = usage_error("unknown option", arg);
         } else if (eq == NULL) {
@@ -365,7 +365,7 @@ static int cmd_recv(int argc, char **argv)
     long timeout_ms = 5000;
     crane_can_filter_t filters[CRANE_CAN_PORT_MAX_FILTERS];
     uint32_t n_filters = 0U;
-    for (int i = 3; i < argc; i++) {
+    for (int i = 3; i < argc; i += 2) { /* every argument is an option with its value */
         const char *opt = argv[i];
         long v = 0;
         int prc = 0;
@@ -391,7 +391,6 @@ static int cmd_recv(int argc, char **argv)
         if (prc != 0) {
             return prc;
         }
-        i++;
     }
     crane_can_port_t port;
     int32_t rc = crane_can_port_open(&port, argv[2], filters, n_filters);
