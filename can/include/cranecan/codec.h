@@ -3,8 +3,11 @@
  * @brief Physical values <-> CAN frames for the crane catalogue, with E2E.
  *
  * All values are SI (m, m/s, rad, rad/s, N, N m). Bit placement and scaling are
- * the cantools-generated code from can/crane.dbc; this layer adds what the DBC
- * cannot express: E2E protection, range enforcement and per-reason accounting.
+ * the cantools-generated code from can/crane.dbc; this layer adds E2E protection,
+ * range enforcement and per-reason accounting. The functions below are generated
+ * from the DBC too (can/gen/gen_can.py, one pair per CodecGroup; docs/CAN.md,
+ * "Generated code"); this header states their types by hand, so a DBC change that
+ * would change the API fails to compile instead of drifting.
  *
  * Encoding never clamps: a value outside the DBC range (or NaN/inf) fails with
  * CRANE_CAN_ERR_RANGE and tx->bad_signal names the signal ("HoistSetpoint.Speed").
