@@ -94,7 +94,12 @@ def gen_c_keys(out_dir: Path) -> None:
         h.append(f"double {derived_fn(d)}(const double value[CRANE_CFG_KEY_COUNT]);\n")
     h.append("\n#endif /* CRANERUNTIME_CONFIG_SCHEMA_H */\n")
 
-    c = [HEADER, "#include <stddef.h>\n\n#include \"cranecan/catalogue.h\"\n#include \"config_schema.h\"\n\n",
+    c = [HEADER, "#include <stddef.h>\n\n#include \"cranecan/catalogue.h\"\n#include \"craneruntime/wire_limits.h\"\n"
+         "#include \"config_schema.h\"\n\n",
+         "/* A configured drive limit may not exceed what its setpoint signal carries (schema: wire). */\n"]
+    c += [f"CRANE_WIRE_ASSERT_CFG_MAX({c_num(k.max)}, {k.wire}); /* {k.section}.{k.name} */\n"
+          for k in keys if k.wire]
+    c += ["\n",
          "const crane_cfg_key_t CRANE_CFG_KEYS[CRANE_CFG_KEY_COUNT] = {\n"]
     for ident, k in zip(idents, keys):
         ctype = {"number": "CRANE_CFG_T_NUM", "unsigned": "CRANE_CFG_T_UINT"}.get(k.type, "CRANE_CFG_T_STR")

@@ -34,6 +34,7 @@ class Key:
     max_length: int | None
     machine: str | None        # crane.ini: the machine whose section this is
     doc: str
+    wire: str = ""             # the CRANE_WIRE_* maximum of can/crane.dbc that `max` may not exceed
 
     @property
     def qualname(self) -> str:
@@ -138,8 +139,10 @@ def load_schema(path: str | os.PathLike = SCHEMA_PATH) -> Schema:
             raise SchemaError(f"{where}: a derived default says from what (derived = ...)")
         if kind == "dbc" and not (k["type"] == "unsigned" and k["name"].startswith("node_")):
             raise SchemaError(f"{where}: only node_* unsigned keys take the DBC's value")
+        if k.get("wire") and not (k["type"] == "number" and str(k["wire"]).startswith("CRANE_WIRE_")):
+            raise SchemaError(f"{where}: wire names the CRANE_WIRE_* maximum of a number key")
         keys.append(Key(k["file"], k["section"], k["name"], k["type"], k.get("unit", ""), lo, hi, choices, d,
-                        kind, k.get("derived", ""), k.get("max_length"), sec.machine, k["doc"]))
+                        kind, k.get("derived", ""), k.get("max_length"), sec.machine, k["doc"], k.get("wire", "")))
     derived = []
     for d in raw.get("derived", ()):
         for term in d["sum"]:
