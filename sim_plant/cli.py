@@ -10,7 +10,7 @@ from pathlib import Path
 
 from .params import ConfigError, default_params
 from .plant import Plant
-from .scenario import ScenarioError, load_scenario, default_scenario
+from .scenario import ScenarioError, check_resolvable, load_scenario, default_scenario
 from .trace import Trace, save_summary, summary
 
 
@@ -72,6 +72,10 @@ def main(argv=None) -> int:
         if v is not None:
             setattr(p, attr, v)
     duration = args.duration if args.duration is not None else scn.duration
+    try:
+        check_resolvable(p, str(args.scenario or "plant"))
+    except ScenarioError as e:
+        ap.exit(2, f"{ap.prog}: error: {e}\n")
     try:
         plant = Plant(p, scn.disturbances, scn.initial)
     except ValueError as e:

@@ -64,6 +64,28 @@ class ScenarioError(ValueError):
     pass
 
 
+# RK4 on a first-order lag y' = -y / tau is stable for h / tau <= 2.785 (the real-axis bound of its
+# stability polynomial 1 + z + z^2/2 + z^3/6 + z^4/24); a drive lag beyond it grows without bound and
+# the run ends in NaN or a math domain error, so such a scenario is refused at load.
+RK4_LAG_LIMIT = 2.785
+
+
+def check_resolvable(p: PlantParams, src: str = "<scenario>") -> None:
+    """Every drive's (and the hoist's) time constant is resolvable by the integrator's substep
+    h = cycle / substeps; else ScenarioError naming the smallest tau for the step and the substeps
+    the given tau needs. Called once cycle and substeps are final (sim_plant's CLI applies its
+    --cycle / --substeps after the scenario), before the plant is built."""
+    h = p.cycle / p.substeps
+    lags = [(f"drives.{n}.tau", d.tau) for n, d in p.drives.items()] + [("hoist.tau", p.hoist.tau)]
+    for path, tau in lags:
+        if h / tau > RK4_LAG_LIMIT:
+            need = math.ceil(p.cycle / (RK4_LAG_LIMIT * tau))
+            raise ScenarioError(
+                f"{src}: {path} = {tau!r} s is too short for the integrator: with cycle {p.cycle!r} s and "
+                f"substeps {p.substeps} (step {h:.4g} s) the smallest tau is {h / RK4_LAG_LIMIT:.4g} s; "
+                f"tau {tau!r} s needs substeps >= {need}")
+
+
 INF = math.inf
 # (kind, lo, hi, unit) per leaf field; kind: "float", "int", "str", "float?" (number or absent)
 NUM = lambda lo, hi, unit="": ("float", lo, hi, unit)  # noqa: E731
@@ -113,6 +135,9 @@ def _check_leaf(src, path, value, spec):
     if not (lo <= value <= hi):
         raise ScenarioError(f"{src}: {path} = {value!r} is out of range [{lo}, {hi}]{u}")
     return int(value) if kind == "int" else float(value)
+
+
+check_leaf = _check_leaf     # public: cranebench's scenario runner checks its own keys the same way
 
 
 def _check_table(src, path, table, schema, required=()):

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Idempotent machine setup for building, testing and running the bench.
-# Installs Debian packages (as root, only what is missing) and the Python venv at .venv
-# with the pinned requirements. Safe to run again: it does nothing when all is in place.
+# Installs Debian packages (as root, only what is missing), the Python venv at .venv with the pinned
+# requirements, and the project's own Python distribution (pyproject.toml: cranebench, sim_plant,
+# cranecan, craneconfig, the crane-scenario / crane-demo / crane-bench-control commands) into it,
+# editable, so the tree's sources are what runs. Safe to run again: it does nothing when all is in place.
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 cd "$ROOT"
@@ -43,4 +45,14 @@ if [ ! -x .venv/bin/python ] || [ "$(cat "$STAMP" 2>/dev/null)" != "$want" ]; th
   .venv/bin/python -m pip install -q --upgrade pip >/dev/null
   .venv/bin/python -m pip install -q -r "$REQ"
   echo "$want" > "$STAMP"
+fi
+
+# The project's distribution: editable, so only a change of pyproject.toml (packages, entry points)
+# needs a re-install; the stamp is its hash.
+PKG_STAMP=.venv/.pyproject.sha256
+want=$(sha256sum pyproject.toml | cut -d' ' -f1)
+if [ "$(cat "$PKG_STAMP" 2>/dev/null)" != "$want" ] || [ ! -x .venv/bin/crane-scenario ]; then
+  echo "setup: installing the project's Python packages (pyproject.toml) into .venv" >&2
+  .venv/bin/python -m pip install -q --no-deps -e . >/dev/null
+  echo "$want" > "$PKG_STAMP"
 fi

@@ -1,15 +1,18 @@
 #!/usr/bin/env python3
 """Closed loop without a CAN kernel, for tuning the control law on any host (not the bench).
 
-    .venv/bin/python tools/offline_loop.py --build build [--machine bridge] [--feedback on]
+    .venv/bin/crane-offline-loop-py --build build [--machine bridge] [--feedback on]
         [--period 0.02] [--substeps 2] [--cycles 1] [--scenario FILE] [--plant-arg=--payload-mass=15000]
+        [--ini control.hold_time=3]
+(``python -m cranebench.offline_loop`` is the same; ``crane-scenario run FILE --out DIR`` runs a
+scenario file over this path.)
 
 The runtime side is build/bin/crane-offline-loop: the same crane_program + crane_canmap code as
 crane-runtime, over the in-memory CAN port, one scan per request on a pipe. The plant side is
 sim_plant's Plant and CanAdapter (the same frames, E2E and quantisation as over vcan), in the same
 lock-step order as the bench: runtime scan k -> setpoints + SYNC -> plant cycle -> feedback -> scan
-k+1. The run description, command script and metrics are tools/closed_loop.py's and
-tools/bench_lib/analysis.py's, so a result here is comparable with a bench run of the same spec.
+k+1. The run description, command script and metrics are cranebench.closed_loop's and
+cranebench.analysis's, so a result here is comparable with a bench run of the same spec.
 What it leaves out: the kernel, the executive's timing and LCM.
 """
 from __future__ import annotations
@@ -23,11 +26,8 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "tools"))
-sys.path.insert(0, str(ROOT))
-import closed_loop  # noqa: E402
-from bench_lib import analysis  # noqa: E402
+from . import analysis, closed_loop, runini
+from .paths import ROOT
 
 REC = struct.Struct("<IIII8sd")
 STATE = struct.Struct("<III12d")
@@ -60,14 +60,21 @@ def parse_commands(path: Path) -> dict[int, tuple]:
     return cmds
 
 
+def _candump_line(k: int, period: float, channel: str, arb: int, data: bytes) -> str:
+    """One frame in candump -L format, stamped with the virtual time of scan k."""
+    us = int(round(k * period * 1e6))
+    return f"({us // 1000000:010d}.{us % 1000000:06d}) {channel} {arb:03X}#{data.hex().upper()}\n"
+
+
 def run_offline(run: dict, build: Path) -> dict:
-    """Runs one closed_loop.make_run spec; writes its trace like the bench; returns telemetry."""
+    """Runs one closed_loop.make_run spec; writes its trace like the bench; returns telemetry. With
+    run["candump"] set, the frames the pipe carries (both ways) go there in candump -L format."""
     import can
     from sim_plant.can_io import CanAdapter
     from sim_plant.cli import build_parser
     from sim_plant.params import default_params
     from sim_plant.plant import Plant
-    from sim_plant.scenario import default_scenario, load_scenario
+    from sim_plant.scenario import check_resolvable, default_scenario, load_scenario
     from sim_plant.trace import Trace
 
     args = build_parser().parse_args(["--machine", run["machine"], *run["plant_args"]])
@@ -78,6 +85,7 @@ def run_offline(run: dict, build: Path) -> dict:
         v = getattr(args, name)
         if v is not None:
             setattr(p, name, v)
+    check_resolvable(p, "plant")
     plant = Plant(p, scn.disturbances, scn.initial)
     bus = PipeBus()
     trace = Trace()
@@ -87,11 +95,14 @@ def run_offline(run: dict, build: Path) -> dict:
     proc = subprocess.Popen([str(build / "bin" / "crane-offline-loop"), "--config", run["ini"]],
                             stdin=subprocess.PIPE, stdout=subprocess.PIPE)
     tel = {k: [] for k in ("cycle", "phase", "cause", "detail", *STATE_KEYS)}
+    dump = open(run["candump"], "w", encoding="utf-8") if run.get("candump") else None
     try:
         for k in range(run["cycles"]):
             buf = bytearray()
             for arb, data in bus.out:
                 buf += REC.pack(1, arb, len(data), 0, data.ljust(8, b"\0"), 0.0)
+                if dump:
+                    dump.write(_candump_line(k, run["period"], run["channel"], arb, data))
             bus.out.clear()
             kind, ep, x0, z0 = cmds.get(k, (0, 0, 0.0, 0.0))
             buf += REC.pack(2, kind, ep, 0, struct.pack("<d", x0), z0)
@@ -107,10 +118,14 @@ def run_offline(run: dict, build: Path) -> dict:
             for name, v in zip(STATE_KEYS, st[3:]):
                 tel[name].append(v)
             for _, arb, dlc, _, data, _ in frames:
+                if dump:
+                    dump.write(_candump_line(k, run["period"], run["channel"], arb, data[:dlc]))
                 msg = can.Message(arbitration_id=arb, data=data[:dlc], is_extended_id=False)
                 if adapter.handle(msg):
                     adapter.cycle()
     finally:
+        if dump:
+            dump.close()
         proc.stdin.close()
         proc.wait(timeout=10)
     trace.save(run["trace"])
@@ -128,7 +143,8 @@ def main(argv=None) -> int:
     ap.add_argument("--cycles", type=int, default=1)
     ap.add_argument("--scenario", default=None)
     ap.add_argument("--plant-arg", action="append", default=[], help="extra sim_plant argument (repeat)")
-    ap.add_argument("--ini", action="append", default=[], help="extra runtime.ini line (repeat)")
+    ap.add_argument("--ini", action="append", default=[],
+                    help="runtime.ini override [SECTION.]KEY=VALUE, section default control (repeat); replaces the key")
     ap.add_argument("--hold", type=float, default=0.0)
     ap.add_argument("--name", default="offline")
     args = ap.parse_args(argv)
@@ -136,9 +152,15 @@ def main(argv=None) -> int:
     pa = list(args.plant_arg)
     if args.scenario:
         pa += ["--scenario", args.scenario]
-    extra = "[control]\nfeedback = %s\nhold_time = %g\n%s\n" % (args.feedback, args.hold, "\n".join(args.ini))
-    run = closed_loop.make_run(args.name, args.machine, out, cycles=args.cycles, period=args.period,
-                               substeps=args.substeps, extra_ini=extra, plant_args=tuple(pa), hold=args.hold)
+    ini = {"control": {"feedback": args.feedback, "hold_time": "%g" % args.hold}}
+    try:
+        for sect, keys in runini.parse_key_values(args.ini).items():
+            ini.setdefault(sect, {}).update(keys)
+        run = closed_loop.make_run(args.name, args.machine, out, cycles=args.cycles, period=args.period,
+                                   substeps=args.substeps, ini=ini, plant_args=tuple(pa), hold=args.hold)
+    except (runini.IniError, ValueError) as e:
+        print(f"offline_loop: {e}", file=sys.stderr)
+        return 2
     tel = run_offline(run, Path(args.build).resolve())
     tr = dict(np.load(run["trace"]))
     np.savez(out / f"{args.name}_telemetry.npz", **tel)

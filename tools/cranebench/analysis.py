@@ -6,6 +6,9 @@ aligned with the runtime's virtual time cycle * T), the runtime's telemetry in t
 
 Residual sway: amplitude of the free small-angle swing sqrt(psi^2 + (psi'/w)^2), w = sqrt(g/l), in deg
 and as a payload displacement l * amplitude in cm. Position error: |payload - phase target| (m).
+"+5 s": the same metrics 5 s after the phase's end, only where no planned move starts within those
+5 s (a DISCHARGE ends when the return starts: its +5 s would measure the next move, not a residual;
+those fields are None, with window_5s_note saying why).
 Energy: mechanical work of the planned drives (trolley; jib + lever) over the phase, integral of |P| dt
 and the net integral of P dt (hoist excluded).
 """
@@ -18,13 +21,15 @@ from pathlib import Path
 
 import numpy as np
 
+from . import lcmtypes
+from .closed_loop import CAUSES, PHASES
+
 G = 9.81
 
 
 def load_telemetry(lcmlog: Path, build: Path) -> dict[str, np.ndarray]:
     import lcm
-    sys.path.insert(0, str(build / "runtime" / "lcmgen" / "python"))
-    from craneruntime import telemetry_t  # noqa: E402
+    telemetry_t = lcmtypes.telemetry_t(build)
     rows = []
     for e in lcm.EventLog(str(lcmlog), "r"):
         if e.channel == "CRANE_TELEMETRY":
@@ -67,9 +72,12 @@ def phase_metrics(run: dict, tr: dict, after: float = 5.0, tel: dict | None = No
     ph_at = {}
     if tel is not None and len(tel.get("cycle", ())):
         ph_at = dict(zip(tel["cycle"].astype(int).tolist(), tel["phase"].astype(int).tolist()))
+    n_after = int(round(after / T))
+    moves = sorted(p["start"] for p in run["schedule"] if p["phase"] in ("transfer", "return"))
     out = []
     for ph in run["schedule"]:
         i0, i1 = ph["start"], ph["end"]
+        nxt = next((m for m in moves if m >= i1), None)
         if i1 >= n:
             out.append({"cycle": ph["cycle"] + 1, "phase": ph["phase"], "reached": False})
             continue
@@ -78,9 +86,10 @@ def phase_metrics(run: dict, tr: dict, after: float = 5.0, tel: dict | None = No
             out.append({"cycle": ph["cycle"] + 1, "phase": ph["phase"], "reached": True, "ran": False,
                         "runtime_phases": sorted(int(x) for x in seen if x is not None)})
             continue
-        j = min(n - 1, i1 + int(round(after / T)))
+        j = min(n - 1, i1 + n_after)
         sd, sc = _sway(tr, i1)
-        sd5, sc5 = _sway(tr, j)
+        free = nxt is None or nxt >= i1 + n_after
+        sd5, sc5 = _sway(tr, j) if free else (None, None)
         if run["machine"] == "bridge":
             peaks = {"trolley_force_N": float(np.max(np.abs(tr["trolley_output"][i0:i1 + 1])))}
         else:
@@ -94,8 +103,10 @@ def phase_metrics(run: dict, tr: dict, after: float = 5.0, tel: dict | None = No
             "position_error_x_m": float(tr["payload_x"][i1] - ph["target"][0]),
             "position_error_z_m": float(tr["payload_z"][i1] - ph["target"][1]),
             "residual_sway_deg_5s": sd5, "residual_sway_cm_5s": sc5,
-            "position_error_m_5s": _poserr(tr, j, ph["target"]),
-            "window_5s_complete": bool(i1 + int(round(after / T)) < n),
+            "position_error_m_5s": _poserr(tr, j, ph["target"]) if free else None,
+            "window_5s_complete": bool(free and i1 + n_after < n),
+            **({} if free else {"window_5s_note": f"not measured: the next move starts {(nxt - i1) * T:g} s "
+                                                  f"after the phase's end"}),
             "peak": peaks,
             "max_abs_rope_angle_deg": float(np.degrees(np.max(np.abs(tr["psi"][i0:i1 + 1])))),
             "energy_abs_J": float(np.sum(np.abs(P[i0:i1])) * T), "energy_net_J": float(np.sum(P[i0:i1]) * T),
@@ -103,10 +114,22 @@ def phase_metrics(run: dict, tr: dict, after: float = 5.0, tel: dict | None = No
     return out
 
 
-def run_summary(run: dict, build: Path, wall_s: float | None = None) -> dict:
+def offline_stats(tel: dict) -> dict:
+    """final_phase and cause of an offline run (crane-offline-loop reports numbers, no --stats-json)."""
+    if not len(tel.get("phase", ())):
+        return {}
+    return {"final_phase": PHASES[int(tel["phase"][-1])], "cause": CAUSES[int(tel["cause"][-1])],
+            "cause_detail": int(tel["detail"][-1])}
+
+
+def run_summary(run: dict, build: Path, wall_s: float | None = None, offline_tel: dict | None = None) -> dict:
+    """The run's summary (the demo's closed_loop.machines.<machine>, crane-scenario's summary.json).
+    offline_tel: the offline loop's telemetry, for final_phase and cause where no stats file exists."""
     tr = dict(np.load(run["trace"]))
     tel = load_telemetry(Path(run["lcmlog"]), build) if Path(run["lcmlog"]).exists() else {}
     stats = json.loads(Path(run["stats"]).read_text()) if Path(run["stats"]).exists() else {}
+    if not stats and offline_tel is not None:
+        stats = offline_stats(offline_tel)
     ps = json.loads(Path(run["plant_summary"]).read_text()) if Path(run["plant_summary"]).exists() else {}
     phases = phase_metrics(run, tr, tel=tel or None)
     sch = run["schedule"]
@@ -132,8 +155,31 @@ def run_summary(run: dict, build: Path, wall_s: float | None = None) -> dict:
         "telemetry": {"messages_logged": int(len(seq)),
                       "sequence_gaps": int(np.sum(np.diff(seq) != 1)) if len(seq) > 1 else 0},
         "final_phase": stats.get("final_phase"), "cause": stats.get("cause"),
+        **({"cause_detail": stats["cause_detail"]} if "cause_detail" in stats else {}),
         "files": {k: run[k] for k in ("trace", "lcmlog", "stats", "runtime_log", "plant_log", "ini", "commands")},
     }
+
+
+def telemetry_problems(summary: dict) -> list[str]:
+    """Gaps in the runtime's LCM telemetry (its seq advances per publish attempt, so a missing message
+    is a gap) and a log with fewer messages than scans: each a line to report loudly."""
+    t = summary.get("telemetry", {})
+    out = []
+    if t.get("sequence_gaps"):
+        out.append(f"{summary['machine']}: LCM telemetry has {t['sequence_gaps']} sequence gap(s) "
+                   f"({t['messages_logged']} messages logged): lost messages, the telemetry-based metrics are incomplete")
+    elif t.get("messages_logged", 0) and t["messages_logged"] < summary["scan_cycles"]:
+        out.append(f"{summary['machine']}: LCM telemetry has {t['messages_logged']} messages for "
+                   f"{summary['scan_cycles']} scans")
+    return out
+
+
+def warn_telemetry(summary: dict, prog: str) -> int:
+    """Print telemetry_problems on stderr as WARNING lines; returns how many."""
+    probs = telemetry_problems(summary)
+    for p in probs:
+        print(f"{prog}: WARNING: {p}", file=sys.stderr, flush=True)
+    return len(probs)
 
 
 def plot_run(run: dict, build: Path, out: Path) -> list[str]:

@@ -1,0 +1,151 @@
+"""make bench-control: control methods x plant cases on the non-linear plant, over the same vcan path.
+
+    .venv/bin/crane-bench-control --build build [--methods ff,ff+fb] [--cases nominal,...] [--offline]
+    (or .venv/bin/python bench/bench_control.py ..., the same)
+
+Each (method, case) is one generated scenario (``scenario(method, case)``: the dict a crane-scenario
+file holds) run by the scenario runner's API (cranebench.scenario: prepare, execute; over vcan
+crane-runtime + sim_plant lock-step, all runs in ONE vcan boot, in parallel): the paper's bridge example, one transfer to the
+hopper (tc 20 s) and the 5 s DISCHARGE dwell after it (the free swing that remains). Metrics at the
+transfer's end (cranebench.analysis): residual sway (deg, cm), payload position error, the
+same 5 s later, peak trolley force, drive energy. Ratios are to the feedforward's value in the same case.
+
+Methods (runtime [control], all with the trolley friction feedforward of commissioning):
+  ff         the paper's feedforward alone (feedback = off)
+  ff+fb      feedforward + the runtime's tracking LQR (feedback = on)
+  trapezoid  trapezoidal trolley velocity (thirds) over tc + the trolley servo (reference = trapezoid)
+  zv, zvd    the trapezoid shaped by ZV / ZVD tuned at the mid rope length, ending at tc (reference = zv|zvd)
+The hoist follows the paper's rope path in every method, so only the horizontal method differs.
+
+Cases (plant side; the runtime always plans for the nominal crane.ini): the baseline sensors are
+noise-free (quantisation and the rope sensor's 20 ms latency stay) so that each case changes one
+thing: nominal; mass 0.8x / 1.2x (--payload-mass); rope +5 % (--rope-length-error: the true rope
+is 5 % longer than the encoder reads); gust (1-cos, 3 kN peak on the payload over 4 s from t = 8 s);
+noise (the plant's default rope-angle sensor noise, 0.05 deg std, and rope length noise 1 mm).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from . import analysis, closed_loop
+from . import scenario as runner
+from .paths import ROOT
+
+CRANE = closed_loop.crane_section("bridge")
+CLEAN = {"sensors": {"rope_angle": {"noise_std": 0.0}, "rope_length": {"noise_std": 0.0}}}
+# plant tables of the cases (sim_plant's scenario format, crane-scenario's [plant])
+CASES = {
+    "nominal": CLEAN,
+    "mass0.8": {**CLEAN, "payload": {"mass": 0.8 * CRANE["m"]}},
+    "mass1.2": {**CLEAN, "payload": {"mass": 1.2 * CRANE["m"]}},
+    "rope+5%": {**CLEAN, "rope": {"length_error": 0.05 * CRANE["zt"]}},
+    "gust": {**CLEAN, "wind": {"gust": [{"start": 8.0, "duration": 4.0, "amplitude": 3000.0}]}},
+    "noise": {"sensors": {"rope_angle": {"noise_std": 0.000872664626}, "rope_length": {"noise_std": 0.001}}},
+}
+# runtime.ini [control] of the methods
+METHODS = {"ff": {"feedback": "off"}, "ff+fb": {"feedback": "on"},
+           "trapezoid": {"feedback": "off", "reference": "trapezoid"},
+           "zv": {"feedback": "off", "reference": "zv"}, "zvd": {"feedback": "off", "reference": "zvd"}}
+
+
+def run_name(method: str, case: str) -> str:
+    return f"{method.replace('+', '_')}_{case.replace('+', 'p').replace('%', 'pc').replace('.', '_')}"
+
+
+def scenario(method: str, case: str, period: float = 0.02, substeps: int = 2) -> dict:
+    """The crane-scenario document of one bench run: one transfer and its 5 s DISCHARGE dwell."""
+    return {"machine": "bridge", "name": run_name(method, case), "period": period, "substeps": substeps,
+            "cycles": {"count": 1, "stop_after": "discharge"},
+            "runtime_ini": {"control": dict(METHODS[method])}, "plant": CASES[case]}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--build", default=str(ROOT / "build"))
+    ap.add_argument("--out", default=str(ROOT / "out" / "bench_control"))
+    ap.add_argument("--methods", default=",".join(METHODS))
+    ap.add_argument("--cases", default=",".join(CASES))
+    ap.add_argument("--fb-cases", default=None, help="cases for ff+fb (default: --cases)")
+    ap.add_argument("--period", type=float, default=0.02)
+    ap.add_argument("--substeps", type=int, default=2)
+    ap.add_argument("--reuse", action="store_true", help="analyse the last run's files again (no VM run)")
+    ap.add_argument("--offline", action="store_true",
+                    help="tuning only: cranebench.offline_loop (memory port, no kernel CAN); NOT the bench's numbers")
+    args = ap.parse_args(argv)
+    build, out = Path(args.build).resolve(), Path(args.out)
+    methods = [m for m in args.methods.split(",") if m]
+    cases = [c for c in args.cases.split(",") if c]
+    for m in methods:
+        if m not in METHODS:
+            raise SystemExit(f"unknown method {m} (implemented: {', '.join(METHODS)})")
+    specs = []
+    i = 0
+    fb_cases = cases if args.fb_cases is None else [c for c in args.fb_cases.split(",") if c]
+    for m in methods:
+        for c in (fb_cases if m == "ff+fb" else cases):
+            if c not in CASES:
+                raise SystemExit(f"unknown case {c} (implemented: {', '.join(CASES)})")
+            doc = scenario(m, c, args.period, args.substeps)
+            try:
+                s = runner.prepare(runner.validate(doc, f"bench {m} x {c}", doc["name"]), out, index=i)
+                runner.check_config(s, build)
+            except runner.ScenarioFileError as e:
+                print(f"bench_control: {e}", file=sys.stderr)
+                return 2
+            s["method"], s["case"] = m, c
+            specs.append(s)
+            i += 1
+    if args.reuse and (out / "bench_control.json").exists():
+        rc, wall = 0, json.loads((out / "bench_control.json").read_text())["wall_s"]
+    else:
+        rc, wall, _ = runner.execute(specs, out, build, vcan=not args.offline, timeout=3600.0)
+    rows = []
+    for s in specs:
+        r = {"method": s["method"], "case": s["case"]}
+        try:
+            # offline: no runtime stats (final_phase / cause null), as the bench has always reported
+            sm = analysis.run_summary(s, build, wall)
+            if not args.offline:
+                analysis.warn_telemetry(sm, "bench_control")
+            ph = sm["phases"][0]
+            r.update(final_phase=sm["final_phase"], cause=sm["cause"])
+            if ph["reached"] and not ph.get("ran", True):
+                r["note"] = f"transfer did not complete: {sm['final_phase']} ({sm['cause']})"
+            elif ph["reached"]:
+                r.update({k: ph[k] for k in ("residual_sway_deg", "residual_sway_cm", "position_error_m",
+                                             "position_error_x_m", "position_error_z_m",
+                                             "residual_sway_deg_5s", "position_error_m_5s", "energy_abs_J")},
+                         peak_force_N=ph["peak"]["trolley_force_N"])
+            if "note" not in r and not args.offline and sm["final_phase"] not in ("DISCHARGE", "RETURN_TO_VESSEL"):
+                r["note"] = f"ended in {sm['final_phase']} ({sm['cause']})"
+        except (OSError, ValueError, KeyError) as e:
+            r["note"] = f"no result: {e}"
+        rows.append(r)
+    zvd = {r["case"]: r for r in rows if r["method"] == "zvd"}
+    path = "memory port, offline (tuning, not the bench)" if args.offline else "lock-step over vcan"
+    print(f"\nbench-control (bridge, transfer tc = {CRANE['tc']} s, {args.period * 1e3:.0f} ms scan, {path}, "
+          f"wall {wall:.0f} s); x/z: payload error at the transfer's end; zvd/x: ZVD's residual sway over this one's")
+    print(f"{'method':9s} {'case':8s} {'sway deg':>9s} {'sway cm':>8s} {'zvd/x':>7s} {'x err m':>8s} {'z err m':>8s} "
+          f"{'+5s deg':>8s} {'peak kN':>8s} {'energy kJ':>9s}  note")
+    for r in rows:
+        b = zvd.get(r["case"], {})
+        if "residual_sway_deg" in r:
+            ratio = b["residual_sway_deg"] / r["residual_sway_deg"] if b.get("residual_sway_deg") else float("nan")
+            r["zvd_sway_ratio"] = ratio
+            print(f"{r['method']:9s} {r['case']:8s} {r['residual_sway_deg']:9.4f} {r['residual_sway_cm']:8.2f} {ratio:7.1f} "
+                  f"{r['position_error_x_m']:8.4f} {r['position_error_z_m']:8.4f} {r['residual_sway_deg_5s']:8.4f} "
+                  f"{r['peak_force_N'] / 1e3:8.2f} {r['energy_abs_J'] / 1e3:9.1f}  {r.get('note', '')}")
+        else:
+            print(f"{r['method']:9s} {r['case']:8s} {'-':>9s}  {r.get('note', '')}")
+    doc = {"machine": "bridge", "period_s": args.period, "plant_substeps": args.substeps, "wall_s": wall,
+           "path": path, "exit_code": rc, "rows": rows}
+    (out / "bench_control.json").write_text(json.dumps(doc, indent=2) + "\n")
+    print(f"wrote {out / 'bench_control.json'}")
+    return 0 if rc == 0 else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
