@@ -84,15 +84,17 @@ soak: build-test build
 test: test-unit test-float test-python test-install test-static test-cross test-reliability test-can test-soak
 	@echo "make test: all suites passed"
 
+# The demo's closed-loop step and bench-control run through the scenario runner (crane-scenario,
+# cranebench.scenario; bench/scenarios/ holds example scenario files).
 demo: build
-	$(PY) tools/demo.py --build $(BUILD) --out out/demo
+	$(VENV)/bin/crane-demo --build $(BUILD) --out out/demo
 
 bench: build
 	$(PY) bench/bench_planner.py --build $(BUILD)
 
 # Control methods x plant cases, closed loop over vcan (docs/BENCHMARKS.md)
 bench-control: build
-	$(PY) bench/bench_control.py --build $(BUILD) --out out/bench_control
+	$(VENV)/bin/crane-bench-control --build $(BUILD) --out out/bench_control
 
 # Cycle time vs the time-optimal bound by direct collocation (docs/BENCHMARKS.md). CasADi is a
 # bench-only dependency: installed here from tools/requirements-bench.txt, once per change of it.
@@ -106,7 +108,7 @@ bench-time-optimal: build
 
 # Fault-injection matrix (issue 7): host rows + one vcan boot, rewrites its table in docs/RELIABILITY.md
 fault-matrix: build
-	$(PY) tools/fault_matrix.py --build $(BUILD)
+	$(PY) -m cranebench.fault_matrix --build $(BUILD)
 
 fuzz: setup
 	rc=0; bash tools/run_fuzz.sh long & p1=$$!; bash tools/run_fuzz_all.sh long & p2=$$!

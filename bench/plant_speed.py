@@ -46,9 +46,9 @@ TREE_PATHS = ("sim_plant", "can/python", "can/crane.dbc", "config")
 
 # ---------------------------------------------------------------------------------------- worker
 def worker(tree: str, frames_file: str, machine: str, scans: int, cycle: float, substeps: int) -> int:
-    """Runs inside a fresh interpreter whose sys.path starts at ``tree``: start-up, then the scans."""
+    """Runs inside a fresh interpreter whose import path starts at ``tree`` (PYTHONPATH, run_worker):
+    start-up, then the scans."""
     t_start = time.perf_counter()
-    sys.path[:0] = [tree, os.path.join(tree, "can", "python")]
     import threading
 
     import can
@@ -108,7 +108,6 @@ def worker(tree: str, frames_file: str, machine: str, scans: int, cycle: float, 
 
 def socketcan_io(n: int, channel: str = "vcan0") -> dict:
     """Per-frame send and recv cost [us] on a real vcan: python-can's calls vs FrameIO's."""
-    sys.path[:0] = [ROOT, os.path.join(ROOT, "can", "python")]
     import can
     from sim_plant.can_io import FrameIO
     tx = can.Bus(interface="socketcan", channel=channel)
@@ -149,7 +148,6 @@ def scripted_frames(machine: str, scans: int, cycle: float) -> list:
     """The runtime's side of the lock-step, encoded once by the cantools reference catalogue:
     Command, the drives' setpoints, SYNC.  Bridge: a force that crosses the trolley's breakaway
     level both ways (stick/slip), a hoist length ramp.  Harbour: the holding torques, modulated."""
-    sys.path[:0] = [ROOT, os.path.join(ROOT, "can", "python")]
     from cranecan.catalogue import Catalogue
     from sim_plant.params import default_params
     from sim_plant.plant import Plant
@@ -191,7 +189,7 @@ def cli_startup(tree: str, machine: str, tmp: str) -> float:
     t0 = time.perf_counter()
     p = subprocess.Popen([sys.executable, "-m", "sim_plant", "--machine", machine, "--interface", "virtual",
                           "--channel", "plant_speed", "--trace", trace], cwd=tree,
-                         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+                         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, env=tree_env(tree))
     line = p.stderr.readline()
     t = time.perf_counter() - t0
     p.terminate()
@@ -201,6 +199,12 @@ def cli_startup(tree: str, machine: str, tmp: str) -> float:
     return t
 
 
+def tree_env(tree: str, **extra) -> dict:
+    """The environment of a process that imports sim_plant and cranecan from ``tree`` (the baseline's
+    archive or this tree) ahead of the installed editable package (its finder comes after PYTHONPATH)."""
+    return dict(os.environ, PYTHONPATH=os.pathsep.join([tree, os.path.join(tree, "can", "python")]), **extra)
+
+
 def run_worker(tree, frames_file, a, machine) -> dict:
     t0 = time.perf_counter()
     p = subprocess.Popen([sys.executable, os.path.abspath(__file__), "--worker", tree, frames_file, machine,
@@ -208,7 +212,7 @@ def run_worker(tree, frames_file, a, machine) -> dict:
                          stdout=subprocess.PIPE, text=True, cwd=tree,
                          # one BLAS thread in both trees (python -m sim_plant now sets it itself):
                          # idle OpenBLAS workers otherwise add CPU time that is not the plant's
-                         env=dict(os.environ, OPENBLAS_NUM_THREADS="1"))
+                         env=tree_env(tree, OPENBLAS_NUM_THREADS="1"))
     line = p.stdout.readline()
     t_ready = time.perf_counter()
     if line.strip() != "ready":

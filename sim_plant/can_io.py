@@ -20,11 +20,9 @@ import math
 import select
 import socket
 import struct
-import sys
 import threading
 import time
 from collections import deque
-from pathlib import Path
 
 import numpy as np
 
@@ -33,17 +31,10 @@ from .drives import (ST_ENABLED, ST_FAULT, ST_INJECTED, ST_LIMIT, ST_SP_INVALID,
                      Setpoint)
 from .plant import Feedback, Plant
 
-_CAN_PY = Path(__file__).resolve().parent.parent / "can" / "python"
-
 
 def load_catalogue():
     """The DBC codec without cantools at run time (cranecan.layout; tested against cantools)."""
-    try:
-        from cranecan.layout import Codec
-    except ImportError:
-        if str(_CAN_PY) not in sys.path:
-            sys.path.insert(0, str(_CAN_PY))
-        from cranecan.layout import Codec
+    from cranecan.layout import Codec     # installed with sim_plant (pyproject.toml)
     return Codec()
 
 

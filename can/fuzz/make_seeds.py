@@ -5,11 +5,10 @@ codec), so the fuzzer starts past the CRC check instead of having to find CRCs
 by chance. Record format: see fuzz_decode.c. Longer runs (make fuzz) merge what
 they find into the same directory."""
 import os
-import sys
+
+from cranecan.catalogue import Catalogue     # installed by tools/setup.sh (pyproject.toml)
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-sys.path.insert(0, os.path.join(HERE, "..", "python"))
-from cranecan.catalogue import Catalogue  # noqa: E402
 
 
 def record(arb_id: int, data: bytes, flags: int = 0) -> bytes:

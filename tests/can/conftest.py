@@ -6,12 +6,10 @@ tools/run_can_tests.sh) a missing vcan0 is a failure, never a silent skip.
 """
 import os
 import subprocess
-import sys
 
 import pytest
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
-sys.path.insert(0, os.path.join(ROOT, "can", "python"))
 DBC = os.path.join(ROOT, "can", "crane.dbc")
 BUILD = os.environ.get("CRANE_BUILD", os.path.join(ROOT, "build"))
 TOOL = os.path.join(BUILD, "bin", "crane-can-tool")

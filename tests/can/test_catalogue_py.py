@@ -6,7 +6,6 @@ import math
 import os
 import random
 import subprocess
-import sys
 
 import cantools
 import pytest
@@ -123,8 +122,10 @@ def test_shared_layouts_are_identical(prefix):
 
 
 def test_bus_load_budget():
-    sys.path.insert(0, os.path.join(ROOT, "bench"))
-    import busload
+    import importlib.util
+    spec = importlib.util.spec_from_file_location("busload", os.path.join(ROOT, "bench", "busload.py"))
+    busload = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(busload)
     for nodes in busload.MACHINES.values():
         assert busload.load(db, nodes, 100, 500_000)["load"] <= 0.30
     assert busload.frame_bits(8) == 135 and busload.frame_bits(1) == 65

@@ -1,6 +1,5 @@
 """Python E2E: published CRC values, the shared vector file, checker rules."""
 import os
-import sys
 
 import pytest
 
@@ -24,8 +23,10 @@ def test_autosar_example_table(data, crc):
 
 def test_vector_file_is_current():
     """The checked-in vectors are exactly what the Python implementation gives."""
-    sys.path.insert(0, os.path.join(HERE, "vectors"))
-    import make_vectors
+    import importlib.util
+    spec = importlib.util.spec_from_file_location("make_vectors", os.path.join(HERE, "vectors", "make_vectors.py"))
+    make_vectors = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(make_vectors)
     with open(os.path.join(HERE, "vectors", "e2e_vectors.txt")) as f:
         assert f.read() == make_vectors.render()
 

@@ -215,9 +215,9 @@ def inner(args) -> int:
 # ---------------------------------------------------------------- analysis
 
 def read_lcm_log(path: Path, build: Path):
-    sys.path.insert(0, str(build / "runtime" / "lcmgen" / "python"))
     import lcm
-    from craneruntime import event_t, telemetry_t
+    from cranebench import lcmtypes
+    event_t, telemetry_t = lcmtypes.event_t(build), lcmtypes.telemetry_t(build)
     tel = {k: [] for k in ("seq", "cycle", "wall_ns", "phase", "exec_us", "e2e", "missing", "timeouts")}
     events, other = [], 0
     for ev in lcm.EventLog(str(path), "r"):

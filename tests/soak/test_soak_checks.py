@@ -10,13 +10,11 @@ import json
 import os
 import re
 import shutil
-import sys
 from pathlib import Path
 
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import soak  # noqa: E402
+import soak  # tests/soak/soak.py: pytest puts the test's directory on the import path
 
 TBUILD = Path(os.environ.get("CRANE_TBUILD", soak.ROOT / "build-test"))
 
@@ -147,9 +145,9 @@ def test_valgrind_leak_and_heap_growth(run):
 
 
 def test_exec_time_trend(run):
-    sys.path.insert(0, str(TBUILD / "runtime" / "lcmgen" / "python"))
     import lcm
-    from craneruntime import telemetry_t
+    from cranebench import lcmtypes
+    telemetry_t = lcmtypes.telemetry_t(TBUILD)
     last_start = int((run / "commands.txt").read_text().splitlines()[-1].split()[0])
     src, dst = run / "soak.lcmlog", run / "new.lcmlog"
     r, w = lcm.EventLog(str(src), "r"), lcm.EventLog(str(dst), "w")

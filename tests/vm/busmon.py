@@ -19,12 +19,10 @@ from __future__ import annotations
 
 import math
 import os
-import sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.normpath(os.path.join(HERE, "..", ".."))
-sys.path.insert(0, os.path.join(ROOT, "can", "python"))
-from cranecan.catalogue import Catalogue  # noqa: E402
+from cranecan.catalogue import Catalogue  # noqa: E402  (installed: pyproject.toml)
 
 RUNTIME_IDS = {0x080: "Sync", 0x181: "Command", 0x202: "TrolleySetpoint", 0x203: "SlewSetpoint",
                0x204: "LuffSetpoint", 0x205: "HoistSetpoint", 0x701: "HeartbeatCtrl"}

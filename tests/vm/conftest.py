@@ -10,7 +10,6 @@ from __future__ import annotations
 import json
 import os
 import subprocess
-import sys
 
 import pytest
 
@@ -78,7 +77,8 @@ def _build_dir() -> str:
 @pytest.fixture(scope="session")
 def build():
     b = _build_dir()
-    sys.path.insert(0, os.path.join(b, "runtime", "lcmgen", "python"))
+    from cranebench import lcmtypes
+    lcmtypes.load(b)      # the generated craneruntime package of this build: import craneruntime works
     return b
 
 

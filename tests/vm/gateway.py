@@ -34,8 +34,7 @@ import can
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.normpath(os.path.join(HERE, "..", ".."))
-sys.path.insert(0, os.path.join(ROOT, "can", "python"))
-from cranecan.catalogue import Catalogue  # noqa: E402
+from cranecan.catalogue import Catalogue  # noqa: E402  (installed: pyproject.toml)
 
 SYNC_ID = 0x080
 CAN_ERR_CRTL, CAN_ERR_PROT, CAN_ERR_BUSOFF, CAN_ERR_RESTARTED = 0x004, 0x008, 0x040, 0x100

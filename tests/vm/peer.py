@@ -27,8 +27,7 @@ import can
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.normpath(os.path.join(HERE, "..", ".."))
-sys.path.insert(0, os.path.join(ROOT, "can", "python"))
-from cranecan.catalogue import Catalogue  # noqa: E402
+from cranecan.catalogue import Catalogue  # noqa: E402  (installed: pyproject.toml)
 
 
 def span(s):

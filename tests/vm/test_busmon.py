@@ -3,15 +3,12 @@ kind of bad frame the monitor exists for is reported. Needs no bus."""
 from __future__ import annotations
 
 import os
-import sys
 
 import pytest
 
 from conftest import ROOT
 
-sys.path.insert(0, os.path.join(ROOT, "can", "python"))
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import busmon  # noqa: E402
+import busmon  # noqa: E402  (this directory: pytest's import path)
 from cranecan.catalogue import Catalogue  # noqa: E402
 
 pytestmark = pytest.mark.host

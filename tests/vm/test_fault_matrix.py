@@ -27,10 +27,7 @@ import pytest
 from conftest import LCM_URL, ROOT
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-sys.path.insert(0, HERE)
-sys.path.insert(0, ROOT)
-sys.path.insert(0, os.path.join(ROOT, "can", "python"))
-import busmon  # noqa: E402
+import busmon  # noqa: E402  (this directory: pytest's import path; cranecan, sim_plant installed)
 import gateway  # noqa: E402
 import peer  # noqa: E402
 from cranecan.catalogue import Catalogue  # noqa: E402

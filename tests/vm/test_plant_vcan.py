@@ -19,10 +19,7 @@ import pytest
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.normpath(os.path.join(HERE, "..", ".."))
-sys.path.insert(0, os.path.join(ROOT, "can", "python"))
-sys.path.insert(0, HERE)
-
-import plant_peer  # noqa: E402
+import plant_peer  # noqa: E402  (this directory: pytest's import path)
 
 G = 9.81
 ERR_RPDO_TIMEOUT = 0x8250  # CiA 301: RPDO timeout, what the plant's drive reports on its watchdog

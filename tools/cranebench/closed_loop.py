@@ -1,4 +1,3 @@
-#!/usr/bin/env python3
 """Closed-loop bench driver: crane-runtime + sim_plant over real vcan0, lock-step, LCM captured.
 
 Two halves:

@@ -1,7 +1,6 @@
-#!/usr/bin/env python3
 """The project's demo (make demo): plan the seed paper's machines and show the result.
 
-    .venv/bin/python tools/demo.py --build build --out out/demo
+    .venv/bin/crane-demo --build build --out out/demo      (python -m cranebench.demo, the same)
 
 Steps (each a function, so later issues can add the closed-loop simulation as further steps):
   1. plan      the paper's unloading-bridge example and the default harbour-crane example
@@ -9,12 +8,13 @@ Steps (each a function, so later issues can add the closed-loop simulation as fu
                (-xk, -zk): the time reversal of the transfer), at the configured tc, crane-plan --format json;
   2. shortest  the shortest safe tc of each machine and direction within the drive and sway limits
                (crane-plan --tc auto);
-  3. figures   the paper's Figs. 3a-3f, 4, 5 and the harbour drives figure (tools/plot_paper_figs.py),
+  3. figures   the paper's Figs. 3a-3f, 4, 5 and the harbour drives figure (cranebench.plots),
                for both directions;
-  4. closed    the closed-loop bench (tools/closed_loop.py): crane-runtime + sim_plant over real vcan
+  4. closed    the closed-loop bench through the scenario runner (cranebench.scenario: one generated
+               scenario per machine, ``closed_loop_scenario``): crane-runtime + sim_plant over real vcan
                (host vcan0 or the project's QEMU VM, one boot, both machines in parallel), lock-step,
                three full automatic cycles (out, discharge, back) of each machine, lcm-logger capturing
-               the telemetry; then on the host: plots, per-phase metrics (tools/bench_lib/analysis.py);
+               the telemetry; then on the host: plots, per-phase metrics (cranebench.analysis);
   5. report    out/demo/summary.json and short tables on stdout.
 """
 from __future__ import annotations
@@ -26,11 +26,10 @@ import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "tools"))
-import plot_paper_figs  # noqa: E402
-import closed_loop  # noqa: E402
-from bench_lib import analysis  # noqa: E402
+from . import analysis
+from . import plots as plot_paper_figs
+from . import scenario as runner
+from .paths import ROOT
 
 MACHINES = ("bridge", "harbour")
 HOLD_TIME = 2.0   # [control] hold_time of the demo: HANDBACK's active hold (the 5 s settle window follows)
@@ -135,71 +134,42 @@ def machine_feedback(feedback: str, machine: str) -> str:
     return feedback
 
 
+def closed_loop_scenario(machine: str, period: float, substeps: int, feedback: str) -> dict:
+    """The demo's run of one machine as a crane-scenario document: three full automatic cycles."""
+    fb = machine_feedback(feedback, machine)
+    return {"machine": machine, "name": machine, "period": period, "substeps": substeps,
+            "cycles": {"count": 3}, "runtime_ini": {"control": {"feedback": fb, "hold_time": HOLD_TIME}}}
+
+
 def closed_loop_runs(out: Path, period: float, substeps: int, feedback: str) -> list[dict]:
     run = out / "closed_loop"
-    specs = []
-    for i, machine in enumerate(("bridge", "harbour")):
-        fb = machine_feedback(feedback, machine)
-        ctl = f"[control]\nfeedback = {fb}\nhold_time = {HOLD_TIME}\n"
-        specs.append(closed_loop.make_run(machine, machine, run, period=period, substeps=substeps, channel=f"vcan{i}",
-                                          lcm_port=7667 + i, extra_ini=ctl,
-                                          hold=HOLD_TIME if (fb == "on" or machine == "harbour") else 0.0))
-    return specs
+    return [runner.prepare(runner.validate(closed_loop_scenario(m, period, substeps, feedback), f"demo {m}", m),
+                           run, index=i)
+            for i, m in enumerate(MACHINES)]
 
 
 def closed_loop_step(build: Path, out: Path, period: float, substeps: int, feedback: str, reuse: bool = False) -> dict:
-    import time
     specs = closed_loop_runs(out, period, substeps, feedback)
+    for s in specs:
+        runner.check_config(s, build)
     print(f"closed loop: {', '.join(s['machine'] + ' ' + str(s['cycles']) + ' scans' for s in specs)} "
           f"({period * 1e3:.0f} ms), lock-step over vcan; starting (VM boot + python start-up ~1-2 min)", flush=True)
-    t0 = time.monotonic()
     if reuse and all(Path(s["trace"]).exists() and Path(s["lcmlog"]).exists() for s in specs):
         rc = 0      # --reuse: analyse the last run's files again (no VM)
         prev = json.loads((out / "summary.json").read_text()).get("closed_loop", {}) if (out / "summary.json").exists() else {}
         wall = prev.get("wall_s", 0.0)
     else:
-        rc = closed_loop.run_specs(specs, out / "closed_loop" / "spec.json", build)
-        wall = time.monotonic() - t0
-    res = {"exit_code": rc, "wall_s": wall, "feedback": feedback, "period_s": period, "plant_substeps": substeps,
-           "machines": {}}
+        rc, wall, _ = runner.execute(specs, out / "closed_loop", build, vcan=True)
+    res = runner.summarise(specs, build, rc, wall, {}, vcan=True)
+    res["feedback"] = feedback
     for s in specs:
-        if not Path(s["trace"]).exists():
-            res["machines"][s["machine"]] = {"error": "no trace (run failed)"}
-            continue
-        m = analysis.run_summary(s, build, wall)
-        m["figures"] = analysis.plot_run(s, build, out)
-        res["machines"][s["machine"]] = m
+        m = res["machines"][s["machine"]]
+        if "error" not in m:
+            m["figures"] = analysis.plot_run(s, build, out)
     return res
 
 
-def print_closed_table(res: dict) -> None:
-    print(f"\nclosed loop (feedback {res['feedback']}, {res['period_s'] * 1e3:.0f} ms scan, lock-step over vcan, "
-          f"wall {res['wall_s']:.0f} s):")
-    print(f"{'machine':8s} {'cyc':>3s} {'phase':9s} {'sway end':>9s} {'sway +5s':>9s} {'pos err':>8s} "
-          f"{'+5s':>7s} {'peak':>12s} {'energy |P|':>11s}")
-    for mach, m in res["machines"].items():
-        if "phases" not in m:
-            print(f"{mach:8s} {m.get('error')}")
-            continue
-        for ph in m["phases"]:
-            if not ph["reached"]:
-                print(f"{mach:8s} {ph['cycle']:3d} {ph['phase']:9s} not reached")
-                continue
-            if not ph.get("ran", True):
-                names = ["WAIT", "TRANSFER", "DISCHARGE", "RETURN", "HANDBACK", "SAFE_STOP", "FAULT"]
-                print(f"{mach:8s} {ph['cycle']:3d} {ph['phase']:9s} did not run (runtime: "
-                      f"{', '.join(names[i] for i in ph['runtime_phases'])})")
-                continue
-            pk = " ".join(f"{v / (1e3 if 'force' in k else 1e6):.2f}" for k, v in ph["peak"].items())
-            unit = "kN" if mach == "bridge" else "MNm"
-            print(f"{mach:8s} {ph['cycle']:3d} {ph['phase']:9s} {ph['residual_sway_deg']:7.3f}deg "
-                  f"{ph['residual_sway_deg_5s']:7.3f}deg {ph['position_error_m']:7.3f}m {ph['position_error_m_5s']:6.3f}m "
-                  f"{pk:>8s} {unit:3s} {ph['energy_abs_J'] / 1e3:9.1f}kJ")
-        f = m["frames"]
-        print(f"{mach:8s} cycle time {', '.join(f'{c:.1f}' for c in m['cycle_time_s'])} s; frames runtime sent "
-              f"{f['runtime_sent']} received {f['runtime_received']} rejected {f['runtime_rejected']}, plant sent "
-              f"{f['plant_sent']} received {f['plant_received']} rejected {f['plant_rejected']}; lock-step timeouts "
-              f"{m['timing']['lockstep_timeouts']}; final {m['final_phase']}")
+print_closed_table = runner.print_closed_table
 
 
 def main(argv=None) -> int:
@@ -219,7 +189,12 @@ def main(argv=None) -> int:
     cli = CranePlanCli(build)
     plans = plan_all(cli)
     make_figures(build, out, plans)
-    closed = None if args.no_closed_loop else closed_loop_step(build, out, args.period, args.substeps, args.feedback, args.reuse)
+    try:
+        closed = None if args.no_closed_loop else closed_loop_step(build, out, args.period, args.substeps,
+                                                                    args.feedback, args.reuse)
+    except runner.ScenarioFileError as e:
+        print(f"demo: error: {e}", file=sys.stderr)
+        return 2
     path = summary_json(plans, out, closed)
     print_table(plans)
     if closed is not None:

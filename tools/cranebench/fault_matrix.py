@@ -1,10 +1,9 @@
-#!/usr/bin/env python3
 """Runs the fault-injection matrix (issue 7) and rewrites its table in docs/RELIABILITY.md.
 
-    tools/fault_matrix.py                 # host rows + one vcan boot (VM where needed), then the table
-    tools/fault_matrix.py --from DIR      # only render, from the rows of an earlier run (make test
-                                          # leaves them in build/can-test-results/fault-matrix)
-    tools/fault_matrix.py --check         # run, render to stdout, leave the doc alone
+    python -m cranebench.fault_matrix               # host rows + one vcan boot (VM where needed), then the table
+    python -m cranebench.fault_matrix --from DIR    # only render, from the rows of an earlier run (make test
+                                                    # leaves them in build/can-test-results/fault-matrix)
+    python -m cranebench.fault_matrix --check       # run, render to stdout, leave the doc alone
 
 Rows come from the tests themselves (tests/vm/test_fault_matrix.py on real vcan,
 tests/vm/test_fault_config.py on the host): each records what it measured through the `matrix_row`
@@ -21,7 +20,9 @@ import subprocess
 import sys
 from collections import OrderedDict
 
-ROOT = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+from .paths import ROOT as _ROOT
+
+ROOT = str(_ROOT)
 DOC = os.path.join(ROOT, "docs", "RELIABILITY.md")
 BEGIN, END = "<!-- fault-matrix:begin -->", "<!-- fault-matrix:end -->"
 ORDER = ["reference", "plant_silent", "runtime_killed", "loss_1pct", "loss_10pct", "delay_1", "delay_4",

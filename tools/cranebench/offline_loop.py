@@ -1,11 +1,9 @@
-#!/usr/bin/env python3
 """Closed loop without a CAN kernel, for tuning the control law on any host (not the bench).
 
-    .venv/bin/crane-offline-loop-py --build build [--machine bridge] [--feedback on]
+    .venv/bin/python -m cranebench.offline_loop --build build [--machine bridge] [--feedback on]
         [--period 0.02] [--substeps 2] [--cycles 1] [--scenario FILE] [--plant-arg=--payload-mass=15000]
         [--ini control.hold_time=3]
-(``python -m cranebench.offline_loop`` is the same; ``crane-scenario run FILE --out DIR`` runs a
-scenario file over this path.)
+(``crane-scenario run FILE --out DIR`` runs a scenario file over this path.)
 
 The runtime side is build/bin/crane-offline-loop: the same crane_program + crane_canmap code as
 crane-runtime, over the in-memory CAN port, one scan per request on a pipe. The plant side is

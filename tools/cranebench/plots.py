@@ -1,7 +1,6 @@
-#!/usr/bin/env python3
 """Reproduces the seed paper's figures from crane-plan output.
 
-    .venv/bin/python tools/plot_paper_figs.py --build build --out out/figs [--direction transfer|return]
+    .venv/bin/python -m cranebench.plots --build build --out out/figs [--direction transfer|return]
 
 Writes PNG files (matplotlib, Agg backend):
   fig3a_xz.png          x and z vs t                               (paper Fig. 3a)
@@ -31,7 +30,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-ROOT = Path(__file__).resolve().parents[1]
+from .paths import ROOT  # noqa: E402
 PAPER_BRIDGE = dict(xk=9.0, zk=8.0, tc=20.0, zt=17.0, m1=15000.0, m=12500.0, g=9.81)
 HARBOUR_EXAMPLE = dict(xk=20.0, zk=8.0)  # config/crane.ini [harbour] example (the crane geometry is the CLI's default)
 

@@ -51,12 +51,12 @@ def check_overrides(overrides: dict, reference: Path, what: str) -> dict[str, di
         raise IniError(f"{what} = {overrides!r} must be a table of sections")
     for sect, keys in overrides.items():
         if sect not in known:
-            raise IniError(f"{what}.{sect}: unknown section (allowed: {', '.join(known)}; {reference})")
+            raise IniError(f"{what}.{sect} = {keys!r}: unknown section (allowed: {', '.join(known)}; {reference})")
         if not isinstance(keys, dict):
             raise IniError(f"{what}.{sect} = {keys!r} must be a table of keys")
         for k, v in keys.items():
             if k not in known[sect]:
-                raise IniError(f"{what}.{sect}.{k}: unknown key (allowed in [{sect}]: "
+                raise IniError(f"{what}.{sect}.{k} = {v!r}: unknown key (allowed in [{sect}]: "
                                f"{', '.join(known[sect])}; {reference})")
             if isinstance(v, (dict, list)) or v is None:
                 raise IniError(f"{what}.{sect}.{k} = {v!r} must be a number, a string or a boolean")

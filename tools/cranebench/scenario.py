@@ -236,14 +236,15 @@ def prepare(scn: dict, out: Path, index: int = 0, candump: bool = False) -> dict
     return spec
 
 
-def check_config(spec: dict, build: Path) -> None:
+def check_config(spec: dict, build: Path, src: str | None = None) -> None:
     """crane-runtime's own check of the run's runtime.ini (ranges, units): ScenarioFileError if it fails."""
     exe = build / "bin" / "crane-runtime"
     if not exe.is_file():
         raise SystemExit(f"{PROG}: {exe} not found: build first (make build)")
     r = subprocess.run([str(exe), "--check-config", "--config", spec["ini"]], capture_output=True, text=True)
     if r.returncode != 0:
-        raise ScenarioFileError(f"{spec['name']}: the runtime refuses its configuration: {r.stderr.strip()}")
+        raise ScenarioFileError(f"{src or spec['name']}: runtime_ini: crane-runtime refuses the run's runtime.ini "
+                                f"(written from the overrides): {r.stderr.strip()}")
 
 
 def execute(specs: list[dict], out: Path, build: Path, vcan: bool, timeout: float = 1500.0,
@@ -326,7 +327,7 @@ def run_file(path: Path, out: Path, build: Path, vcan: bool = False, candump: bo
     try:
         scn = load(path)
         spec = prepare(scn, out, candump=candump)
-        check_config(spec, build)
+        check_config(spec, build, str(path))
     except ScenarioFileError as e:
         print(f"{PROG}: error: {e}", file=sys.stderr)
         return 2

@@ -1,7 +1,6 @@
 """cranecan: the crane CAN catalogue in Python (E2E + DBC codec).
 
-    import sys; sys.path.insert(0, "<repo>/can/python")
-    from cranecan import e2e, catalogue, layout
+    from cranecan import e2e, catalogue, layout      # installed by tools/setup.sh (pyproject.toml)
 
 - cranecan.e2e: CRC-8 SAE J1850 (bitwise definition, independent of the C table) and the
   E2E protect/check of docs/CAN.md.

@@ -9,11 +9,10 @@ test_e2e_py.py fails if the checked-in file differs from a regeneration.
 """
 import os
 import random
-import sys
+
+from cranecan import e2e     # installed by tools/setup.sh (pyproject.toml)
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-sys.path.insert(0, os.path.join(HERE, "..", "..", "..", "can", "python"))
-from cranecan import e2e  # noqa: E402
 
 # Data IDs of the catalogue plus edge values.
 DATA_IDS = [0x1001, 0x1102, 0x1103, 0x1104, 0x1105, 0x1202, 0x1203, 0x1204, 0x1205, 0x1206,

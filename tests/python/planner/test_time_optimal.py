@@ -28,8 +28,17 @@ pytest.importorskip("casadi", reason="bench-only dependency: `make bench-time-op
 
 from conftest import ROOT  # noqa: E402
 
-sys.path.insert(0, str(ROOT / "bench"))
-import time_optimal as to  # noqa: E402
+def _bench_module(name: str):
+    """A bench script as a module, loaded from its file (bench/ is scripts, not a package)."""
+    import importlib.util
+    spec = importlib.util.spec_from_file_location(name, ROOT / "bench" / f"{name}.py")
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules[name] = mod
+    spec.loader.exec_module(mod)
+    return mod
+
+
+to = _bench_module("time_optimal")
 
 MACHINES = ("bridge", "harbour")
 HOISTS = ("free", "monotone", "planner")

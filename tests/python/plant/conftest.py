@@ -1,14 +1,8 @@
 """Shared helpers for the sim_plant tests."""
 from __future__ import annotations
 
-import sys
-from pathlib import Path
 
 import pytest
-
-ROOT = Path(__file__).resolve().parents[3]
-if str(ROOT) not in sys.path:
-    sys.path.insert(0, str(ROOT))
 
 from sim_plant.params import FrictionParams, SensorParams, default_params  # noqa: E402
 

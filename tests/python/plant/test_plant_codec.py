@@ -12,7 +12,6 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[3]
-sys.path.insert(0, str(ROOT / "can" / "python"))
 
 from cranecan import e2e, layout  # noqa: E402
 from cranecan.catalogue import Catalogue  # noqa: E402
@@ -140,11 +139,11 @@ def test_changed_dbc_is_parsed_once_then_cached(tmp_path, monkeypatch):
 
 
 def test_plant_start_imports_no_cantools():
-    code = ("import sys; sys.path[:0] = [%r, %r]\n"
+    code = ("import sys\n"
             "from sim_plant.can_io import load_catalogue\n"
             "import sim_plant.cli\n"
             "c = load_catalogue(); c.encode('TrolleyFeedback', {'Position': 1.0, 'Velocity': 0.0})\n"
-            "print(type(c).__name__, 'cantools' in sys.modules)\n") % (str(ROOT), str(ROOT / "can" / "python"))
+            "print(type(c).__name__, 'cantools' in sys.modules)\n")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
     assert out == ["Codec", "False"]
 

@@ -5,15 +5,11 @@ modes and noisy, quantised, delayed sensors must agree to 1e-12 relative, every 
 from __future__ import annotations
 
 import math
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-
-from reference_plant import ReferencePlant  # noqa: E402
+from reference_plant import ReferencePlant  # noqa: E402  (this directory: pytest's import path)
 from sim_plant import Plant, Setpoint  # noqa: E402
 from sim_plant.disturbances import DriveFault, Disturbances, Gust, Wind  # noqa: E402
 from sim_plant.params import default_params  # noqa: E402
