@@ -53,6 +53,10 @@ PKG_STAMP=.venv/.pyproject.sha256
 want=$(sha256sum pyproject.toml | cut -d' ' -f1)
 if [ "$(cat "$PKG_STAMP" 2>/dev/null)" != "$want" ] || [ ! -x .venv/bin/crane-scenario ]; then
   echo "setup: installing the project's Python packages (pyproject.toml) into .venv" >&2
-  .venv/bin/python -m pip install -q --no-deps -e . >/dev/null
+  # setuptools warns about editable installs on stderr: shown only when the install fails
+  if ! log=$(.venv/bin/python -m pip install -q --no-deps -e . 2>&1); then
+    echo "$log" >&2
+    exit 1
+  fi
   echo "$want" > "$PKG_STAMP"
 fi
