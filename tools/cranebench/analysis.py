@@ -119,7 +119,9 @@ def offline_stats(tel: dict) -> dict:
     if not len(tel.get("phase", ())):
         return {}
     return {"final_phase": PHASES[int(tel["phase"][-1])], "cause": CAUSES[int(tel["cause"][-1])],
-            "cause_detail": int(tel["detail"][-1])}
+            "cause_detail": int(tel["detail"][-1]),
+            **({"tx_frames": int(np.sum(tel["tx_frames"])), "rx_frames": int(np.sum(tel["rx_frames"]))}
+               if "tx_frames" in tel else {})}
 
 
 def run_summary(run: dict, build: Path, wall_s: float | None = None, offline_tel: dict | None = None) -> dict:

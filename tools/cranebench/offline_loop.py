@@ -92,11 +92,12 @@ def run_offline(run: dict, build: Path) -> dict:
     cmds = parse_commands(Path(run["commands"]))
     proc = subprocess.Popen([str(build / "bin" / "crane-offline-loop"), "--config", run["ini"]],
                             stdin=subprocess.PIPE, stdout=subprocess.PIPE)
-    tel = {k: [] for k in ("cycle", "phase", "cause", "detail", *STATE_KEYS)}
+    tel = {k: [] for k in ("cycle", "phase", "cause", "detail", *STATE_KEYS, "rx_frames", "tx_frames")}
     dump = open(run["candump"], "w", encoding="utf-8") if run.get("candump") else None
     try:
         for k in range(run["cycles"]):
             buf = bytearray()
+            tel["rx_frames"].append(len(bus.out))       # into the runtime in this scan
             for arb, data in bus.out:
                 buf += REC.pack(1, arb, len(data), 0, data.ljust(8, b"\0"), 0.0)
                 if dump:
@@ -109,6 +110,7 @@ def run_offline(run: dict, build: Path) -> dict:
             hdr = REC.unpack(proc.stdout.read(REC.size))
             frames = [REC.unpack(proc.stdout.read(REC.size)) for _ in range(hdr[1])]
             st = STATE.unpack(proc.stdout.read(STATE.size))
+            tel["tx_frames"].append(hdr[1])
             tel["cycle"].append(k)
             tel["phase"].append(st[1])
             tel["cause"].append(st[2] & 0xFF)

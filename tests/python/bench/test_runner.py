@@ -150,6 +150,8 @@ def test_candump_log_of_the_pipe(offline_run):
     assert lines and all(CANDUMP.match(x) for x in lines)
     ids = {x.split()[2].split("#")[0] for x in lines}
     assert {"080", "202"} <= ids          # the runtime's SYNC and trolley setpoint are in the log
+    f = s["machines"]["bridge"]["frames"]
+    assert len(lines) == f["runtime_sent"] + f["runtime_received"] > 0     # both directions of the pipe
     stamps = [float(x[1:18]) for x in lines]
     assert stamps == sorted(stamps) and stamps[-1] <= s["machines"]["bridge"]["simulated_s"]
 
