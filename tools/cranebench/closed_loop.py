@@ -137,6 +137,13 @@ def run_specs(specs: list[dict], spec_file: Path, build: Path, timeout: float = 
     spec_file.write_text(json.dumps({"build": str(build), "runs": specs, "parallel": parallel}, indent=1),
                          encoding="utf-8")
     env = dict(os.environ, CRANE_VCAN_VM_TIMEOUT=str(int(timeout)), PYTHONUNBUFFERED="1")
+    # the VM writes only into its read-write shares (run-in-vm.sh: default the working directory, ROOT):
+    # output directories outside the tree are shared too
+    rw = [d for d in os.environ.get("CRANE_VCAN_VM_RW", str(ROOT)).split(":") if d]
+    for d in sorted({str(Path(s["trace"]).parent.resolve()) for s in specs} | {str(spec_file.parent.resolve())}):
+        if not any(d == r or d.startswith(r.rstrip("/") + "/") for r in rw):
+            rw.append(d)
+    env["CRANE_VCAN_VM_RW"] = ":".join(rw)
     # ~150 MB per plant + runtime
     env.setdefault("CRANE_VCAN_VM_MEM", str(max(1024, 512 + 200 * min(len(specs), parallel))))
     cmd = [str(ROOT / "tools" / "vcan-vm" / "with-vcan.sh"), sys.executable, "-m", "cranebench.closed_loop",
