@@ -96,7 +96,10 @@ def make_run(name: str, machine: str, out: Path, *, cycles: int = 3, period: flo
     n_dw = int(round(dwell / period))
     # HANDBACK: the active hold, then the manual hold of at least the brake-in (the runtime's
     # default ramp_cycles + brake_delay_cycles, docs/CONTROL.md "HANDBACK's brake-in")
-    n_hb = int(round(hold / period)) + max(int(round(handback / period)), BRAKE_IN_CYCLES)
+    safety = (ini or {}).get("safety", {})
+    brake_in = BRAKE_IN_CYCLES if not safety else sum(
+        int(safety.get(k, runini.reference_value("safety", k))) for k in ("ramp_cycles", "brake_delay_cycles"))
+    n_hb = int(round(hold / period)) + max(int(round(handback / period)), brake_in)
     n_settle = int(round(settle / period))
     c = int(round(start_delay / period))
     cmds, sched = [], []
@@ -254,7 +257,9 @@ def run_one(run: dict, build: Path, prog: Progress, env: dict) -> int:
     dump = None
     if run.get("candump"):     # the bus log, candump -L format (can-utils; the VM sees the host's binaries)
         dump_f = open(run["candump"], "w", encoding="utf-8")
-        dump = subprocess.Popen(["candump", "-L", run["channel"]], env=env, stdout=dump_f, stderr=subprocess.DEVNULL)
+        # an 8 MiB socket buffer (root: beyond rmem_max): the default one overflows in the TCG VM
+        dump = subprocess.Popen(["candump", "-L", "-r", str(1 << 23), run["channel"]], env=env, stdout=dump_f,
+                                stderr=subprocess.DEVNULL)
         dump_f.close()
     plant_log = open(run["plant_log"], "w", encoding="utf-8")
     plant = subprocess.Popen([sys.executable, "-m", "sim_plant", "--machine", run["machine"], "--channel", run["channel"],

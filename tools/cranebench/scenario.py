@@ -277,8 +277,21 @@ def summarise(specs: list[dict], build: Path, rc: int, wall: float, tels: dict, 
             continue
         m = analysis.run_summary(s, build, wall, offline_tel=tels.get(s["name"]))
         analysis.warn_telemetry(m, PROG)
+        if s.get("candump"):
+            m["candump"] = _candump_check(s["candump"], m["frames"], vcan)
         res["machines"][s["machine"]] = m
     return res
+
+
+def _candump_check(path: str, frames: dict, vcan: bool) -> dict:
+    """The bus log's frame count against the frames the two ends sent; a shortfall is a WARNING."""
+    n = sum(1 for _ in open(path, encoding="utf-8")) if Path(path).exists() else 0
+    parts = (frames["runtime_sent"], frames["plant_sent"] if vcan else frames["runtime_received"])
+    on_bus = None if None in parts else sum(parts)
+    if on_bus is not None and n < on_bus:
+        print(f"{PROG}: WARNING: {path} holds {n} of the {on_bus} frames sent on the bus "
+              f"(candump dropped {on_bus - n})", file=sys.stderr, flush=True)
+    return {"file": path, "frames": n, "frames_sent_on_bus": on_bus}
 
 
 def _substeps(spec: dict) -> int | None:

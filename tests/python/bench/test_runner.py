@@ -152,6 +152,8 @@ def test_candump_log_of_the_pipe(offline_run):
     assert {"080", "202"} <= ids          # the runtime's SYNC and trolley setpoint are in the log
     f = s["machines"]["bridge"]["frames"]
     assert len(lines) == f["runtime_sent"] + f["runtime_received"] > 0     # both directions of the pipe
+    assert s["machines"]["bridge"]["candump"]["frames"] == len(lines) == \
+        s["machines"]["bridge"]["candump"]["frames_sent_on_bus"]
     stamps = [float(x[1:18]) for x in lines]
     assert stamps == sorted(stamps) and stamps[-1] <= s["machines"]["bridge"]["simulated_s"]
 
