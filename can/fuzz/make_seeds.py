@@ -8,11 +8,10 @@ after any change to it (.venv/bin/python can/fuzz/make_seeds.py). Record format:
 see fuzz_decode.c. Longer runs (make fuzz) merge what they find into the same
 directory."""
 import os
-import sys
+
+from cranecan.catalogue import Catalogue     # installed by tools/setup.sh (pyproject.toml)
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-sys.path.insert(0, os.path.join(HERE, "..", "python"))
-from cranecan.catalogue import Catalogue  # noqa: E402
 
 
 def record(arb_id: int, data: bytes, flags: int = 0) -> bytes:

@@ -1,7 +1,6 @@
 """Python E2E (Profile 11): published CRC values, the third-party vector file, checker rules.
 The cross-check against the autosar-e2e package itself is tests/can/test_e2e_autosar.py."""
 import os
-import sys
 
 import pytest
 
@@ -25,8 +24,10 @@ def test_autosar_example_table(data, crc):
 
 def test_vector_file_is_current():
     """The checked-in vectors are exactly what the autosar-e2e package gives today."""
-    sys.path.insert(0, os.path.join(HERE, "vectors"))
-    import make_vectors
+    import importlib.util
+    spec = importlib.util.spec_from_file_location("make_vectors", os.path.join(HERE, "vectors", "make_vectors.py"))
+    make_vectors = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(make_vectors)
     with open(os.path.join(HERE, "vectors", "e2e_vectors.txt")) as f:
         assert f.read() == make_vectors.render()
 
