@@ -182,6 +182,8 @@ class CanAdapter:
                 self.fault_reset_edge |= reset and not self._last_reset
                 self._last_reset = reset
                 self.brake_release = bool(v["BrakeRelease"])
+                # the grab opens in DISCHARGE and closes on the cargo in the vessel-side handover
+                self.plant.set_runtime_phase(int(v["Phase"]))
             return False
         if d.name in SETPOINT_MSGS:
             drive, sig = SETPOINT_MSGS[d.name]
