@@ -31,7 +31,7 @@ rm -rf "$RESULTS"; mkdir -p "$RESULTS"
 say "CAN host tests (no bus)"
 "$PY" -m pytest -q -p no:cacheprovider -m "not vcan" tests/can --junitxml="$RESULTS/host-junit.xml" ||
   failed+=("host pytest")
-# The fault matrix's rows (tools/fault_matrix.py --from "$RESULTS/fault-matrix" renders them)
+# The fault matrix's rows (.venv/bin/python -m cranebench.fault_matrix --from "$RESULTS/fault-matrix" renders them)
 export CRANE_FAULT_RESULTS=$RESULTS/fault-matrix
 "$PY" -m pytest -q -p no:cacheprovider -m host tests/vm --junitxml="$RESULTS/host-fault-junit.xml" ||
   failed+=("host fault-matrix pytest")
@@ -77,7 +77,7 @@ for path in sys.argv[1:]:
 sys.exit(bad)
 PYEOF
 echo "vcan stage: $(( $(date +%s) - t0 )) s"
-echo "fault matrix rows: $RESULTS/fault-matrix (tools/fault_matrix.py --from it rewrites docs/RELIABILITY.md)"
+echo "fault matrix rows: $RESULTS/fault-matrix (.venv/bin/python -m cranebench.fault_matrix --from it rewrites docs/RELIABILITY.md)"
 [ $rc = 0 ] || failed+=("vcan pytest (rc $rc)")
 
 if [ "${CRANE_VM_SELFTEST:-1}" = 1 ] && [ "${CRANE_VCAN:-auto}" != host ]; then

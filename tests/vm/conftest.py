@@ -46,7 +46,7 @@ def matrix_row(request):
 @pytest.hookimpl(hookwrapper=True)
 def pytest_runtest_makereport(item, call):
     """Appends each fault-matrix row with its outcome to $CRANE_FAULT_RESULTS/rows.jsonl
-    (tools/fault_matrix.py renders them into docs/RELIABILITY.md)."""
+    (tools/cranebench/fault_matrix.py renders them into docs/RELIABILITY.md)."""
     rep = (yield).get_result()
     out = os.environ.get("CRANE_FAULT_RESULTS")
     row = getattr(item, "matrix_row", None)

@@ -8,7 +8,7 @@ feedback_timeout_cycles, R = ramp_cycles, B = brake_delay_cycles, "detection" co
 first cycle in which the fault is visible (an answer to SYNC k is read in cycle k + 1), the safe
 state = the holding sequence done (bridge: Enable 0 and brakes closed, R + B cycles after the
 trigger). The rows record what they measured through the `matrix_row` fixture;
-tools/fault_matrix.py turns them into the table in docs/RELIABILITY.md.
+tools/cranebench/fault_matrix.py turns them into the table in docs/RELIABILITY.md.
 """
 from __future__ import annotations
 
