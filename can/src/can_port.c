@@ -7,9 +7,7 @@
 #include <string.h>
 #include <sys/socket.h>
 #include <sys/uio.h>
-/* MISRA 21.10 deviation: <time.h> only for struct timespec, the type in which the
- * kernel delivers receive timestamps (SO_TIMESTAMPNS); no time functions used. */
-/* cppcheck-suppress misra-c2012-21.10 */
+/* cppcheck-suppress misra-c2012-21.10 ; <time.h> only for struct timespec, the type in which the kernel delivers receive timestamps (SO_TIMESTAMPNS); no time function is used */
 #include <time.h>
 #include <unistd.h>
 
@@ -81,9 +79,7 @@ static int32_t sc_open(crane_can_port_t *port, const char *ifname)
         (void)memset(&addr, 0, sizeof(addr));
         addr.can_family = AF_CAN;
         addr.can_ifindex = (int)ifindex;
-        /* MISRA 11.3 deviation: the BSD socket API takes every address family
-         * through struct sockaddr; sockaddr_can is layout-compatible by design. */
-        rc = bind(fd, (const struct sockaddr *)&addr, (socklen_t)sizeof(addr)); /* cppcheck-suppress misra-c2012-11.3 */
+        rc = bind(fd, (const struct sockaddr *)&addr, (socklen_t)sizeof(addr)); /* cppcheck-suppress misra-c2012-11.3 ; the socket API takes every address family through struct sockaddr, sockaddr_can is layout-compatible by design */
     }
     if (rc != 0) {
         const int32_t err = sys_error(port);
@@ -113,9 +109,7 @@ static int32_t sc_write(crane_can_port_t *port, const crane_can_frame_t *f, bool
     int32_t rc = CRANE_CAN_OK;
     if (n == (ssize_t)sizeof(kf)) {
         port->counters.tx_frames++;
-    /* MISRA 22.10 deviation: write(2) is a POSIX function that sets errno on failure
-     * (n < 0), which is exactly when errno is read; the rule's list covers only ISO C. */
-    /* cppcheck-suppress misra-c2012-22.10 */
+    /* cppcheck-suppress misra-c2012-22.10 ; write(2) sets errno on failure (n < 0), exactly when it is read; the rule's list covers only ISO C */
     } else if ((n < 0) && ((errno == EAGAIN) || (errno == EWOULDBLOCK) || (errno == ENOBUFS))) {
         *again = true;
     } else {
@@ -171,13 +165,11 @@ static int32_t sc_receive(crane_can_port_t *port, crane_can_frame_t *frame, uint
         struct iovec iov = { &kf, sizeof(kf) };
         /* Control buffer aligned for struct cmsghdr, large enough for one
          * timespec and one uint32 drop counter. */
-        /* MISRA 19.2 deviation: the union is the POSIX-documented way to align a
-         * control-message buffer for struct cmsghdr (see cmsg(3)). */
-        /* cppcheck-suppress misra-c2012-19.2 */
+        /* cppcheck-suppress misra-c2012-19.2 ; the union is the POSIX-documented way to align a control-message buffer for struct cmsghdr (cmsg(3)) */
         union {
             struct cmsghdr align;
             uint8_t buf[CMSG_SPACE(sizeof(struct timespec)) + CMSG_SPACE(sizeof(uint32_t))];
-            /* cppcheck-suppress misra-c2012-19.2 */
+            /* cppcheck-suppress misra-c2012-19.2 ; the byte buffer member of the same cmsghdr-aligned union */
         } ctrl;
         struct msghdr mh;
         (void)memset(&mh, 0, sizeof(mh));
@@ -187,16 +179,14 @@ static int32_t sc_receive(crane_can_port_t *port, crane_can_frame_t *frame, uint
         mh.msg_controllen = sizeof(ctrl.buf);
         const ssize_t n = recvmsg(port->fd, &mh, MSG_DONTWAIT);
         if (n < 0) {
-            /* MISRA 22.10 deviation: recvmsg(2) sets errno when it returns < 0. */
-            /* cppcheck-suppress misra-c2012-22.10 */
+            /* cppcheck-suppress misra-c2012-22.10 ; recvmsg(2) sets errno when it returns < 0, exactly when it is read */
             return ((errno == EAGAIN) || (errno == EWOULDBLOCK)) ? CRANE_CAN_ERR_AGAIN : sys_error(port);
         }
         if (n != (ssize_t)sizeof(kf)) {
             continue; /* not a classic frame (CAN FD is not enabled): ignore */
         }
         uint64_t stamp = 0U;
-        /* MISRA 11.3/11.5/18.4 deviation: CMSG_* are the POSIX-defined accessors. */
-        for (struct cmsghdr *c = CMSG_FIRSTHDR(&mh); c != NULL; c = CMSG_NXTHDR(&mh, c)) { /* cppcheck-suppress misra-c2012-11.3 */
+        for (struct cmsghdr *c = CMSG_FIRSTHDR(&mh); c != NULL; c = CMSG_NXTHDR(&mh, c)) { /* cppcheck-suppress misra-c2012-11.3 ; CMSG_FIRSTHDR/CMSG_NXTHDR are the POSIX-defined accessors of the control buffer */
             if ((c->cmsg_level == SOL_SOCKET) && (c->cmsg_type == SO_TIMESTAMPNS)) {
                 struct timespec ts;
                 (void)memcpy(&ts, CMSG_DATA(c), sizeof(ts));
@@ -240,8 +230,7 @@ static int32_t sc_poll(crane_can_port_t *port, int32_t timeout_ms, bool *readabl
     pfd.revents = 0;
     const int n = poll(&pfd, 1U, (timeout_ms < 0) ? -1 : (int)timeout_ms);
     if (n < 0) {
-        /* MISRA 22.10 deviation: poll(2) sets errno when it returns < 0. */
-        /* cppcheck-suppress misra-c2012-22.10 */
+        /* cppcheck-suppress misra-c2012-22.10 ; poll(2) sets errno when it returns < 0, exactly when it is read */
         if (errno == EINTR) {
             *readable = false;
             return CRANE_CAN_OK;
