@@ -8,7 +8,7 @@ add_custom_command(
   DEPENDS ${PROJECT_SOURCE_DIR}/tools/gen_crane_defaults.py ${PROJECT_SOURCE_DIR}/config/crane.ini)
 
 add_library(craneopt STATIC
-  src/status.c src/trajectory.c src/bridge.c src/harbour.c src/planner.c ${CRANE_DEFAULTS_C})
+  src/status.c src/trajectory.c src/trajectory_smooth.c src/bridge.c src/harbour.c src/planner.c ${CRANE_DEFAULTS_C})
 target_include_directories(craneopt
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

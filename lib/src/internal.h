@@ -7,6 +7,7 @@
 #include <stdbool.h>
 
 #include "craneopt/status.h"
+#include "craneopt/trajectory.h"
 
 /* Fills diag (when given) and returns status; the one place that writes diagnostics. */
 crane_status_t crane_fail(crane_status_t status, crane_diag_t *diag, const char *field,
@@ -18,5 +19,15 @@ crane_status_t crane_check_range(const char *field, crane_real_t value, crane_re
 
 /* True when value is neither NaN nor infinite. */
 bool crane_is_finite(crane_real_t value);
+
+/* The smooth programme (trajectory_smooth.c): derivatives 0..5 of x, for the cost's x'''''. */
+#define CRANE_SMOOTH_DERIVS 6
+
+/* Solves the smooth programme's coefficients for a validated request (the caller validates). */
+crane_status_t crane_smooth_solve(const crane_trajectory_request_t *request, crane_trajectory_t *trajectory);
+
+/* Forward (TO_HOPPER) smooth path for displacement (dx, dz): x .. x''''', z .. z''''. */
+void crane_smooth_forward(const crane_trajectory_t *tr, crane_real_t dx, crane_real_t dz, crane_real_t t,
+                          crane_side_t side, crane_real_t x[CRANE_SMOOTH_DERIVS], crane_real_t z[5]);
 
 #endif /* CRANEOPT_INTERNAL_H */

@@ -10,14 +10,14 @@
 #define SCAN_STEPS 32      /* geometric scan points between tc_min and tc_max */
 #define BISECT_MAX 64      /* bisection iterations at most (tolerance ends it sooner) */
 
-static const char *const LIMIT_NAMES[CRANE_LIMIT_COUNT] = {
-    "suspension_speed", "suspension_accel", "drive_force", "jib_torque",
-    "lever_torque",     "rope_angle",       "hoist_speed"};
+static const char *const LIMIT_NAMES[CRANE_LIMIT_ALL_COUNT] = {
+    "suspension_speed", "suspension_accel", "drive_force",      "jib_torque",      "lever_torque",
+    "rope_angle",       "hoist_speed",      "drive_force_rate", "jib_torque_rate", "lever_torque_rate"};
 
 const char *crane_limit_name(crane_limit_t limit)
 {
     const char *name = "unknown_limit";
-    if ((uint32_t)limit < (uint32_t)CRANE_LIMIT_COUNT) { /* one unsigned test: enums may be unsigned (-fshort-enums) */
+    if ((uint32_t)limit < (uint32_t)CRANE_LIMIT_ALL_COUNT) { /* one unsigned test: enums may be unsigned (-fshort-enums) */
         name = LIMIT_NAMES[limit];
     }
     return name;
@@ -26,9 +26,10 @@ const char *crane_limit_name(crane_limit_t limit)
 bool crane_limit_applies(crane_machine_kind_t kind, crane_limit_t limit)
 {
     bool applies = true;
-    if (limit == CRANE_LIMIT_DRIVE_FORCE) {
+    if ((limit == CRANE_LIMIT_DRIVE_FORCE) || (limit == CRANE_LIMIT_DRIVE_FORCE_RATE)) {
         applies = (kind == CRANE_MACHINE_BRIDGE);
-    } else if ((limit == CRANE_LIMIT_JIB_TORQUE) || (limit == CRANE_LIMIT_LEVER_TORQUE)) {
+    } else if ((limit == CRANE_LIMIT_JIB_TORQUE) || (limit == CRANE_LIMIT_LEVER_TORQUE) ||
+               (limit == CRANE_LIMIT_JIB_TORQUE_RATE) || (limit == CRANE_LIMIT_LEVER_TORQUE_RATE)) {
         applies = (kind == CRANE_MACHINE_HARBOUR);
     } else {
         applies = ((uint32_t)limit < (uint32_t)CRANE_LIMIT_COUNT);
@@ -63,6 +64,19 @@ crane_status_t crane_limits_validate(const crane_machine_t *machine, const crane
         if (crane_limit_applies(machine->kind, lim)) {
             st = crane_check_range(LIMIT_NAMES[i], limits->max[i], CRANE_R(1e-9), CRANE_R(1e12), diag);
         }
+    }
+    return st;
+}
+
+crane_status_t crane_rate_limits_validate(const crane_rate_limits_t *rates, crane_diag_t *diag)
+{
+    crane_status_t st = CRANE_OK;
+    if (rates == NULL) {
+        st = crane_fail(CRANE_E_NULL, diag, NULL, CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0));
+    }
+    for (int32_t i = 0; (i < (int32_t)CRANE_RATE_COUNT) && (st == CRANE_OK); i++) {
+        st = crane_check_range(LIMIT_NAMES[(int32_t)CRANE_LIMIT_RATE_FIRST + i], rates->max[i], CRANE_R(0.0),
+                               CRANE_RATE_LIMIT_MAX, diag);
     }
     return st;
 }
@@ -107,11 +121,25 @@ static void limited_values(const crane_machine_t *machine, const crane_setpoint_
     v[CRANE_LIMIT_HOIST_SPEED] = CRANE_FABS(rope->l[1]);
 }
 
+/* The rate-limited drive setpoints of one tick, indexed by crane_rate_t (0 where not applicable). */
+static void drive_values(const crane_machine_t *machine, const crane_setpoint_t *sp, crane_real_t d[CRANE_RATE_COUNT])
+{
+    const bool bridge = (machine->kind == CRANE_MACHINE_BRIDGE);
+    d[CRANE_RATE_DRIVE_FORCE] = bridge ? sp->bridge.Fd : CRANE_R(0.0);
+    d[CRANE_RATE_JIB_TORQUE] = bridge ? CRANE_R(0.0) : sp->harbour.M_A;
+    d[CRANE_RATE_LEVER_TORQUE] = bridge ? CRANE_R(0.0) : sp->harbour.M_B;
+}
+
+/* Updates the peaks with the tick at (t, side); drives (optional) receives its drive setpoints. */
 static crane_status_t peak_at(const crane_machine_t *machine, const crane_trajectory_t *trajectory,
-                              crane_real_t t, crane_side_t side, crane_peaks_t *peaks, crane_diag_t *diag)
+                              crane_real_t t, crane_side_t side, crane_peaks_t *peaks,
+                              crane_real_t drives[CRANE_RATE_COUNT], crane_diag_t *diag)
 {
     crane_setpoint_t sp;
     crane_status_t st = crane_machine_eval(machine, trajectory, t, side, &sp, diag);
+    if ((st == CRANE_OK) && (drives != NULL)) {
+        drive_values(machine, &sp, drives);
+    }
     if (st == CRANE_OK) {
         crane_real_t v[CRANE_LIMIT_COUNT];
         limited_values(machine, &sp, v);
@@ -140,26 +168,52 @@ crane_status_t crane_plan_peaks(const crane_machine_t *machine, const crane_traj
     if (st == CRANE_OK) {
         const crane_real_t tc = trajectory->request.tc;
         const crane_real_t joints[3] = {CRANE_R(0.0), trajectory->half, tc};
+        const crane_real_t dt = tc / (crane_real_t)intervals;
+        crane_real_t prev[CRANE_RATE_COUNT];
+        crane_real_t cur[CRANE_RATE_COUNT];
         for (int32_t i = 0; i < (int32_t)CRANE_LIMIT_COUNT; i++) {
             peaks->value[i] = CRANE_R(0.0);
             peaks->time[i] = CRANE_R(0.0);
         }
+        for (int32_t i = 0; i < (int32_t)CRANE_RATE_COUNT; i++) {
+            peaks->rate[i] = CRANE_R(0.0);
+            peaks->rate_time[i] = CRANE_R(0.0);
+        }
+        {
+            /* the rest value held before the transfer: the first tick's step starts from it */
+            crane_setpoint_t rest;
+            st = crane_machine_eval(machine, trajectory, CRANE_R(0.0), CRANE_SIDE_LEFT, &rest, diag);
+            if (st == CRANE_OK) {
+                drive_values(machine, &rest, prev);
+            }
+        }
         for (int32_t k = 0; (k <= intervals) && (st == CRANE_OK); k++) {
-            st = peak_at(machine, trajectory, tc * ((crane_real_t)k / (crane_real_t)intervals), CRANE_SIDE_RIGHT, peaks, diag);
+            const crane_real_t t = tc * ((crane_real_t)k / (crane_real_t)intervals);
+            st = peak_at(machine, trajectory, t, CRANE_SIDE_RIGHT, peaks, cur, diag);
+            for (int32_t i = 0; (i < (int32_t)CRANE_RATE_COUNT) && (st == CRANE_OK); i++) {
+                const crane_real_t rate = CRANE_FABS(cur[i] - prev[i]) / dt;
+                if (rate > peaks->rate[i]) {
+                    peaks->rate[i] = rate;
+                    peaks->rate_time[i] = t;
+                }
+                prev[i] = cur[i];
+            }
         }
         for (int32_t j = 0; (j < 3) && (st == CRANE_OK); j++) {
-            st = peak_at(machine, trajectory, joints[j], CRANE_SIDE_LEFT, peaks, diag);
+            st = peak_at(machine, trajectory, joints[j], CRANE_SIDE_LEFT, peaks, NULL, diag);
             if (st == CRANE_OK) {
-                st = peak_at(machine, trajectory, joints[j], CRANE_SIDE_RIGHT, peaks, diag);
+                st = peak_at(machine, trajectory, joints[j], CRANE_SIDE_RIGHT, peaks, NULL, diag);
             }
         }
     }
     return st;
 }
 
-/* Most utilised applicable limit, and its utilisation peak / (limit * scale). */
+/* Most utilised applicable limit, and its utilisation peak / limit; rates (optional) adds the
+ * set rate limits (a rate limit of 0 is none). */
 static crane_limit_t most_utilised(const crane_machine_t *machine, const crane_peaks_t *peaks,
-                                   const crane_limits_t *limits, crane_real_t *utilisation)
+                                   const crane_limits_t *limits, const crane_rate_limits_t *rates,
+                                   crane_real_t *utilisation)
 {
     crane_limit_t best = CRANE_LIMIT_SUSPENSION_SPEED;
     crane_real_t best_u = -CRANE_R(1.0);
@@ -172,23 +226,40 @@ static crane_limit_t most_utilised(const crane_machine_t *machine, const crane_p
             }
         }
     }
+    for (int32_t i = 0; (rates != NULL) && (i < (int32_t)CRANE_RATE_COUNT); i++) {
+        const crane_limit_t lim = (crane_limit_t)((int32_t)CRANE_LIMIT_RATE_FIRST + i);
+        if (crane_limit_applies(machine->kind, lim) && (rates->max[i] > CRANE_R(0.0))) {
+            const crane_real_t u = peaks->rate[i] / rates->max[i];
+            if (u > best_u) {
+                best_u = u;
+                best = lim;
+            }
+        }
+    }
     *utilisation = best_u;
     return best;
 }
 
 /* Checks one trajectory against limits scaled by `scale`; fills peaks and the binding limit. */
 static crane_status_t check_scaled(const crane_machine_t *machine, const crane_trajectory_t *trajectory,
-                                   const crane_limits_t *limits, crane_real_t scale, int32_t intervals,
-                                   crane_peaks_t *peaks, crane_limit_t *binding, crane_real_t *utilisation,
-                                   crane_diag_t *diag)
+                                   const crane_limits_t *limits, const crane_rate_limits_t *rates, crane_real_t scale,
+                                   int32_t intervals, crane_peaks_t *peaks, crane_limit_t *binding,
+                                   crane_real_t *utilisation, crane_diag_t *diag)
 {
     crane_status_t st = crane_plan_peaks(machine, trajectory, intervals, peaks, diag);
     if (st == CRANE_OK) {
-        const crane_limit_t b = most_utilised(machine, peaks, limits, utilisation);
+        const crane_limit_t b = most_utilised(machine, peaks, limits, rates, utilisation);
         *binding = b;
-        if (*utilisation > scale) {
+        if ((*utilisation > scale) && ((int32_t)b < (int32_t)CRANE_LIMIT_COUNT)) {
             st = crane_fail(CRANE_E_INFEASIBLE, diag, LIMIT_NAMES[b], peaks->value[b], CRANE_R(0.0),
                             limits->max[b] * scale);
+        } else if (*utilisation > scale) {
+            /* a rate limit binds (most_utilised returns one only when rates is given) */
+            const int32_t r = (int32_t)b - (int32_t)CRANE_LIMIT_RATE_FIRST;
+            st = crane_fail(CRANE_E_INFEASIBLE, diag, LIMIT_NAMES[b], peaks->rate[r], CRANE_R(0.0),
+                            rates->max[r] * scale);
+        } else {
+            /* feasible */
         }
     }
     return st;
@@ -198,7 +269,17 @@ crane_status_t crane_plan_check(const crane_machine_t *machine, const crane_traj
                                 const crane_limits_t *limits, int32_t intervals, crane_limit_t *binding,
                                 crane_diag_t *diag)
 {
+    return crane_plan_check_rates(machine, trajectory, limits, NULL, intervals, binding, diag);
+}
+
+crane_status_t crane_plan_check_rates(const crane_machine_t *machine, const crane_trajectory_t *trajectory,
+                                      const crane_limits_t *limits, const crane_rate_limits_t *rates,
+                                      int32_t intervals, crane_limit_t *binding, crane_diag_t *diag)
+{
     crane_status_t st = crane_limits_validate(machine, limits, diag);
+    if ((st == CRANE_OK) && (rates != NULL)) {
+        st = crane_rate_limits_validate(rates, diag);
+    }
     if ((st == CRANE_OK) && (trajectory == NULL)) {
         st = crane_fail(CRANE_E_NULL, diag, NULL, CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0));
     }
@@ -206,7 +287,7 @@ crane_status_t crane_plan_check(const crane_machine_t *machine, const crane_traj
         crane_peaks_t peaks;
         crane_limit_t b = CRANE_LIMIT_SUSPENSION_SPEED;
         crane_real_t u = CRANE_R(0.0);
-        st = check_scaled(machine, trajectory, limits, CRANE_R(1.0), intervals, &peaks, &b, &u, diag);
+        st = check_scaled(machine, trajectory, limits, rates, CRANE_R(1.0), intervals, &peaks, &b, &u, diag);
         if (binding != NULL) {
             *binding = b;
         }
@@ -217,17 +298,25 @@ crane_status_t crane_plan_check(const crane_machine_t *machine, const crane_traj
 /* Feasibility of one tc: CRANE_OK feasible, CRANE_E_INFEASIBLE not, any other code is an error.
  * A path the rope or the crane's workspace cannot follow (DOMAIN, UNREACHABLE, SINGULAR_POSE) at a
  * short tc is treated as infeasible too: it gets gentler as tc grows. */
-static crane_status_t feasible_at(const crane_machine_t *machine, const crane_trajectory_request_t *request,
-                                  const crane_limits_t *limits, crane_real_t tc, int32_t intervals,
-                                  crane_tc_result_t *res, crane_diag_t *diag)
+/* The search's fixed inputs besides the tc tried. */
+typedef struct {
+    const crane_machine_t *machine;
+    const crane_trajectory_request_t *request;
+    crane_programme_t programme;
+    const crane_limits_t *limits;
+    const crane_rate_limits_t *rates;
+    int32_t intervals;
+} search_t;
+
+static crane_status_t feasible_at(const search_t *sr, crane_real_t tc, crane_tc_result_t *res, crane_diag_t *diag)
 {
-    crane_trajectory_request_t rq = *request;
+    crane_trajectory_request_t rq = *sr->request;
     crane_trajectory_t tr;
     rq.tc = tc;
-    crane_status_t st = crane_trajectory_solve(&rq, &tr, diag);
+    crane_status_t st = crane_trajectory_solve_programme(&rq, sr->programme, &tr, diag);
     if (st == CRANE_OK) {
-        st = check_scaled(machine, &tr, limits, CRANE_R(1.0) - CRANE_LIMIT_MARGIN, intervals, &res->peaks,
-                          &res->binding, &res->utilisation, diag);
+        st = check_scaled(sr->machine, &tr, sr->limits, sr->rates, CRANE_R(1.0) - CRANE_LIMIT_MARGIN, sr->intervals,
+                          &res->peaks, &res->binding, &res->utilisation, diag);
     }
     if ((st == CRANE_E_DOMAIN) || (st == CRANE_E_UNREACHABLE) || (st == CRANE_E_SINGULAR_POSE)) {
         st = CRANE_E_INFEASIBLE;
@@ -244,7 +333,25 @@ crane_status_t crane_plan_shortest_tc(const crane_machine_t *machine,
                                       crane_real_t tolerance, int32_t intervals, crane_tc_result_t *result,
                                       crane_diag_t *diag)
 {
+    return crane_plan_shortest_tc_programme(machine, request, CRANE_PROGRAMME_PAPER, limits, NULL, tc_min, tc_max,
+                                            tolerance, intervals, result, diag);
+}
+
+crane_status_t crane_plan_shortest_tc_programme(const crane_machine_t *machine,
+                                                const crane_trajectory_request_t *request,
+                                                crane_programme_t programme, const crane_limits_t *limits,
+                                                const crane_rate_limits_t *rates, crane_real_t tc_min,
+                                                crane_real_t tc_max, crane_real_t tolerance, int32_t intervals,
+                                                crane_tc_result_t *result, crane_diag_t *diag)
+{
+    const search_t sr = {machine, request, programme, limits, rates, intervals};
     crane_status_t st = crane_limits_validate(machine, limits, diag);
+    if ((st == CRANE_OK) && (rates != NULL)) {
+        st = crane_rate_limits_validate(rates, diag);
+    }
+    if ((st == CRANE_OK) && (programme != CRANE_PROGRAMME_PAPER) && (programme != CRANE_PROGRAMME_SMOOTH)) {
+        st = crane_fail(CRANE_E_RANGE, diag, "programme", (crane_real_t)programme, CRANE_R(0.0), CRANE_R(1.0));
+    }
     if ((st == CRANE_OK) && ((request == NULL) || (result == NULL))) {
         st = crane_fail(CRANE_E_NULL, diag, NULL, CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0));
     }
@@ -260,7 +367,7 @@ crane_status_t crane_plan_shortest_tc(const crane_machine_t *machine,
     crane_tc_result_t best;
     if (st == CRANE_OK) {
         /* tc_max must be feasible, or nothing is: report the limit that binds there. */
-        st = feasible_at(machine, request, limits, tc_max, intervals, &best, diag);
+        st = feasible_at(&sr, tc_max, &best, diag);
     }
     if (st == CRANE_OK) {
         /* Geometric scan upwards: the first feasible point brackets the shortest tc with the
@@ -273,14 +380,14 @@ crane_status_t crane_plan_shortest_tc(const crane_machine_t *machine,
         for (int32_t k = 0; (k <= SCAN_STEPS) && !bracketed && (st == CRANE_OK); k++) {
             const crane_real_t tc = (k == SCAN_STEPS) ? tc_max : (tc_min * CRANE_POW(ratio, (crane_real_t)k));
             crane_tc_result_t r;
-            const crane_status_t f = feasible_at(machine, request, limits, tc, intervals, &r, NULL);
+            const crane_status_t f = feasible_at(&sr, tc, &r, NULL);
             if (f == CRANE_OK) {
                 bracketed = true;
                 best = r;
                 hi = tc;
                 lo = prev;
             } else if (f != CRANE_E_INFEASIBLE) {
-                st = feasible_at(machine, request, limits, tc, intervals, &r, diag);
+                st = feasible_at(&sr, tc, &r, diag);
             } else {
                 prev = tc;
             }
@@ -293,14 +400,14 @@ crane_status_t crane_plan_shortest_tc(const crane_machine_t *machine,
             for (int32_t k = 0; (k < steps) && (st == CRANE_OK); k++) {
                 const crane_real_t mid = CRANE_R(0.5) * (lo + hi);
                 crane_tc_result_t r;
-                const crane_status_t f = feasible_at(machine, request, limits, mid, intervals, &r, NULL);
+                const crane_status_t f = feasible_at(&sr, mid, &r, NULL);
                 if (f == CRANE_OK) {
                     hi = mid;
                     best = r;
                 } else if (f == CRANE_E_INFEASIBLE) {
                     lo = mid;
                 } else {
-                    st = feasible_at(machine, request, limits, mid, intervals, &r, diag);
+                    st = feasible_at(&sr, mid, &r, diag);
                 }
             }
         }

@@ -10,6 +10,9 @@
 #define HALF_SQRT3 CRANE_R(0.86602540378443864676) /* a = sqrt(3)/2, the decay rate of the roots */
 /* Largest |z''| of the quintic min-jerk lift is (10/sqrt(3)) |zk| / tau^2 (at sigma = 1/2 +- sqrt(3)/6). */
 #define QUINTIC_PEAK_ACCEL CRANE_R(5.7735026918962576451)
+/* Largest |z''| of the septic min-snap lift: (84 sqrt(5)/25) |zk| / tau^2, at u = 1/2 +- sqrt(5)/10
+ * (docs/MATH.md). */
+#define SEPTIC_PEAK_ACCEL CRANE_R(7.5131884043992933799)
 #define DIM 4
 
 /* sinh(r s)/cosh(a T) and cosh(r s)/cosh(a T) as complex numbers, for |s| <= T. */
@@ -105,7 +108,8 @@ static crane_status_t solve4(crane_real_t a[DIM][DIM], crane_real_t b[DIM], cran
     return status;
 }
 
-static crane_status_t validate_request(const crane_trajectory_request_t *rq, crane_diag_t *diag)
+static crane_status_t validate_request(const crane_trajectory_request_t *rq, crane_real_t lift_peak_accel,
+                                       crane_diag_t *diag)
 {
     crane_status_t st = crane_check_range("tc", rq->tc, CRANE_TC_MIN, CRANE_TC_MAX, diag);
     if (st == CRANE_OK) {
@@ -131,7 +135,7 @@ static crane_status_t validate_request(const crane_trajectory_request_t *rq, cra
         /* The lift must never accelerate the payload downwards faster than g: the rope would go
          * slack. The quintic's peak |z''| is known in closed form, so this is exact. */
         const crane_real_t tau = CRANE_R(0.5) * rq->tc;
-        const crane_real_t zk_max = rq->g * tau * tau / QUINTIC_PEAK_ACCEL;
+        const crane_real_t zk_max = rq->g * tau * tau / lift_peak_accel;
         if (CRANE_FABS(rq->zk) >= zk_max) {
             st = crane_fail(CRANE_E_DOMAIN, diag, "zk", rq->zk, -zk_max, zk_max);
         }
@@ -146,7 +150,7 @@ crane_status_t crane_trajectory_solve(const crane_trajectory_request_t *request,
     if ((request == NULL) || (trajectory == NULL)) {
         st = crane_fail(CRANE_E_NULL, diag, NULL, CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0));
     } else {
-        st = validate_request(request, diag);
+        st = validate_request(request, QUINTIC_PEAK_ACCEL, diag);
     }
     if (st == CRANE_OK) {
         const crane_real_t half = CRANE_R(0.5) * request->tc;
@@ -179,6 +183,9 @@ crane_status_t crane_trajectory_solve(const crane_trajectory_request_t *request,
             trajectory->wr = c[2];
             trajectory->wi = c[3];
             trajectory->e2aT = e2aT;
+            trajectory->programme = CRANE_PROGRAMME_PAPER;
+            trajectory->d = CRANE_R(0.0);
+            trajectory->e2T = CRANE_R(0.0);
         } else {
             st = crane_fail(st, diag, "tc", request->tc, CRANE_TC_MIN, CRANE_TC_MAX);
         }
@@ -186,9 +193,32 @@ crane_status_t crane_trajectory_solve(const crane_trajectory_request_t *request,
     return st;
 }
 
-/* Forward (TO_HOPPER) solution for displacement (dx, dz) from the origin, derivatives 0..4. */
-static void forward_eval(const crane_trajectory_t *tr, crane_real_t dx, crane_real_t dz, crane_real_t t,
-                         crane_side_t side, crane_real_t x[5], crane_real_t z[5])
+crane_status_t crane_trajectory_solve_programme(const crane_trajectory_request_t *request,
+                                                crane_programme_t programme, crane_trajectory_t *trajectory,
+                                                crane_diag_t *diag)
+{
+    crane_status_t st = CRANE_OK;
+    if (programme == CRANE_PROGRAMME_PAPER) {
+        st = crane_trajectory_solve(request, trajectory, diag);
+    } else if (programme != CRANE_PROGRAMME_SMOOTH) {
+        st = crane_fail(CRANE_E_RANGE, diag, "programme", (crane_real_t)programme, CRANE_R(0.0), CRANE_R(1.0));
+    } else if ((request == NULL) || (trajectory == NULL)) {
+        st = crane_fail(CRANE_E_NULL, diag, NULL, CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0));
+    } else {
+        st = validate_request(request, SEPTIC_PEAK_ACCEL, diag);
+        if (st == CRANE_OK) {
+            st = crane_smooth_solve(request, trajectory);
+            if (st != CRANE_OK) {
+                st = crane_fail(st, diag, "tc", request->tc, CRANE_TC_MIN, CRANE_TC_MAX);
+            }
+        }
+    }
+    return st;
+}
+
+/* Forward (TO_HOPPER) paper solution for displacement (dx, dz) from the origin, derivatives 0..4. */
+static void paper_forward(const crane_trajectory_t *tr, crane_real_t dx, crane_real_t dz, crane_real_t t,
+                          crane_side_t side, crane_real_t x[5], crane_real_t z[5])
 {
     const crane_real_t tc = tr->request.tc;
     const crane_real_t half = tr->half;
@@ -234,6 +264,21 @@ static void forward_eval(const crane_trajectory_t *tr, crane_real_t dx, crane_re
         z[2] = dz * sg * (CRANE_R(60.0) + (sg * (-CRANE_R(180.0) + (CRANE_R(120.0) * sg)))) * it * it;
         z[3] = dz * (CRANE_R(60.0) + (sg * (-CRANE_R(360.0) + (CRANE_R(360.0) * sg)))) * it * it * it;
         z[4] = dz * (-CRANE_R(360.0) + (CRANE_R(720.0) * sg)) * it * it * it * it;
+    }
+}
+
+/* The forward path of the trajectory's programme. */
+static void forward_eval(const crane_trajectory_t *tr, crane_real_t dx, crane_real_t dz, crane_real_t t,
+                         crane_side_t side, crane_real_t x[5], crane_real_t z[5])
+{
+    if (tr->programme == CRANE_PROGRAMME_SMOOTH) {
+        crane_real_t x6[CRANE_SMOOTH_DERIVS];
+        crane_smooth_forward(tr, dx, dz, t, side, x6, z);
+        for (int32_t k = 0; k < 5; k++) {
+            x[k] = x6[k];
+        }
+    } else {
+        paper_forward(tr, dx, dz, t, side, x, z);
     }
 }
 
@@ -325,9 +370,20 @@ crane_status_t crane_trajectory_cost(const crane_trajectory_t *trajectory, crane
             for (int32_t n = 0; (n < 8) && (st == CRANE_OK); n++) {
                 const crane_real_t node = (n < 4) ? -GL_NODE[n] : GL_NODE[n - 4];
                 const crane_real_t weight = GL_WEIGHT[(n < 4) ? n : (n - 4)];
-                crane_payload_state_t s;
-                st = crane_trajectory_eval(trajectory, mid + (CRANE_R(0.5) * width * node), CRANE_SIDE_RIGHT, &s, NULL);
-                const crane_real_t f = (s.x[2] * s.x[2]) + (s.x[3] * s.x[3]) + (s.x[4] * s.x[4]) + (s.z[3] * s.z[3]);
+                const crane_real_t tn = mid + (CRANE_R(0.5) * width * node);
+                crane_real_t f = CRANE_R(0.0);
+                if (trajectory->programme == CRANE_PROGRAMME_SMOOTH) {
+                    /* sums of squares: the forward path costs what its time reversal costs */
+                    crane_real_t x[CRANE_SMOOTH_DERIVS];
+                    crane_real_t z[5];
+                    crane_smooth_forward(trajectory, trajectory->request.xk, trajectory->request.zk, tn,
+                                         CRANE_SIDE_RIGHT, x, z);
+                    f = (x[2] * x[2]) + (x[3] * x[3]) + (x[4] * x[4]) + (x[5] * x[5]) + (z[4] * z[4]);
+                } else {
+                    crane_payload_state_t s;
+                    st = crane_trajectory_eval(trajectory, tn, CRANE_SIDE_RIGHT, &s, NULL);
+                    f = (s.x[2] * s.x[2]) + (s.x[3] * s.x[3]) + (s.x[4] * s.x[4]) + (s.z[3] * s.z[3]);
+                }
                 sum += CRANE_R(0.5) * f * weight * CRANE_R(0.5) * width;
             }
         }

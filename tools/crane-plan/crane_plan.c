@@ -6,7 +6,9 @@
  * Plans one transfer with the library's defaults (config/crane.ini) overridden by the options,
  * and prints the per-tick profile as CSV or a JSON summary. Invalid input of any kind exits with
  * status 2, prints nothing on stdout and one line on stderr naming the parameter and its range.
- * The whole profile is computed and checked before the first byte goes to stdout.
+ * The whole profile is computed and checked before the first byte goes to stdout. A plan that
+ * breaks a limit (amplitude or setpoint rate) is refused the same way, naming the limit: at an
+ * explicit --tc as well as with --tc auto.
  */
 #include <errno.h>
 #include <math.h>
@@ -68,6 +70,21 @@ static double row_time(long k, long rows, double tc, double dt)
     return (k == (rows - 1)) ? tc : ((double)k * dt);
 }
 
+/* Utilisation of a limit (amplitude or set rate) by the peaks; -1 when it does not apply or is unset. */
+static double limit_use(const crane_plan_args_t *a, const crane_peaks_t *pk, crane_limit_t lim)
+{
+    double u = -1.0;
+    if (crane_limit_applies(a->machine.kind, lim)) {
+        if ((int32_t)lim < (int32_t)CRANE_LIMIT_COUNT) {
+            u = pk->value[lim] / a->limits.max[lim];
+        } else {
+            const int32_t r = (int32_t)lim - (int32_t)CRANE_LIMIT_RATE_FIRST;
+            u = (a->rates.max[r] > 0.0) ? (pk->rate[r] / a->rates.max[r]) : -1.0;
+        }
+    }
+    return u;
+}
+
 static void print_json(const crane_plan_args_t *a, const crane_trajectory_t *tr, const crane_peaks_t *pk,
                        crane_limit_t binding, double utilisation, double cost)
 {
@@ -81,11 +98,21 @@ static void print_json(const crane_plan_args_t *a, const crane_trajectory_t *tr,
                  (a->request.direction == CRANE_DIRECTION_TO_HOPPER) ? "transfer" : "return");
     (void)printf("  \"tc\": %.17g,\n  \"tc_auto\": %s,\n  \"tau\": %.17g,\n  \"J\": %.17g,\n", tr->request.tc,
                  a->tc_auto ? "true" : "false", tau, cost);
+    (void)printf("  \"programme\": \"%s\",\n", (tr->programme == CRANE_PROGRAMME_SMOOTH) ? "smooth" : "paper");
+    if (tr->programme == CRANE_PROGRAMME_SMOOTH) {
+        (void)printf("  \"coefficients\": {\n    \"basis\": \"x = x0 + xk*(1/2 + c1*sig + c3*sig^3 + d*sinh(s)/cosh(T)"
+                     " + Re[(wr + i wi) sinh(r s)]/cosh(a T)), s = t - T, sig = s/T, T = tc/2, r = (1 + i)/sqrt(2),"
+                     " a = 1/sqrt(2); z = z0 + zk*(35 u^4 - 84 u^5 + 70 u^6 - 20 u^7), u = t/tau"
+                     " (transfer; return by time reversal)\",\n");
+        (void)printf("    \"c1\": %.17g, \"c3\": %.17g, \"d\": %.17g, \"wr\": %.17g, \"wi\": %.17g, \"T\": %.17g\n  },\n",
+                     tr->c1, tr->c3, tr->d, tr->wr, tr->wi, tr->half);
+    } else {
     (void)printf("  \"coefficients\": {\n    \"basis\": \"x = x0 + xk*(1/2 + c1*sig + c3*sig^3 + Re[(wr + i wi) sinh(r s)]/cosh(a T)),"
                  " s = t - T, sig = s/T, T = tc/2, r = sqrt(3)/2 + i/2, a = sqrt(3)/2; z = z0 + zk*(10 u^3 - 15 u^4 + 6 u^5),"
                  " u = t/tau (transfer; return by time reversal)\",\n");
     (void)printf("    \"c1\": %.17g, \"c3\": %.17g, \"wr\": %.17g, \"wi\": %.17g, \"T\": %.17g\n  },\n", tr->c1, tr->c3,
                  tr->wr, tr->wi, tr->half);
+    }
     (void)printf("  \"peaks\": {\n");
     bool first = true;
     for (int32_t i = 0; i < (int32_t)CRANE_LIMIT_COUNT; i++) {
@@ -93,6 +120,22 @@ static void print_json(const crane_plan_args_t *a, const crane_trajectory_t *tr,
         if (crane_limit_applies(kind, lim)) {
             (void)printf("%s    \"%s\": {\"value\": %.17g, \"time\": %.17g, \"limit\": %.17g}", first ? "" : ",\n",
                          crane_limit_name(lim), pk->value[i], pk->time[i], a->limits.max[i]);
+            first = false;
+        }
+    }
+    (void)printf("\n  },\n  \"setpoint_rates\": {\n");
+    first = true;
+    for (int32_t i = 0; i < (int32_t)CRANE_RATE_COUNT; i++) {
+        const crane_limit_t lim = (crane_limit_t)((int32_t)CRANE_LIMIT_RATE_FIRST + i);
+        if (crane_limit_applies(kind, lim)) {
+            /* a rate limit of 0 is none: JSON has no infinity, so it is reported as null */
+            (void)printf("%s    \"%s\": {\"value\": %.17g, \"time\": %.17g, \"limit\": ", first ? "" : ",\n",
+                         crane_limit_name(lim), pk->rate[i], pk->rate_time[i]);
+            if (a->rates.max[i] > 0.0) {
+                (void)printf("%.17g}", a->rates.max[i]);
+            } else {
+                (void)printf("null}");
+            }
             first = false;
         }
     }
@@ -119,6 +162,9 @@ int main(int argc, char **argv)
         return rc;
     }
     crane_status_t st = crane_limits_validate(&a.machine, &a.limits, &d);
+    if (st == CRANE_OK) {
+        st = crane_rate_limits_validate(&a.rates, &d);
+    }
     if (st != CRANE_OK) {
         return crane_plan_report(&a, "parameters", st, &d, stderr);
     }
@@ -126,14 +172,14 @@ int main(int argc, char **argv)
     crane_limit_t binding = CRANE_LIMIT_SUSPENSION_SPEED;
     if (a.tc_auto) {
         crane_tc_result_t res;
-        st = crane_plan_shortest_tc(&a.machine, &a.request, &a.limits, a.tc_min, a.tc_max, TC_TOLERANCE,
-                                    CHECK_INTERVALS, &res, &d);
+        st = crane_plan_shortest_tc_programme(&a.machine, &a.request, a.programme, &a.limits, &a.rates, a.tc_min,
+                                              a.tc_max, TC_TOLERANCE, CHECK_INTERVALS, &res, &d);
         if (st != CRANE_OK) {
             return crane_plan_report(&a, "tc auto", st, &d, stderr);
         }
         a.request.tc = res.tc;
     }
-    st = crane_trajectory_solve(&a.request, &tr, &d);
+    st = crane_trajectory_solve_programme(&a.request, a.programme, &tr, &d);
     if (st != CRANE_OK) {
         return crane_plan_report(&a, "trajectory", st, &d, stderr);
     }
@@ -142,10 +188,18 @@ int main(int argc, char **argv)
     if (st != CRANE_OK) {
         return crane_plan_report(&a, "plan", st, &d, stderr);
     }
-    for (int32_t i = 0; i < (int32_t)CRANE_LIMIT_COUNT; i++) {
-        if (crane_limit_applies(a.machine.kind, (crane_limit_t)i) && ((peaks.value[i] / a.limits.max[i]) > utilisation)) {
-            utilisation = peaks.value[i] / a.limits.max[i];
+    for (int32_t i = 0; i < (int32_t)CRANE_LIMIT_ALL_COUNT; i++) {
+        const double u = limit_use(&a, &peaks, (crane_limit_t)i);
+        if (u > utilisation) {
+            utilisation = u;
             binding = (crane_limit_t)i;
+        }
+    }
+    if (!a.tc_auto) {
+        /* the check the runtime makes at phase entry: a plan beyond a limit is not a plan */
+        st = crane_plan_check_rates(&a.machine, &tr, &a.limits, &a.rates, CHECK_INTERVALS, NULL, &d);
+        if (st != CRANE_OK) {
+            return crane_plan_report(&a, "plan", st, &d, stderr);
         }
     }
     const long rows = row_count(a.request.tc, a.dt);

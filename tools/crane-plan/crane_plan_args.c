@@ -33,6 +33,8 @@ size_t crane_plan_options(crane_plan_args_t *a, crane_plan_option_t *o, size_t c
         {"m1", "m1", CRANE_PLAN_FOR_BRIDGE, &b->m1, "trolley mass [kg]"},
         {"m", "m", CRANE_PLAN_FOR_BRIDGE, &b->m, "grab + cargo mass [kg]"},
         {"max-force", "drive_force", CRANE_PLAN_FOR_BRIDGE, &a->limits.max[CRANE_LIMIT_DRIVE_FORCE], "limit |F_d| [N]"},
+        {"max-force-rate", "drive_force_rate", CRANE_PLAN_FOR_BRIDGE, &a->rates.max[CRANE_RATE_DRIVE_FORCE],
+         "limit |dF_d/dt| per check step [N/s], 0 = none"},
         {"l1", "l1", CRANE_PLAN_FOR_HARBOUR, &h->l1, "jib length [m]"},
         {"l2", "l2", CRANE_PLAN_FOR_HARBOUR, &h->l2, "lever length [m]"},
         {"lc1", "lc1", CRANE_PLAN_FOR_HARBOUR, &h->lc1, "A to jib centre of gravity [m]"},
@@ -50,6 +52,10 @@ size_t crane_plan_options(crane_plan_args_t *a, crane_plan_option_t *o, size_t c
         {"min_cos_gamma", "min_cos_gamma", CRANE_PLAN_FOR_HARBOUR, &h->min_cos_gamma, "singularity guard on |cos(phi-theta)|"},
         {"max-jib-torque", "jib_torque", CRANE_PLAN_FOR_HARBOUR, &a->limits.max[CRANE_LIMIT_JIB_TORQUE], "limit |M_A| [N m]"},
         {"max-lever-torque", "lever_torque", CRANE_PLAN_FOR_HARBOUR, &a->limits.max[CRANE_LIMIT_LEVER_TORQUE], "limit |M_B| [N m]"},
+        {"max-torque-rate", "jib_torque_rate", CRANE_PLAN_FOR_HARBOUR, &a->rates.max[CRANE_RATE_JIB_TORQUE],
+         "limit |dM_A/dt| and, unless --max-lever-torque-rate, |dM_B/dt| [N m/s], 0 = none"},
+        {"max-lever-torque-rate", "lever_torque_rate", CRANE_PLAN_FOR_HARBOUR, &a->rates.max[CRANE_RATE_LEVER_TORQUE],
+         "limit |dM_B/dt| [N m/s], 0 = none"},
         {"max-speed", "suspension_speed", CRANE_PLAN_FOR_ALL, &a->limits.max[CRANE_LIMIT_SUSPENSION_SPEED], "limit |xi'| trolley/sheave speed [m/s]"},
         {"max-accel", "suspension_accel", CRANE_PLAN_FOR_ALL, &a->limits.max[CRANE_LIMIT_SUSPENSION_ACCEL], "limit |xi''| [m/s^2]"},
         {"max-psi", "rope_angle", CRANE_PLAN_FOR_ALL, &a->limits.max[CRANE_LIMIT_ROPE_ANGLE], "limit |psi| [rad]"},
@@ -81,6 +87,10 @@ void crane_plan_help(FILE *out)
                  "                        and moves by (xk, zk): the return of a cycle starts at the\n"
                  "                        hopper, --x0 XK --z0 ZK --xk -XK --zk -ZK.\n"
                  "  --format csv|json     per-tick CSV (default) or a JSON summary\n"
+                 "  --programme paper|smooth  the paper's optimal path (default), or the smooth one whose\n"
+                 "                        drive force and torques are continuous (docs/MATH.md)\n"
+                 "An explicit --tc whose plan breaks a limit is refused (exit 2, the limit named).\n"
+                 "Rates are differences between ticks of the check grid (tc/2000) over its step.\n"
                  "CSV rows: t = k dt on [0, tc) take the right-hand limit, the row at tc the left-hand one.\n"
                  "Defaults come from config/crane.ini. Numeric options:\n");
     for (int32_t k = 0; k < 2; k++) {
@@ -191,6 +201,11 @@ int crane_plan_parse(int argc, char **argv, crane_plan_args_t *a, FILE *err)
     a->tc_max = 120.0;
     a->tc_auto = false;
     a->json = false;
+    a->programme = CRANE_PROGRAMME_PAPER;
+    for (int32_t i = 0; i < (int32_t)CRANE_RATE_COUNT; i++) {
+        a->rates.max[i] = 0.0;
+    }
+    bool lever_rate_given = false;
     const size_t n = crane_plan_options(a, opts, CRANE_PLAN_MAX_OPTIONS);
     for (int i = 2; (i < argc) && (rc == 0); i += 2) {
         const char *arg = argv[i];
@@ -218,6 +233,14 @@ int crane_plan_parse(int argc, char **argv, crane_plan_args_t *a, FILE *err)
             } else {
                 rc = crane_plan_usage_error(err, "--direction: '%s' is not one of transfer, return%s", val, "");
             }
+        } else if (strcmp(name, "programme") == 0) {
+            if (strcmp(val, "paper") == 0) {
+                a->programme = CRANE_PROGRAMME_PAPER;
+            } else if (strcmp(val, "smooth") == 0) {
+                a->programme = CRANE_PROGRAMME_SMOOTH;
+            } else {
+                rc = crane_plan_usage_error(err, "--programme: '%s' is not one of paper, smooth%s", val, "");
+            }
         } else if (strcmp(name, "format") == 0) {
             if (strcmp(val, "csv") == 0) {
                 a->json = false;
@@ -235,10 +258,14 @@ int crane_plan_parse(int argc, char **argv, crane_plan_args_t *a, FILE *err)
                 rc = crane_plan_usage_error(err, "unknown option --%s for this machine (see --help)%s", name, "");
             } else {
                 rc = parse_number(err, name, val, opts[k].target);
+                lever_rate_given = lever_rate_given || (opts[k].target == &a->rates.max[CRANE_RATE_LEVER_TORQUE]);
             }
         }
     }
     a->machine.harbour.g = a->request.g;
+    if (!lever_rate_given) {
+        a->rates.max[CRANE_RATE_LEVER_TORQUE] = a->rates.max[CRANE_RATE_JIB_TORQUE];
+    }
     if ((rc == 0) && ((a->dt < CRANE_PLAN_DT_MIN) || (a->dt > CRANE_PLAN_DT_MAX))) {
         char lo[32];
         char hi[32];

@@ -37,6 +37,8 @@ typedef struct {
 typedef struct {
     crane_machine_t machine;
     crane_limits_t limits;
+    crane_rate_limits_t rates;      /**< setpoint-rate limits, 0 = none (the default) */
+    crane_programme_t programme;    /**< --programme paper|smooth */
     crane_trajectory_request_t request;
     double dt;
     double tc_min;

@@ -9,7 +9,14 @@
  * fails with CRANE_E_INFEASIBLE naming the limit), never a silent clamp at run time.
  *
  * Limits are checked on a uniform grid of `intervals` steps plus both one-sided limits at the
- * joints 0, tau and tc, where the drive force and torques step. With 2000 intervals the sampled peak
+ * joints 0, tau and tc, where the drive force and torques step (paper programme).
+ *
+ * Setpoint rates (crane_rate_limits_t) are the differences between consecutive ticks of that grid
+ * over its step dt = tc / intervals, including the step from the rest value before 0 to the first
+ * tick and from the last tick before tc to the rest value at tc: what a drive fed at the period dt
+ * sees. So a setpoint that steps (the paper's F_d at 0) has rate |step| / dt, and a check meant for
+ * a scan period P should use intervals = tc / P. A rate limit of 0 is no limit: the paper
+ * programme's plans keep today's verdicts unless a rate limit is set. With 2000 intervals the sampled peak
  * of these smooth profiles is within ~1e-6 of the true one; crane_plan_shortest_tc keeps a relative
  * margin of CRANE_LIMIT_MARGIN on every limit to cover it. Cost: O(intervals) evaluations per check,
  * O(intervals * log2((tc_max - tc_min)/tolerance)) for the search; for the scan cycle use only
@@ -54,18 +61,46 @@ typedef enum {
     CRANE_LIMIT_LEVER_TORQUE = 4,     /**< |M_B| [N m], harbour only */
     CRANE_LIMIT_ROPE_ANGLE = 5,       /**< |psi| [rad] */
     CRANE_LIMIT_HOIST_SPEED = 6,      /**< |l'| [m/s] */
-    CRANE_LIMIT_COUNT = 7
+    CRANE_LIMIT_COUNT = 7,            /**< the amplitude limits above: crane_limits_t.max */
+    /* The setpoint-rate limits (crane_rate_limits_t) follow, so that one enum names every limit a
+     * plan can bind on; CRANE_LIMIT_RATE_FIRST + CRANE_RATE_x is crane_rate_limits_t.max[x]. */
+    CRANE_LIMIT_RATE_FIRST = 7,
+    CRANE_LIMIT_DRIVE_FORCE_RATE = 7,  /**< |F_d'| [N/s], bridge only */
+    CRANE_LIMIT_JIB_TORQUE_RATE = 8,   /**< |M_A'| [N m/s], harbour only */
+    CRANE_LIMIT_LEVER_TORQUE_RATE = 9, /**< |M_B'| [N m/s], harbour only */
+    CRANE_LIMIT_ALL_COUNT = 10
 } crane_limit_t;
+
+/** The drive setpoints whose rate can be limited. */
+typedef enum {
+    CRANE_RATE_DRIVE_FORCE = 0, /**< F_d [N/s], bridge */
+    CRANE_RATE_JIB_TORQUE = 1,  /**< M_A [N m/s], harbour */
+    CRANE_RATE_LEVER_TORQUE = 2, /**< M_B [N m/s], harbour */
+    CRANE_RATE_COUNT = 3
+} crane_rate_t;
+
+#define CRANE_RATE_LIMIT_MAX CRANE_R(1e15) /**< [N/s, N m/s] largest finite rate limit accepted */
 
 /** Maximum of each limited quantity; the entries that do not apply to the machine are ignored. */
 typedef struct {
     crane_real_t max[CRANE_LIMIT_COUNT];
 } crane_limits_t;
 
+/**
+ * Maximum setpoint rate of each drive [N/s, N m/s], indexed by crane_rate_t; 0 = not limited.
+ * A struct of its own, not fields of crane_limits_t, so that every existing limit table (filled
+ * field by field, e.g. by crane_default_machine) keeps its meaning: all-zero = today's checks.
+ */
+typedef struct {
+    crane_real_t max[CRANE_RATE_COUNT];
+} crane_rate_limits_t;
+
 /** Peak absolute value of each quantity over a transfer, and when it occurs. */
 typedef struct {
     crane_real_t value[CRANE_LIMIT_COUNT];
     crane_real_t time[CRANE_LIMIT_COUNT];
+    crane_real_t rate[CRANE_RATE_COUNT];      /**< peak |setpoint rate| on the grid (0 where not applicable) */
+    crane_real_t rate_time[CRANE_RATE_COUNT]; /**< the tick at the end of that step [s] */
 } crane_peaks_t;
 
 /** Everything one tick produces. */
@@ -77,12 +112,12 @@ typedef struct {
 
 typedef struct {
     crane_real_t tc;           /**< shortest feasible transfer time found [s] */
-    crane_limit_t binding;     /**< the limit with the highest utilisation at tc */
+    crane_limit_t binding;     /**< the limit with the highest utilisation at tc (amplitude or rate) */
     crane_real_t utilisation;  /**< peak / limit of the binding limit (<= 1 - CRANE_LIMIT_MARGIN) */
     crane_peaks_t peaks;       /**< peaks at tc */
 } crane_tc_result_t;
 
-/** Name of a limit as used in diagnostics and the CLI ("trolley_speed" style, machine-neutral). */
+/** Name of a limit (amplitude or rate) as used in diagnostics, "drive_force_rate" style. */
 const char *crane_limit_name(crane_limit_t limit);
 
 /** True when the limit applies to the machine kind. */
@@ -93,6 +128,9 @@ crane_status_t crane_machine_validate(const crane_machine_t *machine, crane_diag
 /** Validates the limits that apply to the machine: each finite and > 0. */
 crane_status_t crane_limits_validate(const crane_machine_t *machine, const crane_limits_t *limits,
                                      crane_diag_t *diag);
+
+/** Validates rate limits: each finite, in [0, CRANE_RATE_LIMIT_MAX]; diag names "drive_force_rate" etc. */
+crane_status_t crane_rate_limits_validate(const crane_rate_limits_t *rates, crane_diag_t *diag);
 
 /** One tick: payload state and the machine's drive setpoint at time t (one-sided at joints). */
 crane_status_t crane_machine_eval(const crane_machine_t *machine, const crane_trajectory_t *trajectory,
@@ -111,6 +149,11 @@ crane_status_t crane_plan_check(const crane_machine_t *machine, const crane_traj
                                 const crane_limits_t *limits, int32_t intervals, crane_limit_t *binding,
                                 crane_diag_t *diag);
 
+/** crane_plan_check with setpoint-rate limits as well (rates NULL or all 0: crane_plan_check). */
+crane_status_t crane_plan_check_rates(const crane_machine_t *machine, const crane_trajectory_t *trajectory,
+                                      const crane_limits_t *limits, const crane_rate_limits_t *rates,
+                                      int32_t intervals, crane_limit_t *binding, crane_diag_t *diag);
+
 /**
  * The shortest tc in [tc_min, tc_max] (to `tolerance` seconds) for which the transfer described by
  * request (its tc is ignored) respects every limit with the margin CRANE_LIMIT_MARGIN.
@@ -123,6 +166,19 @@ crane_status_t crane_plan_shortest_tc(const crane_machine_t *machine,
                                       const crane_limits_t *limits, crane_real_t tc_min, crane_real_t tc_max,
                                       crane_real_t tolerance, int32_t intervals, crane_tc_result_t *result,
                                       crane_diag_t *diag);
+
+/**
+ * crane_plan_shortest_tc for a programme and with setpoint-rate limits (rates NULL: none). The
+ * paper programme without rate limits is crane_plan_shortest_tc. Rate limits are kept with the
+ * margin CRANE_LIMIT_MARGIN too. Note that a rate limit makes the paper programme infeasible at
+ * every tc whenever its steps at 0 and tc exceed max_rate * tc / intervals.
+ */
+crane_status_t crane_plan_shortest_tc_programme(const crane_machine_t *machine,
+                                                const crane_trajectory_request_t *request,
+                                                crane_programme_t programme, const crane_limits_t *limits,
+                                                const crane_rate_limits_t *rates, crane_real_t tc_min,
+                                                crane_real_t tc_max, crane_real_t tolerance, int32_t intervals,
+                                                crane_tc_result_t *result, crane_diag_t *diag);
 
 #ifdef __cplusplus
 }

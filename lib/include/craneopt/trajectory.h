@@ -18,11 +18,13 @@
  *
  * Joints. x'''' jumps at t = 0 and t = tc (x''''(tc-) = -x''''(0+)), z''' and z'''' at 0 and tau
  * (transfer) or tau and tc (return); psi'', and with it F_d, M_A and M_B, step at all three. The
- * caller picks the one-sided limit explicitly: a zero-order-hold runtime that applies the value
+ * smooth programme (crane_programme_t) has x'''' = 0 at 0 and tc and z''' = 0 at 0 and tau; only
+ * z'''' still jumps there, where x'' = 0 keeps it out of psi'' (docs/MATH.md). The caller picks the one-sided limit explicitly: a zero-order-hold runtime that applies the value
  * on [t, t + dt) uses CRANE_SIDE_RIGHT. Outside [0, tc] the payload
  * rests at the start or end point.
  *
- * Time and memory: crane_trajectory_solve is O(1) (one exp, sin, cos pair and a 4x4 elimination,
+ * Time and memory: crane_trajectory_solve is O(1) (one exp, sin, cos pair and a 4x4 elimination;
+ * the smooth programme two exps and a 5x5,
  * no loops over time); crane_trajectory_eval is O(1) (one exp, one sin/cos pair, one atan2, one
  * sqrt). Both use only the caller's memory and a few hundred bytes of stack.
  */
@@ -49,6 +51,18 @@ typedef enum {
     CRANE_DIRECTION_TO_VESSEL = 1  /**< hopper -> vessel: travel, then lower in the second half */
 } crane_direction_t;
 
+/**
+ * The optimal-control programme the path minimises (docs/MATH.md, "The smooth programme").
+ * PAPER: the seed paper's cost; x'''' and psi'' (hence F_d, M_A, M_B) step at 0 and tc, z''' at tau.
+ * SMOOTH: one more derivative in the cost, J = int 1/2 (x''^2 + x'''^2 + x''''^2 + x'''''^2 +
+ * z''''^2) dt; x'''' = 0 at both ends and a septic lift with z', z'', z''' = 0 at 0 and tau, so the
+ * drive force and torques are continuous at 0, tau and tc (a drive can follow them).
+ */
+typedef enum {
+    CRANE_PROGRAMME_PAPER = 0, /**< the paper's (the default: crane_trajectory_solve) */
+    CRANE_PROGRAMME_SMOOTH = 1 /**< continuous setpoints */
+} crane_programme_t;
+
 typedef enum {
     CRANE_SIDE_RIGHT = 0, /**< limit from above: the value that holds on [t, t + dt) */
     CRANE_SIDE_LEFT = 1   /**< limit from below: the value that held on (t - dt, t] */
@@ -65,7 +79,11 @@ typedef struct {
     crane_direction_t direction;
 } crane_trajectory_request_t;
 
-/** Solved coefficients. Plain data: copy freely; fill only with crane_trajectory_solve. */
+/**
+ * Solved coefficients. Plain data: copy freely; fill only with crane_trajectory_solve or
+ * crane_trajectory_solve_programme. r and a depend on the programme: r = e^{i pi/6}, a = sqrt(3)/2
+ * (PAPER); r = e^{i pi/4}, a = 1/sqrt(2) (SMOOTH, which adds the real mode sinh(s)/cosh(T)).
+ */
 typedef struct {
     crane_trajectory_request_t request; /**< the validated request it was solved for */
     crane_real_t half;  /**< T = tc / 2 [s] */
@@ -74,6 +92,9 @@ typedef struct {
     crane_real_t wr;    /**< Re w: x contains Re[w sinh(r s)] / cosh(a T) */
     crane_real_t wi;    /**< Im w */
     crane_real_t e2aT;  /**< e^{-2 a T}, used to evaluate sinh/cosh(a s)/cosh(a T) without overflow */
+    crane_programme_t programme; /**< the programme it was solved for */
+    crane_real_t d;     /**< SMOOTH: coefficient of sinh(s)/cosh(T); 0 for PAPER */
+    crane_real_t e2T;   /**< SMOOTH: e^{-2 T}; 0 for PAPER */
 } crane_trajectory_t;
 
 /** The payload's state at one instant: derivatives 0..4 of x and z, rope angle and rope force. */
@@ -94,6 +115,17 @@ crane_status_t crane_trajectory_solve(const crane_trajectory_request_t *request,
                                       crane_trajectory_t *trajectory, crane_diag_t *diag);
 
 /**
+ * As crane_trajectory_solve (which is this with CRANE_PROGRAMME_PAPER), for the programme given.
+ * SMOOTH solves a 5x5 system in the same scaled odd basis; its range of tc is CRANE_TC_MIN ..
+ * CRANE_TC_MAX as well (docs/NUMERICS.md: the scaled system's condition), and its lift's slack-rope
+ * bound on zk is 7.51 |zk| / tau^2 < g instead of the quintic's 5.77.
+ * Errors: as crane_trajectory_solve; CRANE_E_RANGE with field "programme" for an unknown programme.
+ */
+crane_status_t crane_trajectory_solve_programme(const crane_trajectory_request_t *request,
+                                                crane_programme_t programme, crane_trajectory_t *trajectory,
+                                                crane_diag_t *diag);
+
+/**
  * Evaluates the payload state at time t [s] since the start of the transfer, taking the one-sided
  * limit `side` at the joints 0, tau and tc. Any finite t is allowed (rest outside [0, tc]).
  * Errors: CRANE_E_NULL, CRANE_E_NOT_FINITE (t), CRANE_E_RANGE (side).
@@ -106,8 +138,9 @@ crane_status_t crane_trajectory_eval(const crane_trajectory_t *trajectory, crane
 crane_status_t crane_trajectory_tau(const crane_trajectory_t *trajectory, crane_real_t *tau);
 
 /**
- * The paper's cost J = int 1/2 (x''^2 + x'''^2 + x''''^2 + z'''^2) dt of the solved path, by
- * composite Gauss-Legendre quadrature (exact for the quintic, ~1e-13 relative for x).
+ * The cost the path's programme minimises: the paper's J = int 1/2 (x''^2 + x'''^2 + x''''^2 +
+ * z'''^2) dt (PAPER) or J = int 1/2 (x''^2 + x'''^2 + x''''^2 + x'''''^2 + z''''^2) dt (SMOOTH), by
+ * composite Gauss-Legendre quadrature (exact for the polynomial lift, ~1e-13 relative for x).
  * O(1) but ~1000 evaluations: a reporting function, not for the scan cycle.
  */
 crane_status_t crane_trajectory_cost(const crane_trajectory_t *trajectory, crane_real_t *cost);
