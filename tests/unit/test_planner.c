@@ -162,7 +162,8 @@ static void test_invalid(void **state)
     assert_int_equal(crane_machine_eval(&m, &tr, 1.0, CRANE_SIDE_RIGHT, &sp, &d), CRANE_E_RANGE);
     assert_string_equal(d.field, "machine");
     assert_int_equal(crane_machine_validate(NULL, NULL), CRANE_E_NULL);
-    assert_string_equal(crane_limit_name(CRANE_LIMIT_COUNT), "unknown_limit");
+    assert_string_equal(crane_limit_name(CRANE_LIMIT_ALL_COUNT), "unknown_limit");
+    assert_string_equal(crane_limit_name(CRANE_LIMIT_COUNT), "drive_force_rate");
     assert_false(crane_limit_applies(CRANE_MACHINE_HARBOUR, CRANE_LIMIT_DRIVE_FORCE));
     assert_false(crane_limit_applies(CRANE_MACHINE_BRIDGE, CRANE_LIMIT_JIB_TORQUE));
     assert_int_equal(crane_default_machine(CRANE_MACHINE_BRIDGE, NULL, &lim, &rq), CRANE_E_NULL);

@@ -195,7 +195,7 @@ int main(int argc, char **argv)
             binding = (crane_limit_t)i;
         }
     }
-    if (!a.tc_auto) {
+    if (!a.tc_auto && !a.report_violation) {
         /* the check the runtime makes at phase entry: a plan beyond a limit is not a plan */
         st = crane_plan_check_rates(&a.machine, &tr, &a.limits, &a.rates, CHECK_INTERVALS, NULL, &d);
         if (st != CRANE_OK) {

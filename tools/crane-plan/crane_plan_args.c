@@ -89,7 +89,9 @@ void crane_plan_help(FILE *out)
                  "  --format csv|json     per-tick CSV (default) or a JSON summary\n"
                  "  --programme paper|smooth  the paper's optimal path (default), or the smooth one whose\n"
                  "                        drive force and torques are continuous (docs/MATH.md)\n"
-                 "An explicit --tc whose plan breaks a limit is refused (exit 2, the limit named).\n"
+                 "  --limits enforce|report  a plan beyond a limit is refused with exit 2 naming the\n"
+                 "                        limit (enforce, default), or printed with its utilisation\n"
+                 "                        above 1 (report: for studies of the maths, never for a crane)\n"
                  "Rates are differences between ticks of the check grid (tc/2000) over its step.\n"
                  "CSV rows: t = k dt on [0, tc) take the right-hand limit, the row at tc the left-hand one.\n"
                  "Defaults come from config/crane.ini. Numeric options:\n");
@@ -202,6 +204,7 @@ int crane_plan_parse(int argc, char **argv, crane_plan_args_t *a, FILE *err)
     a->tc_auto = false;
     a->json = false;
     a->programme = CRANE_PROGRAMME_PAPER;
+    a->report_violation = false;
     for (int32_t i = 0; i < (int32_t)CRANE_RATE_COUNT; i++) {
         a->rates.max[i] = 0.0;
     }
@@ -240,6 +243,14 @@ int crane_plan_parse(int argc, char **argv, crane_plan_args_t *a, FILE *err)
                 a->programme = CRANE_PROGRAMME_SMOOTH;
             } else {
                 rc = crane_plan_usage_error(err, "--programme: '%s' is not one of paper, smooth%s", val, "");
+            }
+        } else if (strcmp(name, "limits") == 0) {
+            if (strcmp(val, "enforce") == 0) {
+                a->report_violation = false;
+            } else if (strcmp(val, "report") == 0) {
+                a->report_violation = true;
+            } else {
+                rc = crane_plan_usage_error(err, "--limits: '%s' is not one of enforce, report%s", val, "");
             }
         } else if (strcmp(name, "format") == 0) {
             if (strcmp(val, "csv") == 0) {

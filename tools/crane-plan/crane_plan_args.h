@@ -45,6 +45,7 @@ typedef struct {
     double tc_max;
     bool tc_auto;
     bool json;
+    bool report_violation; /**< --limits report: print a plan beyond a limit (exit 0) instead of refusing it */
 } crane_plan_args_t;
 
 /** The numeric options of a->machine.kind, pointing into *a; at most cap. Returns the count. */

@@ -199,7 +199,8 @@ def _cases(n=N_CASES, seed=SEED):
 def _cli_case(crane_plan, case):
     zt = case["z0"] + max(0.0, case["zk"]) + 12.0  # rope stays longer than the grab's height
     return crane_plan.csv("bridge", tc=case["tc"], xk=case["xk"], zk=case["zk"], x0=case["x0"],
-                          z0=case["z0"], zt=zt, direction=case["direction"], dt=case["dt"], g=G)
+                          z0=case["z0"], zt=zt, direction=case["direction"], dt=case["dt"], g=G,
+                          limits="report")  # random transfers beyond the default drive limits: maths only
 
 
 def _case_errors(case, csv):
@@ -397,7 +398,7 @@ def test_json_summary_matches_reference(crane_plan, direction):
     """The JSON summary: tau, the cost J (mpmath quadrature of the reference) and the odd-basis
     coefficients c1, c3, wr, wi (fitted to the reference at four instants)."""
     tc, xk, zk = 23.0, -17.0, 6.5
-    out = crane_plan.json("bridge", tc=tc, xk=xk, zk=zk, direction=direction)
+    out = crane_plan.json("bridge", tc=tc, xk=xk, zk=zk, direction=direction, limits="report")
     ref = Reference(tc, xk, zk, direction=direction)
     with mp.workdps(30):
         assert abs(out["tau"] - ref.tau) < 1e-12

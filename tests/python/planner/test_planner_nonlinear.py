@@ -134,7 +134,8 @@ CASES += _random_cases()
 
 def _plan(crane_plan, case):
     return crane_plan.csv("bridge", tc=case["tc"], xk=case["xk"], zk=case["zk"], x0=case["x0"], z0=case["z0"],
-                          zt=case["zt"], m1=case["m1"], m=case["m"], g=G, direction=case["direction"], dt=DT)
+                          zt=case["zt"], m1=case["m1"], m=case["m"], g=G, direction=case["direction"], dt=DT,
+                          limits="report")  # random transfers beyond the default drive limits: dynamics only
 
 
 @pytest.mark.parametrize("case", CASES, ids=[c["name"] for c in CASES])
