@@ -157,7 +157,11 @@ static void test_paper_path_unchanged(void **state)
     assert_int_equal(crane_plan_shortest_tc(&m, &rq, &lim, R(2.0), R(60.0), R(1e-3), INTERVALS, &r0, NULL), CRANE_OK);
     assert_int_equal(crane_plan_shortest_tc_programme(&m, &rq, CRANE_PROGRAMME_PAPER, &lim, &none, R(2.0), R(60.0),
                                                       R(1e-3), INTERVALS, &r1, NULL), CRANE_OK);
-    assert_memory_equal(&r0, &r1, sizeof r0);
+    /* field by field: the struct's padding is not part of the result */
+    assert_memory_equal(&r0.tc, &r1.tc, sizeof r0.tc);
+    assert_memory_equal(&r0.utilisation, &r1.utilisation, sizeof r0.utilisation);
+    assert_int_equal(r0.binding, r1.binding);
+    assert_memory_equal(&r0.peaks, &r1.peaks, sizeof r0.peaks);
     crane_limit_t b0 = CRANE_LIMIT_ALL_COUNT;
     crane_limit_t b1 = CRANE_LIMIT_ALL_COUNT;
     assert_int_equal(crane_plan_check(&m, &a, &lim, INTERVALS, &b0, NULL), CRANE_OK);
