@@ -153,6 +153,55 @@ static crane_status_t peak_at(const crane_machine_t *machine, const crane_trajec
     return st;
 }
 
+/* One side of a joint, inside the smooth piece next to it: where (in units of tc) and which way. */
+typedef struct {
+    crane_real_t where;     /* 0, 1/2 or 1 times tc */
+    crane_real_t direction; /* +1: the piece after the joint, -1: the one before */
+} joint_side_t;
+
+static const joint_side_t JOINT_SIDES[4] = {
+    {CRANE_R(0.0), CRANE_R(1.0)}, {CRANE_R(0.5), -CRANE_R(1.0)}, {CRANE_R(0.5), CRANE_R(1.0)}, {CRANE_R(1.0), -CRANE_R(1.0)}};
+
+/* The one-sided setpoint rate at a joint, where a continuous setpoint's |rate| may peak: the grid's
+ * difference quotient misses such a peak by O(dt) (an interior one only by O(dt^2)). Richardson's
+ * extrapolation of two one-sided quotients over dt/16 and dt/32 leaves an O(dt^2/512) error, far
+ * inside CRANE_LIMIT_MARGIN; a step at the joint itself is the grid's (peak.rate above). */
+static crane_status_t joint_rates(const crane_machine_t *machine, const crane_trajectory_t *trajectory,
+                                  const joint_side_t *js, crane_real_t dt, crane_peaks_t *peaks, crane_diag_t *diag)
+{
+    const crane_real_t t0 = js->where * trajectory->request.tc;
+    const crane_real_t h = dt / CRANE_R(16.0);
+    const crane_side_t side = (js->direction > CRANE_R(0.0)) ? CRANE_SIDE_RIGHT : CRANE_SIDE_LEFT;
+    crane_setpoint_t sp0;
+    crane_setpoint_t sp1;
+    crane_setpoint_t sp2;
+    crane_status_t st = crane_machine_eval(machine, trajectory, t0, side, &sp0, diag);
+    if (st == CRANE_OK) {
+        st = crane_machine_eval(machine, trajectory, t0 + (js->direction * h), CRANE_SIDE_RIGHT, &sp1, diag);
+    }
+    if (st == CRANE_OK) {
+        st = crane_machine_eval(machine, trajectory, t0 + (js->direction * CRANE_R(0.5) * h), CRANE_SIDE_RIGHT, &sp2, diag);
+    }
+    if (st == CRANE_OK) {
+        crane_real_t d0[CRANE_RATE_COUNT];
+        crane_real_t d1[CRANE_RATE_COUNT];
+        crane_real_t d2[CRANE_RATE_COUNT];
+        drive_values(machine, &sp0, d0);
+        drive_values(machine, &sp1, d1);
+        drive_values(machine, &sp2, d2);
+        for (int32_t i = 0; i < (int32_t)CRANE_RATE_COUNT; i++) {
+            const crane_real_t coarse = (d1[i] - d0[i]) / h;
+            const crane_real_t fine = (d2[i] - d0[i]) / (CRANE_R(0.5) * h);
+            const crane_real_t rate = CRANE_FABS((CRANE_R(2.0) * fine) - coarse);
+            if (rate > peaks->rate[i]) {
+                peaks->rate[i] = rate;
+                peaks->rate_time[i] = t0;
+            }
+        }
+    }
+    return st;
+}
+
 crane_status_t crane_plan_peaks(const crane_machine_t *machine, const crane_trajectory_t *trajectory,
                                 int32_t intervals, crane_peaks_t *peaks, crane_diag_t *diag)
 {
@@ -204,6 +253,9 @@ crane_status_t crane_plan_peaks(const crane_machine_t *machine, const crane_traj
             if (st == CRANE_OK) {
                 st = peak_at(machine, trajectory, joints[j], CRANE_SIDE_RIGHT, peaks, NULL, diag);
             }
+        }
+        for (int32_t j = 0; (j < 4) && (st == CRANE_OK); j++) {
+            st = joint_rates(machine, trajectory, &JOINT_SIDES[j], dt, peaks, diag);
         }
     }
     return st;

@@ -190,7 +190,33 @@ static double grid_rate(const crane_machine_t *m, const crane_trajectory_t *tr, 
     return worst;
 }
 
+/* Test-side one-sided |dF_d/dt| at the joints 0+, tau-, tau+, tc-: a plain quotient over a step h,
+ * error O(h |F''| / |F'|) ~ 1e-6 (double, h = 1e-6 s); float needs h = 1/64 s against its rounding. */
+#if defined(CRANE_REAL_FLOAT)
+#define JOINT_STEP 0.015625
+#define JOINT_RATE_TOL 2e-2
+#else
+#define JOINT_STEP 1e-6
+#define JOINT_RATE_TOL 1e-5
+#endif
+static double joint_rate(const crane_machine_t *m, const crane_trajectory_t *tr)
+{
+    const double tc = (double)tr->request.tc;
+    const double where[4] = {0.0, 0.5 * tc, 0.5 * tc, tc};
+    const double way[4] = {1.0, -1.0, 1.0, -1.0};
+    double worst = 0.0;
+    for (int32_t j = 0; j < 4; j++) {
+        crane_setpoint_t a;
+        crane_setpoint_t b;
+        assert_int_equal(crane_machine_eval(m, tr, R(where[j]), (way[j] > 0.0) ? CRANE_SIDE_RIGHT : CRANE_SIDE_LEFT, &a, NULL), CRANE_OK);
+        assert_int_equal(crane_machine_eval(m, tr, R(where[j] + (way[j] * JOINT_STEP)), CRANE_SIDE_RIGHT, &b, NULL), CRANE_OK);
+        worst = fmax(worst, fabs((double)b.bridge.Fd - (double)a.bridge.Fd) / JOINT_STEP);
+    }
+    return worst;
+}
+
 static void test_rate_check(void **state)
+
 {
     (void)state;
     crane_limits_t lim;
@@ -203,15 +229,21 @@ static void test_rate_check(void **state)
     assert_int_equal(crane_plan_peaks(&m, &smooth, INTERVALS, &ps, NULL), CRANE_OK);
     assert_int_equal(crane_plan_peaks(&m, &paper, INTERVALS, &pp, NULL), CRANE_OK);
     const double rs = (double)ps.rate[CRANE_RATE_DRIVE_FORCE];
-    assert_close(rs, grid_rate(&m, &smooth, CRANE_RATE_DRIVE_FORCE, INTERVALS), TOL(1e-12, VALUE_ULPS), rs);
+    /* a continuous setpoint's |rate| peaks here at a joint (t = 0): the library's one-sided
+     * derivative there against a test-side quotient over a short step, and never below the grid's */
+    const double grid = grid_rate(&m, &smooth, CRANE_RATE_DRIVE_FORCE, INTERVALS);
+    assert_true(rs >= grid * (1.0 - TOL(1e-12, VALUE_ULPS)));
+    assert_close(rs, fmax(grid, joint_rate(&m, &smooth)), JOINT_RATE_TOL, rs);
     /* the paper's first tick steps from 0 to F_d(0+): the rate is that step over the grid step */
     crane_setpoint_t first;
     assert_int_equal(crane_machine_eval(&m, &paper, R(0.0), CRANE_SIDE_RIGHT, &first, NULL), CRANE_OK);
     assert_close(pp.rate[CRANE_RATE_DRIVE_FORCE], fabs((double)first.bridge.Fd) * INTERVALS / (double)rq.tc,
                  TOL(1e-12, VALUE_ULPS), pp.rate[CRANE_RATE_DRIVE_FORCE]);
     assert_true(pp.rate_time[CRANE_RATE_DRIVE_FORCE] == R(0.0));
-    /* the smooth rate is grid-independent (a derivative, not a step): 4x finer changes it < 1 % */
-    assert_close(rs, grid_rate(&m, &smooth, CRANE_RATE_DRIVE_FORCE, 4 * INTERVALS), 1e-2, rs);
+    /* the smooth rate is grid-independent (a derivative, not a step): 4x finer changes it < 0.1 % */
+    crane_peaks_t fine;
+    assert_int_equal(crane_plan_peaks(&m, &smooth, 4 * INTERVALS, &fine, NULL), CRANE_OK);
+    assert_close(rs, fine.rate[CRANE_RATE_DRIVE_FORCE], TOL(1e-3, 16384.0), rs);
     assert_true(rs < 0.05 * (double)pp.rate[CRANE_RATE_DRIVE_FORCE]);
 
     crane_rate_limits_t rates = {{R(1.01 * rs), R(0.0), R(0.0)}};
@@ -366,7 +398,9 @@ static void test_cost(void **state)
             jx += 0.5 * f * TGL_W[n] * 0.5 * w;
         }
     }
-    assert_close(js, jx + jz, FD_TOL(1e-6), js);
+    /* float: the difference quotient of a float x'''' (64 ulp over a 1/32 s step, FD_TOL) is ~2e-4 of
+     * x''''' and enters J squared, doubled: 2^15 ulp = 2e-3 bounds it */
+    assert_close(js, jx + jz, TOL(1e-6, 32768.0), js);
     /* the smooth path pays for its continuity: it costs more than the paper's optimum costs under
      * the paper's J, which lacks the x''''' term and weighs jerk instead of snap */
     assert_true(jx > 0.0);

@@ -15,7 +15,10 @@
  * over its step dt = tc / intervals, including the step from the rest value before 0 to the first
  * tick and from the last tick before tc to the rest value at tc: what a drive fed at the period dt
  * sees. So a setpoint that steps (the paper's F_d at 0) has rate |step| / dt, and a check meant for
- * a scan period P should use intervals = tc / P. A rate limit of 0 is no limit: the paper
+ * a scan period P should use intervals = tc / P. A continuous setpoint (the smooth programme) can
+ * have its largest |rate| at a joint, where the quotient over dt misses it by O(dt): there the
+ * one-sided derivative (Richardson-extrapolated over dt/16) is taken as well, so the bound holds
+ * for every tick period, not only the check's. A rate limit of 0 is no limit: the paper
  * programme's plans keep today's verdicts unless a rate limit is set. With 2000 intervals the sampled peak
  * of these smooth profiles is within ~1e-6 of the true one; crane_plan_shortest_tc keeps a relative
  * margin of CRANE_LIMIT_MARGIN on every limit to cover it. Cost: O(intervals) evaluations per check,
@@ -170,8 +173,8 @@ crane_status_t crane_plan_shortest_tc(const crane_machine_t *machine,
 /**
  * crane_plan_shortest_tc for a programme and with setpoint-rate limits (rates NULL: none). The
  * paper programme without rate limits is crane_plan_shortest_tc. Rate limits are kept with the
- * margin CRANE_LIMIT_MARGIN too. Note that a rate limit makes the paper programme infeasible at
- * every tc whenever its steps at 0 and tc exceed max_rate * tc / intervals.
+ * margin CRANE_LIMIT_MARGIN too. The paper programme meets a rate limit only where its steps at 0
+ * and tc stay below max_rate * tc / intervals, i.e. hardly ever: its setpoints step.
  */
 crane_status_t crane_plan_shortest_tc_programme(const crane_machine_t *machine,
                                                 const crane_trajectory_request_t *request,

@@ -30,6 +30,11 @@ the left-hand limit at tc, so each smooth piece [0, tau) and [tau, tc] gets its 
 the integration restarts at every joint: [0, tau], [tau, tc], then [tc, tc + 12 s] with F_d = 0 and
 the rope length held. The transfer times are multiples of 1/512 s and dt = 1/1024 s, so tau and tc
 are exact ticks.
+
+The smooth programme (--programme smooth) runs through the same pipeline: its F_d is continuous at
+0, tau and tc (only its derivative has corners there, so the split at tau is kept), and its plan
+found with a setpoint-rate limit keeps that limit on every tick, from the rest value before the
+first tick to the rest value after the last.
 """
 from __future__ import annotations
 
@@ -132,15 +137,21 @@ def _random_cases(n=5, seed=4242):
 CASES += _random_cases()
 
 
-def _plan(crane_plan, case):
+def _plan(crane_plan, case, programme="paper"):
     return crane_plan.csv("bridge", tc=case["tc"], xk=case["xk"], zk=case["zk"], x0=case["x0"], z0=case["z0"],
                           zt=case["zt"], m1=case["m1"], m=case["m"], g=G, direction=case["direction"], dt=DT,
+                          programme=programme,
                           limits="report")  # random transfers beyond the default drive limits: dynamics only
 
 
-@pytest.mark.parametrize("case", CASES, ids=[c["name"] for c in CASES])
-def test_feedforward_leaves_no_residual_sway(crane_plan, case):
-    csv = _plan(crane_plan, case)
+SEPTIC_PEAK = 84 * math.sqrt(5) / 25   # the smooth lift's max |z''| tau^2 / |zk| (docs/MATH.md)
+RUNS = [("paper", c) for c in CASES] + [("smooth", c) for c in CASES
+                                         if SEPTIC_PEAK * abs(c["zk"]) / (c["tc"] / 2) ** 2 < 0.9 * G]
+
+
+@pytest.mark.parametrize("programme,case", RUNS, ids=[f"{p} {c['name']}" for p, c in RUNS])
+def test_feedforward_leaves_no_residual_sway(crane_plan, programme, case):
+    csv = _plan(crane_plan, case, programme)
     pieces = integrate(case, csv)
     tc = case["tc"]
 
@@ -164,7 +175,7 @@ def test_feedforward_leaves_no_residual_sway(crane_plan, case):
     x_end = case["x0"] + case["xk"]
     pos_err = float(np.max(np.abs(x_payload - x_end)))
     drift = float(np.max(np.abs(y[1])))
-    print(f"\n{case['name']}: residual sway {sway_deg:.2e} deg, |x - (x0 + xk)| {pos_err:.2e} m, "
+    print(f"\n{programme} {case['name']}: residual sway {sway_deg:.2e} deg, |x - (x0 + xk)| {pos_err:.2e} m, "
           f"trolley drift {drift:.2e} m/s, tracking psi {err_psi:.2e} rad, x {err_x:.2e} m")
 
     assert sway_deg < SWAY_TOL_DEG
@@ -238,3 +249,36 @@ def test_the_check_has_teeth(crane_plan):
     # leaves is small: 1 % still exceeds the bound, which is why the tracking bound on psi (1e-9 rad
     # during the transfer) is the sharper of the two checks
     assert math.degrees(sway) > SWAY_TOL_DEG
+
+
+# --- the smooth programme's setpoint rate -------------------------------------------------------
+def _tick_rates(fd, dt, rest_before, rest_after):
+    """|dF_d| / dt between consecutive ticks, from the rest value before 0 to the rest value after tc."""
+    seq = np.concatenate([[rest_before], fd, [rest_after]])
+    return np.abs(np.diff(seq)) / dt
+
+
+def test_smooth_plan_keeps_the_rate_bound_on_every_tick(crane_plan):
+    """crane-plan --programme smooth --tc auto --max-force-rate R: every tick of the plan (10 ms,
+    the runtime's scan, and 1 ms) changes F_d by at most R dt, the first from F_d = 0 at rest and
+    the last to F_d = 0 at rest (the bridge's static force). The paper programme's first tick alone
+    breaks that bound by orders of magnitude."""
+    free = crane_plan.json("bridge", programme="smooth")
+    rate = free["setpoint_rates"]["drive_force_rate"]["value"]
+    limit = 0.5 * rate
+    plan = crane_plan.json("bridge", programme="smooth", tc="auto", **{"max-force-rate": limit})
+    assert plan["binding_limit"] == "drive_force_rate"
+    assert plan["tc"] > free["tc"] * 0.5  # a real search result, not a degenerate one
+    tc = plan["tc"]
+    for dt in (tc / 2000, 0.01, 1.0 / 1024):
+        csv = crane_plan.csv("bridge", programme="smooth", tc=tc, dt=dt, **{"max-force-rate": limit})
+        t = csv["t"]
+        fd = csv["Fd"]
+        # the step into the first tick and out of the last take one scan; the last row (tc) may be
+        # closer than dt to the one before it
+        steps = np.concatenate([[dt], np.diff(t), [dt]])
+        rates = _tick_rates(fd, 1.0, 0.0, 0.0) / steps
+        assert np.max(rates) <= limit * (1 + 1e-4), (dt, float(np.max(rates)), limit)
+        assert abs(fd[0]) <= limit * dt and abs(fd[-1]) <= limit * dt  # continuous at the ends
+    paper = crane_plan.csv("bridge", tc=tc, dt=0.01)
+    assert abs(paper["Fd"][0]) / 0.01 > 20 * limit
