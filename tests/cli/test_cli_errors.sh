@@ -49,6 +49,38 @@ expect_error "--zt = 5: CRANE_E_DOMAIN" bridge --zt 5
 expect_error "CRANE_E_UNREACHABLE" harbour --xk 60
 expect_error "infeasible: limit --max-jib-torque" harbour --tc auto --max-jib-torque 1e6
 expect_error "infeasible: limit --max-force" bridge --tc auto --max-force 10 --tc-max 30
+# setpoints a drive can follow (issue 13): programme, setpoint-rate limits, an explicit tc checked
+expect_error "--programme: 'fast' is not one of paper, smooth" bridge --programme fast
+expect_error "--limits: 'ignore' is not one of enforce, report" bridge --limits ignore
+expect_error "--max-force-rate = -1: CRANE_E_RANGE, allowed range [0, 1e+15]" bridge --max-force-rate -1
+expect_error "--max-force-rate: '1e999' is not a finite number" bridge --max-force-rate 1e999
+expect_error "--max-torque-rate = -1: CRANE_E_RANGE, allowed range [0, 1e+15]" harbour --max-torque-rate -1
+expect_error "--max-lever-torque-rate = -2: CRANE_E_RANGE" harbour --max-torque-rate 5 --max-lever-torque-rate -2
+expect_error "unknown option --max-force-rate" harbour --max-force-rate 1
+expect_error "unknown option --max-torque-rate" bridge --max-torque-rate 1
+expect_error "--zk = 9: CRANE_E_DOMAIN" bridge --programme smooth --zk 9 --tc 5
+expect_error "plan: infeasible: limit --max-accel = 1 exceeded (peak 2.18559)" bridge --tc 10
+expect_error "plan: infeasible: limit --max-accel" harbour --tc 12
+expect_error "plan: infeasible: limit --max-force-rate = 10000 exceeded" bridge --max-force-rate 1e4
+expect_error "plan: infeasible: limit --max-force-rate = 3000 exceeded" bridge --programme smooth --max-force-rate 3000
+expect_error "plan: infeasible: limit --max-torque-rate" harbour --programme smooth --max-torque-rate 1e5
+expect_error "tc auto: infeasible: limit --max-force-rate" bridge --tc auto --max-force-rate 1e4 --tc-max 60
+expect_error "tc auto: infeasible: limit --max-force-rate" bridge --programme smooth --tc auto --max-force-rate 100 --tc-max 30
+# ... and what they allow: the smooth plan meets a rate limit the paper's cannot; report keeps the old output
+expect_ok() {
+  "$CLI" "$@" >"$out" 2>"$err"
+  local rc=$?
+  if [ $rc -eq 0 ] && [ -s "$out" ] && [ ! -s "$err" ]; then
+    pass=$((pass + 1))
+  else
+    fail=$((fail + 1)); echo "FAIL: crane-plan $* -> rc=$rc stderr=$(cat "$err") (wanted success)"
+  fi
+}
+expect_ok bridge --programme smooth --tc auto --max-force-rate 3000 --format json
+expect_ok harbour --programme smooth --tc auto --max-torque-rate 5e5 --format json
+expect_ok bridge --programme smooth --max-force-rate 7000
+expect_ok bridge --tc 10 --limits report
+expect_ok bridge --programme paper --format json
 
 # and good input still works, with the exact column set of the contract
 if "$CLI" bridge --xk 9 --zk 8 --tc 20 --zt 17 --m1 15000 --m 12500 --g 9.81 --dt 0.01 >"$out" 2>"$err" &&
