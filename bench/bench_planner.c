@@ -4,6 +4,8 @@
  *   bench_planner solve N   N phase-entry solves (crane_trajectory_solve)
  *   bench_planner tick N    N scan-cycle ticks for the bridge (crane_machine_eval =
  *                           crane_trajectory_eval + crane_bridge_eval)
+ *   bench_planner solve-smooth N, tick-smooth N   the same for the smooth programme
+ *                           (crane_trajectory_solve_programme, CRANE_PROGRAMME_SMOOTH)
  *
  * Prints "<mode> N ns_per_op" (CLOCK_MONOTONIC). Each result goes into a volatile sink so the work
  * cannot be optimised away; the inputs vary per iteration so no call can be hoisted. With N = 0 the
@@ -12,6 +14,7 @@
  */
 #define _POSIX_C_SOURCE 200809L /* clock_gettime under -std=c11 */
 
+#include <stdbool.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -33,7 +36,7 @@ static double now_ns(void)
 int main(int argc, char **argv)
 {
     if (argc != 3) {
-        (void)fprintf(stderr, "usage: bench_planner solve|tick N\n");
+        (void)fprintf(stderr, "usage: bench_planner solve|tick|solve-smooth|tick-smooth N\n");
         return 2;
     }
     char *end = NULL;
@@ -46,15 +49,27 @@ int main(int argc, char **argv)
     crane_limits_t limits;
     crane_trajectory_request_t rq;
     crane_trajectory_t tr;
+    const bool smooth = (strcmp(argv[1], "solve-smooth") == 0) || (strcmp(argv[1], "tick-smooth") == 0);
+    const crane_programme_t programme = smooth ? CRANE_PROGRAMME_SMOOTH : CRANE_PROGRAMME_PAPER;
     if ((crane_default_machine(CRANE_MACHINE_BRIDGE, &machine, &limits, &rq) != CRANE_OK) ||
-        (crane_trajectory_solve(&rq, &tr, NULL) != CRANE_OK)) {
+        (crane_trajectory_solve_programme(&rq, programme, &tr, NULL) != CRANE_OK)) {
         (void)fprintf(stderr, "bench_planner: default bridge example does not solve\n");
         return 1;
     }
     double acc = 0.0;
     double t0 = 0.0;
     double t1 = 0.0;
-    if (strcmp(argv[1], "solve") == 0) {
+    if (strcmp(argv[1], "solve-smooth") == 0) {
+        t0 = now_ns();
+        for (long i = 0; i < n; i++) {
+            rq.tc = 20.0 + (1e-3 * (double)(i & 1023));
+            if (crane_trajectory_solve_programme(&rq, CRANE_PROGRAMME_SMOOTH, &tr, NULL) != CRANE_OK) {
+                return 1;
+            }
+            acc += tr.c1;
+        }
+        t1 = now_ns();
+    } else if (strcmp(argv[1], "solve") == 0) {
         t0 = now_ns();
         for (long i = 0; i < n; i++) {
             rq.tc = 20.0 + (1e-3 * (double)(i & 1023)); /* a different system every time */
@@ -64,7 +79,7 @@ int main(int argc, char **argv)
             acc += tr.c1;
         }
         t1 = now_ns();
-    } else if (strcmp(argv[1], "tick") == 0) {
+    } else if ((strcmp(argv[1], "tick") == 0) || (strcmp(argv[1], "tick-smooth") == 0)) {
         crane_setpoint_t sp;
         const double dt = rq.tc / 4096.0;
         t0 = now_ns();
@@ -77,7 +92,7 @@ int main(int argc, char **argv)
         }
         t1 = now_ns();
     } else {
-        (void)fprintf(stderr, "bench_planner: unknown mode '%s' (solve or tick)\n", argv[1]);
+        (void)fprintf(stderr, "bench_planner: unknown mode '%s' (solve, tick, solve-smooth, tick-smooth)\n", argv[1]);
         return 2;
     }
     sink = acc;

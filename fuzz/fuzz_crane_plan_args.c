@@ -76,17 +76,25 @@ static int run(int argc, char **argv)
     CHECK(a.machine.harbour.g == a.request.g, "harbour g not the request's g");
 
     crane_diag_t d = {NULL, 0.0, 0.0, 0.0};
+    CHECK((a.programme == CRANE_PROGRAMME_PAPER) || (a.programme == CRANE_PROGRAMME_SMOOTH), "programme %d",
+          (int)a.programme);
     crane_status_t st = crane_limits_validate(&a.machine, &a.limits, &d);
+    if (st == CRANE_OK) {
+        st = crane_rate_limits_validate(&a.rates, &d);
+    }
     const char *stage = "parameters";
     crane_trajectory_t tr;
     if ((st == CRANE_OK) && !a.tc_auto) {
         /* main's fixed-tc path, with a coarse tick check instead of every output row */
         stage = "trajectory";
-        st = crane_trajectory_solve(&a.request, &tr, &d);
+        st = crane_trajectory_solve_programme(&a.request, a.programme, &tr, &d);
         if (st == CRANE_OK) {
             crane_peaks_t peaks;
             stage = "plan";
             st = crane_plan_peaks(&a.machine, &tr, 64, &peaks, &d);
+        }
+        if ((st == CRANE_OK) && !a.report_violation) {
+            st = crane_plan_check_rates(&a.machine, &tr, &a.limits, &a.rates, 64, NULL, &d);
         }
         if (st == CRANE_OK) {
             crane_setpoint_t sp;
