@@ -408,7 +408,8 @@ crane_status_t crane_plan_shortest_tc_programme(const crane_machine_t *machine,
         st = crane_fail(CRANE_E_NULL, diag, NULL, CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0));
     }
     if (st == CRANE_OK) {
-        st = crane_check_range("tc_min", tc_min, CRANE_TC_MIN, CRANE_TC_MAX, diag);
+        const crane_real_t lowest = (programme == CRANE_PROGRAMME_SMOOTH) ? CRANE_SMOOTH_TC_MIN : CRANE_TC_MIN;
+        st = crane_check_range("tc_min", tc_min, lowest, CRANE_TC_MAX, diag);
     }
     if (st == CRANE_OK) {
         st = crane_check_range("tc_max", tc_max, tc_min, CRANE_TC_MAX, diag);

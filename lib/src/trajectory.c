@@ -207,6 +207,9 @@ crane_status_t crane_trajectory_solve_programme(const crane_trajectory_request_t
     } else {
         st = validate_request(request, SEPTIC_PEAK_ACCEL, diag);
         if (st == CRANE_OK) {
+            st = crane_check_range("tc", request->tc, CRANE_SMOOTH_TC_MIN, CRANE_TC_MAX, diag);
+        }
+        if (st == CRANE_OK) {
             st = crane_smooth_solve(request, trajectory);
             if (st != CRANE_OK) {
                 st = crane_fail(st, diag, "tc", request->tc, CRANE_TC_MIN, CRANE_TC_MAX);

@@ -281,9 +281,9 @@ static void test_shortest_with_rates(void **state)
         crane_tc_result_t free_r;
         crane_tc_result_t lim_r;
         crane_diag_t d = {NULL, 0.0, 0.0, 0.0};
-        assert_int_equal(crane_plan_shortest_tc_programme(&m, &rq, CRANE_PROGRAMME_SMOOTH, &lim, NULL, R(2.0), R(60.0),
+        assert_int_equal(crane_plan_shortest_tc_programme(&m, &rq, CRANE_PROGRAMME_SMOOTH, &lim, NULL, CRANE_SMOOTH_TC_MIN, R(60.0),
                                                           R(1e-3), INTERVALS, &free_r, &d), CRANE_OK);
-        assert_int_equal(crane_plan_shortest_tc_programme(&m, &rq, CRANE_PROGRAMME_SMOOTH, &lim, &rates, R(2.0), R(60.0),
+        assert_int_equal(crane_plan_shortest_tc_programme(&m, &rq, CRANE_PROGRAMME_SMOOTH, &lim, &rates, CRANE_SMOOTH_TC_MIN, R(60.0),
                                                           R(1e-3), INTERVALS, &lim_r, &d), CRANE_OK);
         assert_true(lim_r.tc > free_r.tc);
         assert_int_equal(lim_r.binding, (crane_limit_t)((int32_t)CRANE_LIMIT_RATE_FIRST + drive));
@@ -317,6 +317,18 @@ static void test_invalid(void **state)
     bad.tc = R(0.5);
     assert_int_equal(crane_trajectory_solve_programme(&bad, CRANE_PROGRAMME_SMOOTH, &tr, &d), CRANE_E_RANGE);
     assert_string_equal(d.field, "tc");
+    /* the smooth programme's own lower bound (its 5x5's conditioning), where the paper's still solves */
+    bad.tc = R(0.99) * CRANE_SMOOTH_TC_MIN;
+    bad.zk = R(0.0);
+    assert_int_equal(crane_trajectory_solve_programme(&bad, CRANE_PROGRAMME_SMOOTH, &tr, &d), CRANE_E_RANGE);
+    assert_string_equal(d.field, "tc");
+    assert_true((d.min == CRANE_SMOOTH_TC_MIN) && (d.max == CRANE_TC_MAX));
+    assert_int_equal(crane_trajectory_solve(&bad, &tr, &d), CRANE_OK);
+    crane_tc_result_t early;
+    assert_int_equal(crane_plan_shortest_tc_programme(&m, &rq, CRANE_PROGRAMME_SMOOTH, &lim, NULL,
+                                                      R(0.99) * CRANE_SMOOTH_TC_MIN, R(60.0), R(1e-3), INTERVALS,
+                                                      &early, &d), CRANE_E_RANGE);
+    assert_string_equal(d.field, "tc_min");
     bad = rq;
     bad.xk = R(NAN);
     assert_int_equal(crane_trajectory_solve_programme(&bad, CRANE_PROGRAMME_SMOOTH, &tr, &d), CRANE_E_NOT_FINITE);
@@ -324,14 +336,14 @@ static void test_invalid(void **state)
     /* the septic lift's peak |z''| is 7.51 zk/tau^2 against the quintic's 5.77: a lift the paper's
      * quintic can make with a taut rope is refused for the septic, naming zk and its bound */
     bad = rq;
-    bad.tc = R(4.0);
-    bad.zk = R(-5.0); /* 5.77 * 5 / 4 = 7.2 < g, 7.51 * 5 / 4 = 9.4 ... < 9.81: still fine */
+    bad.tc = R(10.0);
+    bad.zk = R(-32.0); /* 7.51 * 32 / 25 = 9.6 < g: still fine */
     assert_int_equal(crane_trajectory_solve_programme(&bad, CRANE_PROGRAMME_SMOOTH, &tr, &d), CRANE_OK);
-    bad.zk = R(-5.4); /* 7.51 * 5.4 / 4 = 10.1 > g > 5.77 * 5.4 / 4 = 7.8 */
+    bad.zk = R(-33.0); /* 7.51 * 33 / 25 = 9.9 > g > 5.77 * 33 / 25 = 7.6 */
     assert_int_equal(crane_trajectory_solve(&bad, &tr, &d), CRANE_OK);
     assert_int_equal(crane_trajectory_solve_programme(&bad, CRANE_PROGRAMME_SMOOTH, &tr, &d), CRANE_E_DOMAIN);
     assert_string_equal(d.field, "zk");
-    assert_close(d.max, 9.81 * 4.0 / (84.0 * sqrt(5.0) / 25.0), TOL(1e-15, 4.0), 1.0);
+    assert_close(d.max, 9.81 * 25.0 / (84.0 * sqrt(5.0) / 25.0), TOL(1e-15, 4.0), d.max);
 
     static const char *const NAMES[CRANE_RATE_COUNT] = {"drive_force_rate", "jib_torque_rate", "lever_torque_rate"};
     for (int32_t i = 0; i < (int32_t)CRANE_RATE_COUNT; i++) {
@@ -348,7 +360,7 @@ static void test_invalid(void **state)
         assert_int_equal(crane_plan_check_rates(&m, &ok, &lim, &rates, INTERVALS, NULL, &d), CRANE_E_NOT_FINITE);
         assert_string_equal(d.field, NAMES[i]);
         crane_tc_result_t r;
-        assert_int_equal(crane_plan_shortest_tc_programme(&m, &rq, CRANE_PROGRAMME_SMOOTH, &lim, &rates, R(2.0), R(60.0),
+        assert_int_equal(crane_plan_shortest_tc_programme(&m, &rq, CRANE_PROGRAMME_SMOOTH, &lim, &rates, CRANE_SMOOTH_TC_MIN, R(60.0),
                                                           R(1e-3), INTERVALS, &r, &d), CRANE_E_NOT_FINITE);
         assert_string_equal(d.field, NAMES[i]);
         assert_string_equal(crane_limit_name((crane_limit_t)((int32_t)CRANE_LIMIT_RATE_FIRST + i)), NAMES[i]);

@@ -50,6 +50,9 @@ typedef float crane_real_t;
 #define CRANE_REAL_TC_MAX 60.0f
 /* solve4's smallest scaled pivot: ~42 ulp of 1, the same multiple of the precision as double's 1e-14 */
 #define CRANE_REAL_PIVOT_MIN 5.0e-6f
+/* [s] shortest tc of the smooth programme: its scaled 5x5's Skeel condition is 4e8 at 1 s, 1e6 at
+ * 2 s, 2e3 at 5 s and ~500 at 8 s (docs/NUMERICS.md); at 8 s float keeps its ~1e-4 of scale */
+#define CRANE_REAL_SMOOTH_TC_MIN 8.0f
 /* [s] finest tc search tolerance: ~26 ulp of tc at CRANE_REAL_TC_MAX, so every bisection step still
  * moves the bracket (the ulp of 60 s is 3.8e-6 s) */
 #define CRANE_REAL_TC_TOLERANCE_MIN 1.0e-4f
@@ -85,6 +88,9 @@ typedef double crane_real_t;
 #define CRANE_REAL_TC_MAX 600.0
 /* solve4's smallest scaled pivot: ~45 ulp of 1 */
 #define CRANE_REAL_PIVOT_MIN 1e-14
+/* [s] shortest tc of the smooth programme: Skeel condition 1.3e6 at 2 s leaves ~3e-10 of scale
+ * (4e8 at 1 s would not keep the 1e-9 of the boundary conditions) */
+#define CRANE_REAL_SMOOTH_TC_MIN 2.0
 /* [s] finest tc search tolerance */
 #define CRANE_REAL_TC_TOLERANCE_MIN 1e-6
 /* smallest allowed singularity guard |cos(phi - theta)| */

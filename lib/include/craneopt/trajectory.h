@@ -40,6 +40,7 @@ extern "C" {
 /** Allowed input ranges (closed). Outside them the solve fails with CRANE_E_RANGE. */
 #define CRANE_TC_MIN CRANE_R(1.0)        /**< [s] shorter transfers are not grab-crane motions */
 #define CRANE_TC_MAX CRANE_REAL_TC_MAX   /**< [s] 600 (double), 60 (float): e^{-a tc} must stay far above the underflow (craneopt/real.h) */
+#define CRANE_SMOOTH_TC_MIN CRANE_REAL_SMOOTH_TC_MIN /**< [s] 2 (double), 8 (float): the smooth programme's 5x5 conditioning (craneopt/real.h) */
 #define CRANE_XK_MAX CRANE_R(1000.0)     /**< [m] |xk| */
 #define CRANE_ZK_MAX CRANE_R(200.0)      /**< [m] |zk| */
 #define CRANE_START_MAX CRANE_R(10000.0) /**< [m] |x0|, |z0| */
@@ -116,9 +117,9 @@ crane_status_t crane_trajectory_solve(const crane_trajectory_request_t *request,
 
 /**
  * As crane_trajectory_solve (which is this with CRANE_PROGRAMME_PAPER), for the programme given.
- * SMOOTH solves a 5x5 system in the same scaled odd basis; its range of tc is CRANE_TC_MIN ..
- * CRANE_TC_MAX as well (docs/NUMERICS.md: the scaled system's condition), and its lift's slack-rope
- * bound on zk is 7.51 |zk| / tau^2 < g instead of the quintic's 5.77.
+ * SMOOTH solves a 5x5 system in the same scaled odd basis; its range of tc is CRANE_SMOOTH_TC_MIN ..
+ * CRANE_TC_MAX (docs/NUMERICS.md: the scaled system's condition grows fast below), and its lift's
+ * slack-rope bound on zk is 7.51 |zk| / tau^2 < g instead of the quintic's 5.77.
  * Errors: as crane_trajectory_solve; CRANE_E_RANGE with field "programme" for an unknown programme.
  */
 crane_status_t crane_trajectory_solve_programme(const crane_trajectory_request_t *request,
