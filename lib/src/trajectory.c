@@ -108,10 +108,10 @@ static crane_status_t solve4(crane_real_t a[DIM][DIM], crane_real_t b[DIM], cran
     return status;
 }
 
-static crane_status_t validate_request(const crane_trajectory_request_t *rq, crane_real_t lift_peak_accel,
-                                       crane_diag_t *diag)
+static crane_status_t validate_request(const crane_trajectory_request_t *rq, crane_real_t tc_min,
+                                       crane_real_t lift_peak_accel, crane_diag_t *diag)
 {
-    crane_status_t st = crane_check_range("tc", rq->tc, CRANE_TC_MIN, CRANE_TC_MAX, diag);
+    crane_status_t st = crane_check_range("tc", rq->tc, tc_min, CRANE_TC_MAX, diag);
     if (st == CRANE_OK) {
         st = crane_check_range("xk", rq->xk, -CRANE_XK_MAX, CRANE_XK_MAX, diag);
     }
@@ -150,7 +150,7 @@ crane_status_t crane_trajectory_solve(const crane_trajectory_request_t *request,
     if ((request == NULL) || (trajectory == NULL)) {
         st = crane_fail(CRANE_E_NULL, diag, NULL, CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0));
     } else {
-        st = validate_request(request, QUINTIC_PEAK_ACCEL, diag);
+        st = validate_request(request, CRANE_TC_MIN, QUINTIC_PEAK_ACCEL, diag);
     }
     if (st == CRANE_OK) {
         const crane_real_t half = CRANE_R(0.5) * request->tc;
@@ -205,10 +205,7 @@ crane_status_t crane_trajectory_solve_programme(const crane_trajectory_request_t
     } else if ((request == NULL) || (trajectory == NULL)) {
         st = crane_fail(CRANE_E_NULL, diag, NULL, CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0));
     } else {
-        st = validate_request(request, SEPTIC_PEAK_ACCEL, diag);
-        if (st == CRANE_OK) {
-            st = crane_check_range("tc", request->tc, CRANE_SMOOTH_TC_MIN, CRANE_TC_MAX, diag);
-        }
+        st = validate_request(request, CRANE_SMOOTH_TC_MIN, SEPTIC_PEAK_ACCEL, diag);
         if (st == CRANE_OK) {
             st = crane_smooth_solve(request, trajectory);
             if (st != CRANE_OK) {

@@ -124,7 +124,19 @@ crane_status_t crane_smooth_solve(const crane_trajectory_request_t *request, cra
     const crane_real_t half = CRANE_R(0.5) * request->tc;
     const crane_real_t e2T = CRANE_EXP(-CRANE_R(2.0) * half);
     const crane_real_t e2aT = CRANE_EXP(-CRANE_R(2.0) * INV_SQRT2 * half);
-    const smooth_modes_t m = modes_eval(half, half, e2T, e2aT);
+    /* the modes at s = T, where both growing exponentials are e^0 = 1 */
+    const crane_real_t k1 = CRANE_R(1.0) / (CRANE_R(1.0) + e2T);
+    const crane_real_t ka = CRANE_R(1.0) / (CRANE_R(1.0) + e2aT);
+    const crane_real_t sh = (CRANE_R(1.0) - e2aT) * ka;
+    const crane_real_t cs = CRANE_COS(INV_SQRT2 * half);
+    const crane_real_t sn = CRANE_SIN(INV_SQRT2 * half);
+    smooth_modes_t m;
+    m.sh1 = (CRANE_R(1.0) - e2T) * k1;
+    m.ch1 = (CRANE_R(1.0) + e2T) * k1;
+    m.sh_re = sh * cs;
+    m.sh_im = (CRANE_R(1.0) + e2aT) * ka * sn;
+    m.ch_re = (CRANE_R(1.0) + e2aT) * ka * cs;
+    m.ch_im = sh * sn;
     /* d^k/d sigma^k of sigma and sigma^3 at sigma = 1 */
     static const crane_real_t POLY1[DIM] = {CRANE_R(1.0), CRANE_R(1.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0)};
     static const crane_real_t POLY3[DIM] = {CRANE_R(1.0), CRANE_R(3.0), CRANE_R(6.0), CRANE_R(6.0), CRANE_R(0.0)};

@@ -243,7 +243,9 @@ static void test_rate_check(void **state)
     /* the smooth rate is grid-independent (a derivative, not a step): 4x finer changes it < 0.1 % */
     crane_peaks_t fine;
     assert_int_equal(crane_plan_peaks(&m, &smooth, 4 * INTERVALS, &fine, NULL), CRANE_OK);
-    assert_close(rs, fine.rate[CRANE_RATE_DRIVE_FORCE], TOL(1e-3, 16384.0), rs);
+    /* float: the one-sided quotient over dt/32 divides the setpoint's rounding error (the 5x5's
+     * condition ~160 times 40 ulp of F_d's scale) by 0.3 ms: ~1 % of the rate; 2^18 ulp = 1.6 % */
+    assert_close(rs, fine.rate[CRANE_RATE_DRIVE_FORCE], TOL(1e-3, 262144.0), rs);
     assert_true(rs < 0.05 * (double)pp.rate[CRANE_RATE_DRIVE_FORCE]);
 
     crane_rate_limits_t rates = {{R(1.01 * rs), R(0.0), R(0.0)}};

@@ -23,10 +23,10 @@
  * on [t, t + dt) uses CRANE_SIDE_RIGHT. Outside [0, tc] the payload
  * rests at the start or end point.
  *
- * Time and memory: crane_trajectory_solve is O(1) (one exp, sin, cos pair and a 4x4 elimination;
- * the smooth programme two exps and a 5x5,
+ * Time and memory: crane_trajectory_solve is O(1) (one exp, sin, cos pair and a 4x4 elimination,
  * no loops over time); crane_trajectory_eval is O(1) (one exp, one sin/cos pair, one atan2, one
- * sqrt). Both use only the caller's memory and a few hundred bytes of stack.
+ * sqrt). The smooth programme needs two exps in each and a 5x5 elimination (docs/BENCHMARKS.md:
+ * ~1950 and ~1270 instructions). Both use only the caller's memory and a few hundred bytes of stack.
  */
 #ifndef CRANEOPT_TRAJECTORY_H
 #define CRANEOPT_TRAJECTORY_H

@@ -209,7 +209,9 @@ def test_boundary_conditions_on_the_cli_rows(sweep):
     """x' .. x'''' vanish at 0+ and tc- (normalised by xk / T^k): x'''' = 0 is what makes F_d start
     and end at its static value."""
     _, per_case = sweep
-    assert max(bc for _, bc in per_case) < TOL
+    worst = max(bc for _, bc in per_case)
+    print(f"\nsmooth programme, boundary conditions at 0+ and tc-: max {worst:.3e} of xk / T^k")
+    assert worst < TOL
 
 
 @pytest.mark.parametrize("tc,xk", [(5.0, 1.0), (20.0, 9.0), (47.0, -33.0), (60.0, 25.0)])
