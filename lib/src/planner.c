@@ -14,6 +14,17 @@ static const char *const LIMIT_NAMES[CRANE_LIMIT_ALL_COUNT] = {
     "suspension_speed", "suspension_accel", "drive_force",      "jib_torque",      "lever_torque",
     "rope_angle",       "hoist_speed",      "drive_force_rate", "jib_torque_rate", "lever_torque_rate"};
 
+crane_limit_t crane_rate_limit(crane_rate_t rate)
+{
+    static const crane_limit_t RATE_LIMITS[CRANE_RATE_COUNT] = {CRANE_LIMIT_DRIVE_FORCE_RATE, CRANE_LIMIT_JIB_TORQUE_RATE,
+                                                                CRANE_LIMIT_LEVER_TORQUE_RATE};
+    crane_limit_t limit = CRANE_LIMIT_ALL_COUNT;
+    if ((uint32_t)rate < (uint32_t)CRANE_RATE_COUNT) {
+        limit = RATE_LIMITS[rate];
+    }
+    return limit;
+}
+
 const char *crane_limit_name(crane_limit_t limit)
 {
     const char *name = "unknown_limit";
@@ -75,7 +86,7 @@ crane_status_t crane_rate_limits_validate(const crane_rate_limits_t *rates, cran
         st = crane_fail(CRANE_E_NULL, diag, NULL, CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0));
     }
     for (int32_t i = 0; (i < (int32_t)CRANE_RATE_COUNT) && (st == CRANE_OK); i++) {
-        st = crane_check_range(LIMIT_NAMES[(int32_t)CRANE_LIMIT_RATE_FIRST + i], rates->max[i], CRANE_R(0.0),
+        st = crane_check_range(LIMIT_NAMES[crane_rate_limit((crane_rate_t)i)], rates->max[i], CRANE_R(0.0),
                                CRANE_RATE_LIMIT_MAX, diag);
     }
     return st;
@@ -159,8 +170,6 @@ typedef struct {
     crane_real_t direction; /* +1: the piece after the joint, -1: the one before */
 } joint_side_t;
 
-static const joint_side_t JOINT_SIDES[4] = {
-    {CRANE_R(0.0), CRANE_R(1.0)}, {CRANE_R(0.5), -CRANE_R(1.0)}, {CRANE_R(0.5), CRANE_R(1.0)}, {CRANE_R(1.0), -CRANE_R(1.0)}};
 
 /* The one-sided setpoint rate at a joint, where a continuous setpoint's |rate| may peak: the grid's
  * difference quotient misses such a peak by O(dt) (an interior one only by O(dt^2)). Richardson's
@@ -254,6 +263,8 @@ crane_status_t crane_plan_peaks(const crane_machine_t *machine, const crane_traj
                 st = peak_at(machine, trajectory, joints[j], CRANE_SIDE_RIGHT, peaks, NULL, diag);
             }
         }
+        static const joint_side_t JOINT_SIDES[4] = {
+            {CRANE_R(0.0), CRANE_R(1.0)}, {CRANE_R(0.5), -CRANE_R(1.0)}, {CRANE_R(0.5), CRANE_R(1.0)}, {CRANE_R(1.0), -CRANE_R(1.0)}};
         for (int32_t j = 0; (j < 4) && (st == CRANE_OK); j++) {
             st = joint_rates(machine, trajectory, &JOINT_SIDES[j], dt, peaks, diag);
         }
@@ -279,7 +290,7 @@ static crane_limit_t most_utilised(const crane_machine_t *machine, const crane_p
         }
     }
     for (int32_t i = 0; (rates != NULL) && (i < (int32_t)CRANE_RATE_COUNT); i++) {
-        const crane_limit_t lim = (crane_limit_t)((int32_t)CRANE_LIMIT_RATE_FIRST + i);
+        const crane_limit_t lim = crane_rate_limit((crane_rate_t)i);
         if (crane_limit_applies(machine->kind, lim) && (rates->max[i] > CRANE_R(0.0))) {
             const crane_real_t u = peaks->rate[i] / rates->max[i];
             if (u > best_u) {

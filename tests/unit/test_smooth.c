@@ -372,6 +372,8 @@ static void test_invalid(void **state)
     assert_int_equal(crane_plan_shortest_tc_programme(&m, &rq, (crane_programme_t)7, &lim, NULL, R(2.0), R(60.0),
                                                       R(1e-3), INTERVALS, &r, &d), CRANE_E_RANGE);
     assert_string_equal(d.field, "programme");
+    assert_int_equal(crane_rate_limit(CRANE_RATE_LEVER_TORQUE), CRANE_LIMIT_LEVER_TORQUE_RATE);
+    assert_int_equal(crane_rate_limit((crane_rate_t)3), CRANE_LIMIT_ALL_COUNT);
     assert_true(crane_limit_applies(CRANE_MACHINE_BRIDGE, CRANE_LIMIT_DRIVE_FORCE_RATE));
     assert_false(crane_limit_applies(CRANE_MACHINE_BRIDGE, CRANE_LIMIT_JIB_TORQUE_RATE));
     assert_false(crane_limit_applies(CRANE_MACHINE_HARBOUR, CRANE_LIMIT_DRIVE_FORCE_RATE));

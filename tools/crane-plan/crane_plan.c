@@ -126,7 +126,7 @@ static void print_json(const crane_plan_args_t *a, const crane_trajectory_t *tr,
     (void)printf("\n  },\n  \"setpoint_rates\": {\n");
     first = true;
     for (int32_t i = 0; i < (int32_t)CRANE_RATE_COUNT; i++) {
-        const crane_limit_t lim = (crane_limit_t)((int32_t)CRANE_LIMIT_RATE_FIRST + i);
+        const crane_limit_t lim = crane_rate_limit((crane_rate_t)i);
         if (crane_limit_applies(kind, lim)) {
             /* a rate limit of 0 is none: JSON has no infinity, so it is reported as null */
             (void)printf("%s    \"%s\": {\"value\": %.17g, \"time\": %.17g, \"limit\": ", first ? "" : ",\n",

@@ -123,6 +123,9 @@ typedef struct {
 /** Name of a limit (amplitude or rate) as used in diagnostics, "drive_force_rate" style. */
 const char *crane_limit_name(crane_limit_t limit);
 
+/** The limit naming a drive's setpoint rate (CRANE_LIMIT_ALL_COUNT for an unknown rate). */
+crane_limit_t crane_rate_limit(crane_rate_t rate);
+
 /** True when the limit applies to the machine kind. */
 bool crane_limit_applies(crane_machine_kind_t kind, crane_limit_t limit);
 
