@@ -37,12 +37,15 @@ typedef struct {
 typedef struct {
     crane_machine_t machine;
     crane_limits_t limits;
+    crane_rate_limits_t rates;      /**< setpoint-rate limits, 0 = none (the default) */
+    crane_programme_t programme;    /**< --programme paper|smooth */
     crane_trajectory_request_t request;
     double dt;
     double tc_min;
     double tc_max;
     bool tc_auto;
     bool json;
+    bool report_violation; /**< --limits report: print a plan beyond a limit (exit 0) instead of refusing it */
 } crane_plan_args_t;
 
 /** The numeric options of a->machine.kind, pointing into *a; at most cap. Returns the count. */
