@@ -47,10 +47,23 @@ target_include_directories(crane_runtime_lcmtypes PUBLIC ${CRANE_LCM_GEN_DIR}/c)
 target_link_libraries(crane_runtime_lcmtypes PUBLIC lcm)
 set_target_properties(crane_runtime_lcmtypes PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
-# The pure program + config + CAN mapping (testable with the memory port).
-add_library(crane_runtime_core STATIC src/program.c src/feedback.c src/shaper.c src/canmap.c src/config.c)
+# The scan program: everything but the OS, the CAN I/O, the configuration files and LCM. Pure C11
+# over lib/ (no heap, no OS call), so deploy/baremetal builds the same sources for a Cortex-M.
+# The layer of each file: tools/check_layers.py (docs/RUNTIME.md "Layers").
+set(CRANE_RUNTIME_SCAN_SOURCES
+  src/status.c src/fb_linalg.c src/feedback.c src/servo.c src/shaper.c
+  src/machine.c src/machine_bridge.c src/machine_harbour.c
+  src/supervision.c src/plan.c src/program_check.c src/program.c)
+add_library(crane_runtime_scan STATIC ${CRANE_RUNTIME_SCAN_SOURCES})
+target_include_directories(crane_runtime_scan PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(crane_runtime_scan PUBLIC craneopt m)
+crane_strict(crane_runtime_scan)
+
+# Above the scan program: the CAN mapping, the shared scan cycle and the configuration parser
+# (testable with the memory port).
+add_library(crane_runtime_core STATIC src/canmap.c src/scan_cycle.c src/config.c)
 target_include_directories(crane_runtime_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include ${INIH_INCLUDE_DIR})
-target_link_libraries(crane_runtime_core PUBLIC craneopt crane_can ${INIH_LIBRARY} m)
+target_link_libraries(crane_runtime_core PUBLIC crane_runtime_scan crane_can ${INIH_LIBRARY} m)
 crane_strict(crane_runtime_core)
 
 add_library(crane_runtime_io STATIC src/telemetry.c src/executive.c src/sd_notify.c src/memory_peer.c)

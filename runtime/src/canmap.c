@@ -14,23 +14,23 @@
 _Static_assert(CRANE_MODE_AUTOMATIC == 2U, "Command.Mode");
 _Static_assert(CRANE_HOIST_SPEED == 2U, "HoistSetpoint.Mode");
 
-static uint32_t required_mask(crane_machine_kind_t kind)
+static uint32_t required_mask(const crane_rt_machine_t *machine)
 {
     uint32_t m = 0U;
     uint32_t a;
     for (a = 0U; a < (uint32_t)CRANE_AXIS_COUNT; a++) {
-        if (crane_program_axis_required(kind, (crane_axis_t)a)) {
+        if (machine->axis[a].required) {
             m |= (1U << a);
         }
     }
     return m;
 }
 
-int32_t crane_canmap_filters(crane_machine_kind_t kind, crane_can_filter_t *filters, uint32_t capacity,
+int32_t crane_canmap_filters(const crane_rt_machine_t *machine, crane_can_filter_t *filters, uint32_t capacity,
                              uint32_t *count)
 {
     int32_t st = CRANE_RT_OK;
-    (void)kind;
+    (void)machine; /* one filter set for every machine: the frames it does not use are counted */
     if ((filters == NULL) || (count == NULL)) {
         st = CRANE_RT_E_NULL;
     } else if (capacity < 4U) {
@@ -51,18 +51,18 @@ int32_t crane_canmap_filters(crane_machine_kind_t kind, crane_can_filter_t *filt
     return st;
 }
 
-int32_t crane_canmap_init(crane_canmap_t *map, crane_can_port_t *port, crane_machine_kind_t kind,
+int32_t crane_canmap_init(crane_canmap_t *map, crane_can_port_t *port, const crane_rt_machine_t *machine,
                           uint32_t heartbeat_cycles)
 {
     int32_t st = CRANE_RT_OK;
     if ((map == NULL) || (port == NULL)) {
         st = CRANE_RT_E_NULL;
-    } else if ((heartbeat_cycles < 1U) || ((kind != CRANE_MACHINE_BRIDGE) && (kind != CRANE_MACHINE_HARBOUR))) {
+    } else if ((heartbeat_cycles < 1U) || (machine == NULL)) {
         st = CRANE_RT_E_CONFIG;
     } else {
         (void)memset(map, 0, sizeof(*map));
         map->port = port;
-        map->kind = kind;
+        map->machine = machine;
         map->heartbeat_cycles = heartbeat_cycles;
         map->sync_counter = 1U;
         if ((crane_tx_init(&map->tx) != CRANE_CAN_OK) || (crane_rx_init(&map->rx, NULL) != CRANE_CAN_OK)) {
@@ -129,7 +129,7 @@ static void accept(crane_canmap_t *map, const crane_decoded_t *d)
     crane_program_inputs_t *in = &map->pending;
     if (a < 0) {
         map->counters.rx_ignored++;
-    } else if (!crane_program_axis_required(map->kind, (crane_axis_t)a)) {
+    } else if (!map->machine->axis[a].required) {
         map->counters.rx_ignored++;
     } else {
         switch (d->msg) {
@@ -217,7 +217,7 @@ bool crane_canmap_feedback_complete(const crane_canmap_t *map)
 {
     bool done = false;
     if (map != NULL) {
-        const uint32_t req = required_mask(map->kind);
+        const uint32_t req = required_mask(map->machine);
         done = ((map->arrived & req) == req);
     }
     return done;
@@ -240,7 +240,7 @@ int32_t crane_canmap_take_inputs(crane_canmap_t *map, crane_program_inputs_t *in
         uint32_t a;
         crane_can_state_t cs = CRANE_CAN_STATE_ERROR_ACTIVE;
         for (a = 0U; a < (uint32_t)CRANE_AXIS_COUNT; a++) {
-            if (crane_program_axis_required(map->kind, (crane_axis_t)a) && !map->pending.axis[a].valid) {
+            if (map->machine->axis[a].required && !map->pending.axis[a].valid) {
                 map->counters.missing++;
                 if ((map->arrived & (1U << a)) == 0U) {
                     /* E2E bookkeeping of a cycle without a frame (cranecan/codec.h) */
@@ -269,6 +269,30 @@ static void send(crane_canmap_t *map, int32_t enc, const crane_can_frame_t *f)
     }
 }
 
+/* The setpoint frame of one drive axis: the bus assigns each axis its message (can/crane.dbc). */
+static void send_setpoint(crane_canmap_t *map, crane_axis_t axis, const crane_program_outputs_t *out)
+{
+    crane_can_frame_t f;
+    if (axis == CRANE_AXIS_TROLLEY) {
+        crane_trolley_setpoint_t ts;
+        ts.force_n = out->effort[CRANE_AXIS_TROLLEY];
+        send(map, crane_encode_trolley_setpoint(&map->tx, &ts, &f), &f);
+    } else if ((axis == CRANE_AXIS_SLEW) || (axis == CRANE_AXIS_LUFF)) {
+        crane_torque_setpoint_t ms;
+        ms.torque_nm = out->effort[axis];
+        send(map, crane_encode_torque_setpoint(&map->tx, (axis == CRANE_AXIS_SLEW) ? CRANE_MSG_SLEW_SETPOINT
+                                                                                 : CRANE_MSG_LUFF_SETPOINT, &ms, &f), &f);
+    } else if (axis == CRANE_AXIS_HOIST) {
+        crane_hoist_setpoint_t hs;
+        hs.mode = out->hoist_mode;
+        hs.length_m = out->hoist_length;
+        hs.speed_mps = out->hoist_speed;
+        send(map, crane_encode_hoist_setpoint(&map->tx, &hs, &f), &f);
+    } else {
+        /* the rope sensor takes no setpoint */
+    }
+}
+
 int32_t crane_canmap_write(crane_canmap_t *map, const crane_program_outputs_t *out)
 {
     int32_t st = CRANE_RT_OK;
@@ -277,8 +301,8 @@ int32_t crane_canmap_write(crane_canmap_t *map, const crane_program_outputs_t *o
     } else {
         crane_can_frame_t f;
         crane_command_t cmd;
-        crane_hoist_setpoint_t hs;
         const uint64_t tx_errors = map->counters.tx_errors;
+        uint32_t a;
         cmd.mode = out->mode;
         cmd.enable = out->enable;
         cmd.fault_reset = out->fault_reset;
@@ -286,21 +310,11 @@ int32_t crane_canmap_write(crane_canmap_t *map, const crane_program_outputs_t *o
         cmd.phase = out->phase;
         cmd.tick = out->tick;
         send(map, crane_encode_command(&map->tx, &cmd, &f), &f);
-        if (map->kind == CRANE_MACHINE_BRIDGE) {
-            crane_trolley_setpoint_t ts;
-            ts.force_n = out->trolley_force;
-            send(map, crane_encode_trolley_setpoint(&map->tx, &ts, &f), &f);
-        } else {
-            crane_torque_setpoint_t ms;
-            ms.torque_nm = out->slew_torque;
-            send(map, crane_encode_torque_setpoint(&map->tx, CRANE_MSG_SLEW_SETPOINT, &ms, &f), &f);
-            ms.torque_nm = out->luff_torque;
-            send(map, crane_encode_torque_setpoint(&map->tx, CRANE_MSG_LUFF_SETPOINT, &ms, &f), &f);
+        for (a = 0U; a < (uint32_t)CRANE_AXIS_COUNT; a++) {
+            if (map->machine->axis[a].drive) {
+                send_setpoint(map, (crane_axis_t)a, out);
+            }
         }
-        hs.mode = out->hoist_mode;
-        hs.length_m = out->hoist_length;
-        hs.speed_mps = out->hoist_speed;
-        send(map, crane_encode_hoist_setpoint(&map->tx, &hs, &f), &f);
         if ((map->cycle % (uint64_t)map->heartbeat_cycles) == 0U) {
             send(map, crane_encode_heartbeat(CRANE_MSG_HEARTBEAT_CTRL, NMT_OPERATIONAL, &f), &f);
         }

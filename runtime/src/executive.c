@@ -23,6 +23,7 @@
 
 #include "craneruntime/executive.h"
 #include "craneruntime/memory_peer.h"
+#include "craneruntime/scan_cycle.h"
 #include "craneruntime/sd_notify.h"
 
 #define NS_PER_S 1000000000LL
@@ -369,7 +370,7 @@ int32_t crane_exec_run(const crane_runtime_config_t *cfg_in, const crane_exec_op
     } else if ((opt->peer_log != NULL) && !memory) {
         (void)fprintf(stderr, "crane-runtime: --peer-log needs --interface memory\n");
         rc = 2;
-    } else if (crane_canmap_filters(cfg.program.kind, filters, 8U, &n_filters) != CRANE_RT_OK) {
+    } else if (crane_canmap_filters(g_program.machine, filters, 8U, &n_filters) != CRANE_RT_OK) {
         rc = 1;
     } else if ((memory ? crane_can_port_open_memory(&port, filters, n_filters)
                        : crane_can_port_open(&port, cfg.can_interface, filters, n_filters)) != CRANE_CAN_OK) {
@@ -381,7 +382,7 @@ int32_t crane_exec_run(const crane_runtime_config_t *cfg_in, const crane_exec_op
         (void)crane_can_port_close(&port);
         rc = 2;
     } else {
-        (void)crane_canmap_init(&g_map, &port, cfg.program.kind, cfg.heartbeat_cycles);
+        (void)crane_canmap_init(&g_map, &port, g_program.machine, cfg.heartbeat_cycles);
         (void)memset(&g_tel, 0, sizeof(g_tel));
         if (!opt->no_lcm) {
             if (crane_telemetry_open(&g_tel, cfg.lcm_url, cfg.telemetry_channel, cfg.events_channel,
@@ -415,6 +416,7 @@ int32_t crane_exec_run(const crane_runtime_config_t *cfg_in, const crane_exec_op
             while (running) {
                 crane_program_inputs_t in;
                 crane_program_outputs_t out;
+                crane_rt_scan_extra_t extra;
                 crane_telemetry_sample_t s;
                 int64_t t0;
                 double wake_us = 0.0;
@@ -430,16 +432,14 @@ int32_t crane_exec_run(const crane_runtime_config_t *cfg_in, const crane_exec_op
                 } else {
                     t0 = now_ns();
                 }
-                /* 1. read inputs */
+                /* 1. the memory bus's peer answers the last SYNC */
                 if (memory && (crane_memory_peer_step(&peer, &port, cycle) != CRANE_RT_OK)) {
                     g_stats.peer_errors++;
                 }
-                (void)crane_canmap_drain(&g_map);
-                (void)crane_canmap_take_inputs(&g_map, &in);
-                next_command(opt, cycle, &in.cmd);
+                next_command(opt, cycle, &extra.cmd);
                 if ((g_signals > 0) && !stopping) {
                     stopping = true;
-                    in.cmd.kind = CRANE_CMD_STOP;
+                    extra.cmd.kind = CRANE_CMD_STOP;
                     if (crane_sd_enabled(&g_sd)) {
                         (void)crane_sd_stopping(&g_sd);
                     }
@@ -447,12 +447,10 @@ int32_t crane_exec_run(const crane_runtime_config_t *cfg_in, const crane_exec_op
                         (void)fprintf(stderr, "crane-runtime: signal: safe stop, then exit\n");
                     }
                 }
-                in.overrun_fault = (g_stats.consecutive_overruns >= cfg.overrun_fault_cycles);
-                /* 2. run the program */
-                (void)crane_program_step(&g_program, &in, &out);
-                /* 3. write outputs */
-                (void)crane_canmap_write(&g_map, &out);
-                /* 4. publish telemetry */
+                extra.overrun_fault = (g_stats.consecutive_overruns >= cfg.overrun_fault_cycles);
+                /* 2. the scan: CAN inputs, the program, CAN outputs */
+                (void)crane_rt_scan_cycle(&g_map, &g_program, &extra, &in, &out);
+                /* 3. publish telemetry */
                 (void)memset(&s, 0, sizeof(s));
                 s.cycle = cycle;
                 s.wall_ns = t0;

@@ -8,15 +8,10 @@
 #include <string.h>
 
 #include "craneruntime/feedback.h"
-#include "rt_checks.h"
+#include "fb_linalg.h"
 
 #define NZ CRANE_FB_NZ
 #define NX CRANE_FB_NX
-#define EXPM_ORDER 18U        /* Taylor terms after scaling to norm <= 0.5: error < 0.5^19 / 19! */
-#define EXPM_SQUARINGS_MAX 40U
-#define SDA_STEPS_MAX 60U     /* doubling: quadratic convergence, 2^60 Riccati steps */
-#define SDA_TOL 1e-15         /* relative change of H between two doubling steps */
-#define PIVOT_MIN 1e-300
 
 static bool finite_pos(double v)
 {
@@ -48,179 +43,6 @@ crane_rt_status_t crane_fb_config_check(const crane_feedback_config_t *cfg, cran
         st = CRANE_RT_OK;
     }
     return st;
-}
-
-/* ---- fixed-size matrix helpers ------------------------------------------------------------ */
-
-/* A matrix in a struct: const-correct passing of 2-D arrays in C11. */
-typedef struct {
-    double a[NZ][NZ];
-} mat_t;
-
-static void mat_eye(mat_t *c)
-{
-    uint32_t i;
-    uint32_t j;
-    for (i = 0U; i < NZ; i++) {
-        for (j = 0U; j < NZ; j++) {
-            c->a[i][j] = (i == j) ? 1.0 : 0.0;
-        }
-    }
-}
-
-/* c = a b (c may alias a or b) */
-static void mat_mul(const mat_t *a, const mat_t *b, mat_t *c)
-{
-    mat_t t;
-    uint32_t i;
-    uint32_t j;
-    uint32_t k;
-    for (i = 0U; i < NZ; i++) {
-        for (j = 0U; j < NZ; j++) {
-            double s = 0.0;
-            for (k = 0U; k < NZ; k++) {
-                s += a->a[i][k] * b->a[k][j];
-            }
-            t.a[i][j] = s;
-        }
-    }
-    *c = t;
-}
-
-static void mat_transpose(const mat_t *a, mat_t *c)
-{
-    mat_t t;
-    uint32_t i;
-    uint32_t j;
-    for (i = 0U; i < NZ; i++) {
-        for (j = 0U; j < NZ; j++) {
-            t.a[i][j] = a->a[j][i];
-        }
-    }
-    *c = t;
-}
-
-static double mat_norm1(const mat_t *a)
-{
-    double n = 0.0;
-    uint32_t i;
-    uint32_t j;
-    for (j = 0U; j < NZ; j++) {
-        double s = 0.0;
-        for (i = 0U; i < NZ; i++) {
-            s += fabs(a->a[i][j]);
-        }
-        n = fmax(n, s);
-    }
-    return n;
-}
-
-static bool mat_finite(const mat_t *a)
-{
-    bool ok = true;
-    uint32_t i;
-    uint32_t j;
-    for (i = 0U; i < NZ; i++) {
-        for (j = 0U; j < NZ; j++) {
-            if (isfinite(a->a[i][j]) == 0) {
-                ok = false;
-            }
-        }
-    }
-    return ok;
-}
-
-/* Gauss-Jordan inverse with partial pivoting; false when singular. */
-static bool mat_inv(const mat_t *a, mat_t *inv)
-{
-    mat_t w;
-    bool ok = true;
-    uint32_t col;
-    w = *a;
-    mat_eye(inv);
-    for (col = 0U; (col < NZ) && ok; col++) {
-        uint32_t piv = col;
-        uint32_t r;
-        for (r = col + 1U; r < NZ; r++) {
-            if (fabs(w.a[r][col]) > fabs(w.a[piv][col])) {
-                piv = r;
-            }
-        }
-        if (!(fabs(w.a[piv][col]) > PIVOT_MIN)) {
-            ok = false;
-        } else {
-            uint32_t j;
-            const double d = w.a[piv][col];
-            for (j = 0U; j < NZ; j++) {
-                const double t1 = w.a[col][j];
-                const double t2 = inv->a[col][j];
-                w.a[col][j] = w.a[piv][j] / d;
-                inv->a[col][j] = inv->a[piv][j] / d;
-                if (piv != col) {
-                    w.a[piv][j] = t1;
-                    inv->a[piv][j] = t2;
-                }
-            }
-            for (r = 0U; r < NZ; r++) {
-                if (r != col) {
-                    const double f = w.a[r][col];
-                    for (j = 0U; j < NZ; j++) {
-                        w.a[r][j] -= f * w.a[col][j];
-                        inv->a[r][j] -= f * inv->a[col][j];
-                    }
-                }
-            }
-        }
-    }
-    return ok;
-}
-
-/* e = exp(m): scaling and squaring with a truncated Taylor series (fixed order). */
-static bool mat_expm(const mat_t *m, mat_t *e)
-{
-    mat_t s;
-    mat_t term;
-    const double nrm = mat_norm1(m);
-    uint32_t sq = 0U;
-    double scale = 1.0;
-    bool ok = (isfinite(nrm) != 0);
-    if (ok && (nrm > 0.5)) {
-        /* nrm = f 2^e, f in [0.5, 1): 2^-(e+1) nrm < 0.5 */
-        int e2 = 0;
-        (void)frexp(nrm, &e2);
-        if ((e2 < 0) || (e2 >= (int)EXPM_SQUARINGS_MAX)) {
-            ok = false;
-        } else {
-            sq = (uint32_t)e2 + 1U;
-            scale = ldexp(1.0, -(int)sq);
-        }
-    }
-    if (ok) {
-        uint32_t i;
-        uint32_t j;
-        uint32_t k;
-        for (i = 0U; i < NZ; i++) {
-            for (j = 0U; j < NZ; j++) {
-                s.a[i][j] = m->a[i][j] * scale;
-            }
-        }
-        mat_eye(e);
-        mat_eye(&term);
-        for (k = 1U; k <= EXPM_ORDER; k++) {
-            mat_mul(&term, &s, &term);
-            for (i = 0U; i < NZ; i++) {
-                for (j = 0U; j < NZ; j++) {
-                    term.a[i][j] /= (double)k;
-                    e->a[i][j] += term.a[i][j];
-                }
-            }
-        }
-        for (k = 0U; k < sq; k++) {
-            mat_mul(e, e, e);
-        }
-        ok = mat_finite(e);
-    }
-    return ok;
 }
 
 /* ---- model ------------------------------------------------------------------------------ */
@@ -260,8 +82,8 @@ static crane_rt_status_t zoh_col(const crane_fb_model_t *mdl, const double bc[NX
     double b[NX];
     crane_rt_status_t st = crane_fb_continuous(mdl, a, b);
     if (st == CRANE_RT_OK) {
-        mat_t m;
-        mat_t e;
+        crane_rt_mat_t m;
+        crane_rt_mat_t e;
         uint32_t i;
         uint32_t j;
         (void)memset(&m, 0, sizeof(m));
@@ -272,7 +94,7 @@ static crane_rt_status_t zoh_col(const crane_fb_model_t *mdl, const double bc[NX
             }
             m.a[i][NX] = bc[i] * mdl->period;
         }
-        if (!mat_expm(&m, &e)) {
+        if (!crane_rt_mat_expm(&m, &e)) {
             st = CRANE_RT_E_PLAN;
         } else {
             for (i = 0U; i < NX; i++) {
@@ -338,12 +160,12 @@ crane_rt_status_t crane_fb_weights(const crane_feedback_config_t *cfg, const cra
         st = CRANE_RT_E_PLAN;
     } else {
         /* Q = S^T D S, S: payload errors e_x = e_xi - l e_psi, e_x' = e_xi' - l e_psi' */
-        mat_t s;
+        crane_rt_mat_t s;
         double d[NZ] = {0.0, 0.0, 0.0, 0.0, 0.0};
         uint32_t i;
         uint32_t j;
         uint32_t k;
-        mat_eye(&s);
+        crane_rt_mat_eye(&s);
         s.a[0][2] = -mdl->l;
         s.a[1][3] = -mdl->l;
         d[0] = cfg->q_position;
@@ -364,74 +186,12 @@ crane_rt_status_t crane_fb_weights(const crane_feedback_config_t *cfg, const cra
     return st;
 }
 
-/*
- * DARE  P = A'PA - A'PB (R + B'PB)^-1 B'PA + Q  by the structure-preserving doubling algorithm:
- *   A_{k+1} = A_k W^-1 A_k,  G_{k+1} = G_k + A_k W^-1 G_k A_k',  H_{k+1} = H_k + A_k' H_k W^-1 A_k,
- *   W = I + G_k H_k,  A_0 = A, G_0 = B R^-1 B', H_0 = Q;  H_k -> P.  At most SDA_STEPS_MAX steps.
- */
-static bool sda(const mat_t *a0, const mat_t *g0, const mat_t *h0, mat_t *p)
-{
-    mat_t ak;
-    mat_t gk;
-    mat_t hk;
-    mat_t w;
-    mat_t wi;
-    mat_t t1;
-    mat_t t2;
-    mat_t at;
-    bool conv = false;
-    bool ok = true;
-    uint32_t it;
-    ak = *a0;
-    gk = *g0;
-    hk = *h0;
-    for (it = 0U; (it < SDA_STEPS_MAX) && !conv && ok; it++) {
-        uint32_t i;
-        mat_mul(&gk, &hk, &w);
-        for (i = 0U; i < NZ; i++) {
-            w.a[i][i] += 1.0;
-        }
-        ok = mat_inv(&w, &wi);
-        if (ok) {
-            double dn = 0.0;
-            uint32_t j;
-            mat_transpose(&ak, &at);
-            /* H+ = H + A' H W^-1 A */
-            mat_mul(&at, &hk, &t1);
-            mat_mul(&t1, &wi, &t1);
-            mat_mul(&t1, &ak, &t1);
-            /* G+ = G + A W^-1 G A' */
-            mat_mul(&ak, &wi, &t2);
-            mat_mul(&t2, &gk, &w);
-            mat_mul(&w, &at, &w);
-            /* A+ = A W^-1 A */
-            mat_mul(&t2, &ak, &ak);
-            for (i = 0U; i < NZ; i++) {
-                for (j = i; j < NZ; j++) {
-                    const double dh = 0.5 * (t1.a[i][j] + t1.a[j][i]);
-                    const double dg = 0.5 * (w.a[i][j] + w.a[j][i]);
-                    hk.a[i][j] += dh;
-                    gk.a[i][j] += dg;
-                    if (j != i) {
-                        hk.a[j][i] = hk.a[i][j];
-                        gk.a[j][i] = gk.a[i][j];
-                    }
-                    dn = fmax(dn, fabs(dh));
-                }
-            }
-            ok = mat_finite(&hk) && mat_finite(&gk) && mat_finite(&ak);
-            conv = ok && (dn <= (SDA_TOL * mat_norm1(&hk)));
-        }
-    }
-    *p = hk;
-    return ok && conv;
-}
 
 crane_rt_status_t crane_fb_design(const crane_feedback_config_t *cfg, const crane_fb_model_t *mdl,
                                   double k[CRANE_FB_NZ], double p[CRANE_FB_NZ][CRANE_FB_NZ])
 {
-    mat_t az;
-    mat_t q;
+    crane_rt_mat_t az;
+    crane_rt_mat_t q;
     double bz[NZ];
     double r = 1.0;
     crane_rt_status_t st = CRANE_RT_OK;
@@ -446,8 +206,8 @@ crane_rt_status_t crane_fb_design(const crane_feedback_config_t *cfg, const cran
         st = crane_fb_weights(cfg, mdl, q.a, &r);
     }
     if (st == CRANE_RT_OK) {
-        mat_t g;
-        mat_t pk;
+        crane_rt_mat_t g;
+        crane_rt_mat_t pk;
         uint32_t i;
         uint32_t j;
         for (i = 0U; i < NZ; i++) {
@@ -455,7 +215,7 @@ crane_rt_status_t crane_fb_design(const crane_feedback_config_t *cfg, const cran
                 g.a[i][j] = (bz[i] * bz[j]) / r;
             }
         }
-        if (!sda(&az, &g, &q, &pk)) {
+        if (!crane_rt_dare_sda(&az, &g, &q, &pk)) {
             st = CRANE_RT_E_PLAN;
         } else {
             /* K = (R + B'PB)^-1 B'PA; B = e_NX, so B'P is row NX of P */
@@ -509,10 +269,10 @@ crane_rt_status_t crane_fb_observer(const crane_feedback_config_t *cfg, const cr
         const double v[CRANE_FB_NY] = {CRANE_FB_POS_NOISE * CRANE_FB_POS_NOISE, CRANE_FB_VEL_NOISE * CRANE_FB_VEL_NOISE,
                                        cfg->angle_noise * cfg->angle_noise};
         const double f2 = cfg->force_noise * cfg->force_noise;
-        mat_t af;
-        mat_t gf;
-        mat_t hf;
-        mat_t pf;
+        crane_rt_mat_t af;
+        crane_rt_mat_t gf;
+        crane_rt_mat_t hf;
+        crane_rt_mat_t pf;
         uint32_t i;
         uint32_t j;
         (void)memset(&af, 0, sizeof(af));
@@ -528,19 +288,19 @@ crane_rt_status_t crane_fb_observer(const crane_feedback_config_t *cfg, const cr
         for (i = 0U; i < CRANE_FB_NY; i++) {
             gf.a[i][i] = 1.0 / v[i];
         }
-        if (!sda(&af, &gf, &hf, &pf)) {
+        if (!crane_rt_dare_sda(&af, &gf, &hf, &pf)) {
             st = CRANE_RT_E_PLAN;
         } else {
-            mat_t sm;
-            mat_t si;
-            mat_eye(&sm);
+            crane_rt_mat_t sm;
+            crane_rt_mat_t si;
+            crane_rt_mat_eye(&sm);
             for (i = 0U; i < CRANE_FB_NY; i++) {
                 for (j = 0U; j < CRANE_FB_NY; j++) {
                     sm.a[i][j] = pf.a[i][j];
                 }
                 sm.a[i][i] += v[i];
             }
-            if (!mat_inv(&sm, &si)) {
+            if (!crane_rt_mat_inv(&sm, &si)) {
                 st = CRANE_RT_E_PLAN;
             } else {
                 uint32_t c;
@@ -742,51 +502,4 @@ double crane_fb_step(crane_feedback_t *fb, const crane_feedback_config_t *cfg, d
         df = u * fb->table.f_scale;
     }
     return df;
-}
-
-/* ---- harbour crane ------------------------------------------------------------------------ */
-
-double crane_fb_harbour_equiv_mass(const crane_harbour_params_t *h, double phi, double theta)
-{
-    double meq = NAN;
-    if (h != NULL) {
-        const double j1 = h->l1 * sin(phi);
-        const double j2 = -h->l2 * cos(theta);
-        const double m11 = h->J_A + (h->m2 * h->l1 * h->l1);
-        const double m12 = -h->m2 * h->lc2 * h->l1 * sin(phi - theta);
-        const double m22 = h->J_c2 + (h->m2 * h->lc2 * h->lc2);
-        const double det = (m11 * m22) - (m12 * m12);
-        /* J M^-1 J^T with M^-1 = [m22 -m12; -m12 m11] / det */
-        const double s = ((j1 * j1 * m22) - (2.0 * j1 * j2 * m12) + (j2 * j2 * m11)) / det;
-        if (s > 0.0) {
-            meq = 1.0 / s;
-        }
-    }
-    return meq;
-}
-
-double crane_fb_servo(double mass, double w, double e, double e_dot)
-{
-    return mass * ((w * w * e) + (2.0 * w * e_dot));
-}
-
-void crane_fb_harbour_joint_servo(const crane_harbour_params_t *h, double w, const crane_fb_ref_t *ref,
-                                  double phi, double phi_dot, double theta, double theta_dot,
-                                  double *dm_a, double *dm_b)
-{
-    if ((h != NULL) && (ref != NULL) && (dm_a != NULL) && (dm_b != NULL)) {
-        const double m11 = h->J_A + ((h->m2 + h->m) * h->l1 * h->l1);
-        const double m22 = h->J_c2 + (h->m2 * h->lc2 * h->lc2) + (h->m * h->l2 * h->l2);
-        *dm_a = crane_fb_servo(m11, w, ref->phi - phi, ref->phi_dot - phi_dot);
-        *dm_b = crane_fb_servo(m22, w, ref->theta - theta, ref->theta_dot - theta_dot);
-    }
-}
-
-void crane_fb_harbour_torques(const crane_harbour_params_t *h, double phi, double theta, double df,
-                              double *dm_a, double *dm_b)
-{
-    if ((h != NULL) && (dm_a != NULL) && (dm_b != NULL)) {
-        *dm_a = h->l1 * sin(phi) * df;
-        *dm_b = -h->l2 * cos(theta) * df;
-    }
 }

@@ -5,7 +5,7 @@
 #include <stddef.h>
 
 #include "craneruntime/shaper.h"
-#include "rt_checks.h"
+#include "craneruntime/status.h"
 
 #define TWO_PI 6.283185307179586
 /* The shaper may take at most this share of the phase time: the trapezoid keeps a third. */

@@ -92,9 +92,9 @@ void crane_telemetry_publish(crane_telemetry_t *tel, const crane_telemetry_sampl
         m.mode = (int8_t)o->mode;
         m.enable = o->enable ? 1 : 0;
         m.brake_release = o->brake_release ? 1 : 0;
-        m.trolley_force = o->trolley_force;
-        m.slew_torque = o->slew_torque;
-        m.luff_torque = o->luff_torque;
+        m.trolley_force = o->effort[CRANE_AXIS_TROLLEY]; /* the LCM message keeps a field per drive */
+        m.slew_torque = o->effort[CRANE_AXIS_SLEW];
+        m.luff_torque = o->effort[CRANE_AXIS_LUFF];
         m.hoist_mode = (int8_t)o->hoist_mode;
         m.hoist_length = o->hoist_length;
         m.hoist_speed = o->hoist_speed;

@@ -174,16 +174,16 @@ static void test_canmap_arguments(void **state)
     crane_program_inputs_t in;
     crane_program_outputs_t out;
     (void)memset(&out, 0, sizeof(out));
-    assert_int_equal(crane_canmap_filters(CRANE_MACHINE_BRIDGE, NULL, 8U, &n), CRANE_RT_E_NULL);
-    assert_int_equal(crane_canmap_filters(CRANE_MACHINE_BRIDGE, f, 8U, NULL), CRANE_RT_E_NULL);
-    assert_int_equal(crane_canmap_filters(CRANE_MACHINE_BRIDGE, f, 3U, &n), CRANE_RT_E_CONFIG);
-    assert_int_equal(crane_canmap_filters(CRANE_MACHINE_HARBOUR, f, 8U, &n), CRANE_RT_OK);
+    assert_int_equal(crane_canmap_filters(&crane_rt_machine_bridge, NULL, 8U, &n), CRANE_RT_E_NULL);
+    assert_int_equal(crane_canmap_filters(&crane_rt_machine_bridge, f, 8U, NULL), CRANE_RT_E_NULL);
+    assert_int_equal(crane_canmap_filters(&crane_rt_machine_bridge, f, 3U, &n), CRANE_RT_E_CONFIG);
+    assert_int_equal(crane_canmap_filters(&crane_rt_machine_harbour, f, 8U, &n), CRANE_RT_OK);
     assert_int_equal(n, 4U);
     assert_int_equal(crane_can_port_open_memory(&port, f, n), CRANE_CAN_OK);
-    assert_int_equal(crane_canmap_init(NULL, &port, CRANE_MACHINE_BRIDGE, 10U), CRANE_RT_E_NULL);
-    assert_int_equal(crane_canmap_init(&map, NULL, CRANE_MACHINE_BRIDGE, 10U), CRANE_RT_E_NULL);
-    assert_int_equal(crane_canmap_init(&map, &port, CRANE_MACHINE_BRIDGE, 0U), CRANE_RT_E_CONFIG);
-    assert_int_equal(crane_canmap_init(&map, &port, (crane_machine_kind_t)5, 10U), CRANE_RT_E_CONFIG);
+    assert_int_equal(crane_canmap_init(NULL, &port, &crane_rt_machine_bridge, 10U), CRANE_RT_E_NULL);
+    assert_int_equal(crane_canmap_init(&map, NULL, &crane_rt_machine_bridge, 10U), CRANE_RT_E_NULL);
+    assert_int_equal(crane_canmap_init(&map, &port, &crane_rt_machine_bridge, 0U), CRANE_RT_E_CONFIG);
+    assert_int_equal(crane_canmap_init(&map, &port, crane_rt_machine_of((crane_machine_kind_t)5), 10U), CRANE_RT_E_CONFIG);
     assert_int_equal(crane_canmap_drain(NULL), CRANE_RT_E_NULL);
     assert_int_equal(crane_canmap_take_inputs(NULL, &in), CRANE_RT_E_NULL);
     assert_int_equal(crane_canmap_take_inputs(&map, NULL), CRANE_RT_E_NULL);
@@ -191,7 +191,7 @@ static void test_canmap_arguments(void **state)
     assert_int_equal(crane_canmap_write(&map, NULL), CRANE_RT_E_NULL);
     assert_false(crane_canmap_feedback_complete(NULL));
     /* a closed port: draining reports the I/O error */
-    assert_int_equal(crane_canmap_init(&map, &port, CRANE_MACHINE_BRIDGE, 10U), CRANE_RT_OK);
+    assert_int_equal(crane_canmap_init(&map, &port, &crane_rt_machine_bridge, 10U), CRANE_RT_OK);
     assert_int_equal(crane_can_port_close(&port), CRANE_CAN_OK);
     assert_int_equal(crane_canmap_drain(&map), CRANE_RT_E_IO);
 }
@@ -219,9 +219,9 @@ static void lockstep_completion(crane_machine_kind_t kind)
     crane_can_filter_t f[8];
     uint32_t n = 0U;
     crane_program_inputs_t in;
-    assert_int_equal(crane_canmap_filters(kind, f, 8U, &n), CRANE_RT_OK);
+    assert_int_equal(crane_canmap_filters(crane_rt_machine_of(kind), f, 8U, &n), CRANE_RT_OK);
     assert_int_equal(crane_can_port_open_memory(&port, f, n), CRANE_CAN_OK);
-    assert_int_equal(crane_canmap_init(&map, &port, kind, 10U), CRANE_RT_OK);
+    assert_int_equal(crane_canmap_init(&map, &port, crane_rt_machine_of(kind), 10U), CRANE_RT_OK);
     assert_int_equal(crane_tx_init(&peer), CRANE_CAN_OK);
     uint32_t required = 0U;
     for (int32_t a = 0; a < (int32_t)CRANE_AXIS_COUNT; a++) {

@@ -191,8 +191,8 @@ static void test_telemetry_publish_roundtrip(void **state)
     out.mode = 2U;
     out.enable = true;
     out.brake_release = true;
-    out.trolley_force = -1234.5;
-    out.luff_torque = 7.0e5;
+    out.effort[CRANE_AXIS_TROLLEY] = -1234.5;
+    out.effort[CRANE_AXIS_LUFF] = 7.0e5;
     out.hoist_mode = 2U;
     out.hoist_speed = 0.75;
     out.ref_x = 9.0;

@@ -22,6 +22,7 @@
 #include "craneruntime/config.h"
 #include "craneruntime/feedback.h"
 #include "craneruntime/program.h"
+#include "craneruntime/servo.h"
 #include "craneruntime/wire_limits.h"
 
 #define NZ CRANE_FB_NZ
@@ -418,9 +419,9 @@ static uint32_t run_transfer(const crane_program_config_t *c, bool check_ff, dou
             const double fr = (c->friction_coeff * (c->transfer_machine.bridge.m1 + c->transfer_machine.bridge.m) *
                                c->g * sgn) + (c->friction_viscous * v);
             if (fr == 0.0) {
-                assert_true(out.trolley_force == sp.bridge.Fd); /* bit-identical */
+                assert_true(out.effort[CRANE_AXIS_TROLLEY] == sp.bridge.Fd); /* bit-identical */
             } else {
-                assert_true(fabs(out.trolley_force - (sp.bridge.Fd + fr)) <= 1e-9 * (1.0 + fabs(fr)));
+                assert_true(fabs(out.effort[CRANE_AXIS_TROLLEY] - (sp.bridge.Fd + fr)) <= 1e-9 * (1.0 + fabs(fr)));
             }
             assert_true(out.fb_correction == 0.0);
         }
@@ -462,7 +463,7 @@ static void test_feedback_on_cycle_and_hold(void **state)
     n = run_transfer(&c, false, &mc);
     assert_int_equal(n, 2000U);
     assert_int_equal(PROG.phase, CRANE_PHASE_DISCHARGE);
-    assert_true(PROG.fb.table.valid);
+    assert_true(PROG.law.fb.table.valid);
     /* perfect tracking: no correction beyond rounding */
     print_message("perfect plant: max |dF| = %.3g N\n", mc);
     assert_true(mc < 1.0);
@@ -477,7 +478,7 @@ static void test_feedback_on_cycle_and_hold(void **state)
         crane_setpoint_t sp;
         crane_diag_t d;
         const double t = (double)(PROG.cycle - PROG.entry_cycle) * c.period;
-        assert_int_equal(crane_machine_eval(&c.return_machine, &PROG.traj, t, CRANE_SIDE_RIGHT, &sp, &d), CRANE_OK);
+        assert_int_equal(crane_machine_eval(&c.return_machine, &PROG.plan.traj, t, CRANE_SIDE_RIGHT, &sp, &d), CRANE_OK);
         healthy(&in, sp.bridge.rope.xi[0], sp.bridge.rope.xi[1], sp.bridge.rope.l[0], sp.payload.psi[0]);
         assert_int_equal(crane_program_step(&PROG, &in, &out), CRANE_RT_OK);
         assert_int_equal(out.event.cause, CRANE_CAUSE_NONE);
@@ -509,7 +510,7 @@ static void test_feedback_on_cycle_and_hold(void **state)
                 xn[i] = (az[i][0] * x[0]) + (az[i][1] * x[1]) + (az[i][2] * x[2]) + (az[i][3] * x[3]) +
                         (az[i][4] * applied);
             }
-            applied = (out.mode == CRANE_WIRE_MODE_AUTOMATIC) ? out.trolley_force : 0.0;
+            applied = (out.mode == CRANE_WIRE_MODE_AUTOMATIC) ? out.effort[CRANE_AXIS_TROLLEY] : 0.0;
             (void)memcpy(x, xn, sizeof(x));
             if (out.mode == CRANE_WIRE_MODE_AUTOMATIC) {
                 hold_steps++;
@@ -661,7 +662,7 @@ static void test_harbour_program(void **state)
             break;
         }
         if (k > 1U) {
-            maxc = fmax(maxc, fmax(fabs(out.slew_torque - sp.harbour.M_A), fabs(out.luff_torque - sp.harbour.M_B)));
+            maxc = fmax(maxc, fmax(fabs(out.effort[CRANE_AXIS_SLEW] - sp.harbour.M_A), fabs(out.effort[CRANE_AXIS_LUFF] - sp.harbour.M_B)));
         }
     }
     if (PROG.phase != CRANE_PHASE_DISCHARGE) {

@@ -105,9 +105,9 @@ static void env_init(const crane_program_config_t *c)
     (void)memset(&E, 0, sizeof(E));
     E.cfg = *c;
     assert_int_equal(crane_program_init(&E.prog, &E.cfg, &d), CRANE_RT_OK);
-    assert_int_equal(crane_canmap_filters(c->kind, f, 8U, &n), CRANE_RT_OK);
+    assert_int_equal(crane_canmap_filters(crane_rt_machine_of(c->kind), f, 8U, &n), CRANE_RT_OK);
     assert_int_equal(crane_can_port_open_memory(&E.port, f, n), CRANE_CAN_OK);
-    assert_int_equal(crane_canmap_init(&E.map, &E.port, c->kind, 10U), CRANE_RT_OK);
+    assert_int_equal(crane_canmap_init(&E.map, &E.port, crane_rt_machine_of(c->kind), 10U), CRANE_RT_OK);
     assert_int_equal(crane_tx_init(&E.peer), CRANE_CAN_OK);
     assert_int_equal(crane_rx_init(&E.peer_rx, NULL), CRANE_CAN_OK);
     if (c->kind == CRANE_MACHINE_BRIDGE) {
@@ -227,7 +227,7 @@ static void step_cmd(crane_cmd_kind_t kind, double x0, double z0, uint32_t idx)
         assert_int_equal(E.syncs, 1U); /* a SYNC every cycle */
         assert_int_equal(E.cmd_sent.tick, (uint16_t)(E.cycle & 0xFFFFU));
     }
-    assert_true(isfinite(E.out.trolley_force) && isfinite(E.out.hoist_length) && isfinite(E.out.hoist_speed));
+    assert_true(isfinite(E.out.effort[CRANE_AXIS_TROLLEY]) && isfinite(E.out.hoist_length) && isfinite(E.out.hoist_speed));
     E.cycle++;
     if (E.cfg.kind == CRANE_MACHINE_BRIDGE) {
         /* the peer's trolley follows the reference (payload path at rest at both ends) */
@@ -300,7 +300,7 @@ static void test_full_cycle_bridge(void **state)
         step();
         assert_int_equal(E.prog.phase, CRANE_PHASE_TRANSFER_TO_HOPPER);
         fpeak = fmax(fpeak, fabs(E.force_sent));
-        assert_true(fabs(E.force_sent - E.out.trolley_force) <= 0.05 + 1e-9); /* 0.1 N wire step */
+        assert_true(fabs(E.force_sent - E.out.effort[CRANE_AXIS_TROLLEY]) <= 0.05 + 1e-9); /* 0.1 N wire step */
         assert_true(fabs(E.hoist_sent.speed_mps) <= c.limits.max[CRANE_LIMIT_HOIST_SPEED]);
     }
     assert_true(fpeak < c.limits.max[CRANE_LIMIT_DRIVE_FORCE]);
@@ -402,15 +402,15 @@ static void expect_ramp_bridge(double f0)
     uint32_t k;
     double prev = f0;
     /* the trigger cycle already sent ramp step 0 */
-    assert_true(fabs(E.out.trolley_force) <= fabs(prev));
-    prev = E.out.trolley_force;
+    assert_true(fabs(E.out.effort[CRANE_AXIS_TROLLEY]) <= fabs(prev));
+    prev = E.out.effort[CRANE_AXIS_TROLLEY];
     for (k = 1U; k < (R + B + 1U); k++) {
         step();
-        assert_true(fabs(E.out.trolley_force) <= fabs(prev) + 1e-9);
-        assert_true(fabs(E.out.trolley_force - prev) <= (2.0e6 * 0.01) + 1e-6); /* within the rate limit */
-        prev = E.out.trolley_force;
+        assert_true(fabs(E.out.effort[CRANE_AXIS_TROLLEY]) <= fabs(prev) + 1e-9);
+        assert_true(fabs(E.out.effort[CRANE_AXIS_TROLLEY] - prev) <= (2.0e6 * 0.01) + 1e-6); /* within the rate limit */
+        prev = E.out.effort[CRANE_AXIS_TROLLEY];
         if (k == (R - 1U)) {
-            assert_true(E.out.trolley_force == 0.0);
+            assert_true(E.out.effort[CRANE_AXIS_TROLLEY] == 0.0);
         }
         if (k == R) {
             assert_int_equal(E.hoist_sent.mode, CRANE_HOIST_HOLD);
@@ -440,7 +440,7 @@ static void test_feedback_missing(void **state)
 {
     (void)state;
     into_transfer(500U);
-    const double f0 = E.out.trolley_force;
+    const double f0 = E.out.effort[CRANE_AXIS_TROLLEY];
     E.drop[CRANE_AXIS_TROLLEY] = true; /* the next cycle is the first without it */
     expect_stop_after(N_FB, CRANE_CAUSE_FEEDBACK_MISSING);
     assert_true(E.map.counters.missing >= N_FB);
@@ -451,7 +451,7 @@ static void test_e2e_failure_counts_as_missing(void **state)
 {
     (void)state;
     into_transfer(300U);
-    const double f0 = E.out.trolley_force;
+    const double f0 = E.out.effort[CRANE_AXIS_TROLLEY];
     E.corrupt[CRANE_AXIS_HOIST] = true;
     expect_stop_after(N_FB, CRANE_CAUSE_FEEDBACK_MISSING);
     assert_int_equal(E.map.counters.e2e_errors, N_FB);
@@ -495,7 +495,7 @@ static void test_drive_fault_status(void **state)
 {
     (void)state;
     into_transfer(200U);
-    const double f0 = E.out.trolley_force;
+    const double f0 = E.out.effort[CRANE_AXIS_TROLLEY];
     E.fault_status = true;
     expect_stop_after(1U, CRANE_CAUSE_DRIVE_FAULT); /* the cycle that reads the status */
     expect_ramp_bridge(f0);
@@ -534,14 +534,14 @@ static void test_setpoint_rate_limit(void **state)
 {
     (void)state;
     into_transfer(20U);
-    const double f_last = E.out.trolley_force;
+    const double f_last = E.out.effort[CRANE_AXIS_TROLLEY];
     /* the rate limit falls below the planned change per tick: the next value would leave it */
     E.prog.cfg.force_rate = 1.0;
     step();
     assert_int_equal(E.prog.phase, CRANE_PHASE_SAFE_STOP);
     assert_int_equal(E.prog.cause, CRANE_CAUSE_SETPOINT_RATE);
     /* the violating value was never sent: the first ramp step from the last sent value */
-    assert_true(fabs(E.out.trolley_force - (f_last * (1.0 - (1.0 / (double)R)))) < 1e-9);
+    assert_true(fabs(E.out.effort[CRANE_AXIS_TROLLEY] - (f_last * (1.0 - (1.0 / (double)R)))) < 1e-9);
 }
 
 static void test_setpoint_limit(void **state)
@@ -720,30 +720,30 @@ static void test_harbour_transfer_and_brake_hold(void **state)
     step_cmd(CRANE_CMD_START, 0.0, 0.0, 0U);
     assert_false(E.out.event.rejected);
     assert_int_equal(E.prog.phase, CRANE_PHASE_TRANSFER_TO_HOPPER);
-    assert_true(fabs(E.slew_sent - E.out.slew_torque) <= 0.5 + 1e-9);
+    assert_true(fabs(E.slew_sent - E.out.effort[CRANE_AXIS_SLEW]) <= 0.5 + 1e-9);
     for (k = 0U; k < 100U; k++) {
         /* drives that follow the joint reference exactly: the joint servo adds nothing */
-        E.pos[CRANE_AXIS_SLEW] = E.prog.fb_ref.phi;
-        E.vel[CRANE_AXIS_SLEW] = E.prog.fb_ref.phi_dot;
-        E.pos[CRANE_AXIS_LUFF] = E.prog.fb_ref.theta;
-        E.vel[CRANE_AXIS_LUFF] = E.prog.fb_ref.theta_dot;
+        E.pos[CRANE_AXIS_SLEW] = E.prog.law.ref.phi;
+        E.vel[CRANE_AXIS_SLEW] = E.prog.law.ref.phi_dot;
+        E.pos[CRANE_AXIS_LUFF] = E.prog.law.ref.theta;
+        E.vel[CRANE_AXIS_LUFF] = E.prog.law.ref.theta_dot;
         step();
     }
-    assert_true(E.out.slew_torque > 1.0e6);
+    assert_true(E.out.effort[CRANE_AXIS_SLEW] > 1.0e6);
     E.drop[CRANE_AXIS_LUFF] = true;
     expect_stop_after(N_FB, CRANE_CAUSE_FEEDBACK_MISSING);
-    m0 = E.prev_out.slew_torque; /* the last value sent before the trigger */
-    assert_true(E.out.slew_torque == m0);
+    m0 = E.prev_out.effort[CRANE_AXIS_SLEW]; /* the last value sent before the trigger */
+    assert_true(E.out.effort[CRANE_AXIS_SLEW] == m0);
     /* brake axis: the jib torque is held until the brake has closed (R + B), then ramped over R */
     for (k = 1U; k < (R + B); k++) {
         step();
-        assert_true(E.out.slew_torque == m0);
+        assert_true(E.out.effort[CRANE_AXIS_SLEW] == m0);
     }
     for (k = 0U; k < R; k++) {
         step();
-        assert_true(fabs(E.out.slew_torque) < fabs(m0));
+        assert_true(fabs(E.out.effort[CRANE_AXIS_SLEW]) < fabs(m0));
     }
-    assert_true(E.out.slew_torque == 0.0);
+    assert_true(E.out.effort[CRANE_AXIS_SLEW] == 0.0);
     step();
     assert_false(E.cmd_sent.enable);
 }

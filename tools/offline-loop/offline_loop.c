@@ -2,7 +2,7 @@
  * crane-offline-loop - the runtime's program and CAN mapping without a kernel CAN bus, for tuning
  * the control law against the Python plant on a host without vcan (tools/offline_loop.py drives it).
  * It is NOT the bench: the bench runs crane-runtime over real vcan (tools/closed_loop.py). This tool
- * runs the same crane_canmap + crane_program code over the in-memory port, one scan per request,
+ * runs the same scan cycle (crane_rt_scan_cycle: CAN mapping + program) over the in-memory port, one scan per request,
  * so the plant sees the same frames (codec, E2E, quantisation) in the same lock-step order.
  *
  * Protocol on stdin/stdout, little-endian records of 32 bytes: u32 kind, u32 a, u32 b, u32 c,
@@ -22,6 +22,7 @@
 #include "craneruntime/canmap.h"
 #include "craneruntime/config.h"
 #include "craneruntime/program.h"
+#include "craneruntime/scan_cycle.h"
 
 typedef struct {
     uint32_t kind;
@@ -50,16 +51,15 @@ static int scan(const record_t *req, uint64_t cycle)
     crane_program_outputs_t out;
     crane_can_frame_t frames[64];
     uint32_t n = 0U;
+    crane_rt_scan_extra_t extra;
     double x0;
     (void)memcpy(&x0, req->p, sizeof(x0));
-    (void)crane_canmap_drain(&g_map);
-    (void)crane_canmap_take_inputs(&g_map, &in);
-    in.cmd.kind = (crane_cmd_kind_t)req->a;
-    in.cmd.end_point = req->b;
-    in.cmd.x0 = x0;
-    in.cmd.z0 = req->q;
-    (void)crane_program_step(&g_program, &in, &out);
-    (void)crane_canmap_write(&g_map, &out);
+    (void)memset(&extra, 0, sizeof(extra));
+    extra.cmd.kind = (crane_cmd_kind_t)req->a;
+    extra.cmd.end_point = req->b;
+    extra.cmd.x0 = x0;
+    extra.cmd.z0 = req->q;
+    (void)crane_rt_scan_cycle(&g_map, &g_program, &extra, &in, &out);
     while ((n < 64U) && (crane_can_port_mem_take_tx(&g_port, &frames[n]) == CRANE_CAN_OK)) {
         n++;
     }
@@ -80,7 +80,7 @@ static int scan(const record_t *req, uint64_t cycle)
             return -1;
         }
     }
-    const double v[12] = {out.trolley_force, out.slew_torque, out.luff_torque, out.hoist_length,
+    const double v[12] = {out.effort[CRANE_AXIS_TROLLEY], out.effort[CRANE_AXIS_SLEW], out.effort[CRANE_AXIS_LUFF], out.hoist_length,
                           out.hoist_speed, out.fb_correction, out.ref_x, out.ref_z, out.ref_psi,
                           out.meas_x, out.meas_z, out.t_phase};
     uint32_t hdr[2] = {(uint32_t)g_program.phase, (uint32_t)g_program.cause | ((uint32_t)(out.event.detail + 1) << 8U)};
@@ -114,9 +114,9 @@ int main(int argc, char **argv)
                       (diag.field != NULL) ? diag.field : "?", diag.value, diag.min, diag.max);
         return 2;
     }
-    if ((crane_canmap_filters(g_cfg.program.kind, filters, 8U, &n_filters) != CRANE_RT_OK) ||
+    if ((crane_canmap_filters(g_program.machine, filters, 8U, &n_filters) != CRANE_RT_OK) ||
         (crane_can_port_open_memory(&g_port, filters, n_filters) != CRANE_CAN_OK) ||
-        (crane_canmap_init(&g_map, &g_port, g_cfg.program.kind, g_cfg.heartbeat_cycles) != CRANE_RT_OK)) {
+        (crane_canmap_init(&g_map, &g_port, g_program.machine, g_cfg.heartbeat_cycles) != CRANE_RT_OK)) {
         (void)fprintf(stderr, "crane-offline-loop: cannot open the memory port\n");
         return 1;
     }

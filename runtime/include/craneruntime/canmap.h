@@ -7,10 +7,10 @@
  *   crane_canmap_feedback_complete() lock-step: has this cycle's feedback set arrived?
  *   crane_canmap_take_inputs()     hand the cycle's inputs to the program, start the next cycle
  *   crane_canmap_write()           Command, setpoints, heartbeat (when due), then SYNC
- * Sent: Command 0x181, TrolleySetpoint 0x202 (bridge) or Slew 0x203 + Luff 0x204 (harbour),
- * HoistSetpoint 0x205, HeartbeatCtrl 0x701 every heartbeat_cycles, Sync 0x080 last (CANopen:
+ * Sent: Command 0x181, one setpoint frame per drive of the machine descriptor (TrolleySetpoint
+ * 0x202, SlewSetpoint 0x203, LuffSetpoint 0x204, HoistSetpoint 0x205, in axis order), HeartbeatCtrl 0x701 every heartbeat_cycles, Sync 0x080 last (CANopen:
  * synchronous RPDOs before the SYNC that applies them).
- * Expected: the machine's axis feedback, RopeAngle (each once per SYNC: the "feedback set"),
+ * Expected: the feedback of the descriptor's required axes, RopeAngle (each once per SYNC: the "feedback set"),
  * *Status, Emcy*, Heartbeat* of the machine's nodes. A frame failing E2E or range counts as missing.
  */
 #ifndef CRANERUNTIME_CANMAP_H
@@ -39,7 +39,7 @@ typedef struct {
 
 typedef struct {
     crane_can_port_t *port;
-    crane_machine_kind_t kind;
+    const crane_rt_machine_t *machine; /**< which frames are expected and sent */
     crane_tx_t tx;
     crane_rx_t rx;
     uint8_t sync_counter;          /**< 1..240 */
@@ -51,10 +51,11 @@ typedef struct {
 } crane_canmap_t;
 
 /** The receive filters for the machine (for crane_can_port_open / _open_memory). */
-int32_t crane_canmap_filters(crane_machine_kind_t kind, crane_can_filter_t *filters, uint32_t capacity,
+int32_t crane_canmap_filters(const crane_rt_machine_t *machine, crane_can_filter_t *filters, uint32_t capacity,
                              uint32_t *count);
 
-int32_t crane_canmap_init(crane_canmap_t *map, crane_can_port_t *port, crane_machine_kind_t kind,
+/** CRANE_RT_E_CONFIG for heartbeat_cycles 0 or no machine (crane_rt_machine_of of an unknown kind). */
+int32_t crane_canmap_init(crane_canmap_t *map, crane_can_port_t *port, const crane_rt_machine_t *machine,
                           uint32_t heartbeat_cycles);
 
 /** Receives every frame available now. Returns CRANE_RT_OK or CRANE_RT_E_IO (port error). */

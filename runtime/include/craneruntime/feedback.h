@@ -32,19 +32,11 @@
 #include <stdint.h>
 
 #include "craneopt/planner.h"
+#include "craneruntime/status.h"
 
 #ifdef __cplusplus
 extern "C" {
 #endif
-
-/* The runtime's status codes (program.h includes this header). */
-typedef int32_t crane_rt_status_t;
-#define CRANE_RT_OK ((crane_rt_status_t)0)
-#define CRANE_RT_E_NULL ((crane_rt_status_t)-1)
-#define CRANE_RT_E_CONFIG ((crane_rt_status_t)-2)   /**< configuration invalid (diag names it) */
-#define CRANE_RT_E_PLAN ((crane_rt_status_t)-3)     /**< planning error at phase entry */
-#define CRANE_RT_E_IO ((crane_rt_status_t)-4)       /**< CAN / OS call failed */
-#define CRANE_RT_E_STATE ((crane_rt_status_t)-5)    /**< called in the wrong state */
 
 #define CRANE_FB_NX 4U     /**< plant states */
 #define CRANE_FB_NZ 5U     /**< plant states + the delayed input */
@@ -154,28 +146,6 @@ void crane_fb_reset(crane_feedback_t *fb);
  */
 double crane_fb_step(crane_feedback_t *fb, const crane_feedback_config_t *cfg, double period,
                      const crane_fb_ref_t *ref, double xi, double xi_dot, double psi, double l);
-
-/**
- * Harbour crane: the equivalent mass of the sheave C for horizontal forces at C,
- * m_eq = 1 / (J M^-1 J^T), J = dC_x/d(phi, theta) = [l1 sin phi, -l2 cos theta], M the 2x2 inertia
- * matrix of jib and lever without the payload; and the torques dM = J^T [dF, 0].
- */
-double crane_fb_harbour_equiv_mass(const crane_harbour_params_t *h, double phi, double theta);
-/** A position servo on a rigid mass (or inertia), critically damped at bandwidth w:
- *  mass (w^2 e + 2 w e'). The classic references' trolley servo and the harbour joint servo. */
-double crane_fb_servo(double mass, double w, double e, double e_dot);
-
-/**
- * Harbour crane: the joint servo's torques about the reference (docs/CONTROL.md "Harbour joint
- * servo"), critically damped at bandwidth w on the diagonal inertias of jib and lever with the
- * payload at the sheave: dM_A = m11 (w^2 e_phi + 2 w e_phi'), the same for the lever.
- */
-void crane_fb_harbour_joint_servo(const crane_harbour_params_t *h, double w, const crane_fb_ref_t *ref,
-                                  double phi, double phi_dot, double theta, double theta_dot,
-                                  double *dm_a, double *dm_b);
-
-void crane_fb_harbour_torques(const crane_harbour_params_t *h, double phi, double theta, double df,
-                              double *dm_a, double *dm_b);
 
 #ifdef __cplusplus
 }

@@ -1,6 +1,8 @@
 /*
  * craneruntime/program.h - the PLC program of crane-runtime: cycle-phase state machine, safety
  * reactions and setpoint generation. Pure: no I/O, no clock, no heap; one call per scan cycle.
+ * The top layer of the scan program (docs/RUNTIME.md "Layers"): what it drives is a machine
+ * descriptor (craneruntime/machine.h), chosen once by crane_program_init.
  *
  *   crane_program_init(program, config)          once, validates the configuration
  *   crane_program_step(program, inputs, outputs) every cycle: inputs in, setpoints + events out
@@ -30,216 +32,69 @@
 #include <stdbool.h>
 #include <stdint.h>
 
-#include "craneopt/planner.h"
-#include "craneruntime/feedback.h"
-#include "craneruntime/shaper.h"
+#include "craneruntime/machine.h"
+#include "craneruntime/program_types.h"
+#include "craneruntime/supervision.h"
 
 #ifdef __cplusplus
 extern "C" {
 #endif
 
-/* crane_rt_status_t and the CRANE_RT_* codes: craneruntime/feedback.h (included above). */
-
-typedef enum {
-    CRANE_PHASE_WAIT_HANDOVER = 0,
-    CRANE_PHASE_TRANSFER_TO_HOPPER = 1,
-    CRANE_PHASE_DISCHARGE = 2,
-    CRANE_PHASE_RETURN_TO_VESSEL = 3,
-    CRANE_PHASE_HANDBACK = 4,
-    CRANE_PHASE_SAFE_STOP = 5,
-    CRANE_PHASE_FAULT = 6,
-    CRANE_PHASE_COUNT = 7
-} crane_phase_t;
-
-/** Why the program left the automatic cycle (latched until the reset). */
-typedef enum {
-    CRANE_CAUSE_NONE = 0,
-    CRANE_CAUSE_FEEDBACK_MISSING = 1, /**< a required feedback frame missing / E2E-invalid N cycles */
-    CRANE_CAUSE_DRIVE_FAULT = 2,      /**< statusword Fault bit, error code != 0, or EMCY */
-    CRANE_CAUSE_HEARTBEAT_LOST = 3,   /**< no heartbeat of a node for N cycles, or not operational */
-    CRANE_CAUSE_SETPOINT_LIMIT = 4,   /**< a setpoint would leave its limit */
-    CRANE_CAUSE_SETPOINT_RATE = 5,    /**< a setpoint would leave its rate limit */
-    CRANE_CAUSE_STATUS_MISSING = 6,   /**< a drive status frame missing N cycles */
-    CRANE_CAUSE_BUS_OFF = 7,          /**< the CAN controller is bus-off */
-    CRANE_CAUSE_OPERATOR_STOP = 8,    /**< explicit stop command */
-    CRANE_CAUSE_PLAN_ERROR = 9,       /**< the return trip could not be planned */
-    CRANE_CAUSE_OVERRUN = 10,         /**< N consecutive overruns (executive) -> FAULT */
-    CRANE_CAUSE_INTERNAL = 11,        /**< evaluation failed / non-finite value -> FAULT */
-    CRANE_CAUSE_COUNT = 12
-} crane_cause_t;
-
-/** Axes / CAN nodes the program talks to. */
-typedef enum {
-    CRANE_AXIS_TROLLEY = 0,
-    CRANE_AXIS_SLEW = 1,
-    CRANE_AXIS_LUFF = 2,
-    CRANE_AXIS_HOIST = 3,
-    CRANE_AXIS_ROPESENS = 4, /**< no drive: feedback and heartbeat only */
-    CRANE_AXIS_COUNT = 5
-} crane_axis_t;
-
-typedef enum {
-    CRANE_HOLD_ZERO = 0,  /**< force / torque ramps to zero at once */
-    CRANE_HOLD_BRAKE = 1  /**< torque kept until the brake has closed, then ramped to zero */
-} crane_hold_t;
-
-typedef enum {
-    CRANE_CMD_NONE = 0,
-    CRANE_CMD_START = 1, /**< operator handover: declared start point and return point index */
-    CRANE_CMD_RESET = 2, /**< explicit restart after SAFE_STOP / FAULT */
-    CRANE_CMD_STOP = 3   /**< operator stop -> SAFE_STOP */
-} crane_cmd_kind_t;
-
-typedef struct {
-    crane_cmd_kind_t kind;
-    double x0;          /**< START: declared start point [m] (checked against the measured one) */
-    double z0;
-    uint32_t end_point; /**< START: return end point 0..CRANE_END_POINTS-1 */
-} crane_operator_cmd_t;
-
-#define CRANE_END_POINTS 3U
-
-typedef struct {
-    crane_machine_kind_t kind;
-    crane_machine_t transfer_machine;  /**< full grab (mass m) */
-    crane_machine_t return_machine;    /**< empty grab (mass empty_grab_mass) */
-    crane_limits_t limits;
-    double period;                     /**< [s] 0.001 .. 0.020 */
-    double g;
-    double hopper_x;                   /**< discharge point in the crane frame [m] */
-    double hopper_z;
-    double end_x[CRANE_END_POINTS];    /**< the three vessel end points [m] */
-    double end_z[CRANE_END_POINTS];
-    double transfer_tc;                /**< [s] */
-    double return_tc;                  /**< [s] */
-    double start_tolerance;            /**< |declared - measured| start point [m] */
-    double rest_speed;                 /**< axis speeds below this count as rest at phase entry */
-    uint32_t dwell_cycles;             /**< DISCHARGE */
-    uint32_t handback_cycles;          /**< HANDBACK */
-    uint32_t feedback_timeout_cycles;  /**< N: missing feedback -> SAFE_STOP */
-    uint32_t status_timeout_cycles;
-    uint32_t heartbeat_timeout_cycles;
-    uint32_t ramp_cycles;              /**< R: ramp to the holding action */
-    uint32_t brake_delay_cycles;       /**< B: brake closing time */
-    uint32_t reset_timeout_cycles;     /**< drives must report fault-free within this after reset */
-    double force_rate;                 /**< [N/s] trolley force rate limit */
-    double torque_rate;                /**< [N m/s] jib and lever torque rate limit */
-    double hoist_accel;                /**< [m/s^2] rope speed rate limit */
-    crane_hold_t hold[CRANE_AXIS_COUNT];
-    crane_feedback_config_t feedback;  /**< [control]: tracking feedback (docs/CONTROL.md) */
-    crane_reference_t reference;       /**< [control] reference: the paper's path or a classic one */
-    double friction_coeff;             /**< trolley travel resistance / wheel load [-] (feedforward) */
-    double friction_viscous;           /**< trolley viscous resistance [N s/m] (feedforward) */
-    double servo_bandwidth;            /**< trolley servo of the classic references [rad/s] */
-} crane_program_config_t;
-
-typedef struct {
-    bool valid;        /**< a frame arrived this cycle and passed E2E + range checks */
-    double position;   /**< m or rad */
-    double velocity;   /**< m/s or rad/s */
-} crane_axis_input_t;
-
-typedef struct {
-    bool received;          /**< status frame this cycle (valid) */
-    uint16_t status_word;
-    uint16_t error_code;
-    bool emcy;              /**< an EMCY frame with error code != 0 arrived */
-    bool heartbeat;         /**< heartbeat frame this cycle */
-    uint8_t nmt_state;
-} crane_node_input_t;
-
-/** Everything the program reads in one cycle. */
-typedef struct {
-    crane_axis_input_t axis[CRANE_AXIS_COUNT]; /**< ROPESENS: position = angle_x [rad] */
-    bool rope_angle_valid;                     /**< the sensor's own Valid bit */
-    crane_node_input_t node[CRANE_AXIS_COUNT];
-    crane_operator_cmd_t cmd;
-    bool bus_off;
-    bool overrun_fault;                        /**< executive: N consecutive overruns */
-} crane_program_inputs_t;
-
-/** Event of one cycle (phase change or fault), for the events channel. */
-typedef struct {
-    bool phase_changed;
-    crane_phase_t from;
-    crane_phase_t to;
-    crane_cause_t cause;
-    int32_t detail;            /**< axis index, status code or limit index (cause dependent) */
-    bool rejected;             /**< a command was rejected (see text) */
-    const char *text;          /**< static string */
-} crane_program_event_t;
-
-/** Everything the program writes in one cycle (the CAN mapping encodes it). */
-typedef struct {
-    uint8_t mode;              /**< CRANE_MODE_* of cranecan/codec.h */
-    bool enable;
-    bool fault_reset;
-    bool brake_release;
-    uint8_t phase;
-    uint16_t tick;
-    double trolley_force;      /**< [N] */
-    double slew_torque;        /**< [N m] M_A */
-    double luff_torque;        /**< [N m] M_B */
-    uint8_t hoist_mode;        /**< CRANE_HOIST_* */
-    double hoist_length;       /**< [m] */
-    double hoist_speed;        /**< [m/s] */
-    /* reference and measurement, for telemetry */
-    double t_phase;            /**< time since phase entry [s] */
-    double ref_x;              /**< payload reference [m] */
-    double ref_z;
-    double ref_psi;            /**< rope angle reference [rad] */
-    double meas_x;             /**< payload from feedback [m] */
-    double meas_z;
-    double fb_correction;      /**< feedback: horizontal force correction at the suspension [N] */
-    crane_program_event_t event;
-} crane_program_outputs_t;
-
 /** Program state. Treat as private. */
 typedef struct {
     crane_program_config_t cfg;
+    const crane_rt_machine_t *machine; /**< chosen once at init; the sequencer only reads it */
     crane_phase_t phase;
     crane_cause_t cause;
     uint64_t cycle;
     uint64_t entry_cycle;
-    crane_trajectory_t traj;
-    const crane_machine_t *active_machine;
+    crane_rt_plan_t plan;              /**< the current phase's path and classic reference */
+    const crane_machine_t *active_machine; /**< the parameter set of the plan (full / empty grab) */
     uint32_t end_point;
-    uint32_t missing[CRANE_AXIS_COUNT];
-    uint32_t status_missing[CRANE_AXIS_COUNT];
-    uint32_t hb_missing[CRANE_AXIS_COUNT];
-    bool drive_fault[CRANE_AXIS_COUNT];
+    crane_rt_supervision_t sv;
     bool reset_pending;
     uint64_t reset_cycle;
     crane_program_outputs_t last;      /**< the last outputs sent */
     crane_program_outputs_t stop_from; /**< outputs at SAFE_STOP entry (ramp start) */
-    crane_axis_input_t meas[CRANE_AXIS_COUNT]; /**< last valid measurement per axis */
-    bool meas_seen[CRANE_AXIS_COUNT];
     double meas_x;
     double meas_z;
-    crane_feedback_t fb;               /**< tracking feedback: gain table and loop state */
-    crane_fb_ref_t fb_ref;             /**< reference of the current tick */
-    crane_shaped_move_t move;          /**< the phase's classic reference (reference != optimal) */
+    crane_rt_law_t law;                /**< the control law's state */
     bool hold_active;                  /**< HANDBACK: active position hold + sway damping */
     uint32_t hold_cycles_used;         /**< HANDBACK: cycles of active hold before the manual hold */
 } crane_program_t;
 
-/** Axes whose feedback, status and heartbeat are required for the machine. */
+/** The descriptor of a configured machine kind; NULL for an unknown kind. The only place that
+ *  maps the kind to a machine (program_check.c). */
+const crane_rt_machine_t *crane_rt_machine_of(crane_machine_kind_t kind);
+
+/** Axes whose feedback, status and heartbeat are required for the machine (its descriptor). */
 bool crane_program_axis_required(crane_machine_kind_t kind, crane_axis_t axis);
 bool crane_program_axis_is_drive(crane_machine_kind_t kind, crane_axis_t axis);
 
-/** Checks the configuration's cross-field consistency (the INI layer checks ranges first). */
+/** Checks the configuration's cross-field consistency (the INI layer checks ranges first) for the
+ *  machine of cfg->kind. */
 crane_rt_status_t crane_program_config_check(const crane_program_config_t *cfg, crane_diag_t *diag);
 
+/** The same for a given machine descriptor. */
+crane_rt_status_t crane_rt_program_config_check(const crane_program_config_t *cfg, const crane_rt_machine_t *machine,
+                                                crane_diag_t *diag);
+
+/** Checks the configuration and starts in WAIT_HANDOVER, for the machine of cfg->kind. */
 crane_rt_status_t crane_program_init(crane_program_t *program, const crane_program_config_t *cfg,
                                      crane_diag_t *diag);
+
+/** The same for a given machine descriptor (a machine of the tests, docs/EXTENDING.md). */
+crane_rt_status_t crane_rt_program_init_machine(crane_program_t *program, const crane_program_config_t *cfg,
+                                                const crane_rt_machine_t *machine, crane_diag_t *diag);
 
 /** One scan cycle. Always writes safe outputs, even when it returns an error. */
 crane_rt_status_t crane_program_step(crane_program_t *program, const crane_program_inputs_t *in,
                                      crane_program_outputs_t *out);
 
 /**
- * Payload position from the measured machine state (rope angle psi): bridge from trolley position
- * and rope length, harbour from jib and lever angles and rope length (lib geometry).
+ * Payload position from the measured machine state (rope angle psi), by the kinematics of the
+ * machine of cfg->kind: bridge from trolley position and rope length, harbour from jib and lever
+ * angles and rope length.
  */
 crane_rt_status_t crane_program_payload_from_feedback(const crane_program_config_t *cfg,
                                                       const crane_axis_input_t *axes, double psi,

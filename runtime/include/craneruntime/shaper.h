@@ -20,7 +20,7 @@
 #include <stdint.h>
 
 #include "craneopt/status.h"
-#include "craneruntime/feedback.h"
+#include "craneruntime/status.h"
 
 #ifdef __cplusplus
 extern "C" {

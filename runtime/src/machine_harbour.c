@@ -1,0 +1,102 @@
+/*
+ * The harbour crane (craneruntime/machine.h): a level-luffing jib (slew torque M_A about A), a
+ * lever (luff torque M_B) carrying the rope sheave C, and a hoist. Control law: the paper's
+ * feedforward plus the joint servo about the planned jib and lever angles (servo.c), always: the
+ * jib is statically unstable under torque control (the gravity moment falls as it luffs out).
+ * The sway feedback is not offered: with the J^T mapping and the sheave's equivalent mass it has
+ * an unstable internal mode with the shipped observer tuning (docs/CONTROL.md).
+ */
+#include <math.h>
+#include <stddef.h>
+
+#include "craneruntime/machine.h"
+#include "craneruntime/servo.h"
+#include "craneruntime/wire_limits.h"
+
+/* P = C + l (-sin psi, -cos psi), the sheave C from the jib and lever angles: craneopt/harbour.h,
+ * B = A + l1 (-cos phi, sin phi), C = B + l2 (-sin theta, -cos theta). */
+static crane_rt_status_t harbour_payload(const crane_program_config_t *cfg, const crane_axis_input_t *axes,
+                                         double psi, double *x, double *z)
+{
+    crane_rt_status_t st = CRANE_RT_OK;
+    const crane_harbour_params_t *h = &cfg->transfer_machine.harbour;
+    const double l = axes[CRANE_AXIS_HOIST].position;
+    const double phi = axes[CRANE_AXIS_SLEW].position;
+    const double th = axes[CRANE_AXIS_LUFF].position;
+    const double cx = h->x_A - (h->l1 * cos(phi)) - (h->l2 * sin(th));
+    const double cz = h->z_A + (h->l1 * sin(phi)) - (h->l2 * cos(th));
+    *x = cx - (l * sin(psi));
+    *z = cz - (l * cos(psi));
+    if ((isfinite(*x) == 0) || (isfinite(*z) == 0)) {
+        st = CRANE_RT_E_PLAN;
+    }
+    return st;
+}
+
+static crane_status_t harbour_eval(const crane_program_config_t *cfg, const crane_machine_t *params,
+                                   const crane_rt_plan_t *plan, double t, crane_program_outputs_t *out,
+                                   crane_fb_ref_t *ref)
+{
+    crane_setpoint_t sp;
+    crane_diag_t diag;
+    crane_status_t st = crane_machine_eval(params, &plan->traj, t, CRANE_SIDE_RIGHT, &sp, &diag);
+    (void)cfg;
+    if (st == CRANE_OK) {
+        crane_rt_payload_outputs(&sp, &sp.harbour.rope, out);
+        out->effort[CRANE_AXIS_SLEW] = sp.harbour.M_A;
+        out->effort[CRANE_AXIS_LUFF] = sp.harbour.M_B;
+        if (ref != NULL) {
+            ref->xi = sp.harbour.rope.xi[0];
+            ref->xi_dot = sp.harbour.rope.xi[1];
+            ref->psi = sp.payload.psi[0];
+            ref->psi_dot = sp.payload.psi[1];
+            ref->phi = sp.harbour.phi[0];
+            ref->phi_dot = sp.harbour.phi[1];
+            ref->theta = sp.harbour.theta[0];
+            ref->theta_dot = sp.harbour.theta[1];
+        }
+    }
+    return st;
+}
+
+/* The joint servo about the reference, critically damped at servo_bandwidth. */
+static void harbour_correct(const crane_program_config_t *cfg, const crane_machine_t *params, crane_rt_law_t *law,
+                            const crane_axis_input_t *meas, crane_program_outputs_t *out)
+{
+    double dma = 0.0;
+    double dmb = 0.0;
+    crane_fb_harbour_joint_servo(&params->harbour, cfg->servo_bandwidth, &law->ref,
+                                 meas[CRANE_AXIS_SLEW].position, meas[CRANE_AXIS_SLEW].velocity,
+                                 meas[CRANE_AXIS_LUFF].position, meas[CRANE_AXIS_LUFF].velocity, &dma, &dmb);
+    out->effort[CRANE_AXIS_SLEW] += dma;
+    out->effort[CRANE_AXIS_LUFF] += dmb;
+}
+
+const crane_rt_machine_t crane_rt_machine_harbour = {
+    .name = "harbour",
+    .axis = {
+        [CRANE_AXIS_TROLLEY] = {.required = false, .drive = false, .effort = false, .static_load = false,
+                                .limit = CRANE_LIMIT_DRIVE_FORCE, .wire_max = 0.0, .rate = CRANE_RT_RATE_FORCE},
+        [CRANE_AXIS_SLEW] = {.required = true, .drive = true, .effort = true, .static_load = true,
+                             .limit = CRANE_LIMIT_JIB_TORQUE, .wire_max = CRANE_WIRE_TORQUE_MAX,
+                             .rate = CRANE_RT_RATE_TORQUE},
+        [CRANE_AXIS_LUFF] = {.required = true, .drive = true, .effort = true, .static_load = true,
+                             .limit = CRANE_LIMIT_LEVER_TORQUE, .wire_max = CRANE_WIRE_TORQUE_MAX,
+                             .rate = CRANE_RT_RATE_TORQUE},
+        [CRANE_AXIS_HOIST] = {.required = true, .drive = true, .effort = false, .static_load = false,
+                              .limit = CRANE_LIMIT_HOIST_SPEED, .wire_max = 0.0, .rate = CRANE_RT_RATE_FORCE},
+        [CRANE_AXIS_ROPESENS] = {.required = true, .drive = false, .effort = false, .static_load = false,
+                                 .limit = CRANE_LIMIT_ROPE_ANGLE, .wire_max = 0.0, .rate = CRANE_RT_RATE_FORCE},
+    },
+    .payload_needs = 1U << (uint32_t)CRANE_AXIS_HOIST,
+    .closed_loop = true,
+    .sway_feedback = false,
+    .classic_references = false,
+    .feedback_refusal = "control.feedback (bridge only; harbour: joint servo)",
+    .config_check = NULL,
+    .payload = &harbour_payload,
+    .prepare = NULL,
+    .eval = &harbour_eval,
+    .finish = NULL,
+    .correct = &harbour_correct,
+};

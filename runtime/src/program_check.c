@@ -1,0 +1,149 @@
+/*
+ * The scan program's configuration checks and the one place that chooses the machine descriptor
+ * from the configured kind (craneruntime/program.h). Every other module reads the descriptor.
+ */
+#include <math.h>
+#include <stddef.h>
+
+#include "craneruntime/program.h"
+#include "craneruntime/wire_limits.h"
+
+const crane_rt_machine_t *crane_rt_machine_of(crane_machine_kind_t kind)
+{
+    const crane_rt_machine_t *m = NULL;
+    if (kind == CRANE_MACHINE_BRIDGE) {
+        m = &crane_rt_machine_bridge;
+    } else if (kind == CRANE_MACHINE_HARBOUR) {
+        m = &crane_rt_machine_harbour;
+    } else {
+        m = NULL;
+    }
+    return m;
+}
+
+bool crane_program_axis_required(crane_machine_kind_t kind, crane_axis_t axis)
+{
+    const crane_rt_machine_t *m = crane_rt_machine_of(kind);
+    return (m != NULL) && (axis >= CRANE_AXIS_TROLLEY) && (axis < CRANE_AXIS_COUNT) && m->axis[axis].required;
+}
+
+bool crane_program_axis_is_drive(crane_machine_kind_t kind, crane_axis_t axis)
+{
+    return crane_program_axis_required(kind, axis) && crane_rt_machine_of(kind)->axis[axis].drive;
+}
+
+/* Cross-field: the safe-stop ramp must itself respect the rate limits, from any value the limits
+ * allow, or the reaction would violate what it protects. Per rate limit, the largest effort limit
+ * it applies to; then the hoist. */
+static crane_rt_status_t ramp_check(const crane_program_config_t *cfg, const crane_rt_machine_t *machine,
+                                    crane_diag_t *diag)
+{
+    crane_rt_status_t st = CRANE_RT_OK;
+    const double ramp_time = (double)cfg->ramp_cycles * cfg->period;
+    const crane_rt_rate_t rates[2] = {CRANE_RT_RATE_FORCE, CRANE_RT_RATE_TORQUE};
+    uint32_t r;
+    for (r = 0U; (r < 2U) && (st == CRANE_RT_OK); r++) {
+        bool any = false;
+        double lim = 0.0;
+        double rate = 0.0;
+        uint32_t a;
+        for (a = 0U; a < (uint32_t)CRANE_AXIS_COUNT; a++) {
+            const crane_rt_axis_desc_t *ax = &machine->axis[a];
+            if (ax->effort && (ax->rate == rates[r])) {
+                lim = any ? fmax(lim, crane_rt_effort_limit(cfg, ax)) : crane_rt_effort_limit(cfg, ax);
+                rate = crane_rt_effort_rate(cfg, ax);
+                any = true;
+            }
+        }
+        if (any && ((rate * ramp_time) < lim)) {
+            st = crane_rt_fail(diag, "safety.ramp_cycles", (double)cfg->ramp_cycles, ceil(lim / (rate * cfg->period)),
+                               10000.0);
+        }
+    }
+    if ((st == CRANE_RT_OK) && machine->axis[CRANE_AXIS_HOIST].drive) {
+        const double vmax = fmin(cfg->limits.max[CRANE_LIMIT_HOIST_SPEED], CRANE_WIRE_HOIST_SPEED_MAX);
+        if ((cfg->hoist_accel * ramp_time) < vmax) {
+            st = crane_rt_fail(diag, "safety.ramp_cycles", (double)cfg->ramp_cycles,
+                               ceil(vmax / (cfg->hoist_accel * cfg->period)), 10000.0);
+        }
+    }
+    return st;
+}
+
+crane_rt_status_t crane_rt_program_config_check(const crane_program_config_t *cfg, const crane_rt_machine_t *machine,
+                                                crane_diag_t *diag)
+{
+    crane_rt_status_t st = CRANE_RT_OK;
+    if ((cfg == NULL) || (machine == NULL)) {
+        st = CRANE_RT_E_NULL;
+    } else if ((cfg->transfer_machine.kind != cfg->kind) || (cfg->return_machine.kind != cfg->kind)) {
+        st = crane_rt_fail(diag, "machine.kind", (double)cfg->transfer_machine.kind, (double)cfg->kind,
+                           (double)cfg->kind);
+    } else if (crane_limits_validate(&cfg->transfer_machine, &cfg->limits, diag) != CRANE_OK) {
+        st = CRANE_RT_E_CONFIG;
+    } else if (crane_machine_validate(&cfg->return_machine, diag) != CRANE_OK) {
+        st = CRANE_RT_E_CONFIG;
+    } else if (!crane_rt_in_range(cfg->period, 0.001, 0.020)) {
+        st = crane_rt_fail(diag, "runtime.period", cfg->period, 0.001, 0.020);
+    } else if (!crane_rt_in_range(cfg->transfer_tc, CRANE_TC_MIN, CRANE_TC_MAX)) {
+        st = crane_rt_fail(diag, "cycle.transfer_tc", cfg->transfer_tc, CRANE_TC_MIN, CRANE_TC_MAX);
+    } else if (!crane_rt_in_range(cfg->return_tc, CRANE_TC_MIN, CRANE_TC_MAX)) {
+        st = crane_rt_fail(diag, "cycle.return_tc", cfg->return_tc, CRANE_TC_MIN, CRANE_TC_MAX);
+    } else if ((cfg->feedback_timeout_cycles < 1U) || (cfg->feedback_timeout_cycles > 100U)) {
+        st = crane_rt_fail(diag, "safety.feedback_timeout_cycles", (double)cfg->feedback_timeout_cycles, 1.0, 100.0);
+    } else if ((cfg->ramp_cycles < 1U) || (cfg->ramp_cycles > 10000U)) {
+        st = crane_rt_fail(diag, "safety.ramp_cycles", (double)cfg->ramp_cycles, 1.0, 10000.0);
+    } else if (cfg->feedback.enabled && (crane_fb_config_check(&cfg->feedback, diag) != CRANE_RT_OK)) {
+        st = CRANE_RT_E_CONFIG;
+    } else if (cfg->feedback.enabled && !machine->sway_feedback) {
+        st = crane_rt_fail(diag, machine->feedback_refusal, 1.0, 0.0, 0.0);
+    } else if ((cfg->reference != CRANE_REF_OPTIMAL) && (cfg->reference != CRANE_REF_TRAPEZOID) &&
+               (cfg->reference != CRANE_REF_ZV) && (cfg->reference != CRANE_REF_ZVD)) {
+        st = crane_rt_fail(diag, "control.reference", (double)cfg->reference, 0.0, (double)CRANE_REF_ZVD);
+    } else if ((cfg->reference != CRANE_REF_OPTIMAL) && (!machine->classic_references || cfg->feedback.enabled)) {
+        /* the classic references are trolley moves with their own servo, not a tracking reference */
+        st = crane_rt_fail(diag, "control.reference (bridge, feedback = off only)", (double)cfg->reference,
+                           0.0, 0.0);
+    } else if (((cfg->reference != CRANE_REF_OPTIMAL) || machine->closed_loop) &&
+               !crane_rt_in_range(cfg->servo_bandwidth, 0.1, 100.0)) {
+        st = crane_rt_fail(diag, "control.servo_bandwidth", cfg->servo_bandwidth, 0.1, 100.0);
+    } else if (!crane_rt_in_range(cfg->friction_coeff, 0.0, 0.1)) {
+        st = crane_rt_fail(diag, "control.friction_coeff", cfg->friction_coeff, 0.0, 0.1);
+    } else if (!crane_rt_in_range(cfg->friction_viscous, 0.0, 1.0e6)) {
+        st = crane_rt_fail(diag, "control.friction_viscous", cfg->friction_viscous, 0.0, 1.0e6);
+    } else {
+        st = ramp_check(cfg, machine, diag);
+        if ((st == CRANE_RT_OK) && (machine->config_check != NULL)) {
+            st = machine->config_check(cfg, diag);
+        }
+    }
+    return st;
+}
+
+crane_rt_status_t crane_program_config_check(const crane_program_config_t *cfg, crane_diag_t *diag)
+{
+    crane_rt_status_t st = CRANE_RT_OK;
+    if (cfg == NULL) {
+        st = CRANE_RT_E_NULL;
+    } else if (crane_rt_machine_of(cfg->kind) == NULL) {
+        st = crane_rt_fail(diag, "machine.kind", (double)cfg->kind, 0.0, 1.0);
+    } else {
+        st = crane_rt_program_config_check(cfg, crane_rt_machine_of(cfg->kind), diag);
+    }
+    return st;
+}
+
+crane_rt_status_t crane_program_payload_from_feedback(const crane_program_config_t *cfg,
+                                                      const crane_axis_input_t *axes, double psi,
+                                                      double *x, double *z)
+{
+    crane_rt_status_t st = CRANE_RT_OK;
+    if ((cfg == NULL) || (axes == NULL) || (x == NULL) || (z == NULL)) {
+        st = CRANE_RT_E_NULL;
+    } else if (crane_rt_machine_of(cfg->kind) == NULL) {
+        st = CRANE_RT_E_CONFIG;
+    } else {
+        st = crane_rt_machine_of(cfg->kind)->payload(cfg, axes, psi, x, z);
+    }
+    return st;
+}
