@@ -1,11 +1,17 @@
 # cmocka tests of the runtime: program (state machine, every transition and fault reaction with its
-# cycle count) against the CAN memory double, configuration validation, and the CLI.
+# cycle count) against the CAN memory double, configuration validation, a third machine defined in
+# the test only (test_runtime_machine.c: the descriptor is the seam), and the CLI.
 find_library(CMOCKA_RT_LIBRARY cmocka REQUIRED)
 find_path(CMOCKA_RT_INCLUDE_DIR cmocka.h REQUIRED)
-foreach(name program config feedback shaper checks)
+# The shaper's tests link the scan program alone (no CAN layer, no inih): the layers are one-way.
+foreach(name program config feedback shaper checks machine)
   add_executable(test_runtime_${name} test_runtime_${name}.c)
   target_include_directories(test_runtime_${name} PRIVATE ${CMOCKA_RT_INCLUDE_DIR})
-  target_link_libraries(test_runtime_${name} PRIVATE crane_runtime_core ${CMOCKA_RT_LIBRARY} m)
+  if(name STREQUAL "shaper")
+    target_link_libraries(test_runtime_${name} PRIVATE crane_runtime_scan ${CMOCKA_RT_LIBRARY} m)
+  else()
+    target_link_libraries(test_runtime_${name} PRIVATE crane_runtime_core ${CMOCKA_RT_LIBRARY} m)
+  endif()
   target_compile_definitions(test_runtime_${name} PRIVATE CRANE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   crane_strict(test_runtime_${name})
   add_test(NAME runtime_${name} COMMAND test_runtime_${name})
