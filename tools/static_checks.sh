@@ -39,4 +39,6 @@ if [ -d runtime/src ]; then
   check runtime --suppress=misra-c2012-8.7 --suppress=misra-c2012-2.5 --suppress=misra-c2012-15.5 \
     -I runtime/include -I lib/include -I can/include -I "$GEN/can" -I "$GEN/can/dbc" runtime/src/*.c
 fi
+# runtime/: one-way layers, file sizes, no include or cross-file call cycle (docs/RUNTIME.md "Layers")
+python3 tools/check_layers.py || status=1
 exit $status
