@@ -50,10 +50,8 @@ set_target_properties(crane_runtime_lcmtypes PROPERTIES POSITION_INDEPENDENT_COD
 # The scan program: everything but the OS, the CAN I/O, the configuration files and LCM. Pure C11
 # over lib/ (no heap, no OS call), so deploy/baremetal builds the same sources for a Cortex-M.
 # The layer of each file: tools/check_layers.py (docs/RUNTIME.md "Layers").
-set(CRANE_RUNTIME_SCAN_SOURCES
-  src/status.c src/fb_linalg.c src/feedback.c src/servo.c src/shaper.c
-  src/machine.c src/machine_bridge.c src/machine_harbour.c
-  src/supervision.c src/plan.c src/program_check.c src/program.c)
+include(${CMAKE_CURRENT_SOURCE_DIR}/scan_sources.cmake)
+list(TRANSFORM CRANE_RUNTIME_SCAN_FILES PREPEND src/ OUTPUT_VARIABLE CRANE_RUNTIME_SCAN_SOURCES)
 add_library(crane_runtime_scan STATIC ${CRANE_RUNTIME_SCAN_SOURCES})
 target_include_directories(crane_runtime_scan PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(crane_runtime_scan PUBLIC craneopt m)
@@ -75,6 +73,11 @@ add_executable(crane-runtime src/main.c)
 target_link_libraries(crane-runtime PRIVATE crane_runtime_io)
 crane_strict(crane-runtime)
 install(TARGETS crane-runtime RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# The per-scan cost driver (callgrind, docs/DEPLOYMENT.md).
+if(EXISTS ${PROJECT_SOURCE_DIR}/deploy/scan_cost/CMakeLists.txt)
+  add_subdirectory(${PROJECT_SOURCE_DIR}/deploy/scan_cost ${CMAKE_CURRENT_BINARY_DIR}/scan_cost)
+endif()
 
 if(CRANE_BUILD_TESTS AND EXISTS ${PROJECT_SOURCE_DIR}/tests/runtime/CMakeLists.txt)
   add_subdirectory(${PROJECT_SOURCE_DIR}/tests/runtime ${CMAKE_CURRENT_BINARY_DIR}/tests)
