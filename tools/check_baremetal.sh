@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Freestanding core check: builds lib/ into the bare-metal images of deploy/baremetal/ - Cortex-M7
+# Freestanding core check: builds lib/ (and, on the M7, the runtime's scan program: check_scan) into
+# the bare-metal images of deploy/baremetal/ - Cortex-M7
 # (FPv5-D16, double) and Cortex-M4F (FPv4-SP-D16, lib/ in float: CRANE_REAL=float) - proves from
 # each linked image that it has no heap, no stdio and no OS calls, and prints the ROM/RAM footprint
 # and the worst-case stack of every public function (docs/DEPLOYMENT.md).
@@ -63,12 +64,13 @@ soft_double() {
 check_image() {
   local title=$1 name=$2 real=$3 dir=$4
   # 2. forbidden symbols in the image, and forbidden archive members in the map
-  local FORBIDDEN='^_?(malloc|free|calloc|realloc|memalign|_malloc_r|_free_r|_calloc_r|_realloc_r|_?sbrk|_sbrk_r|__malloc_.*|printf|iprintf|fprintf|sprintf|snprintf|vprintf|vfprintf|_vfprintf_r|_printf_r|puts|putchar|fputs|fwrite|fopen|fclose|fflush|stdout|stderr|stdin|__sinit|_write|_write_r|_read|_read_r|_open|_close|_lseek|_fstat|_isatty|_kill|_getpid|_exit|exit|abort|__assert_func|_gettimeofday|_times|_link|_unlink|_system|_fork|_execve|_wait|signal|raise)$'
+  FORBIDDEN='^_?(malloc|free|calloc|realloc|memalign|_malloc_r|_free_r|_calloc_r|_realloc_r|_?sbrk|_sbrk_r|__malloc_.*|printf|iprintf|fprintf|sprintf|snprintf|vprintf|vfprintf|_vfprintf_r|_printf_r|puts|putchar|fputs|fwrite|fopen|fclose|fflush|stdout|stderr|stdin|__sinit|_write|_write_r|_read|_read_r|_open|_close|_lseek|_fstat|_isatty|_kill|_getpid|_exit|exit|abort|__assert_func|_gettimeofday|_times|_link|_unlink|_system|_fork|_execve|_wait|signal|raise)$'
   local bad members badm
   bad=$(arm-none-eabi-nm "$ELF" | awk '{print $NF}' | grep -E "$FORBIDDEN" || true)
   if [ -n "$bad" ]; then echo "baremetal: $name: FORBIDDEN symbols in the image: $bad" >&2; fail=1; fi
   members=$(sed -n '/^Archive member included/,/^Discarded input sections/p' "$MAP" | grep -oE 'lib[a-z_]+\.a\([^)]+\)' | sort -u)
-  badm=$(echo "$members" | grep -E '\((lib_a-)?(malloc|mallocr|nano-mallocr|sbrk|sbrkr|printf|vfprintf|nano-vfprintf|puts|fwrite|stdio|findfp|writer|syscalls|exit|abort|assert)[a-z_]*\.o\)' || true)
+  FORBIDDEN_MEMBERS='\((lib_a-)?(malloc|mallocr|nano-mallocr|sbrk|sbrkr|printf|vfprintf|nano-vfprintf|puts|fwrite|stdio|findfp|writer|syscalls|exit|abort|assert)[a-z_]*\.o\)'
+  badm=$(echo "$members" | grep -E "$FORBIDDEN_MEMBERS" || true)
   if [ -n "$badm" ]; then echo "baremetal: $name: FORBIDDEN archive members linked: $badm" >&2; fail=1; fi
 
   # 3. lib/'s external references: libm (of the real type) and the compiler's memcpy/memset only
@@ -106,7 +108,8 @@ check_image() {
   echo
   echo "### Worst-case stack per public function, $title (GCC $(arm-none-eabi-gcc -dumpversion), -O2)"
   echo
-  python3 "$ROOT/deploy/baremetal/stack_report.py" --build "$dir" --elf "$ELF" --include "$ROOT/lib/include" \
+  python3 "$ROOT/deploy/baremetal/stack_report.py" --build "$dir/CMakeFiles/craneopt_$name.dir" \
+    --build "$dir/CMakeFiles/crane_$name.elf.dir" --elf "$ELF" --include "$ROOT/lib/include" \
     --stack-size "$stk" | tee "$dir/stack.md" || fail=1
   local warn
   warn=$(grep -c 'warning:' "$dir/build.log" || true)
@@ -116,9 +119,51 @@ check_image() {
   SUMMARY+=("| $title | $real | $((text + data)) | $libtext | $((data + bss)) | $(grep -oE '^Deepest public function: [0-9]+' "$dir/stack.md" | grep -oE '[0-9]+$') | $stk |")
 }
 
+# check_scan NAME DIR: the runtime's scan program (crane_runtime_scan) in its own image, lib/ in
+# double: checks 1-4 on crane_scan_NAME.elf, the stack through the machine descriptors' function
+# pointers bounded by the closed set of functions the descriptors point to.
+check_scan() {
+  local name=$1 dir=$2
+  local elf=$dir/crane_scan_$name.elf map=$dir/crane_scan_$name.map slib=$dir/libcrane_runtime_scan_$name.a
+  [ -f "$elf" ] || { echo "baremetal: $name: scan image $elf missing" >&2; fail=1; return; }
+  local bad members badm
+  bad=$(arm-none-eabi-nm "$elf" | awk '{print $NF}' | grep -E "$FORBIDDEN" || true)
+  if [ -n "$bad" ]; then echo "baremetal: $name: FORBIDDEN symbols in the scan image: $bad" >&2; fail=1; fi
+  members=$(sed -n '/^Archive member included/,/^Discarded input sections/p' "$map" | grep -oE 'lib[a-z_]+\.a\([^)]+\)' | sort -u)
+  badm=$(echo "$members" | grep -E "$FORBIDDEN_MEMBERS" || true)
+  if [ -n "$badm" ]; then echo "baremetal: $name: FORBIDDEN archive members in the scan image: $badm" >&2; fail=1; fi
+  # the scan program references lib/, libm, memcpy/memset and libgcc's 64-bit integer to double
+  # conversion (the cycle counter; the FPU converts only 32-bit integers)
+  local allowed='^(acos|asin|atan|atan2|cos|sin|tan|exp|log|log2|pow|sqrt|hypot|fabs|fmin|fmax|ceil|floor|frexp|ldexp|memcpy|memset|__aeabi_ul2d)$'
+  local defined undef extra
+  defined=$( (arm-none-eabi-nm --defined-only "$slib"; arm-none-eabi-nm --defined-only "$dir/libcraneopt_$name.a") | awk 'NF==3{print $3}' | sort -u)
+  undef=$(arm-none-eabi-nm -u "$slib" | awk 'NF==2{print $2}' | sort -u | grep -vxF -f <(echo "$defined") || true)
+  extra=$(echo "$undef" | grep -vE "$allowed" | grep . || true)
+  if [ -n "$extra" ]; then echo "baremetal: $name: the scan program references outside the allow-list: $extra" >&2; fail=1; fi
+  local targets headers stk
+  targets=$(grep -hE '^\s+\.[a-z_]+ = &[a-z_0-9]+,$' "$ROOT"/runtime/src/machine_*.c | sed 's/.*= &//; s/,$//' | sort -u | paste -sd, -)
+  headers=$(for f in $(sed -n '/CRANE_RUNTIME_SCAN_FILES/,/)/p' "$ROOT/runtime/scan_sources.cmake" | grep -oE '[a-z_]+\.c'); do
+              [ -f "$ROOT/runtime/include/craneruntime/${f%.c}.h" ] && echo "${f%.c}.h"; done | paste -sd, -)
+  stk=$(arm-none-eabi-size -A "$elf" | awk '$1==".stack"{print $2}')
+  echo "## Bare-metal scan program image, $name (crane_scan_$name.elf: the runtime's crane_runtime_scan over lib/ in double)"
+  echo
+  echo '```'
+  arm-none-eabi-size "$elf" | sed "s#$dir/##"
+  echo '```'
+  echo
+  echo "External references of the scan program: $(echo "$undef" | tr '\n' ' ')"
+  echo
+  python3 "$ROOT/deploy/baremetal/stack_report.py" --build "$dir/CMakeFiles/crane_runtime_scan_$name.dir" \
+    --build "$dir/CMakeFiles/crane_scan_$name.elf.dir" --build "$dir/CMakeFiles/craneopt_$name.dir" --elf "$elf" \
+    --include "$ROOT/runtime/include" --header-dir craneruntime --headers "$headers" --indirect-targets "$targets" \
+    --stack-size "$stk" | tee "$dir/stack_scan.md" || fail=1
+  echo
+}
+
 SUMMARY=()
 build_image m7 arm-none-eabi-cortex-m7.cmake double "$B"
 check_image "Cortex-M7 (FPv5-D16)" m7 double "$B"
+check_scan m7 "$B"
 
 build_image m4f arm-none-eabi-cortex-m4f.cmake float "$B-m4f"
 check_image "Cortex-M4F (FPv4-SP-D16)" m4f float "$B-m4f"

@@ -1,4 +1,5 @@
-# Bare-metal images of the planner core (lib/): prove lib/ is freestanding-clean.
+# Bare-metal images of the planner core (lib/) and, in double, of the runtime's scan program
+# (crane_scan_<name>.elf): prove both are freestanding-clean.
 #
 #   cmake -S deploy/baremetal -B build-m7 --toolchain cmake/toolchains/arm-none-eabi-cortex-m7.cmake
 #   cmake -S deploy/baremetal -B build-m4f --toolchain cmake/toolchains/arm-none-eabi-cortex-m4f.cmake -DCRANE_REAL=float
@@ -75,3 +76,26 @@ set_target_properties(${ELF} PROPERTIES LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}
 add_custom_command(TARGET ${ELF} POST_BUILD
   COMMAND ${CMAKE_SIZE} -A -x $<TARGET_FILE:${ELF}> > ${CMAKE_CURRENT_BINARY_DIR}/crane_${CRANE_BM_NAME}.size
   COMMAND ${CMAKE_SIZE} $<TARGET_FILE:${ELF}>)
+
+# The scan program of runtime/ (crane_runtime_scan, runtime/scan_sources.cmake) in its own image,
+# lib/ in double only: the runtime is double throughout. Built with lib/'s flags, its own stack
+# reservation (the phase entry's plan and gain table live on the stack).
+if(CRANE_REAL STREQUAL "double")
+  include(${CRANE_ROOT}/runtime/scan_sources.cmake)
+  list(TRANSFORM CRANE_RUNTIME_SCAN_FILES PREPEND ${CRANE_ROOT}/runtime/src/ OUTPUT_VARIABLE CRANE_SCAN_SOURCES)
+  set(SCAN crane_runtime_scan_${CRANE_BM_NAME})
+  set(SCAN_ELF crane_scan_${CRANE_BM_NAME}.elf)
+  set(CRANE_SCAN_STACK_SIZE 16384 CACHE STRING "stack reserved in the scan image [bytes]")
+  add_library(${SCAN} STATIC ${CRANE_SCAN_SOURCES})
+  target_include_directories(${SCAN} PUBLIC ${CRANE_ROOT}/runtime/include)
+  target_link_libraries(${SCAN} PUBLIC ${LIB})
+  target_compile_options(${SCAN} PRIVATE ${CRANE_WARNINGS} -fno-math-errno -fstack-usage -fcallgraph-info=su)
+  add_executable(${SCAN_ELF} startup.c scan_main.c ${CRANE_ROOT}/deploy/scan_cost/perfect_plant.c)
+  target_include_directories(${SCAN_ELF} PRIVATE ${CRANE_ROOT}/deploy/scan_cost)
+  target_compile_options(${SCAN_ELF} PRIVATE ${CRANE_WARNINGS} -fno-math-errno -fstack-usage -fcallgraph-info=su)
+  target_link_libraries(${SCAN_ELF} PRIVATE ${SCAN} ${LIB} m)
+  target_link_options(${SCAN_ELF} PRIVATE
+    -T${CMAKE_CURRENT_SOURCE_DIR}/cortex-m7.ld -Wl,--defsym=CRANE_STACK_SIZE=${CRANE_SCAN_STACK_SIZE}
+    -Wl,-Map=${CMAKE_CURRENT_BINARY_DIR}/crane_scan_${CRANE_BM_NAME}.map -Wl,--cref -Wl,--no-warn-rwx-segments)
+  set_target_properties(${SCAN_ELF} PROPERTIES LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cortex-m7.ld)
+endif()

@@ -10,7 +10,10 @@ Method (docs/DEPLOYMENT.md, "Worst-case stack"):
      (tail call) targets. The same disassembly measure is run on every lib/ function too and must
      agree with GCC's .su numbers, which validates it.
   3. Worst case of f = frame(f) + max over callees of worst case (callee); a cycle (recursion), a
-     dynamic frame or an indirect call is an error, since no static bound would exist.
+     dynamic frame or an indirect call is an error, since no static bound would exist - except
+     through a closed set of targets named with --indirect-targets (the runtime's machine
+     descriptors: every function a descriptor points to), where an indirect call is bounded by
+     the deepest of them.
 Prints a Markdown table; exit status 1 on any error, or when --stack-size is smaller than the
 deepest public function plus the exception frame reserve.
 """
@@ -106,9 +109,11 @@ def parse_disassembly(elf, objdump):
     return frames, calls, indirect
 
 
-def public_functions(include_dir):
+def public_functions(include_dir, header_dir='craneopt', only=()):
     names = []
-    for h in sorted(glob.glob(os.path.join(include_dir, 'craneopt', '*.h'))):
+    for h in sorted(glob.glob(os.path.join(include_dir, header_dir, '*.h'))):
+        if only and os.path.basename(h) not in only:
+            continue
         with open(h, encoding='utf-8') as fh:
             text = fh.read()
         for m in re.finditer(r'^[a-z_ ]*?[a-z_]+\s*\*?\s*(crane_\w+)\(', text, re.M):
@@ -124,14 +129,20 @@ def public_functions(include_dir):
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument('--build', required=True)
+    ap.add_argument('--build', required=True, action='append',
+                    help='directory with the .ci/.su files of the image (repeatable: only these are read)')
     ap.add_argument('--elf', required=True)
     ap.add_argument('--include', required=True)
     ap.add_argument('--objdump', default='arm-none-eabi-objdump')
     ap.add_argument('--stack-size', type=int, default=0)
+    ap.add_argument('--header-dir', default='craneopt', help='public headers: INCLUDE/HEADER_DIR/*.h')
+    ap.add_argument('--headers', default='', help='comma-separated header names: only these of HEADER_DIR')
+    ap.add_argument('--indirect-targets', default='',
+                    help='comma-separated functions every indirect call may reach (a closed set)')
     a = ap.parse_args()
+    targets = {t for t in a.indirect_targets.split(',') if t}
 
-    ci = glob.glob(os.path.join(a.build, '**', '*.ci'), recursive=True)
+    ci = [p for b in a.build for p in glob.glob(os.path.join(b, '**', '*.ci'), recursive=True)]
     frames, quals, calls = parse_ci(ci)
     dframes, dcalls, indirect = parse_disassembly(a.elf, a.objdump)
     errors = []
@@ -146,8 +157,18 @@ def main():
     for f, q in quals.items():
         if q != 'static':
             errors.append(f'{f}: {q} stack frame (no static bound)')
+    bounded = set()
+    if targets:
+        for f, cs in calls.items():
+            if '__indirect_call' in cs:
+                cs.discard('__indirect_call')
+                cs.update(targets)
+                bounded.add(f)
+        for t in sorted(targets - set(frames)):
+            errors.append(f'{t}: indirect target not compiled into the image')
     for f in indirect:
-        errors.append(f'{f}: indirect call')
+        if f not in bounded:
+            errors.append(f'{f}: indirect call')
 
     memo, path = {}, []
 
@@ -182,7 +203,7 @@ def main():
         return out
 
     rows = []
-    for f, h in public_functions(a.include):
+    for f, h in public_functions(a.include, a.header_dir, {h for h in a.headers.split(',') if h}):
         if f not in frames:
             errors.append(f'{f}: public but not compiled into the image')
             continue
@@ -196,7 +217,9 @@ def main():
     deepest = max(r[3] for r in rows)
     print()
     print(f'Deepest public function: {deepest} B; + {EXC_FRAME} B exception frame (FPU context) = '
-          f'{deepest + EXC_FRAME} B. Disassembly measure agreed with .su on {checked} functions.')
+          f'{deepest + EXC_FRAME} B. Disassembly measure agreed with .su on {checked} functions.'
+          + (f' Indirect calls ({len(bounded)} callers) bounded by the {len(targets)} descriptor functions.'
+             if targets else ''))
     if a.stack_size:
         ok = a.stack_size >= deepest + EXC_FRAME
         print(f'Linker stack reservation: {a.stack_size} B ({"enough" if ok else "TOO SMALL"}).')

@@ -20,6 +20,7 @@
 
 #include "craneruntime/config.h"
 #include "craneruntime/program.h"
+#include "perfect_plant.h"
 
 #define TEXT_MAX 65536U
 
@@ -61,82 +62,6 @@ static int set_key(char *text, const char *key, const char *value)
         }
     }
     return -1;
-}
-
-/* The machine at rest at the transfer's start, as the planner would put it at t = 0. */
-static void rest_pose(const crane_program_config_t *c, crane_program_inputs_t *in)
-{
-    crane_trajectory_request_t rq;
-    crane_trajectory_t tr;
-    crane_setpoint_t sp;
-    crane_diag_t d;
-    rq.x0 = c->end_x[0];
-    rq.z0 = c->end_z[0];
-    rq.xk = c->hopper_x - rq.x0;
-    rq.zk = c->hopper_z - rq.z0;
-    rq.tc = c->transfer_tc;
-    rq.g = c->g;
-    rq.direction = CRANE_DIRECTION_TO_HOPPER;
-    if ((crane_trajectory_solve(&rq, &tr, &d) != CRANE_OK) ||
-        (crane_machine_eval(&c->transfer_machine, &tr, 0.0, CRANE_SIDE_RIGHT, &sp, &d) != CRANE_OK)) {
-        (void)fprintf(stderr, "crane-scan-cost: start pose: %s\n", (d.field != NULL) ? d.field : "?");
-        exit(1);
-    }
-    if (c->kind == CRANE_MACHINE_BRIDGE) {
-        in->axis[CRANE_AXIS_TROLLEY].position = sp.bridge.rope.xi[0];
-        in->axis[CRANE_AXIS_HOIST].position = sp.bridge.rope.l[0];
-    } else {
-        in->axis[CRANE_AXIS_SLEW].position = sp.harbour.phi[0];
-        in->axis[CRANE_AXIS_LUFF].position = sp.harbour.theta[0];
-        in->axis[CRANE_AXIS_HOIST].position = sp.harbour.rope.l[0];
-    }
-}
-
-/* Healthy frames of every axis; the positions stay as they are. */
-static void healthy(crane_program_inputs_t *in)
-{
-    uint32_t a;
-    for (a = 0U; a < (uint32_t)CRANE_AXIS_COUNT; a++) {
-        in->axis[a].valid = true;
-        in->node[a].received = true;
-        in->node[a].status_word = 0x0237U;
-        in->node[a].error_code = 0U;
-        in->node[a].emcy = false;
-        in->node[a].heartbeat = true;
-        in->node[a].nmt_state = 5U;
-    }
-    in->rope_angle_valid = true;
-    in->cmd.kind = CRANE_CMD_NONE;
-}
-
-/* A perfect plant: before each scan, every axis where the reference of the tick about to be
- * computed puts it (so the tracking feedback sees no error), by the machine's own kinematics. */
-static void follow(const crane_program_t *p, crane_program_inputs_t *in)
-{
-    const crane_phase_t ph = p->phase;
-    const bool moving = (ph == CRANE_PHASE_TRANSFER_TO_HOPPER) || (ph == CRANE_PHASE_RETURN_TO_VESSEL);
-    const bool holding = (ph == CRANE_PHASE_DISCHARGE) || ((ph == CRANE_PHASE_HANDBACK) && p->hold_active);
-    if (moving || holding) {
-        crane_program_outputs_t o = p->last;
-        crane_fb_ref_t r;
-        const double t = moving ? ((double)(p->cycle - p->entry_cycle) * p->cfg.period) : p->plan.traj.request.tc;
-        (void)memset(&r, 0, sizeof(r));
-        (void)p->machine->eval(&p->cfg, p->active_machine, &p->plan, t, &o, &r);
-        in->axis[CRANE_AXIS_TROLLEY].position = r.xi;
-        in->axis[CRANE_AXIS_TROLLEY].velocity = r.xi_dot;
-        in->axis[CRANE_AXIS_SLEW].position = r.phi;
-        in->axis[CRANE_AXIS_SLEW].velocity = r.phi_dot;
-        in->axis[CRANE_AXIS_LUFF].position = r.theta;
-        in->axis[CRANE_AXIS_LUFF].velocity = r.theta_dot;
-        in->axis[CRANE_AXIS_HOIST].position = o.hoist_length;
-        in->axis[CRANE_AXIS_HOIST].velocity = o.hoist_speed;
-        in->axis[CRANE_AXIS_ROPESENS].position = r.psi;
-    } else {
-        uint32_t a;
-        for (a = 0U; a < (uint32_t)CRANE_AXIS_COUNT; a++) {
-            in->axis[a].velocity = 0.0;
-        }
-    }
 }
 
 int main(int argc, char **argv)
@@ -187,18 +112,14 @@ int main(int argc, char **argv)
         return 2;
     }
     (void)memset(&in, 0, sizeof(in));
-    rest_pose(&g_cfg.program, &in);
+    if (crane_plant_rest_pose(&g_cfg.program, &in) != CRANE_OK) {
+        (void)fprintf(stderr, "crane-scan-cost: no start pose for this machine\n");
+        return 2;
+    }
     for (k = 0U; (k < 1000000U) && (done < cycles); k++) {
         const crane_phase_t before = g_prog.phase;
         char label[64];
-        healthy(&in);
-        follow(&g_prog, &in);
-        if ((before == CRANE_PHASE_WAIT_HANDOVER) && ((g_prog.cycle - g_prog.entry_cycle) >= 5U)) {
-            in.cmd.kind = CRANE_CMD_START;
-            in.cmd.x0 = g_prog.meas_x;
-            in.cmd.z0 = g_prog.meas_z;
-            in.cmd.end_point = 0U;
-        }
+        crane_plant_inputs(&g_prog, &in);
         CALLGRIND_ZERO_STATS;
         (void)crane_program_step(&g_prog, &in, &out);
         /* label: the phase the scan ran in, "+entry" when it solved a phase's plan */

@@ -123,7 +123,8 @@ int main(int argc, char **argv)
         rc = 2;
     } else if (check_only) {
         (void)printf("%s: ok (%s, period %.4f s, %s, CAN %s)\n", opt.config_path,
-                     (cfg.program.kind == CRANE_MACHINE_BRIDGE) ? "bridge" : "harbour", cfg.program.period,
+                     (crane_rt_machine_of(cfg.program.kind) != NULL) ? crane_rt_machine_of(cfg.program.kind)->name : "?",
+                     cfg.program.period,
                      (cfg.timebase == CRANE_TIMEBASE_LOCKSTEP) ? "lockstep" : "realtime", cfg.can_interface);
     } else {
         rc = (int)crane_exec_run(&cfg, &opt);

@@ -17,7 +17,7 @@ const char *crane_phase_name(crane_phase_t phase)
         "WAIT_HANDOVER", "TRANSFER_TO_HOPPER", "DISCHARGE", "RETURN_TO_VESSEL",
         "HANDBACK", "SAFE_STOP", "FAULT"};
     const char *name = "INVALID";
-    if ((phase >= CRANE_PHASE_WAIT_HANDOVER) && (phase < CRANE_PHASE_COUNT)) {
+    if ((uint32_t)phase < (uint32_t)CRANE_PHASE_COUNT) { /* a negative value wraps beyond the table */
         name = PHASE_NAMES[phase];
     }
     return name;
@@ -30,7 +30,7 @@ const char *crane_cause_name(crane_cause_t cause)
         "setpoint_rate", "status_missing", "bus_off", "operator_stop", "plan_error",
         "overrun", "internal"};
     const char *name = "invalid";
-    if ((cause >= CRANE_CAUSE_NONE) && (cause < CRANE_CAUSE_COUNT)) {
+    if ((uint32_t)cause < (uint32_t)CRANE_CAUSE_COUNT) {
         name = CAUSE_NAMES[cause];
     }
     return name;

@@ -24,7 +24,7 @@ const crane_rt_machine_t *crane_rt_machine_of(crane_machine_kind_t kind)
 bool crane_program_axis_required(crane_machine_kind_t kind, crane_axis_t axis)
 {
     const crane_rt_machine_t *m = crane_rt_machine_of(kind);
-    return (m != NULL) && (axis >= CRANE_AXIS_TROLLEY) && (axis < CRANE_AXIS_COUNT) && m->axis[axis].required;
+    return (m != NULL) && ((uint32_t)axis < (uint32_t)CRANE_AXIS_COUNT) && m->axis[axis].required;
 }
 
 bool crane_program_axis_is_drive(crane_machine_kind_t kind, crane_axis_t axis)
