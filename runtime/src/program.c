@@ -322,7 +322,9 @@ static crane_cause_t run_auto(crane_program_t *p, crane_program_outputs_t *out, 
         if (st != CRANE_OK) {
             c = CRANE_CAUSE_INTERNAL;
         } else {
-            p->machine->correct(&p->cfg, p->active_machine, &p->law, p->sv.meas, out);
+            if (p->machine->correct != NULL) {
+                p->machine->correct(&p->cfg, p->active_machine, &p->law, p->sv.meas, out);
+            }
             const bool handover = (p->phase == CRANE_PHASE_TRANSFER_TO_HOPPER) && (p->cycle == p->entry_cycle);
             c = crane_rt_check_outputs(&p->cfg, p->machine, out, &p->last, true, handover, detail);
             if ((c == CRANE_CAUSE_NONE) && !crane_rt_outputs_sane(p->machine, out)) {

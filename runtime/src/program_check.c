@@ -76,6 +76,9 @@ crane_rt_status_t crane_rt_program_config_check(const crane_program_config_t *cf
     crane_rt_status_t st = CRANE_RT_OK;
     if ((cfg == NULL) || (machine == NULL)) {
         st = CRANE_RT_E_NULL;
+    } else if ((machine->payload == NULL) || (machine->eval == NULL) || (machine->feedback_refusal == NULL)) {
+        /* a descriptor without its kinematics cannot run (machine.h) */
+        st = crane_rt_fail(diag, "machine descriptor (payload, eval, feedback_refusal)", 0.0, 1.0, 1.0);
     } else if ((cfg->transfer_machine.kind != cfg->kind) || (cfg->return_machine.kind != cfg->kind)) {
         st = crane_rt_fail(diag, "machine.kind", (double)cfg->transfer_machine.kind, (double)cfg->kind,
                            (double)cfg->kind);
