@@ -71,6 +71,7 @@ set_source_files_properties(src/executive.c PROPERTIES COMPILE_DEFINITIONS _GNU_
 
 add_executable(crane-runtime src/main.c)
 target_link_libraries(crane-runtime PRIVATE crane_runtime_io)
+target_compile_definitions(crane-runtime PRIVATE CRANE_VERSION="${PROJECT_VERSION}")
 crane_strict(crane-runtime)
 install(TARGETS crane-runtime RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 

@@ -53,6 +53,29 @@ expect_usage() {
 }
 
 expect_usage "--timebase realtime|lockstep"
+expect_usage "unknown option --bogus" --bogus
+expect_usage "unknown option extra" --config "$T/rt.ini" extra
+expect_usage "--cycles needs a value" --config "$T/rt.ini" --cycles
+
+# --help: stdout, exit 0, nothing on stderr; every option of the usage with its default, the exit codes
+"$RT" --help >"$out" 2>"$err"
+rc=$?
+if [ $rc -eq 0 ] && [ ! -s "$err" ] && grep -qF "usage: crane-runtime --config FILE" "$out" &&
+   grep -qF "exit status: 0 ok, 1 run-time error (CAN interface), 2 usage or configuration error" "$out"; then ok
+else bad "--help -> rc=$rc"; fi
+missing=""
+for o in --config --check-config --interface --timebase --period --cycles --commands --stdin-commands --no-lcm \
+         --stats-json --hist --peer-log --quiet --help --version; do
+  line=$(grep -E "^  $o( |$)" "$out" || true)
+  if [ -z "$line" ]; then missing="$missing $o"; continue; fi
+  case $o in --help|--version|--config) ;; *) echo "$line$(grep -A1 -E "^  $o( |$)" "$out" | tail -1)" | grep -qF "[" || missing="$missing $o(no default)";; esac
+done
+if [ -z "$missing" ]; then ok; else bad "--help lacks:$missing"; fi
+# --version: the project's version on stdout, exit 0
+"$RT" --version >"$out" 2>"$err"
+rc=$?
+if [ $rc -eq 0 ] && [ ! -s "$err" ] && grep -qE "^crane-runtime [0-9]+\.[0-9]+\.[0-9]+$" "$out"; then ok
+else bad "--version -> rc=$rc stdout=$(cat "$out")"; fi
 expect_usage "start X0 Z0 IDX" --bogus
 expect_usage "usage" --config
 expect_usage "usage" --check-config
