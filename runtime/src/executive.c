@@ -307,11 +307,12 @@ static void next_command(const crane_exec_options_t *opt, uint64_t cycle, crane_
 static void log_event(const crane_exec_options_t *opt, uint64_t cycle, const crane_program_outputs_t *out)
 {
     if (!opt->quiet && (out->event.phase_changed || out->event.rejected)) {
+        char text[256];
+        crane_telemetry_event_text(&out->event, text, sizeof(text));
         (void)fprintf(stderr, "crane-runtime: cycle %llu: %s%s -> %s (%s, detail %d) %s\n",
                       (unsigned long long)cycle, out->event.rejected ? "[rejected] " : "",
                       crane_phase_name(out->event.from), crane_phase_name(out->event.to),
-                      crane_cause_name(out->event.cause), (int)out->event.detail,
-                      (out->event.text != NULL) ? out->event.text : "");
+                      crane_cause_name(out->event.cause), (int)out->event.detail, text);
     }
 }
 

@@ -51,11 +51,11 @@ static bool loop_closed(const crane_program_t *p)
 
 static crane_rt_status_t plan_phase(crane_program_t *p, const crane_machine_t *params, crane_direction_t dir,
                                     double x0, double z0, double xe, double ze, double tc, bool handover,
-                                    crane_diag_t *diag)
+                                    crane_diag_t *diag, int32_t *detail)
 {
     const crane_rt_phase_request_t rq = {dir, x0, z0, xe, ze, tc, handover};
-    const crane_rt_status_t st =
-        crane_rt_plan_phase(&p->cfg, p->machine, params, &p->sv, &p->last, &rq, &p->plan, &p->law, diag);
+    const crane_rt_status_t st = crane_rt_plan_phase(&p->cfg, p->machine, params, &p->sv, &p->last, &rq, &p->plan,
+                                                     &p->law, diag, detail);
     if (st == CRANE_RT_OK) {
         p->active_machine = params;
     }
@@ -169,6 +169,7 @@ static void reject(crane_program_outputs_t *out, const char *text)
 static void handle_start(crane_program_t *p, const crane_program_inputs_t *in, crane_program_outputs_t *out)
 {
     crane_diag_t diag = {NULL, 0.0, 0.0, 0.0};
+    int32_t detail = -1;
     const crane_operator_cmd_t *c = &in->cmd;
     if (!comm_healthy(p) || !drives_fault_free(p)) {
         reject(out, "start rejected: feedback, heartbeat or drive status not healthy");
@@ -183,9 +184,12 @@ static void handle_start(crane_program_t *p, const crane_program_inputs_t *in, c
                (fabs(c->z0 - p->meas_z) > p->cfg.start_tolerance)) {
         reject(out, "start rejected: declared start point differs from the measured one");
     } else if (plan_phase(p, &p->cfg.transfer_machine, CRANE_DIRECTION_TO_HOPPER, p->meas_x, p->meas_z,
-                          p->cfg.hopper_x, p->cfg.hopper_z, p->cfg.transfer_tc, true, &diag) != CRANE_RT_OK) {
-        reject(out, "start rejected: planning error (limit or workspace), see diag");
-        out->event.detail = (int32_t)diag.min;
+                          p->cfg.hopper_x, p->cfg.hopper_z, p->cfg.transfer_tc, true, &diag,
+                          &detail) != CRANE_RT_OK) {
+        /* the executive and telemetry append why: field, value and allowed range */
+        reject(out, "start rejected: planning error");
+        out->event.detail = detail;
+        out->event.why = diag;
     } else {
         p->end_point = c->end_point;
         crane_fb_reset(&p->law.fb);
@@ -291,9 +295,9 @@ static crane_cause_t run_auto(crane_program_t *p, crane_program_outputs_t *out, 
         const double z0 = fb ? p->cfg.hopper_z : p->meas_z;
         if (plan_phase(p, &p->cfg.return_machine, CRANE_DIRECTION_TO_VESSEL, x0, z0,
                        p->cfg.end_x[p->end_point], p->cfg.end_z[p->end_point], p->cfg.return_tc, false,
-                       &diag) != CRANE_RT_OK) {
+                       &diag, detail) != CRANE_RT_OK) {
             c = CRANE_CAUSE_PLAN_ERROR;
-            *detail = (int32_t)diag.min;
+            out->event.why = diag; /* carried to the event by the caller */
         } else {
             enter(p, out, CRANE_PHASE_RETURN_TO_VESSEL, CRANE_CAUSE_NONE, (int32_t)p->end_point,
                   "return planned");
@@ -377,6 +381,7 @@ crane_rt_status_t crane_program_step(crane_program_t *program, const crane_progr
             produced = true;
             if (c != CRANE_CAUSE_NONE) {
                 trip(p, out, c, detail, crane_cause_name(c));
+                out->event.why = tick.event.why;
             } else {
                 *out = tick;
             }
@@ -443,6 +448,7 @@ crane_rt_status_t crane_program_step(crane_program_t *program, const crane_progr
             const crane_cause_t c = run_auto(p, &tick, &detail);
             if (c != CRANE_CAUSE_NONE) {
                 trip(p, out, c, detail, crane_cause_name(c));
+                out->event.why = tick.event.why;
                 outputs_stop(p, out);
             } else {
                 tick.event = out->event;

@@ -4,6 +4,7 @@
 #include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
+#include <stdio.h> /* cppcheck-suppress misra-c2012-21.6 ; snprintf of the event text, outside the scan program */
 #include <string.h>
 
 #include <lcm/lcm.h>
@@ -124,12 +125,26 @@ void crane_telemetry_publish(crane_telemetry_t *tel, const crane_telemetry_sampl
     }
 }
 
+void crane_telemetry_event_text(const crane_program_event_t *ev, char *buf, size_t n)
+{
+    if ((ev != NULL) && (buf != NULL) && (n > 0U)) {
+        const char *text = (ev->text != NULL) ? ev->text : "";
+        if (ev->why.field != NULL) {
+            (void)snprintf(buf, n, "%s: %s = %g, allowed [%g, %g]", text, ev->why.field, ev->why.value,
+                           ev->why.min, ev->why.max);
+        } else {
+            (void)snprintf(buf, n, "%s", text);
+        }
+    }
+}
+
 void crane_telemetry_event(crane_telemetry_t *tel, uint64_t cycle, double t, const crane_program_event_t *ev,
                            crane_cause_t cause)
 {
     if ((tel != NULL) && (ev != NULL)) {
         craneruntime_event_t m;
         char empty[1] = {'\0'};
+        char text[256];
         m.seq = tel->event_seq;
         m.cycle = (int64_t)cycle;
         m.t = t;
@@ -141,7 +156,8 @@ void crane_telemetry_event(crane_telemetry_t *tel, uint64_t cycle, double t, con
         /* lcm-gen's string members are char *; the strings are static literals, never written */
         m.phase_name = (char *)crane_phase_name(ev->to);   /* cppcheck-suppress misra-c2012-11.8 ; LCM API is not const-correct */
         m.cause_name = (char *)crane_cause_name(cause);    /* cppcheck-suppress misra-c2012-11.8 ; as above */
-        m.text = (ev->text != NULL) ? (char *)ev->text : empty; /* cppcheck-suppress misra-c2012-11.8 ; as above */
+        crane_telemetry_event_text(ev, text, sizeof(text));
+        m.text = (text[0] != '\0') ? text : empty;
         tel->event_seq++;
         {
             const int n = craneruntime_event_t_encoded_size(&m);

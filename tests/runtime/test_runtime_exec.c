@@ -285,15 +285,31 @@ static void test_telemetry_event_roundtrip(void **state)
     ev.phase_changed = false;
     ev.rejected = true;
     ev.text = NULL;
+    {
+        /* what failed goes into the text (the events channel and the log line) */
+        crane_program_event_t why = ev;
+        char text[256];
+        why.text = "start rejected: planning error";
+        why.why.field = "drive_force";
+        why.why.value = 5133.0;
+        why.why.min = 0.0;
+        why.why.max = 4000.0;
+        crane_telemetry_event_text(&why, text, sizeof(text));
+        assert_string_equal(text, "start rejected: planning error: drive_force = 5133, allowed [0, 4000]");
+        crane_telemetry_event(&tel, 78U, 0.78, &why, CRANE_CAUSE_NONE);
+        pump(lcm);
+        assert_string_equal(got_ev_text, text);
+        n_ev = 1;
+    }
     crane_telemetry_event(&tel, 78U, 0.78, &ev, CRANE_CAUSE_NONE);
     crane_telemetry_event(&tel, 79U, 0.79, NULL, CRANE_CAUSE_NONE);
     crane_telemetry_event(NULL, 79U, 0.79, &ev, CRANE_CAUSE_NONE);
     pump(lcm);
     assert_int_equal(n_ev, 2);
-    assert_int_equal(got_ev.seq, 1);
+    assert_int_equal(got_ev.seq, 2);
     assert_int_equal(got_ev.rejected, 1);
     assert_string_equal(got_ev_text, "");
-    assert_int_equal(tel.event_seq, 2);
+    assert_int_equal(tel.event_seq, 3);
     assert_int_equal(tel.failures, 0U);
     assert_int_equal(craneruntime_event_t_unsubscribe(lcm, sub), 0);
 }

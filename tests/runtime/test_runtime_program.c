@@ -380,6 +380,32 @@ static void test_plan_error_at_entry(void **state)
     assert_true(E.out.event.rejected);
     assert_int_equal(E.prog.phase, CRANE_PHASE_WAIT_HANDOVER);
     assert_true(E.force_sent == 0.0);
+    /* the refusal names the field, its value and the limit (issue 17) */
+    assert_non_null(E.out.event.why.field);
+    assert_string_equal(E.out.event.why.field, "drive_force");
+    assert_true(E.out.event.why.max == 4000.0);
+    assert_true(E.out.event.why.value > E.out.event.why.max);
+}
+
+/* A value that only the tick grid catches (the rate on the wire between two ticks): named with the
+ * sent rate and the configured one, the axis in the detail. */
+static void test_plan_error_names_rate(void **state)
+{
+    crane_program_config_t c;
+    (void)state;
+    config_defaults(&c, CRANE_MACHINE_BRIDGE);
+    c.force_rate = 3.0e5; /* F_d(0+) = 5133 N in one 10 ms tick: 5.1e5 N/s */
+    c.ramp_cycles = 100U;
+    env_init(&c);
+    settle();
+    step_cmd(CRANE_CMD_START, 0.0, 0.0, 0U);
+    assert_true(E.out.event.rejected);
+    assert_int_equal(E.prog.phase, CRANE_PHASE_WAIT_HANDOVER);
+    assert_int_equal(E.out.event.detail, (int32_t)CRANE_AXIS_TROLLEY);
+    assert_non_null(E.out.event.why.field);
+    assert_string_equal(E.out.event.why.field, "plan: trolley force rate [N/s]");
+    assert_true(E.out.event.why.max == c.force_rate);
+    assert_true(fabs(E.out.event.why.value) > c.force_rate);
 }
 
 /* ---- fault reactions ------------------------------------------------------------------------ */
@@ -755,6 +781,7 @@ int main(void)
         cmocka_unit_test(test_sync_counter_wraps),
         cmocka_unit_test(test_start_rejections),
         cmocka_unit_test(test_plan_error_at_entry),
+        cmocka_unit_test(test_plan_error_names_rate),
         cmocka_unit_test(test_feedback_missing),
         cmocka_unit_test(test_e2e_failure_counts_as_missing),
         cmocka_unit_test(test_e2e_single_vs_double_corruption),

@@ -32,14 +32,16 @@ typedef struct {
 
 /**
  * Plans one phase for the parameter set params (full or empty grab). On success *plan and the
- * law's table are replaced; on failure neither is touched and diag says what failed (the field
- * "eval", "rate_limit", "wire_limit" or "feedback" with the time, the axis index as min and tc as
- * max; or lib's own diagnosis).
+ * law's table are replaced; on failure neither is touched, diag says what failed (field, value
+ * and allowed range: lib's own diagnosis of the path, or the sent value beyond its limit or rate,
+ * "eval" at the time t in [0, tc], "feedback" for the rope range [lmin, lmax]) and *detail the
+ * axis of a limit or rate (lib's failures: its diag's min, as the event's detail has always been).
  */
 crane_rt_status_t crane_rt_plan_phase(const crane_program_config_t *cfg, const crane_rt_machine_t *machine,
                                       const crane_machine_t *params, const crane_rt_supervision_t *sv,
                                       const crane_program_outputs_t *last, const crane_rt_phase_request_t *rq,
-                                      crane_rt_plan_t *plan, crane_rt_law_t *law, crane_diag_t *diag);
+                                      crane_rt_plan_t *plan, crane_rt_law_t *law, crane_diag_t *diag,
+                                      int32_t *detail);
 
 #ifdef __cplusplus
 }

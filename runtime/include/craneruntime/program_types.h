@@ -145,6 +145,8 @@ typedef struct {
     int32_t detail;            /**< axis index, status code or limit index (cause dependent) */
     bool rejected;             /**< a command was rejected (see text) */
     const char *text;          /**< static string */
+    crane_diag_t why;          /**< what failed: field, value and allowed range (field NULL: none);
+                                    the executive and telemetry append it to the text */
 } crane_program_event_t;
 
 /** Everything the program writes in one cycle (the CAN mapping encodes it). */

@@ -7,6 +7,7 @@
 #define CRANERUNTIME_TELEMETRY_H
 
 #include <stdbool.h>
+#include <stddef.h>
 #include <stdint.h>
 
 #include "craneruntime/program.h"
@@ -54,6 +55,10 @@ typedef struct {
 crane_rt_status_t crane_telemetry_open(crane_telemetry_t *tel, const char *url, const char *telemetry_channel,
                                        const char *events_channel, const char *command_channel);
 void crane_telemetry_publish(crane_telemetry_t *tel, const crane_telemetry_sample_t *s);
+/** The event's text with what failed appended ("...: FIELD = VALUE, allowed [MIN, MAX]") when the
+ *  program named it; the events channel and the executive's log line carry the same text. */
+void crane_telemetry_event_text(const crane_program_event_t *ev, char *buf, size_t n);
+
 void crane_telemetry_event(crane_telemetry_t *tel, uint64_t cycle, double t, const crane_program_event_t *ev,
                            crane_cause_t cause);
 /** Non-blocking: takes one operator command received on the command channel, if any. */
