@@ -47,10 +47,21 @@ target_include_directories(crane_runtime_lcmtypes PUBLIC ${CRANE_LCM_GEN_DIR}/c)
 target_link_libraries(crane_runtime_lcmtypes PUBLIC lcm)
 set_target_properties(crane_runtime_lcmtypes PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
-# The pure program + config + CAN mapping (testable with the memory port).
-add_library(crane_runtime_core STATIC src/program.c src/feedback.c src/shaper.c src/canmap.c src/config.c)
+# The scan program: everything but the OS, the CAN I/O, the configuration files and LCM. Pure C11
+# over lib/ (no heap, no OS call), so deploy/baremetal builds the same sources for a Cortex-M.
+# The layer of each file: tools/check_layers.py (docs/RUNTIME.md "Layers").
+include(${CMAKE_CURRENT_SOURCE_DIR}/scan_sources.cmake)
+list(TRANSFORM CRANE_RUNTIME_SCAN_FILES PREPEND src/ OUTPUT_VARIABLE CRANE_RUNTIME_SCAN_SOURCES)
+add_library(crane_runtime_scan STATIC ${CRANE_RUNTIME_SCAN_SOURCES})
+target_include_directories(crane_runtime_scan PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(crane_runtime_scan PUBLIC craneopt m)
+crane_strict(crane_runtime_scan)
+
+# Above the scan program: the CAN mapping, the shared scan cycle and the configuration parser
+# (testable with the memory port).
+add_library(crane_runtime_core STATIC src/canmap.c src/scan_cycle.c src/config.c)
 target_include_directories(crane_runtime_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include ${INIH_INCLUDE_DIR})
-target_link_libraries(crane_runtime_core PUBLIC craneopt crane_can ${INIH_LIBRARY} m)
+target_link_libraries(crane_runtime_core PUBLIC crane_runtime_scan crane_can ${INIH_LIBRARY} m)
 crane_strict(crane_runtime_core)
 # config.c's key table, generated from config/schema.toml (config/config.cmake)
 include(${PROJECT_SOURCE_DIR}/config/config.cmake)
@@ -63,8 +74,14 @@ set_source_files_properties(src/executive.c PROPERTIES COMPILE_DEFINITIONS _GNU_
 
 add_executable(crane-runtime src/main.c)
 target_link_libraries(crane-runtime PRIVATE crane_runtime_io)
+target_compile_definitions(crane-runtime PRIVATE CRANE_VERSION="${PROJECT_VERSION}")
 crane_strict(crane-runtime)
 install(TARGETS crane-runtime RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# The per-scan cost driver (callgrind, docs/DEPLOYMENT.md).
+if(EXISTS ${PROJECT_SOURCE_DIR}/deploy/scan_cost/CMakeLists.txt)
+  add_subdirectory(${PROJECT_SOURCE_DIR}/deploy/scan_cost ${CMAKE_CURRENT_BINARY_DIR}/scan_cost)
+endif()
 
 if(CRANE_BUILD_TESTS AND EXISTS ${PROJECT_SOURCE_DIR}/tests/runtime/CMakeLists.txt)
   add_subdirectory(${PROJECT_SOURCE_DIR}/tests/runtime ${CMAKE_CURRENT_BINARY_DIR}/tests)
