@@ -31,6 +31,15 @@ add_custom_command(
   COMMENT "cantools + gen_can.py: generating the CAN layer from crane.dbc"
   VERBATIM)
 
+# The generated files as a target of their own, so that the header-only wire limits below can be
+# generated without building the CAN layer.
+add_custom_target(crane_can_generate DEPENDS ${CRANECAN_GEN_SOURCES})
+# The DBC's ranges and value tables as plain macros (cranecan/wire_gen.h, read through
+# craneruntime/wire_limits.h): the runtime's freestanding scan program links this, not crane_can.
+add_library(crane_can_wire INTERFACE)
+target_include_directories(crane_can_wire INTERFACE $<BUILD_INTERFACE:${CRANECAN_GEN}>)
+add_dependencies(crane_can_wire crane_can_generate)
+
 add_library(crane_can STATIC
   src/status.c src/e2e.c src/codec.c src/can_port.c src/can_port_mem.c
   ${CRANECAN_GEN}/dbc/crane_dbc.c ${CRANECAN_GEN}/catalogue_gen.c ${CRANECAN_GEN}/codec_gen.c)
@@ -40,6 +49,7 @@ target_include_directories(crane_can
          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${CRANECAN_GEN}/dbc ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(crane_can PUBLIC m)
+add_dependencies(crane_can crane_can_generate)
 crane_strict(crane_can)
 # The SocketCAN port needs the POSIX/Linux socket API (struct timespec, recvmsg
 # control messages); the rest is plain C11.

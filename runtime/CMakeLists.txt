@@ -54,7 +54,7 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/scan_sources.cmake)
 list(TRANSFORM CRANE_RUNTIME_SCAN_FILES PREPEND src/ OUTPUT_VARIABLE CRANE_RUNTIME_SCAN_SOURCES)
 add_library(crane_runtime_scan STATIC ${CRANE_RUNTIME_SCAN_SOURCES})
 target_include_directories(crane_runtime_scan PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(crane_runtime_scan PUBLIC craneopt m)
+target_link_libraries(crane_runtime_scan PUBLIC craneopt crane_can_wire m)
 crane_strict(crane_runtime_scan)
 
 # Above the scan program: the CAN mapping, the shared scan cycle and the configuration parser

@@ -28,6 +28,10 @@ LINE_LIMIT = 600
 # when its file is split.
 OVER_LIMIT_PENDING = {'config.c': 'configuration schema (issue 12, its own work item)'}
 
+# Generated headers the scan program may read: plain macros of the DBC's ranges and value tables
+# (can/gen/gen_can.py), no CAN layer type or function.
+SCAN_GENERATED = {'cranecan/wire_gen.h'}
+
 # The one table of layers, bottom first. A header and its source share a layer.
 LAYERS = [
     ('status and checks', ['status.h', 'status.c', 'wire_limits.h']),
@@ -127,7 +131,8 @@ def check_includes(files, table, errors):
                 if table[base] > table[name]:
                     errors.append(f'{name} (layer {table[name]} {LAYERS[table[name]][0]}) includes {base} '
                                   f'(layer {table[base]} {LAYERS[table[base]][0]}): upward')
-            elif table[name] <= SCAN_TOP and not inc.startswith('craneopt/') and inc not in SCAN_STD:
+            elif (table[name] <= SCAN_TOP and not inc.startswith('craneopt/') and inc not in SCAN_STD
+                  and inc not in SCAN_GENERATED):
                 errors.append(f'{name}: the scan program includes <{inc}> (allowed: craneopt/, craneruntime/, '
                               f'{", ".join(sorted(SCAN_STD))})')
     cyc = find_cycle(graph)

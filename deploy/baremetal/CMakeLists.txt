@@ -82,8 +82,22 @@ if(CRANE_REAL STREQUAL "double")
   set(SCAN crane_runtime_scan_${CRANE_BM_NAME})
   set(SCAN_ELF crane_scan_${CRANE_BM_NAME}.elf)
   set(CRANE_SCAN_STACK_SIZE 16384 CACHE STRING "stack reserved in the scan image [bytes]")
+  # The DBC's wire limits (cranecan/wire_gen.h), generated on the host as can/CMakeLists.txt does
+  # (gen_can.py needs cantools: the project's venv).
+  if(EXISTS ${CRANE_ROOT}/.venv/bin/python)
+    set(CRANE_GEN_PYTHON ${CRANE_ROOT}/.venv/bin/python CACHE FILEPATH "Python with cantools")
+  else()
+    set(CRANE_GEN_PYTHON ${Python3_EXECUTABLE} CACHE FILEPATH "Python with cantools")
+  endif()
+  set(CRANE_CAN_GEN ${CMAKE_CURRENT_BINARY_DIR}/can-generated)
+  add_custom_command(OUTPUT ${CRANE_CAN_GEN}/cranecan/wire_gen.h
+    COMMAND ${CRANE_GEN_PYTHON} ${CRANE_ROOT}/can/gen/gen_can.py ${CRANE_ROOT}/can/crane.dbc ${CRANE_CAN_GEN}
+    DEPENDS ${CRANE_ROOT}/can/crane.dbc ${CRANE_ROOT}/can/gen/gen_can.py
+    COMMENT "gen_can.py: the wire limits of crane.dbc" VERBATIM)
+  add_custom_target(crane_can_wire_${CRANE_BM_NAME} DEPENDS ${CRANE_CAN_GEN}/cranecan/wire_gen.h)
   add_library(${SCAN} STATIC ${CRANE_SCAN_SOURCES})
-  target_include_directories(${SCAN} PUBLIC ${CRANE_ROOT}/runtime/include)
+  add_dependencies(${SCAN} crane_can_wire_${CRANE_BM_NAME})
+  target_include_directories(${SCAN} PUBLIC ${CRANE_ROOT}/runtime/include ${CRANE_CAN_GEN})
   target_link_libraries(${SCAN} PUBLIC ${LIB})
   target_compile_options(${SCAN} PRIVATE ${CRANE_WARNINGS} -fno-math-errno -fstack-usage -fcallgraph-info=su)
   add_executable(${SCAN_ELF} startup.c scan_main.c ${CRANE_ROOT}/deploy/scan_cost/perfect_plant.c)
