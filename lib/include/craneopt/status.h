@@ -22,6 +22,8 @@
 extern "C" {
 #endif
 
+/* lib/'s status space is -1..-99; can/ uses -100..-199 (cranecan/status.h) and the runtime
+ * -200..-299 (craneruntime/status.h), so a code names the library it came from. */
 typedef int32_t crane_status_t;
 
 #define CRANE_OK ((crane_status_t)0)

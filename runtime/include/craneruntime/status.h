@@ -15,13 +15,18 @@
 extern "C" {
 #endif
 
+/*
+ * One status space per library, so a code says where it came from: lib/ (crane_status_t,
+ * craneopt/status.h) -1..-99, can/ (crane_can_status_t, cranecan/status.h) -100..-199, the
+ * runtime -200..-299. 0 is success everywhere.
+ */
 typedef int32_t crane_rt_status_t;
 #define CRANE_RT_OK ((crane_rt_status_t)0)
-#define CRANE_RT_E_NULL ((crane_rt_status_t)-1)
-#define CRANE_RT_E_CONFIG ((crane_rt_status_t)-2)   /**< configuration invalid (diag names it) */
-#define CRANE_RT_E_PLAN ((crane_rt_status_t)-3)     /**< planning error at phase entry */
-#define CRANE_RT_E_IO ((crane_rt_status_t)-4)       /**< CAN / OS call failed */
-#define CRANE_RT_E_STATE ((crane_rt_status_t)-5)    /**< called in the wrong state */
+#define CRANE_RT_E_NULL ((crane_rt_status_t)-200)   /**< a required pointer argument is NULL */
+#define CRANE_RT_E_CONFIG ((crane_rt_status_t)-201) /**< configuration invalid (diag names it) */
+#define CRANE_RT_E_PLAN ((crane_rt_status_t)-202)   /**< planning error at phase entry */
+#define CRANE_RT_E_IO ((crane_rt_status_t)-203)     /**< CAN / OS call failed */
+#define CRANE_RT_E_STATE ((crane_rt_status_t)-204)  /**< called in the wrong state */
 
 /** Fills diag (when given) with the offending field, value and range; returns CRANE_RT_E_CONFIG. */
 crane_rt_status_t crane_rt_fail(crane_diag_t *diag, const char *field, double value, double lo, double hi);
