@@ -42,4 +42,6 @@ if [ -d runtime/src ]; then
 fi
 # runtime/: one-way layers, file sizes, no include or cross-file call cycle (docs/RUNTIME.md "Layers")
 python3 tools/check_layers.py || status=1
+# MISRA deviations: one notation inline, one generated list in docs/MISRA.md (tools/misra_deviations.py)
+python3 tools/misra_deviations.py --check || status=1
 exit $status

@@ -56,10 +56,10 @@ typedef struct {
 static void add_error(parse_t *ps, const char *fmt, ...)
 {
     if (ps->errors->count < CRANE_CFG_ERRORS_MAX) {
-        va_list ap; /* cppcheck-suppress misra-c2012-17.1 ; see the include */
-        va_start(ap, fmt); /* cppcheck-suppress misra-c2012-17.1 ; see the include */
+        va_list ap; /* cppcheck-suppress misra-c2012-17.1 ; the one variadic formatter of the diagnostics, at start-up only */
+        va_start(ap, fmt); /* cppcheck-suppress misra-c2012-17.1 ; the one variadic formatter of the diagnostics, at start-up only */
         (void)vsnprintf(ps->errors->text[ps->errors->count], CRANE_CFG_ERROR_LEN, fmt, ap);
-        va_end(ap); /* cppcheck-suppress misra-c2012-17.1 ; see the include */
+        va_end(ap); /* cppcheck-suppress misra-c2012-17.1 ; the one variadic formatter of the diagnostics, at start-up only */
     }
     ps->errors->count++;
 }

@@ -127,7 +127,7 @@ static bool load_script(const char *path)
             unsigned long long cyc;
             lineno++;
             if ((line[0] == '#') || (line[0] == '\n')) {
-                continue; /* cppcheck-suppress misra-c2012-15.5 ; comment lines of the script */
+                continue; /* cppcheck-suppress misra-c2012-15.5 ; a comment line of the command script is skipped before it is parsed */
             }
             errno = 0;
             cyc = strtoull(line, &rest, 10);

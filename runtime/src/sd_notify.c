@@ -124,7 +124,7 @@ uint64_t crane_sd_watchdog_usec(void)
         valid = (errno == 0) && (end != u) && (*end == '\0'); /* cppcheck-suppress misra-c2012-22.10 ; strtoull sets errno (C11 7.22.1.4) */
     }
     if (valid) {
-        const char *p = getenv("WATCHDOG_PID"); /* cppcheck-suppress misra-c2012-21.8 ; as above */
+        const char *p = getenv("WATCHDOG_PID"); /* cppcheck-suppress misra-c2012-21.8 ; systemd names the watchdog process in the environment, read at start-up */
         if (p != NULL) {
             char *pend = NULL;
             errno = 0;

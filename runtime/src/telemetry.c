@@ -154,8 +154,8 @@ void crane_telemetry_event(crane_telemetry_t *tel, uint64_t cycle, double t, con
         m.detail = ev->detail;
         m.rejected = ev->rejected ? 1 : 0;
         /* lcm-gen's string members are char *; the strings are static literals, never written */
-        m.phase_name = (char *)crane_phase_name(ev->to);   /* cppcheck-suppress misra-c2012-11.8 ; LCM API is not const-correct */
-        m.cause_name = (char *)crane_cause_name(cause);    /* cppcheck-suppress misra-c2012-11.8 ; as above */
+        m.phase_name = (char *)crane_phase_name(ev->to);   /* cppcheck-suppress misra-c2012-11.8 ; lcm-gen declares string members char *: the static name is never written */
+        m.cause_name = (char *)crane_cause_name(cause);    /* cppcheck-suppress misra-c2012-11.8 ; lcm-gen declares string members char *: the static name is never written */
         crane_telemetry_event_text(ev, text, sizeof(text));
         m.text = (text[0] != '\0') ? text : empty;
         tel->event_seq++;
