@@ -62,6 +62,9 @@ def main():
         if name in a.skip or not cmd:
             skipped.append((name, 'replaced by a cross variant' if name in a.skip else 'no command'))
             continue
+        if 'vcan' in (props.get('LABELS') or []):
+            skipped.append((name, 'needs a private vcan bus: tools/coverage.sh runs it in the VM'))
+            continue
         if os.path.basename(cmd[0]) == os.path.basename(a.qemu):
             run = cmd
         elif elf_machine(cmd[0]) in MACHINES:
@@ -82,6 +85,9 @@ def main():
         try:
             p = subprocess.run(run, cwd=props.get('WORKING_DIRECTORY', a.build), env=env,
                                capture_output=True, text=True, timeout=float(props.get('TIMEOUT', 300)))
+            skip_rc = props.get('SKIP_RETURN_CODE')
+            if skip_rc is not None and p.returncode == int(skip_rc):
+                return name, True, ''
             ok = (p.returncode == 0) != bool(props.get('WILL_FAIL', False))
             return name, ok, p.stdout[-3000:] + p.stderr[-3000:]
         except subprocess.TimeoutExpired:
