@@ -5,7 +5,7 @@ The DBC is the single source: node IDs (attribute NodeId), which PDOs a node sen
 and receives (the frames in the PDO range 0x181..0x57F it transmits, or of which it
 receives at least one signal), their COB-IDs, the mapped signals with their bit
 positions and lengths, the transmission type (SYNC-cyclic: the frame's cycle time
-over the SYNC cycle time), the heartbeat producer time (the cycle time of the node's
+over the SYNC cycle time; GenMsgSendType Event: 254, event-driven), the heartbeat producer time (the cycle time of the node's
 heartbeat frame), the SYNC and EMCY COB-IDs. Nothing in an EDS is typed in here.
 
 Objects of every node:
@@ -55,6 +55,7 @@ TPDO_COM, TPDO_MAP, RPDO_COM, RPDO_MAP = 0x1800, 0x1A00, 0x1400, 0x1600
 MANUFACTURER_BASE = 0x2000
 COB_ID_TPDO_NO_RTR = 0x40000000     # bit 30: no remote request of this PDO (none on this bus)
 COB_ID_SYNC_PRODUCER = 0x40000000   # 0x1005 bit 30: this node generates SYNC
+TRANS_EVENT = 254                   # CiA 301 transmission type: event-driven (manufacturer specific)
 
 
 class DbcError(ValueError):
@@ -64,6 +65,13 @@ class DbcError(ValueError):
 def attr(obj, name, default=None):
     a = obj.dbc.attributes.get(name) if obj.dbc is not None else None
     return default if a is None else a.value
+
+
+def send_type(db, m) -> str:
+    """GenMsgSendType by name ("Cyclic", "Event", "Sync"); the DBC's default when unset."""
+    d = db.dbc.attribute_definitions["GenMsgSendType"]
+    v = attr(m, "GenMsgSendType", d.default_value)
+    return d.choices[v] if isinstance(v, int) else v
 
 
 @dataclass
@@ -190,9 +198,15 @@ def build_nodes(db) -> list[Node]:
             pdos = assign_numbers(node, mine, transmit)
             for number, m in pdos:
                 cycle = int(attr(m, "GenMsgCycleTime", 0))
-                if cycle <= 0 or cycle % sync_ms != 0 or not 1 <= cycle // sync_ms <= 240:
+                if send_type(db, m) == "Event":
+                    if cycle != 0:
+                        raise DbcError(f"{m.name}: event-triggered with GenMsgCycleTime {cycle} ms, need 0")
+                    trans_type = TRANS_EVENT
+                elif cycle <= 0 or cycle % sync_ms != 0 or not 1 <= cycle // sync_ms <= 240:
                     raise DbcError(f"{m.name}: GenMsgCycleTime {cycle} ms is not 1..240 SYNC cycles of {sync_ms} ms")
-                pdo = Pdo(number, m, transmit, cycle // sync_ms)
+                else:
+                    trans_type = cycle // sync_ms
+                pdo = Pdo(number, m, transmit, trans_type)
                 pdo.entries = map_entries(m, msgs.index(m), node.name, transmit)
                 (node.tpdos if transmit else node.rpdos).append(pdo)
         if by_name[node.name] is None:

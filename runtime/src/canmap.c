@@ -15,6 +15,15 @@ _Static_assert((CRANE_WIRE_MODE_DISABLED == CRANE_MODE_DISABLED) && (CRANE_WIRE_
                (CRANE_WIRE_MODE_AUTOMATIC == CRANE_MODE_AUTOMATIC), "Command.Mode");
 _Static_assert((CRANE_WIRE_HOIST_HOLD == CRANE_HOIST_HOLD) && (CRANE_WIRE_HOIST_LENGTH == CRANE_HOIST_LENGTH) &&
                (CRANE_WIRE_HOIST_SPEED == CRANE_HOIST_SPEED), "HoistSetpoint.Mode");
+_Static_assert((CRANE_WIRE_OPERATOR_START == (uint8_t)CRANE_CMD_START) &&
+               (CRANE_WIRE_OPERATOR_RESET == (uint8_t)CRANE_CMD_RESET) &&
+               (CRANE_WIRE_OPERATOR_STOP == (uint8_t)CRANE_CMD_STOP), "OperatorCommand.Kind");
+
+/* The operator frame is event-triggered: every CRC-valid counter other than the last one is a new
+ * command (the widest Profile 11 window, 14), and repeats never re-initialise the reference (255
+ * saturates), so a repeated frame can never pass as a new command. */
+#define OPERATOR_MAX_DELTA ((uint8_t)(CRANE_E2E_COUNTER_MODULO - 1U))
+#define OPERATOR_MAX_NO_NEW_DATA ((uint8_t)255U)
 
 static uint32_t required_mask(const crane_rt_machine_t *machine)
 {
@@ -67,11 +76,82 @@ int32_t crane_canmap_init(crane_canmap_t *map, crane_can_port_t *port, const cra
         map->machine = machine;
         map->heartbeat_cycles = heartbeat_cycles;
         map->sync_counter = 1U;
-        if ((crane_tx_init(&map->tx) != CRANE_CAN_OK) || (crane_rx_init(&map->rx, NULL) != CRANE_CAN_OK)) {
+        const crane_e2e_config_t op_cfg = {OPERATOR_MAX_DELTA, OPERATOR_MAX_NO_NEW_DATA};
+        if ((crane_tx_init(&map->tx) != CRANE_CAN_OK) || (crane_rx_init(&map->rx, NULL) != CRANE_CAN_OK) ||
+            (crane_rx_init(&map->op_rx, &op_cfg) != CRANE_CAN_OK)) {
             st = CRANE_RT_E_IO;
         }
     }
     return st;
+}
+
+int32_t crane_canmap_set_operator_commands(crane_canmap_t *map, bool on)
+{
+    int32_t st = CRANE_RT_OK;
+    if (map == NULL) {
+        st = CRANE_RT_E_NULL;
+    } else {
+        map->operator_commands = on;
+    }
+    return st;
+}
+
+bool crane_canmap_merge_command(crane_operator_cmd_t *into, const crane_operator_cmd_t *other)
+{
+    bool dropped = false;
+    if ((into != NULL) && (other != NULL) && (other->kind != CRANE_CMD_NONE)) {
+        if (into->kind == CRANE_CMD_NONE) {
+            *into = *other;
+        } else if ((other->kind == CRANE_CMD_STOP) && (into->kind != CRANE_CMD_STOP)) {
+            *into = *other; /* a stop is never the one dropped */
+            dropped = true;
+        } else {
+            dropped = true;
+        }
+    }
+    return dropped;
+}
+
+/* OperatorCommand 0x187: decoded with its own E2E state, merged into the scan's command. */
+static void take_operator_command(crane_canmap_t *map, const crane_can_frame_t *f)
+{
+    if (!map->operator_commands) {
+        map->counters.rx_ignored++;
+        map->op.ignored_off++;
+    } else {
+        crane_operator_command_t v;
+        const int32_t dc = crane_decode_operator_command(&map->op_rx, f, &v);
+        if (dc == CRANE_CAN_OK) {
+            crane_operator_cmd_t c;
+            (void)memset(&c, 0, sizeof(c));
+            if (v.kind == CRANE_OPERATOR_START) {
+                c.kind = CRANE_CMD_START;
+                c.x0 = v.x0;
+                c.z0 = v.z0;
+                c.end_point = (uint32_t)v.end_point;
+            } else if (v.kind == CRANE_OPERATOR_RESET) {
+                c.kind = CRANE_CMD_RESET;
+            } else {
+                c.kind = CRANE_CMD_STOP; /* the decoder admits only the DBC's Kind 1..3 */
+            }
+            map->counters.rx_frames++;
+            map->op.taken++;
+            if (crane_canmap_merge_command(&map->pending.cmd, &c)) {
+                map->op.superseded++;
+            }
+        } else if (dc == CRANE_CAN_ERR_E2E_REPEATED) {
+            map->counters.rx_ignored++;
+            map->op.repeats++;
+        } else {
+            map->counters.rx_rejected++;
+            if ((dc == CRANE_CAN_ERR_E2E_CRC) || (dc == CRANE_CAN_ERR_E2E_SEQUENCE)) {
+                map->counters.e2e_errors++;
+            }
+            map->op.rejected++;
+            map->op.last_reason = dc;
+            map->op.last_signal = (dc == CRANE_CAN_ERR_RANGE) ? map->op_rx.bad_signal : NULL;
+        }
+    }
 }
 
 static int32_t axis_of_msg(crane_msg_t msg)
@@ -193,6 +273,8 @@ int32_t crane_canmap_drain(crane_canmap_t *map)
             } else if (rc != CRANE_CAN_OK) {
                 st = CRANE_RT_E_IO;
                 more = false;
+            } else if ((f.id == crane_catalogue[CRANE_MSG_OPERATOR_COMMAND].id) && !f.extended) {
+                take_operator_command(map, &f);
             } else {
                 const int32_t dc = crane_decode_any(&map->rx, &f, &d);
                 crane_msg_t msg = CRANE_MSG_COUNT;

@@ -506,6 +506,7 @@ static void build(parse_t *ps, crane_runtime_config_t *cfg)
     pc->hold[CRANE_AXIS_HOIST] = CRANE_HOLD_BRAKE;
     pc->hold[CRANE_AXIS_ROPESENS] = CRANE_HOLD_ZERO;
     pc->feedback.enabled = (strcmp(sval(ps, CRANE_CFG_KEY_FEEDBACK), "on") == 0);
+    cfg->operator_commands = (strcmp(sval(ps, CRANE_CFG_KEY_OPERATOR_COMMANDS), "on") == 0);
     pc->feedback.q_position = val(ps, CRANE_CFG_KEY_Q_POSITION);
     pc->feedback.q_velocity = val(ps, CRANE_CFG_KEY_Q_VELOCITY);
     pc->feedback.q_angle = val(ps, CRANE_CFG_KEY_Q_ANGLE);

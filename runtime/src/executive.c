@@ -286,6 +286,10 @@ static void write_hist(const char *path)
     }
 }
 
+/* The host sources of one scan, read every scan in a fixed order (--commands script, stdin, LCM)
+ * and merged by the scan's rule (crane_canmap_merge_command): a stop of any source wins, else the
+ * first source's command; a dropped command is counted. The scan then merges the result with the
+ * bus's OperatorCommand by the same rule (crane_rt_scan_cycle). */
 static void next_command(const crane_exec_options_t *opt, uint64_t cycle, crane_operator_cmd_t *cmd)
 {
     uint32_t i;
@@ -293,14 +297,29 @@ static void next_command(const crane_exec_options_t *opt, uint64_t cycle, crane_
     (void)memset(cmd, 0, sizeof(*cmd));
     for (i = 0U; i < g_script_len; i++) {
         if (g_script[i].cycle == cycle) {
-            *cmd = g_script[i].cmd;
+            *cmd = g_script[i].cmd; /* two lines for one cycle: the later one */
         }
     }
-    if ((cmd->kind == CRANE_CMD_NONE) && opt->stdin_commands && stdin_command(&c)) {
-        *cmd = c;
+    if (opt->stdin_commands && stdin_command(&c) && crane_canmap_merge_command(cmd, &c)) {
+        g_map.op.superseded++;
     }
-    if ((cmd->kind == CRANE_CMD_NONE) && crane_telemetry_poll_command(&g_tel, &c)) {
-        *cmd = c;
+    if (crane_telemetry_poll_command(&g_tel, &c) && crane_canmap_merge_command(cmd, &c)) {
+        g_map.op.superseded++;
+    }
+}
+
+/* A rejected OperatorCommand frame says why, once per frame (the counters keep the total). */
+static void log_operator_rejects(const crane_exec_options_t *opt, uint64_t cycle, uint64_t *seen)
+{
+    if (g_map.op.rejected != *seen) {
+        if (!opt->quiet) {
+            (void)fprintf(stderr, "crane-runtime: cycle %llu: OperatorCommand 0x187 rejected (%llu so far): %s%s%s, "
+                                  "not executed\n",
+                          (unsigned long long)cycle, (unsigned long long)g_map.op.rejected,
+                          crane_can_strerror(g_map.op.last_reason), (g_map.op.last_signal != NULL) ? " " : "",
+                          (g_map.op.last_signal != NULL) ? g_map.op.last_signal : "");
+        }
+        *seen = g_map.op.rejected;
     }
 }
 
@@ -384,6 +403,7 @@ int32_t crane_exec_run(const crane_runtime_config_t *cfg_in, const crane_exec_op
         rc = 2;
     } else {
         (void)crane_canmap_init(&g_map, &port, g_program.machine, cfg.heartbeat_cycles);
+        (void)crane_canmap_set_operator_commands(&g_map, cfg.operator_commands);
         (void)memset(&g_tel, 0, sizeof(g_tel));
         if (!opt->no_lcm) {
             if (crane_telemetry_open(&g_tel, cfg.lcm_url, cfg.telemetry_channel, cfg.events_channel,
@@ -414,6 +434,7 @@ int32_t crane_exec_run(const crane_runtime_config_t *cfg_in, const crane_exec_op
             const uint64_t stop_needed = ((uint64_t)cfg.program.ramp_cycles * 2U) +
                                          (uint64_t)cfg.program.brake_delay_cycles + 2U;
             uint64_t cycle = 0U;
+            uint64_t op_rejects_seen = 0U;
             while (running) {
                 crane_program_inputs_t in;
                 crane_program_outputs_t out;
@@ -478,6 +499,7 @@ int32_t crane_exec_run(const crane_runtime_config_t *cfg_in, const crane_exec_op
                     }
                 }
                 log_event(opt, cycle, &out);
+                log_operator_rejects(opt, cycle, &op_rejects_seen);
                 service_notify(cycle, pet_cycles,
                                (g_stats.consecutive_overruns == 0U) && (g_program.phase != CRANE_PHASE_FAULT),
                                out.event.phase_changed);

@@ -17,8 +17,15 @@ crane_rt_status_t crane_rt_scan_cycle(crane_canmap_t *map, crane_program_t *prog
         const crane_rt_status_t rx = crane_canmap_drain(map);
         crane_rt_status_t prog;
         crane_rt_status_t tx;
+        crane_operator_cmd_t bus_cmd;
         (void)crane_canmap_take_inputs(map, in);
+        /* the host sources' command first, the OperatorCommand of the bus second: a stop of
+         * either wins, else the host's stays (docs/RUNTIME.md "Operator commands") */
+        bus_cmd = in->cmd;
         in->cmd = extra->cmd;
+        if (crane_canmap_merge_command(&in->cmd, &bus_cmd)) {
+            map->op.superseded++;
+        }
         in->overrun_fault = extra->overrun_fault;
         /* 2. run the program */
         prog = crane_program_step(program, in, out);

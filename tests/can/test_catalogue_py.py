@@ -23,7 +23,7 @@ def receivers(m):
 
 
 def test_node_ids():
-    assert NODE == {"CTRL": 1, "TROLLEY": 2, "SLEW": 3, "LUFF": 4, "HOIST": 5, "ROPESENS": 6}
+    assert NODE == {"CTRL": 1, "TROLLEY": 2, "SLEW": 3, "LUFF": 4, "HOIST": 5, "ROPESENS": 6, "OPPANEL": 7}
 
 
 @pytest.mark.parametrize("m", db.messages, ids=lambda m: m.name)

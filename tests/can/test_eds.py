@@ -34,6 +34,7 @@ NODE_IDS = {n.name: int(n.dbc.attributes["NodeId"].value) for n in DB.nodes}
 FILES = {name: f"node{nid}_{name.lower()}.eds" for name, nid in NODE_IDS.items()}
 PDO_FRAMES = [m for m in DB.messages if 0x181 <= m.frame_id <= 0x57F]
 SYNC_MS = DB.get_message_by_frame_id(0x080).dbc.attributes["GenMsgCycleTime"].value
+EVENT = DB.dbc.attribute_definitions["GenMsgSendType"].choices.index("Event")
 
 
 def load(name):
@@ -41,7 +42,7 @@ def load(name):
 
 
 def test_one_eds_per_node_and_committed_copies_are_current():
-    assert sorted(NODE_IDS.values()) == [1, 2, 3, 4, 5, 6]
+    assert sorted(NODE_IDS.values()) == list(range(1, len(NODE_IDS) + 1)) and len(NODE_IDS) >= 7
     fresh = gen_eds.generate(DBC)
     assert sorted(fresh) == sorted(FILES.values())
     assert sorted(f for f in os.listdir(EDS_DIR) if f.endswith(".eds")) == sorted(fresh)
@@ -94,7 +95,10 @@ def test_pdo_maps_are_the_dbc_frames(name):
         frame = DB.get_message_by_frame_id(pdo.cob_id)
         assert pdo.enabled
         cycle = frame.dbc.attributes["GenMsgCycleTime"].value
-        assert pdo.trans_type == cycle // SYNC_MS and 1 <= pdo.trans_type <= 240      # SYNC-cyclic
+        if frame.dbc.attributes["GenMsgSendType"].value == EVENT:
+            assert pdo.trans_type == 254 and cycle == 0                              # event-driven
+        else:
+            assert pdo.trans_type == cycle // SYNC_MS and 1 <= pdo.trans_type <= 240  # SYNC-cyclic
         if tx:
             assert not pdo.rtr_allowed
         # a frame's predefined COB-ID of this node is its PDO number

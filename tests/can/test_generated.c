@@ -79,6 +79,7 @@ static void test_node_ids_are_those_of_the_identifiers(void **state)
     const struct { const char *sender; uint32_t node; } nodes[] = {
         { "CTRL", CRANE_NODE_CTRL }, { "TROLLEY", CRANE_NODE_TROLLEY }, { "SLEW", CRANE_NODE_SLEW },
         { "LUFF", CRANE_NODE_LUFF }, { "HOIST", CRANE_NODE_HOIST }, { "ROPESENS", CRANE_NODE_ROPESENS },
+        { "OPPANEL", CRANE_NODE_OPPANEL },
     };
     for (size_t k = 0U; k < (sizeof(nodes) / sizeof(nodes[0])); k++) {
         crane_msg_t m = CRANE_MSG_COUNT;

@@ -95,6 +95,19 @@ typedef struct {
     uint32_t detail;         /**< 24 bits */
 } crane_emcy_t;
 
+/** OperatorCommand.Kind (the runtime's crane_cmd_kind_t) */
+#define CRANE_OPERATOR_START (1U)
+#define CRANE_OPERATOR_RESET (2U)
+#define CRANE_OPERATOR_STOP  (3U)
+
+/** OperatorCommand 0x187 (operator panel, node 7): event-triggered, one frame per command. */
+typedef struct {
+    uint8_t kind;         /**< CRANE_OPERATOR_* */
+    uint8_t end_point;    /**< start: return end point index 0..2 */
+    double x0;            /**< start: declared start point [m], +-1000 m, 1 mm steps */
+    double z0;            /**< [m], +-200 m */
+} crane_operator_command_t;
+
 /* ---- contexts ---------------------------------------------------------------- */
 
 /** Transmit side: one alive counter per message. */
@@ -156,6 +169,7 @@ int32_t crane_encode_sync(uint8_t counter, crane_can_frame_t *out);
 int32_t crane_encode_heartbeat(crane_msg_t msg, uint8_t nmt_state, crane_can_frame_t *out);
 /** msg: CRANE_MSG_EMCY_* */
 int32_t crane_encode_emcy(crane_msg_t msg, const crane_emcy_t *v, crane_can_frame_t *out);
+int32_t crane_encode_operator_command(crane_tx_t *tx, const crane_operator_command_t *v, crane_can_frame_t *out);
 
 /* ---- decode: frame in, checked values out --------------------------------------- */
 /* Every decoder validates format, DLC, E2E (updating the message's E2E state),
@@ -179,6 +193,7 @@ int32_t crane_decode_sync(crane_rx_t *rx, const crane_can_frame_t *f, uint8_t *c
 int32_t crane_decode_heartbeat(crane_rx_t *rx, const crane_can_frame_t *f, crane_msg_t *msg,
                                uint8_t *nmt_state);
 int32_t crane_decode_emcy(crane_rx_t *rx, const crane_can_frame_t *f, crane_msg_t *msg, crane_emcy_t *v);
+int32_t crane_decode_operator_command(crane_rx_t *rx, const crane_can_frame_t *f, crane_operator_command_t *v);
 
 /** Any catalogue message, decoded into the member that matches `msg`. */
 typedef struct {
@@ -191,6 +206,7 @@ typedef struct {
     crane_rope_angle_t rope_angle;
     crane_drive_status_t drive_status;
     crane_emcy_t emcy;
+    crane_operator_command_t operator_command;
     uint8_t sync_counter;
     uint8_t nmt_state;
 } crane_decoded_t;

@@ -12,6 +12,14 @@
  * synchronous RPDOs before the SYNC that applies them).
  * Expected: the feedback of the descriptor's required axes, RopeAngle (each once per SYNC: the "feedback set"),
  * *Status, Emcy*, Heartbeat* of the machine's nodes. A frame failing E2E or range counts as missing.
+ * Operator commands (crane_canmap_set_operator_commands, [can] operator_commands): OperatorCommand
+ * 0x187 of the operator panel (node 7), event-triggered. It has its own E2E receive state with the
+ * widest counter window (any CRC-valid counter other than the last one is a new command, a lost
+ * command between two is no gap to report) and no re-initialisation on repeats, so a command is
+ * taken once per counter value: the same counter again is a repeat (counted, not executed). A frame
+ * failing E2E (CRC, counter 15) or range (unknown Kind, start point or end point outside the DBC's
+ * range) is counted with its reason and never executed. With operator_commands off the frame is
+ * counted as ignored and not decoded.
  */
 #ifndef CRANERUNTIME_CANMAP_H
 #define CRANERUNTIME_CANMAP_H
@@ -37,6 +45,17 @@ typedef struct {
     uint64_t missing;        /**< required feedback frames missing at take_inputs */
 } crane_canmap_counters_t;
 
+/** OperatorCommand 0x187 (the per-reason counts are in crane_canmap_t.op_rx.counters). */
+typedef struct {
+    uint64_t taken;          /**< commands handed to the program's inputs */
+    uint64_t repeats;        /**< the counter of the previous frame: a repeat, not executed */
+    uint64_t rejected;       /**< E2E (CRC, counter 15), DLC or range failures: never executed */
+    uint64_t ignored_off;    /**< frames while operator_commands is off */
+    uint64_t superseded;     /**< commands of any source dropped by the scan's merge (stop wins) */
+    int32_t last_reason;     /**< CRANE_CAN_ERR_* of the last rejected frame, CRANE_CAN_OK: none */
+    const char *last_signal; /**< the failing signal of the last range rejection ("OperatorCommand.Kind") */
+} crane_canmap_operator_counters_t;
+
 typedef struct {
     crane_can_port_t *port;
     const crane_rt_machine_t *machine; /**< which frames are expected and sent */
@@ -48,6 +67,9 @@ typedef struct {
     crane_program_inputs_t pending;
     uint32_t arrived;              /**< feedback frames of this cycle, bit per axis (valid or not) */
     crane_canmap_counters_t counters;
+    bool operator_commands;        /**< OperatorCommand 0x187 is a command source */
+    crane_rx_t op_rx;              /**< its E2E state and per-reason counters */
+    crane_canmap_operator_counters_t op;
 } crane_canmap_t;
 
 /** The receive filters for the machine (for crane_can_port_open / _open_memory). */
@@ -58,13 +80,24 @@ int32_t crane_canmap_filters(const crane_rt_machine_t *machine, crane_can_filter
 int32_t crane_canmap_init(crane_canmap_t *map, crane_can_port_t *port, const crane_rt_machine_t *machine,
                           uint32_t heartbeat_cycles);
 
+/** OperatorCommand 0x187 as a command source on (the default after init is off). */
+int32_t crane_canmap_set_operator_commands(crane_canmap_t *map, bool on);
+
+/**
+ * The merge rule of two operator commands of one scan (several OperatorCommand frames, or the CAN
+ * command and the host sources'): a stop wins over everything; otherwise the command already in
+ * *into (the earlier source) stays. Returns true when a command was dropped (the caller counts it).
+ */
+bool crane_canmap_merge_command(crane_operator_cmd_t *into, const crane_operator_cmd_t *other);
+
 /** Receives every frame available now. Returns CRANE_RT_OK or CRANE_RT_E_IO (port error). */
 int32_t crane_canmap_drain(crane_canmap_t *map);
 
 /** True when every required feedback frame of the current cycle has arrived (valid or not). */
 bool crane_canmap_feedback_complete(const crane_canmap_t *map);
 
-/** Moves the cycle's inputs out (the operator command is left to the caller) and resets them. */
+/** Moves the cycle's inputs out and resets them; inputs->cmd is the scan's OperatorCommand
+ *  (CRANE_CMD_NONE: none), which crane_rt_scan_cycle merges with the host sources' command. */
 int32_t crane_canmap_take_inputs(crane_canmap_t *map, crane_program_inputs_t *inputs);
 
 /** Encodes and sends the cycle's frames. A refused frame is counted; the SYNC is always tried. */

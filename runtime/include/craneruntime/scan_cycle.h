@@ -18,12 +18,15 @@ extern "C" {
 
 /** What the caller adds to the bus inputs of a cycle. */
 typedef struct {
-    crane_operator_cmd_t cmd;  /**< the operator command of this cycle (CRANE_CMD_NONE: none) */
+    crane_operator_cmd_t cmd;  /**< the host sources' operator command of this cycle (CRANE_CMD_NONE:
+                                    none), merged with the bus's OperatorCommand by
+                                    crane_canmap_merge_command (a stop wins, else this one) */
     bool overrun_fault;        /**< executive: N consecutive overruns */
 } crane_rt_scan_extra_t;
 
 /**
- * One scan: crane_canmap_drain, crane_canmap_take_inputs, the caller's command and overrun flag,
+ * One scan: crane_canmap_drain, crane_canmap_take_inputs, the caller's command (merged with the
+ * OperatorCommand frame of the scan) and overrun flag,
  * crane_program_step, crane_canmap_write. in / out receive the cycle's inputs and outputs (for
  * telemetry). Returns the first failure (CRANE_RT_E_IO of the port, or the program's status);
  * the outputs are written in any case.
