@@ -62,7 +62,8 @@ expect 2 "decode: expected ID#HEX" decode 12Z
 expect 2 "decode: not a hex byte string: 182#0G" decode 182#0G
 
 # a missing interface: named, with the ways to get one
-for cmd in "recv craneNoSuch0 --timeout-ms 1" "send craneNoSuch0 Sync"; do
+for cmd in "recv craneNoSuch0 --timeout-ms 1" "send craneNoSuch0 Sync" \
+           "send craneNoSuch0 OperatorCommand Kind=3 EndPoint=0 StartX=0 StartZ=0"; do
   # shellcheck disable=SC2086
   "$TOOL" $cmd >"$out" 2>"$err"
   rc=$?
@@ -79,6 +80,25 @@ expect 1 "is longer than 15 characters" recv an_interface_name_too_long
 "$TOOL" encode TrolleySetpoint Force=1e9 >"$out" 2>"$err"
 [ $? -eq 1 ] && grep -qF "ERROR CRANE_CAN_ERR_RANGE TrolleySetpoint.Force" "$out" && ok || bad "range error not named"
 "$TOOL" encode Sync SyncCounter=7 >"$out" 2>"$err" && [ "$(cat "$out")" = "080#07" ] && ok || bad "Sync encode"
+
+# the operator panel's OperatorCommand (node 7, 0x187): a start with its start point round-trips
+# through decode with E2E OK; each of N frames takes the next counter (a new command each, a
+# repeat would keep it); an unknown Kind and a start point outside the DBC range are refused
+frame=$("$TOOL" encode OperatorCommand Kind=1 EndPoint=2 StartX=12.345 StartZ=-0.678 2>"$err")
+case $frame in 187\#????????????????) ok ;; *) bad "OperatorCommand encode: '$frame'" ;; esac
+"$TOOL" decode "$frame" >"$out" 2>"$err"
+if grep -qF '"msg":"OperatorCommand"' "$out" && grep -qF '"e2e":"OK"' "$out" && grep -qF '"Kind":1,' "$out" && grep -qF '"EndPoint":2,' "$out" &&
+   grep -qE '"StartX":12\.34(4999|5000)' "$out" && grep -qE '"StartZ":-0\.67(7999|8000)' "$out"; then
+  ok
+else
+  bad "OperatorCommand decode: $(cat "$out") $(cat "$err")"
+fi
+counters=$("$TOOL" encode OperatorCommand Kind=3 EndPoint=0 StartX=0 StartZ=0 --count 3 | cut -c8 | tr -d '\n')
+[ "$counters" = "012" ] && ok || bad "OperatorCommand --count 3: counters '$counters', wanted 012"
+"$TOOL" encode OperatorCommand Kind=4 >"$out" 2>"$err"
+[ $? -eq 1 ] && grep -qF "ERROR CRANE_CAN_ERR_RANGE OperatorCommand.Kind" "$out" && ok || bad "OperatorCommand Kind=4 accepted"
+"$TOOL" encode OperatorCommand Kind=1 StartX=1000.5 >"$out" 2>"$err"
+[ $? -eq 1 ] && grep -qF "ERROR CRANE_CAN_ERR_RANGE OperatorCommand.StartX" "$out" && ok || bad "OperatorCommand StartX=1000.5 accepted"
 
 echo "crane-can-tool CLI: $pass passed, $fail failed"
 [ $fail -eq 0 ]

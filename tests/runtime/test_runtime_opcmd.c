@@ -29,14 +29,15 @@ static crane_can_port_t port;
 static crane_canmap_t map;
 static crane_program_inputs_t in;
 
-/* OperatorCommand of can/crane.dbc: Kind 12|4, EndPoint 16|4, StartX 20|22 signed, StartZ 42|22
+/* OperatorCommand of can/crane.dbc: Kind 12|4, StartX 16|22 signed, EndPoint 38|2, StartZ 40|24
  * signed (1 mm), counter 8|4, CRC byte 0 over the data ID and bytes 1..7. */
 static crane_can_frame_t pack(uint32_t counter, uint32_t kind, uint32_t end_point, int64_t x_mm, int64_t z_mm)
 {
     const uint64_t m22 = (1ULL << 22U) - 1ULL;
+    const uint64_t m24 = (1ULL << 24U) - 1ULL;
     const uint64_t bits = ((uint64_t)(counter & 0xFU) << 8U) | ((uint64_t)(kind & 0xFU) << 12U) |
-                          ((uint64_t)(end_point & 0xFU) << 16U) | (((uint64_t)x_mm & m22) << 20U) |
-                          (((uint64_t)z_mm & m22) << 42U);
+                          (((uint64_t)x_mm & m22) << 16U) | ((uint64_t)(end_point & 0x3U) << 38U) |
+                          (((uint64_t)z_mm & m24) << 40U);
     crane_can_frame_t f;
     uint8_t crc = 0U;
     (void)memset(&f, 0, sizeof(f));
@@ -76,7 +77,7 @@ static void test_packing_is_the_codecs(void **state)
     (void)state;
     crane_tx_t tx;
     crane_can_frame_t f;
-    const crane_operator_command_t v = {CRANE_OPERATOR_START, 2U, 12.345, -0.678};
+    const crane_operator_command_t v = {CRANE_OPERATOR_START, 12.345, 2U, -0.678};
     assert_int_equal(crane_tx_init(&tx), CRANE_CAN_OK);
     assert_int_equal(crane_encode_operator_command(&tx, &v, &f), CRANE_CAN_OK);
     const crane_can_frame_t p = pack(0U, 1U, 2U, 12345, -678);
@@ -84,7 +85,7 @@ static void test_packing_is_the_codecs(void **state)
     assert_int_equal(f.dlc, p.dlc);
     assert_memory_equal(f.data, p.data, 8U);
     /* the encoder refuses what the decoder would reject, naming the signal */
-    const crane_operator_command_t far = {CRANE_OPERATOR_START, 0U, 1000.5, 0.0};
+    const crane_operator_command_t far = {CRANE_OPERATOR_START, 1000.5, 0U, 0.0};
     assert_int_equal(crane_encode_operator_command(&tx, &far, &f), CRANE_CAN_ERR_RANGE);
     assert_string_equal(tx.bad_signal, "OperatorCommand.StartX");
 }

@@ -101,10 +101,10 @@ typedef struct {
 #define CRANE_OPERATOR_STOP  (3U)
 
 /** OperatorCommand 0x187 (operator panel, node 7): event-triggered, one frame per command. */
-typedef struct {
+typedef struct {          /* in the DBC's signal order (crane_encode_values initialises it so) */
     uint8_t kind;         /**< CRANE_OPERATOR_* */
-    uint8_t end_point;    /**< start: return end point index 0..2 */
     double x0;            /**< start: declared start point [m], +-1000 m, 1 mm steps */
+    uint8_t end_point;    /**< start: return end point index 0..2 */
     double z0;            /**< [m], +-200 m */
 } crane_operator_command_t;
 
