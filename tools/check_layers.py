@@ -39,7 +39,7 @@ LAYERS = [
                       'servo.h', 'servo.c']),
     ('program data', ['program_types.h']),
     ('machine descriptors', ['machine.h', 'machine.c', 'machine_bridge.c', 'machine_harbour.c']),
-    ('safety supervision', ['supervision.h', 'supervision.c']),
+    ('safety supervision', ['supervision.h', 'supervision.c', 'load.h', 'load.c']),
     ('phase planning', ['plan.h', 'plan.c']),
     ('sequencer', ['program.h', 'program.c', 'program_check.c']),
     ('CAN mapping and configuration', ['canmap.h', 'canmap.c', 'config.h', 'config.c']),

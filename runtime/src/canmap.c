@@ -103,6 +103,7 @@ static int32_t axis_of_msg(crane_msg_t msg)
         a = (int32_t)CRANE_AXIS_HOIST;
         break;
     case CRANE_MSG_ROPE_ANGLE:
+    case CRANE_MSG_ROPE_LOAD:
     case CRANE_MSG_EMCY_ROPE_SENS:
     case CRANE_MSG_HEARTBEAT_ROPE_SENS:
         a = (int32_t)CRANE_AXIS_ROPESENS;
@@ -148,6 +149,15 @@ static void accept(crane_canmap_t *map, const crane_decoded_t *d)
             in->axis[a].position = d->rope_angle.angle_x_rad;
             in->axis[a].velocity = 0.0;
             in->rope_angle_valid = d->rope_angle.valid;
+            break;
+        case CRANE_MSG_ROPE_LOAD:
+            /* the load cell: not part of the feedback set (a machine without one runs as before);
+             * the rope sensor sends it before RopeAngle, so a lock-step scan has it when the set is
+             * complete. Whether it is required is the program's (load.h). */
+            in->load_valid = d->rope_load.valid;
+            in->load_force = d->rope_load.force_n;
+            map->load_seen = true;
+            map->load_arrived = true;
             break;
         case CRANE_MSG_TROLLEY_STATUS:
         case CRANE_MSG_SLEW_STATUS:
@@ -250,6 +260,10 @@ int32_t crane_canmap_take_inputs(crane_canmap_t *map, crane_program_inputs_t *in
                 }
             }
         }
+        if (map->load_seen && !map->load_arrived) {
+            (void)crane_rx_no_new_data(&map->rx, CRANE_MSG_ROPE_LOAD); /* once it has been seen */
+        }
+        map->load_arrived = false;
         if (crane_can_port_state(map->port, &cs) == CRANE_CAN_OK) {
             map->pending.bus_off = (cs == CRANE_CAN_STATE_BUS_OFF);
         }

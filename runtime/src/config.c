@@ -518,6 +518,12 @@ static void build(parse_t *ps, crane_runtime_config_t *cfg)
     pc->friction_coeff = val(ps, CRANE_CFG_KEY_FRICTION_COEFF);
     pc->friction_viscous = val(ps, CRANE_CFG_KEY_FRICTION_VISCOUS);
     pc->servo_bandwidth = val(ps, CRANE_CFG_KEY_SERVO_BANDWIDTH);
+    pc->load.supervise = (strcmp(sval(ps, CRANE_CFG_KEY_LOAD_CELL), "required") == 0);
+    pc->load.measured = (strcmp(sval(ps, CRANE_CFG_KEY_MASS_SOURCE), "measured") == 0);
+    pc->load.overload_factor = val(ps, CRANE_CFG_KEY_OVERLOAD_FACTOR);
+    pc->load.change_tolerance = val(ps, CRANE_CFG_KEY_LOAD_CHANGE_TOLERANCE);
+    pc->load.window_cycles = (uint32_t)val(ps, CRANE_CFG_KEY_LOAD_WINDOW_CYCLES);
+    pc->load.stuck_cycles = (uint32_t)val(ps, CRANE_CFG_KEY_LOAD_STUCK_CYCLES);
     build_runtime(ps, cfg);
 
     /* cross-field checks, each naming the key and its line */
@@ -539,6 +545,10 @@ static void build(parse_t *ps, crane_runtime_config_t *cfg)
         add_error(ps, "%s:%d: [harbour] phi_min = %g rad: allowed below phi_max = %g rad",
                   ps->file_name[CRANE_CFG_KEY_HARBOUR_PHI_MIN], (int)ps->line[CRANE_CFG_KEY_HARBOUR_PHI_MIN],
                   val(ps, CRANE_CFG_KEY_HARBOUR_PHI_MIN), val(ps, CRANE_CFG_KEY_HARBOUR_PHI_MAX));
+    }
+    if (pc->load.measured && !pc->load.supervise) {
+        add_error(ps, "%s:%d: [cycle] mass_source = measured: needs [can] load_cell = required (it is off)",
+                  file_of(ps, CRANE_CFG_KEY_MASS_SOURCE), (int)ps->line[CRANE_CFG_KEY_MASS_SOURCE]);
     }
     if (val(ps, CRANE_CFG_KEY_LOCKSTEP_TIMEOUT) < pc->period) {
         add_error(ps, "%s:%d: [runtime] lockstep_timeout = %g s: allowed [%g, 60] s (at least one period)",

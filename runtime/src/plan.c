@@ -117,3 +117,19 @@ crane_rt_status_t crane_rt_plan_phase(const crane_program_config_t *cfg, const c
     }
     return st;
 }
+
+const crane_machine_t *crane_rt_plan_params(const crane_program_config_t *cfg, const crane_machine_t *configured,
+                                            bool measured, double mass, crane_machine_t *out)
+{
+    const crane_machine_t *params = configured;
+    if ((cfg != NULL) && (configured != NULL) && (out != NULL) && measured && (isfinite(mass) != 0) && (mass > 0.0)) {
+        *out = *configured;
+        if (cfg->kind == CRANE_MACHINE_HARBOUR) {
+            out->harbour.m = mass;
+        } else {
+            out->bridge.m = mass;
+        }
+        params = out;
+    }
+    return params;
+}

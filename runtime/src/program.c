@@ -28,7 +28,7 @@ const char *crane_cause_name(crane_cause_t cause)
     static const char *const CAUSE_NAMES[CRANE_CAUSE_COUNT] = {
         "none", "feedback_missing", "drive_fault", "heartbeat_lost", "setpoint_limit",
         "setpoint_rate", "status_missing", "bus_off", "operator_stop", "plan_error",
-        "overrun", "internal"};
+        "overrun", "internal", "load_change", "load_cell"};
     const char *name = "invalid";
     if ((uint32_t)cause < (uint32_t)CRANE_CAUSE_COUNT) {
         name = CAUSE_NAMES[cause];
@@ -171,6 +171,8 @@ static void handle_start(crane_program_t *p, const crane_program_inputs_t *in, c
     crane_diag_t diag = {NULL, 0.0, 0.0, 0.0};
     int32_t detail = -1;
     const crane_operator_cmd_t *c = &in->cmd;
+    const char *load_text = "";
+    double mass = 0.0;
     if (!comm_healthy(p) || !drives_fault_free(p)) {
         reject(out, "start rejected: feedback, heartbeat or drive status not healthy");
     } else if (!in->rope_angle_valid) {
@@ -183,7 +185,12 @@ static void handle_start(crane_program_t *p, const crane_program_inputs_t *in, c
                (fabs(c->x0 - p->meas_x) > p->cfg.start_tolerance) ||
                (fabs(c->z0 - p->meas_z) > p->cfg.start_tolerance)) {
         reject(out, "start rejected: declared start point differs from the measured one");
-    } else if (plan_phase(p, &p->cfg.transfer_machine, CRANE_DIRECTION_TO_HOPPER, p->meas_x, p->meas_z,
+    } else if (p->cfg.load.supervise && (crane_load_check_start(&p->load, &p->cfg, &mass, &load_text, &diag) != CRANE_RT_OK)) {
+        /* overload, or no estimate yet: the event names the limit */
+        reject(out, load_text);
+        out->event.why = diag;
+    } else if (plan_phase(p, crane_rt_plan_params(&p->cfg, &p->cfg.transfer_machine, p->cfg.load.measured, mass,
+                                                           &p->measured_transfer), CRANE_DIRECTION_TO_HOPPER, p->meas_x, p->meas_z,
                           p->cfg.hopper_x, p->cfg.hopper_z, p->cfg.transfer_tc, true, &diag,
                           &detail) != CRANE_RT_OK) {
         /* the executive and telemetry append why: field, value and allowed range */
@@ -204,7 +211,7 @@ static crane_status_t outputs_discharge(crane_program_t *p, crane_program_output
     crane_program_outputs_t full = *out;
     crane_program_outputs_t empty = *out;
     const double tc = p->plan.traj.request.tc;
-    crane_status_t st = eval_tick(p, &p->cfg.transfer_machine, tc, &full, &p->law.ref);
+    crane_status_t st = eval_tick(p, p->active_machine, tc, &full, &p->law.ref); /* the transfer's */
     if (st == CRANE_OK) {
         st = eval_tick(p, &p->cfg.return_machine, tc, &empty, NULL);
     }
@@ -293,7 +300,16 @@ static crane_cause_t run_auto(crane_program_t *p, crane_program_outputs_t *out, 
         const bool fb = loop_closed(p);
         const double x0 = fb ? p->cfg.hopper_x : p->meas_x;
         const double z0 = fb ? p->cfg.hopper_z : p->meas_z;
-        if (plan_phase(p, &p->cfg.return_machine, CRANE_DIRECTION_TO_VESSEL, x0, z0,
+        double mass = 0.0;
+        if (p->cfg.load.measured && !crane_load_estimate(&p->load, &p->cfg, &mass)) {
+            /* the empty grab has not hung at rest for the window by the dwell's end */
+            c = CRANE_CAUSE_PLAN_ERROR;
+            out->event.why.field = "load: empty-grab mass not estimated by the dwell's end (cycle.dwell, cycle.load_window_cycles)";
+            out->event.why.value = (double)p->load.rest_run;
+            out->event.why.min = (double)p->cfg.load.window_cycles;
+            out->event.why.max = (double)CRANE_LOAD_WINDOW_MAX;
+        } else if (plan_phase(p, crane_rt_plan_params(&p->cfg, &p->cfg.return_machine, p->cfg.load.measured, mass,
+                                                      &p->measured_return), CRANE_DIRECTION_TO_VESSEL, x0, z0,
                        p->cfg.end_x[p->end_point], p->cfg.end_z[p->end_point], p->cfg.return_tc, false,
                        &diag, detail) != CRANE_RT_OK) {
             c = CRANE_CAUSE_PLAN_ERROR;
@@ -360,6 +376,15 @@ crane_rt_status_t crane_program_step(crane_program_t *program, const crane_progr
         out->event.detail = -1;
         out->event.text = "";
         trig = crane_rt_supervise(&p->sv, p->machine, &p->cfg, in, &detail);
+        {
+            const crane_cause_t lt = crane_load_update(&p->load, &p->cfg, &p->sv, in,
+                                                       crane_rt_axes_at_rest(&p->sv, p->machine, &p->cfg),
+                                                       p->phase == CRANE_PHASE_TRANSFER_TO_HOPPER);
+            if ((trig == CRANE_CAUSE_NONE) && (lt != CRANE_CAUSE_NONE)) {
+                trig = lt;
+                detail = -1;
+            }
+        }
         if (payload_known(p)) {
             const double psi = p->sv.meas_seen[CRANE_AXIS_ROPESENS] ? p->sv.meas[CRANE_AXIS_ROPESENS].position : 0.0;
             double x = 0.0;
@@ -373,6 +398,12 @@ crane_rt_status_t crane_program_step(crane_program_t *program, const crane_progr
             trip(p, out, CRANE_CAUSE_OVERRUN, -1, "consecutive overruns");
         } else if ((in->cmd.kind == CRANE_CMD_STOP) && !is_stopped(p->phase)) {
             trip(p, out, CRANE_CAUSE_OPERATOR_STOP, -1, "operator stop");
+        } else if (is_active(p) && ((trig == CRANE_CAUSE_LOAD_CHANGE) || (trig == CRANE_CAUSE_LOAD_CELL))) {
+            const char *text = crane_cause_name(trig);
+            crane_diag_t why = {NULL, 0.0, 0.0, 0.0};
+            crane_load_trip_text(&p->load, &p->cfg, trig, &text, &why);
+            trip(p, out, trig, detail, text);
+            out->event.why = why;
         } else if (is_active(p) && (trig != CRANE_CAUSE_NONE)) {
             trip(p, out, trig, detail, crane_cause_name(trig));
         } else if (is_active(p)) {
@@ -467,6 +498,7 @@ crane_rt_status_t crane_program_step(crane_program_t *program, const crane_progr
         out->t_phase = t_phase_of(p);
         out->meas_x = p->meas_x;
         out->meas_z = p->meas_z;
+        out->load_mass = p->cfg.load.supervise ? crane_load_mean(&p->load, &p->cfg) : 0.0;
         p->last = *out;
         p->cycle++;
     }

@@ -81,6 +81,12 @@ typedef struct {
     double angle_y_rad;   /**< +-0.5 rad, perpendicular plane */
 } crane_rope_angle_t;
 
+/** RopeLoad: the load cell on the rope sensor (node 6 TPDO2). */
+typedef struct {
+    bool valid;
+    double force_n;       /**< rope force 0..600 kN, 10 N resolution */
+} crane_rope_load_t;
+
 /** TrolleyStatus, SlewStatus, LuffStatus, HoistStatus. */
 typedef struct {
     uint16_t status_word; /**< CiA 402 0x6041 */
@@ -147,6 +153,7 @@ int32_t crane_encode_hoist_setpoint(crane_tx_t *tx, const crane_hoist_setpoint_t
 int32_t crane_encode_axis_feedback(crane_tx_t *tx, crane_msg_t msg, const crane_axis_feedback_t *v,
                                    crane_can_frame_t *out);
 int32_t crane_encode_rope_angle(crane_tx_t *tx, const crane_rope_angle_t *v, crane_can_frame_t *out);
+int32_t crane_encode_rope_load(crane_tx_t *tx, const crane_rope_load_t *v, crane_can_frame_t *out);
 /** msg: CRANE_MSG_{TROLLEY,SLEW,LUFF,HOIST}_STATUS */
 int32_t crane_encode_drive_status(crane_tx_t *tx, crane_msg_t msg, const crane_drive_status_t *v,
                                   crane_can_frame_t *out);
@@ -173,6 +180,7 @@ int32_t crane_decode_hoist_setpoint(crane_rx_t *rx, const crane_can_frame_t *f, 
 int32_t crane_decode_axis_feedback(crane_rx_t *rx, const crane_can_frame_t *f, crane_msg_t *msg,
                                    crane_axis_feedback_t *v);
 int32_t crane_decode_rope_angle(crane_rx_t *rx, const crane_can_frame_t *f, crane_rope_angle_t *v);
+int32_t crane_decode_rope_load(crane_rx_t *rx, const crane_can_frame_t *f, crane_rope_load_t *v);
 int32_t crane_decode_drive_status(crane_rx_t *rx, const crane_can_frame_t *f, crane_msg_t *msg,
                                   crane_drive_status_t *v);
 int32_t crane_decode_sync(crane_rx_t *rx, const crane_can_frame_t *f, uint8_t *counter);
@@ -189,6 +197,7 @@ typedef struct {
     crane_hoist_setpoint_t hoist_setpoint;
     crane_axis_feedback_t axis_feedback;
     crane_rope_angle_t rope_angle;
+    crane_rope_load_t rope_load;
     crane_drive_status_t drive_status;
     crane_emcy_t emcy;
     uint8_t sync_counter;

@@ -11,7 +11,9 @@
  * 0x202, SlewSetpoint 0x203, LuffSetpoint 0x204, HoistSetpoint 0x205, in axis order), HeartbeatCtrl 0x701 every heartbeat_cycles, Sync 0x080 last (CANopen:
  * synchronous RPDOs before the SYNC that applies them).
  * Expected: the feedback of the descriptor's required axes, RopeAngle (each once per SYNC: the "feedback set"),
- * *Status, Emcy*, Heartbeat* of the machine's nodes. A frame failing E2E or range counts as missing.
+ * *Status, Emcy*, Heartbeat* of the machine's nodes, and RopeLoad 0x286 (the load cell, not part of the
+ * feedback set: supervised by the program when [can] load_cell = required). A frame failing E2E or
+ * range counts as missing.
  */
 #ifndef CRANERUNTIME_CANMAP_H
 #define CRANERUNTIME_CANMAP_H
@@ -48,6 +50,8 @@ typedef struct {
     crane_program_inputs_t pending;
     uint32_t arrived;              /**< feedback frames of this cycle, bit per axis (valid or not) */
     crane_canmap_counters_t counters;
+    bool load_seen;                /**< a RopeLoad (load cell) frame has been accepted once */
+    bool load_arrived;             /**< ... in this cycle */
 } crane_canmap_t;
 
 /** The receive filters for the machine (for crane_can_port_open / _open_memory). */

@@ -43,6 +43,16 @@ crane_rt_status_t crane_rt_plan_phase(const crane_program_config_t *cfg, const c
                                       crane_rt_plan_t *plan, crane_rt_law_t *law, crane_diag_t *diag,
                                       int32_t *detail);
 
+/**
+ * The parameter set a phase is planned with: the configured one (cfg's transfer_machine, full
+ * grab, or return_machine, empty grab), or, with [cycle] mass_source = measured, a copy of it with
+ * the payload mass replaced by the load cell's estimate (the path, the limit check, the feedback's
+ * model and gains, the friction and static-effort feedforward all take it from here). *out is the
+ * storage of the copy; the result is configured or out.
+ */
+const crane_machine_t *crane_rt_plan_params(const crane_program_config_t *cfg, const crane_machine_t *configured,
+                                            bool measured, double mass, crane_machine_t *out);
+
 #ifdef __cplusplus
 }
 #endif

@@ -32,6 +32,7 @@
 #include <stdbool.h>
 #include <stdint.h>
 
+#include "craneruntime/load.h"
 #include "craneruntime/machine.h"
 #include "craneruntime/program_types.h"
 #include "craneruntime/supervision.h"
@@ -61,6 +62,9 @@ typedef struct {
     crane_rt_law_t law;                /**< the control law's state */
     bool hold_active;                  /**< HANDBACK: active position hold + sway damping */
     uint32_t hold_cycles_used;         /**< HANDBACK: cycles of active hold before the manual hold */
+    crane_load_t load;                 /**< the load cell's mass estimate and supervision */
+    crane_machine_t measured_transfer; /**< mass_source = measured: the transfer's parameters */
+    crane_machine_t measured_return;   /**< ... and the return's, each with the estimated mass */
 } crane_program_t;
 
 /** The descriptor of a configured machine kind; NULL for an unknown kind. The only place that

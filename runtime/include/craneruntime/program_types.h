@@ -43,7 +43,9 @@ typedef enum {
     CRANE_CAUSE_PLAN_ERROR = 9,       /**< the return trip could not be planned */
     CRANE_CAUSE_OVERRUN = 10,         /**< N consecutive overruns (executive) -> FAULT */
     CRANE_CAUSE_INTERNAL = 11,        /**< evaluation failed / non-finite value -> FAULT */
-    CRANE_CAUSE_COUNT = 12
+    CRANE_CAUSE_LOAD_CHANGE = 12,     /**< the payload mass changed during the transfer (load.h) */
+    CRANE_CAUSE_LOAD_CELL = 13,       /**< the required load cell silent or stuck N cycles (load.h) */
+    CRANE_CAUSE_COUNT = 14
 } crane_cause_t;
 
 /** Axes / CAN nodes the program talks to. */
@@ -77,6 +79,17 @@ typedef struct {
 
 #define CRANE_END_POINTS 3U
 
+/** Load supervision and the measured mass (load.h, docs/RUNTIME.md "Load supervision"). All zero:
+ *  no load cell, the configured masses (the default). */
+typedef struct {
+    bool supervise;            /**< [can] load_cell = required: RopeLoad expected, load supervised */
+    bool measured;             /**< [cycle] mass_source = measured: plans with the estimated mass */
+    double overload_factor;    /**< a start above this x the rated mass (crane.ini m) is refused */
+    double change_tolerance;   /**< |mass in transfer - at the handover| above this x m: SAFE_STOP */
+    uint32_t window_cycles;    /**< N: the estimate averages the last N scans, all at rest */
+    uint32_t stuck_cycles;     /**< a reading unchanged this many scans while the rope moves */
+} crane_load_config_t;
+
 typedef struct {
     crane_machine_kind_t kind;
     crane_machine_t transfer_machine;  /**< full grab (mass m) */
@@ -109,6 +122,7 @@ typedef struct {
     double friction_coeff;             /**< trolley travel resistance / wheel load [-] (feedforward) */
     double friction_viscous;           /**< trolley viscous resistance [N s/m] (feedforward) */
     double servo_bandwidth;            /**< trolley servo of the classic references [rad/s] */
+    crane_load_config_t load;          /**< load cell, load supervision, mass source */
 } crane_program_config_t;
 
 typedef struct {
@@ -134,6 +148,8 @@ typedef struct {
     crane_operator_cmd_t cmd;
     bool bus_off;
     bool overrun_fault;                        /**< executive: N consecutive overruns */
+    bool load_valid;                           /**< RopeLoad arrived this cycle, E2E and range ok, Valid */
+    double load_force;                         /**< its rope force [N] */
 } crane_program_inputs_t;
 
 /** Event of one cycle (phase change or fault), for the events channel. */
@@ -170,6 +186,8 @@ typedef struct {
     double meas_x;             /**< payload from feedback [m] */
     double meas_z;
     double fb_correction;      /**< feedback: horizontal force correction at the suspension [N] */
+    double load_mass;          /**< the load cell's payload mass, moving mean over the window [kg]
+                                    (0 without a required load cell) */
     crane_program_event_t event;
 } crane_program_outputs_t;
 
