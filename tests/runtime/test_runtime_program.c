@@ -44,6 +44,13 @@ typedef struct {
     bool emcy;
     double pos[CRANE_AXIS_COUNT];
     double vel[CRANE_AXIS_COUNT];
+    /* the load cell (RopeLoad): off unless a test sets load_cell */
+    bool load_cell;
+    bool load_stuck;           /* the last reading repeated */
+    double load_mass;          /* true payload mass [kg] */
+    double load_noise;         /* rms [N] */
+    double load_last;
+    uint32_t rng;
     /* what the runtime sent this cycle */
     uint32_t syncs;
     uint8_t sync_counter;
@@ -135,6 +142,21 @@ static void peer_answer(void)
                                       CRANE_MSG_HEARTBEAT_HOIST, CRANE_MSG_HEARTBEAT_ROPE_SENS};
     crane_can_frame_t f;
     uint32_t a;
+    if (E.load_cell) {
+        /* first, as the rope sensor sends it; noise: a sum of 12 uniforms, unit variance */
+        crane_rope_load_t rl = {true, E.load_last};
+        if (!E.load_stuck) {
+            double z = -6.0;
+            for (a = 0U; a < 12U; a++) {
+                E.rng = (E.rng * 1664525U) + 1013904223U;
+                z += (double)(E.rng >> 8) / 16777216.0;
+            }
+            rl.force_n = (E.load_mass * E.cfg.g) + (E.load_noise * z);
+            E.load_last = rl.force_n;
+        }
+        assert_int_equal(crane_encode_rope_load(&E.peer, &rl, &f), CRANE_CAN_OK);
+        inject(&f, false);
+    }
     for (a = 0U; a < 4U; a++) {
         if (crane_program_axis_required(E.cfg.kind, (crane_axis_t)a)) {
             crane_axis_feedback_t fb = {E.pos[a], E.vel[a]};
@@ -774,6 +796,204 @@ static void test_harbour_transfer_and_brake_hold(void **state)
     assert_false(E.cmd_sent.enable);
 }
 
+/* ---- the load cell (load.h) ---------------------------------------------------------------- */
+
+static void config_load(crane_program_config_t *c, bool measured)
+{
+    config_defaults(c, CRANE_MACHINE_BRIDGE);
+    c->load.supervise = true;
+    c->load.measured = measured;
+    c->load.overload_factor = 1.1;
+    c->load.change_tolerance = 0.1;
+    c->load.window_cycles = 50U;
+    c->load.stuck_cycles = 100U;
+}
+
+static void env_load(const crane_program_config_t *c, double mass, double noise)
+{
+    env_init(c);
+    E.load_cell = true;
+    E.load_mass = mass;
+    E.load_noise = noise;
+    E.rng = 12345U;
+}
+
+static void settle_n(uint32_t n)
+{
+    uint32_t i;
+    for (i = 0U; i < n; i++) {
+        step();
+    }
+    assert_int_equal(E.prog.phase, CRANE_PHASE_WAIT_HANDOVER);
+}
+
+static void test_load_estimate_converges(void **state)
+{
+    crane_program_config_t c;
+    double m = 0.0;
+    const double truth = 9000.0;
+    (void)state;
+    config_load(&c, false);
+    /* 2 kN rms: a single reading is off by up to 3 % of the weight, the mean of 50 by ~0.3 % */
+    env_load(&c, truth, 2000.0);
+    settle_n(20U);
+    assert_false(crane_load_estimate(&E.prog.load, &E.prog.cfg, &m)); /* window not yet full */
+    settle_n(60U);
+    assert_true(crane_load_estimate(&E.prog.load, &E.prog.cfg, &m));
+    assert_true(fabs(m - truth) < 0.02 * truth);
+    assert_true(fabs(E.out.load_mass - m) < 1e-9); /* the telemetry's value */
+    /* a start is accepted with the configured mass (mass_source = configured) */
+    step_cmd(CRANE_CMD_START, 0.0, 0.0, 1U);
+    assert_int_equal(E.prog.phase, CRANE_PHASE_TRANSFER_TO_HOPPER);
+    assert_ptr_equal(E.prog.active_machine, &E.prog.cfg.transfer_machine);
+}
+
+static void test_load_overload_refused(void **state)
+{
+    crane_program_config_t c;
+    (void)state;
+    config_load(&c, false);
+    env_load(&c, 1.2 * c.transfer_machine.bridge.m, 200.0);
+    settle_n(60U);
+    step_cmd(CRANE_CMD_START, 0.0, 0.0, 1U);
+    assert_int_equal(E.prog.phase, CRANE_PHASE_WAIT_HANDOVER);
+    assert_true(E.out.event.rejected);
+    assert_non_null(strstr(E.out.event.text, "overload"));
+    assert_non_null(E.out.event.why.field);
+    assert_non_null(strstr(E.out.event.why.field, "overload_factor"));
+    assert_true(fabs(E.out.event.why.max - (1.1 * c.transfer_machine.bridge.m)) < 1e-6);
+    assert_true(E.out.event.why.value > E.out.event.why.max);
+    /* 1.05 x m is within the factor: accepted */
+    E.load_mass = 1.05 * c.transfer_machine.bridge.m;
+    settle_n(60U);
+    step_cmd(CRANE_CMD_START, 0.0, 0.0, 1U);
+    assert_int_equal(E.prog.phase, CRANE_PHASE_TRANSFER_TO_HOPPER);
+}
+
+static void test_load_change_trips(void **state)
+{
+    crane_program_config_t c;
+    uint32_t n;
+    (void)state;
+    config_load(&c, false);
+    env_load(&c, c.transfer_machine.bridge.m, 200.0);
+    settle_n(60U);
+    step_cmd(CRANE_CMD_START, 0.0, 0.0, 1U);
+    assert_int_equal(E.prog.phase, CRANE_PHASE_TRANSFER_TO_HOPPER);
+    for (n = 0U; n < 500U; n++) {
+        step();
+    }
+    assert_int_equal(E.prog.phase, CRANE_PHASE_TRANSFER_TO_HOPPER); /* noise alone: no trip */
+    E.load_mass = 0.7 * c.transfer_machine.bridge.m; /* cargo lost: 30 % of m */
+    n = run_until_change(1000U);
+    assert_int_equal(E.prog.phase, CRANE_PHASE_SAFE_STOP);
+    assert_int_equal(E.prog.cause, CRANE_CAUSE_LOAD_CHANGE);
+    /* the mean of 50 moves by 30/50 % of m per scan: past the 10 % tolerance in 17 */
+    assert_true((n >= 16U) && (n <= 18U));
+    assert_non_null(strstr(E.out.event.text, "payload mass changed"));
+    assert_string_equal(crane_cause_name(CRANE_CAUSE_LOAD_CHANGE), "load_change");
+    assert_true(E.out.event.why.value < E.out.event.why.min);
+}
+
+static void test_load_cell_silent(void **state)
+{
+    crane_program_config_t c;
+    uint32_t n;
+    (void)state;
+    config_load(&c, false);
+    env_init(&c); /* no load cell at all: the start is refused, nothing moves */
+    settle_n(60U);
+    step_cmd(CRANE_CMD_START, 0.0, 0.0, 1U);
+    assert_int_equal(E.prog.phase, CRANE_PHASE_WAIT_HANDOVER);
+    assert_non_null(strstr(E.out.event.text, "silent"));
+    /* silent in the transfer: SAFE_STOP after feedback_timeout_cycles */
+    env_load(&c, c.transfer_machine.bridge.m, 200.0);
+    settle_n(60U);
+    step_cmd(CRANE_CMD_START, 0.0, 0.0, 1U);
+    assert_int_equal(E.prog.phase, CRANE_PHASE_TRANSFER_TO_HOPPER);
+    step();
+    E.load_cell = false;
+    n = run_until_change(100U);
+    assert_int_equal(E.prog.phase, CRANE_PHASE_SAFE_STOP);
+    assert_int_equal(E.prog.cause, CRANE_CAUSE_LOAD_CELL);
+    assert_true(n <= N_FB + 1U); /* the frame of the scan before the loss, then N missing */
+    assert_non_null(strstr(E.out.event.text, "silent"));
+}
+
+static void test_load_cell_stuck(void **state)
+{
+    crane_program_config_t c;
+    uint32_t n;
+    (void)state;
+    config_load(&c, false);
+    env_load(&c, c.transfer_machine.bridge.m, 0.0);
+    /* noise-free and at rest: the same reading every scan is no fault */
+    settle_n(250U);
+    step_cmd(CRANE_CMD_START, 0.0, 0.0, 1U);
+    assert_int_equal(E.prog.phase, CRANE_PHASE_TRANSFER_TO_HOPPER);
+    E.load_noise = 200.0;
+    step();
+    E.load_stuck = true;
+    E.vel[CRANE_AXIS_TROLLEY] = 0.5; /* moving */
+    n = run_until_change(500U);
+    assert_int_equal(E.prog.phase, CRANE_PHASE_SAFE_STOP);
+    assert_int_equal(E.prog.cause, CRANE_CAUSE_LOAD_CELL);
+    assert_true((n >= c.load.stuck_cycles) && (n <= c.load.stuck_cycles + 2U));
+    assert_non_null(strstr(E.out.event.text, "stuck"));
+}
+
+static void test_load_measured_plan(void **state)
+{
+    crane_program_config_t c;
+    crane_program_config_t off;
+    crane_diag_t d = {NULL, 0.0, 0.0, 0.0};
+    crane_program_t scratch;
+    const double full = 10000.0;
+    const double empty = 5600.0;
+    double f_configured;
+    uint32_t n;
+    (void)state;
+    /* measured needs the load cell required */
+    config_load(&off, true);
+    off.load.supervise = false;
+    assert_int_equal(crane_program_init(&scratch, &off, &d), CRANE_RT_E_CONFIG);
+    assert_non_null(strstr(d.field, "mass_source"));
+    /* the configured mass's first force, for comparison */
+    config_load(&c, false);
+    env_load(&c, full, 200.0);
+    settle_n(60U);
+    step_cmd(CRANE_CMD_START, 0.0, 0.0, 1U);
+    for (n = 0U; n < 500U; n++) {
+        step();
+    }
+    f_configured = E.force_sent;
+    config_load(&c, true);
+    env_load(&c, full, 200.0);
+    settle_n(60U);
+    step_cmd(CRANE_CMD_START, 0.0, 0.0, 1U);
+    assert_int_equal(E.prog.phase, CRANE_PHASE_TRANSFER_TO_HOPPER);
+    assert_ptr_equal(E.prog.active_machine, &E.prog.measured_transfer);
+    assert_true(fabs(E.prog.active_machine->bridge.m - full) < 0.02 * full);
+    for (n = 0U; n < 500U; n++) {
+        step();
+    }
+    /* 5 s in, F_d = m1 xi'' + m x_P'' + friction: the force follows the estimated m, not m of
+     * the configuration (F_d(0+) = m1 xi''(0+) alone, the payload still at rest) */
+    assert_true(fabs(E.force_sent - f_configured) > 100.0);
+    n = run_until_change(3000U);
+    assert_int_equal(E.prog.phase, CRANE_PHASE_DISCHARGE);
+    /* the grab opens in the dwell's first 100 cycles; the window of 50 sees only the empty grab */
+    for (n = 0U; n < 100U; n++) {
+        step();
+    }
+    E.load_mass = empty;
+    n = run_until_change(1000U);
+    assert_int_equal(E.prog.phase, CRANE_PHASE_RETURN_TO_VESSEL);
+    assert_ptr_equal(E.prog.active_machine, &E.prog.measured_return);
+    assert_true(fabs(E.prog.active_machine->bridge.m - empty) < 0.02 * empty);
+    assert_true(fabs(E.prog.cfg.return_machine.bridge.m - 5000.0) < 1e-9); /* configured: untouched */
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -799,6 +1019,12 @@ int main(void)
         cmocka_unit_test(test_harbour_geometry),
         cmocka_unit_test(test_harbour_wire_range_is_plan_error),
         cmocka_unit_test(test_harbour_transfer_and_brake_hold),
+        cmocka_unit_test(test_load_estimate_converges),
+        cmocka_unit_test(test_load_overload_refused),
+        cmocka_unit_test(test_load_change_trips),
+        cmocka_unit_test(test_load_cell_silent),
+        cmocka_unit_test(test_load_cell_stuck),
+        cmocka_unit_test(test_load_measured_plan),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
