@@ -38,8 +38,8 @@ def test_canopen_predefined_connection_set(m):
     elif m.name.endswith("Setpoint"):
         (rx,) = receivers(m)                       # RPDO1 of the one receiving drive
         assert m.frame_id == 0x200 + NODE[rx]
-    elif m.name.endswith("Status"):
-        assert m.frame_id == 0x280 + sender        # TPDO2
+    elif m.name.endswith("Status") or m.name == "RopeLoad":
+        assert m.frame_id == 0x280 + sender        # TPDO2 (the rope sensor's: its load cell)
     else:
         assert m.frame_id == 0x180 + sender        # TPDO1: command, feedback, rope angle
     assert not m.is_extended_frame

@@ -35,7 +35,8 @@ LCM_URL = "udpm://239.255.76.67:7667?ttl=0"
 # numbers); tests/python/bench/test_runner.py checks both lists against program.c.
 PHASES = ("WAIT_HANDOVER", "TRANSFER_TO_HOPPER", "DISCHARGE", "RETURN_TO_VESSEL", "HANDBACK", "SAFE_STOP", "FAULT")
 CAUSES = ("none", "feedback_missing", "drive_fault", "heartbeat_lost", "setpoint_limit", "setpoint_rate",
-          "status_missing", "bus_off", "operator_stop", "plan_error", "overrun", "internal")
+          "status_missing", "bus_off", "operator_stop", "plan_error", "overrun", "internal", "load_change",
+          "load_cell")
 # The vessel end points of the three cycles (the hold is emptied downwards). 2 m apart at most: the
 # return to -2 m lowers 10 m in tau = 10 s, 1.9 m/s peak against the 2 m/s hoist limit (-4 m would
 # need 2.25 m/s, a planning error at the hopper).

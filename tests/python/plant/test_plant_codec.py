@@ -164,7 +164,7 @@ def test_plant_start_imports_no_cantools():
 def test_decode_of_encode_is_within_half_a_step():
     c, dec = Codec(), Codec()       # one receiver: the counters are in sequence (E2E Profile 11)
     r = random.Random(9)
-    for name in ("TrolleyFeedback", "HoistFeedback", "RopeAngle", "SlewFeedback", "LuffFeedback"):
+    for name in ("TrolleyFeedback", "HoistFeedback", "RopeAngle", "SlewFeedback", "LuffFeedback", "RopeLoad"):
         for _ in range(50):
             v = random_values(r, name)
             d = dec.decode(*c.encode(name, v))
@@ -172,3 +172,60 @@ def test_decode_of_encode_is_within_half_a_step():
             for s in c.message(name).signals:
                 if s.name in v:
                     assert math.isclose(d.values[s.name], v[s.name], abs_tol=0.5 * s.scale * (1 + 1e-9))
+
+
+class _Bus:
+    """python-can's send() only: collects what the adapter sends."""
+
+    def __init__(self):
+        self.out = []
+
+    def send(self, msg):
+        self.out.append((msg.arbitration_id, bytes(msg.data)))
+
+
+def _plant_frames(load_cell):
+    from sim_plant import Plant
+    from sim_plant.can_io import CanAdapter
+    from sim_plant.disturbances import Disturbances
+    from sim_plant.params import default_params
+    plant = Plant(default_params("bridge"), Disturbances(load_cell=load_cell))
+    bus = _Bus()
+    ad = CanAdapter(plant, bus, heartbeat_period=1e9)
+    fbs = []
+    for _ in range(20):
+        fbs.append(ad.cycle())
+    return plant, fbs, bus.out
+
+
+def test_rope_load_frame_carries_the_load_cell_reading():
+    """RopeLoad 0x286 (rope sensor TPDO2, E2E data ID 0x1306): the sensor's reading at the DBC's
+    10 N step, sent first in each cycle's set; the decoder (E2E included) accepts it."""
+    from sim_plant.params import SensorParams
+    msg = REF.db.get_message_by_name("RopeLoad")
+    assert msg.frame_id == 0x286 and msg.senders == ["ROPESENS"]
+    assert msg.dbc.attributes["E2EDataID"].value == 0x1306 and msg.cycle_time == 10
+    force = msg.get_signal_by_name("Force")
+    assert (force.scale, force.minimum, force.maximum, force.unit) == (10, 0, 600000, "N")
+    plant, fbs, out = _plant_frames(SensorParams(noise_std=200.0, quantum=10.0, latency=0.05))
+    dec = Catalogue()
+    loads = []
+    for arb, data in out:
+        d = dec.decode(arb, data)
+        assert d.ok, d.reason
+        if d.name == "RopeLoad":
+            loads.append(d.values)
+    assert len(loads) == len(fbs)
+    assert out[0][0] == 0x286          # before the axis feedback of the same cycle
+    for fb, v in zip(fbs, loads):
+        assert v["Valid"] == 1
+        assert abs(v["Force"] - fb.sensors["load_cell"]) <= 5.0 + 1e-6
+    # the reading is the rope force (within its noise): m g of the hanging grab at rest
+    mean = sum(v["Force"] for v in loads) / len(loads)
+    assert abs(mean - plant.rope_force()) < 0.01 * plant.rope_force()
+
+
+def test_no_load_cell_no_rope_load_frame():
+    """Without [sensors.load_cell] the frame set is the one before the load cell existed."""
+    _, _, out = _plant_frames(None)
+    assert out and all(arb != 0x286 for arb, _ in out)
