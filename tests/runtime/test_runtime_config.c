@@ -97,6 +97,27 @@ static void test_harbour(void **state)
     assert_true(CFG.program.hopper_x == 20.0);
 }
 
+static void test_load_cell_keys(void **state)
+{
+    (void)state;
+    /* default: no load cell, the configured masses */
+    assert_int_equal(load(""), CRANE_RT_OK);
+    assert_false(CFG.program.load.supervise);
+    assert_false(CFG.program.load.measured);
+    assert_int_equal(load("[cycle]\nmass_source = measured\noverload_factor = 1.2\nload_window_cycles = 80\n"
+                          "[safety]\nload_stuck_cycles = 200\n[can]\nload_cell = required\n"),
+                     CRANE_RT_OK);
+    assert_true(CFG.program.load.supervise && CFG.program.load.measured);
+    assert_true(CFG.program.load.overload_factor == 1.2);
+    assert_true(CFG.program.load.change_tolerance == 0.1);
+    assert_int_equal(CFG.program.load.window_cycles, 80U);
+    assert_int_equal(CFG.program.load.stuck_cycles, 200U);
+    expect_error("[cycle]\nmass_source = measured\n",
+                 "runtime.ini:5: [cycle] mass_source = measured: needs [can] load_cell = required");
+    expect_error("[cycle]\noverload_factor = 3\n", "[cycle] overload_factor = 3 outside the allowed range [1, 2]");
+    expect_error("[can]\nload_cell = maybe\n", "allowed required|off");
+}
+
 static void test_errors(void **state)
 {
     (void)state;
@@ -212,6 +233,7 @@ int main(void)
         cmocka_unit_test(test_defaults_and_units),
         cmocka_unit_test(test_harbour),
         cmocka_unit_test(test_errors),
+        cmocka_unit_test(test_load_cell_keys),
         cmocka_unit_test(test_missing_file_one_error),
         cmocka_unit_test(test_range_lookup),
         cmocka_unit_test(test_control),
