@@ -20,6 +20,9 @@
  * failing E2E (CRC, counter 15) or range (unknown Kind, start point or end point outside the DBC's
  * range) is counted with its reason and never executed. With operator_commands off the frame is
  * counted as ignored and not decoded.
+ * *Status, Emcy*, Heartbeat* of the machine's nodes, and RopeLoad 0x286 (the load cell, not part of the
+ * feedback set: supervised by the program when [can] load_cell = required). A frame failing E2E or
+ * range counts as missing.
  */
 #ifndef CRANERUNTIME_CANMAP_H
 #define CRANERUNTIME_CANMAP_H
@@ -70,6 +73,8 @@ typedef struct {
     bool operator_commands;        /**< OperatorCommand 0x187 is a command source */
     crane_rx_t op_rx;              /**< its E2E state and per-reason counters */
     crane_canmap_operator_counters_t op;
+    bool load_seen;                /**< a RopeLoad (load cell) frame has been accepted once */
+    bool load_arrived;             /**< ... in this cycle */
 } crane_canmap_t;
 
 /** The receive filters for the machine (for crane_can_port_open / _open_memory). */
