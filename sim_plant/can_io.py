@@ -13,6 +13,10 @@ since the last cycle is *missing*; both feed the drive watchdog.  Command.Enable
 enables the drives, a rising FaultReset edge acknowledges faults, BrakeRelease = 0 holds the hoist.
 Scenario CAN faults: feedback frames dropped / corrupted (one bit flipped after E2E, so the
 receiver's check fails) / delayed by N cycles; from stop_responding_at on nothing is sent.
+CiA 301 (canopen_node.py; ``canopen=CanopenConfig()``, the plant CLI's default): every node the machine has boots
+(boot-up 0x700+n first), follows NMT on 0x000, sends PDOs and accepts setpoints only when
+operational, answers SDO from its EDS object dictionary, sends an EMCY on each drive error-code
+change, and its heartbeat on the plant's clock (0x1017), in lock-step also while SYNC is absent.
 """
 from __future__ import annotations
 
@@ -29,6 +33,7 @@ import numpy as np
 from .disturbances import CanFaults
 from .drives import (ST_ENABLED, ST_FAULT, ST_INJECTED, ST_LIMIT, ST_SP_INVALID, ST_WATCHDOG,
                      Setpoint)
+from .canopen_node import HEARTBEAT_BASE, CanopenConfig, NodeLayer
 from .plant import Feedback, Plant
 
 
@@ -141,7 +146,7 @@ def unpack_frame(cf: bytes) -> tuple[int, bytes]:
 
 class CanAdapter:
     def __init__(self, plant: Plant, bus, faults: CanFaults | None = None, catalogue=None,
-                 heartbeat_period: float = 0.1, on_cycle=None):
+                 heartbeat_period: float = 0.1, on_cycle=None, canopen: CanopenConfig | None = None):
         self.plant, self.bus = plant, bus
         self.io = FrameIO(bus)
         self.cat = catalogue or load_catalogue()
@@ -161,6 +166,39 @@ class CanAdapter:
         self._last_hb = None
         self.drives = tuple(plant.drive_logic)
         self._ranges: dict[str, tuple] = {}
+        # None: the bare frame layer, as before (direct users: the offline loop, the plant-speed
+        # bench); the plant process (cli.py) passes the scenario's [canopen], on by default
+        self.nodes = None if canopen is None else self._node_layer(canopen)
+        self._last_cycle_wall = time.monotonic()
+
+    # -- CiA 301 node layer (canopen_node.py) ----------------------------------------------------------
+    def _node_layer(self, cfg: CanopenConfig) -> NodeLayer | None:
+        """The machine's nodes: its drives and the rope sensor, ids from the DBC's heartbeats."""
+        if not cfg.enabled:
+            return None
+        names = [*self.drives, "ropesens"]
+        ids = {self.cat.encode(f"Heartbeat{NODE.get(n, 'RopeSens')}", {"NmtState": 0})[0] - HEARTBEAT_BASE: n
+               for n in names}
+        return NodeLayer(ids, self._send_now, cfg)
+
+    def _send_now(self, arb: int, data: bytes) -> None:
+        """Acyclic frames (SDO replies, boot-ups after a reset): at once, outside the delay queue."""
+        f = self.faults
+        if f.stop_responding_at is not None and self.plant.t >= f.stop_responding_at:
+            return
+        self.io.send(arb, data)
+        self.sent += 1
+
+    def _boot(self) -> None:
+        if self.nodes is not None:
+            for arb, data in self.nodes.take_pending():
+                self._send_now(arb, data)
+
+    def _idle(self) -> None:
+        if self.nodes is not None:
+            now = time.monotonic()
+            for arb, data in self.nodes.idle_heartbeats(now, now - self._last_cycle_wall):
+                self._send_now(arb, data)
 
     # -- receive -----------------------------------------------------------------------------
     def handle(self, msg) -> bool:
@@ -171,6 +209,8 @@ class CanAdapter:
         self.received += 1
         if arb == 0x080:
             return True
+        if self.nodes is not None and (self.nodes.handle(arb, data) or not self.nodes.operational(arb & 0x7F)):
+            return False       # NMT / SDO, or a PDO to a node that is not operational (CiA 301)
         d = self.cat.decode(arb, data)
         if d.name is None:
             return False
@@ -253,12 +293,14 @@ class CanAdapter:
         f = self.faults
         if f.stop_responding_at is not None and t >= f.stop_responding_at:
             return
-        out = []
+        out = self.nodes.take_pending() if self.nodes is not None else []
         # without drop/corrupt faults the draw decides nothing (and the generator serves nothing
         # else), so it is skipped: a numpy call per frame is expensive inside the TCG VM
         frame_faults = f.drop_probability > 0.0 or f.corrupt_probability > 0.0
         for name, values in self.feedback_frames(fb):
             arb, data = self._encode(name, values)
+            if self.nodes is not None and not self.nodes.operational(arb & 0x7F):
+                continue       # CiA 301: no PDO outside operational
             r = self.rng.random() if frame_faults else 1.0
             if r < f.drop_probability:
                 continue
@@ -268,7 +310,11 @@ class CanAdapter:
                 b[bit // 8] ^= 1 << (bit % 8)
                 data = bytes(b)
             out.append((arb, data))
-        if self._last_hb is None or t - self._last_hb >= self.heartbeat_period - 1e-9:
+        if self.nodes is not None:
+            for name, d in fb.drives.items():
+                out += self.nodes.by_name[name].error(error_code(d.status))
+            out += self.nodes.heartbeats(t)
+        elif self._last_hb is None or t - self._last_hb >= self.heartbeat_period - 1e-9:
             self._last_hb = t
             for name in self.drives:
                 out.append(self.cat.encode(f"Heartbeat{NODE[name]}", {"NmtState": NMT_OPERATIONAL}))
@@ -283,18 +329,27 @@ class CanAdapter:
     def run_lockstep(self, stop: threading.Event, max_cycles: int | None = None, poll: float = 0.05):
         """Advance exactly one cycle per SYNC until ``stop`` is set (or max_cycles)."""
         n = 0
+        self._boot()
+        if self.nodes is not None:
+            poll = min(poll, 0.01)         # the idle heartbeat's resolution
+        self._last_cycle_wall = time.monotonic()
         while not stop.is_set() and (max_cycles is None or n < max_cycles):
             frame = self.io.recv(poll)
             if frame is None:
+                self._idle()
                 continue
             if self._handle(*frame):
                 self.cycle()
+                self._last_cycle_wall = time.monotonic()
                 n += 1
+            elif self.nodes is not None:
+                self._idle()
         return n
 
     def run_freerun(self, stop: threading.Event, duration: float | None = None):
         """Real time on the plant's own clock: one cycle per ``cycle`` seconds."""
         period = self.plant.p.cycle
+        self._boot()
         t_next = time.monotonic() + period
         n = 0
         while not stop.is_set() and (duration is None or self.plant.t < duration - 1e-12):

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import math
 import signal
 import sys
@@ -53,6 +54,12 @@ def build_parser() -> argparse.ArgumentParser:
                     help="summary JSON (default: next to the trace, _summary.json)")
     ap.add_argument("--progress", type=_ranged(int, 0, 10**9), default=0,
                     help="print 'sim_plant: cycle N t T' on stderr every N cycles (0: off)")
+    ap.add_argument("--canopen", choices=("on", "off"),
+                    help="the nodes' CiA 301 layer: boot-up, NMT, SDO, EMCY (default: scenario [canopen] "
+                         "enabled, true)")
+    ap.add_argument("--nmt-autostart", choices=("on", "off"),
+                    help="on: the nodes go operational after boot-up on their own; off: pre-operational "
+                         "until an NMT start (default: scenario [canopen] autostart, true)")
     ap.add_argument("--check", action="store_true", help="validate config and scenario, print them, exit")
     return ap
 
@@ -72,6 +79,11 @@ def main(argv=None) -> int:
         if v is not None:
             setattr(p, attr, v)
     duration = args.duration if args.duration is not None else scn.duration
+    canopen = scn.canopen
+    if args.canopen is not None:
+        canopen = dataclasses.replace(canopen, enabled=args.canopen == "on")
+    if args.nmt_autostart is not None:
+        canopen = dataclasses.replace(canopen, autostart=args.nmt_autostart == "on")
     try:
         check_resolvable(p, str(args.scenario or "plant"))
     except ScenarioError as e:
@@ -85,6 +97,7 @@ def main(argv=None) -> int:
         print(f"payload mass {p.mass} kg, rope length error {p.rope_length_error} m, seed {p.seed}")
         print(f"disturbances {scn.disturbances}")
         print(f"phases {scn.phases}")
+        print(f"canopen {'on' if canopen.enabled else 'off'}, autostart {'on' if canopen.autostart else 'off'}")
         return 0
     trace_path = args.trace or Path("out/sim_plant") / f"{p.machine}_trace.npz"
     summary_path = args.summary or trace_path.with_name(trace_path.stem + "_summary.json")
@@ -112,7 +125,7 @@ def main(argv=None) -> int:
         trace.add(pl.true_state())
         if every and pl.cycle % every == 0:
             print(f"sim_plant: cycle {pl.cycle} t {pl.t:.2f}", file=sys.stderr, flush=True)
-    adapter = CanAdapter(plant, bus, scn.disturbances.can, on_cycle=on_cycle)
+    adapter = CanAdapter(plant, bus, scn.disturbances.can, on_cycle=on_cycle, canopen=canopen)
     print(f"sim_plant: ready on {args.interface}:{args.channel} ({args.mode})", file=sys.stderr, flush=True)
     try:
         if args.mode == "lockstep":

@@ -61,6 +61,10 @@ TOML (``.toml``) or JSON (``.json``); every section and field is optional.  Exam
     noise_std = 200.0                # [N]
     quantum = 10.0                   # [N]
     latency = 0.05                   # [s]
+    [canopen]                        # the nodes' CiA 301 layer (canopen_node.py)
+    enabled = true                   # false: the bare frame layer (no boot-up, NMT, SDO, EMCY)
+    autostart = true                 # boot-up, then operational on their own (the runtime sends no
+                                     # NMT); false: pre-operational until an NMT start
 
 Errors raise ``ScenarioError`` with one message naming the file, the field (dotted path, list
 index in brackets), the value and the allowed range or type, e.g.
@@ -74,6 +78,7 @@ import math
 import tomllib
 from pathlib import Path
 
+from .canopen_node import CanopenConfig
 from .disturbances import CanFaults, DriveFault, Disturbances, Gust, Phase, Wind
 from .grab import DigConfig, GrabConfig
 from .params import DriveParams, FrictionParams, HoistParams, PlantParams, SensorParams
@@ -207,6 +212,20 @@ def _parse_grab(src, v, p, payload_mass_set):
     return GrabConfig(dig=dig, **t)
 
 
+CANOPEN_KEYS = ("enabled", "autostart")
+
+
+def _parse_canopen(src, v) -> CanopenConfig:
+    if not isinstance(v, dict):
+        raise ScenarioError(f"{src}: canopen must be a table")
+    for k, val in v.items():
+        if k not in CANOPEN_KEYS:
+            raise ScenarioError(f"{src}: unknown field canopen.{k} (allowed: {', '.join(CANOPEN_KEYS)})")
+        if not isinstance(val, bool):
+            raise ScenarioError(f"{src}: canopen.{k} = {val!r} must be true or false")
+    return CanopenConfig(**v)
+
+
 def _check_leaf(src, path, value, spec):
     kind, lo, hi, unit = spec
     u = f" {unit}" if unit else ""
@@ -250,6 +269,7 @@ class Scenario:
     initial: InitialState
     phases: tuple[Phase, ...]
     duration: float | None = None
+    canopen: CanopenConfig = dataclasses.field(default_factory=CanopenConfig)
 
 
 def load_scenario_data(data: dict, params: PlantParams, src: str = "<scenario>") -> Scenario:
@@ -257,7 +277,7 @@ def load_scenario_data(data: dict, params: PlantParams, src: str = "<scenario>")
     if not isinstance(data, dict):
         raise ScenarioError(f"{src}: the document must be a table")
     p = dataclasses.replace(params, drives=dict(params.drives), sensors=dict(params.sensors))
-    top_tables = {k.split(".")[0] for k in SCHEMA} | {"grab"}
+    top_tables = {k.split(".")[0] for k in SCHEMA} | {"grab", "canopen"}
     duration = None
     for k, v in data.items():
         if k in SCHEMA_TOP:
@@ -275,6 +295,7 @@ def load_scenario_data(data: dict, params: PlantParams, src: str = "<scenario>")
     initial = InitialState()
     can = CanFaults()
     grab, load_cell = None, None
+    canopen = CanopenConfig()
     for sect, v in data.items():
         if sect in SCHEMA_TOP:
             continue
@@ -314,6 +335,8 @@ def load_scenario_data(data: dict, params: PlantParams, src: str = "<scenario>")
                     raise ScenarioError(f"{src}: unknown field {sect}.{name} (allowed: {', '.join(target)})")
                 t = _check_table(src, f"{sect}.{name}", sub, SCHEMA[f"{sect}.*"])
                 target[name] = dataclasses.replace(target[name], **t)
+        elif sect == "canopen":
+            canopen = _parse_canopen(src, v)
         elif sect == "grab":
             payload = data.get("payload")
             grab = _parse_grab(src, v, p, isinstance(payload, dict) and "mass" in payload)
@@ -339,7 +362,7 @@ def load_scenario_data(data: dict, params: PlantParams, src: str = "<scenario>")
         cr = p.crane
         phases = [Phase("transfer", cr.tc, cr.xk, cr.zk)]
     return Scenario(p, Disturbances(Wind(mean, tuple(gusts)), tuple(faults), can, grab, load_cell),
-                    initial, tuple(phases), duration)
+                    initial, tuple(phases), duration, canopen)
 
 
 def load_scenario(path: str | Path, params: PlantParams) -> Scenario:
