@@ -295,3 +295,23 @@ def test_offline_order_bootup_first_then_identical_frames(bridge):
             assert burst_a[:3] == [(0x702, b"\0"), (0x705, b"\0"), (0x706, b"\0")]
             burst_a = burst_a[3:]
         assert burst_a == burst_b, k
+
+
+def test_scenario_section_and_cli(tmp_path, bridge):
+    from sim_plant.cli import main
+    from sim_plant.scenario import ScenarioError
+    assert load_scenario_data({}, bridge).canopen == CanopenConfig()
+    assert load_scenario_data({"canopen": {"autostart": False}}, bridge).canopen.autostart is False
+    with pytest.raises(ScenarioError, match=r"canopen\.autostart = 1 must be true or false"):
+        load_scenario_data({"canopen": {"autostart": 1}}, bridge)
+    with pytest.raises(ScenarioError, match=r"unknown field canopen\.boot \(allowed: enabled, autostart\)"):
+        load_scenario_data({"canopen": {"boot": True}}, bridge)
+    scn = tmp_path / "s.toml"
+    scn.write_text("[canopen]\nautostart = false\n")
+    import contextlib, io
+    for argv, want in (([], "canopen on, autostart off"), (["--nmt-autostart", "on"], "canopen on, autostart on"),
+                       (["--canopen", "off"], "canopen off, autostart off")):
+        buf = io.StringIO()
+        with contextlib.redirect_stdout(buf):
+            assert main(["--machine", "bridge", "--scenario", str(scn), "--check", *argv]) == 0
+        assert want in buf.getvalue()
