@@ -152,7 +152,7 @@ class CanAdapter:
         self.cat = catalogue or load_catalogue()
         self.faults = faults or CanFaults()
         self.rng = np.random.Generator(np.random.PCG64(np.random.SeedSequence([plant.p.seed, 0xCA])))
-        self.heartbeat_period = heartbeat_period
+        self.heartbeat_period = heartbeat_period     # the bare layer's; CiA 301 nodes use their 0x1017
         self.on_cycle = on_cycle
         self.pending: dict[str, Setpoint] = {}
         self.enable = False
