@@ -48,13 +48,18 @@ def gen_c_keys(out_dir: Path) -> None:
     idents = [c_ident(k) for k in keys]
     if len(set(idents)) != len(idents):
         sys.exit("gen_config.py: two keys map to one C identifier")
+    for k in keys:
+        if k.type == "number_or_auto" and not k.min > 0.0:
+            sys.exit(f"gen_config.py: {k.qualname}: a number_or_auto key needs min > 0 (0 is CRANE_CFG_AUTO)")
     runtime_keys = SCHEMA.keys_of("runtime")
     machines = SCHEMA.machines()
     h = [HEADER, "#ifndef CRANERUNTIME_CONFIG_SCHEMA_H\n#define CRANERUNTIME_CONFIG_SCHEMA_H\n\n",
          "/* The key table of the runtime's configuration parser (runtime/src/config.c). One row per key\n"
          " * of config/runtime.ini and config/crane.ini; docs/CONFIG.md is generated from the same schema. */\n\n",
          "typedef enum { CRANE_CFG_FILE_RUNTIME = 0, CRANE_CFG_FILE_CRANE = 1 } crane_cfg_file_t;\n",
-         "typedef enum { CRANE_CFG_T_NUM = 0, CRANE_CFG_T_UINT = 1, CRANE_CFG_T_STR = 2 } crane_cfg_type_t;\n",
+         "typedef enum { CRANE_CFG_T_NUM = 0, CRANE_CFG_T_UINT = 1, CRANE_CFG_T_STR = 2, CRANE_CFG_T_NUM_AUTO = 3 } crane_cfg_type_t;\n",
+         "/* a CRANE_CFG_T_NUM_AUTO key set to auto: its value is CRANE_CFG_AUTO (outside every such key's range) */\n",
+         "#define CRANE_CFG_AUTO (0.0)\n",
          "/* the machine a crane.ini section belongs to (its keys are required only for that machine) */\n",
          "typedef enum {\n    CRANE_CFG_MACHINE_ANY = 0,\n"]
     h += [f"    {machine_enum(m)} = {i + 1},\n" for i, m in enumerate(machines)]
@@ -102,7 +107,8 @@ def gen_c_keys(out_dir: Path) -> None:
     c += ["\n",
          "const crane_cfg_key_t CRANE_CFG_KEYS[CRANE_CFG_KEY_COUNT] = {\n"]
     for ident, k in zip(idents, keys):
-        ctype = {"number": "CRANE_CFG_T_NUM", "unsigned": "CRANE_CFG_T_UINT"}.get(k.type, "CRANE_CFG_T_STR")
+        ctype = {"number": "CRANE_CFG_T_NUM", "unsigned": "CRANE_CFG_T_UINT",
+                 "number_or_auto": "CRANE_CFG_T_NUM_AUTO"}.get(k.type, "CRANE_CFG_T_STR")
         lo = c_num(k.min) if k.numeric else "0.0"
         hi = c_num(k.max) if k.numeric else "0.0"
         dkind = {"value": "CRANE_CFG_DEF_VALUE", "required": "CRANE_CFG_DEF_REQUIRED",
@@ -225,6 +231,8 @@ def _md(s: str) -> str:
 def _range(k) -> str:
     if k.type == "choice":
         return ", ".join(f"`{c}`" for c in k.choices)
+    if k.type == "number_or_auto":
+        return f"{k.min:g} .. {k.max:g}, or `auto`"
     if k.numeric:
         return f"{k.min:g} .. {k.max:g}"
     if k.max_length is not None:

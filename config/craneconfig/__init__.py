@@ -25,7 +25,7 @@ from pathlib import Path
 from typing import Any, Mapping
 
 from .ini import Entry, IniSyntaxError, read_entries
-from .schema import SCHEMA, SCHEMA_PATH, Derived, Key, Schema, SchemaError, Section
+from .schema import AUTO, SCHEMA, SCHEMA_PATH, Derived, Key, Schema, SchemaError, Section
 
 __all__ = [
     "SCHEMA", "SCHEMA_PATH", "Schema", "Key", "Section", "Derived", "SchemaError", "ConfigError",
@@ -52,7 +52,7 @@ def _attr(section: str) -> str:
 
 
 def _pytype(k: Key):
-    return {"number": float, "unsigned": int}.get(k.type, str)
+    return {"number": float, "unsigned": int, "number_or_auto": float | str}.get(k.type, str)
 
 
 def _make_class(file: str, sec: Section) -> type:
@@ -83,6 +83,8 @@ _NUMBER = re.compile(r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?")
 def _allowed(k: Key) -> str:
     if k.type == "choice":
         return "|".join(k.choices)
+    if k.type == "number_or_auto":
+        return f"[{k.min:g}, {k.max:g}] {k.unit} or {AUTO}".rstrip()
     return f"[{k.min:g}, {k.max:g}] {k.unit}".rstrip()
 
 
@@ -106,6 +108,8 @@ def parse_value(k: Key, raw: str, file: str | None = None, line: int | None = No
         if k.max_length is not None and len(raw.encode("utf-8")) > k.max_length:
             raise _err(k, file, line, raw, f": longer than {k.max_length} characters")
         return raw
+    if k.type == "number_or_auto" and raw == AUTO:
+        return AUTO
     m = _NUMBER.match(raw)
     why = ""
     x = math.nan
@@ -157,7 +161,7 @@ def validate(section: str, name: str, value, file: str = "runtime"):
     if isinstance(value, str):
         v = parse_value(k, value, fname)
     elif isinstance(value, bool) or k.type in ("string", "choice") or not isinstance(value, (int, float)):
-        if k.type in ("number", "unsigned"):
+        if k.type in ("number", "unsigned", "number_or_auto"):
             raise _err(k, fname, None, value, f"= {value!r}: not a number; allowed {_allowed(k)}")
         v = parse_value(k, str(value), fname)
     else:
@@ -399,6 +403,8 @@ def _format(k: Key, v) -> str:
         return s
     if k.type == "unsigned":
         return str(int(v))
+    if k.type == "number_or_auto" and v == AUTO:
+        return AUTO
     return repr(float(v))
 
 

@@ -10,7 +10,9 @@ from pathlib import Path
 #: config/schema.toml, next to this package (override with $CRANECONFIG_SCHEMA).
 SCHEMA_PATH = Path(os.environ.get("CRANECONFIG_SCHEMA") or Path(__file__).resolve().parent.parent / "schema.toml")
 
-TYPES = ("number", "unsigned", "string", "choice")
+TYPES = ("number", "unsigned", "string", "choice", "number_or_auto")
+#: the word a number_or_auto key takes instead of a number (the runtime then chooses the value)
+AUTO = "auto"
 DEFAULT_KINDS = ("required", "derived", "dbc")
 
 
@@ -23,7 +25,7 @@ class Key:
     file: str                  # "runtime" | "crane"
     section: str
     name: str
-    type: str                  # number | unsigned | string | choice
+    type: str                  # number | unsigned | string | choice | number_or_auto
     unit: str
     min: float | None
     max: float | None
@@ -42,7 +44,7 @@ class Key:
 
     @property
     def numeric(self) -> bool:
-        return self.type in ("number", "unsigned")
+        return self.type in ("number", "unsigned", "number_or_auto")
 
 
 @dataclass(frozen=True)
@@ -124,10 +126,10 @@ def load_schema(path: str | os.PathLike = SCHEMA_PATH) -> Schema:
         kind = d if isinstance(d, str) and d in DEFAULT_KINDS else "value"
         lo, hi = _num(k.get("min"), where), _num(k.get("max"), where)
         choices = tuple(k.get("choices", ()))
-        if k["type"] in ("number", "unsigned"):
+        if k["type"] in ("number", "unsigned", "number_or_auto"):
             if lo is None or hi is None or lo > hi:
                 raise SchemaError(f"{where}: a {k['type']} needs min <= max")
-            if kind == "value":
+            if kind == "value" and not (k["type"] == "number_or_auto" and d == AUTO):
                 d = _num(d, where)
                 if not lo <= d <= hi:
                     raise SchemaError(f"{where}: default {d} outside [{lo}, {hi}]")

@@ -170,15 +170,19 @@ static int handler(void *user, const char *section, const char *name, const char
             } else {
                 (void)snprintf(ps->str[i], STR_LEN, "%s", value);
             }
+        } else if ((k->type == CRANE_CFG_T_NUM_AUTO) && (strcmp(value, "auto") == 0)) {
+            ps->num[i] = CRANE_CFG_AUTO;
         } else {
             double x = 0.0;
             const char *why = "";
             if (!parse_number(k, value, &x, &why)) {
-                add_error(ps, "%s:%d: [%s] %s = '%s': %s; allowed [%g, %g] %s", ps->name, (int)ps->lineno,
-                          section, name, value, why, k->min, k->max, k->unit);
+                add_error(ps, "%s:%d: [%s] %s = '%s': %s; allowed [%g, %g] %s%s", ps->name, (int)ps->lineno,
+                          section, name, value, why, k->min, k->max, k->unit,
+                          (k->type == CRANE_CFG_T_NUM_AUTO) ? " or auto" : "");
             } else if ((x < k->min) || (x > k->max)) {
-                add_error(ps, "%s:%d: [%s] %s = %g outside the allowed range [%g, %g] %s", ps->name,
-                          (int)ps->lineno, section, name, x, k->min, k->max, k->unit);
+                add_error(ps, "%s:%d: [%s] %s = %g outside the allowed range [%g, %g] %s%s", ps->name,
+                          (int)ps->lineno, section, name, x, k->min, k->max, k->unit,
+                          (k->type == CRANE_CFG_T_NUM_AUTO) ? " or auto" : "");
             } else {
                 ps->num[i] = x;
             }
@@ -366,6 +370,12 @@ static crane_reference_t reference_of(const char *s)
     return r;
 }
 
+/* A phase time: auto (the parser's CRANE_CFG_AUTO) becomes the program's CRANE_RT_TC_AUTO. */
+static double tc_of(double v)
+{
+    return (v <= CRANE_CFG_AUTO) ? CRANE_RT_TC_AUTO : v; /* every number the key allows is >= its min > 0 */
+}
+
 /* A derived default (config/schema.toml): the key's own value when it was set, else the source's. */
 static double val_or(const parse_t *ps, key_id_t k, double derived)
 {
@@ -393,7 +403,7 @@ static void build_bridge(parse_t *ps, crane_program_config_t *pc)
     pc->limits.max[CRANE_LIMIT_LEVER_TORQUE] = 1.0;
     pc->hopper_x = val_or(ps, CRANE_CFG_KEY_HOPPER_X, val(ps, CRANE_CFG_KEY_BRIDGE_XK));
     pc->hopper_z = val_or(ps, CRANE_CFG_KEY_HOPPER_Z, val(ps, CRANE_CFG_KEY_BRIDGE_ZK));
-    pc->transfer_tc = val_or(ps, CRANE_CFG_KEY_TRANSFER_TC, val(ps, CRANE_CFG_KEY_BRIDGE_TC));
+    pc->transfer_tc = tc_of(val_or(ps, CRANE_CFG_KEY_TRANSFER_TC, val(ps, CRANE_CFG_KEY_BRIDGE_TC)));
 }
 
 static void build_harbour(parse_t *ps, crane_program_config_t *pc)
@@ -426,7 +436,7 @@ static void build_harbour(parse_t *ps, crane_program_config_t *pc)
     pc->limits.max[CRANE_LIMIT_DRIVE_FORCE] = 1.0;
     pc->hopper_x = val_or(ps, CRANE_CFG_KEY_HOPPER_X, val(ps, CRANE_CFG_KEY_HARBOUR_XK));
     pc->hopper_z = val_or(ps, CRANE_CFG_KEY_HOPPER_Z, val(ps, CRANE_CFG_KEY_HARBOUR_ZK));
-    pc->transfer_tc = val_or(ps, CRANE_CFG_KEY_TRANSFER_TC, val(ps, CRANE_CFG_KEY_HARBOUR_TC));
+    pc->transfer_tc = tc_of(val_or(ps, CRANE_CFG_KEY_TRANSFER_TC, val(ps, CRANE_CFG_KEY_HARBOUR_TC)));
 }
 
 static void build_runtime(parse_t *ps, crane_runtime_config_t *cfg)
@@ -475,7 +485,10 @@ static void build(parse_t *ps, crane_runtime_config_t *cfg)
     } else {
         build_harbour(ps, pc);
     }
-    pc->return_tc = val_or(ps, CRANE_CFG_KEY_RETURN_TC, pc->transfer_tc);
+    pc->return_tc = ps->seen[CRANE_CFG_KEY_RETURN_TC] ? tc_of(val(ps, CRANE_CFG_KEY_RETURN_TC)) : pc->transfer_tc;
+    pc->programme = (strcmp(sval(ps, CRANE_CFG_KEY_PROGRAMME), "smooth") == 0) ? CRANE_PROGRAMME_SMOOTH
+                                                                              : CRANE_PROGRAMME_PAPER;
+    pc->utilisation_margin = val(ps, CRANE_CFG_KEY_UTILISATION_MARGIN);
     pc->return_machine = pc->transfer_machine;
     if (ps->seen[CRANE_CFG_KEY_EMPTY_GRAB_MASS]) {
         pc->return_machine.bridge.m = empty_mass;

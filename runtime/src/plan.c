@@ -52,17 +52,27 @@ static void limit_diag(crane_diag_t *diag, const crane_program_config_t *cfg, co
     }
 }
 
-crane_rt_status_t crane_rt_plan_phase(const crane_program_config_t *cfg, const crane_rt_machine_t *machine,
-                                      const crane_machine_t *params, const crane_rt_supervision_t *sv,
-                                      const crane_program_outputs_t *last, const crane_rt_phase_request_t *rq,
-                                      crane_rt_plan_t *plan, crane_rt_law_t *law, crane_diag_t *diag,
-                                      int32_t *detail)
+/* The tc of grid index n (tc = auto). */
+static double tc_of_index(uint32_t n)
+{
+    return (double)n * CRANE_RT_TC_AUTO_STEP;
+}
+
+/*
+ * One candidate plan at tc, with every check the phase entry makes before it commits: lib's solve
+ * and its grid check of the amplitude limits (sway, speeds, accelerations, drive limits, the reach),
+ * the law's prepare, then every value the scan will send (ticks k * period from the value sent
+ * last: limits, DBC ranges, per-scan rates). The planned rope range goes to *lmin, *lmax.
+ */
+static crane_rt_status_t plan_candidate(const crane_program_config_t *cfg, const crane_rt_machine_t *machine,
+                                        const crane_machine_t *params, const crane_rt_supervision_t *sv,
+                                        const crane_program_outputs_t *last, const crane_rt_phase_request_t *rq,
+                                        double tc, crane_rt_plan_t *next, double *lmin, double *lmax,
+                                        crane_diag_t *diag, int32_t *detail)
 {
     crane_rt_status_t st = CRANE_RT_OK;
     crane_trajectory_request_t req;
-    crane_rt_plan_t next;
-    const double tc = rq->tc;
-    (void)memset(&next.move, 0, sizeof(next.move));
+    (void)memset(&next->move, 0, sizeof(next->move));
     req.x0 = rq->x0;
     req.z0 = rq->z0;
     req.xk = rq->xe - rq->x0;
@@ -71,10 +81,12 @@ crane_rt_status_t crane_rt_plan_phase(const crane_program_config_t *cfg, const c
     req.g = cfg->g;
     req.direction = rq->direction;
     *detail = -1;
-    if ((crane_trajectory_solve(&req, &next.traj, diag) != CRANE_OK) ||
-        (crane_plan_check(params, &next.traj, &cfg->limits, CHECK_INTERVALS, NULL, diag) != CRANE_OK) ||
+    *lmin = INFINITY;
+    *lmax = -INFINITY;
+    if ((crane_trajectory_solve_programme(&req, cfg->programme, &next->traj, diag) != CRANE_OK) ||
+        (crane_plan_check(params, &next->traj, &cfg->limits, CHECK_INTERVALS, NULL, diag) != CRANE_OK) ||
         ((machine->prepare != NULL) &&
-         (machine->prepare(cfg, params, sv->meas, sv->meas_seen, &next, diag) != CRANE_RT_OK))) {
+         (machine->prepare(cfg, params, sv->meas, sv->meas_seen, next, diag) != CRANE_RT_OK))) {
         st = CRANE_RT_E_PLAN;
         *detail = (diag != NULL) ? (int32_t)diag->min : -1;
     } else {
@@ -82,12 +94,10 @@ crane_rt_status_t crane_rt_plan_phase(const crane_program_config_t *cfg, const c
         crane_program_outputs_t cur = *last;
         const double ticks = ceil(tc / cfg->period);
         uint32_t k = 0U;
-        double lmin = INFINITY;
-        double lmax = -INFINITY;
         while ((st == CRANE_RT_OK) && ((double)k <= ticks)) {
             const double t = (double)k * cfg->period;
             int32_t axis = -1;
-            if (machine->eval(cfg, params, &next, t, &cur, NULL) != CRANE_OK) {
+            if (machine->eval(cfg, params, next, t, &cur, NULL) != CRANE_OK) {
                 st = CRANE_RT_E_PLAN;
                 plan_diag(diag, "plan: eval at t [s]", t, 0.0, tc);
                 *detail = 0;
@@ -100,17 +110,116 @@ crane_rt_status_t crane_rt_plan_phase(const crane_program_config_t *cfg, const c
                     *detail = axis;
                 }
             }
-            lmin = fmin(lmin, cur.hoist_length);
-            lmax = fmax(lmax, cur.hoist_length);
+            *lmin = fmin(*lmin, cur.hoist_length);
+            *lmax = fmax(*lmax, cur.hoist_length);
             prev = cur;
             k++;
         }
-        if ((st == CRANE_RT_OK) && (machine->finish != NULL) &&
-            (machine->finish(cfg, params, &next, lmin, lmax, law) != CRANE_RT_OK)) {
-            st = CRANE_RT_E_PLAN;
-            plan_diag(diag, "plan: feedback gain table over the rope length [m]", lmin, lmin, lmax);
-            *detail = -1;
+    }
+    return st;
+}
+
+/*
+ * tc = auto: the shortest tc on the CRANE_RT_TC_AUTO_STEP grid whose candidate passes every check with each
+ * limit scaled by the utilisation margin (drive, speed, acceleration, sway limits; the per-scan
+ * force, torque and hoist rates). A geometric scan doubles tc from the programme's shortest until
+ * a candidate passes, then bisection between the last failing and the first passing index: the
+ * tc found passes and tc - CRANE_RT_TC_AUTO_STEP was checked and failed (or lies below the programme's
+ * shortest). At most CRANE_RT_TC_AUTO_CHECKS candidates (plan.h); *best is the plan at the tc found.
+ */
+static crane_rt_status_t plan_shortest(const crane_program_config_t *cfg, const crane_rt_machine_t *machine,
+                                       const crane_machine_t *params, const crane_rt_supervision_t *sv,
+                                       const crane_program_outputs_t *last, const crane_rt_phase_request_t *rq,
+                                       crane_rt_plan_t *best, double *lmin, double *lmax, uint32_t *checks,
+                                       crane_diag_t *diag, int32_t *detail)
+{
+    crane_program_config_t scaled = *cfg;
+    crane_rt_plan_t cand;
+    const double m = cfg->utilisation_margin;
+    const double tc_min = (cfg->programme == CRANE_PROGRAMME_SMOOTH) ? CRANE_SMOOTH_TC_MIN : CRANE_TC_MIN;
+    const uint32_t n_max = (uint32_t)floor((CRANE_TC_MAX / CRANE_RT_TC_AUTO_STEP) + 1e-6);
+    uint32_t n = (uint32_t)ceil((tc_min / CRANE_RT_TC_AUTO_STEP) - 1e-6);
+    uint32_t lo = n - 1U; /* below the programme's shortest: not solvable */
+    uint32_t hi = 0U;
+    bool more = true;
+    uint32_t i;
+    *checks = 0U;
+    for (i = 0U; i < (uint32_t)CRANE_LIMIT_COUNT; i++) {
+        scaled.limits.max[i] = cfg->limits.max[i] * m;
+    }
+    scaled.force_rate = cfg->force_rate * m;
+    scaled.torque_rate = cfg->torque_rate * m;
+    scaled.hoist_accel = cfg->hoist_accel * m;
+    while (more && (*checks < CRANE_RT_TC_AUTO_CHECKS)) {
+        double l0 = 0.0;
+        double l1 = 0.0;
+        (*checks)++;
+        if (plan_candidate(&scaled, machine, params, sv, last, rq, tc_of_index(n), &cand, &l0, &l1, diag,
+                           detail) == CRANE_RT_OK) {
+            hi = n;
+            *best = cand;
+            *lmin = l0;
+            *lmax = l1;
+            more = false;
+        } else if (n >= n_max) {
+            more = false; /* infeasible up to CRANE_TC_MAX: diag says why at tc_max */
+        } else {
+            lo = n;
+            n = (n > (n_max / 2U)) ? n_max : (2U * n);
         }
+    }
+    while ((hi > 0U) && ((hi - lo) > 1U) && (*checks < CRANE_RT_TC_AUTO_CHECKS)) {
+        const uint32_t mid = lo + ((hi - lo) / 2U);
+        double l0 = 0.0;
+        double l1 = 0.0;
+        crane_diag_t d;
+        int32_t det = -1;
+        (*checks)++;
+        if (plan_candidate(&scaled, machine, params, sv, last, rq, tc_of_index(mid), &cand, &l0, &l1, &d,
+                           &det) == CRANE_RT_OK) {
+            hi = mid;
+            *best = cand;
+            *lmin = l0;
+            *lmax = l1;
+        } else {
+            lo = mid;
+        }
+    }
+    return (hi > 0U) ? CRANE_RT_OK : CRANE_RT_E_PLAN;
+}
+
+crane_rt_status_t crane_rt_plan_shortest(const crane_program_config_t *cfg, const crane_rt_machine_t *machine,
+                                         const crane_machine_t *params, const crane_rt_supervision_t *sv,
+                                         const crane_program_outputs_t *last, const crane_rt_phase_request_t *rq,
+                                         crane_rt_plan_t *plan, uint32_t *checks, crane_diag_t *diag,
+                                         int32_t *detail)
+{
+    double lmin = 0.0;
+    double lmax = 0.0;
+    return plan_shortest(cfg, machine, params, sv, last, rq, plan, &lmin, &lmax, checks, diag, detail);
+}
+
+crane_rt_status_t crane_rt_plan_phase(const crane_program_config_t *cfg, const crane_rt_machine_t *machine,
+                                      const crane_machine_t *params, const crane_rt_supervision_t *sv,
+                                      const crane_program_outputs_t *last, const crane_rt_phase_request_t *rq,
+                                      crane_rt_plan_t *plan, crane_rt_law_t *law, crane_diag_t *diag,
+                                      int32_t *detail)
+{
+    crane_rt_status_t st = CRANE_RT_OK;
+    crane_rt_plan_t next;
+    double lmin = INFINITY;
+    double lmax = -INFINITY;
+    uint32_t checks = 0U;
+    if (rq->tc == CRANE_RT_TC_AUTO) {
+        st = plan_shortest(cfg, machine, params, sv, last, rq, &next, &lmin, &lmax, &checks, diag, detail);
+    } else {
+        st = plan_candidate(cfg, machine, params, sv, last, rq, rq->tc, &next, &lmin, &lmax, diag, detail);
+    }
+    if ((st == CRANE_RT_OK) && (machine->finish != NULL) &&
+        (machine->finish(cfg, params, &next, lmin, lmax, law) != CRANE_RT_OK)) {
+        st = CRANE_RT_E_PLAN;
+        plan_diag(diag, "plan: feedback gain table over the rope length [m]", lmin, lmin, lmax);
+        *detail = -1;
     }
     if (st == CRANE_RT_OK) {
         *plan = next;

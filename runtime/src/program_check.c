@@ -70,6 +70,18 @@ static crane_rt_status_t ramp_check(const crane_program_config_t *cfg, const cra
     return st;
 }
 
+/* The shortest phase time the programme solves (the smooth one's 5x5 conditioning, trajectory.h). */
+static double tc_min_of(const crane_program_config_t *cfg)
+{
+    return (cfg->programme == CRANE_PROGRAMME_SMOOTH) ? CRANE_SMOOTH_TC_MIN : CRANE_TC_MIN;
+}
+
+/* A configured phase time: auto (plan.c searches it), or one the programme solves. */
+static bool tc_ok(const crane_program_config_t *cfg, double tc)
+{
+    return (tc == CRANE_RT_TC_AUTO) || crane_rt_in_range(tc, tc_min_of(cfg), CRANE_TC_MAX);
+}
+
 crane_rt_status_t crane_rt_program_config_check(const crane_program_config_t *cfg, const crane_rt_machine_t *machine,
                                                 crane_diag_t *diag)
 {
@@ -88,10 +100,16 @@ crane_rt_status_t crane_rt_program_config_check(const crane_program_config_t *cf
         st = CRANE_RT_E_CONFIG;
     } else if (!crane_rt_in_range(cfg->period, 0.001, 0.020)) {
         st = crane_rt_fail(diag, "runtime.period", cfg->period, 0.001, 0.020);
-    } else if (!crane_rt_in_range(cfg->transfer_tc, CRANE_TC_MIN, CRANE_TC_MAX)) {
-        st = crane_rt_fail(diag, "cycle.transfer_tc", cfg->transfer_tc, CRANE_TC_MIN, CRANE_TC_MAX);
-    } else if (!crane_rt_in_range(cfg->return_tc, CRANE_TC_MIN, CRANE_TC_MAX)) {
-        st = crane_rt_fail(diag, "cycle.return_tc", cfg->return_tc, CRANE_TC_MIN, CRANE_TC_MAX);
+    } else if ((cfg->programme != CRANE_PROGRAMME_PAPER) && (cfg->programme != CRANE_PROGRAMME_SMOOTH)) {
+        st = crane_rt_fail(diag, "cycle.programme", (double)cfg->programme, 0.0, (double)CRANE_PROGRAMME_SMOOTH);
+    } else if (!tc_ok(cfg, cfg->transfer_tc)) {
+        st = crane_rt_fail(diag, "cycle.transfer_tc", cfg->transfer_tc, tc_min_of(cfg), CRANE_TC_MAX);
+    } else if (!tc_ok(cfg, cfg->return_tc)) {
+        st = crane_rt_fail(diag, "cycle.return_tc", cfg->return_tc, tc_min_of(cfg), CRANE_TC_MAX);
+    } else if (((cfg->transfer_tc == CRANE_RT_TC_AUTO) || (cfg->return_tc == CRANE_RT_TC_AUTO)) &&
+               (!crane_rt_in_range(cfg->utilisation_margin, 0.0, 1.0) || (cfg->utilisation_margin <= 0.0))) {
+        /* the configuration's own range (schema.toml) is narrower; here: a fraction of a limit at all */
+        st = crane_rt_fail(diag, "cycle.utilisation_margin", cfg->utilisation_margin, 0.0, 1.0);
     } else if ((cfg->feedback_timeout_cycles < 1U) || (cfg->feedback_timeout_cycles > 100U)) {
         st = crane_rt_fail(diag, "safety.feedback_timeout_cycles", (double)cfg->feedback_timeout_cycles, 1.0, 100.0);
     } else if ((cfg->ramp_cycles < 1U) || (cfg->ramp_cycles > 10000U)) {

@@ -77,6 +77,9 @@ typedef struct {
 
 #define CRANE_END_POINTS 3U
 
+/** A phase time of CRANE_RT_TC_AUTO: plan.c searches the shortest tc that passes every check. */
+#define CRANE_RT_TC_AUTO 0.0
+
 typedef struct {
     crane_machine_kind_t kind;
     crane_machine_t transfer_machine;  /**< full grab (mass m) */
@@ -88,8 +91,10 @@ typedef struct {
     double hopper_z;
     double end_x[CRANE_END_POINTS];    /**< the three vessel end points [m] */
     double end_z[CRANE_END_POINTS];
-    double transfer_tc;                /**< [s] */
-    double return_tc;                  /**< [s] */
+    double transfer_tc;                /**< [s]; CRANE_RT_TC_AUTO: the shortest safe tc (plan.h) */
+    double return_tc;                  /**< [s]; CRANE_RT_TC_AUTO as transfer_tc */
+    crane_programme_t programme;       /**< [cycle] programme: the path's (paper = the default) */
+    double utilisation_margin;         /**< tc = auto: fraction of every limit the plan may use */
     double start_tolerance;            /**< |declared - measured| start point [m] */
     double rest_speed;                 /**< axis speeds below this count as rest at phase entry */
     uint32_t dwell_cycles;             /**< DISCHARGE */
