@@ -55,7 +55,7 @@ static void limit_diag(crane_diag_t *diag, const crane_program_config_t *cfg, co
 /* The tc of grid index n (tc = auto). */
 static double tc_of_index(uint32_t n)
 {
-    return (double)n * CRANE_RT_TC_AUTO_STEP;
+    return (double)n / (1.0 / CRANE_RT_TC_AUTO_STEP); /* n / 100: the double nearest to the decimal tc */
 }
 
 /*

@@ -82,6 +82,32 @@ expect_ok bridge --programme smooth --max-force-rate 7000
 expect_ok bridge --tc 10 --limits report
 expect_ok bridge --programme paper --format json
 
+# --scan-period: the runtime's own phase-entry checks and tc = auto search (craneruntime/plan.h,
+# docs/RUNTIME.md "tc = auto"): the tc found passes them, tc - 0.01 s is refused naming the limit
+expect_error "--scan-period = 0.03: out of range, allowed range [0.001, 0.02] s" bridge --tc auto --scan-period 0.03
+expect_error "--margin = 1.5: out of range, allowed range (0, 1]" bridge --tc auto --margin 1.5
+expect_error "--margin = 0: out of range" harbour --tc auto --margin 0
+expect_error "--max-hoist-accel: needs --scan-period" bridge --tc auto --max-hoist-accel 5
+expect_error "--max-hoist-accel = -1: negative" bridge --max-hoist-accel -1
+expect_error "plan: refused by the runtime's checks at --scan-period 0.01 s: plan: trolley force rate [N/s] = " \
+  bridge --tc 20 --scan-period 0.01 --max-force-rate 1e5
+expect_error "plan: refused by the runtime's checks at --scan-period 0.01 s: hoist_speed" bridge --tc 14 --scan-period 0.01
+for m in bridge harbour; do
+  if [ $m = bridge ]; then rate="--max-force-rate 2e6"; else rate="--max-torque-rate 5e7"; fi
+  for p in paper smooth; do
+    # shellcheck disable=SC2086
+    tc=$("$CLI" $m --programme $p --tc auto --scan-period 0.01 $rate --max-hoist-accel 5 --format json |
+         sed -n 's/^  "tc": \(.*\),$/\1/p')
+    below=$(awk "BEGIN { printf \"%.2f\", $tc - 0.01 }")
+    # shellcheck disable=SC2086
+    expect_ok $m --programme $p --tc "$tc" --scan-period 0.01 $rate --max-hoist-accel 5
+    # shellcheck disable=SC2086
+    expect_error "plan: refused by the runtime's checks at --scan-period 0.01 s" \
+      $m --programme $p --tc "$below" --scan-period 0.01 $rate --max-hoist-accel 5
+  done
+done
+expect_ok bridge --programme smooth --tc auto --scan-period 0.01 --max-force-rate 2e6 --margin 0.95 --format json
+
 # and good input still works, with the exact column set of the contract
 if "$CLI" bridge --xk 9 --zk 8 --tc 20 --zt 17 --m1 15000 --m 12500 --g 9.81 --dt 0.01 >"$out" 2>"$err" &&
    [ "$(head -1 "$out")" = "t,x,xd,xdd,xddd,xdddd,z,zd,zdd,zddd,zdddd,psi,psid,psidd,S,Sd,xi,xid,xidd,l,ld,ldd,Fd" ] &&

@@ -20,6 +20,11 @@
 
 #include "craneopt/planner.h"
 #include "crane_plan_args.h"
+#ifdef CRANE_PLAN_RUNTIME_CHECKS
+#include "craneruntime/config.h"
+#include "craneruntime/plan.h"
+#include "craneruntime/program.h"
+#endif
 
 #define MAX_ROWS 2000000L
 #define CHECK_INTERVALS 2000
@@ -86,7 +91,7 @@ static double limit_use(const crane_plan_args_t *a, const crane_peaks_t *pk, cra
 }
 
 static void print_json(const crane_plan_args_t *a, const crane_trajectory_t *tr, const crane_peaks_t *pk,
-                       crane_limit_t binding, double utilisation, double cost)
+                       crane_limit_t binding, double utilisation, double cost, uint32_t search_checks)
 {
     const crane_machine_kind_t kind = a->machine.kind;
     crane_plan_option_t opts[CRANE_PLAN_MAX_OPTIONS];
@@ -99,6 +104,11 @@ static void print_json(const crane_plan_args_t *a, const crane_trajectory_t *tr,
     (void)printf("  \"tc\": %.17g,\n  \"tc_auto\": %s,\n  \"tau\": %.17g,\n  \"J\": %.17g,\n", tr->request.tc,
                  a->tc_auto ? "true" : "false", tau, cost);
     (void)printf("  \"programme\": \"%s\",\n", (tr->programme == CRANE_PROGRAMME_SMOOTH) ? "smooth" : "paper");
+    if (a->scan_period > 0.0) {
+        /* the runtime's checks at its scan period decided the plan (and, with --tc auto, the search) */
+        (void)printf("  \"runtime_checks\": {\"scan_period\": %.17g, \"margin\": %.17g, \"search_candidates\": %u},\n",
+                     a->scan_period, a->margin, (unsigned)search_checks);
+    }
     if (tr->programme == CRANE_PROGRAMME_SMOOTH) {
         (void)printf("  \"coefficients\": {\n    \"basis\": \"x = x0 + xk*(1/2 + c1*sig + c3*sig^3 + d*sinh(s)/cosh(T)"
                      " + Re[(wr + i wi) sinh(r s)]/cosh(a T)), s = t - T, sig = s/T, T = tc/2, r = (1 + i)/sqrt(2),"
@@ -148,6 +158,81 @@ static void print_json(const crane_plan_args_t *a, const crane_trajectory_t *tr,
     (void)printf("\n  }\n}\n");
 }
 
+/* A rate limit of 0 is none (lib's convention); the runtime's per-scan check takes it as unbounded. */
+static double rate_or_none(double r)
+{
+    return (r > 0.0) ? r : INFINITY;
+}
+
+#ifdef CRANE_PLAN_RUNTIME_CHECKS
+/*
+ * --scan-period: the runtime's own phase-entry checks (craneruntime/plan.h) on this plan request,
+ * with the runtime's control law as far as crane-plan knows it (the paper's feedforward, no
+ * friction feedforward, no feedback), the transfer's first tick as after the handover, from a
+ * zero hold value. --tc auto: the runtime's search; an explicit --tc: its acceptance check.
+ */
+static int runtime_checks(crane_plan_args_t *a, uint32_t *checks)
+{
+    static crane_program_config_t cfg;
+    static crane_rt_plan_t plan;
+    static crane_rt_law_t law;
+    crane_rt_supervision_t sv;
+    crane_program_outputs_t last;
+    crane_diag_t d = {NULL, 0.0, 0.0, 0.0};
+    int32_t detail = -1;
+    double lo = 0.0;
+    double hi = 0.0;
+    int rc = 0;
+    const double jib = rate_or_none(a->rates.max[CRANE_RATE_JIB_TORQUE]);
+    const double lever = rate_or_none(a->rates.max[CRANE_RATE_LEVER_TORQUE]);
+    (void)memset(&cfg, 0, sizeof(cfg));
+    (void)memset(&sv, 0, sizeof(sv));
+    (void)memset(&last, 0, sizeof(last));
+    if ((crane_config_range("runtime", "period", &lo, &hi) != CRANE_RT_OK) || !(a->scan_period >= lo) ||
+        !(a->scan_period <= hi)) {
+        char v[32];
+        char r[128];
+        (void)snprintf(v, sizeof v, "%g", a->scan_period);
+        (void)snprintf(r, sizeof r, "[%g, %g] s (the runtime's [runtime] period), or 0", lo, hi);
+        return crane_plan_usage_error(stderr, "--scan-period = %s: out of range, allowed range %s", v, r);
+    }
+    cfg.kind = a->machine.kind;
+    cfg.transfer_machine = a->machine;
+    cfg.return_machine = a->machine;
+    cfg.limits = a->limits;
+    cfg.period = a->scan_period;
+    cfg.g = a->request.g;
+    cfg.programme = a->programme;
+    cfg.utilisation_margin = a->margin;
+    cfg.force_rate = rate_or_none(a->rates.max[CRANE_RATE_DRIVE_FORCE]);
+    cfg.torque_rate = fmin(jib, lever); /* the runtime has one torque rate for the jib and the lever */
+    cfg.hoist_accel = rate_or_none(a->hoist_accel);
+    cfg.reference = CRANE_REF_OPTIMAL;
+    const crane_rt_phase_request_t rq = {a->request.direction, a->request.x0, a->request.z0,
+                                         a->request.x0 + a->request.xk, a->request.z0 + a->request.zk,
+                                         a->tc_auto ? CRANE_RT_TC_AUTO : a->request.tc, true};
+    const crane_rt_machine_t *m = crane_rt_machine_of(cfg.kind);
+    crane_rt_status_t st;
+    if (a->tc_auto) {
+        st = crane_rt_plan_shortest(&cfg, m, &cfg.transfer_machine, &sv, &last, &rq, &plan, checks, &d, &detail);
+    } else {
+        st = crane_rt_plan_phase(&cfg, m, &cfg.transfer_machine, &sv, &last, &rq, &plan, &law, &d, &detail);
+    }
+    if (st != CRANE_RT_OK) {
+        char line[512];
+        (void)snprintf(line, sizeof line,
+                       "%s: refused by the runtime's checks at --scan-period %g s: %s = %.9g, allowed range [%.9g, %.9g]",
+                       a->tc_auto ? "tc auto (no tc up to the longest passes)" : "plan",
+                       a->scan_period, (d.field != NULL) ? d.field : "plan", d.value, d.min, d.max);
+        crane_plan_fail_line(stderr, line);
+        rc = CRANE_PLAN_EXIT_USAGE;
+    } else {
+        a->request.tc = plan.traj.request.tc;
+    }
+    return rc;
+}
+#endif
+
 int main(int argc, char **argv)
 {
     crane_plan_args_t a;
@@ -170,9 +255,33 @@ int main(int argc, char **argv)
     }
     double utilisation = 0.0;
     crane_limit_t binding = CRANE_LIMIT_SUSPENSION_SPEED;
-    if (a.tc_auto) {
+    uint32_t search_checks = 0U;
+    if ((a.scan_period != 0.0) || (a.hoist_accel != 0.0)) {
+#ifdef CRANE_PLAN_RUNTIME_CHECKS
+        if (a.scan_period == 0.0) {
+            return crane_plan_usage_error(stderr, "--max-hoist-accel: needs --scan-period (the runtime's check)%s%s",
+                                          "", "");
+        }
+        rc = runtime_checks(&a, &search_checks);
+        if (rc != 0) {
+            return rc;
+        }
+#else
+        return crane_plan_usage_error(stderr, "--scan-period, --max-hoist-accel: %s%s",
+                                      "this crane-plan was built without the runtime (CRANE_WITH_RUNTIME=OFF)", "");
+#endif
+    } else if (a.tc_auto) {
+        /* the margin: the search keeps every limit scaled by it (1: lib's own margin only) */
+        crane_limits_t lim = a.limits;
+        crane_rate_limits_t rates = a.rates;
         crane_tc_result_t res;
-        st = crane_plan_shortest_tc_programme(&a.machine, &a.request, a.programme, &a.limits, &a.rates, a.tc_min,
+        for (int32_t i = 0; i < (int32_t)CRANE_LIMIT_COUNT; i++) {
+            lim.max[i] *= a.margin;
+        }
+        for (int32_t i = 0; i < (int32_t)CRANE_RATE_COUNT; i++) {
+            rates.max[i] *= a.margin;
+        }
+        st = crane_plan_shortest_tc_programme(&a.machine, &a.request, a.programme, &lim, &rates, a.tc_min,
                                               a.tc_max, TC_TOLERANCE, CHECK_INTERVALS, &res, &d);
         if (st != CRANE_OK) {
             return crane_plan_report(&a, "tc auto", st, &d, stderr);
@@ -195,7 +304,7 @@ int main(int argc, char **argv)
             binding = (crane_limit_t)i;
         }
     }
-    if (!a.tc_auto && !a.report_violation) {
+    if (!a.tc_auto && !a.report_violation && (a.scan_period == 0.0)) {
         /* the check the runtime makes at phase entry: a plan beyond a limit is not a plan */
         st = crane_plan_check_rates(&a.machine, &tr, &a.limits, &a.rates, CHECK_INTERVALS, NULL, &d);
         if (st != CRANE_OK) {
@@ -222,7 +331,7 @@ int main(int argc, char **argv)
     if (a.json) {
         double cost = 0.0;
         (void)crane_trajectory_cost(&tr, &cost);
-        print_json(&a, &tr, &peaks, binding, utilisation, cost);
+        print_json(&a, &tr, &peaks, binding, utilisation, cost, search_checks);
     } else {
         print_csv_header(a.machine.kind);
         for (long k = 0; k < rows; k++) {

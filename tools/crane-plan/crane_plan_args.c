@@ -29,6 +29,13 @@ size_t crane_plan_options(crane_plan_args_t *a, crane_plan_option_t *o, size_t c
         {"dt", "dt", CRANE_PLAN_FOR_ALL, &a->dt, "output step [s]"},
         {"tc-min", "tc_min", CRANE_PLAN_FOR_ALL, &a->tc_min, "--tc auto: shortest tc searched [s]"},
         {"tc-max", "tc_max", CRANE_PLAN_FOR_ALL, &a->tc_max, "--tc auto: longest tc searched [s]"},
+        {"margin", "margin", CRANE_PLAN_FOR_ALL, &a->margin,
+         "--tc auto: fraction of every limit the plan may use, (0, 1] (the runtime's utilisation_margin)"},
+        {"scan-period", "scan_period", CRANE_PLAN_FOR_ALL, &a->scan_period,
+         "the runtime's scan period [s]: the rates are then its per-scan checks and the plan must pass "
+         "every check of the runtime's phase entry; 0 = the check grid's"},
+        {"max-hoist-accel", "hoist_accel", CRANE_PLAN_FOR_ALL, &a->hoist_accel,
+         "with --scan-period: limit the rope speed's step per scan [m/s^2] (the runtime's hoist_accel), 0 = none"},
         {"zt", "zt", CRANE_PLAN_FOR_BRIDGE, &b->zt, "rope suspension (trolley) height [m]"},
         {"m1", "m1", CRANE_PLAN_FOR_BRIDGE, &b->m1, "trolley mass [kg]"},
         {"m", "m", CRANE_PLAN_FOR_BRIDGE, &b->m, "grab + cargo mass [kg]"},
@@ -92,7 +99,10 @@ void crane_plan_help(FILE *out)
                  "  --limits enforce|report  a plan beyond a limit is refused with exit 2 naming the\n"
                  "                        limit (enforce, default), or printed with its utilisation\n"
                  "                        above 1 (report: for studies of the maths, never for a crane)\n"
-                 "Rates are differences between ticks of the check grid (tc/2000) over its step.\n"
+                 "Rates are differences between ticks of the check grid (tc/2000) over its step; with\n"
+                 "--scan-period P they are the runtime's per-scan checks: |step| / P between the ticks\n"
+                 "k P the runtime sends, from the hold value 0 (as after the handover: a static torque's\n"
+                 "first step is exempt), and --tc auto is the runtime's own search (0.01 s grid).\n"
                  "CSV rows: t = k dt on [0, tc) take the right-hand limit, the row at tc the left-hand one.\n"
                  "Defaults come from config/crane.ini. Numeric options:\n");
     for (int32_t k = 0; k < 2; k++) {
@@ -205,6 +215,9 @@ int crane_plan_parse(int argc, char **argv, crane_plan_args_t *a, FILE *err)
     a->json = false;
     a->programme = CRANE_PROGRAMME_PAPER;
     a->report_violation = false;
+    a->scan_period = 0.0;
+    a->margin = 1.0;
+    a->hoist_accel = 0.0;
     for (int32_t i = 0; i < (int32_t)CRANE_RATE_COUNT; i++) {
         a->rates.max[i] = 0.0;
     }
@@ -276,6 +289,16 @@ int crane_plan_parse(int argc, char **argv, crane_plan_args_t *a, FILE *err)
     a->machine.harbour.g = a->request.g;
     if (!lever_rate_given) {
         a->rates.max[CRANE_RATE_LEVER_TORQUE] = a->rates.max[CRANE_RATE_JIB_TORQUE];
+    }
+    if ((rc == 0) && !((a->margin > 0.0) && (a->margin <= 1.0))) {
+        char v[32];
+        (void)snprintf(v, sizeof v, "%g", a->margin);
+        rc = crane_plan_usage_error(err, "--margin = %s: out of range, allowed range %s", v, "(0, 1]");
+    }
+    if ((rc == 0) && (a->hoist_accel < 0.0)) {
+        char v[32];
+        (void)snprintf(v, sizeof v, "%g", a->hoist_accel);
+        rc = crane_plan_usage_error(err, "--max-hoist-accel = %s: negative, allowed range %s", v, "[0, inf) m/s^2");
     }
     if ((rc == 0) && ((a->dt < CRANE_PLAN_DT_MIN) || (a->dt > CRANE_PLAN_DT_MAX))) {
         char lo[32];

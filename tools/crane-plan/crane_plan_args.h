@@ -46,6 +46,9 @@ typedef struct {
     bool tc_auto;
     bool json;
     bool report_violation; /**< --limits report: print a plan beyond a limit (exit 0) instead of refusing it */
+    double scan_period;    /**< --scan-period: the runtime's scan period [s]; 0 = lib's grid check only */
+    double margin;         /**< --margin: fraction of every limit a --tc auto plan may use (1 = none) */
+    double hoist_accel;    /**< --max-hoist-accel: the runtime's rope speed rate limit [m/s^2], 0 = none */
 } crane_plan_args_t;
 
 /** The numeric options of a->machine.kind, pointing into *a; at most cap. Returns the count. */
