@@ -16,7 +16,8 @@ crane_status_t crane_plant_rest_pose(const crane_program_config_t *c, crane_prog
     rq.z0 = c->end_z[0];
     rq.xk = c->hopper_x - rq.x0;
     rq.zk = c->hopper_z - rq.z0;
-    rq.tc = c->transfer_tc;
+    /* the pose at t = 0 is the same for every tc; tc = auto has none before the phase entry */
+    rq.tc = (c->transfer_tc == CRANE_RT_TC_AUTO) ? 20.0 : c->transfer_tc;
     rq.g = c->g;
     rq.direction = CRANE_DIRECTION_TO_HOPPER;
     crane_status_t st = crane_trajectory_solve(&rq, &tr, &d);

@@ -58,17 +58,54 @@ static double tc_of_index(uint32_t n)
     return (double)n / (1.0 / CRANE_RT_TC_AUTO_STEP); /* n / 100: the double nearest to the decimal tc */
 }
 
+/* Every value the scan will send (ticks k * period from the value sent last): limits, DBC ranges,
+ * per-scan rates; the first failure ends it. The planned rope range goes to *lmin, *lmax. */
+static crane_rt_status_t tick_check(const crane_program_config_t *cfg, const crane_rt_machine_t *machine,
+                                    const crane_machine_t *params, const crane_program_outputs_t *last,
+                                    const crane_rt_phase_request_t *rq, double tc, const crane_rt_plan_t *next,
+                                    double *lmin, double *lmax, crane_diag_t *diag, int32_t *detail)
+{
+    crane_rt_status_t st = CRANE_RT_OK;
+    crane_program_outputs_t prev = *last;
+    crane_program_outputs_t cur = *last;
+    const double ticks = ceil(tc / cfg->period);
+    uint32_t k = 0U;
+    while ((st == CRANE_RT_OK) && ((double)k <= ticks)) {
+        const double t = (double)k * cfg->period;
+        int32_t axis = -1;
+        if (machine->eval(cfg, params, next, t, &cur, NULL) != CRANE_OK) {
+            st = CRANE_RT_E_PLAN;
+            plan_diag(diag, "plan: eval at t [s]", t, 0.0, tc);
+            *detail = 0;
+        } else {
+            const crane_cause_t c = crane_rt_check_outputs(cfg, machine, &cur, &prev, true,
+                                                           rq->handover && (k == 0U), &axis);
+            if (c != CRANE_CAUSE_NONE) {
+                st = CRANE_RT_E_PLAN;
+                limit_diag(diag, cfg, machine, c, (uint32_t)axis, &cur, &prev);
+                *detail = axis;
+            }
+        }
+        *lmin = fmin(*lmin, cur.hoist_length);
+        *lmax = fmax(*lmax, cur.hoist_length);
+        prev = cur;
+        k++;
+    }
+    return st;
+}
+
 /*
  * One candidate plan at tc, with every check the phase entry makes before it commits: lib's solve
  * and its grid check of the amplitude limits (sway, speeds, accelerations, drive limits, the reach),
- * the law's prepare, then every value the scan will send (ticks k * period from the value sent
- * last: limits, DBC ranges, per-scan rates). The planned rope range goes to *lmin, *lmax.
+ * the law's prepare, then tick_check. ticks_first (the tc search): the same checks with the tick
+ * check before lib's grid check, which always runs to its end: a failing candidate usually fails
+ * at one of its first ticks (the verdict is the same, only the diagnosis may name another limit).
  */
 static crane_rt_status_t plan_candidate(const crane_program_config_t *cfg, const crane_rt_machine_t *machine,
                                         const crane_machine_t *params, const crane_rt_supervision_t *sv,
                                         const crane_program_outputs_t *last, const crane_rt_phase_request_t *rq,
-                                        double tc, crane_rt_plan_t *next, double *lmin, double *lmax,
-                                        crane_diag_t *diag, int32_t *detail)
+                                        double tc, bool ticks_first, crane_rt_plan_t *next, double *lmin,
+                                        double *lmax, crane_diag_t *diag, int32_t *detail)
 {
     crane_rt_status_t st = CRANE_RT_OK;
     crane_trajectory_request_t req;
@@ -84,36 +121,17 @@ static crane_rt_status_t plan_candidate(const crane_program_config_t *cfg, const
     *lmin = INFINITY;
     *lmax = -INFINITY;
     if ((crane_trajectory_solve_programme(&req, cfg->programme, &next->traj, diag) != CRANE_OK) ||
-        (crane_plan_check(params, &next->traj, &cfg->limits, CHECK_INTERVALS, NULL, diag) != CRANE_OK) ||
+        (!ticks_first && (crane_plan_check(params, &next->traj, &cfg->limits, CHECK_INTERVALS, NULL, diag) != CRANE_OK)) ||
         ((machine->prepare != NULL) &&
          (machine->prepare(cfg, params, sv->meas, sv->meas_seen, next, diag) != CRANE_RT_OK))) {
         st = CRANE_RT_E_PLAN;
         *detail = (diag != NULL) ? (int32_t)diag->min : -1;
     } else {
-        crane_program_outputs_t prev = *last;
-        crane_program_outputs_t cur = *last;
-        const double ticks = ceil(tc / cfg->period);
-        uint32_t k = 0U;
-        while ((st == CRANE_RT_OK) && ((double)k <= ticks)) {
-            const double t = (double)k * cfg->period;
-            int32_t axis = -1;
-            if (machine->eval(cfg, params, next, t, &cur, NULL) != CRANE_OK) {
-                st = CRANE_RT_E_PLAN;
-                plan_diag(diag, "plan: eval at t [s]", t, 0.0, tc);
-                *detail = 0;
-            } else {
-                const crane_cause_t c = crane_rt_check_outputs(cfg, machine, &cur, &prev, true,
-                                                               rq->handover && (k == 0U), &axis);
-                if (c != CRANE_CAUSE_NONE) {
-                    st = CRANE_RT_E_PLAN;
-                    limit_diag(diag, cfg, machine, c, (uint32_t)axis, &cur, &prev);
-                    *detail = axis;
-                }
-            }
-            *lmin = fmin(*lmin, cur.hoist_length);
-            *lmax = fmax(*lmax, cur.hoist_length);
-            prev = cur;
-            k++;
+        st = tick_check(cfg, machine, params, last, rq, tc, next, lmin, lmax, diag, detail);
+        if ((st == CRANE_RT_OK) && ticks_first &&
+            (crane_plan_check(params, &next->traj, &cfg->limits, CHECK_INTERVALS, NULL, diag) != CRANE_OK)) {
+            st = CRANE_RT_E_PLAN;
+            *detail = (diag != NULL) ? (int32_t)diag->min : -1;
         }
     }
     return st;
@@ -154,7 +172,7 @@ static crane_rt_status_t plan_shortest(const crane_program_config_t *cfg, const 
         double l0 = 0.0;
         double l1 = 0.0;
         (*checks)++;
-        if (plan_candidate(&scaled, machine, params, sv, last, rq, tc_of_index(n), &cand, &l0, &l1, diag,
+        if (plan_candidate(&scaled, machine, params, sv, last, rq, tc_of_index(n), true, &cand, &l0, &l1, diag,
                            detail) == CRANE_RT_OK) {
             hi = n;
             *best = cand;
@@ -175,7 +193,7 @@ static crane_rt_status_t plan_shortest(const crane_program_config_t *cfg, const 
         crane_diag_t d;
         int32_t det = -1;
         (*checks)++;
-        if (plan_candidate(&scaled, machine, params, sv, last, rq, tc_of_index(mid), &cand, &l0, &l1, &d,
+        if (plan_candidate(&scaled, machine, params, sv, last, rq, tc_of_index(mid), true, &cand, &l0, &l1, &d,
                            &det) == CRANE_RT_OK) {
             hi = mid;
             *best = cand;
@@ -213,7 +231,7 @@ crane_rt_status_t crane_rt_plan_phase(const crane_program_config_t *cfg, const c
     if (rq->tc == CRANE_RT_TC_AUTO) {
         st = plan_shortest(cfg, machine, params, sv, last, rq, &next, &lmin, &lmax, &checks, diag, detail);
     } else {
-        st = plan_candidate(cfg, machine, params, sv, last, rq, rq->tc, &next, &lmin, &lmax, diag, detail);
+        st = plan_candidate(cfg, machine, params, sv, last, rq, rq->tc, false, &next, &lmin, &lmax, diag, detail);
     }
     if ((st == CRANE_RT_OK) && (machine->finish != NULL) &&
         (machine->finish(cfg, params, &next, lmin, lmax, law) != CRANE_RT_OK)) {

@@ -36,3 +36,11 @@ add_test(NAME runtime_memory_run
 add_test(NAME runtime_cli
   COMMAND ${PROJECT_SOURCE_DIR}/tests/cli/test_runtime_cli.sh $<TARGET_FILE:crane-runtime> ${PROJECT_SOURCE_DIR}/config
           ${CRANE_RT_PYTHON})
+# tc = auto: the phase-entry scan's instruction count (callgrind; Release builds: valgrind cannot run
+# the sanitizer build) within the bound of docs/RUNTIME.md "tc = auto".
+find_program(CRANE_VALGRIND valgrind)
+if(CRANE_VALGRIND AND TARGET crane-scan-cost AND NOT CRANE_SANITIZE)
+  add_test(NAME runtime_tc_auto_cost
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tc_auto_cost.sh $<TARGET_FILE:crane-scan-cost> ${PROJECT_SOURCE_DIR} 200000000)
+  set_tests_properties(runtime_tc_auto_cost PROPERTIES LABELS cost TIMEOUT 600) # ~2 min under valgrind
+endif()

@@ -95,6 +95,62 @@ static double shortest(const crane_program_config_t *c, double x0, double z0, ui
     return plan.traj.request.tc;
 }
 
+/* The search's cost in evaluations: a descriptor that counts its law's evals (the tick checks); lib's
+ * grid check adds CHECK_INTERVALS (2000) per candidate. Each candidate's tc is at most twice the tc
+ * found (the scan doubles, the bisection stays inside its bracket), so the ticks are bounded by
+ * CRANE_RT_TC_AUTO_CHECKS * (2 tc / period + 2); the instructions: tc_auto_cost.sh (callgrind). */
+static const crane_rt_machine_t *COUNTED;
+static uint32_t EVALS;
+static crane_status_t counting_eval(const crane_program_config_t *cfg, const crane_machine_t *params,
+                                    const crane_rt_plan_t *plan, double t, crane_program_outputs_t *out,
+                                    crane_fb_ref_t *ref)
+{
+    EVALS++;
+    return COUNTED->eval(cfg, params, plan, t, out, ref);
+}
+
+static void cost(const char *kind)
+{
+    crane_rt_machine_t m;
+    crane_rt_supervision_t sv;
+    crane_program_outputs_t last;
+    crane_rt_plan_t plan;
+    crane_diag_t d = {NULL, 0.0, 0.0, 0.0};
+    int32_t detail = -1;
+    uint32_t checks = 0U;
+    const crane_program_config_t *c = &RCFG.program;
+    assert_int_equal(load(kind, "smooth", "auto", ""), CRANE_RT_OK);
+    {
+        const crane_rt_phase_request_t rq = {CRANE_DIRECTION_TO_HOPPER, 0.0, 0.0, c->hopper_x, c->hopper_z,
+                                             CRANE_RT_TC_AUTO, true};
+        COUNTED = crane_rt_machine_of(c->kind);
+        m = *COUNTED;
+        m.eval = &counting_eval;
+        EVALS = 0U;
+        (void)memset(&sv, 0, sizeof(sv));
+        (void)memset(&last, 0, sizeof(last));
+        assert_int_equal(crane_rt_plan_shortest(c, &m, &c->transfer_machine, &sv, &last, &rq, &plan, &checks, &d,
+                                                &detail),
+                         CRANE_RT_OK);
+    }
+    print_message("%s: %u candidates, %u tick evaluations (+ %u of lib's grid)\n", kind, (unsigned)checks,
+                  (unsigned)EVALS, (unsigned)(checks * 2000U));
+    assert_true(checks <= CRANE_RT_TC_AUTO_CHECKS);
+    assert_true((double)EVALS <= ((double)CRANE_RT_TC_AUTO_CHECKS * ((2.0 * plan.traj.request.tc / c->period) + 2.0)));
+}
+
+static void test_cost_bridge(void **state)
+{
+    (void)state;
+    cost("bridge");
+}
+
+static void test_cost_harbour(void **state)
+{
+    (void)state;
+    cost("harbour");
+}
+
 /* Every limit the search scales, scaled by m: the explicit plan at tc passes these too. */
 static crane_program_config_t scaled(const crane_program_config_t *c, double m)
 {
@@ -284,6 +340,8 @@ int main(void)
         cmocka_unit_test(test_margin_bridge),
         cmocka_unit_test(test_margin_harbour),
         cmocka_unit_test(test_smooth_continuous),
+        cmocka_unit_test(test_cost_bridge),
+        cmocka_unit_test(test_cost_harbour),
     };
     read_text(CRANE_SOURCE_DIR "/config/runtime.ini", RUNTIME_TEXT);
     read_text(CRANE_SOURCE_DIR "/config/crane.ini", CRANE_TEXT);
