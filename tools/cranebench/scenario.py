@@ -14,7 +14,9 @@ FILE (.toml or .json; every key but ``machine`` optional)::
     start = [0.0, 0.0]              # the first cycle's start point (x, z) [m]; a cycle starts where
                                     # the previous one ended
     end_points = [[0.0, 0.0], [0.0, -1.0], [0.0, -2.0]]   # each cycle's vessel end point (x, z) [m]
-    tc = 20.0                       # transfer and return time [s] [crane.ini tc]
+    tc = 20.0                       # transfer and return time [s] [crane.ini tc], or "auto": the
+                                    # runtime's shortest safe tc per phase (the phases' times are
+                                    # then read from the runtime's telemetry)
     dwell = 5.0                     # DISCHARGE dwell [s]
     handback = 0.5                  # HANDBACK [s] (after the active hold)
     settle = 5.0                    # wait in WAIT_HANDOVER before the next start [s]
@@ -141,7 +143,9 @@ def validate(doc: dict, src: str, name: str = "scenario") -> dict:
     c = {"count": 3, "dwell": 5.0, "handback": 0.5, "settle": 5.0, "start_delay": 0.5, "tc": None,
          "start": (0.0, 0.0), "end_points": closed_loop.END_POINTS, "stop_after": "settle"}
     for k, v in cyc.items():
-        if k in CYCLES:
+        if k == "tc" and v == "auto":
+            c[k] = "auto"   # the runtime's shortest safe tc per phase ([cycle] transfer_tc = return_tc = auto)
+        elif k in CYCLES:
             c[k] = _leaf(src, f"cycles.{k}", v, CYCLES[k])
         elif k == "start":
             c[k] = _point(src, "cycles.start", v)
@@ -275,6 +279,9 @@ def summarise(specs: list[dict], build: Path, rc: int, wall: float, tels: dict, 
         if not Path(s["trace"]).exists():
             res["machines"][s["machine"]] = {"error": "no trace (run failed)"}
             continue
+        if s.get("tc_auto"):
+            tel = tels.get(s["name"]) or analysis.load_telemetry(Path(s["lcmlog"]), build)
+            s["schedule"] = closed_loop.schedule_from_telemetry(s["schedule"], tel)
         m = analysis.run_summary(s, build, wall, offline_tel=tels.get(s["name"]))
         analysis.warn_telemetry(m, PROG)
         if s.get("candump"):
