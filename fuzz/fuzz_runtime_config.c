@@ -205,7 +205,10 @@ static void check_accepted(const crane_runtime_config_t *c)
         CHECK(in_range(p->end_x[i], -1000.0, 1000.0) && in_range(p->end_z[i], -200.0, 200.0), "end point %u",
               (unsigned)i);
     }
-    CHECK(in_range(p->transfer_tc, 1.0, 600.0) && in_range(p->return_tc, 1.0, 600.0), "tc");
+    CHECK((in_range(p->transfer_tc, 1.0, 600.0) || (p->transfer_tc == CRANE_RT_TC_AUTO)) &&
+          (in_range(p->return_tc, 1.0, 600.0) || (p->return_tc == CRANE_RT_TC_AUTO)), "tc");
+    CHECK(in_range(p->utilisation_margin, 0.5, 1.0), "utilisation_margin");
+    CHECK((p->programme == CRANE_PROGRAMME_PAPER) || (p->programme == CRANE_PROGRAMME_SMOOTH), "programme");
     CHECK(p->dwell_cycles <= (uint32_t)ceil(120.0 / per), "dwell_cycles %u", (unsigned)p->dwell_cycles);
     CHECK(p->handback_cycles <= (uint32_t)ceil(10.0 / per), "handback_cycles %u", (unsigned)p->handback_cycles);
     CHECK(in_range(p->start_tolerance, 0.0, 10.0), "start_tolerance");
