@@ -52,11 +52,11 @@ FRICTION_VISCOUS = 500.0
 
 
 def crane_section(machine: str, path: Path = CRANE_INI) -> dict[str, float]:
-    """[machine] keys of crane.ini as floats (the demo needs tc, m, xk, zk)."""
-    import configparser
-    cp = configparser.ConfigParser(inline_comment_prefixes=(";", "#"))
-    cp.read(path)
-    return {k: float(v.split()[0]) for k, v in cp[machine].items()}
+    """[machine] keys of crane.ini as floats (the demo needs tc, m, xk, zk), read through the schema."""
+    import dataclasses
+    import craneconfig
+    values = dataclasses.asdict(getattr(craneconfig.load_crane(path, machine), machine))
+    return {k: float(v) for k, v in values.items() if isinstance(v, (int, float))}
 
 
 def make_run(name: str, machine: str, out: Path, *, cycles: int = 3, period: float = 0.01, dwell: float = 5.0,

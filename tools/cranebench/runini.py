@@ -2,17 +2,17 @@
 and, when a scenario overrides crane.ini keys, a copy of config/crane.ini with those keys replaced.
 
 An override REPLACES the key it names (a key the run already writes is not written twice: the
-runtime refuses duplicate keys). Checked here: the section and key exist in config/runtime.ini
-(resp. config/crane.ini) and the value is a scalar. Ranges and units are crane-runtime's own check
-(``crane-runtime --check-config``, run by cranebench.scenario before a run), so they live in one
-place, the runtime's configuration schema; the coordinator may switch this module to craneconfig's
-``write_runtime_ini(path, overrides)`` once that is merged.
+runtime refuses duplicate keys). Every override is checked against the one configuration schema
+(config/schema.toml, through craneconfig): the section and key exist, and the value has the key's
+type, unit, range or choices; a failure names the key, its value and what is allowed.
 """
 from __future__ import annotations
 
-import configparser
+import functools
 import re
 from pathlib import Path
+
+import craneconfig
 
 from .paths import CRANE_INI, RUNTIME_INI
 
@@ -21,20 +21,26 @@ class IniError(ValueError):
     """A bad override: names the key, its value and what is allowed."""
 
 
+def _schema_file(reference: Path) -> str:
+    return "crane" if Path(reference).name == CRANE_INI.name else "runtime"
+
+
 def ini_keys(path: Path) -> dict[str, list[str]]:
-    """Sections and keys of a reference ini file (config/runtime.ini, config/crane.ini)."""
-    cp = configparser.ConfigParser(inline_comment_prefixes=(";", "#"), interpolation=None)
-    cp.optionxform = str
-    cp.read(path, encoding="utf-8")
-    return {s: list(cp[s].keys()) for s in cp.sections()}
+    """Sections and keys of the file kind of ``path`` (runtime.ini or crane.ini), from the schema."""
+    file = _schema_file(path)
+    return {sec.name: [k.name for k in craneconfig.SCHEMA.keys_of(file, sec.name)]
+            for sec in craneconfig.SCHEMA.sections_of(file)}
+
+
+@functools.lru_cache(maxsize=None)
+def _shipped_runtime():
+    return craneconfig.load_runtime(RUNTIME_INI)
 
 
 def reference_value(section: str, key: str, reference: Path = RUNTIME_INI) -> str:
-    """A key's value in the reference file (config/runtime.ini documents the runtime's defaults)."""
-    cp = configparser.ConfigParser(inline_comment_prefixes=(";", "#"), interpolation=None)
-    cp.optionxform = str
-    cp.read(reference, encoding="utf-8")
-    return cp[section][key].split()[0] if cp[section][key].split() else ""
+    """A key's value in the shipped config/runtime.ini (the runtime's documented defaults)."""
+    v = getattr(getattr(_shipped_runtime(), section), key)
+    return _value(v)
 
 
 def _value(v) -> str:
@@ -60,6 +66,10 @@ def check_overrides(overrides: dict, reference: Path, what: str) -> dict[str, di
                                f"{', '.join(known[sect])}; {reference})")
             if isinstance(v, (dict, list)) or v is None:
                 raise IniError(f"{what}.{sect}.{k} = {v!r} must be a number, a string or a boolean")
+            try:
+                craneconfig.validate(sect, k, _value(v) if isinstance(v, bool) else v, _schema_file(reference))
+            except craneconfig.ConfigError as e:
+                raise IniError(f"{what}.{sect}.{k}: {e}") from None
             out.setdefault(sect, {})[k] = _value(v)
     return out
 
