@@ -518,6 +518,9 @@ static void build(parse_t *ps, crane_runtime_config_t *cfg)
     pc->friction_coeff = val(ps, CRANE_CFG_KEY_FRICTION_COEFF);
     pc->friction_viscous = val(ps, CRANE_CFG_KEY_FRICTION_VISCOUS);
     pc->servo_bandwidth = val(ps, CRANE_CFG_KEY_SERVO_BANDWIDTH);
+    pc->start_window_cycles = cycles_of(val(ps, CRANE_CFG_KEY_START_WINDOW), pc->period);
+    pc->discharge_friction_aware = (strcmp(sval(ps, CRANE_CFG_KEY_DISCHARGE_HOLD), "friction_aware") == 0);
+    pc->angle_filter = val(ps, CRANE_CFG_KEY_ANGLE_FILTER);
     build_runtime(ps, cfg);
 
     /* cross-field checks, each naming the key and its line */
@@ -529,6 +532,12 @@ static void build(parse_t *ps, crane_runtime_config_t *cfg)
             add_error(ps, "%s:%d: [can] %s = %u: the catalogue (can/crane.dbc) fixes it to %u", file_of(ps, k),
                       (int)ps->line[k], KEYS[k].name, (unsigned)cfg->node_id[i], (unsigned)dbc);
         }
+    }
+    if (pc->start_window_cycles > CRANE_RT_START_WINDOW_MAX) {
+        add_error(ps, "%s:%d: [cycle] start_window = %g s: allowed at most %u scans of [runtime] period = %g s (%g s)",
+                  file_of(ps, CRANE_CFG_KEY_START_WINDOW), (int)ps->line[CRANE_CFG_KEY_START_WINDOW],
+                  val(ps, CRANE_CFG_KEY_START_WINDOW), (unsigned)CRANE_RT_START_WINDOW_MAX, pc->period,
+                  (double)CRANE_RT_START_WINDOW_MAX * pc->period);
     }
     if (ps->seen[CRANE_CFG_KEY_EMPTY_GRAB_MASS] && (empty_mass > full_mass)) {
         add_error(ps, "%s:%d: [cycle] empty_grab_mass = %g kg: allowed [1, %g] kg (the full grab's mass m)",

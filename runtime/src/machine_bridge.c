@@ -12,13 +12,19 @@
 #include "craneruntime/servo.h"
 #include "craneruntime/wire_limits.h"
 
-/* Both phases run on one girder: the trolley height is one value. */
+/* Both phases run on one girder: the trolley height is one value. The friction-aware hold's
+ * deadband is the configured Coulomb level: without one it would be the servo hold. */
 static crane_rt_status_t bridge_config_check(const crane_program_config_t *cfg, crane_diag_t *diag)
 {
     crane_rt_status_t st = CRANE_RT_OK;
     if (fabs(cfg->transfer_machine.bridge.zt - cfg->return_machine.bridge.zt) > 0.0) {
         st = crane_rt_fail(diag, "bridge.zt", cfg->return_machine.bridge.zt, cfg->transfer_machine.bridge.zt,
                            cfg->transfer_machine.bridge.zt);
+    } else if (cfg->discharge_friction_aware && !(cfg->friction_coeff > 0.0)) {
+        st = crane_rt_fail(diag, "control.friction_coeff (needed by control.discharge_hold = friction_aware)",
+                           cfg->friction_coeff, 1e-6, 0.1);
+    } else {
+        /* consistent */
     }
     return st;
 }
@@ -152,6 +158,38 @@ static crane_rt_status_t bridge_finish(const crane_program_config_t *cfg, const 
 }
 
 /*
+ * The friction-aware DISCHARGE hold (docs/CONTROL.md "Discharge hold"): a correction below the
+ * Coulomb level cannot move the stuck trolley; it only loads the friction until a slip, whose jerk
+ * feeds the sway (the stick-slip limit cycle the servo hold shows). The deadband removes the
+ * Coulomb level from the correction, continuously (1-Lipschitz: no new rate), scaled by the
+ * program's ramp weight so the hold engages and releases without a step.
+ */
+static double hold_deadband(const crane_program_config_t *cfg, const crane_machine_t *params,
+                            const crane_rt_law_t *law, double df)
+{
+    const double fc = law->hold_weight * cfg->friction_coeff * (params->bridge.m1 + params->bridge.m) * cfg->g;
+    return (fc > 0.0) ? (df - fmax(-fc, fmin(fc, df))) : df;
+}
+
+/* The rope angle the sway feedback reads: first-order low-pass ([control] angle_filter, 0: the raw
+ * measurement), discretised exactly for the scan period, started at the first sample. */
+static double angle_filtered(const crane_program_config_t *cfg, crane_rt_law_t *law, double psi)
+{
+    double y = psi;
+    if (cfg->angle_filter > 0.0) {
+        if (!law->psi_primed) {
+            law->psi_filtered = psi;
+            law->psi_primed = true;
+        } else {
+            const double a = 1.0 - exp(-cfg->period / cfg->angle_filter);
+            law->psi_filtered += a * (psi - law->psi_filtered);
+        }
+        y = law->psi_filtered;
+    }
+    return y;
+}
+
+/*
  * Per tick (docs/CONTROL.md). Classic references: a trolley position servo (the speed/position loop
  * a drive would close), critically damped at servo_bandwidth on the rigid mass m1 + m; no sway
  * term. The paper's path: the tracking feedback when on; off, nothing is touched and the outputs
@@ -164,14 +202,17 @@ static void bridge_correct(const crane_program_config_t *cfg, const crane_machin
     const crane_axis_input_t *tr = &meas[CRANE_AXIS_TROLLEY];
     if (cfg->reference != CRANE_REF_OPTIMAL) {
         const double mass = params->bridge.m1 + params->bridge.m;
-        const double df = crane_fb_servo(mass, cfg->servo_bandwidth, law->ref.xi - tr->position,
-                                         law->ref.xi_dot - tr->velocity);
+        const double df = hold_deadband(cfg, params, law,
+                                        crane_fb_servo(mass, cfg->servo_bandwidth, law->ref.xi - tr->position,
+                                                       law->ref.xi_dot - tr->velocity));
         out->effort[CRANE_AXIS_TROLLEY] += df;
         out->fb_correction = df;
     } else if (cfg->feedback.enabled) {
-        const double df = crane_fb_step(&law->fb, &cfg->feedback, cfg->period, &law->ref, tr->position,
-                                        tr->velocity, meas[CRANE_AXIS_ROPESENS].position,
-                                        meas[CRANE_AXIS_HOIST].position);
+        const double psi = angle_filtered(cfg, law, meas[CRANE_AXIS_ROPESENS].position);
+        const double df = hold_deadband(cfg, params, law,
+                                        crane_fb_step(&law->fb, &cfg->feedback, cfg->period, &law->ref,
+                                                      tr->position, tr->velocity, psi,
+                                                      meas[CRANE_AXIS_HOIST].position));
         out->effort[CRANE_AXIS_TROLLEY] += df;
         out->fb_correction = df;
     } else {

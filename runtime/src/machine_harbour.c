@@ -33,6 +33,18 @@ static crane_rt_status_t harbour_payload(const crane_program_config_t *cfg, cons
     return st;
 }
 
+/* The friction-aware DISCHARGE hold is the bridge trolley's (a Coulomb level of the configured
+ * trolley friction); the joint servo's hold has no such level configured. */
+static crane_rt_status_t harbour_config_check(const crane_program_config_t *cfg, crane_diag_t *diag)
+{
+    crane_rt_status_t st = CRANE_RT_OK;
+    if (cfg->discharge_friction_aware) {
+        st = crane_rt_fail(diag, "control.discharge_hold = friction_aware (bridge only; harbour: servo)", 1.0, 0.0,
+                           0.0);
+    }
+    return st;
+}
+
 static crane_status_t harbour_eval(const crane_program_config_t *cfg, const crane_machine_t *params,
                                    const crane_rt_plan_t *plan, double t, crane_program_outputs_t *out,
                                    crane_fb_ref_t *ref)
@@ -93,7 +105,7 @@ const crane_rt_machine_t crane_rt_machine_harbour = {
     .sway_feedback = false,
     .classic_references = false,
     .feedback_refusal = "control.feedback (bridge only; harbour: joint servo)",
-    .config_check = NULL,
+    .config_check = &harbour_config_check,
     .payload = &harbour_payload,
     .prepare = NULL,
     .eval = &harbour_eval,

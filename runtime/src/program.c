@@ -49,12 +49,13 @@ static bool loop_closed(const crane_program_t *p)
     return p->cfg.feedback.enabled || p->machine->closed_loop;
 }
 
+/* last: the outputs the plan's first tick is checked against (limit and rate) */
 static crane_rt_status_t plan_phase(crane_program_t *p, const crane_machine_t *params, crane_direction_t dir,
                                     double x0, double z0, double xe, double ze, double tc, bool handover,
-                                    crane_diag_t *diag, int32_t *detail)
+                                    const crane_program_outputs_t *last, crane_diag_t *diag, int32_t *detail)
 {
     const crane_rt_phase_request_t rq = {dir, x0, z0, xe, ze, tc, handover};
-    const crane_rt_status_t st = crane_rt_plan_phase(&p->cfg, p->machine, params, &p->sv, &p->last, &rq, &p->plan,
+    const crane_rt_status_t st = crane_rt_plan_phase(&p->cfg, p->machine, params, &p->sv, last, &rq, &p->plan,
                                                      &p->law, diag, detail);
     if (st == CRANE_RT_OK) {
         p->active_machine = params;
@@ -165,12 +166,62 @@ static void reject(crane_program_outputs_t *out, const char *text)
     out->event.text = text;
 }
 
+/* ---- the handover window ([cycle] start_window) ---------------------------------------------- */
+
+/* One scan's payload into the window while the drives are at rest; any scan not at rest, or without
+ * a payload, empties it, so a full window always is start_window of consecutive scans at rest. */
+static void window_update(crane_program_t *p, bool payload_ok)
+{
+    const uint32_t n = p->cfg.start_window_cycles;
+    if (n == 0U) {
+        /* off: the last sample */
+    } else if (!payload_ok || !crane_rt_axes_at_rest(&p->sv, p->machine, &p->cfg)) {
+        p->win_count = 0U;
+        p->win_next = 0U;
+    } else {
+        p->win_x[p->win_next] = p->meas_x;
+        p->win_z[p->win_next] = p->meas_z;
+        p->win_next = ((p->win_next + 1U) < n) ? (p->win_next + 1U) : 0U;
+        if (p->win_count < n) {
+            p->win_count++;
+        }
+    }
+}
+
+/* The payload estimate: the mean over the full window (summed afresh, so no running-sum drift);
+ * false while the window is not full. With the window off, the last sample. */
+static bool payload_estimate(const crane_program_t *p, double *x, double *z)
+{
+    const uint32_t n = p->cfg.start_window_cycles;
+    bool ok = true;
+    if (n == 0U) {
+        *x = p->meas_x;
+        *z = p->meas_z;
+    } else if (p->win_count < n) {
+        ok = false;
+    } else {
+        double sx = 0.0;
+        double sz = 0.0;
+        uint32_t i;
+        for (i = 0U; i < n; i++) {
+            sx += p->win_x[i];
+            sz += p->win_z[i];
+        }
+        *x = sx / (double)n;
+        *z = sz / (double)n;
+    }
+    return ok;
+}
+
 /* WAIT_HANDOVER: the start command, checked and planned. */
 static void handle_start(crane_program_t *p, const crane_program_inputs_t *in, crane_program_outputs_t *out)
 {
     crane_diag_t diag = {NULL, 0.0, 0.0, 0.0};
     int32_t detail = -1;
     const crane_operator_cmd_t *c = &in->cmd;
+    double x0 = p->meas_x;
+    double z0 = p->meas_z;
+    const bool estimated = payload_estimate(p, &x0, &z0);
     if (!comm_healthy(p) || !drives_fault_free(p)) {
         reject(out, "start rejected: feedback, heartbeat or drive status not healthy");
     } else if (!in->rope_angle_valid) {
@@ -179,12 +230,14 @@ static void handle_start(crane_program_t *p, const crane_program_inputs_t *in, c
         reject(out, "start rejected: end point index outside 0..2");
     } else if (!crane_rt_axes_at_rest(&p->sv, p->machine, &p->cfg)) {
         reject(out, "start rejected: machine not at rest");
+    } else if (!estimated) {
+        reject(out, "start rejected: machine not at rest over the start window (cycle.start_window)");
     } else if ((isfinite(c->x0) == 0) || (isfinite(c->z0) == 0) ||
-               (fabs(c->x0 - p->meas_x) > p->cfg.start_tolerance) ||
-               (fabs(c->z0 - p->meas_z) > p->cfg.start_tolerance)) {
+               (fabs(c->x0 - x0) > p->cfg.start_tolerance) ||
+               (fabs(c->z0 - z0) > p->cfg.start_tolerance)) {
         reject(out, "start rejected: declared start point differs from the measured one");
-    } else if (plan_phase(p, &p->cfg.transfer_machine, CRANE_DIRECTION_TO_HOPPER, p->meas_x, p->meas_z,
-                          p->cfg.hopper_x, p->cfg.hopper_z, p->cfg.transfer_tc, true, &diag,
+    } else if (plan_phase(p, &p->cfg.transfer_machine, CRANE_DIRECTION_TO_HOPPER, x0, z0,
+                          p->cfg.hopper_x, p->cfg.hopper_z, p->cfg.transfer_tc, true, &p->last, &diag,
                           &detail) != CRANE_RT_OK) {
         /* the executive and telemetry append why: field, value and allowed range */
         reject(out, "start rejected: planning error");
@@ -193,6 +246,7 @@ static void handle_start(crane_program_t *p, const crane_program_inputs_t *in, c
     } else {
         p->end_point = c->end_point;
         crane_fb_reset(&p->law.fb);
+        p->law.psi_primed = false;
         enter(p, out, CRANE_PHASE_TRANSFER_TO_HOPPER, CRANE_CAUSE_NONE, (int32_t)c->end_point, "start");
     }
 }
@@ -236,6 +290,11 @@ crane_rt_status_t crane_rt_program_init_machine(crane_program_t *program, const 
                                                 const crane_rt_machine_t *machine, crane_diag_t *diag)
 {
     crane_rt_status_t st = crane_rt_program_config_check(cfg, machine, diag);
+    if ((st == CRANE_RT_OK) && (cfg->start_window_cycles > CRANE_RT_START_WINDOW_MAX)) {
+        /* the ring's size */
+        st = crane_rt_fail(diag, "cycle.start_window [scans]", (double)cfg->start_window_cycles, 0.0,
+                           (double)CRANE_RT_START_WINDOW_MAX);
+    }
     if ((st == CRANE_RT_OK) && (program == NULL)) {
         st = CRANE_RT_E_NULL;
     }
@@ -273,6 +332,21 @@ static bool payload_known(const crane_program_t *p)
     return known;
 }
 
+/* The friction-aware DISCHARGE hold's share (0: the servo hold): ramped in over ramp_cycles after
+ * the arrival and out over the dwell's last ramp_cycles, so the correction has no step at either
+ * phase boundary (the deadband removes up to the Coulomb level from it). */
+static double hold_weight(const crane_program_t *p)
+{
+    double w = 0.0;
+    if ((p->phase == CRANE_PHASE_DISCHARGE) && p->cfg.discharge_friction_aware) {
+        const double r = (p->cfg.ramp_cycles > 0U) ? (double)p->cfg.ramp_cycles : 1.0;
+        const double k = (double)(p->cycle - p->entry_cycle);
+        const double left = (double)p->cfg.dwell_cycles - k;
+        w = fmax(0.0, fmin(1.0, fmin((k + 1.0) / r, left / r)));
+    }
+    return w;
+}
+
 /* The automatic phases' own outputs; returns a trigger when the tick cannot be produced safely. */
 static crane_cause_t run_auto(crane_program_t *p, crane_program_outputs_t *out, int32_t *detail)
 {
@@ -291,11 +365,28 @@ static crane_cause_t run_auto(crane_program_t *p, crane_program_outputs_t *out, 
          * error of l sin(psi) through the inverse kinematics: a torque step beyond the rate limit).
          * Open loop: from the measured payload, as the paper's method does. */
         const bool fb = loop_closed(p);
-        const double x0 = fb ? p->cfg.hopper_x : p->meas_x;
-        const double z0 = fb ? p->cfg.hopper_z : p->meas_z;
+        double x0 = fb ? p->cfg.hopper_x : p->meas_x;
+        double z0 = fb ? p->cfg.hopper_z : p->meas_z;
+        crane_program_outputs_t last = p->last;
+        if (p->cfg.start_window_cycles > 0U) {
+            /* the estimate-based entry (docs/CONTROL.md "Start state from an estimate"): open loop,
+             * the mean payload over the dwell's last window (a swing averages out over it; with the
+             * window not full, the trolley moved: the last sample); a closed loop keeps the held
+             * reference and checks the first tick against the hold's feedforward: the loop's
+             * correction carries over unchanged into the return (same reference, same state), so
+             * comparing the bare plan with the corrected outputs counted the correction of a
+             * swinging or wind-blown payload as a step, and failed at a short scan. */
+            if (!fb) {
+                (void)payload_estimate(p, &x0, &z0);
+            } else if (eval_tick(p, &p->cfg.return_machine, p->plan.traj.request.tc, &last, NULL) != CRANE_OK) {
+                last = p->last;
+            } else {
+                /* last: the dwell's final feedforward (the ramp's end, the empty grab at rest) */
+            }
+        }
         if (plan_phase(p, &p->cfg.return_machine, CRANE_DIRECTION_TO_VESSEL, x0, z0,
                        p->cfg.end_x[p->end_point], p->cfg.end_z[p->end_point], p->cfg.return_tc, false,
-                       &diag, detail) != CRANE_RT_OK) {
+                       &last, &diag, detail) != CRANE_RT_OK) {
             c = CRANE_CAUSE_PLAN_ERROR;
             out->event.why = diag; /* carried to the event by the caller */
         } else {
@@ -326,6 +417,7 @@ static crane_cause_t run_auto(crane_program_t *p, crane_program_outputs_t *out, 
         if (st != CRANE_OK) {
             c = CRANE_CAUSE_INTERNAL;
         } else {
+            p->law.hold_weight = hold_weight(p);
             if (p->machine->correct != NULL) {
                 p->machine->correct(&p->cfg, p->active_machine, &p->law, p->sv.meas, out);
             }
@@ -353,6 +445,7 @@ crane_rt_status_t crane_program_step(crane_program_t *program, const crane_progr
         crane_program_t *p = program;
         int32_t detail = -1;
         bool produced = false;
+        bool payload_ok = false;
         crane_cause_t trig;
         (void)memset(out, 0, sizeof(*out));
         out->event.from = p->phase;
@@ -367,8 +460,10 @@ crane_rt_status_t crane_program_step(crane_program_t *program, const crane_progr
             if (p->machine->payload(&p->cfg, p->sv.meas, psi, &x, &z) == CRANE_RT_OK) {
                 p->meas_x = x;
                 p->meas_z = z;
+                payload_ok = true;
             }
         }
+        window_update(p, payload_ok);
         if (in->overrun_fault && (p->phase != CRANE_PHASE_FAULT)) {
             trip(p, out, CRANE_CAUSE_OVERRUN, -1, "consecutive overruns");
         } else if ((in->cmd.kind == CRANE_CMD_STOP) && !is_stopped(p->phase)) {

@@ -114,6 +114,23 @@ def phase_metrics(run: dict, tr: dict, after: float = 5.0, tel: dict | None = No
     return out
 
 
+# the drive setpoints (the commands the drives received) of each machine, by trace key and report name
+SETPOINTS = {"bridge": (("trolley_command", "trolley_force_N_s"),),
+             "harbour": (("jib_command", "jib_torque_Nm_s"), ("lever_command", "lever_torque_Nm_s"))}
+
+
+def setpoint_rate_rms(run: dict, tr: dict, i0: int, i1: int) -> dict:
+    """RMS over scans i0..i1 of each drive setpoint's scan-to-scan rate [N/s or N m/s]: the wear a
+    drive train sees from setpoint chatter (issue 14 item 5). The trace samples once per scan, so
+    the difference of consecutive samples over the period is the rate the drive was asked for."""
+    T = run["period"]
+    out = {}
+    for key, name in SETPOINTS[run["machine"]]:
+        u = np.asarray(tr[key][i0:i1 + 1], dtype=float)
+        out[name] = float(np.sqrt(np.mean(np.square(np.diff(u) / T)))) if len(u) > 1 else None
+    return out
+
+
 def offline_stats(tel: dict) -> dict:
     """final_phase and cause of an offline run (crane-offline-loop reports numbers, no --stats-json)."""
     if not len(tel.get("phase", ())):

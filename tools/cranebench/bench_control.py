@@ -8,7 +8,10 @@ file holds) run by the scenario runner's API (cranebench.scenario: prepare, exec
 crane-runtime + sim_plant lock-step, all runs in ONE vcan boot, in parallel): the paper's bridge example, one transfer to the
 hopper (tc 20 s) and the 5 s DISCHARGE dwell after it (the free swing that remains). Metrics at the
 transfer's end (cranebench.analysis): residual sway (deg, cm), payload position error, the
-same 5 s later, peak trolley force, drive energy. Ratios are to the feedforward's value in the same case.
+same 5 s later, peak trolley force, drive energy, and the RMS rate of the trolley force setpoint
+over the run (dF/dt, from the trace: the drive train's wear from setpoint chatter). Ratios are to the
+feedforward's value in the same case. --ini SECTION.KEY=VALUE (repeatable) overrides a runtime.ini key
+in every run (a runtime option under test, e.g. --ini cycle.start_window=1.0).
 
 Methods (runtime [control], all with the trolley friction feedforward of commissioning):
   ff         the paper's feedforward alone (feedback = off)
@@ -29,6 +32,8 @@ import argparse
 import json
 import sys
 from pathlib import Path
+
+import numpy as np
 
 from . import analysis, closed_loop
 from . import scenario as runner
@@ -55,11 +60,37 @@ def run_name(method: str, case: str) -> str:
     return f"{method.replace('+', '_')}_{case.replace('+', 'p').replace('%', 'pc').replace('.', '_')}"
 
 
-def scenario(method: str, case: str, period: float = 0.02, substeps: int = 2) -> dict:
-    """The crane-scenario document of one bench run: one transfer and its 5 s DISCHARGE dwell."""
+def scenario(method: str, case: str, period: float = 0.02, substeps: int = 2,
+             ini: dict[str, dict[str, object]] | None = None) -> dict:
+    """The crane-scenario document of one bench run: one transfer and its 5 s DISCHARGE dwell.
+    ini: runtime.ini overrides {section: {key: value}} on top of the method's [control]."""
+    runtime_ini: dict[str, dict[str, object]] = {"control": dict(METHODS[method])}
+    for sec, keys in (ini or {}).items():
+        runtime_ini.setdefault(sec, {}).update(keys)
     return {"machine": "bridge", "name": run_name(method, case), "period": period, "substeps": substeps,
             "cycles": {"count": 1, "stop_after": "discharge"},
-            "runtime_ini": {"control": dict(METHODS[method])}, "plant": CASES[case]}
+            "runtime_ini": runtime_ini, "plant": CASES[case]}
+
+
+def parse_ini(items: list[str]) -> dict[str, dict[str, object]]:
+    """--ini SECTION.KEY=VALUE items as runtime_ini overrides (numbers as numbers)."""
+    out: dict[str, dict[str, object]] = {}
+    for it in items:
+        key, sep, value = it.partition("=")
+        sec, dot, name = key.partition(".")
+        if not sep or not dot or not sec or not name:
+            raise SystemExit(f"--ini {it!r}: expected SECTION.KEY=VALUE, e.g. cycle.start_window=1.0")
+        try:
+            v: object = float(value)
+        except ValueError:
+            v = value
+        out.setdefault(sec, {})[name] = v
+    return out
+
+
+def ph_start(spec: dict) -> int:
+    """The first scan of the run's transfer."""
+    return int(spec["schedule"][0]["start"])
 
 
 def main(argv=None) -> int:
@@ -74,7 +105,10 @@ def main(argv=None) -> int:
     ap.add_argument("--reuse", action="store_true", help="analyse the last run's files again (no VM run)")
     ap.add_argument("--offline", action="store_true",
                     help="tuning only: cranebench.offline_loop (memory port, no kernel CAN); NOT the bench's numbers")
+    ap.add_argument("--ini", action="append", default=[], metavar="SECTION.KEY=VALUE",
+                    help="runtime.ini override in every run (repeatable)")
     args = ap.parse_args(argv)
+    ini = parse_ini(args.ini)
     build, out = Path(args.build).resolve(), Path(args.out)
     methods = [m for m in args.methods.split(",") if m]
     cases = [c for c in args.cases.split(",") if c]
@@ -88,7 +122,7 @@ def main(argv=None) -> int:
         for c in (fb_cases if m == "ff+fb" else cases):
             if c not in CASES:
                 raise SystemExit(f"unknown case {c} (implemented: {', '.join(CASES)})")
-            doc = scenario(m, c, args.period, args.substeps)
+            doc = scenario(m, c, args.period, args.substeps, ini)
             try:
                 s = runner.prepare(runner.validate(doc, f"bench {m} x {c}", doc["name"]), out, index=i)
                 runner.check_config(s, build)
@@ -119,6 +153,9 @@ def main(argv=None) -> int:
                                              "position_error_x_m", "position_error_z_m",
                                              "residual_sway_deg_5s", "position_error_m_5s", "energy_abs_J")},
                          peak_force_N=ph["peak"]["trolley_force_N"])
+                # over the transfer and the dwell after it (the whole run): chatter and the hold's hunting
+                tr = dict(np.load(s["trace"]))
+                r["setpoint_rate_rms"] = analysis.setpoint_rate_rms(s, tr, ph_start(s), len(tr["t"]) - 1)
             if "note" not in r and not args.offline and sm["final_phase"] not in ("DISCHARGE", "RETURN_TO_VESSEL"):
                 r["note"] = f"ended in {sm['final_phase']} ({sm['cause']})"
         except (OSError, ValueError, KeyError) as e:
@@ -129,7 +166,7 @@ def main(argv=None) -> int:
     print(f"\nbench-control (bridge, transfer tc = {CRANE['tc']} s, {args.period * 1e3:.0f} ms scan, {path}, "
           f"wall {wall:.0f} s); x/z: payload error at the transfer's end; zvd/x: ZVD's residual sway over this one's")
     print(f"{'method':9s} {'case':8s} {'sway deg':>9s} {'sway cm':>8s} {'zvd/x':>7s} {'x err m':>8s} {'z err m':>8s} "
-          f"{'+5s deg':>8s} {'peak kN':>8s} {'energy kJ':>9s}  note")
+          f"{'+5s deg':>8s} {'peak kN':>8s} {'energy kJ':>9s} {'dF/dt kN/s':>10s}  note")
     for r in rows:
         b = zvd.get(r["case"], {})
         if "residual_sway_deg" in r:
@@ -137,7 +174,8 @@ def main(argv=None) -> int:
             r["zvd_sway_ratio"] = ratio
             print(f"{r['method']:9s} {r['case']:8s} {r['residual_sway_deg']:9.4f} {r['residual_sway_cm']:8.2f} {ratio:7.1f} "
                   f"{r['position_error_x_m']:8.4f} {r['position_error_z_m']:8.4f} {r['residual_sway_deg_5s']:8.4f} "
-                  f"{r['peak_force_N'] / 1e3:8.2f} {r['energy_abs_J'] / 1e3:9.1f}  {r.get('note', '')}")
+                  f"{r['peak_force_N'] / 1e3:8.2f} {r['energy_abs_J'] / 1e3:9.1f} "
+                  f"{r['setpoint_rate_rms']['trolley_force_N_s'] / 1e3:10.2f}  {r.get('note', '')}")
         else:
             print(f"{r['method']:9s} {r['case']:8s} {'-':>9s}  {r.get('note', '')}")
     doc = {"machine": "bridge", "period_s": args.period, "plant_substeps": args.substeps, "wall_s": wall,

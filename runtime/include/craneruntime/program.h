@@ -40,6 +40,9 @@
 extern "C" {
 #endif
 
+/** Scans the handover window ([cycle] start_window) holds at most: 1.28 s at the 10 ms scan. */
+#define CRANE_RT_START_WINDOW_MAX 128U
+
 /** Program state. Treat as private. */
 typedef struct {
     crane_program_config_t cfg;
@@ -61,6 +64,10 @@ typedef struct {
     crane_rt_law_t law;                /**< the control law's state */
     bool hold_active;                  /**< HANDBACK: active position hold + sway damping */
     uint32_t hold_cycles_used;         /**< HANDBACK: cycles of active hold before the manual hold */
+    double win_x[CRANE_RT_START_WINDOW_MAX]; /**< payload of the last scans at rest (ring) */
+    double win_z[CRANE_RT_START_WINDOW_MAX];
+    uint32_t win_count;                /**< samples in the ring, at most start_window_cycles */
+    uint32_t win_next;                 /**< ring index of the next sample */
 } crane_program_t;
 
 /** The descriptor of a configured machine kind; NULL for an unknown kind. The only place that
