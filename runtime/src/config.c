@@ -520,7 +520,6 @@ static void build(parse_t *ps, crane_runtime_config_t *cfg)
     pc->servo_bandwidth = val(ps, CRANE_CFG_KEY_SERVO_BANDWIDTH);
     pc->start_window_cycles = cycles_of(val(ps, CRANE_CFG_KEY_START_WINDOW), pc->period);
     pc->discharge_friction_aware = (strcmp(sval(ps, CRANE_CFG_KEY_DISCHARGE_HOLD), "friction_aware") == 0);
-    pc->angle_filter = val(ps, CRANE_CFG_KEY_ANGLE_FILTER);
     build_runtime(ps, cfg);
 
     /* cross-field checks, each naming the key and its line */

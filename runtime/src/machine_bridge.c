@@ -12,8 +12,8 @@
 #include "craneruntime/servo.h"
 #include "craneruntime/wire_limits.h"
 
-/* Both phases run on one girder: the trolley height is one value. The friction-aware hold's
- * deadband is the configured Coulomb level: without one it would be the servo hold. */
+/* Both phases run on one girder: the trolley height is one value. The friction-aware hold relies on
+ * the trolley's Coulomb friction to hold it: a trolley configured without one is refused. */
 static crane_rt_status_t bridge_config_check(const crane_program_config_t *cfg, crane_diag_t *diag)
 {
     crane_rt_status_t st = CRANE_RT_OK;
@@ -158,35 +158,18 @@ static crane_rt_status_t bridge_finish(const crane_program_config_t *cfg, const 
 }
 
 /*
- * The friction-aware DISCHARGE hold (docs/CONTROL.md "Discharge hold"): a correction below the
- * Coulomb level cannot move the stuck trolley; it only loads the friction until a slip, whose jerk
- * feeds the sway (the stick-slip limit cycle the servo hold shows). The deadband removes the
- * Coulomb level from the correction, continuously (1-Lipschitz: no new rate), scaled by the
- * program's ramp weight so the hold engages and releases without a step.
+ * The friction-aware DISCHARGE hold (docs/CONTROL.md "Discharge hold"). At the hopper the trolley
+ * stands still and its Coulomb friction holds it against the swinging payload (m g psi is ~200 N at
+ * 0.1 deg against a Coulomb level of ~1.6 kN). The servo hold's correction cannot move the stuck
+ * trolley; its model has no friction, so it grows until the trolley slips, and the slips pump the
+ * sway (the stick-slip hunting). This hold brakes by the friction instead: the correction is faded
+ * out by the program's weight (ramped in after the arrival and out before the return, so no step),
+ * and the feedback's record of its own input is the faded one, so the observer predicts with the
+ * force the drive really got and the loop resumes from it at the return.
  */
-static double hold_deadband(const crane_program_config_t *cfg, const crane_machine_t *params,
-                            const crane_rt_law_t *law, double df)
+static double hold_fade(const crane_rt_law_t *law, double df)
 {
-    const double fc = law->hold_weight * cfg->friction_coeff * (params->bridge.m1 + params->bridge.m) * cfg->g;
-    return (fc > 0.0) ? (df - fmax(-fc, fmin(fc, df))) : df;
-}
-
-/* The rope angle the sway feedback reads: first-order low-pass ([control] angle_filter, 0: the raw
- * measurement), discretised exactly for the scan period, started at the first sample. */
-static double angle_filtered(const crane_program_config_t *cfg, crane_rt_law_t *law, double psi)
-{
-    double y = psi;
-    if (cfg->angle_filter > 0.0) {
-        if (!law->psi_primed) {
-            law->psi_filtered = psi;
-            law->psi_primed = true;
-        } else {
-            const double a = 1.0 - exp(-cfg->period / cfg->angle_filter);
-            law->psi_filtered += a * (psi - law->psi_filtered);
-        }
-        y = law->psi_filtered;
-    }
-    return y;
+    return (1.0 - law->hold_weight) * df;
 }
 
 /*
@@ -202,17 +185,18 @@ static void bridge_correct(const crane_program_config_t *cfg, const crane_machin
     const crane_axis_input_t *tr = &meas[CRANE_AXIS_TROLLEY];
     if (cfg->reference != CRANE_REF_OPTIMAL) {
         const double mass = params->bridge.m1 + params->bridge.m;
-        const double df = hold_deadband(cfg, params, law,
-                                        crane_fb_servo(mass, cfg->servo_bandwidth, law->ref.xi - tr->position,
-                                                       law->ref.xi_dot - tr->velocity));
+        const double df = hold_fade(law, crane_fb_servo(mass, cfg->servo_bandwidth, law->ref.xi - tr->position,
+                                                        law->ref.xi_dot - tr->velocity));
         out->effort[CRANE_AXIS_TROLLEY] += df;
         out->fb_correction = df;
     } else if (cfg->feedback.enabled) {
-        const double psi = angle_filtered(cfg, law, meas[CRANE_AXIS_ROPESENS].position);
-        const double df = hold_deadband(cfg, params, law,
-                                        crane_fb_step(&law->fb, &cfg->feedback, cfg->period, &law->ref,
-                                                      tr->position, tr->velocity, psi,
-                                                      meas[CRANE_AXIS_HOIST].position));
+        const double df = hold_fade(law, crane_fb_step(&law->fb, &cfg->feedback, cfg->period, &law->ref,
+                                                       tr->position, tr->velocity,
+                                                       meas[CRANE_AXIS_ROPESENS].position,
+                                                       meas[CRANE_AXIS_HOIST].position));
+        if (law->hold_weight > 0.0) {
+            law->fb.u_prev = hold_fade(law, law->fb.u_prev); /* the input applied (crane_fb_step) */
+        }
         out->effort[CRANE_AXIS_TROLLEY] += df;
         out->fb_correction = df;
     } else {

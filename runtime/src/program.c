@@ -246,7 +246,6 @@ static void handle_start(crane_program_t *p, const crane_program_inputs_t *in, c
     } else {
         p->end_point = c->end_point;
         crane_fb_reset(&p->law.fb);
-        p->law.psi_primed = false;
         enter(p, out, CRANE_PHASE_TRANSFER_TO_HOPPER, CRANE_CAUSE_NONE, (int32_t)c->end_point, "start");
     }
 }
@@ -334,7 +333,7 @@ static bool payload_known(const crane_program_t *p)
 
 /* The friction-aware DISCHARGE hold's share (0: the servo hold): ramped in over ramp_cycles after
  * the arrival and out over the dwell's last ramp_cycles, so the correction has no step at either
- * phase boundary (the deadband removes up to the Coulomb level from it). */
+ * phase boundary (the hold fades the machine's correction out by it). */
 static double hold_weight(const crane_program_t *p)
 {
     double w = 0.0;

@@ -153,62 +153,51 @@ static void test_start_window_too_long(void **state)
 }
 
 /* The bridge's correction under the friction-aware hold: the servo's own correction (the classic
- * reference's trolley servo) minus the Coulomb level, nothing while below it, scaled by the weight. */
-static void test_hold_deadband(void **state)
+ * reference's trolley servo) faded by the weight, never beyond it, with its sign. */
+static void test_hold_fade(void **state)
 {
+    static const double W[4] = {0.0, 0.25, 0.5, 1.0};
     crane_program_config_t c = config();
     const crane_machine_t *params = &c.transfer_machine;
     crane_axis_input_t meas[CRANE_AXIS_COUNT];
     crane_rt_law_t law;
-    double fc;
-    double prev_held = 0.0;
-    double prev_servo = 0.0;
     int32_t i;
     (void)state;
     c.reference = CRANE_REF_TRAPEZOID;
     c.discharge_friction_aware = true;
-    assert_true(c.friction_coeff > 0.0);
-    fc = c.friction_coeff * (params->bridge.m1 + params->bridge.m) * c.g;
     (void)memset(meas, 0, sizeof(meas));
     (void)memset(&law, 0, sizeof(law));
-    for (i = -200; i <= 200; i++) {
+    for (i = -20; i <= 20; i++) {
         crane_program_outputs_t servo;
-        crane_program_outputs_t held;
-        crane_program_outputs_t half;
-        double df;
+        uint32_t j;
         (void)memset(&servo, 0, sizeof(servo));
-        held = servo;
-        half = servo;
-        meas[CRANE_AXIS_TROLLEY].position = 1e-4 * (double)i; /* up to 2 cm off the held reference */
+        meas[CRANE_AXIS_TROLLEY].position = 1e-3 * (double)i; /* up to 2 cm off the held reference */
+        meas[CRANE_AXIS_TROLLEY].velocity = -1e-3 * (double)i;
         law.hold_weight = 0.0;
         crane_rt_machine_bridge.correct(&c, params, &law, meas, &servo);
+        if (i != 0) {
+            assert_true(fabs(servo.effort[CRANE_AXIS_TROLLEY]) > 0.0); /* the servo acts */
+        }
+        for (j = 0U; j < 4U; j++) {
+            crane_program_outputs_t held;
+            (void)memset(&held, 0, sizeof(held));
+            law.hold_weight = W[j];
+            crane_rt_machine_bridge.correct(&c, params, &law, meas, &held);
+            assert_true(fabs(held.effort[CRANE_AXIS_TROLLEY] - ((1.0 - W[j]) * servo.effort[CRANE_AXIS_TROLLEY])) <=
+                        (1e-12 * fabs(servo.effort[CRANE_AXIS_TROLLEY])));
+            assert_true((held.effort[CRANE_AXIS_TROLLEY] * servo.effort[CRANE_AXIS_TROLLEY]) >= 0.0);
+            assert_true(fabs(held.effort[CRANE_AXIS_TROLLEY]) <= fabs(servo.effort[CRANE_AXIS_TROLLEY]));
+            assert_true(fabs(held.fb_correction - held.effort[CRANE_AXIS_TROLLEY]) < 1e-12);
+        }
+        /* fully held: nothing beyond the feedforward */
         law.hold_weight = 1.0;
-        crane_rt_machine_bridge.correct(&c, params, &law, meas, &held);
-        law.hold_weight = 0.5;
-        crane_rt_machine_bridge.correct(&c, params, &law, meas, &half);
-        df = servo.effort[CRANE_AXIS_TROLLEY];
-        if (fabs(df) <= fc) {
+        {
+            crane_program_outputs_t held;
+            (void)memset(&held, 0, sizeof(held));
+            crane_rt_machine_bridge.correct(&c, params, &law, meas, &held);
             assert_true(held.effort[CRANE_AXIS_TROLLEY] == 0.0);
-        } else {
-            assert_true(fabs(held.effort[CRANE_AXIS_TROLLEY] - (df - copysign(fc, df))) < 1e-6);
         }
-        if (fabs(df) <= (0.5 * fc)) {
-            assert_true(half.effort[CRANE_AXIS_TROLLEY] == 0.0);
-        } else {
-            assert_true(fabs(half.effort[CRANE_AXIS_TROLLEY] - (df - copysign(0.5 * fc, df))) < 1e-6);
-        }
-        /* the same sign as the servo's and never more: it only gives way to the friction */
-        assert_true((held.effort[CRANE_AXIS_TROLLEY] * df) >= 0.0);
-        assert_true(fabs(held.effort[CRANE_AXIS_TROLLEY]) <= fabs(df));
-        /* continuous: no step larger than the servo's own between neighbouring errors */
-        if (i > -200) {
-            assert_true(fabs(held.effort[CRANE_AXIS_TROLLEY] - prev_held) <= (fabs(df - prev_servo) + 1e-9));
-        }
-        prev_held = held.effort[CRANE_AXIS_TROLLEY];
-        prev_servo = df;
     }
-    /* the sweep covered both regimes */
-    assert_true(fabs(prev_servo) > fc);
 }
 
 /* The hold needs a Coulomb level, and is the bridge's only. */
@@ -283,7 +272,7 @@ int main(void)
         cmocka_unit_test(test_start_from_last_sample),
         cmocka_unit_test(test_start_from_window_mean),
         cmocka_unit_test(test_start_window_too_long),
-        cmocka_unit_test(test_hold_deadband),
+        cmocka_unit_test(test_hold_fade),
         cmocka_unit_test(test_hold_config_refusals),
         cmocka_unit_test(test_hold_weight_over_the_dwell),
     };

@@ -58,9 +58,7 @@ typedef struct {
 typedef struct {
     crane_feedback_t fb;  /**< tracking feedback: gain table and loop state */
     crane_fb_ref_t ref;   /**< reference of the current tick */
-    double hold_weight;   /**< 0..1: share of the friction-aware hold's deadband (DISCHARGE) */
-    double psi_filtered;  /**< the low-passed rope angle ([control] angle_filter) */
-    bool psi_primed;      /**< psi_filtered holds a value (reset at each start) */
+    double hold_weight;   /**< 0..1: the friction-aware DISCHARGE hold's fade of the correction */
 } crane_rt_law_t;
 
 typedef struct crane_rt_machine crane_rt_machine_t;

@@ -111,7 +111,6 @@ typedef struct {
     double servo_bandwidth;            /**< trolley servo of the classic references [rad/s] */
     uint32_t start_window_cycles;      /**< [cycle] start_window in scans (0: the last sample) */
     bool discharge_friction_aware;     /**< [control] discharge_hold = friction_aware */
-    double angle_filter;               /**< [control] angle_filter: rope angle low-pass [s] (0: off) */
 } crane_program_config_t;
 
 typedef struct {
