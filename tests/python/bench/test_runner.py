@@ -105,6 +105,46 @@ def test_example_scenarios_and_bench_scenarios_validate():
             runner.validate(doc, "bench", doc["name"])
 
 
+def test_bench_ini_overrides_merge_into_every_run():
+    ini = bench_control.parse_ini(["cycle.start_window=0.4", "control.discharge_hold=friction_aware"])
+    assert ini == {"cycle": {"start_window": 0.4}, "control": {"discharge_hold": "friction_aware"}}
+    doc = bench_control.scenario("ff+fb", "noise", ini=ini)
+    # the method's own [control] keys stay, the overrides join them
+    assert doc["runtime_ini"]["control"] == {**bench_control.METHODS["ff+fb"], "discharge_hold": "friction_aware"}
+    assert doc["runtime_ini"]["cycle"] == {"start_window": 0.4}
+    runner.validate(doc, "bench", doc["name"])
+    # the method's table is not modified by a run's overrides
+    assert "discharge_hold" not in bench_control.METHODS["ff+fb"]
+
+
+@pytest.mark.parametrize("bad", ["start_window=0.4", "cycle.=1", ".x=1", "cycle.start_window"])
+def test_bench_bad_ini_override_is_named(bad):
+    with pytest.raises(SystemExit, match="SECTION.KEY=VALUE"):
+        bench_control.parse_ini([bad])
+
+
+def test_setpoint_rate_rms_of_known_signals():
+    import numpy as np
+    T = 0.02
+    n = 501
+    t = np.arange(n) * T
+    run = {"machine": "bridge", "period": T}
+    # a ramp of 3 kN/s: every scan's rate is the slope
+    r = analysis.setpoint_rate_rms(run, {"trolley_command": 3000.0 * t}, 0, n - 1)
+    assert r["trolley_force_N_s"] == pytest.approx(3000.0, rel=1e-12)
+    # one step of 1 kN among n - 1 differences: (1 kN / T) / sqrt(n - 1)
+    u = np.where(t >= 5.0, 1000.0, 0.0)
+    r = analysis.setpoint_rate_rms(run, {"trolley_command": u}, 0, n - 1)
+    assert r["trolley_force_N_s"] == pytest.approx(1000.0 / T / np.sqrt(n - 1), rel=1e-12)
+    # the window: the step outside it does not count
+    r = analysis.setpoint_rate_rms(run, {"trolley_command": u}, 0, 200)
+    assert r["trolley_force_N_s"] == 0.0
+    # the harbour crane: both torques, each on its own
+    h = analysis.setpoint_rate_rms({"machine": "harbour", "period": T},
+                                   {"jib_command": 2.0 * t, "lever_command": -5.0 * t}, 0, n - 1)
+    assert h == pytest.approx({"jib_torque_Nm_s": 2.0, "lever_torque_Nm_s": 5.0}, rel=1e-12)
+
+
 # ------------------------------------------------------------------------------ an offline run
 CANDUMP = re.compile(r"^\(\d{10}\.\d{6}\) vcan0 [0-9A-F]{3}#(?:[0-9A-F]{2}){0,8}$")
 
