@@ -16,6 +16,7 @@
 #include "craneopt/defaults.h"
 #include "craneruntime/canmap.h"
 #include "craneruntime/program.h"
+#include "craneruntime/servo.h"
 
 #define N_FB 3U
 #define N_HB 50U
@@ -774,6 +775,72 @@ static void test_harbour_transfer_and_brake_hold(void **state)
     assert_false(E.cmd_sent.enable);
 }
 
+/* The joint servo's correction at the end of DISCHARGE (a wind-blown or swinging payload drags the
+ * jib off its reference) carries over unchanged into the return: the return's first tick is
+ * checked against the hold's feedforward with [cycle] start_window on (no plan error, no step),
+ * against the corrected outputs without it (today's plan_error, the correction counted as a step). */
+static void test_harbour_return_from_the_hold(void **state)
+{
+    uint32_t pass;
+    (void)state;
+    for (pass = 0U; pass < 2U; pass++) {
+        crane_program_config_t c;
+        crane_fb_ref_t r0;
+        double dma = 0.0;
+        double dmb = 0.0;
+        double delta;
+        double last_slew = 0.0;
+        uint32_t k;
+        config_defaults(&c, CRANE_MACHINE_HARBOUR);
+        c.transfer_machine.harbour.m1 = 20000.0;
+        c.transfer_machine.harbour.J_A = 6.0e6;
+        c.return_machine.harbour.m1 = 20000.0;
+        c.return_machine.harbour.J_A = 6.0e6;
+        c.start_window_cycles = (pass == 1U) ? 20U : 0U;
+        /* the 20 ms scan: at 10 ms the paper's jib torque step at the return's end (0.7 MN m at tc)
+         * alone exceeds one scan's torque_rate step (docs/CONTROL.md) */
+        c.period = 0.02;
+        harbour_env(&c);
+        for (k = 0U; k < 30U; k++) {
+            step();
+        }
+        step_cmd(CRANE_CMD_START, 0.0, 0.0, 0U);
+        assert_false(E.out.event.rejected);
+        for (k = 0U; (k < 5000U) && (E.prog.phase == CRANE_PHASE_TRANSFER_TO_HOPPER); k++) {
+            E.pos[CRANE_AXIS_SLEW] = E.prog.law.ref.phi;
+            E.vel[CRANE_AXIS_SLEW] = E.prog.law.ref.phi_dot;
+            E.pos[CRANE_AXIS_LUFF] = E.prog.law.ref.theta;
+            E.vel[CRANE_AXIS_LUFF] = E.prog.law.ref.theta_dot;
+            step();
+        }
+        assert_int_equal(E.prog.phase, CRANE_PHASE_DISCHARGE);
+        /* the jib offset whose servo correction is 1.5 times the torque step one scan allows */
+        r0 = E.prog.law.ref;
+        crane_fb_harbour_joint_servo(&c.transfer_machine.harbour, c.servo_bandwidth, &r0, r0.phi + 1e-3, 0.0,
+                                     r0.theta, 0.0, &dma, &dmb);
+        assert_true(fabs(dma) > 0.0);
+        delta = 1e-3 * 1.5 * c.torque_rate * c.period / fabs(dma);
+        for (k = 0U; (k < 1000U) && (E.prog.phase == CRANE_PHASE_DISCHARGE); k++) {
+            /* dragged off slowly (no rate), then held off */
+            E.pos[CRANE_AXIS_SLEW] = E.prog.law.ref.phi + (delta * fmin(1.0, (double)k / 200.0));
+            E.vel[CRANE_AXIS_SLEW] = 0.0;
+            E.pos[CRANE_AXIS_LUFF] = E.prog.law.ref.theta;
+            E.vel[CRANE_AXIS_LUFF] = 0.0;
+            last_slew = E.out.effort[CRANE_AXIS_SLEW];
+            step();
+        }
+        if (pass == 0U) {
+            assert_int_equal(E.prog.phase, CRANE_PHASE_SAFE_STOP);
+            assert_int_equal(E.prog.cause, CRANE_CAUSE_PLAN_ERROR);
+            assert_int_equal(E.out.event.detail, (int32_t)CRANE_AXIS_SLEW);
+        } else {
+            assert_int_equal(E.prog.phase, CRANE_PHASE_RETURN_TO_VESSEL);
+            /* the sent torque is continuous: the correction went on, the feedforward matched */
+            assert_true(fabs(E.out.effort[CRANE_AXIS_SLEW] - last_slew) <= (c.torque_rate * c.period));
+        }
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -799,6 +866,7 @@ int main(void)
         cmocka_unit_test(test_harbour_geometry),
         cmocka_unit_test(test_harbour_wire_range_is_plan_error),
         cmocka_unit_test(test_harbour_transfer_and_brake_hold),
+        cmocka_unit_test(test_harbour_return_from_the_hold),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
