@@ -368,8 +368,8 @@ static crane_cause_t run_auto(crane_program_t *p, crane_program_outputs_t *out, 
         double z0 = fb ? p->cfg.hopper_z : p->meas_z;
         crane_program_outputs_t last = p->last;
         if (p->cfg.start_window_cycles > 0U) {
-            /* the estimate-based entry (docs/CONTROL.md "Start state from an estimate"): open loop,
-             * the mean payload over the dwell's last window (a swing averages out over it; with the
+            /* the estimate-based entry (docs/CONTROL.md "Start state, DISCHARGE hold and setpoint
+             * chatter"): open loop, the mean payload over the dwell's last window (a swing averages out over it; with the
              * window not full, the trolley moved: the last sample); a closed loop keeps the held
              * reference and checks the first tick against the hold's feedforward: the loop's
              * correction carries over unchanged into the return (same reference, same state), so
