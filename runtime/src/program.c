@@ -369,12 +369,13 @@ static crane_cause_t run_auto(crane_program_t *p, crane_program_outputs_t *out, 
         crane_program_outputs_t last = p->last;
         if (p->cfg.start_window_cycles > 0U) {
             /* the estimate-based entry (docs/CONTROL.md "Start state, DISCHARGE hold and setpoint
-             * chatter"): open loop, the mean payload over the dwell's last window (a swing averages out over it; with the
-             * window not full, the trolley moved: the last sample); a closed loop keeps the held
-             * reference and checks the first tick against the hold's feedforward: the loop's
-             * correction carries over unchanged into the return (same reference, same state), so
-             * comparing the bare plan with the corrected outputs counted the correction of a
-             * swinging or wind-blown payload as a step, and failed at a short scan. */
+             * chatter"). Open loop: the mean payload over the dwell's last window (a swing averages
+             * out over it; a window not full means the trolley moved: the last sample). A closed
+             * loop keeps the held reference and checks the first tick against the hold's
+             * feedforward: the loop's correction carries over unchanged into the return (same
+             * reference, same state), so comparing the bare plan with the corrected outputs counted
+             * the correction of a swinging or wind-blown payload as a step, and failed at a short
+             * scan. */
             if (!fb) {
                 (void)payload_estimate(p, &x0, &z0);
             } else if (eval_tick(p, &p->cfg.return_machine, p->plan.traj.request.tc, &last, NULL) != CRANE_OK) {
