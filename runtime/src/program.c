@@ -339,7 +339,8 @@ static double hold_weight(const crane_program_t *p)
     double w = 0.0;
     if ((p->phase == CRANE_PHASE_DISCHARGE) && p->cfg.discharge_friction_aware) {
         const double r = (p->cfg.ramp_cycles > 0U) ? (double)p->cfg.ramp_cycles : 1.0;
-        const double k = (double)(p->cycle - p->entry_cycle);
+        const uint64_t ticks = p->cycle - p->entry_cycle;
+        const double k = (double)ticks;
         const double left = (double)p->cfg.dwell_cycles - k;
         w = fmax(0.0, fmin(1.0, fmin((k + 1.0) / r, left / r)));
     }
