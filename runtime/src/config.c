@@ -538,6 +538,8 @@ static void build(parse_t *ps, crane_runtime_config_t *cfg)
     pc->load.change_tolerance = val(ps, CRANE_CFG_KEY_LOAD_CHANGE_TOLERANCE);
     pc->load.window_cycles = (uint32_t)val(ps, CRANE_CFG_KEY_LOAD_WINDOW_CYCLES);
     pc->load.stuck_cycles = (uint32_t)val(ps, CRANE_CFG_KEY_LOAD_STUCK_CYCLES);
+    pc->start_window_cycles = cycles_of(val(ps, CRANE_CFG_KEY_START_WINDOW), pc->period);
+    pc->discharge_friction_aware = (strcmp(sval(ps, CRANE_CFG_KEY_DISCHARGE_HOLD), "friction_aware") == 0);
     build_runtime(ps, cfg);
 
     /* cross-field checks, each naming the key and its line */
@@ -549,6 +551,12 @@ static void build(parse_t *ps, crane_runtime_config_t *cfg)
             add_error(ps, "%s:%d: [can] %s = %u: the catalogue (can/crane.dbc) fixes it to %u", file_of(ps, k),
                       (int)ps->line[k], KEYS[k].name, (unsigned)cfg->node_id[i], (unsigned)dbc);
         }
+    }
+    if (pc->start_window_cycles > CRANE_RT_START_WINDOW_MAX) {
+        add_error(ps, "%s:%d: [cycle] start_window = %g s: allowed at most %u scans of [runtime] period = %g s (%g s)",
+                  file_of(ps, CRANE_CFG_KEY_START_WINDOW), (int)ps->line[CRANE_CFG_KEY_START_WINDOW],
+                  val(ps, CRANE_CFG_KEY_START_WINDOW), (unsigned)CRANE_RT_START_WINDOW_MAX, pc->period,
+                  (double)CRANE_RT_START_WINDOW_MAX * pc->period);
     }
     if (ps->seen[CRANE_CFG_KEY_EMPTY_GRAB_MASS] && (empty_mass > full_mass)) {
         add_error(ps, "%s:%d: [cycle] empty_grab_mass = %g kg: allowed [1, %g] kg (the full grab's mass m)",

@@ -12,13 +12,19 @@
 #include "craneruntime/servo.h"
 #include "craneruntime/wire_limits.h"
 
-/* Both phases run on one girder: the trolley height is one value. */
+/* Both phases run on one girder: the trolley height is one value. The friction-aware hold relies on
+ * the trolley's Coulomb friction to hold it: a trolley configured without one is refused. */
 static crane_rt_status_t bridge_config_check(const crane_program_config_t *cfg, crane_diag_t *diag)
 {
     crane_rt_status_t st = CRANE_RT_OK;
     if (fabs(cfg->transfer_machine.bridge.zt - cfg->return_machine.bridge.zt) > 0.0) {
         st = crane_rt_fail(diag, "bridge.zt", cfg->return_machine.bridge.zt, cfg->transfer_machine.bridge.zt,
                            cfg->transfer_machine.bridge.zt);
+    } else if (cfg->discharge_friction_aware && !(cfg->friction_coeff > 0.0)) {
+        st = crane_rt_fail(diag, "control.friction_coeff (needed by control.discharge_hold = friction_aware)",
+                           cfg->friction_coeff, 1e-6, 0.1);
+    } else {
+        /* consistent */
     }
     return st;
 }
@@ -152,6 +158,21 @@ static crane_rt_status_t bridge_finish(const crane_program_config_t *cfg, const 
 }
 
 /*
+ * The friction-aware DISCHARGE hold (docs/CONTROL.md "Discharge hold"). At the hopper the trolley
+ * stands still and its Coulomb friction holds it against the swinging payload (m g psi is ~200 N at
+ * 0.1 deg against a Coulomb level of ~1.6 kN). The servo hold's correction cannot move the stuck
+ * trolley; its model has no friction, so it grows until the trolley slips, and the slips pump the
+ * sway (the stick-slip hunting). This hold brakes by the friction instead: the correction is faded
+ * out by the program's weight (ramped in after the arrival and out before the return, so no step),
+ * and the feedback's record of its own input is the faded one, so the observer predicts with the
+ * force the drive really got and the loop resumes from it at the return.
+ */
+static double hold_fade(const crane_rt_law_t *law, double df)
+{
+    return (1.0 - law->hold_weight) * df;
+}
+
+/*
  * Per tick (docs/CONTROL.md). Classic references: a trolley position servo (the speed/position loop
  * a drive would close), critically damped at servo_bandwidth on the rigid mass m1 + m; no sway
  * term. The paper's path: the tracking feedback when on; off, nothing is touched and the outputs
@@ -164,14 +185,18 @@ static void bridge_correct(const crane_program_config_t *cfg, const crane_machin
     const crane_axis_input_t *tr = &meas[CRANE_AXIS_TROLLEY];
     if (cfg->reference != CRANE_REF_OPTIMAL) {
         const double mass = params->bridge.m1 + params->bridge.m;
-        const double df = crane_fb_servo(mass, cfg->servo_bandwidth, law->ref.xi - tr->position,
-                                         law->ref.xi_dot - tr->velocity);
+        const double df = hold_fade(law, crane_fb_servo(mass, cfg->servo_bandwidth, law->ref.xi - tr->position,
+                                                        law->ref.xi_dot - tr->velocity));
         out->effort[CRANE_AXIS_TROLLEY] += df;
         out->fb_correction = df;
     } else if (cfg->feedback.enabled) {
-        const double df = crane_fb_step(&law->fb, &cfg->feedback, cfg->period, &law->ref, tr->position,
-                                        tr->velocity, meas[CRANE_AXIS_ROPESENS].position,
-                                        meas[CRANE_AXIS_HOIST].position);
+        const double df = hold_fade(law, crane_fb_step(&law->fb, &cfg->feedback, cfg->period, &law->ref,
+                                                       tr->position, tr->velocity,
+                                                       meas[CRANE_AXIS_ROPESENS].position,
+                                                       meas[CRANE_AXIS_HOIST].position));
+        if (law->hold_weight > 0.0) {
+            law->fb.u_prev = hold_fade(law, law->fb.u_prev); /* the input applied (crane_fb_step) */
+        }
         out->effort[CRANE_AXIS_TROLLEY] += df;
         out->fb_correction = df;
     } else {

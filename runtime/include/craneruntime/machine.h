@@ -58,6 +58,7 @@ typedef struct {
 typedef struct {
     crane_feedback_t fb;  /**< tracking feedback: gain table and loop state */
     crane_fb_ref_t ref;   /**< reference of the current tick */
+    double hold_weight;   /**< 0..1: the friction-aware DISCHARGE hold's fade of the correction */
 } crane_rt_law_t;
 
 typedef struct crane_rt_machine crane_rt_machine_t;

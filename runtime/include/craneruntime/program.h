@@ -41,6 +41,9 @@
 extern "C" {
 #endif
 
+/** Scans the handover window ([cycle] start_window) holds at most: 1.28 s at the 10 ms scan. */
+#define CRANE_RT_START_WINDOW_MAX 128U
+
 /** Program state. Treat as private. */
 typedef struct {
     crane_program_config_t cfg;
@@ -65,6 +68,10 @@ typedef struct {
     crane_load_t load;                 /**< the load cell's mass estimate and supervision */
     crane_machine_t measured_transfer; /**< mass_source = measured: the transfer's parameters */
     crane_machine_t measured_return;   /**< ... and the return's, each with the estimated mass */
+    double win_x[CRANE_RT_START_WINDOW_MAX]; /**< payload of the last scans at rest (ring) */
+    double win_z[CRANE_RT_START_WINDOW_MAX];
+    uint32_t win_count;                /**< samples in the ring, at most start_window_cycles */
+    uint32_t win_next;                 /**< ring index of the next sample */
 } crane_program_t;
 
 /** The descriptor of a configured machine kind; NULL for an unknown kind. The only place that

@@ -128,6 +128,8 @@ typedef struct {
     double friction_viscous;           /**< trolley viscous resistance [N s/m] (feedforward) */
     double servo_bandwidth;            /**< trolley servo of the classic references [rad/s] */
     crane_load_config_t load;          /**< load cell, load supervision, mass source */
+    uint32_t start_window_cycles;      /**< [cycle] start_window in scans (0: the last sample) */
+    bool discharge_friction_aware;     /**< [control] discharge_hold = friction_aware */
 } crane_program_config_t;
 
 typedef struct {
