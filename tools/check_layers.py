@@ -26,7 +26,7 @@ INC = os.path.join(ROOT, 'runtime', 'include', 'craneruntime')
 LINE_LIMIT = 600
 # Files of another work item that are still over the limit: reported, not failed. Remove an entry
 # when its file is split.
-OVER_LIMIT_PENDING = {'config.c': 'configuration schema (issue 12, its own work item)'}
+OVER_LIMIT_PENDING: dict[str, str] = {}
 
 # Generated headers the scan program may read: plain macros of the DBC's ranges and value tables
 # (can/gen/gen_can.py), no CAN layer type or function.
@@ -42,7 +42,7 @@ LAYERS = [
     ('safety supervision', ['supervision.h', 'supervision.c', 'load.h', 'load.c']),
     ('phase planning', ['plan.h', 'plan.c']),
     ('sequencer', ['program.h', 'program.c', 'program_check.c']),
-    ('CAN mapping and configuration', ['canmap.h', 'canmap.c', 'config.h', 'config.c']),
+    ('CAN mapping and configuration', ['canmap.h', 'canmap.c', 'config_ini.h', 'config_ini.c', 'config.h', 'config.c']),
     ('scan cycle', ['scan_cycle.h', 'scan_cycle.c']),
     ('executive and services', ['telemetry.h', 'telemetry.c', 'memory_peer.h', 'memory_peer.c',
                                 'sd_notify.h', 'sd_notify.c', 'executive.h', 'executive.c']),

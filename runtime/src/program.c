@@ -380,14 +380,9 @@ static crane_cause_t run_auto(crane_program_t *p, crane_program_outputs_t *out, 
         const crane_machine_t *params = crane_rt_plan_params(&p->cfg, &p->cfg.return_machine, p->cfg.load.measured,
                                                              mass, &p->measured_return);
         if (mass_known && (p->cfg.start_window_cycles > 0U)) {
-            /* the estimate-based entry (docs/CONTROL.md "Start state, DISCHARGE hold and setpoint
-             * chatter"). Open loop: the mean payload over the dwell's last window (a swing averages
-             * out over it; a window not full means the trolley moved: the last sample). A closed
-             * loop keeps the held reference and checks the first tick against the hold's
-             * feedforward: the loop's correction carries over unchanged into the return (same
-             * reference, same state), so comparing the bare plan with the corrected outputs counted
-             * the correction of a swinging or wind-blown payload as a step, and failed at a short
-             * scan. */
+            /* docs/CONTROL.md "Start state, DISCHARGE hold and setpoint chatter": open loop, the mean
+             * payload over the dwell's last window; a closed loop's correction carries over into the
+             * return unchanged, so its first tick is checked against the hold's feedforward. */
             if (!fb) {
                 (void)payload_estimate(p, &x0, &z0);
             } else if (eval_tick(p, params, p->plan.traj.request.tc, &last, NULL) != CRANE_OK) {
