@@ -61,7 +61,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     if (size < 1U) {
         return 0;
     }
-    const crane_e2e_config_t cfg = { (uint8_t)(1U + ((data[0] & 0x0FU) % 15U)), (uint8_t)(data[0] >> 4U) };
+    /* max_delta 1..14, the Profile 11 window (CRANE_E2E_COUNTER_MODULO - 1 values) */
+    const crane_e2e_config_t cfg = { (uint8_t)(1U + ((data[0] & 0x0FU) % (CRANE_E2E_COUNTER_MODULO - 1U))), (uint8_t)(data[0] >> 4U) };
     crane_rx_t rx;
     if (crane_rx_init(&rx, &cfg) != CRANE_CAN_OK) {
         abort();

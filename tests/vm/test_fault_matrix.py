@@ -366,7 +366,8 @@ def test_runtime_killed_drive_watchdog_brakes(tmp_path, build, vcan1, matrix_row
                 m = bus.recv(timeout=30.0)
                 assert m is not None, "the plant stopped answering SYNC"
                 d = cat.decode(m.arbitration_id, bytes(m.data))
-                if d.name is not None and d.reason in ("ok", "wrong_sequence"):  # first frame after our gap
+                if d.name is not None and d.reason in ("ok", "wrong_sequence"):
+                    # the first frame after our gap is a Profile 11 WRONGSEQUENCE: counted, no values
                     got[d.name] = d.values
             statuses.append(got["TrolleyStatus"])
     finally:
@@ -379,7 +380,7 @@ def test_runtime_killed_drive_watchdog_brakes(tmp_path, build, vcan1, matrix_row
     tr = dict(np.load(trace))
     mon = busmon.check(busmon.parse_candump(str(cap)), **LIMITS)
     matrix_row["violations"] = len(mon["violations"])
-    first = next((k for k, s in enumerate(statuses) if int(s["ErrorCode"]) == 0x8250), None)
+    first = next((k for k, s in enumerate(statuses) if int(s.get("ErrorCode", -1)) == 0x8250), None)
     v = np.abs(tr["xi_rate"])
     n_cut = cut + 1                      # plant cycles run with the runtime's setpoints (SYNC 0..cut)
     v_cut = float(v[n_cut])
