@@ -28,30 +28,16 @@ static uint32_t counted(const crane_rx_counters_t *c)
            c->wrong_sequence + c->out_of_range + c->wrong_message;
 }
 
+/* Re-encodes any decoded message through the generated value-list API, so every message of the
+ * DBC is covered without a list kept here by hand. */
 static int32_t reencode(const crane_decoded_t *d, crane_tx_t *tx, crane_can_frame_t *f)
 {
-    const crane_msg_t m = d->msg;
-    int32_t rc;
-    if (m == CRANE_MSG_SYNC) {
-        rc = crane_encode_sync(d->sync_counter, f);
-    } else if ((m >= CRANE_MSG_EMCY_CTRL) && (m <= CRANE_MSG_EMCY_ROPE_SENS)) {
-        rc = crane_encode_emcy(m, &d->emcy, f);
-    } else if (m == CRANE_MSG_COMMAND) {
-        rc = crane_encode_command(tx, &d->command, f);
-    } else if ((m >= CRANE_MSG_TROLLEY_FEEDBACK) && (m <= CRANE_MSG_HOIST_FEEDBACK)) {
-        rc = crane_encode_axis_feedback(tx, m, &d->axis_feedback, f);
-    } else if (m == CRANE_MSG_ROPE_ANGLE) {
-        rc = crane_encode_rope_angle(tx, &d->rope_angle, f);
-    } else if (m == CRANE_MSG_TROLLEY_SETPOINT) {
-        rc = crane_encode_trolley_setpoint(tx, &d->trolley_setpoint, f);
-    } else if ((m == CRANE_MSG_SLEW_SETPOINT) || (m == CRANE_MSG_LUFF_SETPOINT)) {
-        rc = crane_encode_torque_setpoint(tx, m, &d->torque_setpoint, f);
-    } else if (m == CRANE_MSG_HOIST_SETPOINT) {
-        rc = crane_encode_hoist_setpoint(tx, &d->hoist_setpoint, f);
-    } else if ((m >= CRANE_MSG_TROLLEY_STATUS) && (m <= CRANE_MSG_HOIST_STATUS)) {
-        rc = crane_encode_drive_status(tx, m, &d->drive_status, f);
-    } else {
-        rc = crane_encode_heartbeat(m, d->nmt_state, f);
+    double values[16];
+    const crane_msg_info_t *info = crane_catalogue_info(d->msg);
+    int32_t rc = CRANE_CAN_ERR_ARG;
+    if ((info != NULL) && (info->n_signals <= 16U) &&
+        (crane_decoded_values(d, values, info->n_signals) == CRANE_CAN_OK)) {
+        rc = crane_encode_values(tx, d->msg, values, info->n_signals, f);
     }
     return rc;
 }
