@@ -117,7 +117,7 @@ fuzz: setup
 	wait $$p1 || rc=1; wait $$p2 || rc=1; exit $$rc
 
 # Replay a demo telemetry log into lcm-spy (tools/lcm_spy.sh; installs the JDK on demand, only here).
-# LOG=FILE picks the log (default: the newest out/demo/*.lcmlog); LCM_SPY_SCREENSHOT=FILE.png runs
+# LOG=FILE picks the log (default: the newest out/demo/closed_loop/*.lcmlog); LCM_SPY_SCREENSHOT=FILE.png runs
 # it under Xvfb and saves a screenshot instead of opening a window.
 lcm-spy: setup
 	bash tools/lcm_spy.sh $(LOG)

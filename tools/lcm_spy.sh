@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # make lcm-spy [LOG=out/demo/bridge.lcmlog]: replay a telemetry log into lcm-spy, LCM's live viewer.
 #
-#   tools/lcm_spy.sh [LOG]          LOG: an lcm-logger file (default: the newest out/demo/*.lcmlog)
+#   tools/lcm_spy.sh [LOG]          LOG: an lcm-logger file (default: the newest out/demo/closed_loop/*.lcmlog)
 #   LCM_SPY_SCREENSHOT=FILE.png     no display needed: run under Xvfb, save a screenshot after
 #                                   LCM_SPY_SECONDS (default 8) and exit (what the tests and docs use)
 #   LCM_SPY_SPEED=1.0               lcm-logplayer's speed multiplier
@@ -27,10 +27,10 @@ LOG=${1:-}
 die() { echo "lcm-spy: $*" >&2; exit 2; }
 
 if [ -z "$LOG" ]; then
-  LOG=$(ls -t "$ROOT"/out/demo/*.lcmlog 2>/dev/null | head -n 1 || true)
-  [ -n "$LOG" ] || die "no telemetry log given and none in out/demo/: run 'make demo' first, or pass LOG=FILE"
+  LOG=$(ls -t "$ROOT"/out/demo/closed_loop/*.lcmlog 2>/dev/null | head -n 1 || true)
+  [ -n "$LOG" ] || die "no telemetry log given and none in out/demo/closed_loop/: run 'make demo' first, or pass LOG=FILE"
 fi
-[ -f "$LOG" ] || die "telemetry log $LOG: no such file (make demo writes out/demo/<machine>.lcmlog)"
+[ -f "$LOG" ] || die "telemetry log $LOG: no such file (make demo writes out/demo/closed_loop/<machine>.lcmlog)"
 [ -x "$PY" ] || die "$PY missing: run 'make setup' first"
 [ "$(id -u)" = 0 ] || die "needs root: it installs the JDK on demand and creates a network namespace"
 SITE=$("$PY" -c 'import lcm,os;print(os.path.dirname(os.path.dirname(lcm.__file__)))')
