@@ -138,11 +138,57 @@ def write_if_changed(path: Path, text: str) -> None:
     path.write_text(text, encoding="utf-8")
 
 
+#: the obstacle keys of a [MACHINE.obstacles] section, in the order lib/ numbers them (obstacle[k])
+OBSTACLE_KEYS = ("coaming", "hopper_rim")
+OBSTACLE_POINTS_MAX = 9   # craneopt/obstacles.h: CRANE_OBSTACLE_POINTS_MAX (8 vertices + the first again)
+
+
+def parse_polygon(text: str, where: str) -> list[tuple[float, float]]:
+    """'x1 z1, x2 z2, ...' (optionally in double quotes) -> points; '' -> []. lib/ validates the shape."""
+    t = text.strip()
+    if len(t) >= 2 and t[0] == t[-1] == '"':
+        t = t[1:-1].strip()
+    if not t:
+        return []
+    pts = []
+    for i, pair in enumerate(t.split(",")):
+        parts = pair.split()
+        try:
+            if len(parts) != 2:
+                raise ValueError
+            pts.append((float(parts[0]), float(parts[1])))
+        except ValueError:
+            sys.exit(f"gen_config.py: {where}: point {i + 1} '{pair.strip()}' is not 'x z'")
+    if len(pts) > OBSTACLE_POINTS_MAX:
+        sys.exit(f"gen_config.py: {where}: {len(pts)} points, allowed at most {OBSTACLE_POINTS_MAX}")
+    return pts
+
+
+def obstacle_lines(sec, name: str) -> str:
+    """C statements filling *obstacles from one [MACHINE.obstacles] section."""
+    out = [f"        obstacles->clearance = {float(sec.clearance)!r};\n"]
+    k = 0
+    for key in OBSTACLE_KEYS:
+        pts = parse_polygon(getattr(sec, key), f"[{name}] {key}")
+        if not pts:
+            continue
+        out.append(f"        /* [{name}] {key} */\n")
+        out.append(f"        obstacles->polygon[{k}].count = {len(pts)};\n")
+        for i, (x, z) in enumerate(pts):
+            out.append(f"        obstacles->polygon[{k}].x[{i}] = {x!r};\n")
+            out.append(f"        obstacles->polygon[{k}].z[{i}] = {z!r};\n")
+        k += 1
+    out.append(f"        obstacles->count = {k};\n")
+    return "".join(out)
+
+
 def gen_lib_defaults(crane_ini: Path, out_c: Path) -> None:
     try:
         cc = craneconfig.load_crane(crane_ini)
     except ConfigError as e:
         sys.exit(f"gen_config.py: {e}")
+    bridge_obstacles = obstacle_lines(cc.bridge_obstacles, "bridge.obstacles")
+    harbour_obstacles = obstacle_lines(cc.harbour_obstacles, "harbour.obstacles")
     b, bl, h, hl = cc.bridge, cc.bridge_limits, cc.harbour, cc.harbour_limits
     x_a, z_a = craneconfig.pivot_a(h)
     r = repr
@@ -209,6 +255,19 @@ crane_status_t crane_default_machine(crane_machine_kind_t kind, crane_machine_t 
         example->g = {r(h.g)};
         example->direction = CRANE_DIRECTION_TO_HOPPER;
     }} else {{
+        st = CRANE_E_RANGE;
+    }}
+    return st;
+}}
+
+crane_status_t crane_default_obstacles(crane_machine_kind_t kind, crane_obstacles_t *obstacles)
+{{
+    crane_status_t st = CRANE_OK;
+    if (obstacles == NULL) {{
+        st = CRANE_E_NULL;
+    }} else if (kind == CRANE_MACHINE_BRIDGE) {{
+{bridge_obstacles}    }} else if (kind == CRANE_MACHINE_HARBOUR) {{
+{harbour_obstacles}    }} else {{
         st = CRANE_E_RANGE;
     }}
     return st;

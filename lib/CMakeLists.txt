@@ -5,7 +5,7 @@ set(CRANE_DEFAULTS_C ${CMAKE_CURRENT_BINARY_DIR}/generated/crane_defaults.c)
 crane_config_lib_defaults(${CRANE_DEFAULTS_C})
 
 add_library(craneopt STATIC
-  src/status.c src/trajectory.c src/trajectory_smooth.c src/bridge.c src/harbour.c src/planner.c ${CRANE_DEFAULTS_C})
+  src/status.c src/trajectory.c src/trajectory_smooth.c src/bridge.c src/harbour.c src/planner.c src/obstacles.c ${CRANE_DEFAULTS_C})
 target_include_directories(craneopt
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

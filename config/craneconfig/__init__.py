@@ -281,6 +281,8 @@ class CraneConfig:
     bridge_limits: Any = None
     harbour: Any = None
     harbour_limits: Any = None
+    bridge_obstacles: Any = None
+    harbour_obstacles: Any = None
     #: derived values per section, e.g. derived["harbour"]["x_A"]
     derived: dict = field(default_factory=dict)
     lines: dict = field(default_factory=dict)

@@ -164,9 +164,9 @@ static crane_status_t peak_at(const crane_machine_t *machine, const crane_trajec
     return st;
 }
 
-/* One side of a joint, inside the smooth piece next to it: where (in units of tc) and which way. */
+/* One side of a joint, inside the smooth piece next to it: which joint and which way. */
 typedef struct {
-    crane_real_t where;     /* 0, 1/2 or 1 times tc */
+    int32_t joint;          /* 0, tau or tc: index into the joint times */
     crane_real_t direction; /* +1: the piece after the joint, -1: the one before */
 } joint_side_t;
 
@@ -176,9 +176,10 @@ typedef struct {
  * extrapolation of two one-sided quotients over dt/16 and dt/32 leaves an O(dt^2/512) error, far
  * inside CRANE_LIMIT_MARGIN; a step at the joint itself is the grid's (peak.rate above). */
 static crane_status_t joint_rates(const crane_machine_t *machine, const crane_trajectory_t *trajectory,
-                                  const joint_side_t *js, crane_real_t dt, crane_peaks_t *peaks, crane_diag_t *diag)
+                                  const joint_side_t *js, const crane_real_t joints[3], crane_real_t dt,
+                                  crane_peaks_t *peaks, crane_diag_t *diag)
 {
-    const crane_real_t t0 = js->where * trajectory->request.tc;
+    const crane_real_t t0 = joints[js->joint];
     const crane_real_t h = dt / CRANE_R(16.0);
     const crane_side_t side = (js->direction > CRANE_R(0.0)) ? CRANE_SIDE_RIGHT : CRANE_SIDE_LEFT;
     crane_setpoint_t sp0;
@@ -225,7 +226,9 @@ crane_status_t crane_plan_peaks(const crane_machine_t *machine, const crane_traj
     }
     if (st == CRANE_OK) {
         const crane_real_t tc = trajectory->request.tc;
-        const crane_real_t joints[3] = {CRANE_R(0.0), trajectory->half, tc};
+        crane_real_t tau = trajectory->half;
+        (void)crane_trajectory_tau(trajectory, &tau); /* the lift's joint: tc/2 for the paper's lift */
+        const crane_real_t joints[3] = {CRANE_R(0.0), tau, tc};
         const crane_real_t dt = tc / (crane_real_t)intervals;
         crane_real_t prev[CRANE_RATE_COUNT];
         crane_real_t cur[CRANE_RATE_COUNT];
@@ -264,9 +267,9 @@ crane_status_t crane_plan_peaks(const crane_machine_t *machine, const crane_traj
             }
         }
         static const joint_side_t JOINT_SIDES[4] = {
-            {CRANE_R(0.0), CRANE_R(1.0)}, {CRANE_R(0.5), -CRANE_R(1.0)}, {CRANE_R(0.5), CRANE_R(1.0)}, {CRANE_R(1.0), -CRANE_R(1.0)}};
+            {0, CRANE_R(1.0)}, {1, -CRANE_R(1.0)}, {1, CRANE_R(1.0)}, {2, -CRANE_R(1.0)}};
         for (int32_t j = 0; (j < 4) && (st == CRANE_OK); j++) {
-            st = joint_rates(machine, trajectory, &JOINT_SIDES[j], dt, peaks, diag);
+            st = joint_rates(machine, trajectory, &JOINT_SIDES[j], joints, dt, peaks, diag);
         }
     }
     return st;
@@ -361,31 +364,153 @@ crane_status_t crane_plan_check_rates(const crane_machine_t *machine, const cran
 /* Feasibility of one tc: CRANE_OK feasible, CRANE_E_INFEASIBLE not, any other code is an error.
  * A path the rope or the crane's workspace cannot follow (DOMAIN, UNREACHABLE, SINGULAR_POSE) at a
  * short tc is treated as infeasible too: it gets gentler as tc grows. */
+#define LIFT_GRID 17 /* lift windows tried per tc by the overlap search: t_b/tc = 1/2 .. 1 in steps of 1/32 */
+
 /* The search's fixed inputs besides the tc tried. */
 typedef struct {
     const crane_machine_t *machine;
     const crane_trajectory_request_t *request;
     crane_programme_t programme;
+    crane_lift_t lift;
     const crane_limits_t *limits;
     const crane_rate_limits_t *rates;
+    const crane_obstacles_t *obstacles; /* NULL: none */
     int32_t intervals;
 } search_t;
 
-static crane_status_t feasible_at(const search_t *sr, crane_real_t tc, crane_tc_result_t *res, crane_diag_t *diag)
+/* One tc and one lift window: the limits with the margin, then the obstacles' guaranteed clearance. */
+static crane_status_t feasible_window(const search_t *sr, crane_real_t tc, crane_real_t fraction, crane_lift_result_t *res,
+                                      crane_diag_t *diag)
 {
     crane_trajectory_request_t rq = *sr->request;
     crane_trajectory_t tr;
     rq.tc = tc;
-    crane_status_t st = crane_trajectory_solve_programme(&rq, sr->programme, &tr, diag);
+    crane_status_t st = crane_trajectory_solve_lift(&rq, sr->programme, sr->lift, fraction, &tr, diag);
     if (st == CRANE_OK) {
         st = check_scaled(sr->machine, &tr, sr->limits, sr->rates, CRANE_R(1.0) - CRANE_LIMIT_MARGIN, sr->intervals,
-                          &res->peaks, &res->binding, &res->utilisation, diag);
+                          &res->result.peaks, &res->result.binding, &res->result.utilisation, diag);
+    }
+    res->clearance.value = CRANE_R(1e30);
+    res->clearance.time = CRANE_R(0.0);
+    res->clearance.x = rq.x0;
+    res->clearance.z = rq.z0;
+    res->clearance.obstacle = -1;
+    if ((st == CRANE_OK) && (sr->obstacles != NULL) && (sr->obstacles->count > 0)) {
+        crane_real_t bound = CRANE_R(0.0);
+        st = crane_path_clearance(&tr, sr->obstacles, sr->intervals, &res->clearance, &bound, diag);
+        if ((st == CRANE_OK) && (bound < CRANE_R(0.0))) {
+            st = crane_fail(CRANE_E_INFEASIBLE, diag, "obstacle_clearance", bound, CRANE_R(0.0), CRANE_R(1e30));
+        }
     }
     if ((st == CRANE_E_DOMAIN) || (st == CRANE_E_UNREACHABLE) || (st == CRANE_E_SINGULAR_POSE)) {
         st = CRANE_E_INFEASIBLE;
     }
     if (st == CRANE_OK) {
-        res->tc = tc;
+        res->result.tc = tc;
+        res->lift_fraction = fraction;
+        res->tau = tr.lift_end;
+        (void)crane_trajectory_tau(&tr, &res->tau);
+        res->lift_start = (rq.direction == CRANE_DIRECTION_TO_HOPPER) ? CRANE_R(0.0) : (tc - tr.lift_end);
+        res->lift_end = (rq.direction == CRANE_DIRECTION_TO_HOPPER) ? tr.lift_end : tc;
+        res->binding = crane_limit_name(res->result.binding);
+    }
+    return st;
+}
+
+/* One tc: the paper's lift, or the first feasible window of the overlap grid (diag: the last one's). */
+static crane_status_t feasible_at(const search_t *sr, crane_real_t tc, crane_lift_result_t *res, crane_diag_t *diag)
+{
+    crane_status_t st = CRANE_E_INFEASIBLE;
+    if (sr->lift == CRANE_LIFT_PAPER) {
+        st = feasible_window(sr, tc, CRANE_R(0.5), res, diag);
+    } else {
+        for (int32_t k = 0; (k < LIFT_GRID) && (st == CRANE_E_INFEASIBLE); k++) {
+            const crane_real_t fraction = CRANE_R(0.5) + (CRANE_R(0.5) * ((crane_real_t)k / (crane_real_t)(LIFT_GRID - 1)));
+            st = feasible_window(sr, tc, fraction, res, (k == (LIFT_GRID - 1)) ? diag : NULL);
+        }
+    }
+    return st;
+}
+
+static crane_status_t search(const search_t *sr, crane_real_t tc_min, crane_real_t tc_max, crane_real_t tolerance,
+                             crane_lift_result_t *result, crane_diag_t *diag)
+{
+    crane_status_t st = crane_limits_validate(sr->machine, sr->limits, diag);
+    if ((st == CRANE_OK) && (sr->rates != NULL)) {
+        st = crane_rate_limits_validate(sr->rates, diag);
+    }
+    if ((st == CRANE_OK) && (sr->programme != CRANE_PROGRAMME_PAPER) && (sr->programme != CRANE_PROGRAMME_SMOOTH)) {
+        st = crane_fail(CRANE_E_RANGE, diag, "programme", (crane_real_t)sr->programme, CRANE_R(0.0), CRANE_R(1.0));
+    }
+    if ((st == CRANE_OK) && (sr->lift != CRANE_LIFT_PAPER) && (sr->lift != CRANE_LIFT_OVERLAP)) {
+        st = crane_fail(CRANE_E_RANGE, diag, "lift", (crane_real_t)sr->lift, CRANE_R(0.0), CRANE_R(1.0));
+    }
+    if ((st == CRANE_OK) && ((sr->request == NULL) || (result == NULL))) {
+        st = crane_fail(CRANE_E_NULL, diag, NULL, CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0));
+    }
+    if ((st == CRANE_OK) && (sr->obstacles != NULL)) {
+        st = crane_obstacles_validate(sr->obstacles, sr->request, diag);
+    }
+    if (st == CRANE_OK) {
+        const crane_real_t lowest = (sr->programme == CRANE_PROGRAMME_SMOOTH) ? CRANE_SMOOTH_TC_MIN : CRANE_TC_MIN;
+        st = crane_check_range("tc_min", tc_min, lowest, CRANE_TC_MAX, diag);
+    }
+    if (st == CRANE_OK) {
+        st = crane_check_range("tc_max", tc_max, tc_min, CRANE_TC_MAX, diag);
+    }
+    if (st == CRANE_OK) {
+        st = crane_check_range("tolerance", tolerance, CRANE_TC_TOLERANCE_MIN, CRANE_R(10.0), diag);
+    }
+    crane_lift_result_t best;
+    if (st == CRANE_OK) {
+        /* tc_max must be feasible, or nothing is: report the limit that binds there. */
+        st = feasible_at(sr, tc_max, &best, diag);
+    }
+    if (st == CRANE_OK) {
+        /* Geometric scan upwards: the first feasible point brackets the shortest tc with the
+         * infeasible one before it. */
+        crane_real_t lo = tc_min;
+        crane_real_t hi = tc_max;
+        const crane_real_t ratio = CRANE_POW(tc_max / tc_min, CRANE_R(1.0) / (crane_real_t)SCAN_STEPS);
+        bool bracketed = false;
+        crane_real_t prev = tc_min;
+        for (int32_t k = 0; (k <= SCAN_STEPS) && !bracketed && (st == CRANE_OK); k++) {
+            const crane_real_t tc = (k == SCAN_STEPS) ? tc_max : (tc_min * CRANE_POW(ratio, (crane_real_t)k));
+            crane_lift_result_t r;
+            const crane_status_t f = feasible_at(sr, tc, &r, NULL);
+            if (f == CRANE_OK) {
+                bracketed = true;
+                best = r;
+                hi = tc;
+                lo = prev;
+            } else if (f != CRANE_E_INFEASIBLE) {
+                st = feasible_at(sr, tc, &r, diag);
+            } else {
+                prev = tc;
+            }
+        }
+        if (bracketed && (hi > tc_min)) {
+            /* halvings needed to bring the bracket below the tolerance, computed up front so the
+             * loop has an integer bound */
+            const crane_real_t halvings = CRANE_CEIL(CRANE_LOG2((hi - lo) / tolerance));
+            const int32_t steps = (halvings < (crane_real_t)BISECT_MAX) ? (int32_t)CRANE_FMAX(halvings, CRANE_R(0.0)) : BISECT_MAX;
+            for (int32_t k = 0; (k < steps) && (st == CRANE_OK); k++) {
+                const crane_real_t mid = CRANE_R(0.5) * (lo + hi);
+                crane_lift_result_t r;
+                const crane_status_t f = feasible_at(sr, mid, &r, NULL);
+                if (f == CRANE_OK) {
+                    hi = mid;
+                    best = r;
+                } else if (f == CRANE_E_INFEASIBLE) {
+                    lo = mid;
+                } else {
+                    st = feasible_at(sr, mid, &r, diag);
+                }
+            }
+        }
+    }
+    if (st == CRANE_OK) {
+        *result = best;
     }
     return st;
 }
@@ -407,77 +532,90 @@ crane_status_t crane_plan_shortest_tc_programme(const crane_machine_t *machine,
                                                 crane_real_t tc_max, crane_real_t tolerance, int32_t intervals,
                                                 crane_tc_result_t *result, crane_diag_t *diag)
 {
-    const search_t sr = {machine, request, programme, limits, rates, intervals};
+    const search_t sr = {machine, request, programme, CRANE_LIFT_PAPER, limits, rates, NULL, intervals};
+    crane_lift_result_t r;
+    crane_status_t st = CRANE_OK;
+    if (result == NULL) {
+        st = crane_fail(CRANE_E_NULL, diag, NULL, CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0));
+    } else {
+        st = search(&sr, tc_min, tc_max, tolerance, &r, diag);
+    }
+    if (st == CRANE_OK) {
+        *result = r.result;
+    }
+    return st;
+}
+
+/* The binding limit of a search result: what the same window breaks one tolerance sooner. */
+static void search_binding(const search_t *sr, crane_real_t tolerance, crane_real_t tc_min, crane_lift_result_t *res)
+{
+    const crane_real_t sooner = res->result.tc - tolerance;
+    if (sooner >= tc_min) {
+        crane_lift_result_t tmp;
+        crane_diag_t d = {NULL, CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0)};
+        const crane_status_t f = feasible_window(sr, sooner, res->lift_fraction, &tmp, &d);
+        if ((f == CRANE_E_INFEASIBLE) && (d.field != NULL)) {
+            res->binding = d.field;
+        }
+    }
+}
+
+crane_status_t crane_plan_check_obstacles(const crane_machine_t *machine, const crane_trajectory_t *trajectory,
+                                          const crane_limits_t *limits, const crane_rate_limits_t *rates,
+                                          const crane_obstacles_t *obstacles, int32_t intervals,
+                                          crane_clearance_t *clearance, crane_diag_t *diag)
+{
+    crane_status_t st = crane_plan_check_rates(machine, trajectory, limits, rates, intervals, NULL, diag);
+    if ((st == CRANE_OK) && ((obstacles == NULL) || (clearance == NULL))) {
+        st = crane_fail(CRANE_E_NULL, diag, NULL, CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0));
+    }
+    if (st == CRANE_OK) {
+        st = crane_obstacles_validate(obstacles, &trajectory->request, diag);
+    }
+    if (st == CRANE_OK) {
+        crane_real_t bound = CRANE_R(0.0);
+        st = crane_path_clearance(trajectory, obstacles, intervals, clearance, &bound, diag);
+        if ((st == CRANE_OK) && (obstacles->count > 0) && (bound < CRANE_R(0.0))) {
+            st = crane_fail(CRANE_E_INFEASIBLE, diag, "obstacle_clearance", bound, CRANE_R(0.0), CRANE_R(1e30));
+        }
+    }
+    return st;
+}
+
+crane_status_t crane_plan_lift_at(const crane_machine_t *machine, const crane_trajectory_request_t *request,
+                                 crane_programme_t programme, crane_lift_t lift, const crane_limits_t *limits,
+                                 const crane_rate_limits_t *rates, const crane_obstacles_t *obstacles, int32_t intervals,
+                                 crane_lift_result_t *result, crane_diag_t *diag)
+{
+    const search_t sr = {machine, request, programme, lift, limits, rates, obstacles, intervals};
     crane_status_t st = crane_limits_validate(machine, limits, diag);
     if ((st == CRANE_OK) && (rates != NULL)) {
         st = crane_rate_limits_validate(rates, diag);
     }
-    if ((st == CRANE_OK) && (programme != CRANE_PROGRAMME_PAPER) && (programme != CRANE_PROGRAMME_SMOOTH)) {
-        st = crane_fail(CRANE_E_RANGE, diag, "programme", (crane_real_t)programme, CRANE_R(0.0), CRANE_R(1.0));
-    }
     if ((st == CRANE_OK) && ((request == NULL) || (result == NULL))) {
         st = crane_fail(CRANE_E_NULL, diag, NULL, CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0));
     }
-    if (st == CRANE_OK) {
-        const crane_real_t lowest = (programme == CRANE_PROGRAMME_SMOOTH) ? CRANE_SMOOTH_TC_MIN : CRANE_TC_MIN;
-        st = crane_check_range("tc_min", tc_min, lowest, CRANE_TC_MAX, diag);
+    if ((st == CRANE_OK) && (obstacles != NULL)) {
+        st = crane_obstacles_validate(obstacles, request, diag);
     }
     if (st == CRANE_OK) {
-        st = crane_check_range("tc_max", tc_max, tc_min, CRANE_TC_MAX, diag);
+        st = feasible_at(&sr, request->tc, result, diag);
     }
+    return st;
+}
+
+crane_status_t crane_plan_shortest_lift(const crane_machine_t *machine, const crane_trajectory_request_t *request,
+                                        crane_programme_t programme, crane_lift_t lift, const crane_limits_t *limits,
+                                        const crane_rate_limits_t *rates, const crane_obstacles_t *obstacles,
+                                        crane_real_t tc_min, crane_real_t tc_max, crane_real_t tolerance,
+                                        int32_t intervals, crane_lift_result_t *result, crane_diag_t *diag)
+{
+    const search_t sr = {machine, request, programme, lift, limits, rates, obstacles, intervals};
+    crane_status_t st = search(&sr, tc_min, tc_max, tolerance, result, diag);
     if (st == CRANE_OK) {
-        st = crane_check_range("tolerance", tolerance, CRANE_TC_TOLERANCE_MIN, CRANE_R(10.0), diag);
-    }
-    crane_tc_result_t best;
-    if (st == CRANE_OK) {
-        /* tc_max must be feasible, or nothing is: report the limit that binds there. */
-        st = feasible_at(&sr, tc_max, &best, diag);
-    }
-    if (st == CRANE_OK) {
-        /* Geometric scan upwards: the first feasible point brackets the shortest tc with the
-         * infeasible one before it. */
-        crane_real_t lo = tc_min;
-        crane_real_t hi = tc_max;
-        const crane_real_t ratio = CRANE_POW(tc_max / tc_min, CRANE_R(1.0) / (crane_real_t)SCAN_STEPS);
-        bool bracketed = false;
-        crane_real_t prev = tc_min;
-        for (int32_t k = 0; (k <= SCAN_STEPS) && !bracketed && (st == CRANE_OK); k++) {
-            const crane_real_t tc = (k == SCAN_STEPS) ? tc_max : (tc_min * CRANE_POW(ratio, (crane_real_t)k));
-            crane_tc_result_t r;
-            const crane_status_t f = feasible_at(&sr, tc, &r, NULL);
-            if (f == CRANE_OK) {
-                bracketed = true;
-                best = r;
-                hi = tc;
-                lo = prev;
-            } else if (f != CRANE_E_INFEASIBLE) {
-                st = feasible_at(&sr, tc, &r, diag);
-            } else {
-                prev = tc;
-            }
-        }
-        if (bracketed && (hi > tc_min)) {
-            /* halvings needed to bring the bracket below the tolerance, computed up front so the
-             * loop has an integer bound */
-            const crane_real_t halvings = CRANE_CEIL(CRANE_LOG2((hi - lo) / tolerance));
-            const int32_t steps = (halvings < (crane_real_t)BISECT_MAX) ? (int32_t)CRANE_FMAX(halvings, CRANE_R(0.0)) : BISECT_MAX;
-            for (int32_t k = 0; (k < steps) && (st == CRANE_OK); k++) {
-                const crane_real_t mid = CRANE_R(0.5) * (lo + hi);
-                crane_tc_result_t r;
-                const crane_status_t f = feasible_at(&sr, mid, &r, NULL);
-                if (f == CRANE_OK) {
-                    hi = mid;
-                    best = r;
-                } else if (f == CRANE_E_INFEASIBLE) {
-                    lo = mid;
-                } else {
-                    st = feasible_at(&sr, mid, &r, diag);
-                }
-            }
-        }
-    }
-    if (st == CRANE_OK) {
-        *result = best;
+        /* the binding limit: the one the same window breaks a tolerance sooner (the most utilised
+         * one when that is still feasible, or at tc_min) */
+        search_binding(&sr, tolerance, tc_min, result);
     }
     return st;
 }

@@ -109,7 +109,7 @@ static crane_status_t solve4(crane_real_t a[DIM][DIM], crane_real_t b[DIM], cran
 }
 
 static crane_status_t validate_request(const crane_trajectory_request_t *rq, crane_real_t tc_min,
-                                       crane_real_t lift_peak_accel, crane_diag_t *diag)
+                                       crane_real_t lift_peak_accel, crane_real_t lift_fraction, crane_diag_t *diag)
 {
     crane_status_t st = crane_check_range("tc", rq->tc, tc_min, CRANE_TC_MAX, diag);
     if (st == CRANE_OK) {
@@ -134,7 +134,7 @@ static crane_status_t validate_request(const crane_trajectory_request_t *rq, cra
     if (st == CRANE_OK) {
         /* The lift must never accelerate the payload downwards faster than g: the rope would go
          * slack. The quintic's peak |z''| is known in closed form, so this is exact. */
-        const crane_real_t tau = CRANE_R(0.5) * rq->tc;
+        const crane_real_t tau = lift_fraction * rq->tc;
         const crane_real_t zk_max = rq->g * tau * tau / lift_peak_accel;
         if (CRANE_FABS(rq->zk) >= zk_max) {
             st = crane_fail(CRANE_E_DOMAIN, diag, "zk", rq->zk, -zk_max, zk_max);
@@ -143,16 +143,12 @@ static crane_status_t validate_request(const crane_trajectory_request_t *rq, cra
     return st;
 }
 
-crane_status_t crane_trajectory_solve(const crane_trajectory_request_t *request,
-                                      crane_trajectory_t *trajectory, crane_diag_t *diag)
+/* The paper programme's coefficients for a validated request; the lift is the paper's. */
+static crane_status_t paper_solve(const crane_trajectory_request_t *request, crane_trajectory_t *trajectory,
+                                  crane_diag_t *diag)
 {
     crane_status_t st = CRANE_OK;
-    if ((request == NULL) || (trajectory == NULL)) {
-        st = crane_fail(CRANE_E_NULL, diag, NULL, CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0));
-    } else {
-        st = validate_request(request, CRANE_TC_MIN, QUINTIC_PEAK_ACCEL, diag);
-    }
-    if (st == CRANE_OK) {
+    {
         const crane_real_t half = CRANE_R(0.5) * request->tc;
         const crane_real_t e2aT = CRANE_EXP(-CRANE_R(2.0) * HALF_SQRT3 * half);
         const hyper_t h = hyper_eval(half, half, e2aT);
@@ -186,9 +182,26 @@ crane_status_t crane_trajectory_solve(const crane_trajectory_request_t *request,
             trajectory->programme = CRANE_PROGRAMME_PAPER;
             trajectory->d = CRANE_R(0.0);
             trajectory->e2T = CRANE_R(0.0);
+            trajectory->lift = CRANE_LIFT_PAPER;
+            trajectory->lift_end = half;
         } else {
             st = crane_fail(st, diag, "tc", request->tc, CRANE_TC_MIN, CRANE_TC_MAX);
         }
+    }
+    return st;
+}
+
+crane_status_t crane_trajectory_solve(const crane_trajectory_request_t *request,
+                                      crane_trajectory_t *trajectory, crane_diag_t *diag)
+{
+    crane_status_t st = CRANE_OK;
+    if ((request == NULL) || (trajectory == NULL)) {
+        st = crane_fail(CRANE_E_NULL, diag, NULL, CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0));
+    } else {
+        st = validate_request(request, CRANE_TC_MIN, QUINTIC_PEAK_ACCEL, CRANE_R(0.5), diag);
+    }
+    if (st == CRANE_OK) {
+        st = paper_solve(request, trajectory, diag);
     }
     return st;
 }
@@ -205,12 +218,51 @@ crane_status_t crane_trajectory_solve_programme(const crane_trajectory_request_t
     } else if ((request == NULL) || (trajectory == NULL)) {
         st = crane_fail(CRANE_E_NULL, diag, NULL, CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0));
     } else {
-        st = validate_request(request, CRANE_SMOOTH_TC_MIN, SEPTIC_PEAK_ACCEL, diag);
+        st = validate_request(request, CRANE_SMOOTH_TC_MIN, SEPTIC_PEAK_ACCEL, CRANE_R(0.5), diag);
         if (st == CRANE_OK) {
             st = crane_smooth_solve(request, trajectory);
             if (st != CRANE_OK) {
                 st = crane_fail(st, diag, "tc", request->tc, CRANE_TC_MIN, CRANE_TC_MAX);
             }
+        }
+    }
+    return st;
+}
+
+crane_status_t crane_trajectory_solve_lift(const crane_trajectory_request_t *request, crane_programme_t programme,
+                                           crane_lift_t lift, crane_real_t lift_fraction,
+                                           crane_trajectory_t *trajectory, crane_diag_t *diag)
+{
+    crane_status_t st = CRANE_OK;
+    if (lift == CRANE_LIFT_PAPER) {
+        st = crane_trajectory_solve_programme(request, programme, trajectory, diag);
+    } else if (lift != CRANE_LIFT_OVERLAP) {
+        st = crane_fail(CRANE_E_RANGE, diag, "lift", (crane_real_t)lift, CRANE_R(0.0), CRANE_R(1.0));
+    } else if ((programme != CRANE_PROGRAMME_PAPER) && (programme != CRANE_PROGRAMME_SMOOTH)) {
+        st = crane_fail(CRANE_E_RANGE, diag, "programme", (crane_real_t)programme, CRANE_R(0.0), CRANE_R(1.0));
+    } else if ((request == NULL) || (trajectory == NULL)) {
+        st = crane_fail(CRANE_E_NULL, diag, NULL, CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0));
+    } else {
+        const bool smooth = (programme == CRANE_PROGRAMME_SMOOTH);
+        st = crane_check_range("lift_fraction", lift_fraction, CRANE_LIFT_FRACTION_MIN, CRANE_LIFT_FRACTION_MAX, diag);
+        if (st == CRANE_OK) {
+            st = validate_request(request, smooth ? CRANE_SMOOTH_TC_MIN : CRANE_TC_MIN,
+                                  smooth ? SEPTIC_PEAK_ACCEL : QUINTIC_PEAK_ACCEL, lift_fraction, diag);
+        }
+        if (st == CRANE_OK) {
+            /* the horizontal coefficients do not depend on the lift: the cost separates */
+            if (smooth) {
+                st = crane_smooth_solve(request, trajectory);
+                if (st != CRANE_OK) {
+                    st = crane_fail(st, diag, "tc", request->tc, CRANE_TC_MIN, CRANE_TC_MAX);
+                }
+            } else {
+                st = paper_solve(request, trajectory, diag);
+            }
+        }
+        if (st == CRANE_OK) {
+            trajectory->lift = CRANE_LIFT_OVERLAP;
+            trajectory->lift_end = lift_fraction * request->tc;
         }
     }
     return st;
@@ -251,14 +303,15 @@ static void paper_forward(const crane_trajectory_t *tr, crane_real_t dx, crane_r
             x[k] = dx * (poly[k] + (tr->wr * cw_r) + (tr->wi * cw_i));
         }
     }
-    /* Vertical: quintic on [0, tau], tau = T, then flat. */
+    /* Vertical: quintic on the lift window [0, tau], tau = lift_end (T for the paper's lift), then flat. */
+    const crane_real_t tau = tr->lift_end;
     if (before) {
         /* at rest at the start */
-    } else if ((t > half) || ((t >= half) && (side == CRANE_SIDE_RIGHT))) {
+    } else if ((t > tau) || ((t >= tau) && (side == CRANE_SIDE_RIGHT))) {
         z[0] = dz;
     } else {
-        const crane_real_t sg = t / half;
-        const crane_real_t it = CRANE_R(1.0) / half;
+        const crane_real_t sg = t / tau;
+        const crane_real_t it = CRANE_R(1.0) / tau;
         z[0] = dz * sg * sg * sg * (CRANE_R(10.0) + (sg * (-CRANE_R(15.0) + (CRANE_R(6.0) * sg))));
         z[1] = dz * sg * sg * (CRANE_R(30.0) + (sg * (-CRANE_R(60.0) + (CRANE_R(30.0) * sg)))) * it;
         z[2] = dz * sg * (CRANE_R(60.0) + (sg * (-CRANE_R(180.0) + (CRANE_R(120.0) * sg)))) * it * it;
@@ -342,8 +395,11 @@ crane_status_t crane_trajectory_tau(const crane_trajectory_t *trajectory, crane_
     if ((trajectory == NULL) || (tau == NULL)) {
         st = CRANE_E_NULL;
     } else {
-        /* tc/2 for both directions: the end of the lift, or the start of the lowering. */
-        *tau = trajectory->half;
+        /* the end of the forward lift, or the start of the reversed lowering (tc/2 for the paper's
+         * lift either way: tc - tc/2 is exact) */
+        *tau = (trajectory->request.direction == CRANE_DIRECTION_TO_HOPPER)
+                   ? trajectory->lift_end
+                   : (trajectory->request.tc - trajectory->lift_end);
     }
     return st;
 }
@@ -358,6 +414,41 @@ crane_status_t crane_trajectory_cost(const crane_trajectory_t *trajectory, crane
     crane_status_t st = CRANE_OK;
     if ((trajectory == NULL) || (cost == NULL)) {
         st = CRANE_E_NULL;
+    } else if (trajectory->lift == CRANE_LIFT_OVERLAP) {
+        /* The x and z terms separately, each on panels whose ends are its own joints (x: 0, tc; z: 0,
+         * t_b), so that no panel straddles a jump; sums of squares are invariant under reversal. */
+        const bool smooth = (trajectory->programme == CRANE_PROGRAMME_SMOOTH);
+        crane_real_t sum = CRANE_R(0.0);
+        for (int32_t part = 0; part < 2; part++) {
+            const crane_real_t span = (part == 0) ? trajectory->request.tc : trajectory->lift_end;
+            const int32_t panels = 2 * (int32_t)CRANE_CEIL(span);
+            const crane_real_t width = span / (crane_real_t)panels;
+            for (int32_t p = 0; p < panels; p++) {
+                const crane_real_t mid = ((crane_real_t)p + CRANE_R(0.5)) * width;
+                for (int32_t n = 0; n < 8; n++) {
+                    const crane_real_t node = (n < 4) ? -GL_NODE[n] : GL_NODE[n - 4];
+                    const crane_real_t weight = GL_WEIGHT[(n < 4) ? n : (n - 4)];
+                    const crane_real_t tn = mid + (CRANE_R(0.5) * width * node);
+                    crane_real_t x[CRANE_SMOOTH_DERIVS] = {CRANE_R(0.0)};
+                    crane_real_t z[5];
+                    if (smooth) {
+                        crane_smooth_forward(trajectory, trajectory->request.xk, trajectory->request.zk, tn,
+                                             CRANE_SIDE_RIGHT, x, z);
+                    } else {
+                        paper_forward(trajectory, trajectory->request.xk, trajectory->request.zk, tn,
+                                      CRANE_SIDE_RIGHT, x, z);
+                    }
+                    crane_real_t f = CRANE_R(0.0);
+                    if (part == 0) {
+                        f = (x[2] * x[2]) + (x[3] * x[3]) + (x[4] * x[4]) + (smooth ? (x[5] * x[5]) : CRANE_R(0.0));
+                    } else {
+                        f = smooth ? (z[4] * z[4]) : (z[3] * z[3]);
+                    }
+                    sum += CRANE_R(0.5) * f * weight * CRANE_R(0.5) * width;
+                }
+            }
+        }
+        *cost = sum;
     } else {
         /* Panels of at most 0.5 s resolve the e^{+-a t} cos(t/2) modes; an even count puts tau on
          * a panel boundary, where z''' jumps. */

@@ -169,6 +169,8 @@ crane_status_t crane_smooth_solve(const crane_trajectory_request_t *request, cra
         trajectory->e2aT = e2aT;
         trajectory->e2T = e2T;
         trajectory->programme = CRANE_PROGRAMME_SMOOTH;
+        trajectory->lift = CRANE_LIFT_PAPER;
+        trajectory->lift_end = half;
     }
     return st;
 }
@@ -209,14 +211,16 @@ void crane_smooth_forward(const crane_trajectory_t *tr, crane_real_t dx, crane_r
             x[k] = dx * (poly[k] + (tr->d * real_mode) + (tr->wr * cw_r) + (tr->wi * cw_i));
         }
     }
-    /* Vertical: min-snap septic 35u^4 - 84u^5 + 70u^6 - 20u^7 on [0, tau], tau = T, then flat. */
+    /* Vertical: min-snap septic 35u^4 - 84u^5 + 70u^6 - 20u^7 on the lift window [0, tau],
+     * tau = lift_end (T for the paper's lift), then flat. */
+    const crane_real_t tau = tr->lift_end;
     if (before) {
         /* at rest at the start */
-    } else if ((t > half) || ((t >= half) && (side == CRANE_SIDE_RIGHT))) {
+    } else if ((t > tau) || ((t >= tau) && (side == CRANE_SIDE_RIGHT))) {
         z[0] = dz;
     } else {
-        const crane_real_t u = t / half;
-        const crane_real_t it = CRANE_R(1.0) / half;
+        const crane_real_t u = t / tau;
+        const crane_real_t it = CRANE_R(1.0) / tau;
         const crane_real_t u2 = u * u;
         z[0] = dz * u2 * u2 * (CRANE_R(35.0) + (u * (-CRANE_R(84.0) + (u * (CRANE_R(70.0) - (CRANE_R(20.0) * u))))));
         z[1] = dz * u2 * u * (CRANE_R(140.0) + (u * (-CRANE_R(420.0) + (u * (CRANE_R(420.0) - (CRANE_R(140.0) * u)))))) * it;

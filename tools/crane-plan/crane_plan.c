@@ -86,7 +86,7 @@ static double limit_use(const crane_plan_args_t *a, const crane_peaks_t *pk, cra
 }
 
 static void print_json(const crane_plan_args_t *a, const crane_trajectory_t *tr, const crane_peaks_t *pk,
-                       crane_limit_t binding, double utilisation, double cost)
+                       crane_limit_t binding, double utilisation, double cost, const crane_lift_result_t *lr)
 {
     const crane_machine_kind_t kind = a->machine.kind;
     crane_plan_option_t opts[CRANE_PLAN_MAX_OPTIONS];
@@ -99,6 +99,21 @@ static void print_json(const crane_plan_args_t *a, const crane_trajectory_t *tr,
     (void)printf("  \"tc\": %.17g,\n  \"tc_auto\": %s,\n  \"tau\": %.17g,\n  \"J\": %.17g,\n", tr->request.tc,
                  a->tc_auto ? "true" : "false", tau, cost);
     (void)printf("  \"programme\": \"%s\",\n", (tr->programme == CRANE_PROGRAMME_SMOOTH) ? "smooth" : "paper");
+    (void)printf("  \"lift\": \"%s\",\n  \"lift_fraction\": %.17g,\n  \"lift_window\": [%.17g, %.17g],\n",
+                 (tr->lift == CRANE_LIFT_OVERLAP) ? "overlap" : "paper", lr->lift_fraction, lr->lift_start, lr->lift_end);
+    (void)printf("  \"binding\": \"%s\",\n", lr->binding);
+    (void)printf("  \"obstacles\": [");
+    for (int32_t k = 0; k < a->obstacles.count; k++) {
+        (void)printf("%s\"%s\"", (k == 0) ? "" : ", ", a->obstacle_names[k]);
+    }
+    (void)printf("],\n  \"obstacle_margin\": %.17g,\n", (double)a->obstacles.clearance);
+    if (a->obstacles.count > 0) {
+        (void)printf("  \"clearance\": {\"value\": %.17g, \"time\": %.17g, \"x\": %.17g, \"z\": %.17g, \"obstacle\": \"%s\"},\n",
+                     lr->clearance.value, lr->clearance.time, lr->clearance.x, lr->clearance.z,
+                     (lr->clearance.obstacle >= 0) ? a->obstacle_names[lr->clearance.obstacle] : "");
+    } else {
+        (void)printf("  \"clearance\": null,\n");
+    }
     if (tr->programme == CRANE_PROGRAMME_SMOOTH) {
         (void)printf("  \"coefficients\": {\n    \"basis\": \"x = x0 + xk*(1/2 + c1*sig + c3*sig^3 + d*sinh(s)/cosh(T)"
                      " + Re[(wr + i wi) sinh(r s)]/cosh(a T)), s = t - T, sig = s/T, T = tc/2, r = (1 + i)/sqrt(2),"
@@ -168,18 +183,32 @@ int main(int argc, char **argv)
     if (st != CRANE_OK) {
         return crane_plan_report(&a, "parameters", st, &d, stderr);
     }
+    st = crane_obstacles_validate(&a.obstacles, &a.request, &d);
+    if (st != CRANE_OK) {
+        return crane_plan_report_obstacles(&a, st, &d, stderr);
+    }
     double utilisation = 0.0;
     crane_limit_t binding = CRANE_LIMIT_SUSPENSION_SPEED;
+    crane_lift_result_t lr;
     if (a.tc_auto) {
-        crane_tc_result_t res;
-        st = crane_plan_shortest_tc_programme(&a.machine, &a.request, a.programme, &a.limits, &a.rates, a.tc_min,
-                                              a.tc_max, TC_TOLERANCE, CHECK_INTERVALS, &res, &d);
+        st = crane_plan_shortest_lift(&a.machine, &a.request, a.programme, a.lift, &a.limits, &a.rates, &a.obstacles,
+                                      a.tc_min, a.tc_max, TC_TOLERANCE, CHECK_INTERVALS, &lr, &d);
         if (st != CRANE_OK) {
             return crane_plan_report(&a, "tc auto", st, &d, stderr);
         }
-        a.request.tc = res.tc;
+        a.request.tc = lr.result.tc;
+    } else if ((a.lift == CRANE_LIFT_OVERLAP) && !a.report_violation) {
+        /* the first window of the search's grid that keeps every limit (with the search's margin)
+         * at this tc; the paper's window is checked below as it always was */
+        st = crane_plan_lift_at(&a.machine, &a.request, a.programme, a.lift, &a.limits, &a.rates, &a.obstacles,
+                                CHECK_INTERVALS, &lr, &d);
+        if (st != CRANE_OK) {
+            return crane_plan_report(&a, "plan", st, &d, stderr);
+        }
+    } else {
+        lr.lift_fraction = 0.5;
     }
-    st = crane_trajectory_solve_programme(&a.request, a.programme, &tr, &d);
+    st = crane_trajectory_solve_lift(&a.request, a.programme, a.lift, lr.lift_fraction, &tr, &d);
     if (st != CRANE_OK) {
         return crane_plan_report(&a, "trajectory", st, &d, stderr);
     }
@@ -197,11 +226,24 @@ int main(int argc, char **argv)
     }
     if (!a.tc_auto && !a.report_violation) {
         /* the check the runtime makes at phase entry: a plan beyond a limit is not a plan */
-        st = crane_plan_check_rates(&a.machine, &tr, &a.limits, &a.rates, CHECK_INTERVALS, NULL, &d);
+        st = crane_plan_check_obstacles(&a.machine, &tr, &a.limits, &a.rates, &a.obstacles, CHECK_INTERVALS,
+                                        &lr.clearance, &d);
         if (st != CRANE_OK) {
             return crane_plan_report(&a, "plan", st, &d, stderr);
         }
+        lr.binding = crane_limit_name(binding);
     }
+    if (a.report_violation || a.tc_auto) {
+        crane_real_t bound = 0.0;
+        (void)crane_path_clearance(&tr, &a.obstacles, CHECK_INTERVALS, &lr.clearance, &bound, NULL);
+    }
+    if (a.report_violation) {
+        lr.binding = crane_limit_name(binding);
+    }
+    (void)crane_trajectory_tau(&tr, &lr.tau);
+    lr.lift_fraction = tr.lift_end / tr.request.tc;
+    lr.lift_start = (tr.request.direction == CRANE_DIRECTION_TO_HOPPER) ? 0.0 : (tr.request.tc - tr.lift_end);
+    lr.lift_end = (tr.request.direction == CRANE_DIRECTION_TO_HOPPER) ? tr.lift_end : tr.request.tc;
     const long rows = row_count(a.request.tc, a.dt);
     if (rows > MAX_ROWS) {
         char lo[32];
@@ -222,7 +264,7 @@ int main(int argc, char **argv)
     if (a.json) {
         double cost = 0.0;
         (void)crane_trajectory_cost(&tr, &cost);
-        print_json(&a, &tr, &peaks, binding, utilisation, cost);
+        print_json(&a, &tr, &peaks, binding, utilisation, cost, &lr);
     } else {
         print_csv_header(a.machine.kind);
         for (long k = 0; k < rows; k++) {

@@ -89,6 +89,11 @@ void crane_plan_help(FILE *out)
                  "  --format csv|json     per-tick CSV (default) or a JSON summary\n"
                  "  --programme paper|smooth  the paper's optimal path (default), or the smooth one whose\n"
                  "                        drive force and torques are continuous (docs/MATH.md)\n"
+                 "  --lift paper|overlap  the paper's lift, done by tc/2 (default), or a lift window\n"
+                 "                        [0, t_b] that overlaps the travel, chosen with tc (--tc auto)\n"
+                 "  --obstacles none|FILE polygons the payload (sway included) must clear by a margin;\n"
+                 "                        default crane.ini's [MACHINE.obstacles]; FILE: lines\n"
+                 "                        NAME = \"x1 z1, x2 z2, ..., x1 z1\" and clearance = METRES\n"
                  "  --limits enforce|report  a plan beyond a limit is refused with exit 2 naming the\n"
                  "                        limit (enforce, default), or printed with its utilisation\n"
                  "                        above 1 (report: for studies of the maths, never for a crane)\n"
@@ -204,6 +209,16 @@ int crane_plan_parse(int argc, char **argv, crane_plan_args_t *a, FILE *err)
     a->tc_auto = false;
     a->json = false;
     a->programme = CRANE_PROGRAMME_PAPER;
+    a->lift = CRANE_LIFT_PAPER;
+    (void)crane_default_obstacles(a->machine.kind, &a->obstacles);
+    {
+        /* the names of the defaults: gen_config.py numbers crane.ini's non-empty keys in this order */
+        static const char *const DEFAULT_NAMES[2] = {"coaming", "hopper_rim"};
+        for (int32_t k = 0; k < CRANE_OBSTACLES_MAX; k++) {
+            (void)snprintf(a->obstacle_names[k], sizeof a->obstacle_names[k], "%s",
+                           (k < 2) ? DEFAULT_NAMES[k] : "obstacle");
+        }
+    }
     a->report_violation = false;
     for (int32_t i = 0; i < (int32_t)CRANE_RATE_COUNT; i++) {
         a->rates.max[i] = 0.0;
@@ -243,6 +258,20 @@ int crane_plan_parse(int argc, char **argv, crane_plan_args_t *a, FILE *err)
                 a->programme = CRANE_PROGRAMME_SMOOTH;
             } else {
                 rc = crane_plan_usage_error(err, "--programme: '%s' is not one of paper, smooth%s", val, "");
+            }
+        } else if (strcmp(name, "lift") == 0) {
+            if (strcmp(val, "paper") == 0) {
+                a->lift = CRANE_LIFT_PAPER;
+            } else if (strcmp(val, "overlap") == 0) {
+                a->lift = CRANE_LIFT_OVERLAP;
+            } else {
+                rc = crane_plan_usage_error(err, "--lift: '%s' is not one of paper, overlap%s", val, "");
+            }
+        } else if (strcmp(name, "obstacles") == 0) {
+            if (strcmp(val, "none") == 0) {
+                a->obstacles.count = 0;
+            } else {
+                rc = crane_plan_read_obstacles(val, a, err);
             }
         } else if (strcmp(name, "limits") == 0) {
             if (strcmp(val, "enforce") == 0) {
@@ -284,5 +313,135 @@ int crane_plan_parse(int argc, char **argv, crane_plan_args_t *a, FILE *err)
         (void)snprintf(hi, sizeof hi, "[%g, %g]", CRANE_PLAN_DT_MIN, CRANE_PLAN_DT_MAX);
         rc = crane_plan_usage_error(err, "--dt = %s: out of range, allowed range %s", lo, hi);
     }
+    return rc;
+}
+
+int crane_plan_report_obstacles(const crane_plan_args_t *a, crane_status_t st, const crane_diag_t *d, FILE *err)
+{
+    char line[LINE_MAX_CHARS];
+    const char *field = (d->field != NULL) ? d->field : "obstacles";
+    const char *name = "";
+    /* "obstacle[K]...." names the K-th polygon: print its key as well */
+    if ((strncmp(field, "obstacle[", 9) == 0) && (field[9] >= '0') && (field[9] < (char)('0' + CRANE_OBSTACLES_MAX))) {
+        name = a->obstacle_names[field[9] - '0'];
+    }
+    (void)snprintf(line, sizeof line, "--obstacles: %s%s%s%s = %.9g: %s, allowed range [%.9g, %.9g]", field,
+                   (name[0] != '\0') ? " ('" : "", name, (name[0] != '\0') ? "')" : "", d->value, crane_status_name(st),
+                   d->min, d->max);
+    crane_plan_fail_line(err, line);
+    return CRANE_PLAN_EXIT_USAGE;
+}
+
+/* Trims blanks in place; returns the start. */
+static char *trim(char *s)
+{
+    char *b = s;
+    while ((*b == ' ') || (*b == '\t')) {
+        b++;
+    }
+    size_t n = strlen(b);
+    while ((n > 0U) && ((b[n - 1U] == ' ') || (b[n - 1U] == '\t') || (b[n - 1U] == '\r') || (b[n - 1U] == '\n'))) {
+        b[n - 1U] = '\0';
+        n--;
+    }
+    return b;
+}
+
+static int file_error(FILE *err, const char *path, int line, const char *msg, const char *what)
+{
+    char where[LINE_MAX_CHARS];
+    (void)snprintf(where, sizeof where, "--obstacles %.200s:%d: %.200s", path, line, msg);
+    return crane_plan_usage_error(err, "%s%s", where, what);
+}
+
+/* "x1 z1, x2 z2, ..." (optionally quoted) into p; 0 or a message. */
+static const char *parse_polygon(char *text, crane_polygon_t *p)
+{
+    const char *msg = NULL;
+    char *t = trim(text);
+    size_t n = strlen(t);
+    if ((n >= 2U) && (t[0] == '"') && (t[n - 1U] == '"')) {
+        t[n - 1U] = '\0';
+        t++;
+    }
+    p->count = 0;
+    char *cursor = t;
+    while ((msg == NULL) && (cursor != NULL)) {
+        char *comma = strchr(cursor, ',');
+        if (comma != NULL) {
+            *comma = '\0';
+        }
+        char *end = NULL;
+        errno = 0;
+        const double x = strtod(cursor, &end);
+        char *end2 = NULL;
+        const double z = (end != cursor) ? strtod(end, &end2) : 0.0;
+        if ((end == cursor) || (end2 == end) || (*trim(end2) != '\0') || (errno == ERANGE) || !isfinite(x) || !isfinite(z)) {
+            msg = "a point is not 'x z' (two finite numbers)";
+        } else if (p->count >= CRANE_OBSTACLE_POINTS_MAX) {
+            msg = "too many points (at most 9: 8 vertices and the first again)";
+        } else {
+            p->x[p->count] = (crane_real_t)x;
+            p->z[p->count] = (crane_real_t)z;
+            p->count++;
+        }
+        cursor = (comma != NULL) ? (comma + 1) : NULL;
+    }
+    return msg;
+}
+
+int crane_plan_read_obstacles(const char *path, crane_plan_args_t *a, FILE *err)
+{
+    FILE *f = fopen(path, "r");
+    int rc = 0;
+    if (f == NULL) {
+        return crane_plan_usage_error(err, "--obstacles: cannot read '%s': %s", path, strerror(errno));
+    }
+    char buf[LINE_MAX_CHARS];
+    int line = 0;
+    a->obstacles.count = 0;
+    a->obstacles.clearance = 0.0;
+    while ((rc == 0) && (fgets(buf, sizeof buf, f) != NULL)) {
+        line++;
+        char *s = trim(buf);
+        if ((s[0] == '\0') || (s[0] == ';') || (s[0] == '#') || (s[0] == '[')) {
+            continue;
+        }
+        char *eq = strchr(s, '=');
+        if (eq == NULL) {
+            rc = file_error(err, path, line, "expected NAME = VALUE", "");
+            break;
+        }
+        *eq = '\0';
+        char *key = trim(s);
+        char *val = eq + 1;
+        char *comment = strchr(val, ';');
+        if (comment != NULL) {
+            *comment = '\0';
+        }
+        if (strcmp(key, "clearance") == 0) {
+            char *end = NULL;
+            const double c = strtod(trim(val), &end);
+            if ((end == val) || (*trim(end) != '\0') || !isfinite(c)) {
+                rc = file_error(err, path, line, "clearance is not a number", "");
+            } else {
+                a->obstacles.clearance = (crane_real_t)c;
+            }
+        } else if (a->obstacles.count >= CRANE_OBSTACLES_MAX) {
+            rc = file_error(err, path, line, "too many obstacles (at most 4): ", key);
+        } else {
+            const int32_t k = a->obstacles.count;
+            const char *msg = parse_polygon(val, &a->obstacles.polygon[k]);
+            if (msg != NULL) {
+                char what[LINE_MAX_CHARS];
+                (void)snprintf(what, sizeof what, "%.64s: %.100s", key, msg);
+                rc = file_error(err, path, line, what, "");
+            } else {
+                (void)snprintf(a->obstacle_names[k], sizeof a->obstacle_names[k], "%s", key);
+                a->obstacles.count++;
+            }
+        }
+    }
+    (void)fclose(f);
     return rc;
 }

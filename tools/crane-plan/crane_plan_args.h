@@ -39,6 +39,9 @@ typedef struct {
     crane_limits_t limits;
     crane_rate_limits_t rates;      /**< setpoint-rate limits, 0 = none (the default) */
     crane_programme_t programme;    /**< --programme paper|smooth */
+    crane_lift_t lift;              /**< --lift paper|overlap */
+    crane_obstacles_t obstacles;    /**< --obstacles none|FILE; crane.ini's by default */
+    char obstacle_names[CRANE_OBSTACLES_MAX][32]; /**< their keys (coaming, hopper_rim, ...) */
     crane_trajectory_request_t request;
     double dt;
     double tc_min;
@@ -66,6 +69,17 @@ void crane_plan_fail_line(FILE *err, const char *msg);
 
 /** fmt with two %s, as one error line; returns CRANE_PLAN_EXIT_USAGE. */
 int crane_plan_usage_error(FILE *err, const char *fmt, const char *a, const char *b);
+
+/** One error line for an obstacle validation failure, naming the obstacle by its key; returns 2. */
+int crane_plan_report_obstacles(const crane_plan_args_t *a, crane_status_t st, const crane_diag_t *d, FILE *err);
+
+/**
+ * Reads an obstacle file: lines `NAME = "x1 z1, x2 z2, ..., x1 z1"` (one closed polygon each, at most
+ * CRANE_OBSTACLES_MAX) and `clearance = METRES`, with crane.ini's comments (; #) and optional
+ * [section] lines, i.e. crane.ini's [MACHINE.obstacles] section is such a file. Returns 0, or
+ * CRANE_PLAN_EXIT_USAGE after one error line naming the file, the line and the field.
+ */
+int crane_plan_read_obstacles(const char *path, crane_plan_args_t *a, FILE *err);
 
 /** One error line for a library failure, naming the option and its allowed range; returns 2. */
 int crane_plan_report(const crane_plan_args_t *a, const char *what, crane_status_t st, const crane_diag_t *d,

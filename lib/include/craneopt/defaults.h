@@ -20,6 +20,9 @@ extern "C" {
 crane_status_t crane_default_machine(crane_machine_kind_t kind, crane_machine_t *machine,
                                      crane_limits_t *limits, crane_trajectory_request_t *example);
 
+/** Fills the default obstacles of `kind` (crane.ini's [MACHINE.obstacles]: coaming, hopper_rim, clearance). */
+crane_status_t crane_default_obstacles(crane_machine_kind_t kind, crane_obstacles_t *obstacles);
+
 #ifdef __cplusplus
 }
 #endif

@@ -32,6 +32,7 @@
 
 #include "craneopt/bridge.h"
 #include "craneopt/harbour.h"
+#include "craneopt/obstacles.h"
 #include "craneopt/status.h"
 #include "craneopt/trajectory.h"
 
@@ -185,6 +186,54 @@ crane_status_t crane_plan_shortest_tc_programme(const crane_machine_t *machine,
                                                 const crane_rate_limits_t *rates, crane_real_t tc_min,
                                                 crane_real_t tc_max, crane_real_t tolerance, int32_t intervals,
                                                 crane_tc_result_t *result, crane_diag_t *diag);
+
+/** The shortest cycle with its lift window (crane_plan_shortest_lift). */
+typedef struct {
+    crane_tc_result_t result;   /**< tc, most utilised limit, peaks at tc */
+    crane_real_t lift_fraction; /**< t_b / tc of the chosen window (1/2 for the paper's lift) */
+    crane_real_t lift_start;    /**< [s] the window in time: [0, t_b] (transfer), [tc - t_b, tc] (return) */
+    crane_real_t lift_end;      /**< [s] */
+    crane_real_t tau;           /**< [s] crane_trajectory_tau of the plan */
+    const char *binding;        /**< the limit the same window breaks one tolerance sooner, e.g. "hoist_speed",
+                                     "obstacle_clearance" (the most utilised one if none) */
+    crane_clearance_t clearance; /**< smallest clearance at the check grid's ticks (+1e30 without obstacles) */
+} crane_lift_result_t;
+
+/**
+ * crane_plan_check_rates, then the obstacles (validated for the trajectory's request): CRANE_E_INFEASIBLE
+ * naming "obstacle_clearance" when the guaranteed clearance of the path (crane_path_clearance's
+ * bound) is negative. *clearance receives the smallest clearance at the ticks.
+ */
+crane_status_t crane_plan_check_obstacles(const crane_machine_t *machine, const crane_trajectory_t *trajectory,
+                                          const crane_limits_t *limits, const crane_rate_limits_t *rates,
+                                          const crane_obstacles_t *obstacles, int32_t intervals,
+                                          crane_clearance_t *clearance, crane_diag_t *diag);
+
+/**
+ * At the request's tc: the paper's window, or the first feasible window of the overlap search's grid
+ * (crane_plan_shortest_lift). CRANE_E_INFEASIBLE (diag: the last window's failing limit) when none is.
+ */
+crane_status_t crane_plan_lift_at(const crane_machine_t *machine, const crane_trajectory_request_t *request,
+                                 crane_programme_t programme, crane_lift_t lift, const crane_limits_t *limits,
+                                 const crane_rate_limits_t *rates, const crane_obstacles_t *obstacles, int32_t intervals,
+                                 crane_lift_result_t *result, crane_diag_t *diag);
+
+/**
+ * The shortest cycle within every limit: amplitudes, setpoint rates (rates NULL: none), the obstacles'
+ * clearance (obstacles NULL or count 0: none) - choosing the lift window and tc together.
+ * CRANE_LIFT_PAPER: crane_plan_shortest_tc_programme plus the obstacles (bit for bit the same
+ * result without them). CRANE_LIFT_OVERLAP: at each tc of the same scan-and-bisect search, the
+ * windows t_b/tc = 1/2, 1/2 + 1/32, ..., 1 are tried in that order and the first feasible one
+ * kept (fixed counts: at most (SCAN + 1 + BISECT) x 17 checks, no recursion). The paper's window
+ * is among them, so the overlap's tc is never longer than the paper's. Phase entry only: each
+ * check is O(intervals) evaluations (docs/BENCHMARKS.md gives the instruction count).
+ * Errors: as crane_plan_shortest_tc_programme; the obstacles' validation errors; "lift".
+ */
+crane_status_t crane_plan_shortest_lift(const crane_machine_t *machine, const crane_trajectory_request_t *request,
+                                        crane_programme_t programme, crane_lift_t lift, const crane_limits_t *limits,
+                                        const crane_rate_limits_t *rates, const crane_obstacles_t *obstacles,
+                                        crane_real_t tc_min, crane_real_t tc_max, crane_real_t tolerance,
+                                        int32_t intervals, crane_lift_result_t *result, crane_diag_t *diag);
 
 #ifdef __cplusplus
 }

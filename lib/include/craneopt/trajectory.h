@@ -64,6 +64,23 @@ typedef enum {
     CRANE_PROGRAMME_SMOOTH = 1 /**< continuous setpoints */
 } crane_programme_t;
 
+/**
+ * The lift programme (docs/MATH.md, "The lift that overlaps the travel"). The vertical motion is the
+ * programme's closed-form lift (quintic for PAPER, septic for SMOOTH) over a lift window:
+ * PAPER: the paper's window [0, tc/2] (transfer), the time reversal [tc/2, tc] (return).
+ * OVERLAP: the window [0, t_b], t_b = lift_fraction * tc in [CRANE_LIFT_FRACTION_MIN, 1] * tc
+ * (transfer; the return lowers over [tc - t_b, tc]), so the lift can go on while the payload
+ * travels and the hoist's peak speed 15/8 zk/t_b (quintic) falls with a longer window. The
+ * horizontal motion does not depend on it: the cost separates.
+ */
+typedef enum {
+    CRANE_LIFT_PAPER = 0,  /**< the paper's window (the default) */
+    CRANE_LIFT_OVERLAP = 1 /**< a window [0, lift_fraction * tc] that overlaps the travel */
+} crane_lift_t;
+
+#define CRANE_LIFT_FRACTION_MIN CRANE_R(0.25) /**< shortest lift window, as a share of tc */
+#define CRANE_LIFT_FRACTION_MAX CRANE_R(1.0)  /**< the lift may last the whole transfer */
+
 typedef enum {
     CRANE_SIDE_RIGHT = 0, /**< limit from above: the value that holds on [t, t + dt) */
     CRANE_SIDE_LEFT = 1   /**< limit from below: the value that held on (t - dt, t] */
@@ -96,6 +113,8 @@ typedef struct {
     crane_programme_t programme; /**< the programme it was solved for */
     crane_real_t d;     /**< SMOOTH: coefficient of sinh(s)/cosh(T); 0 for PAPER */
     crane_real_t e2T;   /**< SMOOTH: e^{-2 T}; 0 for PAPER */
+    crane_lift_t lift;  /**< the lift programme it was solved for */
+    crane_real_t lift_end; /**< end t_b of the forward lift window [s]: T for CRANE_LIFT_PAPER */
 } crane_trajectory_t;
 
 /** The payload's state at one instant: derivatives 0..4 of x and z, rope angle and rope force. */
@@ -127,6 +146,18 @@ crane_status_t crane_trajectory_solve_programme(const crane_trajectory_request_t
                                                 crane_diag_t *diag);
 
 /**
+ * As crane_trajectory_solve_programme, with the lift programme: CRANE_LIFT_PAPER (lift_fraction is
+ * ignored; the result equals crane_trajectory_solve_programme's bit for bit) or CRANE_LIFT_OVERLAP,
+ * whose window ends at t_b = lift_fraction * tc. The slack-rope bound on zk becomes
+ * peak |z''| = k |zk| / t_b^2 < g (k = 5.77 quintic, 7.51 septic).
+ * Errors: as crane_trajectory_solve_programme; CRANE_E_RANGE naming "lift" (unknown programme) or
+ * "lift_fraction" (outside [CRANE_LIFT_FRACTION_MIN, CRANE_LIFT_FRACTION_MAX]).
+ */
+crane_status_t crane_trajectory_solve_lift(const crane_trajectory_request_t *request, crane_programme_t programme,
+                                           crane_lift_t lift, crane_real_t lift_fraction,
+                                           crane_trajectory_t *trajectory, crane_diag_t *diag);
+
+/**
  * Evaluates the payload state at time t [s] since the start of the transfer, taking the one-sided
  * limit `side` at the joints 0, tau and tc. Any finite t is allowed (rest outside [0, tc]).
  * Errors: CRANE_E_NULL, CRANE_E_NOT_FINITE (t), CRANE_E_RANGE (side).
@@ -135,7 +166,8 @@ crane_status_t crane_trajectory_eval(const crane_trajectory_t *trajectory, crane
                                      crane_side_t side, crane_payload_state_t *state,
                                      crane_diag_t *diag);
 
-/** The instant tau [s] at which the vertical motion starts (TO_VESSEL) or ends (TO_HOPPER). */
+/** The instant tau [s] at which the vertical motion starts (TO_VESSEL) or ends (TO_HOPPER): tc/2 for
+ * the paper's lift, t_b (transfer) or tc - t_b (return) for the overlapping one. */
 crane_status_t crane_trajectory_tau(const crane_trajectory_t *trajectory, crane_real_t *tau);
 
 /**
