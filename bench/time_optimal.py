@@ -49,6 +49,16 @@ Verification of every returned solution: the controls (interpolated as the trans
 re-simulated with solve_ivp (rtol 1e-10) and the limits, the end state and the residual sway are
 evaluated on that trajectory, not on the NLP's variables.
 
+Obstacles and setpoint rates (issue 13): the bound keeps the planner's obstacles (crane-plan JSON
+"obstacle_polygons" and "obstacle_margin", i.e. crane.ini's [MACHINE.obstacles] unless --obstacles
+none) as exact point-to-segment distance constraints on the payload point (x, z) at every knot and
+midpoint: distance to each edge >= margin (exact for these walls, whose inradius is below the margin,
+so no point inside a polygon can satisfy it), and the planner's setpoint-rate limits (--plan-args
+'--max-force-rate R' etc., none by default, as crane.ini has none) as bounds on the difference quotient
+of F_d (M_A, M_B) between consecutive collocation points. --lift-table prints the ratio planner tc /
+bound tf for the planner's programmes and lifts (paper/paper kept for reference) against the
+free-hoist bound with the same obstacles and rates, with and without obstacles.
+
 Study beyond the planner's limits: --hoist-accel A adds |l''| <= A (refused below the planner's own
 peak |l''|, so that its transfer stays feasible); files get the suffix _laA.
 
@@ -89,8 +99,12 @@ ACTIVE = 0.999    # a limit counts as active where its utilisation reaches this
 # The planner: its shortest safe transfer, through the crane-plan CLI (the product's own answer)
 # ----------------------------------------------------------------------------------------------
 
+#: crane-plan options every planner run gets (set by main: --obstacles, --plan-args)
+PLAN_ARGS: list[str] = []
+
+
 def run_plan(exe: str, machine: str, fmt: str, extra: list[str] | None = None):
-    cmd = [exe, machine, "--tc", "auto", "--format", fmt, *(extra or [])]
+    cmd = [exe, machine, "--tc", "auto", "--format", fmt, *PLAN_ARGS, *(extra or [])]
     proc = subprocess.run(cmd, capture_output=True, text=True, check=False, timeout=120)
     if proc.returncode != 0:
         raise RuntimeError(f"{' '.join(cmd)} failed ({proc.returncode}): {proc.stderr.strip()}")
@@ -119,6 +133,9 @@ class Machine:
     limits: dict = field(default_factory=dict)
     zt: float = 0.0                       # suspension point height
     hoist_accel: float = math.inf         # |l''| bound: none in the planner (--hoist-accel to study one)
+    polygons: list = field(default_factory=list)   # the planner's obstacles: closed rings [[x, z], ...]
+    margin: float = 0.0                   # their clearance margin [m]
+    rates: dict = field(default_factory=dict)      # setpoint-rate limits > 0 by LIMITS name [N/s, N m/s]
 
     @staticmethod
     def from_summary(summary: dict) -> "Machine":
@@ -126,7 +143,10 @@ class Machine:
         kind = summary["machine"]
         limits = {name: summary["peaks"][name]["limit"] for name in LIMITS[kind]}
         zt = p["zt"] if kind == "bridge" else p["z_A"] + p["tip_height"]
-        return Machine(kind, p, limits, zt)
+        polys = [o["points"] for o in summary.get("obstacle_polygons", [])]
+        rates = {n[:-len("_rate")]: v["limit"] for n, v in summary.get("setpoint_rates", {}).items()
+                 if v["limit"] is not None}
+        return Machine(kind, p, limits, zt, polygons=polys, margin=summary.get("obstacle_margin", 0.0), rates=rates)
 
 
 def model_functions(mc: Machine):
@@ -268,6 +288,21 @@ def solve_collocation(mc: Machine, N: int, guess_t, guess_s, guess_u, guess_tf: 
     if math.isfinite(mc.hoist_accel):
         opti.subject_to(opti.bounded(-mc.hoist_accel / su[1], V[1, :], mc.hoist_accel / su[1]))
     opti.subject_to(ca.vec(df.map(K)(S, U)) >= 0.0)
+    if mc.polygons:
+        # the payload point (rope end, sway included) keeps the margin from every edge of every
+        # obstacle: the exact point-to-segment distance, squared
+        A = aux_f.map(K)(S, U)
+        px, pz = A[aux_names.index("x"), :], A[aux_names.index("z"), :]
+        for ring in mc.polygons:
+            for (ax, az), (bx, bz) in zip(ring[:-1], ring[1:]):
+                ex, ez = bx - ax, bz - az
+                w = ca.fmin(1.0, ca.fmax(0.0, ((px - ax) * ex + (pz - az) * ez) / (ex * ex + ez * ez)))
+                d2 = (px - ax - w * ex)**2 + (pz - az - w * ez)**2
+                opti.subject_to(d2 / mc.margin**2 >= 1.0)
+    for name, rate in mc.rates.items():
+        # the planner's setpoint-rate limit: consecutive points are h/2 apart
+        row = Q[LIMITS[mc.kind].index(name), :]
+        opti.subject_to(opti.bounded(-1.0, (row[1:] - row[:-1]) / (0.5 * h * rate), 1.0))
     # boundary conditions: rest, no sway, from (0, 0) to (xk, zk)
     xk, zk = mc.p["xk"], mc.p["zk"]
     start = np.array([0.0, 0.0, mc.zt, 0.0, 0.0, 0.0])
@@ -571,6 +606,58 @@ def markdown(results: list[dict]) -> str:
     return "\n".join(rows)
 
 
+LIFT_VARIANTS = [("paper", "paper"), ("paper", "overlap"), ("smooth", "paper"), ("smooth", "overlap")]
+
+
+def lift_table(exe: str, machines: list[str], out: str, n0: int, nmax: int, tol: float, resim_tol: float,
+               log=print) -> list[dict]:
+    """Planner tc for each programme and lift against the free-hoist bound with the same obstacles
+    and rates, with crane.ini's obstacles and without."""
+    global PLAN_ARGS
+    base = list(PLAN_ARGS)
+    rows = []
+    for m in machines:
+        for obst in ("crane.ini", "none"):
+            PLAN_ARGS = base + (["--obstacles", "none"] if obst == "none" else [])
+            plans = {}
+            for prog, lift in LIFT_VARIANTS:
+                js = run_plan(exe, m, "json", ["--programme", prog, "--lift", lift])
+                plans[(prog, lift)] = js
+            # the bound's guess: the shortest planner transfer (feasible for the bound too)
+            fastest = min(plans, key=lambda k: plans[k]["tc"])
+            summary = plans[fastest]
+            csv = run_plan(exe, m, "csv", ["--programme", fastest[0], "--lift", fastest[1], "--dt", "0.01"])
+            mc = Machine.from_summary(summary)
+            sol, sim, history = refine(mc, csv, summary["tc"], "free", tol, resim_tol, n0, nmax, log)
+            for (prog, lift), js in plans.items():
+                clr = js.get("clearance")
+                rows.append({"machine": m, "obstacles": obst, "programme": prog, "lift": lift, "tc": js["tc"],
+                             "lift_window": js["lift_window"], "binding": js["binding"],
+                             "clearance": None if clr is None else clr["value"],
+                             "clearance_at": None if clr is None else [clr["time"], clr["x"], clr["z"], clr["obstacle"]],
+                             "tf": sol.tf, "ratio": js["tc"] / sol.tf, "mesh_N": history[-1]["N"],
+                             "resim_max_utilisation": max(sim["utilisation"].values()),
+                             "rates": mc.rates})
+            log(f"{m} obstacles {obst}: bound tf {sol.tf:.4f} s (N={history[-1]['N']})")
+    PLAN_ARGS = base
+    with open(os.path.join(out, "lift_table.json"), "w", encoding="utf-8") as fh:
+        json.dump({"casadi": ca.__version__, "plan_args": base, "rows": rows}, fh, indent=2)
+    return rows
+
+
+def lift_markdown(rows: list[dict]) -> str:
+    out = ["| machine | obstacles | programme | lift | planner tc [s] | lift window [s] | binding | min clearance [m] (t, obstacle) | "
+           "bound tf [s] | ratio tc/tf | target 1.15 |",
+           "|---|---|---|---|---:|---|---|---|---:|---:|---|"]
+    for r in rows:
+        clr = "-" if r["clearance"] is None else f"{r['clearance']:.3f} ({r['clearance_at'][0]:.2f} s, {r['clearance_at'][3]})"
+        w = r["lift_window"]
+        out.append(f"| {r['machine']} | {r['obstacles']} | {r['programme']} | {r['lift']} | {r['tc']:.3f} | "
+                   f"[{w[0]:.2f}, {w[1]:.2f}] | {r['binding']} | {clr} | {r['tf']:.3f} | {r['ratio']:.3f} | "
+                   f"{'met' if r['ratio'] <= 1.15 else 'missed'} |")
+    return "\n".join(out)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--build", default=os.path.join(ROOT, "build"))
@@ -584,13 +671,24 @@ def main(argv=None) -> int:
                     help="study only: add |l''| <= this [m/s^2] (the planner has no such limit)")
     ap.add_argument("--n0", type=int, default=50, help="first mesh (even: tf/2 is then a knot)")
     ap.add_argument("--nmax", type=int, default=800)
+    ap.add_argument("--obstacles", choices=["crane.ini", "none"], default="crane.ini",
+                    help="the planner's and the bound's obstacles: crane.ini's [MACHINE.obstacles] or none")
+    ap.add_argument("--plan-args", default="", help="more crane-plan options for planner and bound, e.g. "
+                    "'--max-force-rate 2e6' (setpoint-rate limits go into the bound as well)")
+    ap.add_argument("--lift-table", action="store_true",
+                    help="only the ratio table of the programmes and lifts (free-hoist bound), both obstacle cases")
     a = ap.parse_args(argv)
+    global PLAN_ARGS
+    PLAN_ARGS = a.plan_args.split() + (["--obstacles", "none"] if a.obstacles == "none" else [])
     exe = os.path.join(a.build, "bin", "crane-plan")
     if not os.path.isfile(exe):
         print(f"{exe} not found: make build first", file=sys.stderr)
         return 2
     os.makedirs(a.out, exist_ok=True)
     machines = ["bridge", "harbour"] if a.machine == "all" else [a.machine]
+    if a.lift_table:
+        print(lift_markdown(lift_table(exe, machines, a.out, a.n0, a.nmax, a.tol, a.resim_tol)))
+        return 0
     hoists = ["free", "monotone", "planner"] if a.hoist == "all" else [a.hoist]
     results = []
     for m in machines:

@@ -82,6 +82,41 @@ expect_ok bridge --programme smooth --max-force-rate 7000
 expect_ok bridge --tc 10 --limits report
 expect_ok bridge --programme paper --format json
 
+# the lift that overlaps the travel, and obstacles (issue 13): bad polygons name the obstacle and the field
+obst=$(mktemp -d)
+trap 'rm -f "$out" "$err"; rm -rf "$obst"' EXIT
+printf 'clearance = 0.5\nwall = "3 -3, 4 -3, 4 -2, 3 -2"\n' >"$obst/open.ini"
+printf 'clearance = 0.5\nbowtie = "3 -3, 4 -3, 3 -2, 4 -2, 3 -3"\n' >"$obst/bowtie.ini"
+printf 'clearance = 0.5\nhold = "-1 -1, 1 -1, 1 1, -1 1, -1 -1"\n' >"$obst/start.ini"
+printf 'clearance = 1\nbin = "8 7, 8.5 7, 8.5 7.5, 8 7.5, 8 7"\n' >"$obst/end.ini"
+printf 'clearance = 0.5\nwall = "3 -3, 4 -3, x -2, 3 -3"\n' >"$obst/number.ini"
+printf 'clearance = 0.5\nwall "3 -3, 4 -3"\n' >"$obst/syntax.ini"
+printf 'clearance = 0.2\nwall = "4 -1, 4.5 -1, 4.5 9.5, 4 9.5, 4 -1"\n' >"$obst/across.ini"
+printf 'clearance = -1\nwall = "3 -3, 4 -3, 4 -2, 3 -2, 3 -3"\n' >"$obst/margin.ini"
+expect_error "--lift: 'late' is not one of paper, overlap" bridge --lift late
+expect_error "--obstacles: obstacle[0].closed ('wall')" bridge --obstacles "$obst/open.ini"
+expect_error "--obstacles: obstacle[0].self_intersecting ('bowtie')" bridge --obstacles "$obst/bowtie.ini"
+expect_error "--obstacles: obstacle[0].covers_start ('hold')" bridge --obstacles "$obst/start.ini"
+expect_error "--obstacles: obstacle[0].covers_end ('bin')" bridge --obstacles "$obst/end.ini" --lift overlap --tc auto
+expect_error "--obstacles: clearance = -1: CRANE_E_RANGE, allowed range [0, 10]" bridge --obstacles "$obst/margin.ini"
+expect_error "number.ini:2: wall: a point is not 'x z'" bridge --obstacles "$obst/number.ini"
+expect_error "syntax.ini:2: expected NAME = VALUE" bridge --obstacles "$obst/syntax.ini"
+expect_error "--obstacles: cannot read" bridge --obstacles "$obst/missing.ini"
+expect_error "plan: infeasible: obstacle_clearance" bridge --obstacles "$obst/across.ini"
+expect_error "tc auto: infeasible: obstacle_clearance" bridge --obstacles "$obst/across.ini" --tc auto --lift overlap --tc-max 40
+expect_ok bridge --lift overlap --tc auto --format json
+expect_ok harbour --lift overlap --programme smooth --tc auto --format json
+expect_ok bridge --lift overlap --tc 14 --format json
+expect_ok bridge --obstacles none --lift overlap --tc auto
+# the JSON reports the lift window, the binding limit and the smallest clearance with where it occurs
+if "$CLI" bridge --lift overlap --programme smooth --tc auto --format json >"$out" 2>"$err" &&
+   grep -q '"lift_window": \[0, ' "$out" && grep -q '"binding": "' "$out" &&
+   grep -q '"clearance": {"value": .*"time": .*"x": .*"z": .*"obstacle": "' "$out"; then
+  pass=$((pass + 1))
+else
+  fail=$((fail + 1)); echo "FAIL: the overlap JSON lacks the lift window, binding or clearance: $(cat "$out" "$err" | head -20)"
+fi
+
 # and good input still works, with the exact column set of the contract
 if "$CLI" bridge --xk 9 --zk 8 --tc 20 --zt 17 --m1 15000 --m 12500 --g 9.81 --dt 0.01 >"$out" 2>"$err" &&
    [ "$(head -1 "$out")" = "t,x,xd,xdd,xddd,xdddd,z,zd,zdd,zddd,zdddd,psi,psid,psidd,S,Sd,xi,xid,xidd,l,ld,ldd,Fd" ] &&

@@ -106,7 +106,16 @@ static void print_json(const crane_plan_args_t *a, const crane_trajectory_t *tr,
     for (int32_t k = 0; k < a->obstacles.count; k++) {
         (void)printf("%s\"%s\"", (k == 0) ? "" : ", ", a->obstacle_names[k]);
     }
-    (void)printf("],\n  \"obstacle_margin\": %.17g,\n", (double)a->obstacles.clearance);
+    (void)printf("],\n  \"obstacle_margin\": %.17g,\n  \"obstacle_polygons\": [", (double)a->obstacles.clearance);
+    for (int32_t k = 0; k < a->obstacles.count; k++) {
+        const crane_polygon_t *pg = &a->obstacles.polygon[k];
+        (void)printf("%s\n    {\"name\": \"%s\", \"points\": [", (k == 0) ? "" : ",", a->obstacle_names[k]);
+        for (int32_t i = 0; i < pg->count; i++) {
+            (void)printf("%s[%.17g, %.17g]", (i == 0) ? "" : ", ", (double)pg->x[i], (double)pg->z[i]);
+        }
+        (void)printf("]}");
+    }
+    (void)printf("%s],\n", (a->obstacles.count > 0) ? "\n  " : "");
     if (a->obstacles.count > 0) {
         (void)printf("  \"clearance\": {\"value\": %.17g, \"time\": %.17g, \"x\": %.17g, \"z\": %.17g, \"obstacle\": \"%s\"},\n",
                      lr->clearance.value, lr->clearance.time, lr->clearance.x, lr->clearance.z,
@@ -190,6 +199,9 @@ int main(int argc, char **argv)
     double utilisation = 0.0;
     crane_limit_t binding = CRANE_LIMIT_SUSPENSION_SPEED;
     crane_lift_result_t lr;
+    if (a.tc_auto && (a.lift_fraction != 0.0)) {
+        return crane_plan_usage_error(stderr, "--lift-fraction: only with an explicit --tc (--tc auto chooses the window)%s%s", "", "");
+    }
     if (a.tc_auto) {
         st = crane_plan_shortest_lift(&a.machine, &a.request, a.programme, a.lift, &a.limits, &a.rates, &a.obstacles,
                                       a.tc_min, a.tc_max, TC_TOLERANCE, CHECK_INTERVALS, &lr, &d);
@@ -197,6 +209,8 @@ int main(int argc, char **argv)
             return crane_plan_report(&a, "tc auto", st, &d, stderr);
         }
         a.request.tc = lr.result.tc;
+    } else if ((a.lift == CRANE_LIFT_OVERLAP) && (a.lift_fraction != 0.0)) {
+        lr.lift_fraction = a.lift_fraction; /* checked below like the paper's window */
     } else if ((a.lift == CRANE_LIFT_OVERLAP) && !a.report_violation) {
         /* the first window of the search's grid that keeps every limit (with the search's margin)
          * at this tc; the paper's window is checked below as it always was */
@@ -241,7 +255,6 @@ int main(int argc, char **argv)
         lr.binding = crane_limit_name(binding);
     }
     (void)crane_trajectory_tau(&tr, &lr.tau);
-    lr.lift_fraction = tr.lift_end / tr.request.tc;
     lr.lift_start = (tr.request.direction == CRANE_DIRECTION_TO_HOPPER) ? 0.0 : (tr.request.tc - tr.lift_end);
     lr.lift_end = (tr.request.direction == CRANE_DIRECTION_TO_HOPPER) ? tr.lift_end : tr.request.tc;
     const long rows = row_count(a.request.tc, a.dt);

@@ -91,6 +91,8 @@ void crane_plan_help(FILE *out)
                  "                        drive force and torques are continuous (docs/MATH.md)\n"
                  "  --lift paper|overlap  the paper's lift, done by tc/2 (default), or a lift window\n"
                  "                        [0, t_b] that overlaps the travel, chosen with tc (--tc auto)\n"
+                 "  --lift-fraction F     overlap: the window [0, F tc] (F in [0.25, 1]) instead of the\n"
+                 "                        planner's choice; with an explicit --tc only\n"
                  "  --obstacles none|FILE polygons the payload (sway included) must clear by a margin;\n"
                  "                        default crane.ini's [MACHINE.obstacles]; FILE: lines\n"
                  "                        NAME = \"x1 z1, x2 z2, ..., x1 z1\" and clearance = METRES\n"
@@ -174,7 +176,10 @@ int crane_plan_report(const crane_plan_args_t *a, const char *what, crane_status
     crane_plan_args_t copy = *a;
     const size_t n = crane_plan_options(&copy, opts, CRANE_PLAN_MAX_OPTIONS);
     char line[LINE_MAX_CHARS];
-    if ((st == CRANE_E_INFEASIBLE) && (d->field != NULL)) {
+    if ((st == CRANE_E_INFEASIBLE) && (d->field != NULL) && (strcmp(d->field, "obstacle_clearance") == 0)) {
+        (void)snprintf(line, sizeof line, "%s: infeasible: obstacle_clearance: the payload comes %.6g m closer to an "
+                       "obstacle than its margin (--obstacles)", what, -d->value);
+    } else if ((st == CRANE_E_INFEASIBLE) && (d->field != NULL)) {
         (void)snprintf(line, sizeof line, "%s: infeasible: limit --%s = %.6g exceeded (peak %.6g)", what,
                        option_for_field(opts, n, d->field), d->max, d->value);
     } else if (d->field != NULL) {
@@ -210,6 +215,7 @@ int crane_plan_parse(int argc, char **argv, crane_plan_args_t *a, FILE *err)
     a->json = false;
     a->programme = CRANE_PROGRAMME_PAPER;
     a->lift = CRANE_LIFT_PAPER;
+    a->lift_fraction = 0.0;
     (void)crane_default_obstacles(a->machine.kind, &a->obstacles);
     {
         /* the names of the defaults: gen_config.py numbers crane.ini's non-empty keys in this order */
@@ -267,6 +273,8 @@ int crane_plan_parse(int argc, char **argv, crane_plan_args_t *a, FILE *err)
             } else {
                 rc = crane_plan_usage_error(err, "--lift: '%s' is not one of paper, overlap%s", val, "");
             }
+        } else if (strcmp(name, "lift-fraction") == 0) {
+            rc = parse_number(err, "lift-fraction", val, &a->lift_fraction);
         } else if (strcmp(name, "obstacles") == 0) {
             if (strcmp(val, "none") == 0) {
                 a->obstacles.count = 0;

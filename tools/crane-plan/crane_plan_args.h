@@ -40,6 +40,7 @@ typedef struct {
     crane_rate_limits_t rates;      /**< setpoint-rate limits, 0 = none (the default) */
     crane_programme_t programme;    /**< --programme paper|smooth */
     crane_lift_t lift;              /**< --lift paper|overlap */
+    double lift_fraction;           /**< --lift-fraction: t_b / tc of the overlap, 0 = chosen by the planner */
     crane_obstacles_t obstacles;    /**< --obstacles none|FILE; crane.ini's by default */
     char obstacle_names[CRANE_OBSTACLES_MAX][32]; /**< their keys (coaming, hopper_rim, ...) */
     crane_trajectory_request_t request;
