@@ -30,4 +30,10 @@ crane_status_t crane_smooth_solve(const crane_trajectory_request_t *request, cra
 void crane_smooth_forward(const crane_trajectory_t *tr, crane_real_t dx, crane_real_t dz, crane_real_t t,
                           crane_side_t side, crane_real_t x[CRANE_SMOOTH_DERIVS], crane_real_t z[5]);
 
+/* The overlapping lift (trajectory.c): z, z' .. z'''' of the forward lift of displacement dz over the
+ * window [0, tr->lift_end] (septic for the paper programme, nonic for the smooth one) and, when z5 is
+ * not NULL, z^(5). Rest before and after. */
+void crane_overlap_lift(const crane_trajectory_t *tr, crane_real_t dz, crane_real_t t, crane_side_t side,
+                        crane_real_t z[5], crane_real_t *z5);
+
 #endif /* CRANEOPT_INTERNAL_H */

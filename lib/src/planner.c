@@ -379,16 +379,21 @@ typedef struct {
 } search_t;
 
 /* One tc and one lift window: the limits with the margin, then the obstacles' guaranteed clearance. */
-static crane_status_t feasible_window(const search_t *sr, crane_real_t tc, crane_real_t fraction, crane_lift_result_t *res,
-                                      crane_diag_t *diag)
+static crane_status_t feasible_window(const search_t *sr, crane_real_t tc, crane_lift_t lift, crane_real_t fraction,
+                                      crane_lift_result_t *res, crane_diag_t *diag)
 {
     crane_trajectory_request_t rq = *sr->request;
     crane_trajectory_t tr;
     rq.tc = tc;
-    crane_status_t st = crane_trajectory_solve_lift(&rq, sr->programme, sr->lift, fraction, &tr, diag);
+    crane_status_t st = crane_trajectory_solve_lift(&rq, sr->programme, lift, fraction, &tr, diag);
     if (st == CRANE_OK) {
         st = check_scaled(sr->machine, &tr, sr->limits, sr->rates, CRANE_R(1.0) - CRANE_LIMIT_MARGIN, sr->intervals,
                           &res->result.peaks, &res->result.binding, &res->result.utilisation, diag);
+        /* a valid request whose evaluation leaves a machine's sanity range (a rope acceleration of
+         * 1e4 m/s^2 at a far too short tc and window) is infeasible, like a slack rope */
+        if (st == CRANE_E_RANGE) {
+            st = CRANE_E_INFEASIBLE;
+        }
     }
     res->clearance.value = CRANE_R(1e30);
     res->clearance.time = CRANE_R(0.0);
@@ -407,6 +412,7 @@ static crane_status_t feasible_window(const search_t *sr, crane_real_t tc, crane
     }
     if (st == CRANE_OK) {
         res->result.tc = tc;
+        res->lift = lift;
         res->lift_fraction = fraction;
         res->tau = tr.lift_end;
         (void)crane_trajectory_tau(&tr, &res->tau);
@@ -417,17 +423,14 @@ static crane_status_t feasible_window(const search_t *sr, crane_real_t tc, crane
     return st;
 }
 
-/* One tc: the paper's lift, or the first feasible window of the overlap grid (diag: the last one's). */
+/* One tc: the paper's lift; for the overlap, the paper's lift first, then the first feasible window
+ * of the grid (diag: the last one's failure). */
 static crane_status_t feasible_at(const search_t *sr, crane_real_t tc, crane_lift_result_t *res, crane_diag_t *diag)
 {
-    crane_status_t st = CRANE_E_INFEASIBLE;
-    if (sr->lift == CRANE_LIFT_PAPER) {
-        st = feasible_window(sr, tc, CRANE_R(0.5), res, diag);
-    } else {
-        for (int32_t k = 0; (k < LIFT_GRID) && (st == CRANE_E_INFEASIBLE); k++) {
-            const crane_real_t fraction = CRANE_R(0.5) + (CRANE_R(0.5) * ((crane_real_t)k / (crane_real_t)(LIFT_GRID - 1)));
-            st = feasible_window(sr, tc, fraction, res, (k == (LIFT_GRID - 1)) ? diag : NULL);
-        }
+    crane_status_t st = feasible_window(sr, tc, CRANE_LIFT_PAPER, CRANE_R(0.5), res, (sr->lift == CRANE_LIFT_PAPER) ? diag : NULL);
+    for (int32_t k = 0; (sr->lift == CRANE_LIFT_OVERLAP) && (k < LIFT_GRID) && (st == CRANE_E_INFEASIBLE); k++) {
+        const crane_real_t fraction = CRANE_R(0.5) + (CRANE_R(0.5) * ((crane_real_t)k / (crane_real_t)(LIFT_GRID - 1)));
+        st = feasible_window(sr, tc, CRANE_LIFT_OVERLAP, fraction, res, (k == (LIFT_GRID - 1)) ? diag : NULL);
     }
     return st;
 }
@@ -553,7 +556,7 @@ static void search_binding(const search_t *sr, crane_real_t tolerance, crane_rea
     if (sooner >= tc_min) {
         crane_lift_result_t tmp;
         crane_diag_t d = {NULL, CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0)};
-        const crane_status_t f = feasible_window(sr, sooner, res->lift_fraction, &tmp, &d);
+        const crane_status_t f = feasible_window(sr, sooner, res->lift, res->lift_fraction, &tmp, &d);
         if ((f == CRANE_E_INFEASIBLE) && (d.field != NULL)) {
             res->binding = d.field;
         }

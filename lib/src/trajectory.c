@@ -13,7 +13,11 @@
 /* Largest |z''| of the septic min-snap lift: (84 sqrt(5)/25) |zk| / tau^2, at u = 1/2 +- sqrt(5)/10
  * (docs/MATH.md). */
 #define SEPTIC_PEAK_ACCEL CRANE_R(7.5131884043992933799)
+/* Largest |z''| of the nonic min-crackle lift 126u^5 - 420u^6 + 540u^7 - 315u^8 + 70u^9: 8505/(343 sqrt 7)
+ * |zk| / tau^2, where u(1 - u) = 3/14 (docs/MATH.md). */
+#define NONIC_PEAK_ACCEL CRANE_R(9.3719762184941036952)
 #define DIM 4
+#define LIFT_TERMS 10 /* u^0 .. u^9 */
 
 /* sinh(r s)/cosh(a T) and cosh(r s)/cosh(a T) as complex numbers, for |s| <= T. */
 typedef struct {
@@ -246,8 +250,10 @@ crane_status_t crane_trajectory_solve_lift(const crane_trajectory_request_t *req
         const bool smooth = (programme == CRANE_PROGRAMME_SMOOTH);
         st = crane_check_range("lift_fraction", lift_fraction, CRANE_LIFT_FRACTION_MIN, CRANE_LIFT_FRACTION_MAX, diag);
         if (st == CRANE_OK) {
+            /* the overlap's lift ends with one more zero derivative than the programme's own (docs/MATH.md):
+             * septic for the paper programme, nonic for the smooth one */
             st = validate_request(request, smooth ? CRANE_SMOOTH_TC_MIN : CRANE_TC_MIN,
-                                  smooth ? SEPTIC_PEAK_ACCEL : QUINTIC_PEAK_ACCEL, lift_fraction, diag);
+                                  smooth ? NONIC_PEAK_ACCEL : SEPTIC_PEAK_ACCEL, lift_fraction, diag);
         }
         if (st == CRANE_OK) {
             /* the horizontal coefficients do not depend on the lift: the cost separates */
@@ -303,9 +309,11 @@ static void paper_forward(const crane_trajectory_t *tr, crane_real_t dx, crane_r
             x[k] = dx * (poly[k] + (tr->wr * cw_r) + (tr->wi * cw_i));
         }
     }
-    /* Vertical: quintic on the lift window [0, tau], tau = lift_end (T for the paper's lift), then flat. */
+    /* Vertical: quintic on [0, tau], tau = T (the paper's lift), then flat; the overlap's own lift. */
     const crane_real_t tau = tr->lift_end;
-    if (before) {
+    if (tr->lift == CRANE_LIFT_OVERLAP) {
+        crane_overlap_lift(tr, dz, t, side, z, NULL);
+    } else if (before) {
         /* at rest at the start */
     } else if ((t > tau) || ((t >= tau) && (side == CRANE_SIDE_RIGHT))) {
         z[0] = dz;
@@ -317,6 +325,50 @@ static void paper_forward(const crane_trajectory_t *tr, crane_real_t dx, crane_r
         z[2] = dz * sg * (CRANE_R(60.0) + (sg * (-CRANE_R(180.0) + (CRANE_R(120.0) * sg)))) * it * it;
         z[3] = dz * (CRANE_R(60.0) + (sg * (-CRANE_R(360.0) + (CRANE_R(360.0) * sg)))) * it * it * it;
         z[4] = dz * (-CRANE_R(360.0) + (CRANE_R(720.0) * sg)) * it * it * it * it;
+    }
+}
+
+void crane_overlap_lift(const crane_trajectory_t *tr, crane_real_t dz, crane_real_t t, crane_side_t side,
+                        crane_real_t z[5], crane_real_t *z5)
+{
+    /* P(u) with P(0) = 0, P(1) = 1 and P' .. P^(m-1) = 0 at both ends: the minimiser of
+     * int (P^(m))^2 du, m = 4 (septic) or 5 (nonic). */
+    static const crane_real_t SEPTIC[LIFT_TERMS] = {CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(35.0),
+                                                    -CRANE_R(84.0), CRANE_R(70.0), -CRANE_R(20.0), CRANE_R(0.0), CRANE_R(0.0)};
+    static const crane_real_t NONIC[LIFT_TERMS] = {CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0),
+                                                   CRANE_R(126.0), -CRANE_R(420.0), CRANE_R(540.0), -CRANE_R(315.0), CRANE_R(70.0)};
+    const crane_real_t *c = (tr->programme == CRANE_PROGRAMME_SMOOTH) ? NONIC : SEPTIC;
+    const crane_real_t tau = tr->lift_end;
+    const bool before = (t < CRANE_R(0.0)) || ((t <= CRANE_R(0.0)) && (side == CRANE_SIDE_LEFT));
+    const bool after = (t > tau) || ((t >= tau) && (side == CRANE_SIDE_RIGHT));
+    crane_real_t d[6] = {CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0)};
+    if (after) {
+        d[0] = dz;
+    } else if (!before) {
+        const crane_real_t u = t / tau;
+        const crane_real_t it = CRANE_R(1.0) / tau;
+        crane_real_t scale = dz;
+        for (int32_t k = 0; k < 6; k++) {
+            /* Horner on the k-th derivative's coefficients p!/(p-k)! c_p */
+            crane_real_t acc = CRANE_R(0.0);
+            for (int32_t p = LIFT_TERMS - 1; p >= k; p--) {
+                crane_real_t f = CRANE_R(1.0);
+                for (int32_t j = 0; j < k; j++) {
+                    f *= (crane_real_t)(p - j);
+                }
+                acc = (acc * u) + (f * c[p]);
+            }
+            d[k] = scale * acc;
+            scale *= it;
+        }
+    } else {
+        /* at rest at the start */
+    }
+    for (int32_t k = 0; k < 5; k++) {
+        z[k] = d[k];
+    }
+    if (z5 != NULL) {
+        *z5 = d[5];
     }
 }
 
@@ -442,7 +494,10 @@ crane_status_t crane_trajectory_cost(const crane_trajectory_t *trajectory, crane
                     if (part == 0) {
                         f = (x[2] * x[2]) + (x[3] * x[3]) + (x[4] * x[4]) + (smooth ? (x[5] * x[5]) : CRANE_R(0.0));
                     } else {
-                        f = smooth ? (z[4] * z[4]) : (z[3] * z[3]);
+                        /* the overlap's lift minimises z''''^2 (septic) or z'''''^2 (nonic) */
+                        crane_real_t z5 = CRANE_R(0.0);
+                        crane_overlap_lift(trajectory, trajectory->request.zk, tn, CRANE_SIDE_RIGHT, z, &z5);
+                        f = smooth ? (z5 * z5) : (z[4] * z[4]);
                     }
                     sum += CRANE_R(0.5) * f * weight * CRANE_R(0.5) * width;
                 }

@@ -214,7 +214,9 @@ void crane_smooth_forward(const crane_trajectory_t *tr, crane_real_t dx, crane_r
     /* Vertical: min-snap septic 35u^4 - 84u^5 + 70u^6 - 20u^7 on the lift window [0, tau],
      * tau = lift_end (T for the paper's lift), then flat. */
     const crane_real_t tau = tr->lift_end;
-    if (before) {
+    if (tr->lift == CRANE_LIFT_OVERLAP) {
+        crane_overlap_lift(tr, dz, t, side, z, NULL);
+    } else if (before) {
         /* at rest at the start */
     } else if ((t > tau) || ((t >= tau) && (side == CRANE_SIDE_RIGHT))) {
         z[0] = dz;

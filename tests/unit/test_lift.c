@@ -42,7 +42,8 @@ static void test_window_boundary_conditions(void **state)
                 assert_int_equal(crane_trajectory_tau(&tr, &tau_r), CRANE_OK);
                 tau = (double)tau_r;
                 assert_close(tau, (dir == 0) ? te : ta, TOL(1e-12, 8), tc);
-                const int order = (PROGRAMMES[p] == CRANE_PROGRAMME_SMOOTH) ? 4 : 3; /* z .. z''' (smooth) or z .. z'' */
+                /* the overlap's lift rests to z'''' (nonic, smooth programme) or z''' (septic, paper programme) */
+                const int order = (PROGRAMMES[p] == CRANE_PROGRAMME_SMOOTH) ? 5 : 4;
                 const double zscale = fabs((double)r.zk);
                 const double edges[2] = {ta, te};
                 for (int e = 0; e < 2; e++) {
@@ -51,9 +52,9 @@ static void test_window_boundary_conditions(void **state)
                         const crane_payload_state_t s = eval_ok(&tr, edges[e], side ? CRANE_SIDE_LEFT : CRANE_SIDE_RIGHT);
                         assert_close(s.z[0], z_expected, TOL(1e-9, VALUE_ULPS), zscale);
                         double tk = 1.0;
-                        for (int k = 1; k < order; k++) {
+                        for (int k = 1; (k < order) && (k < 5); k++) {
                             tk *= tb; /* derivatives scaled by the window: z^(k) t_b^k / zk */
-                            assert_close(s.z[k] * tk, 0.0, TOL(1e-9, VALUE_ULPS * 8.0), zscale);
+                            assert_close(s.z[k] * tk, 0.0, TOL(1e-9, VALUE_ULPS * 64.0), zscale);
                         }
                     }
                 }
@@ -266,9 +267,12 @@ static void test_accepted_plans_clear_obstacles(void **state)
             }
             crane_lift_result_t res;
             const int32_t intervals = 500;
+            crane_diag_t d = {NULL, 0.0, 0.0, 0.0};
             const crane_status_t st = crane_plan_shortest_lift(&mc, &rq, prog, lift, &lim, NULL, &ob, R(2.0), R(120.0),
-                                                               R(1e-2), intervals, &res, NULL);
+                                                               R(1e-2), intervals, &res, &d);
             if (st != CRANE_OK) {
+                print_message("machine %d case %d not planned: %s %s\n", m, c, crane_status_name(st),
+                              (d.field != NULL) ? d.field : "");
                 continue;
             }
             accepted++;

@@ -209,6 +209,7 @@ int main(int argc, char **argv)
             return crane_plan_report(&a, "tc auto", st, &d, stderr);
         }
         a.request.tc = lr.result.tc;
+        a.lift = lr.lift; /* the paper's lift can win the overlap's search */
     } else if ((a.lift == CRANE_LIFT_OVERLAP) && (a.lift_fraction != 0.0)) {
         lr.lift_fraction = a.lift_fraction; /* checked below like the paper's window */
     } else if ((a.lift == CRANE_LIFT_OVERLAP) && !a.report_violation) {
@@ -219,6 +220,7 @@ int main(int argc, char **argv)
         if (st != CRANE_OK) {
             return crane_plan_report(&a, "plan", st, &d, stderr);
         }
+        a.lift = lr.lift;
     } else {
         lr.lift_fraction = 0.5;
     }

@@ -190,6 +190,7 @@ crane_status_t crane_plan_shortest_tc_programme(const crane_machine_t *machine,
 /** The shortest cycle with its lift window (crane_plan_shortest_lift). */
 typedef struct {
     crane_tc_result_t result;   /**< tc, most utilised limit, peaks at tc */
+    crane_lift_t lift;          /**< the lift chosen: the paper's one may win an overlap search */
     crane_real_t lift_fraction; /**< t_b / tc of the chosen window (1/2 for the paper's lift) */
     crane_real_t lift_start;    /**< [s] the window in time: [0, t_b] (transfer), [tc - t_b, tc] (return) */
     crane_real_t lift_end;      /**< [s] */
@@ -223,9 +224,10 @@ crane_status_t crane_plan_lift_at(const crane_machine_t *machine, const crane_tr
  * clearance (obstacles NULL or count 0: none) - choosing the lift window and tc together.
  * CRANE_LIFT_PAPER: crane_plan_shortest_tc_programme plus the obstacles (bit for bit the same
  * result without them). CRANE_LIFT_OVERLAP: at each tc of the same scan-and-bisect search, the
- * windows t_b/tc = 1/2, 1/2 + 1/32, ..., 1 are tried in that order and the first feasible one
- * kept (fixed counts: at most (SCAN + 1 + BISECT) x 17 checks, no recursion). The paper's window
- * is among them, so the overlap's tc is never longer than the paper's. Phase entry only: each
+ * programme's own (paper) lift is tried first, then the overlap's windows t_b/tc = 1/2, 1/2 + 1/32,
+ * ..., 1 in that order; the first feasible one is kept (fixed counts: at most
+ * (SCAN + 1 + BISECT) x 18 checks, no recursion). The paper's lift is among them, so the overlap's
+ * tc is never longer than the paper's; result->lift says which won. Phase entry only: each
  * check is O(intervals) evaluations (docs/BENCHMARKS.md gives the instruction count).
  * Errors: as crane_plan_shortest_tc_programme; the obstacles' validation errors; "lift".
  */
