@@ -6,6 +6,10 @@
  *                           crane_trajectory_eval + crane_bridge_eval)
  *   bench_planner solve-smooth N, tick-smooth N   the same for the smooth programme
  *                           (crane_trajectory_solve_programme, CRANE_PROGRAMME_SMOOTH)
+ *   bench_planner tick-overlap N   N bridge ticks of the smooth programme with the overlapping lift
+ *   bench_planner search-overlap N N phase-entry searches of the shortest cycle with the overlapping
+ *                           lift and crane.ini's obstacles (crane_plan_shortest_lift: smooth programme,
+ *                           2000 check intervals, 1 ms tolerance, as crane-plan --tc auto)
  *
  * Prints "<mode> N ns_per_op" (CLOCK_MONOTONIC). Each result goes into a volatile sink so the work
  * cannot be optimised away; the inputs vary per iteration so no call can be hoisted. With N = 0 the
@@ -36,7 +40,7 @@ static double now_ns(void)
 int main(int argc, char **argv)
 {
     if (argc != 3) {
-        (void)fprintf(stderr, "usage: bench_planner solve|tick|solve-smooth|tick-smooth N\n");
+        (void)fprintf(stderr, "usage: bench_planner solve|tick|solve-smooth|tick-smooth|tick-overlap|search-overlap N\n");
         return 2;
     }
     char *end = NULL;
@@ -79,6 +83,36 @@ int main(int argc, char **argv)
             acc += tr.c1;
         }
         t1 = now_ns();
+    } else if (strcmp(argv[1], "search-overlap") == 0) {
+        crane_obstacles_t obstacles;
+        crane_lift_result_t res;
+        (void)crane_default_obstacles(CRANE_MACHINE_BRIDGE, &obstacles);
+        t0 = now_ns();
+        for (long i = 0; i < n; i++) {
+            rq.xk = 9.0 + (1e-3 * (double)(i & 7));
+            if (crane_plan_shortest_lift(&machine, &rq, CRANE_PROGRAMME_SMOOTH, CRANE_LIFT_OVERLAP, &limits, NULL,
+                                         &obstacles, 2.0, 120.0, 1e-3, 2000, &res, NULL) != CRANE_OK) {
+                return 1;
+            }
+            acc += res.result.tc;
+        }
+        t1 = now_ns();
+    } else if (strcmp(argv[1], "tick-overlap") == 0) {
+        crane_setpoint_t sp;
+        rq.tc = 11.32;
+        if (crane_trajectory_solve_lift(&rq, CRANE_PROGRAMME_SMOOTH, CRANE_LIFT_OVERLAP, 0.875, &tr, NULL) != CRANE_OK) {
+            return 1;
+        }
+        const double dt = rq.tc / 4096.0;
+        t0 = now_ns();
+        for (long i = 0; i < n; i++) {
+            const double t = dt * (double)(i & 4095);
+            if (crane_machine_eval(&machine, &tr, t, CRANE_SIDE_RIGHT, &sp, NULL) != CRANE_OK) {
+                return 1;
+            }
+            acc += sp.bridge.Fd;
+        }
+        t1 = now_ns();
     } else if ((strcmp(argv[1], "tick") == 0) || (strcmp(argv[1], "tick-smooth") == 0)) {
         crane_setpoint_t sp;
         const double dt = rq.tc / 4096.0;
@@ -92,7 +126,7 @@ int main(int argc, char **argv)
         }
         t1 = now_ns();
     } else {
-        (void)fprintf(stderr, "bench_planner: unknown mode '%s' (solve, tick, solve-smooth, tick-smooth)\n", argv[1]);
+        (void)fprintf(stderr, "bench_planner: unknown mode '%s' (solve, tick, solve-smooth, tick-smooth, tick-overlap, search-overlap)\n", argv[1]);
         return 2;
     }
     sink = acc;

@@ -332,12 +332,25 @@ void crane_overlap_lift(const crane_trajectory_t *tr, crane_real_t dz, crane_rea
                         crane_real_t z[5], crane_real_t *z5)
 {
     /* P(u) with P(0) = 0, P(1) = 1 and P' .. P^(m-1) = 0 at both ends: the minimiser of
-     * int (P^(m))^2 du, m = 4 (septic) or 5 (nonic). */
-    static const crane_real_t SEPTIC[LIFT_TERMS] = {CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(35.0),
-                                                    -CRANE_R(84.0), CRANE_R(70.0), -CRANE_R(20.0), CRANE_R(0.0), CRANE_R(0.0)};
-    static const crane_real_t NONIC[LIFT_TERMS] = {CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0),
-                                                   CRANE_R(126.0), -CRANE_R(420.0), CRANE_R(540.0), -CRANE_R(315.0), CRANE_R(70.0)};
-    const crane_real_t *c = (tr->programme == CRANE_PROGRAMME_SMOOTH) ? NONIC : SEPTIC;
+     * int (P^(m))^2 du, m = 4 (septic) or 5 (nonic). Row k: the coefficients of P^(k), p!/(p-k)! c_p. */
+    static const crane_real_t SEPTIC[6][LIFT_TERMS] = {
+        {CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(35.0), -CRANE_R(84.0), CRANE_R(70.0), -CRANE_R(20.0), CRANE_R(0.0), CRANE_R(0.0)},
+        {CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(140.0), -CRANE_R(420.0), CRANE_R(420.0), -CRANE_R(140.0), CRANE_R(0.0), CRANE_R(0.0)},
+        {CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(420.0), -CRANE_R(1680.0), CRANE_R(2100.0), -CRANE_R(840.0), CRANE_R(0.0), CRANE_R(0.0)},
+        {CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(840.0), -CRANE_R(5040.0), CRANE_R(8400.0), -CRANE_R(4200.0), CRANE_R(0.0), CRANE_R(0.0)},
+        {CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(840.0), -CRANE_R(10080.0), CRANE_R(25200.0), -CRANE_R(16800.0), CRANE_R(0.0), CRANE_R(0.0)},
+        {CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), -CRANE_R(10080.0), CRANE_R(50400.0), -CRANE_R(50400.0), CRANE_R(0.0), CRANE_R(0.0)},
+    };
+    static const crane_real_t NONIC[6][LIFT_TERMS] = {
+        {CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(126.0), -CRANE_R(420.0), CRANE_R(540.0), -CRANE_R(315.0), CRANE_R(70.0)},
+        {CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(630.0), -CRANE_R(2520.0), CRANE_R(3780.0), -CRANE_R(2520.0), CRANE_R(630.0)},
+        {CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(2520.0), -CRANE_R(12600.0), CRANE_R(22680.0), -CRANE_R(17640.0), CRANE_R(5040.0)},
+        {CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(7560.0), -CRANE_R(50400.0), CRANE_R(113400.0), -CRANE_R(105840.0), CRANE_R(35280.0)},
+        {CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(15120.0), -CRANE_R(151200.0), CRANE_R(453600.0), -CRANE_R(529200.0), CRANE_R(211680.0)},
+        {CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(15120.0), -CRANE_R(302400.0), CRANE_R(1360800.0), -CRANE_R(2116800.0), CRANE_R(1058400.0)},
+    };
+    const crane_real_t(*c)[LIFT_TERMS] = (tr->programme == CRANE_PROGRAMME_SMOOTH) ? NONIC : SEPTIC;
+    const int32_t top = (tr->programme == CRANE_PROGRAMME_SMOOTH) ? (LIFT_TERMS - 1) : (LIFT_TERMS - 3);
     const crane_real_t tau = tr->lift_end;
     const bool before = (t < CRANE_R(0.0)) || ((t <= CRANE_R(0.0)) && (side == CRANE_SIDE_LEFT));
     const bool after = (t > tau) || ((t >= tau) && (side == CRANE_SIDE_RIGHT));
@@ -345,20 +358,23 @@ void crane_overlap_lift(const crane_trajectory_t *tr, crane_real_t dz, crane_rea
     if (after) {
         d[0] = dz;
     } else if (!before) {
+        /* P(1 - u) = 1 - P(u): evaluating at v = min(u, 1 - u) <= 1/2 keeps the monomials' cancellation
+         * to ~5 bits (at u = 1 the septic's coefficients sum to 209 times the value, the nonic's to
+         * 1471); P^(k)(u) = (-1)^(k+1) P^(k)(1 - u) for k >= 1. 1 - u is exact for u >= 1/2. */
         const crane_real_t u = t / tau;
+        const bool mirrored = (u > CRANE_R(0.5));
+        const crane_real_t v = mirrored ? (CRANE_R(1.0) - u) : u;
         const crane_real_t it = CRANE_R(1.0) / tau;
         crane_real_t scale = dz;
         for (int32_t k = 0; k < 6; k++) {
-            /* Horner on the k-th derivative's coefficients p!/(p-k)! c_p */
             crane_real_t acc = CRANE_R(0.0);
-            for (int32_t p = LIFT_TERMS - 1; p >= k; p--) {
-                crane_real_t f = CRANE_R(1.0);
-                for (int32_t j = 0; j < k; j++) {
-                    f *= (crane_real_t)(p - j);
-                }
-                acc = (acc * u) + (f * c[p]);
+            for (int32_t p = top; p >= k; p--) {
+                acc = (acc * v) + c[k][p];
             }
             d[k] = scale * acc;
+            if (mirrored && ((k % 2) == 0)) {
+                d[k] = (k == 0) ? (dz - d[k]) : -d[k];
+            }
             scale *= it;
         }
     } else {

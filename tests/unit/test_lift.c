@@ -6,6 +6,10 @@
 
 #include "test_support.h"
 
+/* The searched tc range: what every programme accepts in both real types (craneopt/real.h). */
+#define TC_LO R(fmax(2.0, (double)CRANE_SMOOTH_TC_MIN))
+#define TC_HI R(fmin(120.0, (double)CRANE_TC_MAX))
+
 /* Boundary values of the lift window, both programmes and both directions: rest of z to the
  * programme's order at both ends of the window, the horizontal motion unchanged. */
 static void test_window_boundary_conditions(void **state)
@@ -115,9 +119,9 @@ static void test_paper_lift_unchanged(void **state)
             crane_lift_result_t r1;
             crane_obstacles_t none;
             memset(&none, 0, sizeof none);
-            assert_int_equal(crane_plan_shortest_tc_programme(&mc, &rq, prog, &lim, NULL, R(2.0), R(120.0), R(1e-3), 500, &r0, NULL),
+            assert_int_equal(crane_plan_shortest_tc_programme(&mc, &rq, prog, &lim, NULL, TC_LO, TC_HI, R(1e-3), 500, &r0, NULL),
                              CRANE_OK);
-            assert_int_equal(crane_plan_shortest_lift(&mc, &rq, prog, CRANE_LIFT_PAPER, &lim, NULL, &none, R(2.0), R(120.0),
+            assert_int_equal(crane_plan_shortest_lift(&mc, &rq, prog, CRANE_LIFT_PAPER, &lim, NULL, &none, TC_LO, TC_HI,
                                                       R(1e-3), 500, &r1, NULL),
                              CRANE_OK);
             assert_true(r0.tc == r1.result.tc);
@@ -268,7 +272,7 @@ static void test_accepted_plans_clear_obstacles(void **state)
             crane_lift_result_t res;
             const int32_t intervals = 500;
             crane_diag_t d = {NULL, 0.0, 0.0, 0.0};
-            const crane_status_t st = crane_plan_shortest_lift(&mc, &rq, prog, lift, &lim, NULL, &ob, R(2.0), R(120.0),
+            const crane_status_t st = crane_plan_shortest_lift(&mc, &rq, prog, lift, &lim, NULL, &ob, TC_LO, TC_HI,
                                                                R(1e-2), intervals, &res, &d);
             if (st != CRANE_OK) {
                 print_message("machine %d case %d not planned: %s %s\n", m, c, crane_status_name(st),
@@ -313,14 +317,14 @@ static void test_overlap_search(void **state)
     crane_lift_result_t free_;
     crane_obstacles_t none;
     memset(&none, 0, sizeof none);
-    assert_int_equal(crane_plan_shortest_lift(&mc, &rq, CRANE_PROGRAMME_SMOOTH, CRANE_LIFT_PAPER, &lim, NULL, &ob, R(2.0),
-                                              R(120.0), R(1e-3), 500, &paper, NULL),
+    assert_int_equal(crane_plan_shortest_lift(&mc, &rq, CRANE_PROGRAMME_SMOOTH, CRANE_LIFT_PAPER, &lim, NULL, &ob, TC_LO,
+                                              TC_HI, R(1e-3), 500, &paper, NULL),
                      CRANE_OK);
-    assert_int_equal(crane_plan_shortest_lift(&mc, &rq, CRANE_PROGRAMME_SMOOTH, CRANE_LIFT_OVERLAP, &lim, NULL, &ob, R(2.0),
-                                              R(120.0), R(1e-3), 500, &overlap, NULL),
+    assert_int_equal(crane_plan_shortest_lift(&mc, &rq, CRANE_PROGRAMME_SMOOTH, CRANE_LIFT_OVERLAP, &lim, NULL, &ob, TC_LO,
+                                              TC_HI, R(1e-3), 500, &overlap, NULL),
                      CRANE_OK);
-    assert_int_equal(crane_plan_shortest_lift(&mc, &rq, CRANE_PROGRAMME_SMOOTH, CRANE_LIFT_OVERLAP, &lim, NULL, &none, R(2.0),
-                                              R(120.0), R(1e-3), 500, &free_, NULL),
+    assert_int_equal(crane_plan_shortest_lift(&mc, &rq, CRANE_PROGRAMME_SMOOTH, CRANE_LIFT_OVERLAP, &lim, NULL, &none, TC_LO,
+                                              TC_HI, R(1e-3), 500, &free_, NULL),
                      CRANE_OK);
     assert_true(overlap.result.tc < paper.result.tc);
     assert_true(free_.result.tc <= overlap.result.tc);
