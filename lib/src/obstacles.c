@@ -11,7 +11,15 @@
 #define FAR_AWAY CRANE_R(1e30) /* clearance without obstacles */
 
 /* Diagnostic field names: string literals, one per polygon and check (status.h). */
-enum { FIELD_COUNT = 0, FIELD_VERTEX, FIELD_CLOSED, FIELD_EDGE, FIELD_SELF, FIELD_AREA, FIELD_START, FIELD_END, FIELD_KINDS };
+#define FIELD_COUNT 0
+#define FIELD_VERTEX 1
+#define FIELD_CLOSED 2
+#define FIELD_EDGE 3
+#define FIELD_SELF 4
+#define FIELD_AREA 5
+#define FIELD_START 6
+#define FIELD_END 7
+#define FIELD_KINDS 8
 static const char *const FIELDS[CRANE_OBSTACLES_MAX][FIELD_KINDS] = {
     {"obstacle[0].count", "obstacle[0].vertex", "obstacle[0].closed", "obstacle[0].edge", "obstacle[0].self_intersecting",
      "obstacle[0].area", "obstacle[0].covers_start", "obstacle[0].covers_end"},
@@ -165,11 +173,12 @@ static crane_status_t validate_polygon(const crane_polygon_t *p, int32_t k, cran
     }
     if (st == CRANE_OK) {
         /* the wrap-around pair: the last edge into vertex 0, then edge 0 */
-        const crane_real_t ax = p->x[last - 1];
-        const crane_real_t az = p->z[last - 1];
+        const int32_t wrap_edge = last - 1;
+        const crane_real_t ax = p->x[wrap_edge];
+        const crane_real_t az = p->z[wrap_edge];
         const crane_real_t dot = ((ax - p->x[0]) * (p->x[1] - p->x[0])) + ((az - p->z[0]) * (p->z[1] - p->z[0]));
         if ((cross3(ax, az, p->x[0], p->z[0], p->x[1], p->z[1]) == CRANE_R(0.0)) && (dot > CRANE_R(0.0))) {
-            st = crane_fail(CRANE_E_RANGE, diag, FIELDS[k][FIELD_SELF], (crane_real_t)(last - 1), CRANE_R(0.0), CRANE_R(0.0));
+            st = crane_fail(CRANE_E_RANGE, diag, FIELDS[k][FIELD_SELF], (crane_real_t)wrap_edge, CRANE_R(0.0), CRANE_R(0.0));
         }
     }
     if (st == CRANE_OK) {

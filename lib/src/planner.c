@@ -364,7 +364,8 @@ crane_status_t crane_plan_check_rates(const crane_machine_t *machine, const cran
 /* Feasibility of one tc: CRANE_OK feasible, CRANE_E_INFEASIBLE not, any other code is an error.
  * A path the rope or the crane's workspace cannot follow (DOMAIN, UNREACHABLE, SINGULAR_POSE) at a
  * short tc is treated as infeasible too: it gets gentler as tc grows. */
-#define LIFT_GRID 17 /* lift windows tried per tc by the overlap search: t_b/tc = 1/2 .. 1 in steps of 1/32 */
+#define LIFT_GRID 17  /* lift windows tried per tc by the overlap search: t_b/tc = 1/2 .. 1 in steps of 1/32 */
+#define LIFT_STEPS 16 /* LIFT_GRID - 1 */
 
 /* The search's fixed inputs besides the tc tried. */
 typedef struct {
@@ -429,8 +430,8 @@ static crane_status_t feasible_at(const search_t *sr, crane_real_t tc, crane_lif
 {
     crane_status_t st = feasible_window(sr, tc, CRANE_LIFT_PAPER, CRANE_R(0.5), res, (sr->lift == CRANE_LIFT_PAPER) ? diag : NULL);
     for (int32_t k = 0; (sr->lift == CRANE_LIFT_OVERLAP) && (k < LIFT_GRID) && (st == CRANE_E_INFEASIBLE); k++) {
-        const crane_real_t fraction = CRANE_R(0.5) + (CRANE_R(0.5) * ((crane_real_t)k / (crane_real_t)(LIFT_GRID - 1)));
-        st = feasible_window(sr, tc, CRANE_LIFT_OVERLAP, fraction, res, (k == (LIFT_GRID - 1)) ? diag : NULL);
+        const crane_real_t fraction = CRANE_R(0.5) + (CRANE_R(0.5) * ((crane_real_t)k / (crane_real_t)LIFT_STEPS));
+        st = feasible_window(sr, tc, CRANE_LIFT_OVERLAP, fraction, res, (k == LIFT_STEPS) ? diag : NULL);
     }
     return st;
 }
@@ -544,6 +545,7 @@ crane_status_t crane_plan_shortest_tc_programme(const crane_machine_t *machine,
         st = search(&sr, tc_min, tc_max, tolerance, &r, diag);
     }
     if (st == CRANE_OK) {
+        /* cppcheck-suppress uninitStructMember ; search() fills r whenever it returns CRANE_OK, the only path that reads it */
         *result = r.result;
     }
     return st;

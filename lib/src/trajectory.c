@@ -350,7 +350,10 @@ void crane_overlap_lift(const crane_trajectory_t *tr, crane_real_t dz, crane_rea
         {CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(15120.0), -CRANE_R(302400.0), CRANE_R(1360800.0), -CRANE_R(2116800.0), CRANE_R(1058400.0)},
     };
     const crane_real_t(*c)[LIFT_TERMS] = (tr->programme == CRANE_PROGRAMME_SMOOTH) ? NONIC : SEPTIC;
-    const int32_t top = (tr->programme == CRANE_PROGRAMME_SMOOTH) ? (LIFT_TERMS - 1) : (LIFT_TERMS - 3);
+    int32_t top = 7; /* the degree */
+    if (tr->programme == CRANE_PROGRAMME_SMOOTH) {
+        top = 9;
+    }
     const crane_real_t tau = tr->lift_end;
     const bool before = (t < CRANE_R(0.0)) || ((t <= CRANE_R(0.0)) && (side == CRANE_SIDE_LEFT));
     const bool after = (t > tau) || ((t >= tau) && (side == CRANE_SIDE_RIGHT));
@@ -497,7 +500,7 @@ crane_status_t crane_trajectory_cost(const crane_trajectory_t *trajectory, crane
                     const crane_real_t node = (n < 4) ? -GL_NODE[n] : GL_NODE[n - 4];
                     const crane_real_t weight = GL_WEIGHT[(n < 4) ? n : (n - 4)];
                     const crane_real_t tn = mid + (CRANE_R(0.5) * width * node);
-                    crane_real_t x[CRANE_SMOOTH_DERIVS] = {CRANE_R(0.0)};
+                    crane_real_t x[CRANE_SMOOTH_DERIVS] = {CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0)};
                     crane_real_t z[5];
                     if (smooth) {
                         crane_smooth_forward(trajectory, trajectory->request.xk, trajectory->request.zk, tn,
@@ -513,7 +516,11 @@ crane_status_t crane_trajectory_cost(const crane_trajectory_t *trajectory, crane
                         /* the overlap's lift minimises z''''^2 (septic) or z'''''^2 (nonic) */
                         crane_real_t z5 = CRANE_R(0.0);
                         crane_overlap_lift(trajectory, trajectory->request.zk, tn, CRANE_SIDE_RIGHT, z, &z5);
-                        f = smooth ? (z5 * z5) : (z[4] * z[4]);
+                        if (smooth) {
+                            f = z5 * z5;
+                        } else {
+                            f = z[4] * z[4];
+                        }
                     }
                     sum += CRANE_R(0.5) * f * weight * CRANE_R(0.5) * width;
                 }

@@ -192,7 +192,9 @@ int main(int argc, char **argv)
     if (st != CRANE_OK) {
         return crane_plan_report(&a, "parameters", st, &d, stderr);
     }
-    st = crane_obstacles_validate(&a.obstacles, &a.request, &d);
+    /* --limits report studies the maths of any transfer: the obstacles' shapes are still checked,
+     * an end point within an obstacle is only reported (as a negative clearance) */
+    st = crane_obstacles_validate(&a.obstacles, a.report_violation ? NULL : &a.request, &d);
     if (st != CRANE_OK) {
         return crane_plan_report_obstacles(&a, st, &d, stderr);
     }

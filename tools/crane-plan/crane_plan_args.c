@@ -98,7 +98,8 @@ void crane_plan_help(FILE *out)
                  "                        NAME = \"x1 z1, x2 z2, ..., x1 z1\" and clearance = METRES\n"
                  "  --limits enforce|report  a plan beyond a limit is refused with exit 2 naming the\n"
                  "                        limit (enforce, default), or printed with its utilisation\n"
-                 "                        above 1 (report: for studies of the maths, never for a crane)\n"
+                 "                        above 1 (report: for studies of the maths, never for a crane;\n"
+                 "                        an end point within an obstacle is reported, not refused)\n"
                  "Rates are differences between ticks of the check grid (tc/2000) over its step.\n"
                  "CSV rows: t = k dt on [0, tc) take the right-hand limit, the row at tc the left-hand one.\n"
                  "Defaults come from config/crane.ini. Numeric options:\n");

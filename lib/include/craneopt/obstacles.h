@@ -21,8 +21,9 @@ extern "C" {
 #endif
 
 #define CRANE_OBSTACLES_MAX 4        /**< polygons */
+/* cppcheck-suppress misra-c2012-2.5 ; for the library's users: the capacity in distinct vertices */
 #define CRANE_OBSTACLE_VERTICES_MAX 8 /**< distinct vertices of one polygon */
-#define CRANE_OBSTACLE_POINTS_MAX (CRANE_OBSTACLE_VERTICES_MAX + 1) /**< the ring: vertices + the first again */
+#define CRANE_OBSTACLE_POINTS_MAX 9 /**< the ring: CRANE_OBSTACLE_VERTICES_MAX vertices + the first again */
 #define CRANE_OBSTACLE_COORD_MAX CRANE_R(10000.0) /**< [m] |x|, |z| of a vertex */
 #define CRANE_CLEARANCE_MAX CRANE_R(10.0)         /**< [m] largest clearance margin */
 
