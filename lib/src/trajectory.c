@@ -13,7 +13,11 @@
 /* Largest |z''| of the septic min-snap lift: (84 sqrt(5)/25) |zk| / tau^2, at u = 1/2 +- sqrt(5)/10
  * (docs/MATH.md). */
 #define SEPTIC_PEAK_ACCEL CRANE_R(7.5131884043992933799)
+/* Largest |z''| of the nonic min-crackle lift 126u^5 - 420u^6 + 540u^7 - 315u^8 + 70u^9: 8505/(343 sqrt 7)
+ * |zk| / tau^2, where u(1 - u) = 3/14 (docs/MATH.md). */
+#define NONIC_PEAK_ACCEL CRANE_R(9.3719762184941036952)
 #define DIM 4
+#define LIFT_TERMS 10 /* u^0 .. u^9 */
 
 /* sinh(r s)/cosh(a T) and cosh(r s)/cosh(a T) as complex numbers, for |s| <= T. */
 typedef struct {
@@ -109,7 +113,7 @@ static crane_status_t solve4(crane_real_t a[DIM][DIM], crane_real_t b[DIM], cran
 }
 
 static crane_status_t validate_request(const crane_trajectory_request_t *rq, crane_real_t tc_min,
-                                       crane_real_t lift_peak_accel, crane_diag_t *diag)
+                                       crane_real_t lift_peak_accel, crane_real_t lift_fraction, crane_diag_t *diag)
 {
     crane_status_t st = crane_check_range("tc", rq->tc, tc_min, CRANE_TC_MAX, diag);
     if (st == CRANE_OK) {
@@ -134,7 +138,7 @@ static crane_status_t validate_request(const crane_trajectory_request_t *rq, cra
     if (st == CRANE_OK) {
         /* The lift must never accelerate the payload downwards faster than g: the rope would go
          * slack. The quintic's peak |z''| is known in closed form, so this is exact. */
-        const crane_real_t tau = CRANE_R(0.5) * rq->tc;
+        const crane_real_t tau = lift_fraction * rq->tc;
         const crane_real_t zk_max = rq->g * tau * tau / lift_peak_accel;
         if (CRANE_FABS(rq->zk) >= zk_max) {
             st = crane_fail(CRANE_E_DOMAIN, diag, "zk", rq->zk, -zk_max, zk_max);
@@ -143,16 +147,12 @@ static crane_status_t validate_request(const crane_trajectory_request_t *rq, cra
     return st;
 }
 
-crane_status_t crane_trajectory_solve(const crane_trajectory_request_t *request,
-                                      crane_trajectory_t *trajectory, crane_diag_t *diag)
+/* The paper programme's coefficients for a validated request; the lift is the paper's. */
+static crane_status_t paper_solve(const crane_trajectory_request_t *request, crane_trajectory_t *trajectory,
+                                  crane_diag_t *diag)
 {
     crane_status_t st = CRANE_OK;
-    if ((request == NULL) || (trajectory == NULL)) {
-        st = crane_fail(CRANE_E_NULL, diag, NULL, CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0));
-    } else {
-        st = validate_request(request, CRANE_TC_MIN, QUINTIC_PEAK_ACCEL, diag);
-    }
-    if (st == CRANE_OK) {
+    {
         const crane_real_t half = CRANE_R(0.5) * request->tc;
         const crane_real_t e2aT = CRANE_EXP(-CRANE_R(2.0) * HALF_SQRT3 * half);
         const hyper_t h = hyper_eval(half, half, e2aT);
@@ -186,9 +186,26 @@ crane_status_t crane_trajectory_solve(const crane_trajectory_request_t *request,
             trajectory->programme = CRANE_PROGRAMME_PAPER;
             trajectory->d = CRANE_R(0.0);
             trajectory->e2T = CRANE_R(0.0);
+            trajectory->lift = CRANE_LIFT_PAPER;
+            trajectory->lift_end = half;
         } else {
             st = crane_fail(st, diag, "tc", request->tc, CRANE_TC_MIN, CRANE_TC_MAX);
         }
+    }
+    return st;
+}
+
+crane_status_t crane_trajectory_solve(const crane_trajectory_request_t *request,
+                                      crane_trajectory_t *trajectory, crane_diag_t *diag)
+{
+    crane_status_t st = CRANE_OK;
+    if ((request == NULL) || (trajectory == NULL)) {
+        st = crane_fail(CRANE_E_NULL, diag, NULL, CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0));
+    } else {
+        st = validate_request(request, CRANE_TC_MIN, QUINTIC_PEAK_ACCEL, CRANE_R(0.5), diag);
+    }
+    if (st == CRANE_OK) {
+        st = paper_solve(request, trajectory, diag);
     }
     return st;
 }
@@ -205,12 +222,53 @@ crane_status_t crane_trajectory_solve_programme(const crane_trajectory_request_t
     } else if ((request == NULL) || (trajectory == NULL)) {
         st = crane_fail(CRANE_E_NULL, diag, NULL, CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0));
     } else {
-        st = validate_request(request, CRANE_SMOOTH_TC_MIN, SEPTIC_PEAK_ACCEL, diag);
+        st = validate_request(request, CRANE_SMOOTH_TC_MIN, SEPTIC_PEAK_ACCEL, CRANE_R(0.5), diag);
         if (st == CRANE_OK) {
             st = crane_smooth_solve(request, trajectory);
             if (st != CRANE_OK) {
                 st = crane_fail(st, diag, "tc", request->tc, CRANE_TC_MIN, CRANE_TC_MAX);
             }
+        }
+    }
+    return st;
+}
+
+crane_status_t crane_trajectory_solve_lift(const crane_trajectory_request_t *request, crane_programme_t programme,
+                                           crane_lift_t lift, crane_real_t lift_fraction,
+                                           crane_trajectory_t *trajectory, crane_diag_t *diag)
+{
+    crane_status_t st = CRANE_OK;
+    if (lift == CRANE_LIFT_PAPER) {
+        st = crane_trajectory_solve_programme(request, programme, trajectory, diag);
+    } else if (lift != CRANE_LIFT_OVERLAP) {
+        st = crane_fail(CRANE_E_RANGE, diag, "lift", (crane_real_t)lift, CRANE_R(0.0), CRANE_R(1.0));
+    } else if ((programme != CRANE_PROGRAMME_PAPER) && (programme != CRANE_PROGRAMME_SMOOTH)) {
+        st = crane_fail(CRANE_E_RANGE, diag, "programme", (crane_real_t)programme, CRANE_R(0.0), CRANE_R(1.0));
+    } else if ((request == NULL) || (trajectory == NULL)) {
+        st = crane_fail(CRANE_E_NULL, diag, NULL, CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0));
+    } else {
+        const bool smooth = (programme == CRANE_PROGRAMME_SMOOTH);
+        st = crane_check_range("lift_fraction", lift_fraction, CRANE_LIFT_FRACTION_MIN, CRANE_LIFT_FRACTION_MAX, diag);
+        if (st == CRANE_OK) {
+            /* the overlap's lift ends with one more zero derivative than the programme's own (docs/MATH.md):
+             * septic for the paper programme, nonic for the smooth one */
+            st = validate_request(request, smooth ? CRANE_SMOOTH_TC_MIN : CRANE_TC_MIN,
+                                  smooth ? NONIC_PEAK_ACCEL : SEPTIC_PEAK_ACCEL, lift_fraction, diag);
+        }
+        if (st == CRANE_OK) {
+            /* the horizontal coefficients do not depend on the lift: the cost separates */
+            if (smooth) {
+                st = crane_smooth_solve(request, trajectory);
+                if (st != CRANE_OK) {
+                    st = crane_fail(st, diag, "tc", request->tc, CRANE_TC_MIN, CRANE_TC_MAX);
+                }
+            } else {
+                st = paper_solve(request, trajectory, diag);
+            }
+        }
+        if (st == CRANE_OK) {
+            trajectory->lift = CRANE_LIFT_OVERLAP;
+            trajectory->lift_end = lift_fraction * request->tc;
         }
     }
     return st;
@@ -251,19 +309,85 @@ static void paper_forward(const crane_trajectory_t *tr, crane_real_t dx, crane_r
             x[k] = dx * (poly[k] + (tr->wr * cw_r) + (tr->wi * cw_i));
         }
     }
-    /* Vertical: quintic on [0, tau], tau = T, then flat. */
-    if (before) {
+    /* Vertical: quintic on [0, tau], tau = T (the paper's lift), then flat; the overlap's own lift. */
+    const crane_real_t tau = tr->lift_end;
+    if (tr->lift == CRANE_LIFT_OVERLAP) {
+        crane_overlap_lift(tr, dz, t, side, z, NULL);
+    } else if (before) {
         /* at rest at the start */
-    } else if ((t > half) || ((t >= half) && (side == CRANE_SIDE_RIGHT))) {
+    } else if ((t > tau) || ((t >= tau) && (side == CRANE_SIDE_RIGHT))) {
         z[0] = dz;
     } else {
-        const crane_real_t sg = t / half;
-        const crane_real_t it = CRANE_R(1.0) / half;
+        const crane_real_t sg = t / tau;
+        const crane_real_t it = CRANE_R(1.0) / tau;
         z[0] = dz * sg * sg * sg * (CRANE_R(10.0) + (sg * (-CRANE_R(15.0) + (CRANE_R(6.0) * sg))));
         z[1] = dz * sg * sg * (CRANE_R(30.0) + (sg * (-CRANE_R(60.0) + (CRANE_R(30.0) * sg)))) * it;
         z[2] = dz * sg * (CRANE_R(60.0) + (sg * (-CRANE_R(180.0) + (CRANE_R(120.0) * sg)))) * it * it;
         z[3] = dz * (CRANE_R(60.0) + (sg * (-CRANE_R(360.0) + (CRANE_R(360.0) * sg)))) * it * it * it;
         z[4] = dz * (-CRANE_R(360.0) + (CRANE_R(720.0) * sg)) * it * it * it * it;
+    }
+}
+
+void crane_overlap_lift(const crane_trajectory_t *tr, crane_real_t dz, crane_real_t t, crane_side_t side,
+                        crane_real_t z[5], crane_real_t *z5)
+{
+    /* P(u) with P(0) = 0, P(1) = 1 and P' .. P^(m-1) = 0 at both ends: the minimiser of
+     * int (P^(m))^2 du, m = 4 (septic) or 5 (nonic). Row k: the coefficients of P^(k), p!/(p-k)! c_p. */
+    static const crane_real_t SEPTIC[6][LIFT_TERMS] = {
+        {CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(35.0), -CRANE_R(84.0), CRANE_R(70.0), -CRANE_R(20.0), CRANE_R(0.0), CRANE_R(0.0)},
+        {CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(140.0), -CRANE_R(420.0), CRANE_R(420.0), -CRANE_R(140.0), CRANE_R(0.0), CRANE_R(0.0)},
+        {CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(420.0), -CRANE_R(1680.0), CRANE_R(2100.0), -CRANE_R(840.0), CRANE_R(0.0), CRANE_R(0.0)},
+        {CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(840.0), -CRANE_R(5040.0), CRANE_R(8400.0), -CRANE_R(4200.0), CRANE_R(0.0), CRANE_R(0.0)},
+        {CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(840.0), -CRANE_R(10080.0), CRANE_R(25200.0), -CRANE_R(16800.0), CRANE_R(0.0), CRANE_R(0.0)},
+        {CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), -CRANE_R(10080.0), CRANE_R(50400.0), -CRANE_R(50400.0), CRANE_R(0.0), CRANE_R(0.0)},
+    };
+    static const crane_real_t NONIC[6][LIFT_TERMS] = {
+        {CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(126.0), -CRANE_R(420.0), CRANE_R(540.0), -CRANE_R(315.0), CRANE_R(70.0)},
+        {CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(630.0), -CRANE_R(2520.0), CRANE_R(3780.0), -CRANE_R(2520.0), CRANE_R(630.0)},
+        {CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(2520.0), -CRANE_R(12600.0), CRANE_R(22680.0), -CRANE_R(17640.0), CRANE_R(5040.0)},
+        {CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(7560.0), -CRANE_R(50400.0), CRANE_R(113400.0), -CRANE_R(105840.0), CRANE_R(35280.0)},
+        {CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(15120.0), -CRANE_R(151200.0), CRANE_R(453600.0), -CRANE_R(529200.0), CRANE_R(211680.0)},
+        {CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(15120.0), -CRANE_R(302400.0), CRANE_R(1360800.0), -CRANE_R(2116800.0), CRANE_R(1058400.0)},
+    };
+    const crane_real_t(*c)[LIFT_TERMS] = (tr->programme == CRANE_PROGRAMME_SMOOTH) ? NONIC : SEPTIC;
+    int32_t top = 7; /* the degree */
+    if (tr->programme == CRANE_PROGRAMME_SMOOTH) {
+        top = 9;
+    }
+    const crane_real_t tau = tr->lift_end;
+    const bool before = (t < CRANE_R(0.0)) || ((t <= CRANE_R(0.0)) && (side == CRANE_SIDE_LEFT));
+    const bool after = (t > tau) || ((t >= tau) && (side == CRANE_SIDE_RIGHT));
+    crane_real_t d[6] = {CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0)};
+    if (after) {
+        d[0] = dz;
+    } else if (!before) {
+        /* P(1 - u) = 1 - P(u): evaluating at v = min(u, 1 - u) <= 1/2 keeps the monomials' cancellation
+         * to ~5 bits (at u = 1 the septic's coefficients sum to 209 times the value, the nonic's to
+         * 1471); P^(k)(u) = (-1)^(k+1) P^(k)(1 - u) for k >= 1. 1 - u is exact for u >= 1/2. */
+        const crane_real_t u = t / tau;
+        const bool mirrored = (u > CRANE_R(0.5));
+        const crane_real_t v = mirrored ? (CRANE_R(1.0) - u) : u;
+        const crane_real_t it = CRANE_R(1.0) / tau;
+        crane_real_t scale = dz;
+        for (int32_t k = 0; k < 6; k++) {
+            crane_real_t acc = CRANE_R(0.0);
+            for (int32_t p = top; p >= k; p--) {
+                acc = (acc * v) + c[k][p];
+            }
+            d[k] = scale * acc;
+            if (mirrored && ((k % 2) == 0)) {
+                d[k] = (k == 0) ? (dz - d[k]) : -d[k];
+            }
+            scale *= it;
+        }
+    } else {
+        /* at rest at the start */
+    }
+    for (int32_t k = 0; k < 5; k++) {
+        z[k] = d[k];
+    }
+    if (z5 != NULL) {
+        *z5 = d[5];
     }
 }
 
@@ -342,8 +466,11 @@ crane_status_t crane_trajectory_tau(const crane_trajectory_t *trajectory, crane_
     if ((trajectory == NULL) || (tau == NULL)) {
         st = CRANE_E_NULL;
     } else {
-        /* tc/2 for both directions: the end of the lift, or the start of the lowering. */
-        *tau = trajectory->half;
+        /* the end of the forward lift, or the start of the reversed lowering (tc/2 for the paper's
+         * lift either way: tc - tc/2 is exact) */
+        *tau = (trajectory->request.direction == CRANE_DIRECTION_TO_HOPPER)
+                   ? trajectory->lift_end
+                   : (trajectory->request.tc - trajectory->lift_end);
     }
     return st;
 }
@@ -358,6 +485,48 @@ crane_status_t crane_trajectory_cost(const crane_trajectory_t *trajectory, crane
     crane_status_t st = CRANE_OK;
     if ((trajectory == NULL) || (cost == NULL)) {
         st = CRANE_E_NULL;
+    } else if (trajectory->lift == CRANE_LIFT_OVERLAP) {
+        /* The x and z terms separately, each on panels whose ends are its own joints (x: 0, tc; z: 0,
+         * t_b), so that no panel straddles a jump; sums of squares are invariant under reversal. */
+        const bool smooth = (trajectory->programme == CRANE_PROGRAMME_SMOOTH);
+        crane_real_t sum = CRANE_R(0.0);
+        for (int32_t part = 0; part < 2; part++) {
+            const crane_real_t span = (part == 0) ? trajectory->request.tc : trajectory->lift_end;
+            const int32_t panels = 2 * (int32_t)CRANE_CEIL(span);
+            const crane_real_t width = span / (crane_real_t)panels;
+            for (int32_t p = 0; p < panels; p++) {
+                const crane_real_t mid = ((crane_real_t)p + CRANE_R(0.5)) * width;
+                for (int32_t n = 0; n < 8; n++) {
+                    const crane_real_t node = (n < 4) ? -GL_NODE[n] : GL_NODE[n - 4];
+                    const crane_real_t weight = GL_WEIGHT[(n < 4) ? n : (n - 4)];
+                    const crane_real_t tn = mid + (CRANE_R(0.5) * width * node);
+                    crane_real_t x[CRANE_SMOOTH_DERIVS] = {CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0)};
+                    crane_real_t z[5];
+                    if (smooth) {
+                        crane_smooth_forward(trajectory, trajectory->request.xk, trajectory->request.zk, tn,
+                                             CRANE_SIDE_RIGHT, x, z);
+                    } else {
+                        paper_forward(trajectory, trajectory->request.xk, trajectory->request.zk, tn,
+                                      CRANE_SIDE_RIGHT, x, z);
+                    }
+                    crane_real_t f = CRANE_R(0.0);
+                    if (part == 0) {
+                        f = (x[2] * x[2]) + (x[3] * x[3]) + (x[4] * x[4]) + (smooth ? (x[5] * x[5]) : CRANE_R(0.0));
+                    } else {
+                        /* the overlap's lift minimises z''''^2 (septic) or z'''''^2 (nonic) */
+                        crane_real_t z5 = CRANE_R(0.0);
+                        crane_overlap_lift(trajectory, trajectory->request.zk, tn, CRANE_SIDE_RIGHT, z, &z5);
+                        if (smooth) {
+                            f = z5 * z5;
+                        } else {
+                            f = z[4] * z[4];
+                        }
+                    }
+                    sum += CRANE_R(0.5) * f * weight * CRANE_R(0.5) * width;
+                }
+            }
+        }
+        *cost = sum;
     } else {
         /* Panels of at most 0.5 s resolve the e^{+-a t} cos(t/2) modes; an even count puts tau on
          * a panel boundary, where z''' jumps. */

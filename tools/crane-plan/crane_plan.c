@@ -91,7 +91,8 @@ static double limit_use(const crane_plan_args_t *a, const crane_peaks_t *pk, cra
 }
 
 static void print_json(const crane_plan_args_t *a, const crane_trajectory_t *tr, const crane_peaks_t *pk,
-                       crane_limit_t binding, double utilisation, double cost, uint32_t search_checks)
+                       crane_limit_t binding, double utilisation, double cost, uint32_t search_checks,
+                       const crane_lift_result_t *lr)
 {
     const crane_machine_kind_t kind = a->machine.kind;
     crane_plan_option_t opts[CRANE_PLAN_MAX_OPTIONS];
@@ -108,6 +109,30 @@ static void print_json(const crane_plan_args_t *a, const crane_trajectory_t *tr,
         /* the runtime's checks at its scan period decided the plan (and, with --tc auto, the search) */
         (void)printf("  \"runtime_checks\": {\"scan_period\": %.17g, \"margin\": %.17g, \"search_candidates\": %u},\n",
                      a->scan_period, a->margin, (unsigned)search_checks);
+    }
+    (void)printf("  \"lift\": \"%s\",\n  \"lift_fraction\": %.17g,\n  \"lift_window\": [%.17g, %.17g],\n",
+                 (tr->lift == CRANE_LIFT_OVERLAP) ? "overlap" : "paper", lr->lift_fraction, lr->lift_start, lr->lift_end);
+    (void)printf("  \"binding\": \"%s\",\n", lr->binding);
+    (void)printf("  \"obstacles\": [");
+    for (int32_t k = 0; k < a->obstacles.count; k++) {
+        (void)printf("%s\"%s\"", (k == 0) ? "" : ", ", a->obstacle_names[k]);
+    }
+    (void)printf("],\n  \"obstacle_margin\": %.17g,\n  \"obstacle_polygons\": [", (double)a->obstacles.clearance);
+    for (int32_t k = 0; k < a->obstacles.count; k++) {
+        const crane_polygon_t *pg = &a->obstacles.polygon[k];
+        (void)printf("%s\n    {\"name\": \"%s\", \"points\": [", (k == 0) ? "" : ",", a->obstacle_names[k]);
+        for (int32_t i = 0; i < pg->count; i++) {
+            (void)printf("%s[%.17g, %.17g]", (i == 0) ? "" : ", ", (double)pg->x[i], (double)pg->z[i]);
+        }
+        (void)printf("]}");
+    }
+    (void)printf("%s],\n", (a->obstacles.count > 0) ? "\n  " : "");
+    if (a->obstacles.count > 0) {
+        (void)printf("  \"clearance\": {\"value\": %.17g, \"time\": %.17g, \"x\": %.17g, \"z\": %.17g, \"obstacle\": \"%s\"},\n",
+                     lr->clearance.value, lr->clearance.time, lr->clearance.x, lr->clearance.z,
+                     (lr->clearance.obstacle >= 0) ? a->obstacle_names[lr->clearance.obstacle] : "");
+    } else {
+        (void)printf("  \"clearance\": null,\n");
     }
     if (tr->programme == CRANE_PROGRAMME_SMOOTH) {
         (void)printf("  \"coefficients\": {\n    \"basis\": \"x = x0 + xk*(1/2 + c1*sig + c3*sig^3 + d*sinh(s)/cosh(T)"
@@ -253,14 +278,32 @@ int main(int argc, char **argv)
     if (st != CRANE_OK) {
         return crane_plan_report(&a, "parameters", st, &d, stderr);
     }
+    /* --limits report studies the maths of any transfer: the obstacles' shapes are still checked,
+     * an end point within an obstacle is only reported (as a negative clearance) */
+    st = crane_obstacles_validate(&a.obstacles, a.report_violation ? NULL : &a.request, &d);
+    if (st != CRANE_OK) {
+        return crane_plan_report_obstacles(&a, st, &d, stderr);
+    }
     double utilisation = 0.0;
     crane_limit_t binding = CRANE_LIMIT_SUSPENSION_SPEED;
     uint32_t search_checks = 0U;
+    crane_lift_result_t lr;
+    (void)memset(&lr, 0, sizeof(lr));
+    lr.lift_fraction = 0.5;
+    lr.clearance.value = 1e30;
+    lr.clearance.obstacle = -1;
+    if (a.tc_auto && (a.lift_fraction != 0.0)) {
+        return crane_plan_usage_error(stderr, "--lift-fraction: only with an explicit --tc (--tc auto chooses the window)%s%s", "", "");
+    }
     if ((a.scan_period != 0.0) || (a.hoist_accel != 0.0)) {
 #ifdef CRANE_PLAN_RUNTIME_CHECKS
         if (a.scan_period == 0.0) {
             return crane_plan_usage_error(stderr, "--max-hoist-accel: needs --scan-period (the runtime's check)%s%s",
                                           "", "");
+        }
+        if (a.lift == CRANE_LIFT_OVERLAP) {
+            return crane_plan_usage_error(stderr, "--scan-period: %s%s",
+                                          "the runtime plans the paper's lift window; drop --lift overlap", "");
         }
         rc = runtime_checks(&a, &search_checks);
         if (rc != 0) {
@@ -274,21 +317,34 @@ int main(int argc, char **argv)
         /* the margin: the search keeps every limit scaled by it (1: lib's own margin only) */
         crane_limits_t lim = a.limits;
         crane_rate_limits_t rates = a.rates;
-        crane_tc_result_t res;
         for (int32_t i = 0; i < (int32_t)CRANE_LIMIT_COUNT; i++) {
             lim.max[i] *= a.margin;
         }
         for (int32_t i = 0; i < (int32_t)CRANE_RATE_COUNT; i++) {
             rates.max[i] *= a.margin;
         }
-        st = crane_plan_shortest_tc_programme(&a.machine, &a.request, a.programme, &lim, &rates, a.tc_min,
-                                              a.tc_max, TC_TOLERANCE, CHECK_INTERVALS, &res, &d);
+        st = crane_plan_shortest_lift(&a.machine, &a.request, a.programme, a.lift, &lim, &rates, &a.obstacles,
+                                      a.tc_min, a.tc_max, TC_TOLERANCE, CHECK_INTERVALS, &lr, &d);
         if (st != CRANE_OK) {
             return crane_plan_report(&a, "tc auto", st, &d, stderr);
         }
-        a.request.tc = res.tc;
+        a.request.tc = lr.result.tc;
+        a.lift = lr.lift; /* the paper's lift can win the overlap's search */
+    } else if ((a.lift == CRANE_LIFT_OVERLAP) && (a.lift_fraction != 0.0)) {
+        lr.lift_fraction = a.lift_fraction; /* checked below like the paper's window */
+    } else if ((a.lift == CRANE_LIFT_OVERLAP) && !a.report_violation) {
+        /* the first window of the search's grid that keeps every limit (with the search's margin)
+         * at this tc; the paper's window is checked below as it always was */
+        st = crane_plan_lift_at(&a.machine, &a.request, a.programme, a.lift, &a.limits, &a.rates, &a.obstacles,
+                                CHECK_INTERVALS, &lr, &d);
+        if (st != CRANE_OK) {
+            return crane_plan_report(&a, "plan", st, &d, stderr);
+        }
+        a.lift = lr.lift;
+    } else {
+        lr.lift_fraction = 0.5;
     }
-    st = crane_trajectory_solve_programme(&a.request, a.programme, &tr, &d);
+    st = crane_trajectory_solve_lift(&a.request, a.programme, a.lift, lr.lift_fraction, &tr, &d);
     if (st != CRANE_OK) {
         return crane_plan_report(&a, "trajectory", st, &d, stderr);
     }
@@ -306,11 +362,26 @@ int main(int argc, char **argv)
     }
     if (!a.tc_auto && !a.report_violation && (a.scan_period == 0.0)) {
         /* the check the runtime makes at phase entry: a plan beyond a limit is not a plan */
-        st = crane_plan_check_rates(&a.machine, &tr, &a.limits, &a.rates, CHECK_INTERVALS, NULL, &d);
+        st = crane_plan_check_obstacles(&a.machine, &tr, &a.limits, &a.rates, &a.obstacles, CHECK_INTERVALS,
+                                        &lr.clearance, &d);
         if (st != CRANE_OK) {
             return crane_plan_report(&a, "plan", st, &d, stderr);
         }
+        lr.binding = crane_limit_name(binding);
     }
+    if (lr.binding == NULL) {
+        lr.binding = crane_limit_name(binding); /* the runtime's checks decided (--scan-period) */
+    }
+    if (a.report_violation || a.tc_auto || (a.scan_period != 0.0)) {
+        crane_real_t bound = 0.0;
+        (void)crane_path_clearance(&tr, &a.obstacles, CHECK_INTERVALS, &lr.clearance, &bound, NULL);
+    }
+    if (a.report_violation) {
+        lr.binding = crane_limit_name(binding);
+    }
+    (void)crane_trajectory_tau(&tr, &lr.tau);
+    lr.lift_start = (tr.request.direction == CRANE_DIRECTION_TO_HOPPER) ? 0.0 : (tr.request.tc - tr.lift_end);
+    lr.lift_end = (tr.request.direction == CRANE_DIRECTION_TO_HOPPER) ? tr.lift_end : tr.request.tc;
     const long rows = row_count(a.request.tc, a.dt);
     if (rows > MAX_ROWS) {
         char lo[32];
@@ -331,7 +402,7 @@ int main(int argc, char **argv)
     if (a.json) {
         double cost = 0.0;
         (void)crane_trajectory_cost(&tr, &cost);
-        print_json(&a, &tr, &peaks, binding, utilisation, cost, search_checks);
+        print_json(&a, &tr, &peaks, binding, utilisation, cost, search_checks, &lr);
     } else {
         print_csv_header(a.machine.kind);
         for (long k = 0; k < rows; k++) {
