@@ -68,8 +68,11 @@ class Rig:
         time.sleep(0.02)
 
     def frames(self):
+        """What the monitor has received: drained until 20 ms pass without a frame, and for at most
+        1 s, since a free-running plant never falls silent for 20 ms (a feedback set every 10 ms)."""
         out = []
-        while (m := self.mon.recv(timeout=0.02)) is not None:
+        end = time.monotonic() + 1.0
+        while time.monotonic() < end and (m := self.mon.recv(timeout=0.02)) is not None:
             out.append((m.timestamp, m.arbitration_id, bytes(m.data)))
         return out
 
