@@ -19,7 +19,10 @@ from conftest import ROOT
 
 pytestmark = pytest.mark.host
 
-CHOICES = {"kind", "timebase", "trolley_hold", "slew_hold", "luff_hold", "feedback", "reference"}
+import craneconfig
+
+# every choice key of the one configuration schema (config/schema.toml)
+CHOICES = {k.name for k in craneconfig.SCHEMA.keys if k.type == "choice"}
 # string fields and their limits (docs/RUNTIME.md): one character over
 TOO_LONG = {("can", "interface"): 16, ("lcm", "telemetry_channel"): 64, ("lcm", "events_channel"): 64,
             ("lcm", "command_channel"): 64}
@@ -39,8 +42,11 @@ def fields(path):
     return out
 
 
-# accepts any text: an unusable LCM URL is a run-time fault, the lcm_down row of the matrix
-NO_INVALID_VALUE = {("lcm", "url")}
+# accepts any text: an unusable LCM URL is a run-time fault, the lcm_down row of the matrix. The
+# obstacle polygons are read by lib's planner through crane-plan, not by the runtime yet (issue 13):
+# crane-plan refuses a bad polygon naming it (tests/cli/test_cli_errors.sh).
+NO_INVALID_VALUE = {("lcm", "url")} | {(k.section, k.name) for k in craneconfig.SCHEMA.keys
+                                        if k.section.endswith(".obstacles") and k.type == "string"}
 
 
 def cases():
