@@ -39,7 +39,10 @@ add_test(NAME runtime_cli
 # tc = auto: the phase-entry scan's instruction count (callgrind; Release builds: valgrind cannot run
 # the sanitizer build) within the bound of docs/RUNTIME.md "tc = auto".
 find_program(CRANE_VALGRIND valgrind)
-if(CRANE_VALGRIND AND TARGET crane-scan-cost AND NOT CRANE_SANITIZE)
+# Instruction counts mean the optimised host build only: not the coverage (-O0) or cross builds
+# (`ctest --test-dir build -L cost`).
+if(CRANE_VALGRIND AND TARGET crane-scan-cost AND NOT CRANE_SANITIZE AND NOT CMAKE_CROSSCOMPILING
+   AND (CMAKE_BUILD_TYPE STREQUAL "Release"))
   add_test(NAME runtime_tc_auto_cost
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tc_auto_cost.sh $<TARGET_FILE:crane-scan-cost> ${PROJECT_SOURCE_DIR} 200000000)
   set_tests_properties(runtime_tc_auto_cost PROPERTIES LABELS cost TIMEOUT 600) # ~2 min under valgrind
