@@ -31,7 +31,7 @@ set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 B=${1:-$ROOT/build-baremetal}
 case $B in /*) ;; *) B=$PWD/$B ;; esac
-STACK=${CRANE_STACK_SIZE:-4096}
+STACK=${CRANE_STACK_SIZE:-8192}  # the overlap-lift search needs 4024 + 104 B on the M7 (docs/DEPLOYMENT.md)
 for t in arm-none-eabi-gcc arm-none-eabi-nm arm-none-eabi-size arm-none-eabi-objdump; do
   command -v $t >/dev/null || { echo "baremetal: $t missing: apt-get install --no-install-recommends gcc-arm-none-eabi libnewlib-arm-none-eabi binutils-arm-none-eabi" >&2; exit 1; }
 done
