@@ -36,4 +36,12 @@ void crane_smooth_forward(const crane_trajectory_t *tr, crane_real_t dx, crane_r
 void crane_overlap_lift(const crane_trajectory_t *tr, crane_real_t dz, crane_real_t t, crane_side_t side,
                         crane_real_t z[5], crane_real_t *z5);
 
+/* The largest linear system lib/ solves (the smooth programme's 5x5). */
+#define CRANE_SOLVE_MAX 5
+
+/* Solves the leading n x n block of a x = b (a, b overwritten) by Gaussian elimination with scaled
+ * partial pivoting, n <= CRANE_SOLVE_MAX; CRANE_E_SINGULAR_SYSTEM below CRANE_REAL_PIVOT_MIN. */
+crane_status_t crane_solve_pivoted(int32_t n, crane_real_t a[CRANE_SOLVE_MAX][CRANE_SOLVE_MAX],
+                                   crane_real_t b[CRANE_SOLVE_MAX], crane_real_t x[CRANE_SOLVE_MAX]);
+
 #endif /* CRANEOPT_INTERNAL_H */

@@ -57,15 +57,17 @@ static void rotated(int32_t k, crane_real_t z_re, crane_real_t z_im, crane_real_
     *coef_wi = -im;
 }
 
-/* Solves a x = b in place (a is overwritten) by Gaussian elimination with scaled partial pivoting. */
-static crane_status_t solve4(crane_real_t a[DIM][DIM], crane_real_t b[DIM], crane_real_t x[DIM])
+/* The one pivoted solver of lib/ (internal.h): the 4x4 of the paper's programme and the 5x5 of the
+ * smooth one. */
+crane_status_t crane_solve_pivoted(int32_t n, crane_real_t a[CRANE_SOLVE_MAX][CRANE_SOLVE_MAX],
+                                   crane_real_t b[CRANE_SOLVE_MAX], crane_real_t x[CRANE_SOLVE_MAX])
 {
-    crane_real_t scale[DIM];
-    int32_t perm[DIM];
+    crane_real_t scale[CRANE_SOLVE_MAX];
+    int32_t perm[CRANE_SOLVE_MAX];
     crane_status_t status = CRANE_OK;
-    for (int32_t i = 0; i < DIM; i++) {
+    for (int32_t i = 0; i < n; i++) {
         crane_real_t m = CRANE_R(0.0);
-        for (int32_t j = 0; j < DIM; j++) {
+        for (int32_t j = 0; j < n; j++) {
             m = CRANE_FMAX(m, CRANE_FABS(a[i][j]));
         }
         scale[i] = m;
@@ -74,10 +76,10 @@ static crane_status_t solve4(crane_real_t a[DIM][DIM], crane_real_t b[DIM], cran
             status = CRANE_E_SINGULAR_SYSTEM;
         }
     }
-    for (int32_t col = 0; (col < DIM) && (status == CRANE_OK); col++) {
+    for (int32_t col = 0; (col < n) && (status == CRANE_OK); col++) {
         int32_t best = col;
         crane_real_t best_ratio = -CRANE_R(1.0);
-        for (int32_t i = col; i < DIM; i++) {
+        for (int32_t i = col; i < n; i++) {
             const crane_real_t ratio = CRANE_FABS(a[perm[i]][col]) / scale[perm[i]];
             if (ratio > best_ratio) {
                 best_ratio = ratio;
@@ -91,20 +93,20 @@ static crane_status_t solve4(crane_real_t a[DIM][DIM], crane_real_t b[DIM], cran
             perm[col] = perm[best];
             perm[best] = tmp;
             const int32_t p = perm[col];
-            for (int32_t i = col + 1; i < DIM; i++) {
+            for (int32_t i = col + 1; i < n; i++) {
                 const int32_t r = perm[i];
                 const crane_real_t f = a[r][col] / a[p][col];
-                for (int32_t j = col; j < DIM; j++) {
+                for (int32_t j = col; j < n; j++) {
                     a[r][j] -= f * a[p][j];
                 }
                 b[r] -= f * b[p];
             }
         }
     }
-    for (int32_t col = DIM - 1; (col >= 0) && (status == CRANE_OK); col--) {
+    for (int32_t col = n - 1; (col >= 0) && (status == CRANE_OK); col--) {
         const int32_t p = perm[col];
         crane_real_t acc = b[p];
-        for (int32_t j = col + 1; j < DIM; j++) {
+        for (int32_t j = col + 1; j < n; j++) {
             acc -= a[p][j] * x[j];
         }
         x[col] = acc / a[p][col];
@@ -157,9 +159,9 @@ static crane_status_t paper_solve(const crane_trajectory_request_t *request, cra
         const crane_real_t e2aT = CRANE_EXP(-CRANE_R(2.0) * HALF_SQRT3 * half);
         const hyper_t h = hyper_eval(half, half, e2aT);
         /* Rows: T^k d^k/ds^k of the normalised odd part at s = T, k = 0..3 (derivatives in sigma). */
-        crane_real_t a[DIM][DIM];
-        crane_real_t b[DIM] = {CRANE_R(0.5), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0)};
-        crane_real_t c[DIM] = {CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0)};
+        crane_real_t a[CRANE_SOLVE_MAX][CRANE_SOLVE_MAX];
+        crane_real_t b[CRANE_SOLVE_MAX] = {CRANE_R(0.5), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0)};
+        crane_real_t c[CRANE_SOLVE_MAX] = {CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0)};
         crane_real_t tk = CRANE_R(1.0);
         for (int32_t k = 0; k < DIM; k++) {
             const bool even = ((k % 2) == 0);
@@ -174,7 +176,7 @@ static crane_status_t paper_solve(const crane_trajectory_request_t *request, cra
             a[k][3] = tk * cw_i;
             tk *= half;
         }
-        st = solve4(a, b, c);
+        st = crane_solve_pivoted(DIM, a, b, c);
         if (st == CRANE_OK) {
             trajectory->request = *request;
             trajectory->half = half;

@@ -64,61 +64,6 @@ static void mode_derivative(int32_t k, const smooth_modes_t *m, crane_real_t *re
     *coef_wi = -((ROT_RE[k] * z_im) + (ROT_IM[k] * z_re));
 }
 
-/* Solves a x = b (a, b overwritten) by Gaussian elimination with scaled partial pivoting. */
-static crane_status_t solve5(crane_real_t a[DIM][DIM], crane_real_t b[DIM], crane_real_t x[DIM])
-{
-    crane_real_t scale[DIM];
-    int32_t perm[DIM];
-    crane_status_t status = CRANE_OK;
-    for (int32_t i = 0; i < DIM; i++) {
-        crane_real_t mx = CRANE_R(0.0);
-        for (int32_t j = 0; j < DIM; j++) {
-            mx = CRANE_FMAX(mx, CRANE_FABS(a[i][j]));
-        }
-        scale[i] = mx;
-        perm[i] = i;
-        if (mx <= CRANE_R(0.0)) {
-            status = CRANE_E_SINGULAR_SYSTEM;
-        }
-    }
-    for (int32_t col = 0; (col < DIM) && (status == CRANE_OK); col++) {
-        int32_t best = col;
-        crane_real_t best_ratio = -CRANE_R(1.0);
-        for (int32_t i = col; i < DIM; i++) {
-            const crane_real_t ratio = CRANE_FABS(a[perm[i]][col]) / scale[perm[i]];
-            if (ratio > best_ratio) {
-                best_ratio = ratio;
-                best = i;
-            }
-        }
-        if (best_ratio < CRANE_REAL_PIVOT_MIN) {
-            status = CRANE_E_SINGULAR_SYSTEM;
-        } else {
-            const int32_t tmp = perm[col];
-            perm[col] = perm[best];
-            perm[best] = tmp;
-            const int32_t p = perm[col];
-            for (int32_t i = col + 1; i < DIM; i++) {
-                const int32_t r = perm[i];
-                const crane_real_t f = a[r][col] / a[p][col];
-                for (int32_t j = col; j < DIM; j++) {
-                    a[r][j] -= f * a[p][j];
-                }
-                b[r] -= f * b[p];
-            }
-        }
-    }
-    for (int32_t col = DIM - 1; (col >= 0) && (status == CRANE_OK); col--) {
-        const int32_t p = perm[col];
-        crane_real_t acc = b[p];
-        for (int32_t j = col + 1; j < DIM; j++) {
-            acc -= a[p][j] * x[j];
-        }
-        x[col] = acc / a[p][col];
-    }
-    return status;
-}
-
 crane_status_t crane_smooth_solve(const crane_trajectory_request_t *request, crane_trajectory_t *trajectory)
 {
     const crane_real_t half = CRANE_R(0.5) * request->tc;
@@ -157,7 +102,7 @@ crane_status_t crane_smooth_solve(const crane_trajectory_request_t *request, cra
         a[k][4] = tk * cw_i;
         tk *= half;
     }
-    const crane_status_t st = solve5(a, b, c);
+    const crane_status_t st = crane_solve_pivoted(DIM, a, b, c);
     if (st == CRANE_OK) {
         trajectory->request = *request;
         trajectory->half = half;
