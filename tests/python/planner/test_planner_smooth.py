@@ -35,6 +35,7 @@ QUANTITIES = ["x", "xd", "xdd", "xddd", "xdddd", "z", "zd", "zdd", "zddd", "zddd
 TOL = 1e-9
 N_CASES = 60
 SEED = 20261217
+SOLVE_DIGITS = 20   # what a 50-digit solve of a matrix with condition up to 1e26 (tc = 60) guarantees, with margin
 SEPTIC_PEAK = 84 * math.sqrt(5) / 25   # max |u''| of 35u^4 - 84u^5 + 70u^6 - 20u^7 (docs/MATH.md)
 
 
@@ -49,10 +50,13 @@ _ROOTS = {}
 
 def _roots():
     """The six non-zero roots of s^4 (s^2 - 1)(s^4 + 1), as found by mpmath's polynomial solver
-    from the coefficients of s^6 - s^4 + s^2 - 1 (not written down by hand); once per precision."""
+    from the coefficients of s^6 - s^4 + s^2 - 1 (not written down by hand); once per precision.
+    The solver's output order is not part of its contract (it differed between two machines), so the
+    roots are sorted: the basis, and so the coefficient vector, is the same at every precision."""
     dps = mp.mp.dps
     if dps not in _ROOTS:
-        _ROOTS[dps] = mp.polyroots([-1, 0, 1, 0, -1, 0, 1], maxsteps=200, extraprec=200, asc=True)
+        roots = mp.polyroots([-1, 0, 1, 0, -1, 0, 1], maxsteps=200, extraprec=200, asc=True)
+        _ROOTS[dps] = sorted(roots, key=lambda r: (round(float(mp.re(r)), 6), round(float(mp.im(r)), 6)))
     return _ROOTS[dps]
 
 
@@ -80,7 +84,10 @@ class Reference:
                           + [_row(self.tc, k, self.roots) for k in range(5)])
             rhs = mp.matrix([0] * 5 + [self.xk] + [0] * 4)
             self.coef = mp.lu_solve(m, rhs)
-            self.residual = mp.norm(m * self.coef - rhs, mp.inf)
+            self.matrix = m
+            # backward-error form: the residual over the scale of the products it is made of (the
+            # e^{tc} columns make entries of 1e26 at tc = 60), so it does not depend on column order
+            self.residual = mp.norm(m * self.coef - rhs, mp.inf) / (mp.mnorm(m, mp.inf) * mp.norm(self.coef, mp.inf))
             self.z_start = mp.mpf(0) if direction == "transfer" else self.tc / 2
             self.z_end = self.tc / 2 if direction == "transfer" else self.tc
             h = self.z_end - self.z_start
@@ -219,16 +226,21 @@ def test_reference_solve_and_odd_symmetry(tc, xk):
     ref = Reference(tc, xk, 0.0)
     hi = Reference(tc, xk, 0.0, dps=DPS + 30)
     with mp.workdps(DPS):
-        assert ref.residual < abs(ref.xk) * mp.mpf(10) ** -45
-        for a, b in zip(ref.coef, hi.coef):
-            assert abs(a - b) <= abs(b) * mp.mpf(10) ** -40
+        assert ref.residual < mp.mpf(10) ** -(DPS - 5)
+        # each coefficient against the 80-digit one, measured by what it contributes (its change times
+        # its column's largest entry, over xk: a bare relative test is meaningless for the e^{-t}
+        # coefficient, 1e-17 at tc = 47). The e^{t} columns give the matrix a condition up to
+        # e^{60} ~ 1e26, so 50 digits promise about 24 (SOLVE_DIGITS, below, for all of this test).
+        for j, (a, b) in enumerate(zip(ref.coef, hi.coef)):
+            column = max(abs(ref.matrix[i, j]) for i in range(ref.matrix.rows))
+            assert abs(a - b) * column <= abs(ref.xk) * mp.mpf(10) ** -SOLVE_DIGITS
         # x'''' and x''''' at the ends: the first is imposed, the second is free and not zero
-        assert abs(ref.x(0, 4)) < mp.mpf(10) ** -40 * abs(ref.xk)
+        assert abs(ref.x(0, 4)) < mp.mpf(10) ** -SOLVE_DIGITS * abs(ref.xk)
         assert abs(ref.x(0, 5)) > mp.mpf(10) ** -6 * abs(ref.xk) / ref.tc ** 5
         # the odd symmetry the library's 5x5 basis assumes: x(tc - t) = xk - x(t)
         for frac in ("0.1", "0.27", "0.4"):
             t = ref.tc * mp.mpf(frac)
-            assert abs(ref.x(ref.tc - t, 0) + ref.x(t, 0) - ref.xk) < mp.mpf(10) ** -40 * abs(ref.xk)
+            assert abs(ref.x(ref.tc - t, 0) + ref.x(t, 0) - ref.xk) < mp.mpf(10) ** -SOLVE_DIGITS * abs(ref.xk)
         # and x is monotone, so tau = x^{-1}(xk/2) = tc/2 as for the paper's programme
         assert min(ref.x(ref.tc * k / 300, 1) * mp.sign(ref.xk) for k in range(1, 300)) > 0
 
