@@ -59,7 +59,7 @@ crane_strict(crane_runtime_scan)
 
 # Above the scan program: the CAN mapping, the shared scan cycle and the configuration parser
 # (testable with the memory port).
-add_library(crane_runtime_core STATIC src/canmap.c src/scan_cycle.c src/config_ini.c src/config.c)
+add_library(crane_runtime_core STATIC src/canmap.c src/nmt_master.c src/scan_cycle.c src/config_ini.c src/config.c)
 target_include_directories(crane_runtime_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include ${INIH_INCLUDE_DIR})
 target_link_libraries(crane_runtime_core PUBLIC crane_runtime_scan crane_can ${INIH_LIBRARY} m)
 crane_strict(crane_runtime_core)
@@ -71,6 +71,7 @@ add_library(crane_runtime_io STATIC src/telemetry.c src/executive.c src/sd_notif
 target_link_libraries(crane_runtime_io PUBLIC crane_runtime_core crane_runtime_lcmtypes)
 crane_strict(crane_runtime_io)
 set_source_files_properties(src/executive.c PROPERTIES COMPILE_DEFINITIONS _GNU_SOURCE)
+set_source_files_properties(src/nmt_master.c PROPERTIES COMPILE_DEFINITIONS _POSIX_C_SOURCE=200809L)
 
 add_executable(crane-runtime src/main.c)
 target_link_libraries(crane-runtime PRIVATE crane_runtime_io)

@@ -8,6 +8,7 @@
 #include "craneruntime/wire_limits.h"
 
 #define NMT_OPERATIONAL ((uint8_t)5U)
+#define NMT_BOOTUP ((uint8_t)0U)
 #define SYNC_COUNTER_MAX ((uint8_t)240U)
 
 /* The program's wire enumerations (generated from the DBC) must equal the codec's. */
@@ -255,11 +256,15 @@ static void accept(crane_canmap_t *map, const crane_decoded_t *d)
             if (d->emcy.error_code != 0U) {
                 in->node[a].emcy = true;
             }
+            map->emcy_code[a] = d->emcy.error_code;
             break;
         default:
             /* heartbeats */
             in->node[a].heartbeat = true;
             in->node[a].nmt_state = d->nmt_state;
+            if (d->nmt_state == NMT_BOOTUP) {
+                map->bootups |= (1U << (uint32_t)a);
+            }
             break;
         }
     }
@@ -346,6 +351,14 @@ int32_t crane_canmap_take_inputs(crane_canmap_t *map, crane_program_inputs_t *in
             (void)crane_rx_no_new_data(&map->rx, CRANE_MSG_ROPE_LOAD); /* once it has been seen */
         }
         map->load_arrived = false;
+        for (a = 0U; a < (uint32_t)CRANE_AXIS_COUNT; a++) {
+            if ((map->bootups & (1U << a)) != 0U) {
+                map->pending.node[a].heartbeat = true;
+                map->pending.node[a].nmt_state = NMT_BOOTUP; /* a reboot is not hidden by a later heartbeat */
+            }
+        }
+        map->bootups_taken = map->bootups;
+        map->bootups = 0U;
         if (crane_can_port_state(map->port, &cs) == CRANE_CAN_OK) {
             map->pending.bus_off = (cs == CRANE_CAN_STATE_BUS_OFF);
         }
@@ -389,6 +402,22 @@ static void send_setpoint(crane_canmap_t *map, crane_axis_t axis, const crane_pr
     } else {
         /* the rope sensor takes no setpoint */
     }
+}
+
+int32_t crane_canmap_send_emcy(crane_canmap_t *map, const crane_emcy_t *emcy)
+{
+    int32_t st = CRANE_RT_OK;
+    if ((map == NULL) || (emcy == NULL)) {
+        st = CRANE_RT_E_NULL;
+    } else {
+        crane_can_frame_t f;
+        const uint64_t tx_errors = map->counters.tx_errors;
+        send(map, crane_encode_emcy(CRANE_MSG_EMCY_CTRL, emcy, &f), &f);
+        if (map->counters.tx_errors != tx_errors) {
+            st = CRANE_RT_E_IO;
+        }
+    }
+    return st;
 }
 
 int32_t crane_canmap_write(crane_canmap_t *map, const crane_program_outputs_t *out)

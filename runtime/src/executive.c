@@ -23,6 +23,7 @@
 
 #include "craneruntime/executive.h"
 #include "craneruntime/memory_peer.h"
+#include "craneruntime/nmt_master.h"
 #include "craneruntime/scan_cycle.h"
 #include "craneruntime/sd_notify.h"
 
@@ -38,6 +39,7 @@ static crane_telemetry_t g_tel;
 static crane_script_entry_t g_script[CRANE_EXEC_SCRIPT_MAX];
 static uint32_t g_script_len;
 static crane_sd_notifier_t g_sd; /* systemd notification socket, when run as a Type=notify service */
+static crane_nmt_master_t g_nmt; /* [can] nmt_master / emcy_producer (nmt_master.h) */
 
 static void on_signal(int sig)
 {
@@ -245,6 +247,8 @@ static void write_stats(const char *path, const crane_runtime_config_t *cfg, dou
         (void)fprintf(stderr, "crane-runtime: %s: cannot write statistics\n", path);
     } else {
         const double n = (g_stats.cycles > 0U) ? (double)g_stats.cycles : 1.0;
+        char nmt_text[96];
+        crane_nmt_event_text(&g_nmt.last_event, nmt_text, (uint32_t)sizeof(nmt_text));
         (void)fprintf(f,
                       "{\"cycles\": %llu, \"period_s\": %.6f, \"timebase\": \"%s\", \"overruns\": %llu, "
                       "\"lockstep_timeouts\": %llu, \"exec_min_us\": %.3f, \"exec_max_us\": %.3f, "
@@ -253,7 +257,7 @@ static void write_stats(const char *path, const crane_runtime_config_t *cfg, dou
                       "\"final_phase\": \"%s\", \"cause\": \"%s\", \"e2e_errors\": %llu, \"missing\": %llu, "
                       "\"rx_frames\": %llu, \"tx_frames\": %llu, \"tx_errors\": %llu, "
                       "\"telemetry_published\": %lld, \"telemetry_failures\": %llu, \"events\": %lld, "
-                      "\"peer_errors\": %llu}\n",
+                      "\"peer_errors\": %llu, \"nmt_events\": %llu, \"nmt_event\": \"%s\", \"emcy_sent\": %llu}\n",
                       (unsigned long long)g_stats.cycles, period,
                       (cfg->timebase == CRANE_TIMEBASE_LOCKSTEP) ? "lockstep" : "realtime",
                       (unsigned long long)g_stats.overruns, (unsigned long long)g_stats.lockstep_timeouts,
@@ -265,7 +269,8 @@ static void write_stats(const char *path, const crane_runtime_config_t *cfg, dou
                       (unsigned long long)g_map.counters.rx_frames, (unsigned long long)g_map.counters.tx_frames,
                       (unsigned long long)g_map.counters.tx_errors, (long long)g_tel.seq,
                       (unsigned long long)g_tel.failures, (long long)g_tel.event_seq,
-                      (unsigned long long)g_stats.peer_errors);
+                      (unsigned long long)g_stats.peer_errors, (unsigned long long)g_nmt.events, nmt_text,
+                      (unsigned long long)g_nmt.emcy_sent);
         (void)fclose(f);
     }
 }
@@ -396,6 +401,11 @@ int32_t crane_exec_run(const crane_runtime_config_t *cfg_in, const crane_exec_op
                        : crane_can_port_open(&port, cfg.can_interface, filters, n_filters)) != CRANE_CAN_OK) {
         (void)fprintf(stderr, "crane-runtime: cannot open CAN interface %s\n", cfg.can_interface);
         rc = 1;
+    } else if (cfg.nmt_master && ((crane_nmt_init(&g_nmt, &port, g_program.machine, cfg.nmt_boot_timeout,
+                                                  cfg.program.heartbeat_timeout_cycles) != CRANE_RT_OK) ||
+                                  (crane_nmt_boot_run(&g_nmt) != CRANE_RT_OK))) {
+        (void)crane_can_port_close(&port); /* the refusal names the node (crane_nmt_boot_run) */
+        rc = 1;
     } else if (memory && (crane_memory_peer_init(&peer, &cfg.program, opt->peer_log) != CRANE_RT_OK)) {
         (void)fprintf(stderr, "crane-runtime: memory peer: cannot start (log %s)\n",
                       (opt->peer_log != NULL) ? opt->peer_log : "none");
@@ -446,11 +456,7 @@ int32_t crane_exec_run(const crane_runtime_config_t *cfg_in, const crane_exec_op
                 if (cfg.timebase == CRANE_TIMEBASE_REALTIME) {
                     sleep_until(deadline);
                     t0 = now_ns();
-                    const int64_t late = t0 - deadline;
-                    wake_us = (double)late * 1e-3;
-                    if (wake_us < 0.0) {
-                        wake_us = 0.0;
-                    }
+                    wake_us = fmax(0.0, (double)(t0 - deadline) * 1e-3); /* early: 0 */
                 } else {
                     t0 = now_ns();
                 }
@@ -472,6 +478,8 @@ int32_t crane_exec_run(const crane_runtime_config_t *cfg_in, const crane_exec_op
                 extra.overrun_fault = (g_stats.consecutive_overruns >= cfg.overrun_fault_cycles);
                 /* 2. the scan: CAN inputs, the program, CAN outputs */
                 (void)crane_rt_scan_cycle(&g_map, &g_program, &extra, &in, &out);
+                crane_nmt_after_scan(&g_nmt, &g_map, &in, &out, cycle, (cfg.nmt_master ? CRANE_NMT_CONSUME : 0U) |
+                                     (cfg.emcy_producer ? CRANE_NMT_EMCY : 0U) | (opt->quiet ? CRANE_NMT_QUIET : 0U));
                 /* 3. publish telemetry */
                 (void)memset(&s, 0, sizeof(s));
                 s.cycle = cycle;
@@ -511,13 +519,7 @@ int32_t crane_exec_run(const crane_runtime_config_t *cfg_in, const crane_exec_op
                 g_stats.exec_sum_us += exec_us;
                 g_stats.wake_max_us = fmax(g_stats.wake_max_us, wake_us);
                 g_stats.wake_sum_us += wake_us;
-                {
-                    uint32_t bin = (uint32_t)wake_us;
-                    if (bin >= CRANE_EXEC_HIST_BINS) {
-                        bin = CRANE_EXEC_HIST_BINS - 1U;
-                    }
-                    g_stats.hist[bin]++;
-                }
+                g_stats.hist[(wake_us < (double)(CRANE_EXEC_HIST_BINS - 1U)) ? (uint32_t)wake_us : (CRANE_EXEC_HIST_BINS - 1U)]++;
                 cycle++;
                 if (stopping) {
                     stop_cycles++;

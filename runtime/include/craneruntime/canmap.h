@@ -20,6 +20,9 @@
  * failing E2E (CRC, counter 15) or range (unknown Kind, start point or end point outside the DBC's
  * range) is counted with its reason and never executed. With operator_commands off the frame is
  * counted as ignored and not decoded.
+ * A boot-up (heartbeat state 0) is latched for its cycle: take_inputs reports the node's state of
+ * that cycle as boot-up even when a later heartbeat of the same cycle says operational, so a reboot
+ * is never hidden by a quick restart (the NMT master's consumer, nmt_master.h, names it).
  * *Status, Emcy*, Heartbeat* of the machine's nodes, and RopeLoad 0x286 (the load cell, not part of the
  * feedback set: supervised by the program when [can] load_cell = required). A frame failing E2E or
  * range counts as missing.
@@ -75,6 +78,9 @@ typedef struct {
     crane_canmap_operator_counters_t op;
     bool load_seen;                /**< a RopeLoad (load cell) frame has been accepted once */
     bool load_arrived;             /**< ... in this cycle */
+    uint32_t bootups;              /**< boot-up heartbeats (state 0) of this cycle, bit per axis */
+    uint32_t bootups_taken;        /**< ... of the cycle the last take_inputs handed over */
+    uint16_t emcy_code[CRANE_AXIS_COUNT]; /**< the last EMCY error code of each node (0: reset / none) */
 } crane_canmap_t;
 
 /** The receive filters for the machine (for crane_can_port_open / _open_memory). */
@@ -104,6 +110,9 @@ bool crane_canmap_feedback_complete(const crane_canmap_t *map);
 /** Moves the cycle's inputs out and resets them; inputs->cmd is the scan's OperatorCommand
  *  (CRANE_CMD_NONE: none), which crane_rt_scan_cycle merges with the host sources' command. */
 int32_t crane_canmap_take_inputs(crane_canmap_t *map, crane_program_inputs_t *inputs);
+
+/** Sends EmcyCtrl 0x081 (the runtime's CiA 301 EMCY). */
+int32_t crane_canmap_send_emcy(crane_canmap_t *map, const crane_emcy_t *emcy);
 
 /** Encodes and sends the cycle's frames. A refused frame is counted; the SYNC is always tried. */
 int32_t crane_canmap_write(crane_canmap_t *map, const crane_program_outputs_t *out);

@@ -40,6 +40,9 @@ typedef struct {
     uint32_t heartbeat_cycles;        /**< our heartbeat period in cycles */
     char can_interface[16];
     bool operator_commands;           /**< [can] operator_commands: OperatorCommand 0x187 is a command source */
+    bool nmt_master;                  /**< [can] nmt_master: the NMT boot sequence and heartbeat consumer */
+    double nmt_boot_timeout;          /**< [s] [can] nmt_boot_timeout */
+    bool emcy_producer;               /**< [can] emcy_producer: EmcyCtrl 0x081 on safety reactions */
     uint32_t node_id[(uint32_t)CRANE_AXIS_COUNT + 1U]; /**< [0..4] axes, [5] controller */
     char lcm_url[CRANE_CFG_PATH_MAX]; /**< "" = $LCM_DEFAULT_URL, then LCM's default */
     char telemetry_channel[CRANE_CFG_NAME_MAX];
