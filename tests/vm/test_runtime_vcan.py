@@ -5,12 +5,16 @@ setpoint stream (SYNC counter 1..240, Command.Tick = cycle, every runtime frame 
 peer's E2E and range checks); the E2E counters (a corrupted frame counted, no stop below N; the counter jump after a gap);
 feedback timeout -> SAFE_STOP at its cycle bound, the ramp to the holding action, restart by an
 explicit reset; telemetry without sequence gaps, every message captured by lcm-logger.
+NMT master ([can] nmt_master = on, against sim_plant's CiA 301 nodes, python canopen as monitor):
+the boot sequence on the bus, the refusal without nodes, and three fault-matrix rows (NMT stop of
+a drive, a drive EMCY, a node reboot mid-cycle) with their bounded reaction and the runtime's EMCY.
 Timing never decides a verdict: lock-step makes the cycle numbers exact.
 """
 from __future__ import annotations
 
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -178,3 +182,248 @@ def test_e2e_timeout_safe_stop_restart(tmp_path, build, lcm_env):
     assert recs[240]["reset"]
     assert changes[2:] == [(241, "HANDBACK", "none"), (241 + HB_CYCLES, "WAIT_HANDOVER", "none")]
     check_telemetry(sub, logged, cycles)
+
+
+# --------------------------------------------------------------------------------------------------
+# NMT master, heartbeat consumer and EMCY (issue 16): crane-runtime against the simulated plant's
+# CiA 301 nodes (sim_plant, python canopen), python canopen as an independent monitor on vcan0, and
+# candump for the bus order. Lock-step: cycle numbers are exact; the injections come from the
+# monitor, a third party on the bus, so their cycle is read from the candump log (the first SYNC
+# after the injected frame), never from timing.
+
+NMT_INI = """
+[machine]
+kind = bridge
+crane = {root}/config/crane.ini
+[runtime]
+period = 0.010
+timebase = lockstep
+lockstep_timeout = {lt}
+[cycle]
+hopper_x = 1.5
+hopper_z = 1.0
+end_x0 = 0.0
+end_z0 = 0.0
+transfer_tc = 8.0
+return_tc = 8.0
+dwell = 0.2
+handback = 0.1
+empty_grab_mass = 5000.0
+[safety]
+feedback_timeout_cycles = {n_fb}
+ramp_cycles = {r}
+brake_delay_cycles = {b}
+hoist_accel = 20.0
+[can]
+interface = vcan0
+nmt_master = on
+nmt_boot_timeout = {boot}
+emcy_producer = on
+"""
+NMT_R, NMT_B = 10, 5             # short holding sequence (the fault matrix's R, B; hoist_accel 20)
+NMT_LT = 0.5                     # lock-step timeout: a stopped drive costs it once per cycle
+NMT_START = 10                   # start command cycle
+NMT_FAULT = 40                   # the monitor injects on the SYNC of this cycle (mid-transfer)
+NMT_EVENT = re.compile(r"crane-runtime: cycle (\d+): NMT: (.*)")
+PHASE_EVENT = re.compile(r"crane-runtime: cycle (\d+): (\[rejected\] )?(\w+) -> (\w+) \((\w+), detail (-?\d+)\)")
+from cranebench.closed_loop import CAUSES  # noqa: E402  (the runtime's cause names, in enum order)
+
+NODES = {1: "node1_ctrl", 2: "node2_trolley", 5: "node5_hoist", 6: "node6_ropesens"}
+
+
+class CanopenMonitor:
+    """python canopen on vcan0: RemoteNodes from the EDS files (heartbeat state, EMCY log), every NMT
+    command and heartbeat in bus order, and an optional injection on the SYNC of one cycle."""
+
+    def __init__(self, inject_at=None, inject=None):
+        import canopen
+        self.net = canopen.Network()
+        self.net.connect(interface="socketcan", channel="vcan0")
+        self.nodes = {n: self.net.add_node(n, os.path.join(ROOT, "can", "eds", f"{f}.eds")) for n, f in NODES.items()}
+        self.seq: list[tuple] = []      # ("nmt", command, node) | ("hb", node, state) | ("sync",)
+        self.syncs = 0
+        self.inject_at, self.inject = inject_at, inject
+        self.net.subscribe(0x000, lambda i, d, t: self.seq.append(("nmt", d[0], d[1])))
+        self.net.subscribe(0x080, self._sync)
+        for n in NODES:
+            self.net.subscribe(0x700 + n, lambda i, d, t: self.seq.append(("hb", i - 0x700, d[0])))
+
+    def _sync(self, can_id, data, t):
+        self.seq.append(("sync",))
+        self.syncs += 1
+        if self.inject is not None and self.syncs == self.inject_at + 1:   # SYNC of cycle inject_at
+            arb, payload = self.inject
+            self.net.send_message(arb, payload)
+
+    def close(self):
+        self.net.disconnect()
+
+
+def start_plant(tmp_path, name):
+    import sim_plant.cli
+    from test_fault_matrix import Proc
+    plant = Proc(sim_plant.cli.main, ["--machine", "bridge", "--channel", "vcan0", "--mode", "lockstep"],
+                 tmp_path / f"{name}.plant.log", ready=None)
+    deadline = time.monotonic() + 600.0
+    while "sim_plant: ready" not in open(plant.log_path).read():
+        assert plant.poll() is None and time.monotonic() < deadline, open(plant.log_path).read()
+        time.sleep(0.1)
+    return plant
+
+
+def parse_candump(path):
+    """[(id, bytes)] in bus order from candump -L."""
+    out = []
+    for line in open(path):
+        parts = line.split()
+        if len(parts) >= 3 and "#" in parts[2]:
+            ident, data = parts[2].split("#", 1)
+            out.append((int(ident, 16), bytes.fromhex(data)))
+    return out
+
+
+def run_nmt(tmp_path, build, name, *, cycles, inject=None, boot=10.0, plant=True):
+    """crane-runtime with nmt_master = on against the plant; returns rc, stderr, stats, monitor, frames."""
+    ini = tmp_path / f"{name}.ini"
+    ini.write_text(NMT_INI.format(root=ROOT, lt=NMT_LT, n_fb=N_FB, r=NMT_R, b=NMT_B, boot=boot))
+    cmds = tmp_path / f"{name}.cmd"
+    cmds.write_text(f"{NMT_START} start 0 0 0\n")
+    stats, cap = tmp_path / f"{name}.json", tmp_path / f"{name}.candump"
+    p = start_plant(tmp_path, name) if plant else None
+    dump = subprocess.Popen(["candump", "-L", "vcan0"], stdout=open(cap, "w"), stderr=subprocess.DEVNULL)
+    mon = CanopenMonitor(NMT_FAULT, inject)
+    time.sleep(0.3)    # candump and the monitor bound before the runtime's first frame
+    try:
+        rt = subprocess.run([os.path.join(build, "bin", "crane-runtime"), "--config", str(ini), "--commands",
+                             str(cmds), "--cycles", str(cycles), "--stats-json", str(stats), "--no-lcm"],
+                            capture_output=True, text=True, timeout=300)
+        time.sleep(0.3)
+    finally:
+        mon.close()
+        dump.send_signal(signal.SIGTERM)
+        dump.wait(timeout=10)
+        if p is not None:
+            p.stop(timeout=120)
+    st = json.loads(stats.read_text()) if stats.exists() else None
+    return rt, st, mon, parse_candump(cap)
+
+
+def phase_events(stderr):
+    return [(int(m[1]), m[4], m[5], int(m[6])) for m in map(PHASE_EVENT.match, stderr.splitlines())
+            if m and not m[2]]
+
+
+def test_nmt_boot_sequence_seen_by_canopen(tmp_path, build):
+    """Boot: our boot-up, reset communication to all, every node's boot-up, start, then SYNC; python
+    canopen sees the nodes operational; a full clean window with no NMT event and no EMCY."""
+    cycles = 60
+    rt, st, mon, frames = run_nmt(tmp_path, build, "nmtboot", cycles=cycles)
+    assert rt.returncode == 0, rt.stderr
+    assert st["cycles"] == cycles and st["lockstep_timeouts"] == 0 and st["nmt_events"] == 0, st
+    assert st["emcy_sent"] == 0 and st["nmt_event"] == "none"
+    ids = [i for i, _ in frames]
+    first_sync = ids.index(0x080)
+    i_own, i_reset = frames.index((0x701, b"\x00")), frames.index((0x000, b"\x82\x00"))
+    i_start = frames.index((0x000, b"\x01\x00"))
+    assert i_own < i_reset < i_start < first_sync
+    for n in (2, 5, 6):
+        assert (0x700 + n, b"\x00") in frames[i_reset:i_start], f"no boot-up of node {n} after the reset"
+    assert [f for f in frames if f[0] == 0x000] == [(0x000, b"\x82\x00"), (0x000, b"\x01\x00")]
+    # the monitor's view: the same two NMT commands in order, each node operational at the end
+    assert [s for s in mon.seq if s[0] == "nmt"] == [("nmt", 0x82, 0), ("nmt", 0x01, 0)]
+    for n in (2, 5, 6):
+        assert mon.nodes[n].nmt.state == "OPERATIONAL", (n, mon.nodes[n].nmt.state)
+        after_start = [s for s in mon.seq[[k for k, s in enumerate(mon.seq) if s == ("nmt", 1, 0)][0]:]
+                       if s[0] == "hb" and s[1] == n]
+        assert after_start and all(s[2] == 5 for s in after_start), (n, after_start)
+    assert mon.nodes[1].emcy.log == []
+    assert [e[:2] for e in phase_events(rt.stderr)] == [(NMT_START, "TRANSFER_TO_HOPPER")], rt.stderr[-1500:]
+
+
+def test_nmt_boot_refused_without_nodes(tmp_path, build):
+    """No plant: reset communication goes out, no boot-up comes, the runtime refuses within the bound,
+    naming the first missing node, and sends no start and no SYNC."""
+    rt, st, mon, frames = run_nmt(tmp_path, build, "nmtnone", cycles=10, boot=0.5, plant=False)
+    assert rt.returncode == 1
+    assert "NMT: node 2 (trolley) sent no boot-up after reset communication within nmt_boot_timeout = 0.5 s" \
+        in rt.stderr, rt.stderr
+    assert [f for f in frames if f[0] == 0x000] == [(0x000, b"\x82\x00")]
+    assert 0x080 not in [i for i, _ in frames]
+
+
+def first_sync_after(frames, injected):
+    """The cycle whose SYNC is the first after the injected frame: the SYNCs before it count cycles."""
+    k = frames.index(injected)
+    return sum(1 for i, _ in frames[:k] if i == 0x080)
+
+
+def holding_after(frames, after):
+    """The first cycle >= after whose Command has Enable 0 and the brakes closed (Catalogue decode)."""
+    from cranecan.catalogue import Catalogue
+    cat = Catalogue()
+    for i, d in frames:
+        if i == 0x181:
+            v = cat.decode(i, d)
+            if v.ok and int(v.values["Tick"]) >= after and not int(v.values["Enable"]) and \
+                    not int(v.values["BrakeRelease"]):
+                return int(v.values["Tick"])
+    return None
+
+
+def nmt_row(tmp_path, build, matrix_row, name, inject, causes, detect_bound, nmt_text):
+    cycles = NMT_FAULT + 1 + N_FB + NMT_R + NMT_B + 12
+    rt, st, mon, frames = run_nmt(tmp_path, build, name, cycles=cycles, inject=inject)
+    assert rt.returncode == 0, rt.stderr
+    fault = first_sync_after(frames, inject)
+    stop = next(((c, cause, d) for c, to, cause, d in phase_events(rt.stderr) if to == "SAFE_STOP"), None)
+    matrix_row.update(detect_bound=detect_bound, safe_bound=detect_bound + NMT_R + NMT_B)
+    assert stop is not None, rt.stderr[-2000:]
+    hold = holding_after(frames, stop[0])
+    matrix_row.update(detect=stop[0] - fault, cause=stop[1], safe=None if hold is None else hold - fault)
+    assert stop[1] in causes, rt.stderr[-2000:]
+    assert 0 <= matrix_row["detect"] <= detect_bound, (matrix_row, rt.stderr[-2000:])
+    assert matrix_row["safe"] is not None and matrix_row["safe"] <= matrix_row["safe_bound"], matrix_row
+    # the consumer names the node and what happened; the runtime's EMCY carries the cause and the node
+    assert any(nmt_text in m[2] for m in map(NMT_EVENT.match, rt.stderr.splitlines()) if m), rt.stderr[-2000:]
+    emcy = mon.nodes[1].emcy.log
+    assert emcy, "no EmcyCtrl"
+    e = emcy[0]
+    assert e.data[0] | (e.data[1] << 8) == CAUSES.index(stop[1])    # CraneFault: the cause's index
+    assert e.register & 0x01
+    matrix_row["note"] = f"EmcyCtrl 0x{e.code:04X}, manufacturer bytes {e.data.hex()}"
+    return stop, e, st
+
+
+def test_nmt_stop_of_a_drive_mid_cycle(tmp_path, build, matrix_row):
+    """A third party stops the trolley drive (NMT stop 0x02 to node 2) mid-transfer: no more PDOs
+    from it, heartbeat 04. SAFE_STOP within N (feedback_missing) or earlier (heartbeat_lost)."""
+    matrix_row.update(id="nmt_stop_drive", fault="NMT stop of the trolley drive mid-transfer (third party)",
+                      injection=f"monitor sends 000#0202 on the SYNC of cycle {NMT_FAULT}",
+                      reaction="SAFE_STOP (feedback_missing, or heartbeat_lost on its 04 heartbeat), "
+                               "EmcyCtrl naming node 2; the consumer reports 'NMT state stopped'")
+    stop, e, _ = nmt_row(tmp_path, build, matrix_row, "nmtstop", (0x000, bytes([0x02, 2])),
+                         ("feedback_missing", "heartbeat_lost"), N_FB, "node 2 (trolley): NMT state stopped (0x04)")
+    assert stop[2] == 0                          # detail: the trolley axis
+    assert e.code in (0x8250, 0x8130) and e.data[2] == 2
+
+
+def test_nmt_drive_emcy_mid_cycle(tmp_path, build, matrix_row):
+    """An EMCY 0x5000 (device hardware) from the trolley drive's identifier mid-transfer: a drive
+    fault, SAFE_STOP on the scan that reads it."""
+    matrix_row.update(id="drive_emcy", fault="an EMCY from the trolley drive mid-transfer (0x5000, device hardware)",
+                      injection=f"monitor sends 082#0050010000000000 on the SYNC of cycle {NMT_FAULT}",
+                      reaction="SAFE_STOP (drive_fault), EmcyCtrl 0x1000 naming node 2")
+    stop, e, _ = nmt_row(tmp_path, build, matrix_row, "nmtemcy", (0x082, bytes([0x00, 0x50, 0x01, 0, 0, 0, 0, 0])),
+                         ("drive_fault",), 1, "node 2 (trolley): EMCY 0x5000")
+    assert stop[2] == 0 and e.code == 0x1000 and e.data[2] == 2 and e.data[3] == 4   # kind 4: EMCY
+
+
+def test_nmt_node_reboot_mid_cycle(tmp_path, build, matrix_row):
+    """The hoist drive reboots mid-transfer (NMT reset node 0x81 to node 5: boot-up, then operational
+    again at once with autostart): an unexpected boot-up, SAFE_STOP on the scan that reads it."""
+    matrix_row.update(id="node_reboot", fault="the hoist drive reboots mid-transfer (unexpected boot-up)",
+                      injection=f"monitor sends 000#8105 on the SYNC of cycle {NMT_FAULT}; the node boots, autostarts",
+                      reaction="SAFE_STOP (heartbeat_lost), EmcyCtrl 0x8130 naming node 5 and the boot-up")
+    stop, e, _ = nmt_row(tmp_path, build, matrix_row, "nmtboot5", (0x000, bytes([0x81, 5])),
+                         ("heartbeat_lost",), 1, "node 5 (hoist): boot-up mid-cycle (reboot)")
+    assert stop[2] == 3 and e.code == 0x8130 and e.data[2] == 5 and e.data[3] == 3   # kind 3: boot-up
