@@ -456,7 +456,8 @@ int32_t crane_exec_run(const crane_runtime_config_t *cfg_in, const crane_exec_op
                 if (cfg.timebase == CRANE_TIMEBASE_REALTIME) {
                     sleep_until(deadline);
                     t0 = now_ns();
-                    wake_us = fmax(0.0, (double)(t0 - deadline) * 1e-3); /* early: 0 */
+                    const int64_t late = t0 - deadline;
+                    wake_us = fmax(0.0, (double)late * 1e-3); /* early: 0 */
                 } else {
                     t0 = now_ns();
                 }
@@ -519,7 +520,7 @@ int32_t crane_exec_run(const crane_runtime_config_t *cfg_in, const crane_exec_op
                 g_stats.exec_sum_us += exec_us;
                 g_stats.wake_max_us = fmax(g_stats.wake_max_us, wake_us);
                 g_stats.wake_sum_us += wake_us;
-                g_stats.hist[(wake_us < (double)(CRANE_EXEC_HIST_BINS - 1U)) ? (uint32_t)wake_us : (CRANE_EXEC_HIST_BINS - 1U)]++;
+                g_stats.hist[(wake_us < ((double)CRANE_EXEC_HIST_BINS - 1.0)) ? (uint32_t)wake_us : (CRANE_EXEC_HIST_BINS - 1U)]++;
                 cycle++;
                 if (stopping) {
                     stop_cycles++;
