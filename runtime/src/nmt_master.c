@@ -173,7 +173,12 @@ int32_t crane_nmt_boot_run(crane_nmt_master_t *m)
     if (m == NULL) {
         st = CRANE_RT_E_NULL;
     } else {
-        crane_nmt_boot_t b = crane_nmt_boot_step(m, monotonic_ns());
+        crane_can_frame_t old;
+        crane_nmt_boot_t b;
+        while (crane_can_port_receive(m->port, &old, NULL) == CRANE_CAN_OK) {
+            /* queued since the port opened, before our reset: a boot-up in here is no answer to it */
+        }
+        b = crane_nmt_boot_step(m, monotonic_ns());
         while ((b != CRANE_NMT_BOOT_DONE) && (b != CRANE_NMT_BOOT_REFUSED)) {
             crane_can_frame_t f;
             bool readable = false;
