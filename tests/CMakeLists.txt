@@ -3,6 +3,9 @@ add_subdirectory(unit)
 
 # The CLI's input handling: exit status 2, nothing on stdout, one line on stderr.
 add_test(NAME cli_errors COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli_errors.sh $<TARGET_FILE:crane-plan>)
+# ~60 crane-plan runs, a dozen of them tc = auto searches: 6 s on the host, but minutes under
+# qemu-arm user emulation on a loaded machine (it timed out at the qemu runner's 300 s default once)
+set_tests_properties(cli_errors PROPERTIES TIMEOUT 900)
 
 # The installed package: find_package(craneopt) and pkg-config from an out-of-tree consumer.
 # (Skipped in sanitizer builds: the consumer links without the sanitizer runtime.)
