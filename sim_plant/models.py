@@ -124,9 +124,11 @@ class HarbourModel:
 
     A pivot; B = A + l1 (-cos phi, sin phi); C = B + l2 (-sin th, -cos th);
     P = C + l (-sin psi, -cos psi).  Jib: m1, lc1, J_A about A.  Lever: m2, lc2, J_c2 about its CG.
-    Closed form, with k2 = m2 lc2 + m l2, d = phi - th:
+    Counterweight m_cw at A + l_cw (cos phi, -sin phi) (the jib's tail).  J_jib = J_A (or the
+    tapered-jib value) + m_cw l_cw^2; the jib body's moment is m1 lc1 - m_cw l_cw (read that for
+    m1 lc1 below).  Closed form, with k2 = m2 lc2 + m l2, d = phi - th:
 
-      M11 = J_A + (m2 + m) l1^2      M12 = -k2 l1 sin d           M13 = m l1 l sin(psi - phi)
+      M11 = J_jib + (m2 + m) l1^2      M12 = -k2 l1 sin d           M13 = m l1 l sin(psi - phi)
       M22 = J_c2 + m2 lc2^2 + m l2^2 M23 = m l2 l cos(th - psi)   M33 = m l^2
 
       f_phi = M_A - (m1 lc1 + (m2 + m) l1) g cos phi - k2 l1 cos(d) th'^2
@@ -160,7 +162,7 @@ class HarbourModel:
         M13 = m * cr.l1 * l * math.sin(psi - phi)
         M23 = m * cr.l2 * l * math.cos(th - psi)
         return (
-            (cr.J_A + (cr.m2 + m) * cr.l1 ** 2, M12, M13),
+            (cr.J_jib + (cr.m2 + m) * cr.l1 ** 2, M12, M13),
             (M12, cr.J_c2 + cr.m2 * cr.lc2 ** 2 + m * cr.l2 ** 2, M23),
             (M13, M23, m * l * l))
 
@@ -179,7 +181,7 @@ class HarbourModel:
         cd = math.cos(phi - th)
         c_pp, s_pp = math.cos(phi - psi), math.sin(psi - phi)   # cos(phi-psi), sin(psi-phi)
         s_pt, c_tp = math.sin(psi - th), math.cos(th - psi)     # sin(psi-th), cos(th-psi)
-        f_phi = (Q[0] - (cr.m1 * cr.lc1 + (cr.m2 + m) * l1) * g * math.cos(phi)
+        f_phi = (Q[0] - (cr.jib_moment + (cr.m2 + m) * l1) * g * math.cos(phi)
                  - k2 * l1 * cd * thd * thd
                  - m * l1 * (l * psid * psid * c_pp + 2.0 * ld * psid * s_pp - ldd * c_pp)
                  + f_wind * l1 * math.sin(phi))
@@ -247,18 +249,19 @@ class HarbourModel:
         cr, m = self.crane, self.m if m is None else m
         phi, th, psi = q
         vG2, vP = self._vel(q, qd, l, ld)
-        T = (0.5 * cr.J_A * qd[0] ** 2 + 0.5 * cr.m2 * (vG2[0] ** 2 + vG2[1] ** 2)
+        T = (0.5 * cr.J_jib * qd[0] ** 2 + 0.5 * cr.m2 * (vG2[0] ** 2 + vG2[1] ** 2)
              + 0.5 * cr.J_c2 * qd[1] ** 2 + 0.5 * m * (vP[0] ** 2 + vP[1] ** 2))
         zG1 = cr.lc1 * math.sin(phi)
+        zCW = -cr.l_cw * math.sin(phi)   # the counterweight, beyond A on the jib line
         zG2 = cr.l1 * math.sin(phi) - cr.lc2 * math.cos(th)
         zP = cr.l1 * math.sin(phi) - cr.l2 * math.cos(th) - l * math.cos(psi)
-        V = cr.g * (cr.m1 * zG1 + cr.m2 * zG2 + m * zP)
+        V = cr.g * (cr.m1 * zG1 + cr.m_cw * zCW + cr.m2 * zG2 + m * zP)
         return T + V
 
     def static_forces(self, q, l, m=None):
         """Drive torques (M_A, M_B, 0) that hold the crane at rest in pose (phi, theta, psi = 0)."""
         cr, m = self.crane, self.m if m is None else m
-        MA = (cr.m1 * cr.lc1 + (cr.m2 + m) * cr.l1) * cr.g * math.cos(q[0])
+        MA = (cr.jib_moment + (cr.m2 + m) * cr.l1) * cr.g * math.cos(q[0])
         MB = (cr.m2 * cr.lc2 + m * cr.l2) * cr.g * math.sin(q[1])
         return np.array([MA, MB, 0.0])
 

@@ -91,10 +91,26 @@ class HarbourCrane:
     tc: float
     min_cos_gamma: float
     limits: HarbourLimits
+    m_cw: float = 0.0           # counterweight on the jib's tail [kg] (0: none, the paper's model)
+    l_cw: float = 0.0           # A to the counterweight, beyond A on the jib line [m]
+    jib_inertia: str = "J_A"    # "J_A": the key as given; "taper": m1 l1 (lc1 - l1/6)
 
     def __post_init__(self):
         # derived once, where the schema describes it (config/schema.toml [[derived]], craneconfig)
         object.__setattr__(self, "_pivot", craneconfig.pivot_a(self))
+        # the plant's own statement of the jib body's inertia about A (lib/: crane_harbour_jib_inertia)
+        own = self.m1 * self.l1 * (self.lc1 - self.l1 / 6.0) if self.jib_inertia == "taper" else self.J_A
+        object.__setattr__(self, "_J_jib", own + self.m_cw * self.l_cw * self.l_cw)
+
+    @property
+    def J_jib(self) -> float:
+        """Inertia about A of the jib body: the jib's own plus the counterweight's m_cw l_cw^2."""
+        return self._J_jib
+
+    @property
+    def jib_moment(self) -> float:
+        """Static moment about A of the jib body per unit g cos(phi) [kg m]: m1 lc1 - m_cw l_cw."""
+        return self.m1 * self.lc1 - self.m_cw * self.l_cw
 
     @property
     def pivot(self) -> tuple[float, float]:

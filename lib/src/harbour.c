@@ -33,6 +33,38 @@ crane_status_t crane_harbour_params_validate(const crane_harbour_params_t *p, cr
         if (st == CRANE_OK) { st = crane_check_range("phi_min", p->phi_min, CRANE_R(0.0), CRANE_R(0.5) * PI, diag); }
         if (st == CRANE_OK) { st = crane_check_range("phi_max", p->phi_max, p->phi_min, CRANE_R(0.5) * PI, diag); }
         if (st == CRANE_OK) { st = crane_check_range("min_cos_gamma", p->min_cos_gamma, CRANE_MIN_COS_GAMMA_MIN, CRANE_MIN_COS_GAMMA_MAX, diag); }
+        if (st == CRANE_OK) { st = crane_check_range("m_cw", p->m_cw, CRANE_R(0.0), CRANE_COUNTERWEIGHT_MAX, diag); }
+        if (st == CRANE_OK) { st = crane_check_range("l_cw", p->l_cw, CRANE_R(0.0), p->l1, diag); }
+        if ((st == CRANE_OK) && (p->jib_inertia != CRANE_JIB_INERTIA_GIVEN) && (p->jib_inertia != CRANE_JIB_INERTIA_TAPER)) {
+            st = crane_fail(CRANE_E_RANGE, diag, "jib_inertia", (crane_real_t)p->jib_inertia,
+                            (crane_real_t)CRANE_JIB_INERTIA_GIVEN, (crane_real_t)CRANE_JIB_INERTIA_TAPER);
+        }
+        if ((st == CRANE_OK) && (p->jib_inertia == CRANE_JIB_INERTIA_TAPER)) {
+            /* a linear mass per metre stays non-negative over the jib only for lc1 in [l1/3, 2 l1/3] */
+            st = crane_check_range("lc1", p->lc1, p->l1 / CRANE_R(3.0), (CRANE_R(2.0) * p->l1) / CRANE_R(3.0), diag);
+        }
+    }
+    return st;
+}
+
+/* The jib's own inertia about A, without the validation (callers have validated). */
+static crane_real_t jib_own_inertia(const crane_harbour_params_t *p)
+{
+    /* linear density rho(s) = a + b s on [0, l1] with mass m1 and centre of gravity lc1 gives
+       int rho s^2 ds = m1 l1 (lc1 - l1/6); a uniform jib (lc1 = l1/2) gets m1 l1^2/3 */
+    return (p->jib_inertia == CRANE_JIB_INERTIA_TAPER) ? (p->m1 * p->l1 * (p->lc1 - (p->l1 / CRANE_R(6.0)))) : p->J_A;
+}
+
+crane_status_t crane_harbour_jib_inertia(const crane_harbour_params_t *params, crane_real_t *J, crane_diag_t *diag)
+{
+    crane_status_t st = CRANE_OK;
+    if ((params == NULL) || (J == NULL)) {
+        st = crane_fail(CRANE_E_NULL, diag, NULL, CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0));
+    } else {
+        st = crane_harbour_params_validate(params, diag);
+    }
+    if (st == CRANE_OK) {
+        *J = jib_own_inertia(params) + (params->m_cw * params->l_cw * params->l_cw);
     }
     return st;
 }
@@ -159,10 +191,14 @@ crane_status_t crane_harbour_eval(const crane_harbour_params_t *params,
         const crane_real_t k12 = params->m2 * l1 * params->lc2;
         const crane_real_t sg = CRANE_SIN(phi - theta);
         const crane_real_t cg = CRANE_COS(phi - theta);
-        const crane_real_t m11 = params->J_A + (params->m2 * l1 * l1);
+        /* the counterweight turns with the jib about A: inertia m_cw l_cw^2, moment -m_cw g l_cw cos phi;
+           with m_cw = 0 both add an exact zero (the paper's form, bit for bit) */
+        const crane_real_t J_jib = jib_own_inertia(params) + (params->m_cw * params->l_cw * params->l_cw);
+        const crane_real_t m11 = J_jib + (params->m2 * l1 * l1);
         const crane_real_t m22 = params->J_c2 + (params->m2 * params->lc2 * params->lc2);
         sp->M_A = (m11 * ddphi) - (k12 * sg * ddth) + (k12 * cg * dth * dth) +
-                  (params->m1 * g * params->lc1 * cf) + (params->m2 * g * l1 * cf) + (F * l1 * CRANE_COS(psi - phi));
+                  ((params->m1 * g * params->lc1 * cf) - (params->m_cw * g * params->l_cw * cf)) +
+                  (params->m2 * g * l1 * cf) + (F * l1 * CRANE_COS(psi - phi));
         sp->M_B = (-k12 * sg * ddphi) + (m22 * ddth) - (k12 * cg * dphi * dphi) +
                   (params->m2 * g * params->lc2 * st_) - (F * l2 * CRANE_SIN(psi - theta));
         sp->F = F;

@@ -57,6 +57,8 @@ size_t crane_plan_options(crane_plan_args_t *a, crane_plan_option_t *o, size_t c
         {"phi_min", "phi_min", CRANE_PLAN_FOR_HARBOUR, &h->phi_min, "smallest jib angle [rad]"},
         {"phi_max", "phi_max", CRANE_PLAN_FOR_HARBOUR, &h->phi_max, "largest jib angle [rad]"},
         {"min_cos_gamma", "min_cos_gamma", CRANE_PLAN_FOR_HARBOUR, &h->min_cos_gamma, "singularity guard on |cos(phi-theta)|"},
+        {"m_cw", "m_cw", CRANE_PLAN_FOR_HARBOUR, &h->m_cw, "counterweight mass on the jib's tail [kg] (0: none)"},
+        {"l_cw", "l_cw", CRANE_PLAN_FOR_HARBOUR, &h->l_cw, "A to the counterweight, beyond A on the jib line [m]"},
         {"max-jib-torque", "jib_torque", CRANE_PLAN_FOR_HARBOUR, &a->limits.max[CRANE_LIMIT_JIB_TORQUE], "limit |M_A| [N m]"},
         {"max-lever-torque", "lever_torque", CRANE_PLAN_FOR_HARBOUR, &a->limits.max[CRANE_LIMIT_LEVER_TORQUE], "limit |M_B| [N m]"},
         {"max-torque-rate", "jib_torque_rate", CRANE_PLAN_FOR_HARBOUR, &a->rates.max[CRANE_RATE_JIB_TORQUE],
