@@ -1,7 +1,8 @@
 /*
  * Phase II, harbour crane: the constraints of section 4.1, the rates against finite differences,
  * the drive torques against first principles (power balance, static equilibrium) and the errors
- * for unreachable and singular poses.
+ * for unreachable and singular poses; all of it also for the balanced crane (a counterweight on the
+ * jib's tail and the tapered jib's inertia, docs/MATH.md "Counterweight").
  */
 #include "test_support.h"
 
@@ -35,11 +36,48 @@ static void cg_positions(const crane_harbour_params_t *h, double phi, double the
     cg2[1] = h->z_A + (h->l1 * sin(phi)) - (h->lc2 * cos(theta));
 }
 
-static void check_direction(crane_direction_t dir)
+/* The counterweight: beyond A on the jib line, A + l_cw (cos phi, -sin phi). */
+static double cw_height(const crane_harbour_params_t *h, double phi)
+{
+    return h->z_A - (h->l_cw * sin(phi));
+}
+
+/* The jib's own inertia about A from its mass distribution: for TAPER the linear mass per metre
+ * rho(s) = a + b s with int rho = m1 and int rho s = m1 lc1, integrated by Simpson's rule (exact for
+ * the cubic rho s^2); not the closed form of lib/. */
+static double jib_inertia_ref(const crane_harbour_params_t *h)
+{
+    double J = h->J_A;
+    if (h->jib_inertia == CRANE_JIB_INERTIA_TAPER) {
+        const double l = h->l1;
+        /* [l, l^2/2; l^2/2, l^3/3] (a, b) = (m1, m1 lc1) */
+        const double det = (l * l * l * l / 3.0) - (l * l * l * l / 4.0);
+        const double a = ((h->m1 * l * l * l / 3.0) - (h->m1 * h->lc1 * l * l / 2.0)) / det;
+        const double b = ((l * h->m1 * h->lc1) - (l * l * h->m1 / 2.0)) / det;
+        const double mid = 0.5 * l;
+        J = (l / 6.0) * (0.0 + (4.0 * (a + (b * mid)) * mid * mid) + ((a + (b * l)) * l * l));
+    }
+    return J;
+}
+
+/* The shipped crane with a counterweight that balances jib, lever and the mean of the full and a
+ * 5 t empty grab at an 8 m tail (config/crane-balanced.ini's sizing), and the tapered jib. */
+static crane_harbour_params_t balanced(const crane_harbour_params_t *h)
+{
+    crane_harbour_params_t b = *h;
+    b.l_cw = R(8.0);
+    b.m_cw = R(((h->m1 * h->lc1) + (h->m2 * h->l1) + (0.5 * (h->m + 5000.0) * h->l1)) / 8.0);
+    b.jib_inertia = CRANE_JIB_INERTIA_TAPER;
+    return b;
+}
+
+static void check_direction(crane_direction_t dir, int balance)
 {
     crane_trajectory_request_t rq;
     const crane_machine_t m = default_machine(CRANE_MACHINE_HARBOUR, NULL, &rq);
-    const crane_harbour_params_t *h = &m.harbour;
+    const crane_harbour_params_t hb = (balance != 0) ? balanced(&m.harbour) : m.harbour;
+    const crane_harbour_params_t *h = &hb;
+    const double J_jib = jib_inertia_ref(h);
     rq.direction = dir;
     const crane_trajectory_t tr = solve_ok(&rq);
     const double dt = FD_STEP;
@@ -84,8 +122,11 @@ static void check_direction(crane_direction_t dir)
             double c1[2];
             double c2[2];
             cg_positions(h, q->phi[0], q->theta[0], c1, c2);
-            energy[j] = (0.5 * h->J_A * q->phi[1] * q->phi[1]) + (0.5 * h->m2 * ((vx * vx) + (vz * vz))) +
-                        (0.5 * h->J_c2 * q->theta[1] * q->theta[1]) + (h->g * ((h->m1 * c1[1]) + (h->m2 * c2[1])));
+            /* the counterweight's speed is l_cw phi' (a point turning about A) */
+            const double v_cw = h->l_cw * q->phi[1];
+            energy[j] = (0.5 * J_jib * q->phi[1] * q->phi[1]) + (0.5 * h->m_cw * v_cw * v_cw) +
+                        (0.5 * h->m2 * ((vx * vx) + (vz * vz))) + (0.5 * h->J_c2 * q->theta[1] * q->theta[1]) +
+                        (h->g * ((h->m1 * c1[1]) + (h->m_cw * cw_height(h, q->phi[0])) + (h->m2 * c2[1])));
         }
         const double rope_power = c->F * ((-sin(p->psi[0]) * c->rope.xi[1]) - (cos(p->psi[0]) * c->sheave_z[1]));
         const double drive_power = (c->M_A * c->phi[1]) + (c->M_B * c->theta[1]);
@@ -97,21 +138,23 @@ static void check_direction(crane_direction_t dir)
 static void test_harbour_transfer(void **state)
 {
     (void)state;
-    check_direction(CRANE_DIRECTION_TO_HOPPER);
+    check_direction(CRANE_DIRECTION_TO_HOPPER, 0);
+    check_direction(CRANE_DIRECTION_TO_HOPPER, 1);
 }
 
 static void test_harbour_return(void **state)
 {
     (void)state;
-    check_direction(CRANE_DIRECTION_TO_VESSEL);
+    check_direction(CRANE_DIRECTION_TO_VESSEL, 0);
+    check_direction(CRANE_DIRECTION_TO_VESSEL, 1);
 }
 
-static void test_harbour_static(void **state)
+static void check_static(int balance)
 {
-    (void)state;
     crane_trajectory_request_t rq;
     const crane_machine_t m = default_machine(CRANE_MACHINE_HARBOUR, NULL, &rq);
-    const crane_harbour_params_t *h = &m.harbour;
+    const crane_harbour_params_t hb = (balance != 0) ? balanced(&m.harbour) : m.harbour;
+    const crane_harbour_params_t *h = &hb;
     const crane_trajectory_t tr = solve_ok(&rq);
     /* at rest the drives hold the gradient of the potential of jib, lever and hanging payload */
     const sample_t s = harbour_at(h, &tr, -1.0);
@@ -126,12 +169,76 @@ static void test_harbour_static(void **state)
             double c2[2];
             cg_positions(h, ph, th, c1, c2);
             const double zc = h->z_A + (h->l1 * sin(ph)) - (h->l2 * cos(th));
-            v[k][j] = h->g * ((h->m1 * c1[1]) + (h->m2 * c2[1]) + (h->m * zc));
+            v[k][j] = h->g * ((h->m1 * c1[1]) + (h->m_cw * cw_height(h, ph)) + (h->m2 * c2[1]) + (h->m * zc));
         }
     }
-    assert_close(s.s.M_A, (v[0][1] - v[0][0]) / (2.0 * e), TOL(1e-6, VALUE_ULPS), s.s.M_A);
+    /* the scale: the unbalanced crane's moment (the balanced one holds a small difference of it) */
+    const double scale = fabs((v[0][1] - v[0][0]) / (2.0 * e)) +
+                         (h->g * cos(s.s.phi[0]) * ((h->m1 * h->lc1) + (h->m_cw * h->l_cw)));
+    assert_close(s.s.M_A, (v[0][1] - v[0][0]) / (2.0 * e), TOL(1e-6, VALUE_ULPS), scale);
     assert_close(s.s.M_B, (v[1][1] - v[1][0]) / (2.0 * e), TOL(1e-6, VALUE_ULPS), s.s.M_B);
     assert_true((s.s.phi[1] == 0.0) || (fabs(s.s.phi[1]) < 1e-15));
+}
+
+static void test_harbour_static(void **state)
+{
+    (void)state;
+    check_static(0);
+    check_static(1);
+}
+
+static void test_harbour_counterweight(void **state)
+{
+    (void)state;
+    crane_trajectory_request_t rq;
+    const crane_machine_t m = default_machine(CRANE_MACHINE_HARBOUR, NULL, &rq);
+    const crane_trajectory_t tr = solve_ok(&rq);
+    /* the shipped defaults: no counterweight, J_A as configured (the paper's model) */
+    assert_true((m.harbour.m_cw == 0.0) && (m.harbour.l_cw == 0.0) && (m.harbour.jib_inertia == CRANE_JIB_INERTIA_GIVEN));
+    crane_real_t J = CRANE_R(0.0);
+    assert_int_equal(crane_harbour_jib_inertia(&m.harbour, &J, NULL), CRANE_OK);
+    assert_true(J == m.harbour.J_A);
+    /* taper: the integral of the tapered jib, plus the counterweight's m_cw l_cw^2 */
+    const crane_harbour_params_t b = balanced(&m.harbour);
+    assert_int_equal(crane_harbour_jib_inertia(&b, &J, NULL), CRANE_OK);
+    assert_close(J, jib_inertia_ref(&b) + (b.m_cw * b.l_cw * b.l_cw), TOL(1e-13, VALUE_ULPS), J);
+    /* a uniform jib (lc1 = l1/2) tapers by nothing: m1 l1^2/3, the shipped J_A */
+    crane_harbour_params_t u = m.harbour;
+    u.jib_inertia = CRANE_JIB_INERTIA_TAPER;
+    u.lc1 = CRANE_R(0.5) * u.l1;
+    assert_int_equal(crane_harbour_jib_inertia(&u, &J, NULL), CRANE_OK);
+    assert_close(J, m.harbour.J_A, TOL(1e-13, VALUE_ULPS), J);
+    /* TAPER is the GIVEN form with J_A set to the tapered value */
+    crane_harbour_params_t g = b;
+    g.jib_inertia = CRANE_JIB_INERTIA_GIVEN;
+    g.J_A = R(jib_inertia_ref(&b));
+    const sample_t st = harbour_at(&b, &tr, 7.3);
+    const sample_t sg = harbour_at(&g, &tr, 7.3);
+    assert_close(st.s.M_A, sg.s.M_A, TOL(1e-12, VALUE_ULPS), fabs(sg.s.M_A) + 1e6);
+    assert_true(st.s.M_B == sg.s.M_B);
+    /* errors name the field and the range */
+    const crane_payload_state_t p = eval_ok(&tr, 2.0, CRANE_SIDE_RIGHT);
+    crane_rope_state_t rope;
+    crane_harbour_setpoint_t sp;
+    crane_diag_t d = {NULL, 0.0, 0.0, 0.0};
+    assert_int_equal(crane_harbour_rope_level(&b, &p, &rope, NULL), CRANE_OK);
+    crane_harbour_params_t bad = b;
+    bad.lc1 = R(0.3) * bad.l1; /* a linear taper cannot put the centre of gravity below l1/3 */
+    assert_int_equal(crane_harbour_eval(&bad, &p, &rope, &sp, &d), CRANE_E_RANGE);
+    assert_string_equal(d.field, "lc1");
+    assert_true((d.min == bad.l1 / CRANE_R(3.0)) && (d.max == (CRANE_R(2.0) * bad.l1) / CRANE_R(3.0)));
+    bad = b;
+    bad.jib_inertia = (crane_jib_inertia_t)7;
+    assert_int_equal(crane_harbour_eval(&bad, &p, &rope, &sp, &d), CRANE_E_RANGE);
+    assert_string_equal(d.field, "jib_inertia");
+    assert_true(d.value == 7.0);
+    bad = b;
+    bad.l_cw = bad.l1 + CRANE_R(1.0);
+    assert_int_equal(crane_harbour_jib_inertia(&bad, &J, &d), CRANE_E_RANGE);
+    assert_string_equal(d.field, "l_cw");
+    assert_true(d.max == bad.l1);
+    assert_int_equal(crane_harbour_jib_inertia(NULL, &J, NULL), CRANE_E_NULL);
+    assert_int_equal(crane_harbour_jib_inertia(&b, NULL, NULL), CRANE_E_NULL);
 }
 
 static void test_harbour_poses(void **state)
@@ -178,10 +285,10 @@ static void test_harbour_invalid(void **state)
     crane_rope_state_t rope;
     crane_harbour_setpoint_t sp;
     assert_int_equal(crane_harbour_rope_level(&m.harbour, &p, &rope, NULL), CRANE_OK);
-    const char *names[16] = {"l1", "l2", "lc1", "lc2", "m1", "m2", "J_A", "J_c2", "x_A", "z_A",
-                             "tip_height", "m", "g", "phi_min", "phi_max", "min_cos_gamma"};
-    const double bad[16] = {0.5, 101.0, 31.0, -1.0, 0.0, 2e6, 0.5, 2e10, 2e3, -2e3, 50.0, 0.1, 11.0, -0.1, 2.0, 0.9};
-    for (int32_t f = 0; f < 16; f++) {
+    const char *names[18] = {"l1", "l2", "lc1", "lc2", "m1", "m2", "J_A", "J_c2", "x_A", "z_A",
+                             "tip_height", "m", "g", "phi_min", "phi_max", "min_cos_gamma", "m_cw", "l_cw"};
+    const double bad[18] = {0.5, 101.0, 31.0, -1.0, 0.0, 2e6, 0.5, 2e10, 2e3, -2e3, 50.0, 0.1, 11.0, -0.1, 2.0, 0.9, -1.0, 31.0};
+    for (int32_t f = 0; f < 18; f++) {
         crane_harbour_params_t a = m.harbour;
         crane_harbour_params_t b = m.harbour;
         *(&a.l1 + f) = NAN;
@@ -224,7 +331,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_harbour_transfer), cmocka_unit_test(test_harbour_return),
         cmocka_unit_test(test_harbour_static),   cmocka_unit_test(test_harbour_poses),
-        cmocka_unit_test(test_harbour_invalid),
+        cmocka_unit_test(test_harbour_invalid),  cmocka_unit_test(test_harbour_counterweight),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
