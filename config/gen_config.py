@@ -248,7 +248,7 @@ crane_status_t crane_default_machine(crane_machine_kind_t kind, crane_machine_t 
         machine->harbour.min_cos_gamma = {r(h.min_cos_gamma)};
         machine->harbour.m_cw = {r(h.m_cw)};
         machine->harbour.l_cw = {r(h.l_cw)};
-        machine->harbour.jib_inertia = {"CRANE_JIB_INERTIA_TAPER" if h.jib_inertia == "taper" else "CRANE_JIB_INERTIA_GIVEN"};
+        machine->harbour.jib_inertia = CRANE_JIB_INERTIA_{h.jib_inertia.upper()};
         limits->max[CRANE_LIMIT_SUSPENSION_SPEED] = {r(hl.sheave_speed)};
         limits->max[CRANE_LIMIT_SUSPENSION_ACCEL] = {r(hl.sheave_accel)};
         limits->max[CRANE_LIMIT_DRIVE_FORCE] = 0.0;

@@ -93,7 +93,7 @@ class HarbourCrane:
     limits: HarbourLimits
     m_cw: float = 0.0           # counterweight on the jib's tail [kg] (0: none, the paper's model)
     l_cw: float = 0.0           # A to the counterweight, beyond A on the jib line [m]
-    jib_inertia: str = "J_A"    # "J_A": the key as given; "taper": m1 l1 (lc1 - l1/6)
+    jib_inertia: str = "given"  # "given": the J_A key; "taper": m1 l1 (lc1 - l1/6)
 
     def __post_init__(self):
         # derived once, where the schema describes it (config/schema.toml [[derived]], craneconfig)

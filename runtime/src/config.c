@@ -116,7 +116,7 @@ static void build_harbour(parse_t *ps, crane_program_config_t *pc)
     h->min_cos_gamma = crane_cfg_val(ps, CRANE_CFG_KEY_HARBOUR_MIN_COS_GAMMA);
     h->m_cw = crane_cfg_val(ps, CRANE_CFG_KEY_HARBOUR_M_CW);
     h->l_cw = crane_cfg_val(ps, CRANE_CFG_KEY_HARBOUR_L_CW);
-    /* the choices were checked by the parser ("J_A|taper") */
+    /* the choices were checked by the parser ("given|taper") */
     h->jib_inertia = (strcmp(crane_cfg_sval(ps, CRANE_CFG_KEY_HARBOUR_JIB_INERTIA), "taper") == 0) ? CRANE_JIB_INERTIA_TAPER
                                                                                                : CRANE_JIB_INERTIA_GIVEN;
     pc->g = h->g;

@@ -18,7 +18,7 @@
  *
  * Dynamics (Lagrange; docs/MATH.md shows the derivation and where the OCR'd eq. 1a differs), with
  * a counterweight m_cw at l_cw from A on the jib line beyond A (the tail) and J_j the jib's own
- * inertia about A (jib_inertia: the J_A key, or the tapered-jib value m1 l1 (lc1 - l1/6)):
+ * inertia about A (jib_inertia: given = the J_A key, or the tapered-jib value m1 l1 (lc1 - l1/6)):
  *   (J_j + m_cw l_cw^2 + m2 l1^2) phi'' - m2 l1 lc2 sin(phi - theta) theta'' + m2 l1 lc2 cos(phi - theta) theta'^2
  *       = M_A - (m1 lc1 - m_cw l_cw) g cos(phi) - m2 g l1 cos(phi) - F l1 cos(psi - phi)
  *   -m2 l1 lc2 sin(phi - theta) phi'' + (J_c2 + m2 lc2^2) theta'' - m2 l1 lc2 cos(phi - theta) phi'^2

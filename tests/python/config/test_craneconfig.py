@@ -94,7 +94,10 @@ def test_lib_defaults_take_crane_ini_values(tmp_path):
     for sec in ("bridge", "harbour"):
         for name, v in cp[sec].items():
             field = f"{sec}.{name}"
-            if field in got:
+            if field in got and SCHEMA.key("crane", sec, name).type == "choice":
+                # a choice is lib's enum constant CRANE_<KEY>_<CHOICE>
+                assert got[field] == f"CRANE_{name.upper()}_{v.upper()}", field
+            elif field in got:
                 assert float(got[field]) == float(v), field
     h = cp["harbour"]
     assert float(got["harbour.x_A"]) == float(h["xk"]) + float(h["a"])

@@ -4,7 +4,7 @@ Three independent statements of the physics meet here:
 * the reference: a Lagrangian written only from the geometry and the mass distribution, evaluated
   with mpmath at 40 digits. The jib is a continuous body with a linear mass per metre whose mass is
   m1 and whose centre of gravity is lc1 (its kinetic and potential energy are integrals over the
-  jib, mp.quad), or, for jib_inertia = J_A, the configured J_A about A with m1 at lc1; the
+  jib, mp.quad), or, for jib_inertia = given, the configured J_A about A with m1 at lc1; the
   counterweight is a point mass at A + l_cw (cos phi, -sin phi); lever and payload as in
   test_plant_equations.py. No closed form of eq. 1a, of m1 l1 (lc1 - l1/6) or of m_cw l_cw^2 is used;
 * the plant's closed form (sim_plant/models.py HarbourModel);
@@ -153,7 +153,7 @@ def crane_plan():
 
 
 # ------------------------------------------------------------------------------ plant vs reference
-@pytest.mark.parametrize("jib_inertia", ["J_A", "taper"])
+@pytest.mark.parametrize("jib_inertia", ["given", "taper"])
 def test_plant_with_counterweight_matches_numerical_lagrangian(shipped, jib_inertia):
     cr = balanced(shipped, jib_inertia)
     model = HarbourModel(cr, cr.m * 0.7)
@@ -177,8 +177,8 @@ def test_taper_inertia_is_the_integral_and_uniform_jib_is_the_papers(shipped):
 
 
 def test_counterweight_off_is_the_papers_model_bit_for_bit(shipped):
-    """m_cw = 0 and jib_inertia = J_A (the defaults) leave every term of the closed form unchanged."""
-    assert (shipped.m_cw, shipped.l_cw, shipped.jib_inertia) == (0.0, 0.0, "J_A")
+    """m_cw = 0 and jib_inertia = given (the defaults) leave every term of the closed form unchanged."""
+    assert (shipped.m_cw, shipped.l_cw, shipped.jib_inertia) == (0.0, 0.0, "given")
     assert shipped.J_jib == shipped.J_A
     assert shipped.jib_moment == shipped.m1 * shipped.lc1
 
@@ -189,7 +189,7 @@ def test_lib_eq_1a_with_counterweight_matches_numerical_lagrangian(crane_plan, s
     Lagrangian needs for the CSV's own accelerations, and the payload's equation needs none: on three
     rows against the reference itself, on every row against the plant's closed form (which the test
     above holds to the reference)."""
-    cr = balanced(shipped, "J_A")
+    cr = balanced(shipped, "given")
     csv = crane_plan.csv("harbour", dt=0.5, m_cw=cr.m_cw, l_cw=cr.l_cw, limits="report")
     scale = max(np.abs(csv["M_A"]).max(), np.abs(csv["M_B"]).max())
     model = HarbourModel(cr, cr.m)
@@ -278,7 +278,7 @@ def test_feedforward_with_counterweight_leaves_no_residual_sway(balanced_run):
     assert abs(y[3]) < 1e-8 and abs(y[4]) < 1e-8
 
 
-@pytest.mark.parametrize("plant_change", [{"m_cw_factor": 1.001}, {"jib_inertia": "J_A"}])
+@pytest.mark.parametrize("plant_change", [{"m_cw_factor": 1.001}, {"jib_inertia": "given"}])
 def test_the_rest_check_has_teeth(balanced_run, plant_change):
     """The same plan on a plant whose counterweight is 0.1 % heavier than lib's, or whose jib has the
     uniform beam's inertia (the shipped J_A) instead of the tapered one, swings visibly."""
