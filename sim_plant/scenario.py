@@ -61,6 +61,7 @@ TOML (``.toml``) or JSON (``.json``); every section and field is optional.  Exam
     noise_std = 200.0                # [N]
     quantum = 10.0                   # [N]
     latency = 0.05                   # [s]
+    gain = 1.0                       # calibration: reading / true force (1.05: 5 % high)
     [canopen]                        # the nodes' CiA 301 layer (canopen_node.py)
     enabled = true                   # false: the bare frame layer (no boot-up, NMT, SDO, EMCY)
     autostart = true                 # boot-up, then operational on their own (the runtime sends no
@@ -154,7 +155,7 @@ GRAB_SCHEMA = {
                  "x_min": NUM(-20.0, 20.0, "m"), "x_max": NUM(-20.0, 20.0, "m"),
                  "z_min": NUM(-20.0, 20.0, "m"), "z_max": NUM(-20.0, 20.0, "m")},
     "sensors.load_cell": {"noise_std": NUM(0.0, 1e5, "N"), "quantum": NUM(0.0, 1e5, "N"),
-                          "latency": NUM(0.0, 10.0, "s")},
+                          "latency": NUM(0.0, 10.0, "s"), "gain": NUM(0.5, 2.0)},
 }
 
 

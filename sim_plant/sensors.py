@@ -12,19 +12,30 @@ rope sheave or a strain-gauge rope anchor measures it.  Defaults (``LOAD_CELL_DE
 load pin of ~ 500 kN range: noise 200 N rms (0.04 % of range, a strain-gauge amplifier at this
 bandwidth), 16-bit over +-330 kN -> 10 N steps, 50 ms latency (the amplifier's low-pass filter
 and the sensor bus).  Its generator is its own ([seed, 0x10AD]): switching it on changes no other
-sensor's noise.
+sensor's noise.  ``gain`` (``[sensors.load_cell] gain``, default 1): the cell's calibration error,
+value = quantise(gain * true(t - latency) + noise), e.g. 1.05 for a cell reading 5 % high (a load
+pin calibrated against a wrong test weight, or its amplifier's span drifted); the runtime cannot
+tell it from a heavier payload.
 """
 from __future__ import annotations
 
 import math
 from collections import deque
+from dataclasses import dataclass
 
 import numpy as np
 
 from .params import SensorParams
 
+
+@dataclass
+class LoadCellParams(SensorParams):
+    """The load cell: a sensor with a calibration gain (module doc)."""
+    gain: float = 1.0               # [-] reading / true force
+
+
 #: [sensors.load_cell] keys not given in the scenario (rationale in the module doc)
-LOAD_CELL_DEFAULT = SensorParams(noise_std=200.0, quantum=10.0, latency=0.05)
+LOAD_CELL_DEFAULT = LoadCellParams(noise_std=200.0, quantum=10.0, latency=0.05)
 
 
 def load_cell_rng(seed: int) -> np.random.Generator:
@@ -37,6 +48,9 @@ class Sensor:
             raise ValueError(f"sensor {name}: noise_std, quantum and latency must be >= 0")
         self.name, self.p, self.rng = name, p, rng
         self.latency_ns = int(round(p.latency * 1e9))
+        self.gain = float(getattr(p, "gain", 1.0))
+        if not (math.isfinite(self.gain) and self.gain > 0.0):
+            raise ValueError(f"sensor {name}: gain must be finite and > 0, got {self.gain}")
         self.hist: deque[tuple[int, float]] = deque([(0, float(initial))])
 
     def sample(self, t_ns: int, true_value: float) -> float:
@@ -45,6 +59,8 @@ class Sensor:
         while len(self.hist) > 1 and self.hist[1][0] <= target:
             self.hist.popleft()
         v = self.hist[0][1]
+        if self.gain != 1.0:
+            v *= self.gain
         if self.p.noise_std > 0.0:
             v += self.p.noise_std * float(self.rng.standard_normal())
         if self.p.quantum > 0.0:

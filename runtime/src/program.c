@@ -338,18 +338,31 @@ static bool payload_known(const crane_program_t *p)
     return known;
 }
 
-/* The friction-aware DISCHARGE hold's share (0: the servo hold): ramped in over ramp_cycles after
- * the arrival and out over the dwell's last ramp_cycles, so the correction has no step at either
- * phase boundary (the hold fades the machine's correction out by it). */
+/* The friction-aware standstill hold's share (0: the servo hold): ramped in over ramp_cycles after
+ * the arrival and out over the hold's last ramp_cycles, so the correction has no step at either
+ * boundary (the hold fades the machine's correction out by it). Both standstill holds take it:
+ * DISCHARGE's dwell at the hopper and HANDBACK's active hold at the vessel, where the trolley's
+ * Coulomb friction holds it against the swinging payload just the same and the servo hold hunts by
+ * stick-slip (docs/CONTROL.md "The real cycle's empty return"). */
 static double hold_weight(const crane_program_t *p)
 {
     double w = 0.0;
-    if ((p->phase == CRANE_PHASE_DISCHARGE) && p->cfg.discharge_friction_aware) {
+    const bool dwell = (p->phase == CRANE_PHASE_DISCHARGE);
+    const bool hold = (p->phase == CRANE_PHASE_HANDBACK) && p->hold_active;
+    if ((dwell || hold) && p->cfg.discharge_friction_aware) {
         const double r = (p->cfg.ramp_cycles > 0U) ? (double)p->cfg.ramp_cycles : 1.0;
         const uint64_t ticks = p->cycle - p->entry_cycle;
         const double k = (double)ticks;
         const double left = (double)p->cfg.dwell_cycles - k;
-        w = fmax(0.0, fmin(1.0, fmin((k + 1.0) / r, left / r)));
+        if (dwell) {
+            w = fmax(0.0, fmin(1.0, fmin((k + 1.0) / r, left / r)));
+        } else {
+            /* HANDBACK: faded out from the arrival (the correction's last value, well inside a
+             * rate step, is all that steps; a ramp-in lets the loop push the stuck trolley for a
+             * second, which is what starts the hunting) and not faded back in, as the manual hold
+             * takes the drive's torque out by the brake-in anyway */
+            w = 1.0;
+        }
     }
     return w;
 }
