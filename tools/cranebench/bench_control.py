@@ -25,11 +25,23 @@ noise-free (quantisation and the rope sensor's 20 ms latency stay) so that each 
 thing: nominal; mass 0.8x / 1.2x (--payload-mass); rope +5 % (--rope-length-error: the true rope
 is 5 % longer than the encoder reads); gust (1-cos, 3 kN peak on the payload over 4 s from t = 8 s);
 noise (the plant's default rope-angle sensor noise, 0.05 deg std, and rope length noise 1 mm).
+
+--real-cycle: instead, the real grab cycle's rows (issue 15): bench/scenarios/bridge_real_cycle.toml
+(3 cycles of dig, transfer, discharge with the grab opening, empty return; the load cell on CAN, the
+measured mass, the sensor noise on) with one plant change per row: nominal (every dig fills the
+rated cargo), fill 70 % / 110 % of it, the load cell reading 5 % high / low (its gain). Per row, the
+worst over the cycles: the empty return's residual sway and horizontal payload error at its end and
+5 s later, the residual sway over the whole discharge (grab opening, rope force dropping), the
+mass estimate's error at every handover (the start command and the dwell's end, the runtime's
+estimate against the plant's true mass; offline only, the telemetry's load_mass), and whether each
+issue-15 target is met.
 """
 from __future__ import annotations
 
 import argparse
+import copy
 import json
+import math
 import sys
 from pathlib import Path
 
@@ -54,6 +66,127 @@ CASES = {
 METHODS = {"ff": {"feedback": "off"}, "ff+fb": {"feedback": "on"},
            "trapezoid": {"feedback": "off", "reference": "trapezoid"},
            "zv": {"feedback": "off", "reference": "zv"}, "zvd": {"feedback": "off", "reference": "zvd"}}
+
+
+# the real cycle's rows: plant changes on top of bench/scenarios/bridge_real_cycle.toml
+REAL_CYCLE_FILE = ROOT / "bench" / "scenarios" / "bridge_real_cycle.toml"
+REAL_CASES = {"nominal": {"fill": 1.0}, "fill0.7": {"fill": 0.7}, "fill1.1": {"fill": 1.1},
+              "cell+5%": {"fill": 1.0, "gain": 1.05}, "cell-5%": {"fill": 1.0, "gain": 0.95}}
+# issue 15's targets
+SWAY_TARGET_DEG, HORIZONTAL_TARGET_M, MASS_TARGET = 0.1, 0.02, 0.02
+
+
+def real_cycle_scenario(case: str, ini: dict[str, dict[str, object]] | None = None) -> dict:
+    """The crane-scenario document of one real-cycle row: the shipped real-cycle scenario with every
+    dig's fill fixed at the row's and the load cell's gain."""
+    doc = copy.deepcopy(runner.read_file(REAL_CYCLE_FILE))
+    row = REAL_CASES[case]
+    doc["name"] = run_name("real", case)
+    dig = doc["plant"]["grab"]["dig"]
+    dig["fill_min"] = dig["fill_max"] = row["fill"]
+    if "gain" in row:
+        doc["plant"]["sensors"]["load_cell"]["gain"] = row["gain"]
+    for sec, keys in (ini or {}).items():
+        doc.setdefault("runtime_ini", {}).setdefault(sec, {}).update(keys)
+    return doc
+
+
+def _sway(tr: dict, i: int) -> float:
+    """The payload's sway amplitude [deg] at scan i (angle and rate, as cranebench.analysis)."""
+    psi, psid, l = tr["psi"][i], tr["psi_rate"][i], tr["rope_length"][i]
+    return math.degrees(math.hypot(psi, psid / math.sqrt(analysis.G / l)))
+
+
+def real_cycle_metrics(spec: dict, tr: dict, tel: dict | None, after: float = 5.0) -> dict:
+    """The worst over the run's cycles of the issue-15 figures (module doc). Scans index the trace
+    and the offline telemetry alike (one row per scan)."""
+    n = len(tr["t"])
+    n_after = int(round(after / spec["period"]))
+    sch = spec["schedule"]
+    ret, dis, mass = [], [], []
+    for ph in sch:
+        i0, i1 = ph["start"], ph["end"]
+        if i1 >= n:
+            continue
+        if ph["phase"] == "return":
+            j = min(n - 1, i1 + n_after)
+            ret.append({"sway_deg": _sway(tr, i1), "sway_deg_5s": _sway(tr, j),
+                        "x_err_m": abs(float(tr["payload_x"][i1]) - ph["target"][0]),
+                        "x_err_m_5s": abs(float(tr["payload_x"][j]) - ph["target"][0])})
+        if ph["phase"] == "discharge":
+            dis.append(max(_sway(tr, i) for i in range(i0, i1 + 1)))
+        if ph["phase"] in ("transfer", "return") and tel is not None and "load_mass" in tel and i0 < len(tel["load_mass"]):
+            true = float(tr["payload_mass"][i0])
+            mass.append({"phase": ph["phase"], "cycle": ph["cycle"] + 1, "true_kg": true,
+                         "estimate_kg": float(tel["load_mass"][i0]),
+                         "error": float(tel["load_mass"][i0]) / true - 1.0})
+    worst = lambda k: max((r[k] for r in ret), default=None)  # noqa: E731
+    out = {"cycles_run": len(ret), "return_sway_deg": worst("sway_deg"), "return_sway_deg_5s": worst("sway_deg_5s"),
+           "return_x_err_m": worst("x_err_m"), "return_x_err_m_5s": worst("x_err_m_5s"),
+           "discharge_max_sway_deg": max(dis, default=None), "handovers": mass,
+           "mass_error_max": max((abs(m["error"]) for m in mass), default=None)}
+    done = len(ret) == sum(1 for p in sch if p["phase"] == "return")
+    out["targets"] = {
+        "return_sway": done and out["return_sway_deg"] < SWAY_TARGET_DEG and out["return_sway_deg_5s"] < SWAY_TARGET_DEG,
+        "return_horizontal": done and out["return_x_err_m"] < HORIZONTAL_TARGET_M
+        and out["return_x_err_m_5s"] < HORIZONTAL_TARGET_M,
+        "discharge_sway": bool(dis) and out["discharge_max_sway_deg"] < SWAY_TARGET_DEG,
+        "mass_estimate": None if not mass else out["mass_error_max"] < MASS_TARGET}
+    return out
+
+
+def real_cycle_main(args, ini: dict, build: Path, out: Path) -> int:
+    # --cases names real-cycle rows here; left at the transfer bench's default, every row
+    cases = list(REAL_CASES) if args.cases == ",".join(CASES) else [c for c in args.cases.split(",") if c]
+    specs = []
+    for i, c in enumerate(cases):
+        if c not in REAL_CASES:
+            raise SystemExit(f"unknown real-cycle case {c} (implemented: {', '.join(REAL_CASES)})")
+        doc = real_cycle_scenario(c, ini)
+        try:
+            s = runner.prepare(runner.validate(doc, f"bench real cycle x {c}", doc["name"]), out, index=i)
+            runner.check_config(s, build)
+        except runner.ScenarioFileError as e:
+            print(f"bench_control: {e}", file=sys.stderr)
+            return 2
+        s["case"] = c
+        specs.append(s)
+    rc, wall, tels = runner.execute(specs, out, build, vcan=not args.offline, timeout=3600.0)
+    rows = []
+    for s in specs:
+        r = {"method": "ff+fb (real cycle)", "case": s["case"], **REAL_CASES[s["case"]]}
+        try:
+            sm = analysis.run_summary(s, build, wall, offline_tel=tels.get(s["name"]))
+            r.update(final_phase=sm["final_phase"], cause=sm["cause"])
+            r.update(real_cycle_metrics(s, dict(np.load(s["trace"])), tels.get(s["name"])))
+        except (OSError, ValueError, KeyError) as e:
+            r["note"] = f"no result: {e}"
+        rows.append(r)
+    path = "memory port, offline (tuning, not the bench)" if args.offline else "lock-step over vcan"
+    f = lambda v, fmt: "-" if v is None else format(v, fmt)  # noqa: E731
+    yn = lambda v: "-" if v is None else ("yes" if v else "NO")  # noqa: E731
+    print(f"\nbench-control, the real grab cycle ({REAL_CYCLE_FILE.name}, {path}, wall {wall:.0f} s): worst "
+          f"over the cycles; targets sway < {SWAY_TARGET_DEG} deg, horizontal < {HORIZONTAL_TARGET_M * 100:.0f} cm, "
+          f"mass within {MASS_TARGET * 100:.0f} %")
+    print(f"{'case':8s} {'ret deg':>8s} {'+5s deg':>8s} {'ret cm':>7s} {'+5s cm':>7s} {'disch deg':>9s} "
+          f"{'mass err %':>10s}  targets (return sway / horizontal / discharge / mass)  final")
+    for r in rows:
+        if "targets" not in r:
+            print(f"{r['case']:8s} {r.get('note', '')}")
+            continue
+        t = r["targets"]
+        me = r["mass_error_max"]
+        print(f"{r['case']:8s} {f(r['return_sway_deg'], '8.4f')} {f(r['return_sway_deg_5s'], '8.4f')} "
+              f"{f(r['return_x_err_m'] and 100 * r['return_x_err_m'], '7.2f')} "
+              f"{f(r['return_x_err_m_5s'] and 100 * r['return_x_err_m_5s'], '7.2f')} "
+              f"{f(r['discharge_max_sway_deg'], '9.4f')} {f(me and 100 * me, '10.2f')}  "
+              f"{yn(t['return_sway'])} / {yn(t['return_horizontal'])} / {yn(t['discharge_sway'])} / "
+              f"{yn(t['mass_estimate'])}  {r['final_phase']} {r['cause'] or ''}")
+    doc = {"machine": "bridge", "scenario": str(REAL_CYCLE_FILE.relative_to(ROOT)), "wall_s": wall, "path": path,
+           "exit_code": rc, "rows": rows}
+    (out / "bench_control_real_cycle.json").write_text(json.dumps(doc, indent=2) + "\n")
+    print(f"wrote {out / 'bench_control_real_cycle.json'}")
+    return 0 if rc == 0 else 1
 
 
 def run_name(method: str, case: str) -> str:
@@ -107,9 +240,13 @@ def main(argv=None) -> int:
                     help="tuning only: cranebench.offline_loop (memory port, no kernel CAN); NOT the bench's numbers")
     ap.add_argument("--ini", action="append", default=[], metavar="SECTION.KEY=VALUE",
                     help="runtime.ini override in every run (repeatable)")
+    ap.add_argument("--real-cycle", action="store_true",
+                    help="the real grab cycle's rows instead (--cases from: " + ", ".join(REAL_CASES) + ")")
     args = ap.parse_args(argv)
     ini = parse_ini(args.ini)
     build, out = Path(args.build).resolve(), Path(args.out)
+    if args.real_cycle:
+        return real_cycle_main(args, ini, build, out)
     methods = [m for m in args.methods.split(",") if m]
     cases = [c for c in args.cases.split(",") if c]
     for m in methods:
