@@ -23,6 +23,7 @@ from sim_plant.grab import (CLOSING, EMPTY, FULL, OPENING, PHASE_DISCHARGE, PHAS
                             PHASE_WAIT_HANDOVER, DigConfig, GrabConfig, Transfer, dig_sequence,
                             transfer_fraction)
 from sim_plant.params import SensorParams, default_params
+from sim_plant.sensors import LoadCellParams
 from sim_plant.plant import InitialState
 from sim_plant.scenario import ScenarioError, default_scenario, load_scenario_data
 
@@ -367,7 +368,7 @@ def test_scenario_sections_parse_and_bad_values_name_key_value_and_range():
     g = s.disturbances.grab
     assert (g.empty_mass, g.opening_time, g.discharge_at) == (5000.0, 2.5, (3.0,))
     assert (g.dig.fill_min, g.dig.fill_max, g.dig.settle, g.dig.x_min, g.dig.x_max) == (0.7, 1.1, True, -1.0, 1.0)
-    assert s.disturbances.load_cell == SensorParams(150.0, 10.0, 0.05)     # defaults for the rest
+    assert s.disturbances.load_cell == LoadCellParams(150.0, 10.0, 0.05)   # defaults for the rest (gain 1)
     assert s.params.sensors == p.sensors                                    # not a plant sensor list entry
     bad = [
         ({"grab": {"empty_mass": 13000.0}}, "grab.empty_mass = 13000.0 must be below the rated"),
@@ -382,7 +383,8 @@ def test_scenario_sections_parse_and_bad_values_name_key_value_and_range():
         ({"grab": {"empty_mass": 5000.0, "dig": {"depth": 1.0}}}, "unknown field grab.dig.depth"),
         ({"payload": {"mass": 9000.0}, "grab": {"empty_mass": 5000.0, "dig": {}}}, "payload.mass and grab.dig"),
         ({"sensors": {"load_cell": {"latency": 20.0}}}, "sensors.load_cell.latency = 20.0 is out of range [0.0, 10.0] s"),
-        ({"sensors": {"load_cell": {"gain": 2.0}}}, "unknown field sensors.load_cell.gain"),
+        ({"sensors": {"load_cell": {"gain": 3.0}}}, "sensors.load_cell.gain = 3.0 is out of range [0.5, 2.0]"),
+        ({"sensors": {"load_cell": {"offset": 2.0}}}, "unknown field sensors.load_cell.offset"),
     ]
     for data, msg in bad:
         with pytest.raises(ScenarioError, match=None) as e:
