@@ -338,9 +338,10 @@ static bool payload_known(const crane_program_t *p)
     return known;
 }
 
-/* The friction-aware standstill hold's share (0: the servo hold): ramped in over ramp_cycles after
- * the arrival and out over the hold's last ramp_cycles, so the correction has no step at either
- * boundary (the hold fades the machine's correction out by it). Both standstill holds take it:
+/* The friction-aware standstill hold's share (0: the servo hold; the hold fades the machine's
+ * correction out by it). DISCHARGE: ramped in over ramp_cycles after the arrival and out over the
+ * dwell's last ramp_cycles, so the correction has no step at either boundary. Both standstill holds
+ * take it:
  * DISCHARGE's dwell at the hopper and HANDBACK's active hold at the vessel, where the trolley's
  * Coulomb friction holds it against the swinging payload just the same and the servo hold hunts by
  * stick-slip (docs/CONTROL.md "The real cycle's empty return"). */
@@ -353,8 +354,8 @@ static double hold_weight(const crane_program_t *p)
         const double r = (p->cfg.ramp_cycles > 0U) ? (double)p->cfg.ramp_cycles : 1.0;
         const uint64_t ticks = p->cycle - p->entry_cycle;
         const double k = (double)ticks;
-        const double left = (double)p->cfg.dwell_cycles - k;
         if (dwell) {
+            const double left = (double)p->cfg.dwell_cycles - k;
             w = fmax(0.0, fmin(1.0, fmin((k + 1.0) / r, left / r)));
         } else {
             /* HANDBACK: faded out from the arrival (the correction's last value, well inside a

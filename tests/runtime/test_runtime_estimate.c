@@ -266,6 +266,63 @@ static void test_hold_weight_over_the_dwell(void **state)
     }
 }
 
+/* HANDBACK's active hold (feedback on), a perfect plant (the measurement = this tick's reference in
+ * the moves, at rest at the end point in DISCHARGE and HANDBACK): with the friction-aware hold the
+ * correction is faded out from the hold's first scan to its last (exactly nothing added to the
+ * feedforward), with the servo hold never; the other phases but DISCHARGE have no weight. */
+static void test_hold_weight_in_handback(void **state)
+{
+    uint32_t pass;
+    (void)state;
+    for (pass = 0U; pass < 2U; pass++) {
+        crane_program_config_t c = config();
+        crane_program_outputs_t out;
+        crane_diag_t d = {NULL, 0.0, 0.0, 0.0};
+        uint32_t in_hold = 0U;
+        uint32_t k;
+        c.feedback.enabled = true;
+        c.discharge_friction_aware = (pass == 1U);
+        assert_true(c.feedback.hold_cycles > 0U);
+        assert_int_equal(crane_program_init(&PROG, &c, &d), CRANE_RT_OK);
+        scan(&c, 0.0, false, 0.0, &out);
+        scan(&c, 0.0, true, 0.0, &out);
+        assert_int_equal(PROG.phase, CRANE_PHASE_TRANSFER_TO_HOPPER);
+        for (k = 0U; (k < 100000U) && ((PROG.phase != CRANE_PHASE_HANDBACK) || PROG.hold_active); k++) {
+            crane_program_inputs_t in;
+            const bool moving = (PROG.phase == CRANE_PHASE_TRANSFER_TO_HOPPER) ||
+                                (PROG.phase == CRANE_PHASE_RETURN_TO_VESSEL);
+            if (moving) {
+                crane_setpoint_t sp;
+                const double t = (double)(PROG.cycle - PROG.entry_cycle) * c.period;
+                assert_int_equal(crane_machine_eval(PROG.active_machine, &PROG.plan.traj, t, CRANE_SIDE_RIGHT, &sp, &d),
+                                 CRANE_OK);
+                plant(&c, &in, sp.bridge.rope.xi[0], sp.bridge.rope.xi[1], 0.0);
+                in.axis[CRANE_AXIS_HOIST].position = sp.bridge.rope.l[0];
+                in.axis[CRANE_AXIS_ROPESENS].position = sp.payload.psi[0];
+            } else if (PROG.phase == CRANE_PHASE_DISCHARGE) {
+                plant(&c, &in, c.hopper_x, 0.0, c.hopper_z);
+            } else {
+                plant(&c, &in, c.end_x[0], 0.0, c.end_z[0]);
+            }
+            assert_int_equal(crane_program_step(&PROG, &in, &out), CRANE_RT_OK);
+            assert_int_equal(out.event.cause, CRANE_CAUSE_NONE);
+            if ((PROG.phase == CRANE_PHASE_HANDBACK) && PROG.hold_active) {
+                assert_true(PROG.law.hold_weight == (c.discharge_friction_aware ? 1.0 : 0.0));
+                if (c.discharge_friction_aware) {
+                    assert_true(out.fb_correction == 0.0);
+                }
+                in_hold++;
+            } else if ((PROG.phase != CRANE_PHASE_DISCHARGE) && (PROG.phase != CRANE_PHASE_HANDBACK)) {
+                assert_true(PROG.law.hold_weight == 0.0);
+            } else {
+                /* DISCHARGE: test_hold_weight_over_the_dwell; the manual hold has no correction */
+            }
+        }
+        assert_int_equal(PROG.phase, CRANE_PHASE_HANDBACK);
+        assert_int_equal(in_hold, c.feedback.hold_cycles);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -275,6 +332,7 @@ int main(void)
         cmocka_unit_test(test_hold_fade),
         cmocka_unit_test(test_hold_config_refusals),
         cmocka_unit_test(test_hold_weight_over_the_dwell),
+        cmocka_unit_test(test_hold_weight_in_handback),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
