@@ -228,6 +228,11 @@ static void build(parse_t *ps, crane_runtime_config_t *cfg)
     pc->load.stuck_cycles = (uint32_t)crane_cfg_val(ps, CRANE_CFG_KEY_LOAD_STUCK_CYCLES);
     pc->start_window_cycles = cycles_of(crane_cfg_val(ps, CRANE_CFG_KEY_START_WINDOW), pc->period);
     pc->discharge_friction_aware = (strcmp(crane_cfg_sval(ps, CRANE_CFG_KEY_DISCHARGE_HOLD), "friction_aware") == 0);
+    pc->feedback.harbour_cascade = (strcmp(crane_cfg_sval(ps, CRANE_CFG_KEY_HARBOUR_SWAY), "cascade") == 0);
+    pc->feedback.sway_bandwidth = crane_cfg_val(ps, CRANE_CFG_KEY_SWAY_BANDWIDTH);
+    pc->feedback.sway_observer = crane_cfg_val(ps, CRANE_CFG_KEY_SWAY_OBSERVER);
+    pc->feedback.harbour_integral = (strcmp(crane_cfg_sval(ps, CRANE_CFG_KEY_HARBOUR_INTEGRAL), "on") == 0);
+    pc->feedback.integral_bandwidth = crane_cfg_val(ps, CRANE_CFG_KEY_INTEGRAL_BANDWIDTH);
     build_runtime(ps, cfg);
 
     /* cross-field checks, each naming the key and its line */

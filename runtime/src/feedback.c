@@ -442,6 +442,10 @@ void crane_fb_reset(crane_feedback_t *fb)
             fb->xh[i] = 0.0;
         }
         fb->primed = false;
+        {
+            static const crane_harbour_loop_t harbour_rest = {0};
+            fb->harbour = harbour_rest; /* the harbour cascade and integrators start at rest too */
+        }
     }
 }
 

@@ -3,8 +3,9 @@
  * lever (luff torque M_B) carrying the rope sheave C, and a hoist. Control law: the paper's
  * feedforward plus the joint servo about the planned jib and lever angles (servo.c), always: the
  * jib is statically unstable under torque control (the gravity moment falls as it luffs out).
- * The sway feedback is not offered: with the J^T mapping and the sheave's equivalent mass it has
- * an unstable internal mode with the shipped observer tuning (docs/CONTROL.md).
+ * The sway feedback (the bridge's LQR) is not offered: with the J^T mapping and the sheave's
+ * equivalent mass it has an unstable internal mode with the shipped observer tuning; the sway
+ * cascade (harbour_sway = cascade) shapes the servo's reference instead (docs/CONTROL.md).
  */
 #include <math.h>
 #include <stddef.h>
@@ -12,6 +13,9 @@
 #include "craneruntime/machine.h"
 #include "craneruntime/servo.h"
 #include "craneruntime/wire_limits.h"
+
+/* integral_bandwidth below this share of servo_bandwidth (the joint loop's Routh bound is 2) */
+#define CRANE_HARBOUR_INTEGRAL_RATIO 0.5
 
 /* P = C + l (-sin psi, -cos psi), the sheave C from the jib and lever angles: craneopt/harbour.h,
  * B = A + l1 (-cos phi, sin phi), C = B + l2 (-sin theta, -cos theta). */
@@ -41,6 +45,18 @@ static crane_rt_status_t harbour_config_check(const crane_program_config_t *cfg,
     if (cfg->discharge_friction_aware) {
         st = crane_rt_fail(diag, "control.discharge_hold = friction_aware (bridge only; harbour: servo)", 1.0, 0.0,
                            0.0);
+    } else if (cfg->feedback.harbour_integral &&
+               !(cfg->feedback.integral_bandwidth < (CRANE_HARBOUR_INTEGRAL_RATIO * cfg->servo_bandwidth))) {
+        /* s^3 + 2 w s^2 + w^2 s + w^2 wi is stable for wi < 2 w; a margin of 4 */
+        st = crane_rt_fail(diag, "control.integral_bandwidth (below servo_bandwidth / 2)",
+                           cfg->feedback.integral_bandwidth, 0.0,
+                           CRANE_HARBOUR_INTEGRAL_RATIO * cfg->servo_bandwidth);
+    } else if (cfg->feedback.harbour_cascade &&
+               !(cfg->feedback.sway_observer * cfg->period < 1.0)) {
+        st = crane_rt_fail(diag, "control.sway_observer (below 1 / period)", cfg->feedback.sway_observer, 0.0,
+                           1.0 / cfg->period);
+    } else {
+        /* nothing else to check */
     }
     return st;
 }
@@ -71,15 +87,29 @@ static crane_status_t harbour_eval(const crane_program_config_t *cfg, const cran
     return st;
 }
 
-/* The joint servo about the reference, critically damped at servo_bandwidth. */
+/* The joint servo about the reference, critically damped at servo_bandwidth; with [control]
+ * harbour_sway = cascade its reference shaped by the sway loop, with harbour_integral = on integral
+ * action against the drive limits (servo.c). Both off: the plain servo, as before. */
 static void harbour_correct(const crane_program_config_t *cfg, const crane_machine_t *params, crane_rt_law_t *law,
                             const crane_axis_input_t *meas, crane_program_outputs_t *out)
 {
     double dma = 0.0;
     double dmb = 0.0;
-    crane_fb_harbour_joint_servo(&params->harbour, cfg->servo_bandwidth, &law->ref,
-                                 meas[CRANE_AXIS_SLEW].position, meas[CRANE_AXIS_SLEW].velocity,
-                                 meas[CRANE_AXIS_LUFF].position, meas[CRANE_AXIS_LUFF].velocity, &dma, &dmb);
+    if (cfg->feedback.harbour_cascade || cfg->feedback.harbour_integral) {
+        const crane_harbour_meas_t hm = {
+            .phi = meas[CRANE_AXIS_SLEW].position, .phi_dot = meas[CRANE_AXIS_SLEW].velocity,
+            .theta = meas[CRANE_AXIS_LUFF].position, .theta_dot = meas[CRANE_AXIS_LUFF].velocity,
+            .psi = meas[CRANE_AXIS_ROPESENS].position, .l = meas[CRANE_AXIS_HOIST].position};
+        const double ff[2] = {out->effort[CRANE_AXIS_SLEW], out->effort[CRANE_AXIS_LUFF]};
+        const double lim[2] = {crane_rt_effort_limit(cfg, &crane_rt_machine_harbour.axis[CRANE_AXIS_SLEW]),
+                               crane_rt_effort_limit(cfg, &crane_rt_machine_harbour.axis[CRANE_AXIS_LUFF])};
+        crane_fb_harbour_law(&params->harbour, &cfg->feedback, cfg->servo_bandwidth, cfg->period, &law->ref, &hm,
+                             ff, lim, &law->fb.harbour, &dma, &dmb);
+    } else {
+        crane_fb_harbour_joint_servo(&params->harbour, cfg->servo_bandwidth, &law->ref,
+                                     meas[CRANE_AXIS_SLEW].position, meas[CRANE_AXIS_SLEW].velocity,
+                                     meas[CRANE_AXIS_LUFF].position, meas[CRANE_AXIS_LUFF].velocity, &dma, &dmb);
+    }
     out->effort[CRANE_AXIS_SLEW] += dma;
     out->effort[CRANE_AXIS_LUFF] += dmb;
 }

@@ -1,6 +1,7 @@
 /*
  * Servo laws: the critically damped position servo (the classic references' trolley servo and the
- * harbour joint servo) and the harbour crane's sheave-force mapping (craneruntime/servo.h).
+ * harbour joint servo), the harbour crane's sheave-force mapping, and its sway cascade and joint
+ * integral action (craneruntime/servo.h, docs/CONTROL.md).
  */
 #include <math.h>
 #include <stddef.h>
@@ -49,5 +50,177 @@ void crane_fb_harbour_torques(const crane_harbour_params_t *h, double phi, doubl
     if ((h != NULL) && (dm_a != NULL) && (dm_b != NULL)) {
         *dm_a = h->l1 * sin(phi) * df;
         *dm_b = -h->l2 * cos(theta) * df;
+    }
+}
+
+/* Gains of the sway cascade (craneruntime/servo.h). The observer's error e+ = (I - L C) Phi e has
+ * det = 1 - l1 and trace = (2 - l1) c - l2 s / w0; both matched to the discrete image
+ * r e^(+-j omega_d T) of the continuous pole pair wo (zeta), r = e^(-zeta wo T). */
+crane_rt_status_t crane_fb_harbour_sway_gains(double g, double l, double period, double wc, double wo,
+                                              crane_harbour_sway_gains_t *k)
+{
+    crane_rt_status_t st = CRANE_RT_OK;
+    if (k == NULL) {
+        st = CRANE_RT_E_NULL;
+    } else if (!(g > 0.0) || !(l > 0.0) || !(period > 0.0) || !(wc > 0.0) || !(wo > 0.0) ||
+               (isfinite(g + l + period + wc + wo) == 0)) {
+        st = CRANE_RT_E_CONFIG;
+    } else {
+        const double w0 = sqrt(g / l);
+        const double z = CRANE_SWAY_DAMPING;
+        if (!((w0 * period) < 1.0) || !((wo * period) < 1.0)) {
+            st = CRANE_RT_E_CONFIG;
+        } else {
+            const double r = exp(-z * wo * period);
+            const double wd = wo * sqrt(1.0 - (z * z)) * period;
+            const double w2 = wc * wc;
+            k->w0 = w0;
+            k->c = cos(w0 * period);
+            k->s = sin(w0 * period);
+            k->l1 = 1.0 - (r * r);
+            k->l2 = ((((1.0 + (r * r)) * k->c) - (2.0 * r * cos(wd))) * w0) / k->s;
+            /* (s^2 + 2 z wc s + wc^2)^2 = s^4 + k3 s^3 + k2 s^2 + k1 s + k0 */
+            k->k[0] = w2 * w2;
+            k->k[1] = 4.0 * z * wc * w2;
+            k->k[2] = (2.0 + (4.0 * z * z)) * w2;
+            k->k[3] = 4.0 * z * wc;
+        }
+    }
+    return st;
+}
+
+void crane_fb_harbour_sway_step(crane_harbour_loop_t *s, const crane_harbour_sway_gains_t *k, double period,
+                                double ec, double ec_dot, double y)
+{
+    if ((s != NULL) && (k != NULL)) {
+        const double w2 = k->w0 * k->w0;
+        /* the correction moved with the last tick's acceleration over the interval */
+        s->d += (s->d_dot * period) + (0.5 * s->a * period * period);
+        s->d_dot += s->a * period;
+        if (!s->primed) {
+            /* the phases start at rest: the measured error, rate 0 */
+            s->xh = y;
+            s->vh = 0.0;
+            s->primed = true;
+        } else {
+            /* the pendulum about the sheave error held over the last tick, exactly */
+            const double q = s->xh - s->ec_prev;
+            const double xp = ((q * k->c) + ((s->vh * k->s) / k->w0)) + s->ec_prev;
+            const double vp = (-k->w0 * k->s * q) + (s->vh * k->c);
+            const double res = y - xp;
+            s->xh = xp + (k->l1 * res);
+            s->vh = vp + (k->l2 * res);
+        }
+        s->ec_prev = ec;
+        {
+            const double x2 = w2 * (ec - s->xh);
+            const double x3 = w2 * (ec_dot - s->vh);
+            const double v = -((k->k[0] * s->xh) + (k->k[1] * s->vh) + (k->k[2] * x2) + (k->k[3] * x3));
+            s->a = x2 + (v / w2);
+        }
+        if (isfinite(s->d + s->d_dot + s->a + s->xh + s->vh) == 0) {
+            /* a non-finite input: no correction rather than a non-finite one */
+            s->d = 0.0;
+            s->d_dot = 0.0;
+            s->a = 0.0;
+            s->xh = 0.0;
+            s->vh = 0.0;
+            s->primed = false;
+        }
+    }
+}
+
+crane_rt_status_t crane_fb_harbour_sheave_to_joints(const crane_harbour_params_t *h, double phi, double theta,
+                                                    double dx, double *dphi, double *dtheta)
+{
+    crane_rt_status_t st = CRANE_RT_OK;
+    if ((h == NULL) || (dphi == NULL) || (dtheta == NULL)) {
+        st = CRANE_RT_E_NULL;
+    } else {
+        const double cg = cos(phi - theta);
+        if (!(fabs(cg) >= h->min_cos_gamma) || !(h->l1 > 0.0) || !(h->l2 > 0.0)) {
+            st = CRANE_RT_E_PLAN;
+        } else {
+            /* C_x = x_A - l1 cos phi - l2 sin theta, C_z = z_A + l1 sin phi - l2 cos theta:
+             * dC = [l1 sin phi, -l2 cos theta; l1 cos phi, l2 sin theta] dq, solved for dC = [dx, 0] */
+            const double det = h->l1 * h->l2 * cg;
+            *dphi = (h->l2 * sin(theta) * dx) / det;
+            *dtheta = (-h->l1 * cos(phi) * dx) / det;
+        }
+    }
+    return st;
+}
+
+double crane_fb_integral_step(double *integral, double e, double period, double gain, double effort_rest,
+                              double limit)
+{
+    double out = 0.0;
+    if ((integral != NULL) && (gain > 0.0) && (limit > 0.0)) {
+        const double u = effort_rest + (gain * *integral);
+        const bool saturated = (fabs(u) >= limit) && ((e * u) > 0.0);
+        if (!saturated && (isfinite(e) != 0)) {
+            *integral += e * period;
+        }
+        /* the integral alone never asks for more than the drive can give */
+        *integral = fmax(-limit / gain, fmin(limit / gain, *integral));
+        out = gain * *integral;
+    }
+    return out;
+}
+
+static double sheave_x(const crane_harbour_params_t *h, double phi, double theta)
+{
+    return h->x_A - (h->l1 * cos(phi)) - (h->l2 * sin(theta));
+}
+
+static double sheave_x_dot(const crane_harbour_params_t *h, double phi, double phi_dot, double theta,
+                           double theta_dot)
+{
+    return (h->l1 * sin(phi) * phi_dot) - (h->l2 * cos(theta) * theta_dot);
+}
+
+void crane_fb_harbour_law(const crane_harbour_params_t *h, const crane_feedback_config_t *fc, double w,
+                          double period, const crane_fb_ref_t *ref, const crane_harbour_meas_t *meas,
+                          const double effort_ff[2], const double limit[2], crane_harbour_loop_t *s,
+                          double *dm_a, double *dm_b)
+{
+    if ((h != NULL) && (fc != NULL) && (ref != NULL) && (meas != NULL) && (effort_ff != NULL) &&
+        (limit != NULL) && (s != NULL) && (dm_a != NULL) && (dm_b != NULL)) {
+        const double m11 = h->J_A + ((h->m2 + h->m) * h->l1 * h->l1);
+        const double m22 = h->J_c2 + (h->m2 * h->lc2 * h->lc2) + (h->m * h->l2 * h->l2);
+        crane_fb_ref_t r = *ref;
+        double ff_a = 0.0;
+        double ff_b = 0.0;
+        crane_harbour_sway_gains_t k;
+        if (fc->harbour_cascade &&
+            (crane_fb_harbour_sway_gains(h->g, meas->l, period, fc->sway_bandwidth, fc->sway_observer, &k) ==
+             CRANE_RT_OK)) {
+            const double ec = sheave_x(h, meas->phi, meas->theta) - sheave_x(h, ref->phi, ref->theta);
+            const double ec_dot = sheave_x_dot(h, meas->phi, meas->phi_dot, meas->theta, meas->theta_dot) -
+                                  sheave_x_dot(h, ref->phi, ref->phi_dot, ref->theta, ref->theta_dot);
+            const double y = ec - (meas->l * (sin(meas->psi) - sin(ref->psi)));
+            double jp = 0.0;
+            double jt = 0.0;
+            crane_fb_harbour_sway_step(s, &k, period, ec, ec_dot, y);
+            /* the joints per metre of sheave motion at the reference pose (the outreach's schedule) */
+            if (crane_fb_harbour_sheave_to_joints(h, ref->phi, ref->theta, 1.0, &jp, &jt) == CRANE_RT_OK) {
+                r.phi += jp * s->d;
+                r.phi_dot += jp * s->d_dot;
+                r.theta += jt * s->d;
+                r.theta_dot += jt * s->d_dot;
+                ff_a = m11 * jp * s->a; /* the correction's own acceleration, fed forward */
+                ff_b = m22 * jt * s->a;
+            }
+        }
+        crane_fb_harbour_joint_servo(h, w, &r, meas->phi, meas->phi_dot, meas->theta, meas->theta_dot, dm_a, dm_b);
+        *dm_a += ff_a;
+        *dm_b += ff_b;
+        if (fc->harbour_integral) {
+            const double wi = fc->integral_bandwidth * w * w;
+            *dm_a += crane_fb_integral_step(&s->i_phi, r.phi - meas->phi, period, m11 * wi, effort_ff[0] + *dm_a,
+                                            limit[0]);
+            *dm_b += crane_fb_integral_step(&s->i_theta, r.theta - meas->theta, period, m22 * wi,
+                                            effort_ff[1] + *dm_b, limit[1]);
+        }
     }
 }

@@ -58,6 +58,11 @@ typedef struct {
     double angle_noise;    /**< rope angle measurement std [rad] (observer) */
     double force_noise;    /**< disturbance force std on trolley and payload [N] (observer) */
     uint32_t hold_cycles;  /**< active position hold + sway damping at the start of HANDBACK */
+    bool harbour_cascade;  /**< harbour: harbour_sway = cascade (the sway loop shapes the servo's reference) */
+    double sway_bandwidth; /**< harbour cascade: closed-loop payload poles [rad/s] (servo.h) */
+    double sway_observer;  /**< harbour cascade: observer poles [rad/s] */
+    bool harbour_integral; /**< harbour: harbour_integral = on (integral action in the joint servo) */
+    double integral_bandwidth; /**< harbour: the joint servo's integral corner [rad/s] */
 } crane_feedback_config_t;
 
 /** One design point of the model. */
@@ -79,6 +84,19 @@ typedef struct {
     bool valid;
 } crane_fb_table_t;
 
+/** The harbour crane's sway cascade and joint integrators (servo.h; treat as private). */
+typedef struct {
+    double xh;         /**< estimated payload horizontal error [m] */
+    double vh;         /**< its rate [m/s] */
+    double ec_prev;    /**< sheave error of the last tick: the pendulum's input over the interval [m] */
+    double d;          /**< sheave reference correction [m] (horizontal, sheave height kept) */
+    double d_dot;      /**< [m/s] */
+    double a;          /**< its acceleration over the current tick [m/s^2] */
+    double i_phi;      /**< integral of the jib angle error [rad s] */
+    double i_theta;    /**< integral of the lever angle error [rad s] */
+    bool primed;       /**< xh, vh valid */
+} crane_harbour_loop_t;
+
 /** Loop state (treat as private). */
 typedef struct {
     crane_fb_table_t table;
@@ -86,6 +104,7 @@ typedef struct {
     double u_prev2;    /**< the one before (applied by the plant during the last cycle) */
     double xh[CRANE_FB_NX]; /**< estimated state error */
     bool primed;       /**< xh valid */
+    crane_harbour_loop_t harbour; /**< harbour crane: sway cascade and joint integrators */
 } crane_feedback_t;
 
 /** Reference of one tick (the planner's suspension point and rope angle). */

@@ -9,6 +9,7 @@
 
 #include "craneopt/harbour.h"
 #include "craneruntime/feedback.h"
+#include "craneruntime/status.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -35,6 +36,82 @@ void crane_fb_harbour_joint_servo(const crane_harbour_params_t *h, double w, con
 
 void crane_fb_harbour_torques(const crane_harbour_params_t *h, double phi, double theta, double df,
                               double *dm_a, double *dm_b);
+
+/*
+ * Harbour crane: the sway cascade and the joint servo's integral action (docs/CONTROL.md "Harbour
+ * sway cascade"). The outer loop acts on the payload's horizontal error e_x about the plan; the
+ * joint servo (inner loop) makes the sheave C follow its reference, so the outer loop's actuator
+ * is the sheave's horizontal position, moved at constant sheave height through the section 4.1
+ * kinematics. Linearised (small psi, l' neglected), with e_c the sheave's horizontal error:
+ *     e_x'' = w0^2 (e_c - e_x),   w0^2 = g / l        (the pendulum, independent of the mass)
+ * e_x is the flat output: the correction d of the sheave reference with d'' = a and
+ *     a = x2 + v / w0^2,   v = -(k0 e_x + k1 e_x' + k2 x2 + k3 x3),
+ *     x2 = w0^2 (e_c - e_x) = e_x'',   x3 = w0^2 (e_c' - e_x') = e_x'''
+ * gives e_x'''' = v while the servo tracks: poles (s^2 + 2 zeta wc s + wc^2)^2, zeta =
+ * CRANE_SWAY_DAMPING. e_x, e_x' come from an observer of the pendulum driven by the measured e_c
+ * (exact transition over a tick, e_c held) and the measured y = e_c - l (sin psi - sin psi_ref),
+ * its poles at sway_observer (same damping). Every gain is a closed form of w0 (scheduled on the
+ * measured rope length each tick) and of the Jacobian at the reference pose (the outreach).
+ */
+#define CRANE_SWAY_DAMPING 0.7 /**< damping of the cascade's and the observer's pole pairs */
+
+/** Gains of the sway cascade at one rope length and period. */
+typedef struct {
+    double w0;    /**< pendulum frequency sqrt(g / l) [rad/s] */
+    double c;     /**< cos(w0 T) */
+    double s;     /**< sin(w0 T) */
+    double l1;    /**< observer gain on e_x (current estimator) */
+    double l2;    /**< observer gain on e_x' [1/s] */
+    double k[4];  /**< k0..k3 of v */
+} crane_harbour_sway_gains_t;
+
+/** The measured joints, rope angle and rope length of one tick. */
+typedef struct {
+    double phi;
+    double phi_dot;
+    double theta;
+    double theta_dot;
+    double psi;   /**< rope angle [rad] */
+    double l;     /**< rope length [m] */
+} crane_harbour_meas_t;
+
+/** Gains at rope length l (> 0), gravity g, period T, cascade poles wc and observer poles wo
+ *  [rad/s]; CRANE_RT_E_NULL without k, CRANE_RT_E_CONFIG for a value <= 0 or non-finite, or
+ *  w0 T or wo T >= 1 (the sampling too slow for the pendulum). */
+crane_rt_status_t crane_fb_harbour_sway_gains(double g, double l, double period, double wc, double wo,
+                                              crane_harbour_sway_gains_t *k);
+
+/** One tick of the cascade: advances the correction by the last tick's acceleration, updates the
+ *  observer with the measured e_c, e_c', y and sets the new acceleration s->a. The correction of
+ *  this tick is s->d, s->d_dot. A non-finite state returns to rest (no correction). */
+void crane_fb_harbour_sway_step(crane_harbour_loop_t *s, const crane_harbour_sway_gains_t *k, double period,
+                                double ec, double ec_dot, double y);
+
+/** Joint angles that move the sheave C by dx horizontally at constant height, at the pose
+ *  (phi, theta): [dphi, dtheta] = [l2 sin theta, -l1 cos phi] dx / (l1 l2 cos(phi - theta)).
+ *  CRANE_RT_E_PLAN at |cos(phi - theta)| < min_cos_gamma (the singular pose). */
+crane_rt_status_t crane_fb_harbour_sheave_to_joints(const crane_harbour_params_t *h, double phi, double theta,
+                                                    double dx, double *dphi, double *dtheta);
+
+/**
+ * Integral action with anti-windup (conditional integration): the integral of the error e grows by
+ * e T unless the effort with it, effort_rest + gain * integral, is at the drive limit and e would
+ * push it further; the integral's own effort is kept within +-limit. Returns gain * integral.
+ */
+double crane_fb_integral_step(double *integral, double e, double period, double gain, double effort_rest,
+                              double limit);
+
+/**
+ * Harbour crane, per tick: the joint servo about the reference corrected by the sway cascade
+ * (fc->harbour_cascade), with integral action (fc->harbour_integral, corner integral_bandwidth:
+ * gain m w^2 wi on the error's integral) and anti-windup against the drive limits. effort_ff: the
+ * feedforward of jib and lever; limit: their drive limits. With both options off the result is
+ * crane_fb_harbour_joint_servo's.
+ */
+void crane_fb_harbour_law(const crane_harbour_params_t *h, const crane_feedback_config_t *fc, double w,
+                          double period, const crane_fb_ref_t *ref, const crane_harbour_meas_t *meas,
+                          const double effort_ff[2], const double limit[2], crane_harbour_loop_t *s,
+                          double *dm_a, double *dm_b);
 
 #ifdef __cplusplus
 }
