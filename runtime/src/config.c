@@ -231,6 +231,7 @@ static void build(parse_t *ps, crane_runtime_config_t *cfg)
     pc->feedback.harbour_cascade = (strcmp(crane_cfg_sval(ps, CRANE_CFG_KEY_HARBOUR_SWAY), "cascade") == 0);
     pc->feedback.sway_bandwidth = crane_cfg_val(ps, CRANE_CFG_KEY_SWAY_BANDWIDTH);
     pc->feedback.sway_observer = crane_cfg_val(ps, CRANE_CFG_KEY_SWAY_OBSERVER);
+    pc->feedback.sway_latency = crane_cfg_val(ps, CRANE_CFG_KEY_SWAY_LATENCY);
     pc->feedback.harbour_integral = (strcmp(crane_cfg_sval(ps, CRANE_CFG_KEY_HARBOUR_INTEGRAL), "on") == 0);
     pc->feedback.integral_bandwidth = crane_cfg_val(ps, CRANE_CFG_KEY_INTEGRAL_BANDWIDTH);
     build_runtime(ps, cfg);

@@ -90,7 +90,7 @@ crane_rt_status_t crane_fb_harbour_sway_gains(double g, double l, double period,
 }
 
 void crane_fb_harbour_sway_step(crane_harbour_loop_t *s, const crane_harbour_sway_gains_t *k, double period,
-                                double ec, double ec_dot, double y)
+                                double ec, double y)
 {
     if ((s != NULL) && (k != NULL)) {
         const double w2 = k->w0 * k->w0;
@@ -113,8 +113,11 @@ void crane_fb_harbour_sway_step(crane_harbour_loop_t *s, const crane_harbour_swa
         }
         s->ec_prev = ec;
         {
-            const double x2 = w2 * (ec - s->xh);
-            const double x3 = w2 * (ec_dot - s->vh);
+            /* the payload's acceleration and jerk as the outer loop's own model has them (the sheave at
+             * its corrected reference): the servo's tracking error, e.g. a start offset, is the inner
+             * loop's to correct and reaches this loop only through the estimate */
+            const double x2 = w2 * (s->d - s->xh);
+            const double x3 = w2 * (s->d_dot - s->vh);
             const double v = -((k->k[0] * s->xh) + (k->k[1] * s->vh) + (k->k[2] * x2) + (k->k[3] * x3));
             s->a = x2 + (v / w2);
         }
@@ -173,12 +176,6 @@ static double sheave_x(const crane_harbour_params_t *h, double phi, double theta
     return h->x_A - (h->l1 * cos(phi)) - (h->l2 * sin(theta));
 }
 
-static double sheave_x_dot(const crane_harbour_params_t *h, double phi, double phi_dot, double theta,
-                           double theta_dot)
-{
-    return (h->l1 * sin(phi) * phi_dot) - (h->l2 * cos(theta) * theta_dot);
-}
-
 void crane_fb_harbour_law(const crane_harbour_params_t *h, const crane_feedback_config_t *fc, double w,
                           double period, const crane_fb_ref_t *ref, const crane_harbour_meas_t *meas,
                           const double effort_ff[2], const double limit[2], crane_harbour_loop_t *s,
@@ -196,12 +193,12 @@ void crane_fb_harbour_law(const crane_harbour_params_t *h, const crane_feedback_
             (crane_fb_harbour_sway_gains(h->g, meas->l, period, fc->sway_bandwidth, fc->sway_observer, &k) ==
              CRANE_RT_OK)) {
             const double ec = sheave_x(h, meas->phi, meas->theta) - sheave_x(h, ref->phi, ref->theta);
-            const double ec_dot = sheave_x_dot(h, meas->phi, meas->phi_dot, meas->theta, meas->theta_dot) -
-                                  sheave_x_dot(h, ref->phi, ref->phi_dot, ref->theta, ref->theta_dot);
-            const double y = ec - (meas->l * (sin(meas->psi) - sin(ref->psi)));
+            /* the angle arrives sway_latency late: compared with the reference as it was then (at the
+             * plan's 1.8 deg of swing, 20 ms are a 1 cm phantom error at a 30 m rope) */
+            const double y = ec - (meas->l * (sin(meas->psi) - sin(ref->psi - (fc->sway_latency * ref->psi_dot))));
             double jp = 0.0;
             double jt = 0.0;
-            crane_fb_harbour_sway_step(s, &k, period, ec, ec_dot, y);
+            crane_fb_harbour_sway_step(s, &k, period, ec, y);
             /* the joints per metre of sheave motion at the reference pose (the outreach's schedule) */
             if (crane_fb_harbour_sheave_to_joints(h, ref->phi, ref->theta, 1.0, &jp, &jt) == CRANE_RT_OK) {
                 r.phi += jp * s->d;

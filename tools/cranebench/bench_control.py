@@ -55,21 +55,41 @@ METHODS = {"ff": {"feedback": "off"}, "ff+fb": {"feedback": "on"},
            "trapezoid": {"feedback": "off", "reference": "trapezoid"},
            "zv": {"feedback": "off", "reference": "zv"}, "zvd": {"feedback": "off", "reference": "zvd"}}
 
+# --machine harbour: the harbour crane's default example (vessel -> hopper, tc from crane.ini), the
+# same plant cases; its rope error is 5 % of the rope at the vessel (sheave height above the vessel
+# point, zk + b + tip_height). Methods: the joint servo (the feedforward needs it) and the options.
+H_CRANE = closed_loop.crane_section("harbour")
+H_ROPE0 = H_CRANE["zk"] + H_CRANE["b"] + H_CRANE["tip_height"]
+H_CASES = {
+    "nominal": CLEAN,
+    "mass0.8": {**CLEAN, "payload": {"mass": 0.8 * H_CRANE["m"]}},
+    "mass1.2": {**CLEAN, "payload": {"mass": 1.2 * H_CRANE["m"]}},
+    "rope+5%": {**CLEAN, "rope": {"length_error": 0.05 * H_ROPE0}},
+    "gust": CASES["gust"],
+    "noise": CASES["noise"],
+}
+H_METHODS = {"servo": {"feedback": "off"},
+             "servo+i": {"feedback": "off", "harbour_integral": "on"},
+             "cascade": {"feedback": "off", "harbour_sway": "cascade"},
+             "cascade+i": {"feedback": "off", "harbour_sway": "cascade", "harbour_integral": "on"}}
+MACHINES = {"bridge": (CASES, METHODS), "harbour": (H_CASES, H_METHODS)}
+
 
 def run_name(method: str, case: str) -> str:
     return f"{method.replace('+', '_')}_{case.replace('+', 'p').replace('%', 'pc').replace('.', '_')}"
 
 
 def scenario(method: str, case: str, period: float = 0.02, substeps: int = 2,
-             ini: dict[str, dict[str, object]] | None = None) -> dict:
+             ini: dict[str, dict[str, object]] | None = None, machine: str = "bridge") -> dict:
     """The crane-scenario document of one bench run: one transfer and its 5 s DISCHARGE dwell.
     ini: runtime.ini overrides {section: {key: value}} on top of the method's [control]."""
-    runtime_ini: dict[str, dict[str, object]] = {"control": dict(METHODS[method])}
+    cases, methods = MACHINES[machine]
+    runtime_ini: dict[str, dict[str, object]] = {"control": dict(methods[method])}
     for sec, keys in (ini or {}).items():
         runtime_ini.setdefault(sec, {}).update(keys)
-    return {"machine": "bridge", "name": run_name(method, case), "period": period, "substeps": substeps,
+    return {"machine": machine, "name": run_name(method, case), "period": period, "substeps": substeps,
             "cycles": {"count": 1, "stop_after": "discharge"},
-            "runtime_ini": runtime_ini, "plant": CASES[case]}
+            "runtime_ini": runtime_ini, "plant": cases[case]}
 
 
 def parse_ini(items: list[str]) -> dict[str, dict[str, object]]:
@@ -97,8 +117,10 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--build", default=str(ROOT / "build"))
     ap.add_argument("--out", default=str(ROOT / "out" / "bench_control"))
-    ap.add_argument("--methods", default=",".join(METHODS))
-    ap.add_argument("--cases", default=",".join(CASES))
+    ap.add_argument("--machine", choices=list(MACHINES), default="bridge",
+                    help="harbour: methods servo, servo+i, cascade, cascade+i (the joint servo's options)")
+    ap.add_argument("--methods", default=None)
+    ap.add_argument("--cases", default=None)
     ap.add_argument("--fb-cases", default=None, help="cases for ff+fb (default: --cases)")
     ap.add_argument("--period", type=float, default=0.02)
     ap.add_argument("--substeps", type=int, default=2)
@@ -109,20 +131,22 @@ def main(argv=None) -> int:
                     help="runtime.ini override in every run (repeatable)")
     args = ap.parse_args(argv)
     ini = parse_ini(args.ini)
+    machine = args.machine
+    all_cases, all_methods = MACHINES[machine]
     build, out = Path(args.build).resolve(), Path(args.out)
-    methods = [m for m in args.methods.split(",") if m]
-    cases = [c for c in args.cases.split(",") if c]
+    methods = [m for m in (args.methods or ",".join(all_methods)).split(",") if m]
+    cases = [c for c in (args.cases or ",".join(all_cases)).split(",") if c]
     for m in methods:
-        if m not in METHODS:
-            raise SystemExit(f"unknown method {m} (implemented: {', '.join(METHODS)})")
+        if m not in all_methods:
+            raise SystemExit(f"unknown method {m} for the {machine} crane (implemented: {', '.join(all_methods)})")
     specs = []
     i = 0
     fb_cases = cases if args.fb_cases is None else [c for c in args.fb_cases.split(",") if c]
     for m in methods:
         for c in (fb_cases if m == "ff+fb" else cases):
-            if c not in CASES:
-                raise SystemExit(f"unknown case {c} (implemented: {', '.join(CASES)})")
-            doc = scenario(m, c, args.period, args.substeps, ini)
+            if c not in all_cases:
+                raise SystemExit(f"unknown case {c} (implemented: {', '.join(all_cases)})")
+            doc = scenario(m, c, args.period, args.substeps, ini, machine)
             try:
                 s = runner.prepare(runner.validate(doc, f"bench {m} x {c}", doc["name"]), out, index=i)
                 runner.check_config(s, build)
@@ -151,18 +175,27 @@ def main(argv=None) -> int:
             elif ph["reached"]:
                 r.update({k: ph[k] for k in ("residual_sway_deg", "residual_sway_cm", "position_error_m",
                                              "position_error_x_m", "position_error_z_m",
-                                             "residual_sway_deg_5s", "position_error_m_5s", "energy_abs_J")},
-                         peak_force_N=ph["peak"]["trolley_force_N"])
+                                             "residual_sway_deg_5s", "position_error_m_5s", "energy_abs_J")})
                 # over the transfer and the dwell after it (the whole run): chatter and the hold's hunting
                 tr = dict(np.load(s["trace"]))
+                if machine == "bridge":
+                    r["peak_force_N"] = ph["peak"]["trolley_force_N"]
+                else:
+                    r["peak_torque_Nm"] = ph["peak"]["jib_torque_Nm"]
+                    # the horizontal / vertical error 5 s later (the dwell's end), from the trace
+                    j = min(len(tr["t"]) - 1, int(round(ph["t_end"] / s["period"])) + int(round(5.0 / s["period"])))
+                    r["position_error_x_m_5s"] = float(tr["payload_x"][j] - ph["target"][0])
+                    r["position_error_z_m_5s"] = float(tr["payload_z"][j] - ph["target"][1])
                 r["setpoint_rate_rms"] = analysis.setpoint_rate_rms(s, tr, ph_start(s), len(tr["t"]) - 1)
             if "note" not in r and not args.offline and sm["final_phase"] not in ("DISCHARGE", "RETURN_TO_VESSEL"):
                 r["note"] = f"ended in {sm['final_phase']} ({sm['cause']})"
         except (OSError, ValueError, KeyError) as e:
             r["note"] = f"no result: {e}"
         rows.append(r)
-    zvd = {r["case"]: r for r in rows if r["method"] == "zvd"}
     path = "memory port, offline (tuning, not the bench)" if args.offline else "lock-step over vcan"
+    if machine == "harbour":
+        return harbour_report(rows, args, path, wall, rc, out)
+    zvd = {r["case"]: r for r in rows if r["method"] == "zvd"}
     print(f"\nbench-control (bridge, transfer tc = {CRANE['tc']} s, {args.period * 1e3:.0f} ms scan, {path}, "
           f"wall {wall:.0f} s); x/z: payload error at the transfer's end; zvd/x: ZVD's residual sway over this one's")
     print(f"{'method':9s} {'case':8s} {'sway deg':>9s} {'sway cm':>8s} {'zvd/x':>7s} {'x err m':>8s} {'z err m':>8s} "
@@ -179,6 +212,30 @@ def main(argv=None) -> int:
         else:
             print(f"{r['method']:9s} {r['case']:8s} {'-':>9s}  {r.get('note', '')}")
     doc = {"machine": "bridge", "period_s": args.period, "plant_substeps": args.substeps, "wall_s": wall,
+           "path": path, "exit_code": rc, "rows": rows}
+    (out / "bench_control.json").write_text(json.dumps(doc, indent=2) + "\n")
+    print(f"wrote {out / 'bench_control.json'}")
+    return 0 if rc == 0 else 1
+
+
+def harbour_report(rows: list[dict], args, path: str, wall: float, rc: int, out: Path) -> int:
+    """The harbour crane's table: sway and horizontal (x) / vertical (z) payload error at the
+    transfer's end and at the dwell's end 5 s later, peak jib torque, RMS torque rates."""
+    print(f"\nbench-control (harbour, transfer tc = {H_CRANE['tc']} s, {args.period * 1e3:.0f} ms scan, {path}, "
+          f"wall {wall:.0f} s); payload error at the transfer's end and 5 s later")
+    print(f"{'method':9s} {'case':8s} {'sway deg':>9s} {'x err cm':>8s} {'z err cm':>8s} {'+5s deg':>8s} "
+          f"{'+5s x cm':>8s} {'+5s z cm':>8s} {'peak MNm':>8s} {'dMA/dt':>8s} {'dMB/dt':>8s}  note")
+    for r in rows:
+        if "residual_sway_deg" in r:
+            rr = r["setpoint_rate_rms"]
+            print(f"{r['method']:9s} {r['case']:8s} {r['residual_sway_deg']:9.4f} {100 * r['position_error_x_m']:8.2f} "
+                  f"{100 * r['position_error_z_m']:8.2f} {r['residual_sway_deg_5s']:8.4f} "
+                  f"{100 * r['position_error_x_m_5s']:8.2f} {100 * r['position_error_z_m_5s']:8.2f} "
+                  f"{r['peak_torque_Nm'] / 1e6:8.3f} {rr['jib_torque_Nm_s'] / 1e6:8.3f} "
+                  f"{rr['lever_torque_Nm_s'] / 1e6:8.3f}  {r.get('note', '')}")
+        else:
+            print(f"{r['method']:9s} {r['case']:8s} {'-':>9s}  {r.get('note', '')}")
+    doc = {"machine": "harbour", "period_s": args.period, "plant_substeps": args.substeps, "wall_s": wall,
            "path": path, "exit_code": rc, "rows": rows}
     (out / "bench_control.json").write_text(json.dumps(doc, indent=2) + "\n")
     print(f"wrote {out / 'bench_control.json'}")

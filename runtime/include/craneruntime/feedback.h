@@ -61,6 +61,7 @@ typedef struct {
     bool harbour_cascade;  /**< harbour: harbour_sway = cascade (the sway loop shapes the servo's reference) */
     double sway_bandwidth; /**< harbour cascade: closed-loop payload poles [rad/s] (servo.h) */
     double sway_observer;  /**< harbour cascade: observer poles [rad/s] */
+    double sway_latency;   /**< harbour cascade: the rope angle's latency, compensated on the reference [s] */
     bool harbour_integral; /**< harbour: harbour_integral = on (integral action in the joint servo) */
     double integral_bandwidth; /**< harbour: the joint servo's integral corner [rad/s] */
 } crane_feedback_config_t;

@@ -46,9 +46,10 @@ void crane_fb_harbour_torques(const crane_harbour_params_t *h, double phi, doubl
  *     e_x'' = w0^2 (e_c - e_x),   w0^2 = g / l        (the pendulum, independent of the mass)
  * e_x is the flat output: the correction d of the sheave reference with d'' = a and
  *     a = x2 + v / w0^2,   v = -(k0 e_x + k1 e_x' + k2 x2 + k3 x3),
- *     x2 = w0^2 (e_c - e_x) = e_x'',   x3 = w0^2 (e_c' - e_x') = e_x'''
+ *     x2 = w0^2 (d - e_x),   x3 = w0^2 (d' - e_x')   (e_x'' and e_x''' with the sheave at d)
  * gives e_x'''' = v while the servo tracks: poles (s^2 + 2 zeta wc s + wc^2)^2, zeta =
- * CRANE_SWAY_DAMPING. e_x, e_x' come from an observer of the pendulum driven by the measured e_c
+ * CRANE_SWAY_DAMPING. The servo's own tracking error (a start offset, a drive's lag) is the inner
+ * loop's to correct; it reaches the outer loop only through the observer. e_x, e_x' come from an observer of the pendulum driven by the measured e_c
  * (exact transition over a tick, e_c held) and the measured y = e_c - l (sin psi - sin psi_ref),
  * its poles at sway_observer (same damping). Every gain is a closed form of w0 (scheduled on the
  * measured rope length each tick) and of the Jacobian at the reference pose (the outreach).
@@ -82,10 +83,10 @@ crane_rt_status_t crane_fb_harbour_sway_gains(double g, double l, double period,
                                               crane_harbour_sway_gains_t *k);
 
 /** One tick of the cascade: advances the correction by the last tick's acceleration, updates the
- *  observer with the measured e_c, e_c', y and sets the new acceleration s->a. The correction of
+ *  observer with the measured sheave error e_c and payload error y, sets the new acceleration s->a. The correction of
  *  this tick is s->d, s->d_dot. A non-finite state returns to rest (no correction). */
 void crane_fb_harbour_sway_step(crane_harbour_loop_t *s, const crane_harbour_sway_gains_t *k, double period,
-                                double ec, double ec_dot, double y);
+                                double ec, double y);
 
 /** Joint angles that move the sheave C by dx horizontally at constant height, at the pose
  *  (phi, theta): [dphi, dtheta] = [l2 sin theta, -l1 cos phi] dx / (l1 l2 cos(phi - theta)).
