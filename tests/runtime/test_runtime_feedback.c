@@ -673,6 +673,409 @@ static void test_harbour_program(void **state)
     assert_true(maxc < 1e-3); /* N m, of ~1e7: rounding of the servo's zero */
 }
 
+/* ---------------------------------------------------------------- harbour: sway cascade, integral */
+
+#define HN 16U /* closed-loop state of the harbour's linear test model (harbour_tick) */
+
+/* The shipped harbour crane and [control] with both harbour options on. */
+static void harbour_setup(crane_harbour_params_t *h, crane_feedback_config_t *fc, double *period, double *w)
+{
+    crane_machine_t m;
+    crane_limits_t lim;
+    crane_trajectory_request_t ex;
+    assert_int_equal(crane_config_load(CRANE_SOURCE_DIR "/config/runtime.ini", &RCFG, &RERR), CRANE_RT_OK);
+    assert_int_equal(crane_default_machine(CRANE_MACHINE_HARBOUR, &m, &lim, &ex), CRANE_OK);
+    *h = m.harbour;
+    *fc = RCFG.program.feedback;
+    fc->harbour_cascade = true;
+    fc->harbour_integral = true;
+    *period = RCFG.program.period;
+    *w = RCFG.program.servo_bandwidth;
+}
+
+/* A level-luffing pose (sheave at z_A + tip_height) for a jib angle. */
+static double harbour_theta(const crane_harbour_params_t *h, double phi)
+{
+    return acos(((h->l1 * sin(phi)) - h->tip_height) / h->l2);
+}
+
+/*
+ * One scan of the linearised harbour crane about a pose at rest, independent of servo.c's model:
+ * jib and lever with their full 2 x 2 inertia plus the payload riding the sheave's vertical motion
+ * (the rope stiff lengthwise), loaded by the rope's horizontal pull at the sheave (-m g psi, through
+ * J^T), the payload a pendulum under the sheave (gravity's stiffness of the jib not modelled);
+ * the torques the law computed at the last scan are applied over this one (one cycle of latency),
+ * integrated by RK4 (20 substeps). z: [dphi, phi', dtheta, theta', e_x, e_x', M_A, M_B (pending),
+ * xh, vh, ec_prev, d, d', a, i_phi, i_theta].
+ */
+static void harbour_tick(const crane_harbour_params_t *h, const crane_feedback_config_t *fc, double period, double w,
+                         double phi0, double th0, double l, double mass, const double z[HN], double zn[HN])
+{
+    const double j1 = h->l1 * sin(phi0);
+    const double j2 = -h->l2 * cos(th0);
+    /* the rope is stiff lengthwise: the payload rides the sheave's vertical motion dC_z = [jz1, jz2] dq */
+    const double jz1 = h->l1 * cos(phi0);
+    const double jz2 = h->l2 * sin(th0);
+    const double m11 = h->J_A + (h->m2 * h->l1 * h->l1) + (mass * jz1 * jz1);
+    const double m12 = (-h->m2 * h->lc2 * h->l1 * sin(phi0 - th0)) + (mass * jz1 * jz2);
+    const double m22 = h->J_c2 + (h->m2 * h->lc2 * h->lc2) + (mass * jz2 * jz2);
+    const double det = (m11 * m22) - (m12 * m12);
+    const double ff[2] = {0.0, 0.0};
+    const double lim[2] = {1e12, 1e12};
+    crane_harbour_loop_t s;
+    crane_harbour_meas_t meas;
+    crane_fb_ref_t ref;
+    double x[6];
+    double dma = 0.0;
+    double dmb = 0.0;
+    uint32_t i;
+    uint32_t n;
+    (void)memset(&ref, 0, sizeof(ref));
+    ref.phi = phi0;
+    ref.theta = th0;
+    (void)memset(&s, 0, sizeof(s));
+    s.xh = z[8];
+    s.vh = z[9];
+    s.ec_prev = z[10];
+    s.d = z[11];
+    s.d_dot = z[12];
+    s.a = z[13];
+    s.i_phi = z[14];
+    s.i_theta = z[15];
+    s.primed = true;
+    meas.phi = phi0 + z[0];
+    meas.phi_dot = z[1];
+    meas.theta = th0 + z[2];
+    meas.theta_dot = z[3];
+    meas.psi = asin(((j1 * z[0]) + (j2 * z[2]) - z[4]) / l);
+    meas.l = l;
+    crane_fb_harbour_law(h, fc, w, period, &ref, &meas, ff, lim, &s, &dma, &dmb);
+    for (i = 0U; i < 6U; i++) {
+        x[i] = z[i];
+    }
+    for (n = 0U; n < 20U; n++) {
+        const double dt = period / 20.0;
+        double k[4][6];
+        uint32_t st;
+        for (st = 0U; st < 4U; st++) {
+            const double f = (st == 0U) ? 0.0 : ((st == 3U) ? 1.0 : 0.5);
+            double y[6];
+            for (i = 0U; i < 6U; i++) {
+                y[i] = x[i] + ((st == 0U) ? 0.0 : (f * dt * k[st - 1U][i]));
+            }
+            {
+                const double ec = (j1 * y[0]) + (j2 * y[2]);
+                const double fx = -mass * h->g * (ec - y[4]) / l; /* the rope's pull on the sheave */
+                const double ta = z[6] + (j1 * fx);
+                const double tb = z[7] + (j2 * fx);
+                k[st][0] = y[1];
+                k[st][1] = ((m22 * ta) - (m12 * tb)) / det;
+                k[st][2] = y[3];
+                k[st][3] = ((m11 * tb) - (m12 * ta)) / det;
+                k[st][4] = y[5];
+                k[st][5] = h->g * (ec - y[4]) / l;
+            }
+        }
+        for (i = 0U; i < 6U; i++) {
+            x[i] += (dt / 6.0) * (k[0][i] + (2.0 * k[1][i]) + (2.0 * k[2][i]) + k[3][i]);
+        }
+    }
+    for (i = 0U; i < 6U; i++) {
+        zn[i] = x[i];
+    }
+    zn[6] = dma;
+    zn[7] = dmb;
+    zn[8] = s.xh;
+    zn[9] = s.vh;
+    zn[10] = s.ec_prev;
+    zn[11] = s.d;
+    zn[12] = s.d_dot;
+    zn[13] = s.a;
+    zn[14] = s.i_phi;
+    zn[15] = s.i_theta;
+}
+
+/* ||M^N||^(1/N), N = 2^14, of the HN x HN closed-loop matrix (max-norm, renormalised squaring). */
+static double harbour_radius(double m[HN][HN])
+{
+    double t[HN][HN];
+    double lognorm = 0.0;
+    uint32_t s;
+    uint32_t i;
+    uint32_t j;
+    uint32_t k;
+    for (s = 0U; s < 14U; s++) {
+        double n = 0.0;
+        for (i = 0U; i < HN; i++) {
+            for (j = 0U; j < HN; j++) {
+                double a = 0.0;
+                for (k = 0U; k < HN; k++) {
+                    a += m[i][k] * m[k][j];
+                }
+                t[i][j] = a;
+                n = fmax(n, fabs(a));
+            }
+        }
+        assert_true(n > 0.0);
+        lognorm = (2.0 * lognorm) + log(n);
+        for (i = 0U; i < HN; i++) {
+            for (j = 0U; j < HN; j++) {
+                m[i][j] = t[i][j] / n;
+            }
+        }
+    }
+    return exp(lognorm / 16384.0);
+}
+
+/* Closed-loop eigenvalues inside the unit circle over the schedule: rope lengths 8 .. 34 m, jib
+ * angles from the vessel to the hopper (outreach 32.4 .. 13.9 m), payload the empty grab (the
+ * return's design) and the full one, nominal and +50 % (the transfer's design), 10 and 20 ms scans; cascade and integral on, the cascade only, the
+ * integral only, and neither. Each column of the one-scan map from a small perturbation of one state (the law is linear
+ * about rest). Without the cascade nothing damps the pendulum (its modes stay on the unit circle:
+ * the joint servo alone leaves the sway undamped), so there the joint loop is checked with the
+ * payload's swing cut out (the pendulum states' columns zero: the joints' own closed loop). */
+static void test_harbour_cascade_stable(void **state)
+{
+    crane_harbour_params_t h;
+    crane_feedback_config_t fc;
+    double w;
+    const double lengths[5] = {8.0, 14.0, 20.0, 28.0, 34.0};
+    const double phis[4] = {0.8, 0.95, 1.1, 1.28}; /* outreach 32.4, 27.6, 21.8, 13.9 m: vessel to hopper */
+    const double masses[3] = {0.4, 1.0, 1.5}; /* the empty grab (10 t) to 1.5x the full one */
+    double shipped_period;
+    double worst = 0.0;
+    uint32_t fails = 0U;
+    uint32_t a;
+    uint32_t b;
+    uint32_t c;
+    uint32_t opt;
+    (void)state;
+    harbour_setup(&h, &fc, &shipped_period, &w);
+    (void)shipped_period;
+    for (opt = 0U; opt < 8U; opt++) {
+        crane_feedback_config_t f = fc;
+        const double period = (opt < 4U) ? 0.01 : 0.02; /* the runtime's scans: 10 ms and the demo's 20 ms */
+        f.harbour_cascade = ((opt % 4U) < 2U);
+        f.harbour_integral = ((opt % 2U) == 0U);
+        for (a = 0U; a < 5U; a++) {
+            for (b = 0U; b < 4U; b++) {
+                for (c = 0U; c < 3U; c++) {
+                    const double th0 = harbour_theta(&h, phis[b]);
+                    crane_harbour_params_t hd = h;
+                    const double scale[HN] = {1e-6, 1e-6, 1e-6, 1e-6, 1e-5, 1e-5, 1e2, 1e2,
+                                              1e-5, 1e-5, 1e-5, 1e-5, 1e-5, 1e-5, 1e-6, 1e-6};
+                    double m[HN][HN];
+                    uint32_t i;
+                    uint32_t j;
+                    double rho;
+                    assert_true(fabs(cos(phis[b] - th0)) > h.min_cos_gamma);
+                    hd.m = (c == 0U) ? (masses[0] * h.m) : h.m;
+                    for (j = 0U; j < HN; j++) {
+                        double z[HN] = {0.0};
+                        double zn[HN];
+                        z[j] = scale[j];
+                        /* the plant's payload masses[c] x; the law designs with the phase's machine:
+                         * the empty grab's on the return, the full grab's (25 t) otherwise */
+                        harbour_tick(&hd, &f, period, w, phis[b], th0, lengths[a], masses[c] * h.m, z, zn);
+                        for (i = 0U; i < HN; i++) {
+                            /* the states of an option that is off are never updated (eigenvalue 1 of
+                             * a state that influences nothing): left out */
+                            const bool unused = ((j >= 8U) && (j < 14U) && !f.harbour_cascade) ||
+                                                ((j >= 14U) && !f.harbour_integral) ||
+                                                (((j == 4U) || (j == 5U)) && !f.harbour_cascade);
+                            m[i][j] = unused ? 0.0 : (zn[i] / scale[j]);
+                        }
+                    }
+                    rho = harbour_radius(m);
+                    worst = fmax(worst, rho);
+                    if (!(rho < 0.9999)) {
+                        print_message("harbour: not stable at l %.1f m, phi %.2f, mass x%.1f, option %u: %.6f\n",
+                                      lengths[a], phis[b], masses[c], (unsigned)opt, rho);
+                    }
+                    fails += (rho < 0.9999) ? 0U : 1U;
+                }
+            }
+        }
+    }
+    print_message("harbour: worst spectral radius over the schedule and options %.6f\n", worst);
+    assert_int_equal(fails, 0U);
+}
+
+/* At rest with zero error and zero sway, the cascade's correction and the integral stay exactly 0. */
+static void test_harbour_cascade_rest(void **state)
+{
+    crane_harbour_params_t h;
+    crane_feedback_config_t fc;
+    double period;
+    double w;
+    double z[HN] = {0.0};
+    double zn[HN];
+    uint32_t k;
+    uint32_t i;
+    (void)state;
+    harbour_setup(&h, &fc, &period, &w);
+    for (k = 0U; k < 500U; k++) {
+        harbour_tick(&h, &fc, period, w, 0.8, harbour_theta(&h, 0.8), 25.0, h.m, z, zn);
+        for (i = 0U; i < HN; i++) {
+            z[i] = zn[i];
+        }
+    }
+    for (i = 0U; i < HN; i++) {
+        assert_true(z[i] == 0.0);
+    }
+    /* and the reference correction is zero on the first (priming) tick of a transfer */
+    {
+        crane_harbour_loop_t s;
+        crane_harbour_sway_gains_t g;
+        (void)memset(&s, 0, sizeof(s));
+        assert_int_equal(crane_fb_harbour_sway_gains(h.g, 25.0, period, fc.sway_bandwidth, fc.sway_observer, &g),
+                         CRANE_RT_OK);
+        crane_fb_harbour_sway_step(&s, &g, period, 0.0, 0.0);
+        assert_true((s.d == 0.0) && (s.d_dot == 0.0) && (s.a == 0.0));
+    }
+}
+
+/* The cascade damps a sway: 1 deg at 25 m (the payload 44 cm off the sheave), payload +20 %, on the
+ * linear model above: below 0.01 deg and 1 cm within 20 s. */
+static void test_harbour_cascade_damps(void **state)
+{
+    crane_harbour_params_t h;
+    crane_feedback_config_t fc;
+    double period;
+    double w;
+    double z[HN] = {0.0};
+    double zn[HN];
+    const double l = 25.0;
+    uint32_t k;
+    uint32_t i;
+    (void)state;
+    harbour_setup(&h, &fc, &period, &w);
+    z[4] = -l * sin(DEG); /* payload behind the sheave: psi = +1 deg */
+    z[8] = z[4];           /* the observer primed with the measurement */
+    for (k = 0U; k < (uint32_t)(20.0 / period); k++) {
+        harbour_tick(&h, &fc, period, w, 0.8, harbour_theta(&h, 0.8), l, 1.2 * h.m, z, zn);
+        for (i = 0U; i < HN; i++) {
+            z[i] = zn[i];
+        }
+    }
+    {
+        const double ec = (h.l1 * sin(0.8) * z[0]) - (h.l2 * cos(harbour_theta(&h, 0.8)) * z[2]);
+        const double psi = (ec - z[4]) / l;
+        print_message("harbour cascade: 1 deg at 25 m -> %.4f deg, payload %.4f m after 20 s\n", psi / DEG, z[4]);
+        assert_true(fabs(psi) < (0.01 * DEG));
+        assert_true(fabs(z[4]) < 0.01);
+    }
+}
+
+/* Anti-windup: the integral stops growing while the effort is at the drive limit in the error's
+ * direction, resumes when the error reverses, and never asks for more than the limit alone. */
+static void test_harbour_anti_windup(void **state)
+{
+    double integral = 0.0;
+    const double gain = 1e6;  /* N m per rad s */
+    const double limit = 5e6; /* N m */
+    double out = 0.0;
+    uint32_t k;
+    (void)state;
+    /* below the limit: integrates */
+    out = crane_fb_integral_step(&integral, 0.01, 0.02, gain, 1e6, limit);
+    assert_true(integral > 0.0);
+    assert_true(fabs(out - (gain * integral)) < 1e-9);
+    /* at the limit, error pushing further: frozen */
+    {
+        const double before = integral;
+        for (k = 0U; k < 1000U; k++) {
+            out = crane_fb_integral_step(&integral, 0.01, 0.02, gain, limit, limit);
+        }
+        assert_true(integral == before);
+        for (k = 0U; k < 1000U; k++) {
+            out = crane_fb_integral_step(&integral, -0.01, 0.02, gain, -limit - (gain * integral), limit);
+        }
+        assert_true(integral == before); /* at the negative limit, error negative: frozen too */
+    }
+    /* at the limit, error pulling back: integrates (unwinds) */
+    {
+        const double before = integral;
+        out = crane_fb_integral_step(&integral, -0.01, 0.02, gain, limit, limit);
+        assert_true(integral < before);
+    }
+    /* the integral's own effort is bounded by the limit */
+    for (k = 0U; k < 100000U; k++) {
+        out = crane_fb_integral_step(&integral, 1.0, 0.02, gain, 0.0 - (gain * integral), limit);
+    }
+    assert_true(fabs(out) <= limit);
+    assert_true(isfinite(out) != 0);
+    /* through the harbour law: with the feedforward at the jib's limit and the jib low, the jib's
+     * integral does not move */
+    {
+        crane_harbour_params_t h;
+        crane_feedback_config_t fc;
+        double period;
+        double w;
+        crane_harbour_loop_t s;
+        crane_harbour_meas_t meas;
+        crane_fb_ref_t ref;
+        const double lim[2] = {2e7, 2e7};
+        const double ff[2] = {2e7, 0.0};
+        double dma;
+        double dmb;
+        harbour_setup(&h, &fc, &period, &w);
+        fc.harbour_cascade = false;
+        (void)memset(&s, 0, sizeof(s));
+        (void)memset(&ref, 0, sizeof(ref));
+        ref.phi = 0.8;
+        ref.theta = harbour_theta(&h, 0.8);
+        meas.phi = 0.8 - 1e-3; /* drooped: the servo asks for more torque */
+        meas.phi_dot = 0.0;
+        meas.theta = ref.theta;
+        meas.theta_dot = 0.0;
+        meas.psi = 0.0;
+        meas.l = 25.0;
+        for (k = 0U; k < 100U; k++) {
+            crane_fb_harbour_law(&h, &fc, w, period, &ref, &meas, ff, lim, &s, &dma, &dmb);
+        }
+        assert_true(s.i_phi == 0.0);
+        assert_true(s.i_theta == 0.0);
+        /* without the feedforward at the limit it integrates */
+        {
+            const double ff0[2] = {0.0, 0.0};
+            crane_fb_harbour_law(&h, &fc, w, period, &ref, &meas, ff0, lim, &s, &dma, &dmb);
+            assert_true(s.i_phi > 0.0);
+        }
+    }
+}
+
+/* Bad arguments: gains refuse a rope length <= 0, a non-finite value, a pole too fast for the
+ * scan; the mapping refuses the singular pose. */
+static void test_harbour_cascade_args(void **state)
+{
+    crane_harbour_sway_gains_t g;
+    crane_harbour_params_t h;
+    crane_feedback_config_t fc;
+    double period;
+    double w;
+    double dp;
+    double dt;
+    (void)state;
+    harbour_setup(&h, &fc, &period, &w);
+    assert_int_equal(crane_fb_harbour_sway_gains(9.81, 0.0, 0.02, 0.8, 6.0, &g), CRANE_RT_E_CONFIG);
+    assert_int_equal(crane_fb_harbour_sway_gains(9.81, NAN, 0.02, 0.8, 6.0, &g), CRANE_RT_E_CONFIG);
+    assert_int_equal(crane_fb_harbour_sway_gains(9.81, 25.0, 0.02, 0.8, 60.0, &g), CRANE_RT_E_CONFIG);
+    assert_int_equal(crane_fb_harbour_sway_gains(9.81, 25.0, 0.02, 0.8, 6.0, NULL), CRANE_RT_E_NULL);
+    assert_int_equal(crane_fb_harbour_sway_gains(9.81, 25.0, 0.02, 0.8, 6.0, &g), CRANE_RT_OK);
+    assert_int_equal(crane_fb_harbour_sheave_to_joints(&h, 0.8, 0.8 + (0.5 * 3.14159265358979323846), 1.0, &dp, &dt),
+                     CRANE_RT_E_PLAN);
+    assert_int_equal(crane_fb_harbour_sheave_to_joints(&h, 0.8, harbour_theta(&h, 0.8), 1.0, &dp, &dt), CRANE_RT_OK);
+    /* the joint motion moves the sheave horizontally by 1 m, its height by 0 (to first order) */
+    {
+        const double th = harbour_theta(&h, 0.8);
+        const double dx = (h.l1 * sin(0.8) * dp) - (h.l2 * cos(th) * dt);
+        const double dz = (h.l1 * cos(0.8) * dp) + (h.l2 * sin(th) * dt);
+        assert_true(fabs(dx - 1.0) < 1e-12);
+        assert_true(fabs(dz) < 1e-12);
+    }
+}
+
 static int print_gains(void)
 {
     crane_feedback_config_t fc;
@@ -728,6 +1131,11 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_config_check),
         cmocka_unit_test(test_harbour_mapping),
         cmocka_unit_test(test_harbour_program),
+        cmocka_unit_test(test_harbour_cascade_stable),
+        cmocka_unit_test(test_harbour_cascade_rest),
+        cmocka_unit_test(test_harbour_cascade_damps),
+        cmocka_unit_test(test_harbour_anti_windup),
+        cmocka_unit_test(test_harbour_cascade_args),
     };
     if ((argc > 1) && (strcmp(argv[1], "--print-gains") == 0)) {
         return print_gains();

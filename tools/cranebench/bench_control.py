@@ -165,7 +165,10 @@ def main(argv=None) -> int:
         r = {"method": s["method"], "case": s["case"]}
         try:
             # offline: no runtime stats (final_phase / cause null), as the bench has always reported
-            sm = analysis.run_summary(s, build, wall)
+            # the harbour rows name a SAFE_STOP offline too (the offline loop's telemetry: final phase, cause)
+            tel_f = out / f"{s['name']}_telemetry.npz"
+            otel = dict(np.load(tel_f)) if (machine == "harbour" and args.offline and tel_f.exists()) else None
+            sm = analysis.run_summary(s, build, wall, offline_tel=otel)
             if not args.offline:
                 analysis.warn_telemetry(sm, "bench_control")
             ph = sm["phases"][0]
@@ -187,7 +190,8 @@ def main(argv=None) -> int:
                     r["position_error_x_m_5s"] = float(tr["payload_x"][j] - ph["target"][0])
                     r["position_error_z_m_5s"] = float(tr["payload_z"][j] - ph["target"][1])
                 r["setpoint_rate_rms"] = analysis.setpoint_rate_rms(s, tr, ph_start(s), len(tr["t"]) - 1)
-            if "note" not in r and not args.offline and sm["final_phase"] not in ("DISCHARGE", "RETURN_TO_VESSEL"):
+            if "note" not in r and (not args.offline or otel is not None) and \
+                    sm["final_phase"] not in ("DISCHARGE", "RETURN_TO_VESSEL"):
                 r["note"] = f"ended in {sm['final_phase']} ({sm['cause']})"
         except (OSError, ValueError, KeyError) as e:
             r["note"] = f"no result: {e}"
