@@ -23,6 +23,8 @@ the shortest and the longest rope length, and the gains; --c-gains BINARY compar
 
 Usage: bench/control_margins.py [--runtime config/runtime.ini] [--lmin 9] [--lmax 21] [--mass full|empty]
                                 [--c-gains build/bin/test_runtime_feedback]
+       bench/control_margins.py --machine harbour    (the harbour's joint servo + sway cascade + integral:
+                                the loop broken at each drive's torque and at the cascade's acceleration)
 """
 from __future__ import annotations
 
@@ -167,6 +169,12 @@ def loop_ss(w, crane, m_model, m_true, l):
 
 def margins(w, crane, m_model, m_true, l, nfreq=20000):
     Al, Bl, Cu, T = loop_ss(w, crane, m_model, m_true, l)
+    return margins_of(Al, Bl, Cu, T, nfreq)
+
+
+def margins_of(Al, Bl, Cu, T, nfreq=20000, D=0.0):
+    """Margins of a loop broken at a signal applied one cycle after the controller computed it:
+    state s_(k+1) = Al s_k + Bl v_k, controller output y_k = Cu s_k + D v_k, closed by v_(k+1) = y_k."""
     wgrid = np.logspace(-3, math.log10(math.pi / T) - 1e-9, nfreq)
     zs = np.exp(1j * wgrid * T)
     n = Al.shape[0]
@@ -175,9 +183,9 @@ def margins(w, crane, m_model, m_true, l, nfreq=20000):
         # plant input v -> controller output y, then one cycle delay z^-1: L = -z^-1 Cu (zI-Al)^-1 Bl
         # (negative feedback convention: closed loop v = -(-L) ...; we report the return ratio)
         y = Cu @ np.linalg.solve(zz * np.eye(n) - Al, Bl)
-        L[i] = -(y[0, 0] / zz)
+        L[i] = -((y[0, 0] + D) / zz)
     # closed loop check
-    Acl = np.block([[Al, Bl], [Cu, np.zeros((1, 1))]])
+    Acl = np.block([[Al, Bl], [Cu, np.full((1, 1), D)]])
     rho = max(abs(np.linalg.eigvals(Acl)))
     mag = np.abs(L)
     ph = np.unwrap(np.angle(L))
@@ -208,6 +216,11 @@ def extra_delay_cycles(w, crane, m_model, m_true, l, dmax=200):
     """Time-domain cross-check of the delay margin: the largest number of extra cycles of latency
     (a chain of unit delays at the plant input) with the closed loop still stable."""
     Al, Bl, Cu, T = loop_ss(w, crane, m_model, m_true, l)
+    return extra_delay_of(Al, Bl, Cu, dmax)
+
+
+def extra_delay_of(Al, Bl, Cu, dmax=200, D=0.0):
+    """extra_delay_cycles of a broken loop (Al, Bl, Cu, D as margins_of)."""
     n = Al.shape[0]
     for d in range(0, dmax + 1):
         N = n + 1 + d
@@ -215,11 +228,174 @@ def extra_delay_cycles(w, crane, m_model, m_true, l, dmax=200):
         A[:n, :n] = Al
         A[:n, n + d:n + d + 1] = Bl      # the plant gets the oldest entry of the chain
         A[n, :n] = Cu[0]                 # the chain's newest entry: the controller output
+        A[n, n + d] += D                 # (its direct part from the applied entry)
         for i in range(d):
             A[n + i + 1, n + i] = 1.0
         if max(abs(np.linalg.eigvals(A))) >= 1.0:
             return d - 1
     return dmax
+
+
+# ------------------------------------------------------------------------------- harbour crane
+# --machine harbour: the joint servo with the sway cascade and the integral (runtime/src/servo.c,
+# docs/CONTROL.md "Harbour sway cascade"), re-derived here from the formulas, not from the C code.
+H_DAMPING = 0.7  # the cascade's and the observer's pole pairs (servo.h CRANE_SWAY_DAMPING)
+
+
+def load_harbour(runtime_path: str):
+    rp = configparser.ConfigParser(inline_comment_prefixes=(";",))
+    rp.read(runtime_path)
+    crane_path = os.path.join(os.path.dirname(runtime_path), rp["machine"]["crane"].split()[0])
+    cp = configparser.ConfigParser(inline_comment_prefixes=(";",))
+    cp.read(crane_path)
+    ctl = rp["control"]
+    h = {k: _num(cp["harbour"][k]) for k in ("l1", "l2", "lc1", "lc2", "m1", "m2", "J_A", "J_c2", "tip_height",
+                                               "m", "g", "a", "b", "zk")}
+    h["empty"] = _num(rp["cycle"]["empty_grab_mass"])
+    c = {k: _num(ctl[k]) for k in ("servo_bandwidth", "sway_bandwidth", "sway_observer", "sway_latency",
+                                   "integral_bandwidth")}
+    return h, c
+
+
+def h_theta(h, phi):
+    """The level-luffing lever angle: the sheave at tip_height above A."""
+    return math.acos((h["l1"] * math.sin(phi) - h["tip_height"]) / h["l2"])
+
+
+def h_pose(h, outreach):
+    """Jib angle of a level-luffing pose at an outreach (sheave from A), by bisection."""
+    lo, hi = 0.75, 1.45
+    for _ in range(100):
+        mid = 0.5 * (lo + hi)
+        r = h["l1"] * math.cos(mid) + h["l2"] * math.sin(h_theta(h, mid))
+        lo, hi = (mid, hi) if r > outreach else (lo, mid)
+    return lo
+
+
+def h_gains(c, g, l, T):
+    w0 = math.sqrt(g / l)
+    z, wo, wc = H_DAMPING, c["sway_observer"], c["sway_bandwidth"]
+    co, si = math.cos(w0 * T), math.sin(w0 * T)
+    # observer error (I - L C) Phi: poles at the discrete image of wo (zeta)
+    lam = np.exp(complex(-z * wo, wo * math.sqrt(1 - z * z)) * T)
+    tr, det = 2 * lam.real, abs(lam) ** 2
+    L1 = 1 - det
+    L2 = ((2 - L1) * co - tr) * w0 / si
+    k = np.poly([complex(-z * wc, wc * math.sqrt(1 - z * z)), complex(-z * wc, -wc * math.sqrt(1 - z * z))] * 2).real
+    return w0, co, si, L1, L2, k[::-1][:4]  # k0..k3
+
+
+def h_loop(h, c, T, phi0, l, m_design, m_true, cascade=True, integral=True):
+    """One-scan map of the linearised loop about a pose at rest, every block linear:
+    s = [dphi, phi', dth, th', e_x, e_x', M_A, M_B (applied next scan), xh, vh, ec_prev, d, d', a,
+         i_phi, i_theta]. Plant: jib and lever with their 2x2 inertia plus the payload riding the
+    sheave's vertical motion, the rope's horizontal pull m g psi at the sheave, the payload a
+    pendulum; exact ZOH of the torques held over the scan."""
+    th0 = h_theta(h, phi0)
+    j = np.array([h["l1"] * math.sin(phi0), -h["l2"] * math.cos(th0)])       # dC_x/dq
+    jz = np.array([h["l1"] * math.cos(phi0), h["l2"] * math.sin(th0)])       # dC_z/dq
+    m12 = -h["m2"] * h["lc2"] * h["l1"] * math.sin(phi0 - th0)
+    Mq = np.array([[h["J_A"] + h["m2"] * h["l1"] ** 2, m12], [m12, h["J_c2"] + h["m2"] * h["lc2"] ** 2]])
+    Mq = Mq + m_true * np.outer(jz, jz)
+    Mi = np.linalg.inv(Mq)
+    g = h["g"]
+    # continuous plant x = [dphi, phi', dth, th', ex, ex'], inputs [M_A, M_B]
+    Ap = np.zeros((6, 6))
+    Bp = np.zeros((6, 2))
+    Ap[0, 1] = Ap[2, 3] = Ap[4, 5] = 1.0
+    kx = -m_true * g / l  # fx = kx (ec - ex), ec = j . q
+    for r, row in ((1, 0), (3, 1)):
+        Ap[r, 0] = (Mi[row] @ j) * kx * j[0]
+        Ap[r, 2] = (Mi[row] @ j) * kx * j[1]
+        Ap[r, 4] = -(Mi[row] @ j) * kx
+        Bp[r] = Mi[row]
+    Ap[5, 0], Ap[5, 2], Ap[5, 4] = g / l * j[0], g / l * j[1], -g / l
+    E = sla.expm(np.block([[Ap, Bp], [np.zeros((2, 8))]]) * T)
+    Ad, Bd = E[:6, :6], E[:6, 6:]
+    w = c["servo_bandwidth"]
+    m11 = h["J_A"] + (h["m2"] + m_design) * h["l1"] ** 2
+    m22 = h["J_c2"] + h["m2"] * h["lc2"] ** 2 + m_design * h["l2"] ** 2
+    cg = math.cos(phi0 - th0)
+    jp, jt = math.sin(th0) / (h["l1"] * cg), -math.cos(phi0) / (h["l2"] * cg)  # joints per metre of C_x
+    w0, co, si, L1, L2, k = h_gains(c, g, l, T)
+    wi = c["integral_bandwidth"] * w * w
+
+    def tick(s):
+        s = np.array(s, float)
+        n = np.zeros(16)
+        xh, vh, ecp, d, dd, a, ip, it = s[8:16]
+        ec = j[0] * s[0] + j[1] * s[2]
+        y = s[4]  # ec - l psi, psi = (ec - ex) / l about rest
+        if cascade:
+            d, dd = d + dd * T + 0.5 * a * T * T, dd + a * T
+            q = xh - ecp
+            xp = q * co + vh * si / w0 + ecp
+            vp = -w0 * si * q + vh * co
+            xh, vh = xp + L1 * (y - xp), vp + L2 * (y - xp)
+            ecp = ec
+            x2, x3 = w0 * w0 * (d - xh), w0 * w0 * (dd - vh)
+            a = x2 - (k[0] * xh + k[1] * vh + k[2] * x2 + k[3] * x3) / (w0 * w0)
+        e_p, ed_p = jp * d - s[0], jp * dd - s[1]
+        e_t, ed_t = jt * d - s[2], jt * dd - s[3]
+        ma = m11 * (w * w * e_p + 2 * w * ed_p) + (m11 * jp * a if cascade else 0.0)
+        mb = m22 * (w * w * e_t + 2 * w * ed_t) + (m22 * jt * a if cascade else 0.0)
+        if integral:
+            ip, it = ip + e_p * T, it + e_t * T
+            ma, mb = ma + m11 * wi * ip, mb + m22 * wi * it
+        n[:6] = Ad @ s[:6] + Bd @ s[6:8]
+        n[6], n[7] = ma, mb
+        n[8:16] = xh, vh, ecp, d, dd, a, ip, it
+        return n
+
+    M = np.column_stack([tick(np.eye(16)[i]) for i in range(16)])
+    # states of an option that is off influence nothing and never move: left out
+    keep = [i for i in range(16) if (cascade or not 8 <= i < 14) and (integral or i < 14)]
+    return M[np.ix_(keep, keep)], keep
+
+
+def h_break(M, keep, state):
+    """The loop broken at one delayed signal (a drive's torque, or the cascade's acceleration): the
+    signal as the input v_k of the scan, the law's new value as the output y_k, v_(k+1) = y_k
+    (the existing structure of margins(): Al, Bl, Cu)."""
+    i = keep.index(state)
+    rest = [r for r in range(len(keep)) if r != i]
+    Al = M[np.ix_(rest, rest)]
+    Bl = M[np.ix_(rest, [i])]
+    Cu = M[np.ix_([i], rest)]
+    return Al, Bl, Cu, float(M[i, i])  # D: the signal's path back to itself within one scan
+
+
+def main_harbour(args) -> int:
+    h, c = load_harbour(args.runtime)
+    print(f"harbour {h}\ncontrol {c}")
+    ws = {"jib torque": 6, "lever torque": 7, "cascade a": 13}
+    # the poses of the default example: the hopper (outreach a) and the vessel (a + xk)
+    rope_hopper = h["tip_height"] + h["b"]
+    rope_vessel = rope_hopper + h["zk"]
+    cases = [("hopper", h["a"], rope_hopper), ("vessel", h["a"] + 20.0, rope_vessel),
+             ("vessel, low end point", h["a"] + 20.0, rope_vessel + 4.0)]
+    print("| scan | pose | rope | design payload | loop broken at | GM up | GM down | PM | crossover | delay margin | rho (true +-20 %) |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    for T in (0.01, 0.02):
+        for tag, r, l in cases:
+            phi0 = h_pose(h, r)
+            for mname, md in (("full", h["m"]), ("empty", h["empty"])):
+                M, keep = h_loop(h, c, T, phi0, l, md, md)
+                rhos = [max(abs(np.linalg.eigvals(h_loop(h, c, T, phi0, l, md, f * md)[0]))) for f in (0.8, 1.0, 1.2)]
+                for bname, st in ws.items():
+                    Al, Bl, Cu, D = h_break(M, keep, st)
+                    m = margins_of(Al, Bl, Cu, T, D=D)
+                    dcy = extra_delay_of(Al, Bl, Cu, D=D)
+                    print(f"| {T * 1e3:.0f} ms | {tag} ({r:.0f} m, phi {phi0:.3f}) | {l:.0f} m | {md / 1e3:.0f} t | {bname} "
+                          f"| +{m['gm_up_db']:.1f} dB | {m['gm_dn_db']:.1f} dB | {m['pm_deg']:.1f} deg "
+                          f"| {m['wc']:.2f} rad/s | {m['dm_s'] * 1e3:.0f} ms ({dcy} extra cycles) "
+                          f"| {max(rhos):.5f} |")
+    # the observer's and the cascade's poles where the formulas put them
+    w0, co, si, L1, L2, k = h_gains(c, h["g"], rope_vessel, 0.02)
+    Phi = np.array([[co, si / w0], [-w0 * si, co]])
+    ev = np.linalg.eigvals((np.eye(2) - np.outer([L1, L2], [1.0, 0.0])) @ Phi)
+    print(f"observer poles at 30 m, 20 ms: {np.log(ev) / 0.02} 1/s (target {c['sway_observer']} rad/s, zeta {H_DAMPING})")
+    return 0
 
 
 def main(argv=None) -> int:
@@ -229,7 +405,11 @@ def main(argv=None) -> int:
     ap.add_argument("--lmax", type=float, default=None, help="longest rope length [m] (default: zt)")
     ap.add_argument("--mass", choices=("full", "empty"), default="full")
     ap.add_argument("--c-gains", metavar="BINARY", help="compare with BINARY --print-gains (full mass, 9 and 21 m)")
+    ap.add_argument("--machine", choices=("bridge", "harbour"), default="bridge",
+                    help="harbour: the joint servo with the sway cascade and the integral, 10 and 20 ms")
     args = ap.parse_args(argv)
+    if args.machine == "harbour":
+        return main_harbour(args)
     w, crane = load(args.runtime)
     m = crane["m"] if args.mass == "full" else crane["empty"]
     lmin = args.lmin if args.lmin is not None else crane["zt"] - 8.0  # at the hopper (zk = 8)

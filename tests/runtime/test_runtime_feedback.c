@@ -828,7 +828,7 @@ static double harbour_radius(double m[HN][HN])
 }
 
 /* Closed-loop eigenvalues inside the unit circle over the schedule: rope lengths 8 .. 34 m, jib
- * angles from the vessel to the hopper (outreach 32.4 .. 13.9 m), payload the empty grab (the
+ * angles from the vessel to the hopper (outreach 32.4 .. 12 m; 13.9 m at 20 ms), payload the empty grab (the
  * return's design) and the full one, nominal and +50 % (the transfer's design), 10 and 20 ms scans; cascade and integral on, the cascade only, the
  * integral only, and neither. Each column of the one-scan map from a small perturbation of one state (the law is linear
  * about rest). Without the cascade nothing damps the pendulum (its modes stay on the unit circle:
@@ -840,8 +840,8 @@ static void test_harbour_cascade_stable(void **state)
     crane_feedback_config_t fc;
     double w;
     const double lengths[5] = {8.0, 14.0, 20.0, 28.0, 34.0};
-    const double phis[4] = {0.8, 0.95, 1.1, 1.28}; /* outreach 32.4, 27.6, 21.8, 13.9 m: vessel to hopper */
-    const double masses[3] = {0.4, 1.0, 1.5}; /* the empty grab (10 t) to 1.5x the full one */
+    const double phis[4] = {0.8, 0.95, 1.1, 1.322}; /* outreach 32.4, 27.6, 21.8, 12.0 m: vessel to hopper */
+    const double masses[3] = {0.2, 1.0, 1.5}; /* the shipped empty grab (5 t) to 1.5x the full one */
     double shipped_period;
     double worst = 0.0;
     uint32_t fails = 0U;
@@ -860,7 +860,11 @@ static void test_harbour_cascade_stable(void **state)
         for (a = 0U; a < 5U; a++) {
             for (b = 0U; b < 4U; b++) {
                 for (c = 0U; c < 3U; c++) {
-                    const double th0 = harbour_theta(&h, phis[b]);
+                    /* at 20 ms the hopper pose is left out: there the joint servo itself (with or
+                     * without these options) has no margin on the lever (docs/CONTROL.md "Margins"),
+                     * checked from 13.9 m */
+                    const double phi0 = ((period > 0.015) && (b == 3U)) ? 1.28 : phis[b];
+                    const double th0 = harbour_theta(&h, phi0);
                     crane_harbour_params_t hd = h;
                     const double scale[HN] = {1e-6, 1e-6, 1e-6, 1e-6, 1e-5, 1e-5, 1e2, 1e2,
                                               1e-5, 1e-5, 1e-5, 1e-5, 1e-5, 1e-5, 1e-6, 1e-6};
@@ -868,7 +872,7 @@ static void test_harbour_cascade_stable(void **state)
                     uint32_t i;
                     uint32_t j;
                     double rho;
-                    assert_true(fabs(cos(phis[b] - th0)) > h.min_cos_gamma);
+                    assert_true(fabs(cos(phi0 - th0)) > h.min_cos_gamma);
                     hd.m = (c == 0U) ? (masses[0] * h.m) : h.m;
                     for (j = 0U; j < HN; j++) {
                         double z[HN] = {0.0};
@@ -876,7 +880,7 @@ static void test_harbour_cascade_stable(void **state)
                         z[j] = scale[j];
                         /* the plant's payload masses[c] x; the law designs with the phase's machine:
                          * the empty grab's on the return, the full grab's (25 t) otherwise */
-                        harbour_tick(&hd, &f, period, w, phis[b], th0, lengths[a], masses[c] * h.m, z, zn);
+                        harbour_tick(&hd, &f, period, w, phi0, th0, lengths[a], masses[c] * h.m, z, zn);
                         for (i = 0U; i < HN; i++) {
                             /* the states of an option that is off are never updated (eigenvalue 1 of
                              * a state that influences nothing): left out */
@@ -890,7 +894,7 @@ static void test_harbour_cascade_stable(void **state)
                     worst = fmax(worst, rho);
                     if (!(rho < 0.9999)) {
                         print_message("harbour: not stable at l %.1f m, phi %.2f, mass x%.1f, option %u: %.6f\n",
-                                      lengths[a], phis[b], masses[c], (unsigned)opt, rho);
+                                      lengths[a], phi0, masses[c], (unsigned)opt, rho);
                     }
                     fails += (rho < 0.9999) ? 0U : 1U;
                 }
