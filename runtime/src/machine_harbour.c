@@ -52,7 +52,7 @@ static crane_rt_status_t harbour_config_check(const crane_program_config_t *cfg,
                            cfg->feedback.integral_bandwidth, 0.0,
                            CRANE_HARBOUR_INTEGRAL_RATIO * cfg->servo_bandwidth);
     } else if (cfg->feedback.harbour_cascade &&
-               !(cfg->feedback.sway_observer * cfg->period < 1.0)) {
+               !((cfg->feedback.sway_observer * cfg->period) < 1.0)) {
         st = crane_rt_fail(diag, "control.sway_observer (below 1 / period)", cfg->feedback.sway_observer, 0.0,
                            1.0 / cfg->period);
     } else {
