@@ -629,6 +629,18 @@ static void test_harbour_program(void **state)
     assert_non_null(strstr(d.field, "control.feedback"));
     /* feedback off: the joint servo; with a perfect plant it adds nothing to the feedforward */
     c.feedback.enabled = false;
+    /* the harbour options' cross-field checks name the key, the value and the limit */
+    c.feedback.harbour_integral = true;
+    c.feedback.integral_bandwidth = 3.0; /* not below servo_bandwidth / 2 */
+    assert_int_equal(crane_program_init(&PROG, &c, &d), CRANE_RT_E_CONFIG);
+    assert_non_null(strstr(d.field, "control.integral_bandwidth"));
+    assert_true(fabs(d.value - 3.0) < 1e-12);
+    c.feedback.harbour_integral = false;
+    c.feedback.harbour_cascade = true;
+    c.feedback.sway_observer = 1.0 / c.period;
+    assert_int_equal(crane_program_init(&PROG, &c, &d), CRANE_RT_E_CONFIG);
+    assert_non_null(strstr(d.field, "control.sway_observer"));
+    c.feedback.harbour_cascade = false;
     assert_int_equal(crane_program_init(&PROG, &c, &d), CRANE_RT_OK);
     rq.x0 = 0.0;
     rq.z0 = 0.0;
@@ -671,6 +683,50 @@ static void test_harbour_program(void **state)
     assert_int_equal(PROG.phase, CRANE_PHASE_DISCHARGE);
     print_message("harbour perfect plant: max |M - M_ff| = %.3g N m\n", maxc);
     assert_true(maxc < 1e-3); /* N m, of ~1e7: rounding of the servo's zero */
+    /* the cascade and the integral on (the angle without latency, as this plant sends it): against
+     * the perfect plant they add nothing either */
+    c.feedback.harbour_cascade = true;
+    c.feedback.harbour_integral = true;
+    c.feedback.sway_bandwidth = 0.8;
+    c.feedback.sway_observer = 6.0;
+    c.feedback.sway_latency = 0.0;
+    c.feedback.integral_bandwidth = 0.6;
+    assert_int_equal(crane_program_init(&PROG, &c, &d), CRANE_RT_OK);
+    maxc = 0.0;
+    (void)memset(&in, 0, sizeof(in));
+    for (k = 0U; k < 5000U; k++) {
+        /* the START is step 1: the transfer's tick j = k - 1 */
+        const double t = (k > 0U) ? ((double)(k - 1U) * c.period) : 0.0;
+        assert_int_equal(crane_machine_eval(&c.transfer_machine, &traj, t, CRANE_SIDE_RIGHT, &sp, &d), CRANE_OK);
+        for (a = 0U; a < (uint32_t)CRANE_AXIS_COUNT; a++) {
+            in.node[a].received = true;
+            in.node[a].heartbeat = true;
+            in.node[a].nmt_state = 5U;
+            in.axis[a].valid = true;
+        }
+        in.axis[CRANE_AXIS_SLEW].position = sp.harbour.phi[0];
+        in.axis[CRANE_AXIS_SLEW].velocity = sp.harbour.phi[1];
+        in.axis[CRANE_AXIS_LUFF].position = sp.harbour.theta[0];
+        in.axis[CRANE_AXIS_LUFF].velocity = sp.harbour.theta[1];
+        in.axis[CRANE_AXIS_HOIST].position = sp.harbour.rope.l[0];
+        in.axis[CRANE_AXIS_ROPESENS].position = sp.payload.psi[0];
+        in.rope_angle_valid = true;
+        in.cmd.kind = (k == 1U) ? CRANE_CMD_START : CRANE_CMD_NONE;
+        assert_int_equal(crane_program_step(&PROG, &in, &out), CRANE_RT_OK);
+        if ((k > 1U) && (out.phase != (uint8_t)CRANE_PHASE_TRANSFER_TO_HOPPER)) {
+            break;
+        }
+        if (k > 1U) {
+            maxc = fmax(maxc, fmax(fabs(out.effort[CRANE_AXIS_SLEW] - sp.harbour.M_A), fabs(out.effort[CRANE_AXIS_LUFF] - sp.harbour.M_B)));
+        }
+    }
+    if (PROG.phase != CRANE_PHASE_DISCHARGE) {
+        print_message("harbour: phase %d cause %d at step %u\n", (int)PROG.phase, (int)PROG.cause, (unsigned)k);
+    }
+    assert_int_equal(PROG.phase, CRANE_PHASE_DISCHARGE);
+    assert_int_equal(PROG.phase, CRANE_PHASE_DISCHARGE);
+    print_message("harbour perfect plant, cascade + integral: max |M - M_ff| = %.3g N m\n", maxc);
+    assert_true(maxc < 1e-3);
 }
 
 /* ---------------------------------------------------------------- harbour: sway cascade, integral */
@@ -687,6 +743,9 @@ static void harbour_setup(crane_harbour_params_t *h, crane_feedback_config_t *fc
     assert_int_equal(crane_default_machine(CRANE_MACHINE_HARBOUR, &m, &lim, &ex), CRANE_OK);
     *h = m.harbour;
     *fc = RCFG.program.feedback;
+    /* shipped off: the options change nothing unless configured */
+    assert_false(fc->harbour_cascade);
+    assert_false(fc->harbour_integral);
     fc->harbour_cascade = true;
     fc->harbour_integral = true;
     *period = RCFG.program.period;
