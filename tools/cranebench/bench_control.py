@@ -263,7 +263,7 @@ def main(argv=None) -> int:
     ap.add_argument("--ini", action="append", default=[], metavar="SECTION.KEY=VALUE",
                     help="runtime.ini override in every run (repeatable)")
     ap.add_argument("--real-cycle", action="store_true",
-                    help="the real grab cycle's rows instead (--cases from: " + ", ".join(REAL_CASES) + ")")
+                    help="the real grab cycle's rows instead (--cases from: " + ", ".join(REAL_CASES).replace("%", "%%") + ")")
     args = ap.parse_args(argv)
     ini = parse_ini(args.ini)
     machine = args.machine
