@@ -10,6 +10,10 @@
  *   bench_planner search-overlap N N phase-entry searches of the shortest cycle with the overlapping
  *                           lift and crane.ini's obstacles (crane_plan_shortest_lift: smooth programme,
  *                           2000 check intervals, 1 ms tolerance, as crane-plan --tc auto)
+ *   bench_planner solve-shape N    N smooth solves with the cost's time unit 0.8 s (crane_trajectory_solve_shape)
+ *   bench_planner tick-cruise N    N bridge ticks of the smooth programme, time unit 0.8 s, cruise lift
+ *   bench_planner search-cruise N  as search-overlap, with the cruise lift and the time units of
+ *                           crane-plan --time-unit auto (crane_plan_shortest_shape)
  *
  * Prints "<mode> N ns_per_op" (CLOCK_MONOTONIC). Each result goes into a volatile sink so the work
  * cannot be optimised away; the inputs vary per iteration so no call can be hoisted. With N = 0 the
@@ -28,6 +32,10 @@
 #include "craneopt/defaults.h"
 #include "craneopt/planner.h"
 
+/* the time units crane-plan --time-unit auto tries (tools/crane-plan/crane_plan_args.h) */
+#include "../tools/crane-plan/crane_plan_args.h"
+#define BENCH_TIME_UNITS CRANE_PLAN_TIME_UNITS
+
 static volatile double sink;
 
 static double now_ns(void)
@@ -40,7 +48,7 @@ static double now_ns(void)
 int main(int argc, char **argv)
 {
     if (argc != 3) {
-        (void)fprintf(stderr, "usage: bench_planner solve|tick|solve-smooth|tick-smooth|tick-overlap|search-overlap N\n");
+        (void)fprintf(stderr, "usage: bench_planner solve|tick|solve-smooth|tick-smooth|tick-overlap|search-overlap|solve-shape|tick-cruise|search-cruise N\n");
         return 2;
     }
     char *end = NULL;
@@ -97,6 +105,49 @@ int main(int argc, char **argv)
             acc += res.result.tc;
         }
         t1 = now_ns();
+    } else if (strcmp(argv[1], "solve-shape") == 0) {
+        const crane_shape_t shape = {0.8, 0.0};
+        t0 = now_ns();
+        for (long i = 0; i < n; i++) {
+            rq.tc = 20.0 + (1e-3 * (double)(i & 1023));
+            if (crane_trajectory_solve_shape(&rq, CRANE_PROGRAMME_SMOOTH, CRANE_LIFT_PAPER, 0.5, &shape, &tr, NULL) != CRANE_OK) {
+                return 1;
+            }
+            acc += tr.c1;
+        }
+        t1 = now_ns();
+    } else if (strcmp(argv[1], "search-cruise") == 0) {
+        crane_obstacles_t obstacles;
+        crane_lift_result_t res;
+        const crane_shape_options_t options = {BENCH_TIME_UNITS, 0.0};
+        (void)crane_default_obstacles(CRANE_MACHINE_BRIDGE, &obstacles);
+        t0 = now_ns();
+        for (long i = 0; i < n; i++) {
+            rq.xk = 9.0 + (1e-3 * (double)(i & 7));
+            if (crane_plan_shortest_shape(&machine, &rq, CRANE_PROGRAMME_SMOOTH, CRANE_LIFT_CRUISE, &limits, NULL,
+                                          &obstacles, &options, 2.0, 120.0, 1e-3, 2000, &res, NULL) != CRANE_OK) {
+                return 1;
+            }
+            acc += res.result.tc;
+        }
+        t1 = now_ns();
+    } else if (strcmp(argv[1], "tick-cruise") == 0) {
+        crane_setpoint_t sp;
+        const crane_shape_t shape = {0.8, 0.33125};
+        rq.tc = 9.33;
+        if (crane_trajectory_solve_shape(&rq, CRANE_PROGRAMME_SMOOTH, CRANE_LIFT_CRUISE, 0.675, &shape, &tr, NULL) != CRANE_OK) {
+            return 1;
+        }
+        const double dt = rq.tc / 4096.0;
+        t0 = now_ns();
+        for (long i = 0; i < n; i++) {
+            const double t = dt * (double)(i & 4095);
+            if (crane_machine_eval(&machine, &tr, t, CRANE_SIDE_RIGHT, &sp, NULL) != CRANE_OK) {
+                return 1;
+            }
+            acc += sp.bridge.Fd;
+        }
+        t1 = now_ns();
     } else if (strcmp(argv[1], "tick-overlap") == 0) {
         crane_setpoint_t sp;
         rq.tc = 11.32;
@@ -126,7 +177,7 @@ int main(int argc, char **argv)
         }
         t1 = now_ns();
     } else {
-        (void)fprintf(stderr, "bench_planner: unknown mode '%s' (solve, tick, solve-smooth, tick-smooth, tick-overlap, search-overlap)\n", argv[1]);
+        (void)fprintf(stderr, "bench_planner: unknown mode '%s' (solve, tick, solve-smooth, tick-smooth, tick-overlap, search-overlap, solve-shape, tick-cruise, search-cruise)\n", argv[1]);
         return 2;
     }
     sink = acc;

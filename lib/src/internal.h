@@ -26,13 +26,17 @@ bool crane_is_finite(crane_real_t value);
 /* Solves the smooth programme's coefficients for a validated request (the caller validates). */
 crane_status_t crane_smooth_solve(const crane_trajectory_request_t *request, crane_trajectory_t *trajectory);
 
+/* As crane_smooth_solve, with the cost's time unit theta [s] (1: crane_smooth_solve bit for bit). */
+crane_status_t crane_smooth_solve_unit(const crane_trajectory_request_t *request, crane_real_t time_unit,
+                                       crane_trajectory_t *trajectory);
+
 /* Forward (TO_HOPPER) smooth path for displacement (dx, dz): x .. x''''', z .. z''''. */
 void crane_smooth_forward(const crane_trajectory_t *tr, crane_real_t dx, crane_real_t dz, crane_real_t t,
                           crane_side_t side, crane_real_t x[CRANE_SMOOTH_DERIVS], crane_real_t z[5]);
 
 /* The overlapping lift (trajectory.c): z, z' .. z'''' of the forward lift of displacement dz over the
- * window [0, tr->lift_end] (septic for the paper programme, nonic for the smooth one) and, when z5 is
- * not NULL, z^(5). Rest before and after. */
+ * window [0, tr->lift_end] (septic for the paper programme, nonic for the smooth one; the cruise lift
+ * for CRANE_LIFT_CRUISE) and, when z5 is not NULL, z^(5). Rest before and after. */
 void crane_overlap_lift(const crane_trajectory_t *tr, crane_real_t dz, crane_real_t t, crane_side_t side,
                         crane_real_t z[5], crane_real_t *z5);
 

@@ -377,16 +377,27 @@ typedef struct {
     const crane_rate_limits_t *rates;
     const crane_obstacles_t *obstacles; /* NULL: none */
     int32_t intervals;
+    crane_real_t time_unit;    /* the smooth programme's cost time unit [s]; 0 = 1 s (crane_shape_options_t) */
+    crane_real_t cruise_speed; /* CRANE_LIFT_CRUISE: share of the hoist speed limit; 0 otherwise */
 } search_t;
 
 /* One tc and one lift window: the limits with the margin, then the obstacles' guaranteed clearance. */
 static crane_status_t feasible_window(const search_t *sr, crane_real_t tc, crane_lift_t lift, crane_real_t fraction,
-                                      crane_lift_result_t *res, crane_diag_t *diag)
+                                      crane_real_t blend, crane_lift_result_t *res, crane_diag_t *diag)
 {
     crane_trajectory_request_t rq = *sr->request;
     crane_trajectory_t tr;
     rq.tc = tc;
-    crane_status_t st = crane_trajectory_solve_lift(&rq, sr->programme, lift, fraction, &tr, diag);
+    /* no shape option (time unit 0, no cruise): crane_trajectory_solve_lift's path */
+    const crane_shape_t shape = {sr->time_unit, blend};
+    crane_status_t st = CRANE_OK;
+    if ((sr->time_unit > CRANE_R(0.0)) && ((tc / sr->time_unit) < CRANE_SMOOTH_TC_MIN)) {
+        /* a tc too short for the time unit's conditioning (tc / theta >= CRANE_SMOOTH_TC_MIN): like a
+         * slack rope, infeasible here, not an error of the search */
+        st = crane_fail(CRANE_E_INFEASIBLE, diag, "time_unit", sr->time_unit, CRANE_R(0.0), tc / CRANE_SMOOTH_TC_MIN);
+    } else {
+        st = crane_trajectory_solve_shape(&rq, sr->programme, lift, fraction, &shape, &tr, diag);
+    }
     if (st == CRANE_OK) {
         st = check_scaled(sr->machine, &tr, sr->limits, sr->rates, CRANE_R(1.0) - CRANE_LIMIT_MARGIN, sr->intervals,
                           &res->result.peaks, &res->result.binding, &res->result.utilisation, diag);
@@ -420,6 +431,43 @@ static crane_status_t feasible_window(const search_t *sr, crane_real_t tc, crane
         res->lift_start = (rq.direction == CRANE_DIRECTION_TO_HOPPER) ? CRANE_R(0.0) : (tc - tr.lift_end);
         res->lift_end = (rq.direction == CRANE_DIRECTION_TO_HOPPER) ? tr.lift_end : tc;
         res->binding = crane_limit_name(res->result.binding);
+        res->time_unit = sr->time_unit;
+        res->cruise_blend = (lift == CRANE_LIFT_CRUISE) ? blend : CRANE_R(0.0);
+        res->cruise_speed = tr.cruise_speed;
+    }
+    return st;
+}
+
+#define BLEND_GRID 17 /* cruise lifts tried per tc: t_a / t_b = 0.05 .. 0.5 in steps of 0.45/16 */
+
+/* The cruise lifts of one tc, shortest window first: v_c = cruise_speed x the hoist limit, the window
+ * t_b = |zk| / (v_c (1 - beta)) for the blend share beta of the grid; a window longer than tc is cut
+ * to tc (v_c then falls with it), and the grid stops there. */
+static crane_status_t feasible_cruise(const search_t *sr, crane_real_t tc, crane_lift_result_t *res, crane_diag_t *diag)
+{
+    const crane_real_t vc = sr->limits->max[CRANE_LIMIT_HOIST_SPEED] * sr->cruise_speed;
+    const crane_real_t dz = CRANE_FABS(sr->request->zk);
+    crane_status_t st = CRANE_E_INFEASIBLE;
+    bool cut = false;
+    for (int32_t k = 0; (k < BLEND_GRID) && (st == CRANE_E_INFEASIBLE) && !cut; k++) {
+        crane_real_t beta = CRANE_R(0.05) + (CRANE_R(0.45) * ((crane_real_t)k / (crane_real_t)(BLEND_GRID - 1)));
+        crane_real_t tb = dz / (vc * (CRANE_R(1.0) - beta));
+        const crane_real_t shortest = CRANE_LIFT_FRACTION_MIN * tc;
+        if (tb >= tc) {
+            tb = tc;
+            cut = true;
+        } else if (tb < shortest) {
+            tb = shortest;
+        } else {
+            /* on the grid */
+        }
+        if (tb != (dz / (vc * (CRANE_R(1.0) - beta)))) {
+            /* the speed v_c over a window of its own: the blend share that keeps zk */
+            beta = CRANE_FMIN(CRANE_CRUISE_BLEND_MAX, CRANE_R(1.0) - (dz / (vc * tb)));
+        }
+        if (beta >= CRANE_CRUISE_BLEND_MIN) {
+            st = feasible_window(sr, tc, CRANE_LIFT_CRUISE, tb / tc, beta, res, (cut || (k == (BLEND_GRID - 1))) ? diag : NULL);
+        }
     }
     return st;
 }
@@ -428,10 +476,14 @@ static crane_status_t feasible_window(const search_t *sr, crane_real_t tc, crane
  * of the grid (diag: the last one's failure). */
 static crane_status_t feasible_at(const search_t *sr, crane_real_t tc, crane_lift_result_t *res, crane_diag_t *diag)
 {
-    crane_status_t st = feasible_window(sr, tc, CRANE_LIFT_PAPER, CRANE_R(0.5), res, (sr->lift == CRANE_LIFT_PAPER) ? diag : NULL);
+    crane_status_t st = feasible_window(sr, tc, CRANE_LIFT_PAPER, CRANE_R(0.5), CRANE_R(0.0), res,
+                                        (sr->lift == CRANE_LIFT_PAPER) ? diag : NULL);
     for (int32_t k = 0; (sr->lift == CRANE_LIFT_OVERLAP) && (k < LIFT_GRID) && (st == CRANE_E_INFEASIBLE); k++) {
         const crane_real_t fraction = CRANE_R(0.5) + (CRANE_R(0.5) * ((crane_real_t)k / (crane_real_t)LIFT_STEPS));
-        st = feasible_window(sr, tc, CRANE_LIFT_OVERLAP, fraction, res, (k == LIFT_STEPS) ? diag : NULL);
+        st = feasible_window(sr, tc, CRANE_LIFT_OVERLAP, fraction, CRANE_R(0.0), res, (k == LIFT_STEPS) ? diag : NULL);
+    }
+    if ((sr->lift == CRANE_LIFT_CRUISE) && (st == CRANE_E_INFEASIBLE)) {
+        st = feasible_cruise(sr, tc, res, diag);
     }
     return st;
 }
@@ -446,7 +498,8 @@ static crane_status_t search(const search_t *sr, crane_real_t tc_min, crane_real
     if ((st == CRANE_OK) && (sr->programme != CRANE_PROGRAMME_PAPER) && (sr->programme != CRANE_PROGRAMME_SMOOTH)) {
         st = crane_fail(CRANE_E_RANGE, diag, "programme", (crane_real_t)sr->programme, CRANE_R(0.0), CRANE_R(1.0));
     }
-    if ((st == CRANE_OK) && (sr->lift != CRANE_LIFT_PAPER) && (sr->lift != CRANE_LIFT_OVERLAP)) {
+    if ((st == CRANE_OK) && (sr->lift != CRANE_LIFT_PAPER) && (sr->lift != CRANE_LIFT_OVERLAP) &&
+        !((sr->lift == CRANE_LIFT_CRUISE) && (sr->cruise_speed > CRANE_R(0.0)))) {
         st = crane_fail(CRANE_E_RANGE, diag, "lift", (crane_real_t)sr->lift, CRANE_R(0.0), CRANE_R(1.0));
     }
     if ((st == CRANE_OK) && ((sr->request == NULL) || (result == NULL))) {
@@ -536,7 +589,7 @@ crane_status_t crane_plan_shortest_tc_programme(const crane_machine_t *machine,
                                                 crane_real_t tc_max, crane_real_t tolerance, int32_t intervals,
                                                 crane_tc_result_t *result, crane_diag_t *diag)
 {
-    const search_t sr = {machine, request, programme, CRANE_LIFT_PAPER, limits, rates, NULL, intervals};
+    const search_t sr = {machine, request, programme, CRANE_LIFT_PAPER, limits, rates, NULL, intervals, CRANE_R(0.0), CRANE_R(0.0)};
     crane_lift_result_t r;
     crane_status_t st = CRANE_OK;
     if (result == NULL) {
@@ -558,7 +611,7 @@ static void search_binding(const search_t *sr, crane_real_t tolerance, crane_rea
     if (sooner >= tc_min) {
         crane_lift_result_t tmp;
         crane_diag_t d = {NULL, CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0)};
-        const crane_status_t f = feasible_window(sr, sooner, res->lift, res->lift_fraction, &tmp, &d);
+        const crane_status_t f = feasible_window(sr, sooner, res->lift, res->lift_fraction, res->cruise_blend, &tmp, &d);
         if ((f == CRANE_E_INFEASIBLE) && (d.field != NULL)) {
             res->binding = d.field;
         }
@@ -592,7 +645,7 @@ crane_status_t crane_plan_lift_at(const crane_machine_t *machine, const crane_tr
                                  const crane_rate_limits_t *rates, const crane_obstacles_t *obstacles, int32_t intervals,
                                  crane_lift_result_t *result, crane_diag_t *diag)
 {
-    const search_t sr = {machine, request, programme, lift, limits, rates, obstacles, intervals};
+    const search_t sr = {machine, request, programme, lift, limits, rates, obstacles, intervals, CRANE_R(0.0), CRANE_R(0.0)};
     crane_status_t st = crane_limits_validate(machine, limits, diag);
     if ((st == CRANE_OK) && (rates != NULL)) {
         st = crane_rate_limits_validate(rates, diag);
@@ -615,12 +668,83 @@ crane_status_t crane_plan_shortest_lift(const crane_machine_t *machine, const cr
                                         crane_real_t tc_min, crane_real_t tc_max, crane_real_t tolerance,
                                         int32_t intervals, crane_lift_result_t *result, crane_diag_t *diag)
 {
-    const search_t sr = {machine, request, programme, lift, limits, rates, obstacles, intervals};
+    const search_t sr = {machine, request, programme, lift, limits, rates, obstacles, intervals, CRANE_R(0.0), CRANE_R(0.0)};
     crane_status_t st = search(&sr, tc_min, tc_max, tolerance, result, diag);
     if (st == CRANE_OK) {
         /* the binding limit: the one the same window breaks a tolerance sooner (the most utilised
          * one when that is still feasible, or at tc_min) */
         search_binding(&sr, tolerance, tc_min, result);
+    }
+    return st;
+}
+
+crane_status_t crane_plan_shortest_shape(const crane_machine_t *machine, const crane_trajectory_request_t *request,
+                                         crane_programme_t programme, crane_lift_t lift, const crane_limits_t *limits,
+                                         const crane_rate_limits_t *rates, const crane_obstacles_t *obstacles,
+                                         const crane_shape_options_t *options, crane_real_t tc_min, crane_real_t tc_max,
+                                         crane_real_t tolerance, int32_t intervals, crane_lift_result_t *result,
+                                         crane_diag_t *diag)
+{
+    search_t sr = {machine, request, programme, lift, limits, rates, obstacles, intervals, CRANE_R(0.0), CRANE_R(0.0)};
+    crane_status_t st = CRANE_OK;
+    int32_t units = 0;
+    for (int32_t k = 0; (options != NULL) && (k < CRANE_TIME_UNIT_CHOICES) && (st == CRANE_OK); k++) {
+        const crane_real_t th = options->time_unit[k];
+        if (th != CRANE_R(0.0)) {
+            /* the weights belong to the smooth programme's cost: the paper's is the seed paper's own */
+            const crane_real_t hi = (programme == CRANE_PROGRAMME_SMOOTH) ? CRANE_TIME_UNIT_MAX : CRANE_R(0.0);
+            const crane_real_t lo = (programme == CRANE_PROGRAMME_SMOOTH) ? CRANE_TIME_UNIT_MIN : CRANE_R(0.0);
+            st = crane_check_range("time_unit", th, lo, hi, diag);
+            units++;
+        }
+    }
+    if ((st == CRANE_OK) && (options != NULL)) {
+        st = crane_check_range("cruise_speed", options->cruise_speed, CRANE_R(0.0), CRANE_R(1.0), diag);
+    }
+    if ((st == CRANE_OK) && (lift == CRANE_LIFT_CRUISE)) {
+        sr.cruise_speed = ((options != NULL) && (options->cruise_speed > CRANE_R(0.0))) ? options->cruise_speed : CRANE_R(0.95);
+    } else if ((st == CRANE_OK) && (lift != CRANE_LIFT_PAPER) && (lift != CRANE_LIFT_OVERLAP)) {
+        st = crane_fail(CRANE_E_RANGE, diag, "lift", (crane_real_t)lift, CRANE_R(0.0), CRANE_R(2.0));
+    } else {
+        /* the window lifts */
+    }
+    if ((st == CRANE_OK) && (units == 0)) {
+        st = search(&sr, tc_min, tc_max, tolerance, result, diag);
+        if (st == CRANE_OK) {
+            search_binding(&sr, tolerance, tc_min, result);
+        }
+    } else if ((st == CRANE_OK) && (result == NULL)) {
+        st = crane_fail(CRANE_E_NULL, diag, NULL, CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0));
+    } else if (st == CRANE_OK) {
+        /* one search per time unit; the shortest cycle wins (the first listed on a tie) */
+        bool found = false;
+        crane_status_t last = CRANE_E_INFEASIBLE;
+        crane_real_t best_unit = CRANE_R(0.0);
+        for (int32_t k = 0; k < CRANE_TIME_UNIT_CHOICES; k++) {
+            if (options->time_unit[k] != CRANE_R(0.0)) {
+                crane_lift_result_t r;
+                sr.time_unit = options->time_unit[k];
+                last = search(&sr, tc_min, tc_max, tolerance, &r, found ? NULL : diag);
+                if ((last == CRANE_OK) && (!found || (r.result.tc < result->result.tc))) {
+                    *result = r;
+                    best_unit = sr.time_unit;
+                    found = true;
+                } else if ((last != CRANE_OK) && (last != CRANE_E_INFEASIBLE)) {
+                    st = last;
+                } else {
+                    /* infeasible with this unit, or not shorter */
+                }
+            }
+        }
+        if ((st == CRANE_OK) && !found) {
+            st = last;
+        }
+        if ((st == CRANE_OK) && found) {
+            sr.time_unit = best_unit;
+            search_binding(&sr, tolerance, tc_min, result);
+        }
+    } else {
+        /* invalid options */
     }
     return st;
 }

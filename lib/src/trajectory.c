@@ -68,7 +68,10 @@ crane_status_t crane_solve_pivoted(int32_t n, crane_real_t a[CRANE_SOLVE_MAX][CR
     for (int32_t i = 0; i < n; i++) {
         crane_real_t m = CRANE_R(0.0);
         for (int32_t j = 0; j < n; j++) {
-            m = CRANE_FMAX(m, CRANE_FABS(a[i][j]));
+            /* fmax without the libm call (a fifth of the solve's instructions): the same value for
+             * every input, NaN included (a NaN entry leaves m as fmax does) */
+            const crane_real_t v = CRANE_FABS(a[i][j]);
+            m = (v > m) ? v : m;
         }
         scale[i] = m;
         perm[i] = i;
@@ -96,7 +99,9 @@ crane_status_t crane_solve_pivoted(int32_t n, crane_real_t a[CRANE_SOLVE_MAX][CR
             for (int32_t i = col + 1; i < n; i++) {
                 const int32_t r = perm[i];
                 const crane_real_t f = a[r][col] / a[p][col];
-                for (int32_t j = col; j < n; j++) {
+                /* column col of the eliminated rows is never read again (pivot search and back
+                 * substitution look right of it), so it is not written */
+                for (int32_t j = col + 1; j < n; j++) {
                     a[r][j] -= f * a[p][j];
                 }
                 b[r] -= f * b[p];
@@ -190,6 +195,10 @@ static crane_status_t paper_solve(const crane_trajectory_request_t *request, cra
             trajectory->e2T = CRANE_R(0.0);
             trajectory->lift = CRANE_LIFT_PAPER;
             trajectory->lift_end = half;
+            trajectory->unit_inv = CRANE_R(1.0);
+            trajectory->half_unit = half;
+            trajectory->blend = CRANE_R(0.0);
+            trajectory->cruise_speed = CRANE_R(0.0);
         } else {
             st = crane_fail(st, diag, "tc", request->tc, CRANE_TC_MIN, CRANE_TC_MAX);
         }
@@ -276,6 +285,76 @@ crane_status_t crane_trajectory_solve_lift(const crane_trajectory_request_t *req
     return st;
 }
 
+crane_status_t crane_trajectory_solve_shape(const crane_trajectory_request_t *request, crane_programme_t programme,
+                                            crane_lift_t lift, crane_real_t lift_fraction, const crane_shape_t *shape,
+                                            crane_trajectory_t *trajectory, crane_diag_t *diag)
+{
+    const crane_real_t theta = (shape != NULL) ? shape->time_unit : CRANE_R(0.0);
+    const crane_real_t beta = (shape != NULL) ? shape->cruise_blend : CRANE_R(0.0);
+    crane_status_t st = CRANE_OK;
+    if ((lift != CRANE_LIFT_PAPER) && (lift != CRANE_LIFT_OVERLAP) && (lift != CRANE_LIFT_CRUISE)) {
+        st = crane_fail(CRANE_E_RANGE, diag, "lift", (crane_real_t)lift, CRANE_R(0.0), CRANE_R(2.0));
+    } else if ((theta == CRANE_R(0.0)) && (lift != CRANE_LIFT_CRUISE)) {
+        /* no shape option: today's path */
+        st = crane_trajectory_solve_lift(request, programme, lift, lift_fraction, trajectory, diag);
+    } else if ((programme != CRANE_PROGRAMME_PAPER) && (programme != CRANE_PROGRAMME_SMOOTH)) {
+        st = crane_fail(CRANE_E_RANGE, diag, "programme", (crane_real_t)programme, CRANE_R(0.0), CRANE_R(1.0));
+    } else if ((request == NULL) || (trajectory == NULL)) {
+        st = crane_fail(CRANE_E_NULL, diag, NULL, CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0));
+    } else {
+        const bool smooth = (programme == CRANE_PROGRAMME_SMOOTH);
+        const crane_real_t unit = (theta == CRANE_R(0.0)) ? CRANE_R(1.0) : theta;
+        if (theta != CRANE_R(0.0)) {
+            /* the unit-weight solve at tc / theta: its conditioning range applies to tc / theta */
+            const crane_real_t lo = smooth ? CRANE_TIME_UNIT_MIN : CRANE_R(0.0);
+            const crane_real_t hi = smooth ? CRANE_FMIN(CRANE_TIME_UNIT_MAX, request->tc / CRANE_SMOOTH_TC_MIN) : CRANE_R(0.0);
+            st = crane_check_range("time_unit", theta, lo, hi, diag);
+        }
+        if ((st == CRANE_OK) && (lift == CRANE_LIFT_CRUISE)) {
+            st = crane_check_range("cruise_blend", beta, CRANE_CRUISE_BLEND_MIN, CRANE_CRUISE_BLEND_MAX, diag);
+        }
+        if ((st == CRANE_OK) && (lift != CRANE_LIFT_PAPER)) {
+            st = crane_check_range("lift_fraction", lift_fraction, CRANE_LIFT_FRACTION_MIN, CRANE_LIFT_FRACTION_MAX, diag);
+        }
+        crane_real_t window = CRANE_R(0.5);
+        crane_real_t peak = smooth ? SEPTIC_PEAK_ACCEL : QUINTIC_PEAK_ACCEL;
+        if (lift == CRANE_LIFT_OVERLAP) {
+            window = lift_fraction;
+            peak = smooth ? NONIC_PEAK_ACCEL : SEPTIC_PEAK_ACCEL;
+        } else if (lift == CRANE_LIFT_CRUISE) {
+            /* peak |z''| = k |v_c| / t_a = k |zk| / (beta (1 - beta) t_b^2): the blends' speed smoothsteps
+             * peak at 15/8 (quintic) and 35/16 (septic) */
+            window = lift_fraction;
+            peak = (smooth ? CRANE_R(2.1875) : CRANE_R(1.875)) / (beta * (CRANE_R(1.0) - beta));
+        } else {
+            /* the programme's own lift */
+        }
+        if (st == CRANE_OK) {
+            st = validate_request(request, smooth ? CRANE_SMOOTH_TC_MIN : CRANE_TC_MIN, peak, window, diag);
+        }
+        if (st == CRANE_OK) {
+            if (smooth) {
+                st = crane_smooth_solve_unit(request, unit, trajectory);
+                if (st != CRANE_OK) {
+                    st = crane_fail(st, diag, "tc", request->tc, CRANE_TC_MIN, CRANE_TC_MAX);
+                }
+            } else {
+                st = paper_solve(request, trajectory, diag);
+            }
+        }
+        if ((st == CRANE_OK) && (lift != CRANE_LIFT_PAPER)) {
+            const crane_real_t tb = lift_fraction * request->tc;
+            trajectory->lift = lift;
+            trajectory->lift_end = tb;
+            if (lift == CRANE_LIFT_CRUISE) {
+                trajectory->blend = beta * tb;
+                trajectory->cruise_speed = request->zk / (tb - trajectory->blend);
+            }
+        }
+    }
+    return st;
+}
+
 /* Forward (TO_HOPPER) paper solution for displacement (dx, dz) from the origin, derivatives 0..4. */
 static void paper_forward(const crane_trajectory_t *tr, crane_real_t dx, crane_real_t dz, crane_real_t t,
                           crane_side_t side, crane_real_t x[5], crane_real_t z[5])
@@ -313,7 +392,7 @@ static void paper_forward(const crane_trajectory_t *tr, crane_real_t dx, crane_r
     }
     /* Vertical: quintic on [0, tau], tau = T (the paper's lift), then flat; the overlap's own lift. */
     const crane_real_t tau = tr->lift_end;
-    if (tr->lift == CRANE_LIFT_OVERLAP) {
+    if (tr->lift != CRANE_LIFT_PAPER) {
         crane_overlap_lift(tr, dz, t, side, z, NULL);
     } else if (before) {
         /* at rest at the start */
@@ -330,7 +409,76 @@ static void paper_forward(const crane_trajectory_t *tr, crane_real_t dx, crane_r
     }
 }
 
-void crane_overlap_lift(const crane_trajectory_t *tr, crane_real_t dz, crane_real_t t, crane_side_t side,
+/* The cruise lift (docs/MATH.md): z' = v_c P(t / t_a) on [0, t_a], v_c on the cruise arc, v_c P((t_b - t) / t_a)
+ * on [t_b - t_a, t_b], P the speed smoothstep of the programme's order (quintic 10u^3 - 15u^4 + 6u^5 for the
+ * paper programme, septic 35u^4 - 84u^5 + 70u^6 - 20u^7 for the smooth one). Row k of a table: the
+ * coefficients of I^(k), I(u) = int_0^u P, so z^(k) = v_c t_a^(1-k) I^(k)(u) on the first blend. */
+static void cruise_lift(const crane_trajectory_t *tr, crane_real_t dz, crane_real_t t, crane_side_t side,
+                        crane_real_t z[5], crane_real_t *z5)
+{
+    static const crane_real_t SEXTIC[6][9] = {
+        {CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(2.5), -CRANE_R(3.0), CRANE_R(1.0), CRANE_R(0.0), CRANE_R(0.0)},
+        {CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(10.0), -CRANE_R(15.0), CRANE_R(6.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0)},
+        {CRANE_R(0.0), CRANE_R(0.0), CRANE_R(30.0), -CRANE_R(60.0), CRANE_R(30.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0)},
+        {CRANE_R(0.0), CRANE_R(60.0), -CRANE_R(180.0), CRANE_R(120.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0)},
+        {CRANE_R(60.0), -CRANE_R(360.0), CRANE_R(360.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0)},
+        {-CRANE_R(360.0), CRANE_R(720.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0)},
+    };
+    static const crane_real_t OCTIC[6][9] = {
+        {CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(7.0), -CRANE_R(14.0), CRANE_R(10.0), -CRANE_R(2.5)},
+        {CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(35.0), -CRANE_R(84.0), CRANE_R(70.0), -CRANE_R(20.0), CRANE_R(0.0)},
+        {CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(140.0), -CRANE_R(420.0), CRANE_R(420.0), -CRANE_R(140.0), CRANE_R(0.0), CRANE_R(0.0)},
+        {CRANE_R(0.0), CRANE_R(0.0), CRANE_R(420.0), -CRANE_R(1680.0), CRANE_R(2100.0), -CRANE_R(840.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0)},
+        {CRANE_R(0.0), CRANE_R(840.0), -CRANE_R(5040.0), CRANE_R(8400.0), -CRANE_R(4200.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0)},
+        {CRANE_R(840.0), -CRANE_R(10080.0), CRANE_R(25200.0), -CRANE_R(16800.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0)},
+    };
+    const bool smooth = (tr->programme == CRANE_PROGRAMME_SMOOTH);
+    const crane_real_t(*c)[9] = smooth ? OCTIC : SEXTIC;
+    const int32_t top = smooth ? 8 : 6;
+    const crane_real_t tb = tr->lift_end;
+    const crane_real_t ta = tr->blend;
+    /* the forward lift of dz (the time reversal passes -zk): v_c scales with it */
+    const crane_real_t vc = dz / (tb - ta);
+    const bool before = (t < CRANE_R(0.0)) || ((t <= CRANE_R(0.0)) && (side == CRANE_SIDE_LEFT));
+    const bool after = (t > tb) || ((t >= tb) && (side == CRANE_SIDE_RIGHT));
+    const bool first = (t < ta) || ((t <= ta) && (side == CRANE_SIDE_LEFT));
+    const bool last = (t > (tb - ta)) || ((t >= (tb - ta)) && (side == CRANE_SIDE_RIGHT));
+    crane_real_t d[6] = {CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0), CRANE_R(0.0)};
+    if (after) {
+        d[0] = dz;
+    } else if (before) {
+        /* at rest at the start */
+    } else if (first || last) {
+        /* the deceleration is the acceleration mirrored: z(t) = dz - v_c t_a I(w), w = (t_b - t) / t_a,
+         * z^(k)(t) = (-1)^(k+1) v_c t_a^(1-k) I^(k)(w) */
+        const crane_real_t u = first ? (t / ta) : ((tb - t) / ta);
+        const crane_real_t it = CRANE_R(1.0) / ta;
+        crane_real_t scale = vc * ta;
+        for (int32_t k = 0; k < 6; k++) {
+            crane_real_t acc = CRANE_R(0.0);
+            for (int32_t p = top; p >= 0; p--) {
+                acc = (acc * u) + c[k][p];
+            }
+            d[k] = scale * acc;
+            if (!first) {
+                d[k] = (k == 0) ? (dz - d[k]) : (((k % 2) == 0) ? -d[k] : d[k]);
+            }
+            scale *= it;
+        }
+    } else {
+        d[0] = vc * ((CRANE_R(0.5) * ta) + (t - ta));
+        d[1] = vc;
+    }
+    for (int32_t k = 0; k < 5; k++) {
+        z[k] = d[k];
+    }
+    if (z5 != NULL) {
+        *z5 = d[5];
+    }
+}
+
+/* The window lift: the polynomial of the programme's order over [0, t_b]. */
+static void window_lift(const crane_trajectory_t *tr, crane_real_t dz, crane_real_t t, crane_side_t side,
                         crane_real_t z[5], crane_real_t *z5)
 {
     /* P(u) with P(0) = 0, P(1) = 1 and P' .. P^(m-1) = 0 at both ends: the minimiser of
@@ -390,6 +538,16 @@ void crane_overlap_lift(const crane_trajectory_t *tr, crane_real_t dz, crane_rea
     }
     if (z5 != NULL) {
         *z5 = d[5];
+    }
+}
+
+void crane_overlap_lift(const crane_trajectory_t *tr, crane_real_t dz, crane_real_t t, crane_side_t side,
+                        crane_real_t z[5], crane_real_t *z5)
+{
+    if (tr->lift == CRANE_LIFT_CRUISE) {
+        cruise_lift(tr, dz, t, side, z, z5);
+    } else {
+        window_lift(tr, dz, t, side, z, z5);
     }
 }
 
@@ -487,14 +645,30 @@ crane_status_t crane_trajectory_cost(const crane_trajectory_t *trajectory, crane
     crane_status_t st = CRANE_OK;
     if ((trajectory == NULL) || (cost == NULL)) {
         st = CRANE_E_NULL;
-    } else if (trajectory->lift == CRANE_LIFT_OVERLAP) {
+    } else if ((trajectory->lift != CRANE_LIFT_PAPER) || (trajectory->unit_inv != CRANE_R(1.0))) {
         /* The x and z terms separately, each on panels whose ends are its own joints (x: 0, tc; z: 0,
-         * t_b), so that no panel straddles a jump; sums of squares are invariant under reversal. */
+         * t_b), so that no panel straddles a jump; sums of squares are invariant under reversal. The
+         * cost's time unit theta weighs x''' by theta^2, x'''' by theta^4, x''''' by theta^6 (all 1 by
+         * default, exact) and shrinks the panels with the modes' scale. The cruise lift's z term is
+         * closed-form: its blends are polynomials, its cruise arc costs nothing. */
         const bool smooth = (trajectory->programme == CRANE_PROGRAMME_SMOOTH);
+        const crane_real_t th2 = CRANE_R(1.0) / (trajectory->unit_inv * trajectory->unit_inv);
+        const crane_real_t w3 = th2;
+        const crane_real_t w4 = th2 * th2;
+        const crane_real_t w5 = th2 * th2 * th2;
         crane_real_t sum = CRANE_R(0.0);
-        for (int32_t part = 0; part < 2; part++) {
+        const int32_t parts = (trajectory->lift == CRANE_LIFT_CRUISE) ? 1 : 2;
+        if (trajectory->lift == CRANE_LIFT_CRUISE) {
+            /* 2 x 1/2 int_0^ta (v_c t_a^-m I^(m+1)(t / t_a))^2 dt, int_0^1 (I^(m+1))^2 = 720 (m = 3), 100800 (m = 4) */
+            const crane_real_t vc = trajectory->cruise_speed;
+            const crane_real_t ta = trajectory->blend;
+            const crane_real_t ta2 = ta * ta;
+            sum = smooth ? (CRANE_R(100800.0) * vc * vc / (ta2 * ta2 * ta2 * ta))
+                         : (CRANE_R(720.0) * vc * vc / (ta2 * ta2 * ta));
+        }
+        for (int32_t part = 0; part < parts; part++) {
             const crane_real_t span = (part == 0) ? trajectory->request.tc : trajectory->lift_end;
-            const int32_t panels = 2 * (int32_t)CRANE_CEIL(span);
+            const int32_t panels = 2 * (int32_t)CRANE_CEIL(span * ((part == 0) ? trajectory->unit_inv : CRANE_R(1.0)));
             const crane_real_t width = span / (crane_real_t)panels;
             for (int32_t p = 0; p < panels; p++) {
                 const crane_real_t mid = ((crane_real_t)p + CRANE_R(0.5)) * width;
@@ -513,7 +687,11 @@ crane_status_t crane_trajectory_cost(const crane_trajectory_t *trajectory, crane
                     }
                     crane_real_t f = CRANE_R(0.0);
                     if (part == 0) {
-                        f = (x[2] * x[2]) + (x[3] * x[3]) + (x[4] * x[4]) + (smooth ? (x[5] * x[5]) : CRANE_R(0.0));
+                        f = (x[2] * x[2]) + (w3 * (x[3] * x[3])) + (w4 * (x[4] * x[4])) +
+                            (smooth ? (w5 * (x[5] * x[5])) : CRANE_R(0.0));
+                    } else if (trajectory->lift == CRANE_LIFT_PAPER) {
+                        /* a time unit with the smooth programme's own septic: z''''^2 */
+                        f = z[4] * z[4];
                     } else {
                         /* the overlap's lift minimises z''''^2 (septic) or z'''''^2 (nonic) */
                         crane_real_t z5 = CRANE_R(0.0);

@@ -66,15 +66,25 @@ static void mode_derivative(int32_t k, const smooth_modes_t *m, crane_real_t *re
 
 crane_status_t crane_smooth_solve(const crane_trajectory_request_t *request, crane_trajectory_t *trajectory)
 {
+    return crane_smooth_solve_unit(request, CRANE_R(1.0), trajectory);
+}
+
+crane_status_t crane_smooth_solve_unit(const crane_trajectory_request_t *request, crane_real_t time_unit,
+                                       crane_trajectory_t *trajectory)
+{
     const crane_real_t half = CRANE_R(0.5) * request->tc;
-    const crane_real_t e2T = CRANE_EXP(-CRANE_R(2.0) * half);
-    const crane_real_t e2aT = CRANE_EXP(-CRANE_R(2.0) * INV_SQRT2 * half);
+    /* With the cost's time unit theta, the solution is the unit-weight one in t / theta (docs/MATH.md):
+     * the modes take s / theta, and their rows T^k d^k/ds^k become (T / theta)^k times the unit ones.
+     * theta = 1 divides exactly: the unit-weight path bit for bit. */
+    const crane_real_t half_u = half / time_unit;
+    const crane_real_t e2T = CRANE_EXP(-CRANE_R(2.0) * half_u);
+    const crane_real_t e2aT = CRANE_EXP(-CRANE_R(2.0) * INV_SQRT2 * half_u);
     /* the modes at s = T, where both growing exponentials are e^0 = 1 */
     const crane_real_t k1 = CRANE_R(1.0) / (CRANE_R(1.0) + e2T);
     const crane_real_t ka = CRANE_R(1.0) / (CRANE_R(1.0) + e2aT);
     const crane_real_t sh = (CRANE_R(1.0) - e2aT) * ka;
-    const crane_real_t cs = CRANE_COS(INV_SQRT2 * half);
-    const crane_real_t sn = CRANE_SIN(INV_SQRT2 * half);
+    const crane_real_t cs = CRANE_COS(INV_SQRT2 * half_u);
+    const crane_real_t sn = CRANE_SIN(INV_SQRT2 * half_u);
     smooth_modes_t m;
     m.sh1 = (CRANE_R(1.0) - e2T) * k1;
     m.ch1 = (CRANE_R(1.0) + e2T) * k1;
@@ -100,7 +110,7 @@ crane_status_t crane_smooth_solve(const crane_trajectory_request_t *request, cra
         a[k][2] = tk * real_mode;
         a[k][3] = tk * cw_r;
         a[k][4] = tk * cw_i;
-        tk *= half;
+        tk *= half_u;
     }
     const crane_status_t st = crane_solve_pivoted(DIM, a, b, c);
     if (st == CRANE_OK) {
@@ -116,6 +126,10 @@ crane_status_t crane_smooth_solve(const crane_trajectory_request_t *request, cra
         trajectory->programme = CRANE_PROGRAMME_SMOOTH;
         trajectory->lift = CRANE_LIFT_PAPER;
         trajectory->lift_end = half;
+        trajectory->unit_inv = CRANE_R(1.0) / time_unit;
+        trajectory->half_unit = half_u;
+        trajectory->blend = CRANE_R(0.0);
+        trajectory->cruise_speed = CRANE_R(0.0);
     }
     return st;
 }
@@ -140,7 +154,8 @@ void crane_smooth_forward(const crane_trajectory_t *tr, crane_real_t dx, crane_r
         const crane_real_t s = t - half;
         const crane_real_t sig = s / half;
         const crane_real_t ih = CRANE_R(1.0) / half;
-        const smooth_modes_t m = modes_eval(s, half, tr->e2T, tr->e2aT);
+        /* the modes in t / theta (unit_inv = 1 and half_unit = half unless the time unit is set) */
+        const smooth_modes_t m = modes_eval(s * tr->unit_inv, tr->half_unit, tr->e2T, tr->e2aT);
         crane_real_t poly[DERIVS];
         poly[0] = CRANE_R(0.5) + (tr->c1 * sig) + (tr->c3 * sig * sig * sig);
         poly[1] = (tr->c1 + (CRANE_R(3.0) * tr->c3 * sig * sig)) * ih;
@@ -148,18 +163,23 @@ void crane_smooth_forward(const crane_trajectory_t *tr, crane_real_t dx, crane_r
         poly[3] = CRANE_R(6.0) * tr->c3 * ih * ih * ih;
         poly[4] = CRANE_R(0.0);
         poly[5] = CRANE_R(0.0);
+        crane_real_t chain = CRANE_R(1.0); /* theta^-k: d^k/dt^k of a mode in t / theta */
         for (int32_t k = 0; k < DERIVS; k++) {
             crane_real_t real_mode = CRANE_R(0.0);
             crane_real_t cw_r = CRANE_R(0.0);
             crane_real_t cw_i = CRANE_R(0.0);
             mode_derivative(k, &m, &real_mode, &cw_r, &cw_i);
+            real_mode *= chain;
+            cw_r *= chain;
+            cw_i *= chain;
             x[k] = dx * (poly[k] + (tr->d * real_mode) + (tr->wr * cw_r) + (tr->wi * cw_i));
+            chain *= tr->unit_inv;
         }
     }
     /* Vertical: min-snap septic 35u^4 - 84u^5 + 70u^6 - 20u^7 on the lift window [0, tau],
      * tau = lift_end (T for the paper's lift), then flat. */
     const crane_real_t tau = tr->lift_end;
-    if (tr->lift == CRANE_LIFT_OVERLAP) {
+    if (tr->lift != CRANE_LIFT_PAPER) {
         crane_overlap_lift(tr, dz, t, side, z, NULL);
     } else if (before) {
         /* at rest at the start */

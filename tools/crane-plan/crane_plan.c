@@ -111,7 +111,13 @@ static void print_json(const crane_plan_args_t *a, const crane_trajectory_t *tr,
                      a->scan_period, a->margin, (unsigned)search_checks);
     }
     (void)printf("  \"lift\": \"%s\",\n  \"lift_fraction\": %.17g,\n  \"lift_window\": [%.17g, %.17g],\n",
-                 (tr->lift == CRANE_LIFT_OVERLAP) ? "overlap" : "paper", lr->lift_fraction, lr->lift_start, lr->lift_end);
+                 (tr->lift == CRANE_LIFT_OVERLAP) ? "overlap" : ((tr->lift == CRANE_LIFT_CRUISE) ? "cruise" : "paper"),
+                 lr->lift_fraction, lr->lift_start, lr->lift_end);
+    if ((a->time_unit != 0.0) || a->time_unit_auto || (a->lift == CRANE_LIFT_CRUISE)) {
+        /* the shape options in use: the plan's time unit and cruise lift (absent otherwise: today's JSON) */
+        (void)printf("  \"time_unit\": %.17g,\n  \"cruise_blend\": %.17g,\n  \"cruise_speed\": %.17g,\n",
+                     1.0 / tr->unit_inv, tr->blend / tr->lift_end, tr->cruise_speed);
+    }
     (void)printf("  \"binding\": \"%s\",\n", lr->binding);
     (void)printf("  \"obstacles\": [");
     for (int32_t k = 0; k < a->obstacles.count; k++) {
@@ -292,6 +298,17 @@ int main(int argc, char **argv)
     lr.lift_fraction = 0.5;
     lr.clearance.value = 1e30;
     lr.clearance.obstacle = -1;
+    const bool shaped = (a.time_unit != 0.0) || a.time_unit_auto || (a.lift == CRANE_LIFT_CRUISE);
+    if (a.time_unit_auto && !a.tc_auto) {
+        return crane_plan_usage_error(stderr, "--time-unit auto: only with --tc auto%s%s", "", "");
+    }
+    if ((a.lift == CRANE_LIFT_CRUISE) && !a.tc_auto && ((a.lift_fraction == 0.0) || (a.cruise_blend == 0.0))) {
+        return crane_plan_usage_error(stderr, "--lift cruise: an explicit --tc needs --lift-fraction and --cruise-blend%s%s", "", "");
+    }
+    if (shaped && (a.scan_period != 0.0)) {
+        return crane_plan_usage_error(stderr, "--scan-period: %s%s",
+                                      "the runtime plans without the shape options; drop --time-unit, --lift cruise", "");
+    }
     if (a.tc_auto && (a.lift_fraction != 0.0)) {
         return crane_plan_usage_error(stderr, "--lift-fraction: only with an explicit --tc (--tc auto chooses the window)%s%s", "", "");
     }
@@ -323,15 +340,29 @@ int main(int argc, char **argv)
         for (int32_t i = 0; i < (int32_t)CRANE_RATE_COUNT; i++) {
             rates.max[i] *= a.margin;
         }
-        st = crane_plan_shortest_lift(&a.machine, &a.request, a.programme, a.lift, &lim, &rates, &a.obstacles,
-                                      a.tc_min, a.tc_max, TC_TOLERANCE, CHECK_INTERVALS, &lr, &d);
+        if (shaped) {
+            static const double UNITS[CRANE_TIME_UNIT_CHOICES] = CRANE_PLAN_TIME_UNITS;
+            crane_shape_options_t so;
+            (void)memset(&so, 0, sizeof so);
+            for (int32_t k = 0; k < CRANE_TIME_UNIT_CHOICES; k++) {
+                so.time_unit[k] = a.time_unit_auto ? UNITS[k] : ((k == 0) ? a.time_unit : 0.0);
+            }
+            so.cruise_speed = a.cruise_speed;
+            st = crane_plan_shortest_shape(&a.machine, &a.request, a.programme, a.lift, &lim, &rates, &a.obstacles, &so,
+                                           a.tc_min, a.tc_max, TC_TOLERANCE, CHECK_INTERVALS, &lr, &d);
+        } else {
+            st = crane_plan_shortest_lift(&a.machine, &a.request, a.programme, a.lift, &lim, &rates, &a.obstacles,
+                                          a.tc_min, a.tc_max, TC_TOLERANCE, CHECK_INTERVALS, &lr, &d);
+        }
         if (st != CRANE_OK) {
             return crane_plan_report(&a, "tc auto", st, &d, stderr);
         }
         a.request.tc = lr.result.tc;
         a.lift = lr.lift; /* the paper's lift can win the overlap's search */
-    } else if ((a.lift == CRANE_LIFT_OVERLAP) && (a.lift_fraction != 0.0)) {
+    } else if (((a.lift == CRANE_LIFT_OVERLAP) || (a.lift == CRANE_LIFT_CRUISE)) && (a.lift_fraction != 0.0)) {
         lr.lift_fraction = a.lift_fraction; /* checked below like the paper's window */
+        lr.cruise_blend = a.cruise_blend;
+        lr.time_unit = a.time_unit;
     } else if ((a.lift == CRANE_LIFT_OVERLAP) && !a.report_violation) {
         /* the first window of the search's grid that keeps every limit (with the search's margin)
          * at this tc; the paper's window is checked below as it always was */
@@ -344,7 +375,13 @@ int main(int argc, char **argv)
     } else {
         lr.lift_fraction = 0.5;
     }
-    st = crane_trajectory_solve_lift(&a.request, a.programme, a.lift, lr.lift_fraction, &tr, &d);
+    if (shaped) {
+        /* the search's choice, or the explicit options */
+        const crane_shape_t shape = {a.tc_auto ? lr.time_unit : a.time_unit, lr.cruise_blend};
+        st = crane_trajectory_solve_shape(&a.request, a.programme, a.lift, lr.lift_fraction, &shape, &tr, &d);
+    } else {
+        st = crane_trajectory_solve_lift(&a.request, a.programme, a.lift, lr.lift_fraction, &tr, &d);
+    }
     if (st != CRANE_OK) {
         return crane_plan_report(&a, "trajectory", st, &d, stderr);
     }

@@ -96,8 +96,13 @@ void crane_plan_help(FILE *out)
                  "  --format csv|json     per-tick CSV (default) or a JSON summary\n"
                  "  --programme paper|smooth  the paper's optimal path (default), or the smooth one whose\n"
                  "                        drive force and torques are continuous (docs/MATH.md)\n"
-                 "  --lift paper|overlap  the paper's lift, done by tc/2 (default), or a lift window\n"
-                 "                        [0, t_b] that overlaps the travel, chosen with tc (--tc auto)\n"
+                 "  --lift paper|overlap|cruise  the paper's lift, done by tc/2 (default), or a lift window\n"
+                 "                        [0, t_b] that overlaps the travel, chosen with tc (--tc auto);\n"
+                 "                        cruise: the window's lift has a constant-speed arc\n"
+                 "  --cruise-speed F      cruise: its speed as a share of the hoist limit, (0, 1] (0.95)\n"
+                 "  --cruise-blend B      cruise, explicit --tc: each speed blend lasts B t_b, [0.02, 0.5]\n"
+                 "  --time-unit S|auto    smooth: the cost's time unit theta [s] (1 = the paper's unit\n"
+                 "                        weights); auto: --tc auto chooses it among 0.8 and 1\n"
                  "  --lift-fraction F     overlap: the window [0, F tc] (F in [0.25, 1]) instead of the\n"
                  "                        planner's choice; with an explicit --tc only\n"
                  "  --obstacles none|FILE polygons the payload (sway included) must clear by a margin;\n"
@@ -170,7 +175,15 @@ static int parse_number(FILE *err, const char *opt, const char *text, double *ou
 
 static const char *option_for_field(const crane_plan_option_t *opts, size_t n, const char *field)
 {
+    /* the shape options are parsed by name, not through the numeric table */
+    static const char *const SHAPE_FIELDS[3][2] = {
+        {"time_unit", "time-unit"}, {"cruise_blend", "cruise-blend"}, {"cruise_speed", "cruise-speed"}};
     const char *name = field;
+    for (size_t i = 0; (field != NULL) && (i < 3U); i++) {
+        if (strcmp(SHAPE_FIELDS[i][0], field) == 0) {
+            name = SHAPE_FIELDS[i][1];
+        }
+    }
     for (size_t i = 0; (field != NULL) && (i < n); i++) {
         if (strcmp(opts[i].field, field) == 0) {
             name = opts[i].name;
@@ -240,6 +253,10 @@ int crane_plan_parse(int argc, char **argv, crane_plan_args_t *a, FILE *err)
     a->scan_period = 0.0;
     a->margin = 1.0;
     a->hoist_accel = 0.0;
+    a->time_unit = 0.0;
+    a->time_unit_auto = false;
+    a->cruise_speed = 0.0;
+    a->cruise_blend = 0.0;
     for (int32_t i = 0; i < (int32_t)CRANE_RATE_COUNT; i++) {
         a->rates.max[i] = 0.0;
     }
@@ -284,9 +301,21 @@ int crane_plan_parse(int argc, char **argv, crane_plan_args_t *a, FILE *err)
                 a->lift = CRANE_LIFT_PAPER;
             } else if (strcmp(val, "overlap") == 0) {
                 a->lift = CRANE_LIFT_OVERLAP;
+            } else if (strcmp(val, "cruise") == 0) {
+                a->lift = CRANE_LIFT_CRUISE;
             } else {
-                rc = crane_plan_usage_error(err, "--lift: '%s' is not one of paper, overlap%s", val, "");
+                rc = crane_plan_usage_error(err, "--lift: '%s' is not one of paper, overlap, cruise%s", val, "");
             }
+        } else if (strcmp(name, "time-unit") == 0) {
+            if (strcmp(val, "auto") == 0) {
+                a->time_unit_auto = true;
+            } else {
+                rc = parse_number(err, "time-unit", val, &a->time_unit);
+            }
+        } else if (strcmp(name, "cruise-speed") == 0) {
+            rc = parse_number(err, "cruise-speed", val, &a->cruise_speed);
+        } else if (strcmp(name, "cruise-blend") == 0) {
+            rc = parse_number(err, "cruise-blend", val, &a->cruise_blend);
         } else if (strcmp(name, "lift-fraction") == 0) {
             rc = parse_number(err, "lift-fraction", val, &a->lift_fraction);
         } else if (strcmp(name, "obstacles") == 0) {

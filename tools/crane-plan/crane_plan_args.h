@@ -21,6 +21,8 @@
 #define CRANE_PLAN_DT_MIN 1e-4
 #define CRANE_PLAN_DT_MAX 1.0
 #define CRANE_PLAN_MAX_OPTIONS 64U
+/* --time-unit auto: the time units [s] the search tries (docs/BENCHMARKS.md, the time-optimal section) */
+#define CRANE_PLAN_TIME_UNITS {0.8, 1.0, 0.0, 0.0}
 
 typedef enum { CRANE_PLAN_FOR_ALL, CRANE_PLAN_FOR_BRIDGE, CRANE_PLAN_FOR_HARBOUR } crane_plan_scope_t;
 
@@ -53,6 +55,10 @@ typedef struct {
     double scan_period;    /**< --scan-period: the runtime's scan period [s]; 0 = lib's grid check only */
     double margin;         /**< --margin: fraction of every limit a --tc auto plan may use (1 = none) */
     double hoist_accel;    /**< --max-hoist-accel: the runtime's rope speed rate limit [m/s^2], 0 = none */
+    double time_unit;      /**< --time-unit: the smooth cost's time unit theta [s], 0 = 1 s (the unit weights) */
+    bool time_unit_auto;   /**< --time-unit auto: --tc auto also chooses theta among CRANE_PLAN_TIME_UNITS */
+    double cruise_speed;   /**< --cruise-speed: the cruise lift's speed as a share of the hoist limit, 0 = lib's 0.95 */
+    double cruise_blend;   /**< --cruise-blend: t_a / t_b of the cruise lift with an explicit --tc */
 } crane_plan_args_t;
 
 /** The numeric options of a->machine.kind, pointing into *a; at most cap. Returns the count. */

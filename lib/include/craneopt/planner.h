@@ -198,7 +198,26 @@ typedef struct {
     const char *binding;        /**< the limit the same window breaks one tolerance sooner, e.g. "hoist_speed",
                                      "obstacle_clearance" (the most utilised one if none) */
     crane_clearance_t clearance; /**< smallest clearance at the check grid's ticks (+1e30 without obstacles) */
+    crane_real_t time_unit;      /**< crane_plan_shortest_shape: the cost's time unit theta chosen [s] (0 = 1 s) */
+    crane_real_t cruise_blend;   /**< CRANE_LIFT_CRUISE: t_a / t_b of the chosen lift (0 otherwise) */
+    crane_real_t cruise_speed;   /**< CRANE_LIFT_CRUISE: the cruise arc's z' [m/s] (0 otherwise) */
 } crane_lift_result_t;
+
+#define CRANE_TIME_UNIT_CHOICES 4 /**< time units a crane_shape_options_t search may try */
+
+/**
+ * What crane_plan_shortest_shape may choose besides tc and the lift window. All zero: the search of
+ * crane_plan_shortest_lift, bit for bit.
+ */
+typedef struct {
+    /** SMOOTH only: the cost's time units theta [s] to try (docs/MATH.md, "A free time unit"), in this
+     *  order; entries 0 are unused, all 0 = the unit weights (theta = 1 s). Each non-zero entry in
+     *  [CRANE_TIME_UNIT_MIN, CRANE_TIME_UNIT_MAX]. */
+    crane_real_t time_unit[CRANE_TIME_UNIT_CHOICES];
+    /** lift = CRANE_LIFT_CRUISE: the cruise arc's speed as a share of the hoist speed limit, (0, 1]
+     *  (0 with CRANE_LIFT_CRUISE: 0.95). */
+    crane_real_t cruise_speed;
+} crane_shape_options_t;
 
 /**
  * crane_plan_check_rates, then the obstacles (validated for the trajectory's request): CRANE_E_INFEASIBLE
@@ -236,6 +255,22 @@ crane_status_t crane_plan_shortest_lift(const crane_machine_t *machine, const cr
                                         const crane_rate_limits_t *rates, const crane_obstacles_t *obstacles,
                                         crane_real_t tc_min, crane_real_t tc_max, crane_real_t tolerance,
                                         int32_t intervals, crane_lift_result_t *result, crane_diag_t *diag);
+
+/**
+ * crane_plan_shortest_lift (options NULL or all zero: the same result bit for bit), choosing also the
+ * shape options: the smooth programme's cost time unit among options->time_unit (the shortest cycle
+ * wins; the first listed on a tie) and, with lift = CRANE_LIFT_CRUISE, the cruise lift: at each tc the
+ * programme's own lift first, then cruise lifts at options->cruise_speed times the hoist limit with
+ * blends t_a / t_b = 0.05, 0.05 + 0.45/16, ..., 0.5 (window t_b = zk / (v_c (1 - t_a / t_b)), at most tc;
+ * the first feasible is kept; docs/MATH.md "The cruise lift"). Cost: one crane_plan_shortest_lift-sized
+ * search per time unit tried. Errors: as crane_plan_shortest_lift; "time_unit", "cruise_speed", "lift".
+ */
+crane_status_t crane_plan_shortest_shape(const crane_machine_t *machine, const crane_trajectory_request_t *request,
+                                         crane_programme_t programme, crane_lift_t lift, const crane_limits_t *limits,
+                                         const crane_rate_limits_t *rates, const crane_obstacles_t *obstacles,
+                                         const crane_shape_options_t *options, crane_real_t tc_min, crane_real_t tc_max,
+                                         crane_real_t tolerance, int32_t intervals, crane_lift_result_t *result,
+                                         crane_diag_t *diag);
 
 #ifdef __cplusplus
 }

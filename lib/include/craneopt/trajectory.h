@@ -75,8 +75,29 @@ typedef enum {
  */
 typedef enum {
     CRANE_LIFT_PAPER = 0,  /**< the paper's window (the default) */
-    CRANE_LIFT_OVERLAP = 1 /**< a window [0, lift_fraction * tc] that overlaps the travel */
+    CRANE_LIFT_OVERLAP = 1, /**< a window [0, lift_fraction * tc] that overlaps the travel */
+    CRANE_LIFT_CRUISE = 2   /**< the same window, with a constant-speed arc between two speed blends
+                                 (crane_shape_t.cruise_blend; crane_trajectory_solve_shape only) */
 } crane_lift_t;
+
+#define CRANE_CRUISE_BLEND_MIN CRANE_R(0.02) /**< shortest speed blend of the cruise lift, as a share of its window */
+#define CRANE_CRUISE_BLEND_MAX CRANE_R(0.5)  /**< two blends and no cruise arc */
+#define CRANE_TIME_UNIT_MIN CRANE_R(0.25)    /**< [s] the smooth programme's cost time unit theta (crane_shape_t) */
+#define CRANE_TIME_UNIT_MAX CRANE_R(4.0)     /**< [s] */
+
+/**
+ * Shape options beyond the programme and the lift window (docs/MATH.md, "A free time unit" and
+ * "The cruise lift"). All-zero: today's paths bit for bit.
+ */
+typedef struct {
+    /** SMOOTH only: the time unit theta [s] of the cost, J = int 1/2 (x''^2 + theta^2 x'''^2 +
+     *  theta^4 x''''^2 + theta^6 x'''''^2) dt (the paper's unit weights are theta = 1 s); 0 = 1 s.
+     *  In [CRANE_TIME_UNIT_MIN, CRANE_TIME_UNIT_MAX], with tc / theta >= CRANE_SMOOTH_TC_MIN. */
+    crane_real_t time_unit;
+    /** CRANE_LIFT_CRUISE only: each speed blend lasts cruise_blend * t_b, in
+     *  [CRANE_CRUISE_BLEND_MIN, CRANE_CRUISE_BLEND_MAX]; the cruise speed is zk / (t_b (1 - cruise_blend)). */
+    crane_real_t cruise_blend;
+} crane_shape_t;
 
 #define CRANE_LIFT_FRACTION_MIN CRANE_R(0.25) /**< shortest lift window, as a share of tc */
 #define CRANE_LIFT_FRACTION_MAX CRANE_R(1.0)  /**< the lift may last the whole transfer */
@@ -115,6 +136,10 @@ typedef struct {
     crane_real_t e2T;   /**< SMOOTH: e^{-2 T}; 0 for PAPER */
     crane_lift_t lift;  /**< the lift programme it was solved for */
     crane_real_t lift_end; /**< end t_b of the forward lift window [s]: T for CRANE_LIFT_PAPER */
+    crane_real_t unit_inv; /**< 1 / theta [1/s] of the smooth programme's cost (1 unless crane_shape_t sets it) */
+    crane_real_t half_unit; /**< T / theta: the smooth modes' argument at s = T (= half unless theta is set) */
+    crane_real_t blend;    /**< CRANE_LIFT_CRUISE: duration t_a of each speed blend [s]; 0 otherwise */
+    crane_real_t cruise_speed; /**< CRANE_LIFT_CRUISE: the cruise arc's z' [m/s], signed as zk; 0 otherwise */
 } crane_trajectory_t;
 
 /** The payload's state at one instant: derivatives 0..4 of x and z, rope angle and rope force. */
@@ -156,6 +181,20 @@ crane_status_t crane_trajectory_solve_programme(const crane_trajectory_request_t
 crane_status_t crane_trajectory_solve_lift(const crane_trajectory_request_t *request, crane_programme_t programme,
                                            crane_lift_t lift, crane_real_t lift_fraction,
                                            crane_trajectory_t *trajectory, crane_diag_t *diag);
+
+/**
+ * As crane_trajectory_solve_lift (shape NULL or all zero: the same result bit for bit), with the shape
+ * options: the smooth programme's cost time unit, and the cruise lift (lift = CRANE_LIFT_CRUISE:
+ * window [0, lift_fraction * tc], blends of the programme's order, docs/MATH.md). The cruise lift's
+ * slack-rope bound is k |v_c| / t_a < g (k = 15/8 for the paper programme's quintic speed blend,
+ * 35/16 for the smooth programme's septic one).
+ * Errors: as crane_trajectory_solve_lift; CRANE_E_RANGE naming "lift" (0..2), "time_unit" (outside
+ * its range, or set for the paper programme, or tc / time_unit below CRANE_SMOOTH_TC_MIN) or
+ * "cruise_blend".
+ */
+crane_status_t crane_trajectory_solve_shape(const crane_trajectory_request_t *request, crane_programme_t programme,
+                                            crane_lift_t lift, crane_real_t lift_fraction, const crane_shape_t *shape,
+                                            crane_trajectory_t *trajectory, crane_diag_t *diag);
 
 /**
  * Evaluates the payload state at time t [s] since the start of the transfer, taking the one-sided
