@@ -354,12 +354,248 @@ static void test_overlap_search(void **state)
     assert_int_equal(crane_trajectory_solve_lift(&r, CRANE_PROGRAMME_PAPER, CRANE_LIFT_OVERLAP, R(1.0), &tr, &d), CRANE_OK);
 }
 
+/* With no shape option the new entry points are today's: the same trajectory (every derivative at
+ * every sampled instant, bit for bit) and the same search result. */
+static void test_shape_defaults_unchanged(void **state)
+{
+    (void)state;
+    crane_limits_t lim;
+    crane_trajectory_request_t rq;
+    const crane_machine_t mc = default_machine(CRANE_MACHINE_BRIDGE, &lim, &rq);
+    static const crane_programme_t PROGRAMMES[2] = {CRANE_PROGRAMME_PAPER, CRANE_PROGRAMME_SMOOTH};
+    static const crane_lift_t LIFTS[2] = {CRANE_LIFT_PAPER, CRANE_LIFT_OVERLAP};
+    const crane_shape_t zero = {R(0.0), R(0.0)};
+    rq.tc = R(12.0);
+    for (int p = 0; p < 2; p++) {
+        for (int l = 0; l < 2; l++) {
+            crane_trajectory_t a;
+            crane_trajectory_t b;
+            crane_trajectory_t c;
+            assert_int_equal(crane_trajectory_solve_lift(&rq, PROGRAMMES[p], LIFTS[l], R(0.8), &a, NULL), CRANE_OK);
+            assert_int_equal(crane_trajectory_solve_shape(&rq, PROGRAMMES[p], LIFTS[l], R(0.8), NULL, &b, NULL), CRANE_OK);
+            assert_int_equal(crane_trajectory_solve_shape(&rq, PROGRAMMES[p], LIFTS[l], R(0.8), &zero, &c, NULL), CRANE_OK);
+            for (int i = 0; i <= 96; i++) {
+                const double t = 12.0 * (double)i / 96.0;
+                for (int side = 0; side < 2; side++) {
+                    const crane_side_t sd = side ? CRANE_SIDE_LEFT : CRANE_SIDE_RIGHT;
+                    const crane_payload_state_t sa = eval_ok(&a, t, sd);
+                    const crane_payload_state_t sb = eval_ok(&b, t, sd);
+                    const crane_payload_state_t sc = eval_ok(&c, t, sd);
+                    for (int k = 0; k < 5; k++) {
+                        assert_true((sa.x[k] == sb.x[k]) && (sa.z[k] == sb.z[k]));
+                        assert_true((sa.x[k] == sc.x[k]) && (sa.z[k] == sc.z[k]));
+                    }
+                }
+            }
+        }
+    }
+    /* the search: options NULL and all zero give crane_plan_shortest_lift's answer exactly */
+    crane_obstacles_t ob;
+    assert_int_equal(crane_default_obstacles(CRANE_MACHINE_BRIDGE, &ob), CRANE_OK);
+    crane_shape_options_t none;
+    memset(&none, 0, sizeof none);
+    crane_lift_result_t r0;
+    crane_lift_result_t r1;
+    crane_lift_result_t r2;
+    assert_int_equal(crane_plan_shortest_lift(&mc, &rq, CRANE_PROGRAMME_SMOOTH, CRANE_LIFT_OVERLAP, &lim, NULL, &ob, TC_LO,
+                                              TC_HI, R(1e-2), 200, &r0, NULL),
+                     CRANE_OK);
+    assert_int_equal(crane_plan_shortest_shape(&mc, &rq, CRANE_PROGRAMME_SMOOTH, CRANE_LIFT_OVERLAP, &lim, NULL, &ob, NULL,
+                                               TC_LO, TC_HI, R(1e-2), 200, &r1, NULL),
+                     CRANE_OK);
+    assert_int_equal(crane_plan_shortest_shape(&mc, &rq, CRANE_PROGRAMME_SMOOTH, CRANE_LIFT_OVERLAP, &lim, NULL, &ob, &none,
+                                               TC_LO, TC_HI, R(1e-2), 200, &r2, NULL),
+                     CRANE_OK);
+    assert_true((r0.result.tc == r1.result.tc) && (r0.result.tc == r2.result.tc));
+    assert_true((r0.lift_fraction == r1.lift_fraction) && (r0.lift_fraction == r2.lift_fraction));
+    assert_int_equal(r0.lift, r1.lift);
+    assert_string_equal(r0.binding, r2.binding);
+}
+
+/* The cruise lift's joints: z continuous with z' = v_c on the arc, z'' .. z^(m) zero at t_a,
+ * t_b - t_a and t_b from both sides (m = 3 paper, 4 smooth), z(t_b) = zk; for the smooth programme
+ * the drive force is continuous there (left and right limits agree). */
+static void test_cruise_joints(void **state)
+{
+    (void)state;
+    crane_trajectory_request_t rq;
+    const crane_machine_t mc = default_machine(CRANE_MACHINE_BRIDGE, NULL, &rq);
+    static const crane_programme_t PROGRAMMES[2] = {CRANE_PROGRAMME_PAPER, CRANE_PROGRAMME_SMOOTH};
+    for (int p = 0; p < 2; p++) {
+        for (int dir = 0; dir < 2; dir++) {
+            crane_trajectory_request_t r = rq;
+            r.tc = R(10.0);
+            if (dir == 1) {
+                r.direction = CRANE_DIRECTION_TO_VESSEL;
+                r.x0 = rq.xk;
+                r.z0 = rq.zk;
+                r.xk = -rq.xk;
+                r.zk = -rq.zk;
+            }
+            const crane_shape_t shape = {(p == 1) ? R(0.8) : R(0.0), R(0.3)};
+            crane_trajectory_t tr;
+            assert_int_equal(crane_trajectory_solve_shape(&r, PROGRAMMES[p], CRANE_LIFT_CRUISE, R(0.7), &shape, &tr, NULL),
+                             CRANE_OK);
+            const double tc = 10.0;
+            const double tb = 7.0;
+            const double ta = 0.3 * tb;
+            const double vc = (double)rq.zk / (tb - ta);
+            const double j[3] = {ta, tb - ta, tb};
+            const int order = (p == 1) ? 4 : 3;
+            for (int e = 0; e < 3; e++) {
+                const double t = (dir == 0) ? j[e] : (tc - j[e]);
+                const crane_payload_state_t sl = eval_ok(&tr, t, CRANE_SIDE_LEFT);
+                const crane_payload_state_t sr = eval_ok(&tr, t, CRANE_SIDE_RIGHT);
+                assert_close(sl.z[0], sr.z[0], TOL(1e-12, VALUE_ULPS), (double)rq.zk);
+                assert_close(fabs((double)sl.z[1]), (e < 2) ? fabs(vc) : 0.0, TOL(1e-12, VALUE_ULPS), fabs(vc));
+                assert_close(sl.z[1], sr.z[1], TOL(1e-12, VALUE_ULPS), fabs(vc));
+                double scale = fabs(vc);
+                for (int k = 2; k <= order; k++) {
+                    scale /= ta;
+                    assert_close(sl.z[k], 0.0, TOL(1e-9, VALUE_ULPS), scale);
+                    assert_close(sr.z[k], 0.0, TOL(1e-9, VALUE_ULPS), scale);
+                }
+                if (p == 1) {
+                    crane_setpoint_t a;
+                    crane_setpoint_t b;
+                    assert_int_equal(crane_machine_eval(&mc, &tr, R(t), CRANE_SIDE_LEFT, &a, NULL), CRANE_OK);
+                    assert_int_equal(crane_machine_eval(&mc, &tr, R(t), CRANE_SIDE_RIGHT, &b, NULL), CRANE_OK);
+                    assert_close(a.bridge.Fd, b.bridge.Fd, TOL(1e-9, 4096.0), 1e4);
+                }
+            }
+            const crane_payload_state_t end = eval_ok(&tr, (dir == 0) ? tb : tc, CRANE_SIDE_RIGHT);
+            assert_close(end.z[0], (double)(r.z0 + r.zk), TOL(1e-12, VALUE_ULPS), (double)rq.zk);
+        }
+    }
+}
+
+/* The time unit: x keeps its boundary values (rest to x'''' at 0 and tc, x(tc) = xk) for any theta,
+ * theta = 1 is the unit-weight path bit for bit, and a shorter unit moves the path's inner layers
+ * closer to the ends (peak |x''| falls towards the cubic's 6 xk / tc^2). */
+static void test_time_unit(void **state)
+{
+    (void)state;
+    crane_trajectory_request_t rq;
+    (void)default_machine(CRANE_MACHINE_BRIDGE, NULL, &rq);
+    rq.tc = R(12.0);
+    static const double UNITS[4] = {0.5, 0.8, 1.0, 2.0};
+    double peak_prev = 1e30;
+    for (int u = 0; u < 4; u++) {
+        const crane_shape_t shape = {R(UNITS[u]), R(0.0)};
+        crane_trajectory_t tr;
+        assert_int_equal(crane_trajectory_solve_shape(&rq, CRANE_PROGRAMME_SMOOTH, CRANE_LIFT_PAPER, R(0.5), &shape, &tr, NULL),
+                         CRANE_OK);
+        const crane_payload_state_t s0 = eval_ok(&tr, 0.0, CRANE_SIDE_RIGHT);
+        const crane_payload_state_t s1 = eval_ok(&tr, 12.0, CRANE_SIDE_LEFT);
+        assert_close(s1.x[0], (double)rq.xk, TOL(1e-9, VALUE_ULPS), (double)rq.xk);
+        double scale = (double)rq.xk;
+        for (int k = 1; k < 5; k++) {
+            scale /= 12.0;
+            assert_close(s0.x[k], 0.0, TOL(1e-9, 4096.0), scale);
+            assert_close(s1.x[k], 0.0, TOL(1e-9, 4096.0), scale);
+        }
+        double peak = 0.0;
+        for (int i = 0; i <= 400; i++) {
+            peak = fmax(peak, fabs((double)eval_ok(&tr, 12.0 * (double)i / 400.0, CRANE_SIDE_RIGHT).x[2]));
+        }
+        if (u > 0) {
+            assert_true(peak > peak_prev); /* a longer unit weighs the higher derivatives more */
+        }
+        peak_prev = peak;
+        if (UNITS[u] == 1.0) {
+            crane_trajectory_t ref;
+            assert_int_equal(crane_trajectory_solve_programme(&rq, CRANE_PROGRAMME_SMOOTH, &ref, NULL), CRANE_OK);
+            for (int i = 0; i <= 48; i++) {
+                const crane_payload_state_t a = eval_ok(&tr, 12.0 * (double)i / 48.0, CRANE_SIDE_RIGHT);
+                const crane_payload_state_t b = eval_ok(&ref, 12.0 * (double)i / 48.0, CRANE_SIDE_RIGHT);
+                for (int k = 0; k < 5; k++) {
+                    assert_true((a.x[k] == b.x[k]) && (a.z[k] == b.z[k]));
+                }
+            }
+        }
+    }
+    assert_true(peak_prev > 4.0 * (double)rq.xk / 144.0); /* no rest-to-rest path beats bang-bang */
+}
+
+/* Bad shape inputs name their field; the shaped search keeps every limit and clears the obstacles,
+ * and is never slower than the overlap's. */
+static void test_shape_errors_and_search(void **state)
+{
+    (void)state;
+    crane_limits_t lim;
+    crane_trajectory_request_t rq;
+    const crane_machine_t mc = default_machine(CRANE_MACHINE_BRIDGE, &lim, &rq);
+    crane_trajectory_t tr;
+    crane_diag_t d = {NULL, 0.0, 0.0, 0.0};
+    rq.tc = R(12.0);
+    crane_shape_t sh = {R(0.8), R(0.0)};
+    assert_int_equal(crane_trajectory_solve_shape(&rq, CRANE_PROGRAMME_PAPER, CRANE_LIFT_PAPER, R(0.5), &sh, &tr, &d), CRANE_E_RANGE);
+    assert_string_equal(d.field, "time_unit");
+    sh.time_unit = R(5.0);
+    assert_int_equal(crane_trajectory_solve_shape(&rq, CRANE_PROGRAMME_SMOOTH, CRANE_LIFT_PAPER, R(0.5), &sh, &tr, &d), CRANE_E_RANGE);
+    assert_string_equal(d.field, "time_unit");
+    sh.time_unit = R(0.0);
+    sh.cruise_blend = R(0.6);
+    assert_int_equal(crane_trajectory_solve_shape(&rq, CRANE_PROGRAMME_SMOOTH, CRANE_LIFT_CRUISE, R(0.5), &sh, &tr, &d), CRANE_E_RANGE);
+    assert_string_equal(d.field, "cruise_blend");
+    sh.cruise_blend = R(0.3);
+    assert_int_equal(crane_trajectory_solve_shape(&rq, CRANE_PROGRAMME_SMOOTH, (crane_lift_t)3, R(0.5), &sh, &tr, &d), CRANE_E_RANGE);
+    assert_string_equal(d.field, "lift");
+    /* the cruise lift's slack-rope bound: k |v_c| / t_a < g */
+    sh.cruise_blend = R(0.02);
+    assert_int_equal(crane_trajectory_solve_shape(&rq, CRANE_PROGRAMME_SMOOTH, CRANE_LIFT_CRUISE, R(0.5), &sh, &tr, &d), CRANE_E_DOMAIN);
+    assert_string_equal(d.field, "zk");
+    /* the old entry point still refuses the new lift */
+    assert_int_equal(crane_trajectory_solve_lift(&rq, CRANE_PROGRAMME_SMOOTH, CRANE_LIFT_CRUISE, R(0.5), &tr, &d), CRANE_E_RANGE);
+    assert_string_equal(d.field, "lift");
+    crane_obstacles_t ob;
+    assert_int_equal(crane_default_obstacles(CRANE_MACHINE_BRIDGE, &ob), CRANE_OK);
+    crane_shape_options_t so;
+    memset(&so, 0, sizeof so);
+    so.cruise_speed = R(1.5);
+    crane_lift_result_t res;
+    assert_int_equal(crane_plan_shortest_shape(&mc, &rq, CRANE_PROGRAMME_SMOOTH, CRANE_LIFT_CRUISE, &lim, NULL, &ob, &so,
+                                               TC_LO, TC_HI, R(1e-2), 200, &res, &d),
+                     CRANE_E_RANGE);
+    assert_string_equal(d.field, "cruise_speed");
+    so.cruise_speed = R(0.0);
+    so.time_unit[0] = R(0.8);
+    assert_int_equal(crane_plan_shortest_shape(&mc, &rq, CRANE_PROGRAMME_PAPER, CRANE_LIFT_CRUISE, &lim, NULL, &ob, &so,
+                                               TC_LO, TC_HI, R(1e-2), 200, &res, &d),
+                     CRANE_E_RANGE);
+    assert_string_equal(d.field, "time_unit");
+    assert_int_equal(crane_plan_shortest_lift(&mc, &rq, CRANE_PROGRAMME_SMOOTH, CRANE_LIFT_CRUISE, &lim, NULL, &ob, TC_LO,
+                                              TC_HI, R(1e-2), 200, &res, &d),
+                     CRANE_E_RANGE);
+    assert_string_equal(d.field, "lift");
+    /* the shaped search: feasible, clear of the obstacles, not slower than the overlap's */
+    so.time_unit[1] = R(1.0);
+    crane_lift_result_t overlap;
+    assert_int_equal(crane_plan_shortest_lift(&mc, &rq, CRANE_PROGRAMME_SMOOTH, CRANE_LIFT_OVERLAP, &lim, NULL, &ob, TC_LO,
+                                              TC_HI, R(1e-2), 400, &overlap, NULL),
+                     CRANE_OK);
+    assert_int_equal(crane_plan_shortest_shape(&mc, &rq, CRANE_PROGRAMME_SMOOTH, CRANE_LIFT_CRUISE, &lim, NULL, &ob, &so,
+                                               TC_LO, TC_HI, R(1e-2), 400, &res, NULL),
+                     CRANE_OK);
+    assert_true(res.result.tc <= overlap.result.tc);
+    assert_true((res.time_unit == R(0.8)) || (res.time_unit == R(1.0)));
+    crane_trajectory_request_t r = rq;
+    r.tc = res.result.tc;
+    const crane_shape_t chosen = {res.time_unit, res.cruise_blend};
+    assert_int_equal(crane_trajectory_solve_shape(&r, CRANE_PROGRAMME_SMOOTH, res.lift, res.lift_fraction, &chosen, &tr, NULL),
+                     CRANE_OK);
+    crane_clearance_t c;
+    assert_int_equal(crane_plan_check_obstacles(&mc, &tr, &lim, NULL, &ob, 400, &c, NULL), CRANE_OK);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_window_boundary_conditions), cmocka_unit_test(test_paper_lift_unchanged),
         cmocka_unit_test(test_obstacle_validation), cmocka_unit_test(test_accepted_plans_clear_obstacles),
-        cmocka_unit_test(test_overlap_search),
+        cmocka_unit_test(test_overlap_search), cmocka_unit_test(test_shape_defaults_unchanged),
+        cmocka_unit_test(test_cruise_joints), cmocka_unit_test(test_time_unit),
+        cmocka_unit_test(test_shape_errors_and_search),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
