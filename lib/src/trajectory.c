@@ -452,12 +452,28 @@ static void cruise_lift(const crane_trajectory_t *tr, crane_real_t dz, crane_rea
         /* the deceleration is the acceleration mirrored: z(t) = dz - v_c t_a I(w), w = (t_b - t) / t_a,
          * z^(k)(t) = (-1)^(k+1) v_c t_a^(1-k) I^(k)(w) */
         const crane_real_t u = first ? (t / ta) : ((tb - t) / ta);
+        /* P(1 - v) = 1 - P(v): evaluated at v = min(u, 1 - u) <= 1/2, as the window lift is, so that
+         * the monomials (their coefficients sum to ~1.8e4 times the value at u = 1) do not cancel;
+         * then I(u) = I(v) + 1/2 - v, I'(u) = 1 - I'(v), I^(k)(u) = (-1)^k I^(k)(v) for k >= 2 */
+        const bool mirrored = (u > CRANE_R(0.5));
+        const crane_real_t v = mirrored ? (CRANE_R(1.0) - u) : u;
         const crane_real_t it = CRANE_R(1.0) / ta;
         crane_real_t scale = vc * ta;
         for (int32_t k = 0; k < 6; k++) {
             crane_real_t acc = CRANE_R(0.0);
             for (int32_t p = top; p >= 0; p--) {
-                acc = (acc * u) + c[k][p];
+                acc = (acc * v) + c[k][p];
+            }
+            if (mirrored) {
+                if (k == 0) {
+                    acc = acc + (CRANE_R(0.5) - v);
+                } else if (k == 1) {
+                    acc = CRANE_R(1.0) - acc;
+                } else if ((k % 2) == 1) {
+                    acc = -acc;
+                } else {
+                    /* even k >= 2: unchanged */
+                }
             }
             d[k] = scale * acc;
             if (!first) {

@@ -440,20 +440,23 @@ static void test_cruise_joints(void **state)
             const double tb = 7.0;
             const double ta = 0.3 * tb;
             const double vc = (double)rq.zk / (tb - ta);
-            const double j[3] = {ta, tb - ta, tb};
+            /* the joints as the trajectory holds them (in float, 0.3 * 7 rounds differently) */
+            const double j[3] = {(double)tr.blend, (double)(tr.lift_end - tr.blend), (double)tr.lift_end};
             const int order = (p == 1) ? 4 : 3;
             for (int e = 0; e < 3; e++) {
-                const double t = (dir == 0) ? j[e] : (tc - j[e]);
+                const double t = (dir == 0) ? j[e] : (double)(R(tc) - R(j[e]));
                 const crane_payload_state_t sl = eval_ok(&tr, t, CRANE_SIDE_LEFT);
                 const crane_payload_state_t sr = eval_ok(&tr, t, CRANE_SIDE_RIGHT);
                 assert_close(sl.z[0], sr.z[0], TOL(1e-12, VALUE_ULPS), (double)rq.zk);
                 assert_close(fabs((double)sl.z[1]), (e < 2) ? fabs(vc) : 0.0, TOL(1e-12, VALUE_ULPS), fabs(vc));
                 assert_close(sl.z[1], sr.z[1], TOL(1e-12, VALUE_ULPS), fabs(vc));
+                /* float: the instant itself is only known to ~ulp(tc), and there z^(k) has the slope
+                 * z^(k+1) ~ 840 v_c / t_a^k (the octic's I^(5)(0)): 2.5e-5 for k = 4, ~4e3 ulp */
                 double scale = fabs(vc);
                 for (int k = 2; k <= order; k++) {
                     scale /= ta;
-                    assert_close(sl.z[k], 0.0, TOL(1e-9, VALUE_ULPS), scale);
-                    assert_close(sr.z[k], 0.0, TOL(1e-9, VALUE_ULPS), scale);
+                    assert_close(sl.z[k], 0.0, TOL(1e-9, 65536.0), scale);
+                    assert_close(sr.z[k], 0.0, TOL(1e-9, 65536.0), scale);
                 }
                 if (p == 1) {
                     crane_setpoint_t a;
@@ -478,7 +481,7 @@ static void test_time_unit(void **state)
     crane_trajectory_request_t rq;
     (void)default_machine(CRANE_MACHINE_BRIDGE, NULL, &rq);
     rq.tc = R(12.0);
-    static const double UNITS[4] = {0.5, 0.8, 1.0, 2.0};
+    static const double UNITS[4] = {0.5, 0.8, 1.0, 1.5}; /* tc / theta >= CRANE_SMOOTH_TC_MIN in float too */
     double peak_prev = 1e30;
     for (int u = 0; u < 4; u++) {
         const crane_shape_t shape = {R(UNITS[u]), R(0.0)};
