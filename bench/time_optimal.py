@@ -57,7 +57,9 @@ so no point inside a polygon can satisfy it), and the planner's setpoint-rate li
 '--max-force-rate R' etc., none by default, as crane.ini has none) as bounds on the difference quotient
 of F_d (M_A, M_B) between consecutive collocation points. --lift-table prints the ratio planner tc /
 bound tf for the planner's programmes and lifts (paper/paper kept for reference) against the
-free-hoist bound with the same obstacles and rates, with and without obstacles.
+free-hoist bound with the same obstacles and rates, with and without obstacles; its last variant is
+the shaped search (crane-plan --lift cruise --time-unit auto: the cruise lift and the smooth
+programme's cost time unit chosen with tc, docs/MATH.md).
 
 Study beyond the planner's limits: --hoist-accel A adds |l''| <= A (refused below the planner's own
 peak |l''|, so that its transfer stays feasible); files get the suffix _laA.
@@ -606,7 +608,10 @@ def markdown(results: list[dict]) -> str:
     return "\n".join(rows)
 
 
-LIFT_VARIANTS = [("paper", "paper"), ("paper", "overlap"), ("smooth", "paper"), ("smooth", "overlap")]
+LIFT_VARIANTS = [("paper", "paper"), ("paper", "overlap"), ("smooth", "paper"), ("smooth", "overlap"),
+                 ("smooth", "cruise")]
+#: crane-plan options of a variant beyond --programme and --lift
+VARIANT_ARGS = {("smooth", "cruise"): ["--time-unit", "auto"]}
 
 
 def lift_table(exe: str, machines: list[str], out: str, n0: int, nmax: int, tol: float, resim_tol: float,
@@ -621,20 +626,25 @@ def lift_table(exe: str, machines: list[str], out: str, n0: int, nmax: int, tol:
             PLAN_ARGS = base + (["--obstacles", "none"] if obst == "none" else [])
             plans = {}
             for prog, lift in LIFT_VARIANTS:
-                js = run_plan(exe, m, "json", ["--programme", prog, "--lift", lift])
+                js = run_plan(exe, m, "json", ["--programme", prog, "--lift", lift, *VARIANT_ARGS.get((prog, lift), [])])
                 plans[(prog, lift)] = js
             # the bound's guess: the shortest planner transfer (feasible for the bound too)
             fastest = min(plans, key=lambda k: plans[k]["tc"])
             summary = plans[fastest]
-            csv = run_plan(exe, m, "csv", ["--programme", fastest[0], "--lift", fastest[1], "--dt", "0.01"])
+            csv = run_plan(exe, m, "csv", ["--programme", fastest[0], "--lift", fastest[1], "--dt", "0.01",
+                                           *VARIANT_ARGS.get(fastest, [])])
             mc = Machine.from_summary(summary)
             sol, sim, history = refine(mc, csv, summary["tc"], "free", tol, resim_tol, n0, nmax, log)
+            bound_active = active_text(active_limits(sim["q"], mc, sim["t"]))
             for (prog, lift), js in plans.items():
+                pk = js["peaks"].get(js["binding"]) or js["setpoint_rates"].get(js["binding"])
                 clr = js.get("clearance")
-                rows.append({"machine": m, "obstacles": obst, "programme": prog, "lift": lift, "tc": js["tc"],
+                label = lift if "time_unit" not in js else f"{lift}, time unit {js['time_unit']:g} s"
+                rows.append({"machine": m, "obstacles": obst, "programme": prog, "lift": label, "tc": js["tc"],
                              "lift_window": js["lift_window"], "binding": js["binding"],
                              "clearance": None if clr is None else clr["value"],
                              "clearance_at": None if clr is None else [clr["time"], clr["x"], clr["z"], clr["obstacle"]],
+                             "binding_at": None if pk is None else pk["time"], "bound_active": bound_active,
                              "tf": sol.tf, "ratio": js["tc"] / sol.tf, "mesh_N": history[-1]["N"],
                              "resim_max_utilisation": max(sim["utilisation"].values()),
                              "rates": mc.rates})
@@ -646,14 +656,16 @@ def lift_table(exe: str, machines: list[str], out: str, n0: int, nmax: int, tol:
 
 
 def lift_markdown(rows: list[dict]) -> str:
-    out = ["| machine | obstacles | programme | lift | planner tc [s] | lift window [s] | binding | min clearance [m] (t, obstacle) | "
-           "bound tf [s] | ratio tc/tf | target 1.15 |",
-           "|---|---|---|---|---:|---|---|---|---:|---:|---|"]
+    out = ["| machine | obstacles | programme | lift | planner tc [s] | lift window [s] | binding (its peak at) | "
+           "min clearance [m] (t, obstacle) | bound tf [s] | active in the bound | ratio tc/tf | target 1.15 |",
+           "|---|---|---|---|---:|---|---|---|---:|---|---:|---|"]
     for r in rows:
         clr = "-" if r["clearance"] is None else f"{r['clearance']:.3f} ({r['clearance_at'][0]:.2f} s, {r['clearance_at'][3]})"
         w = r["lift_window"]
+        at = "" if r.get("binding_at") is None else f" ({r['binding_at']:.2f} s)"
         out.append(f"| {r['machine']} | {r['obstacles']} | {r['programme']} | {r['lift']} | {r['tc']:.3f} | "
-                   f"[{w[0]:.2f}, {w[1]:.2f}] | {r['binding']} | {clr} | {r['tf']:.3f} | {r['ratio']:.3f} | "
+                   f"[{w[0]:.2f}, {w[1]:.2f}] | {r['binding']}{at} | {clr} | {r['tf']:.3f} | {r['bound_active']} | "
+                   f"{r['ratio']:.3f} | "
                    f"{'met' if r['ratio'] <= 1.15 else 'missed'} |")
     return "\n".join(out)
 

@@ -118,7 +118,7 @@ printf 'clearance = 0.5\nwall = "3 -3, 4 -3, x -2, 3 -3"\n' >"$obst/number.ini"
 printf 'clearance = 0.5\nwall "3 -3, 4 -3"\n' >"$obst/syntax.ini"
 printf 'clearance = 0.2\nwall = "4 -1, 4.5 -1, 4.5 9.5, 4 9.5, 4 -1"\n' >"$obst/across.ini"
 printf 'clearance = -1\nwall = "3 -3, 4 -3, 4 -2, 3 -2, 3 -3"\n' >"$obst/margin.ini"
-expect_error "--lift: 'late' is not one of paper, overlap" bridge --lift late
+expect_error "--lift: 'late' is not one of paper, overlap, cruise" bridge --lift late
 expect_error "--obstacles: obstacle[0].closed ('wall')" bridge --obstacles "$obst/open.ini"
 expect_error "--obstacles: obstacle[0].self_intersecting ('bowtie')" bridge --obstacles "$obst/bowtie.ini"
 expect_error "--obstacles: obstacle[0].covers_start ('hold')" bridge --obstacles "$obst/start.ini"
@@ -133,6 +133,17 @@ expect_ok bridge --lift overlap --tc auto --format json
 expect_ok harbour --lift overlap --programme smooth --tc auto --format json
 expect_ok bridge --lift overlap --tc 14 --format json
 expect_ok bridge --obstacles none --lift overlap --tc auto
+# the shape options (the cruise lift, the smooth cost's time unit): bad values name the option
+expect_error "--time-unit = 0.8: CRANE_E_RANGE" bridge --time-unit 0.8 --tc 14
+expect_error "--time-unit = 9" bridge --programme smooth --time-unit 9 --tc 14
+expect_error "--time-unit auto: only with --tc auto" bridge --programme smooth --time-unit auto --tc 14
+expect_error "--cruise-blend = 0.7" bridge --programme smooth --lift cruise --lift-fraction 0.7 --cruise-blend 0.7 --tc 14
+expect_error "--lift cruise: an explicit --tc needs --lift-fraction and --cruise-blend" bridge --lift cruise --tc 14
+expect_error "--cruise-speed = 1.5" bridge --programme smooth --lift cruise --cruise-speed 1.5 --tc auto
+expect_error "--time-unit: 'x' is not a number" bridge --time-unit x
+expect_ok bridge --programme smooth --lift cruise --time-unit auto --tc auto --format json
+expect_ok harbour --programme smooth --lift cruise --time-unit 0.8 --tc auto --format json
+expect_ok bridge --programme smooth --lift cruise --lift-fraction 0.7 --cruise-blend 0.3 --time-unit 0.8 --tc 11 --format json
 # the JSON reports the lift window, the binding limit and the smallest clearance with where it occurs
 if "$CLI" bridge --lift overlap --programme smooth --tc auto --format json >"$out" 2>"$err" &&
    grep -q '"lift_window": \[0, ' "$out" && grep -q '"binding": "' "$out" &&
