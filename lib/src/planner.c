@@ -390,13 +390,11 @@ static crane_status_t feasible_window(const search_t *sr, crane_real_t tc, crane
     rq.tc = tc;
     /* no shape option (time unit 0, no cruise): crane_trajectory_solve_lift's path */
     const crane_shape_t shape = {sr->time_unit, blend};
-    crane_status_t st = CRANE_OK;
-    if ((sr->time_unit > CRANE_R(0.0)) && ((tc / sr->time_unit) < CRANE_SMOOTH_TC_MIN)) {
+    crane_status_t st = crane_trajectory_solve_shape(&rq, sr->programme, lift, fraction, &shape, &tr, diag);
+    if ((st == CRANE_E_RANGE) && (sr->time_unit > CRANE_R(0.0)) && ((tc / sr->time_unit) < CRANE_SMOOTH_TC_MIN)) {
         /* a tc too short for the time unit's conditioning (tc / theta >= CRANE_SMOOTH_TC_MIN): like a
          * slack rope, infeasible here, not an error of the search */
-        st = crane_fail(CRANE_E_INFEASIBLE, diag, "time_unit", sr->time_unit, CRANE_R(0.0), tc / CRANE_SMOOTH_TC_MIN);
-    } else {
-        st = crane_trajectory_solve_shape(&rq, sr->programme, lift, fraction, &shape, &tr, diag);
+        st = CRANE_E_INFEASIBLE;
     }
     if (st == CRANE_OK) {
         st = check_scaled(sr->machine, &tr, sr->limits, sr->rates, CRANE_R(1.0) - CRANE_LIMIT_MARGIN, sr->intervals,
@@ -438,7 +436,8 @@ static crane_status_t feasible_window(const search_t *sr, crane_real_t tc, crane
     return st;
 }
 
-#define BLEND_GRID 17 /* cruise lifts tried per tc: t_a / t_b = 0.05 .. 0.5 in steps of 0.45/16 */
+#define BLEND_GRID 17  /* cruise lifts tried per tc: t_a / t_b = 0.05 .. 0.5 in steps of 0.45/16 */
+#define BLEND_STEPS 16 /* BLEND_GRID - 1 */
 
 /* The cruise lifts of one tc, shortest window first: v_c = cruise_speed x the hoist limit, the window
  * t_b = |zk| / (v_c (1 - beta)) for the blend share beta of the grid; a window longer than tc is cut
@@ -450,7 +449,7 @@ static crane_status_t feasible_cruise(const search_t *sr, crane_real_t tc, crane
     crane_status_t st = CRANE_E_INFEASIBLE;
     bool cut = false;
     for (int32_t k = 0; (k < BLEND_GRID) && (st == CRANE_E_INFEASIBLE) && !cut; k++) {
-        crane_real_t beta = CRANE_R(0.05) + (CRANE_R(0.45) * ((crane_real_t)k / (crane_real_t)(BLEND_GRID - 1)));
+        crane_real_t beta = CRANE_R(0.05) + (CRANE_R(0.45) * ((crane_real_t)k / (crane_real_t)BLEND_STEPS));
         crane_real_t tb = dz / (vc * (CRANE_R(1.0) - beta));
         const crane_real_t shortest = CRANE_LIFT_FRACTION_MIN * tc;
         if (tb >= tc) {
@@ -466,7 +465,7 @@ static crane_status_t feasible_cruise(const search_t *sr, crane_real_t tc, crane
             beta = CRANE_FMIN(CRANE_CRUISE_BLEND_MAX, CRANE_R(1.0) - (dz / (vc * tb)));
         }
         if (beta >= CRANE_CRUISE_BLEND_MIN) {
-            st = feasible_window(sr, tc, CRANE_LIFT_CRUISE, tb / tc, beta, res, (cut || (k == (BLEND_GRID - 1))) ? diag : NULL);
+            st = feasible_window(sr, tc, CRANE_LIFT_CRUISE, tb / tc, beta, res, (cut || (k == BLEND_STEPS)) ? diag : NULL);
         }
     }
     return st;

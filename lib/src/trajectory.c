@@ -434,7 +434,10 @@ static void cruise_lift(const crane_trajectory_t *tr, crane_real_t dz, crane_rea
     };
     const bool smooth = (tr->programme == CRANE_PROGRAMME_SMOOTH);
     const crane_real_t(*c)[9] = smooth ? OCTIC : SEXTIC;
-    const int32_t top = smooth ? 8 : 6;
+    int32_t top = 6; /* the degree */
+    if (smooth) {
+        top = 8;
+    }
     const crane_real_t tb = tr->lift_end;
     const crane_real_t ta = tr->blend;
     /* the forward lift of dz (the time reversal passes -zk): v_c scales with it */
@@ -451,7 +454,8 @@ static void cruise_lift(const crane_trajectory_t *tr, crane_real_t dz, crane_rea
     } else if (first || last) {
         /* the deceleration is the acceleration mirrored: z(t) = dz - v_c t_a I(w), w = (t_b - t) / t_a,
          * z^(k)(t) = (-1)^(k+1) v_c t_a^(1-k) I^(k)(w) */
-        const crane_real_t u = first ? (t / ta) : ((tb - t) / ta);
+        const crane_real_t from = first ? t : (tb - t);
+        const crane_real_t u = from / ta;
         /* P(1 - v) = 1 - P(v): evaluated at v = min(u, 1 - u) <= 1/2, as the window lift is, so that
          * the monomials (their coefficients sum to ~1.8e4 times the value at u = 1) do not cancel;
          * then I(u) = I(v) + 1/2 - v, I'(u) = 1 - I'(v), I^(k)(u) = (-1)^k I^(k)(v) for k >= 2 */
@@ -673,8 +677,9 @@ crane_status_t crane_trajectory_cost(const crane_trajectory_t *trajectory, crane
         const crane_real_t w4 = th2 * th2;
         const crane_real_t w5 = th2 * th2 * th2;
         crane_real_t sum = CRANE_R(0.0);
-        const int32_t parts = (trajectory->lift == CRANE_LIFT_CRUISE) ? 1 : 2;
+        int32_t parts = 2;
         if (trajectory->lift == CRANE_LIFT_CRUISE) {
+            parts = 1;
             /* 2 x 1/2 int_0^ta (v_c t_a^-m I^(m+1)(t / t_a))^2 dt, int_0^1 (I^(m+1))^2 = 720 (m = 3), 100800 (m = 4) */
             const crane_real_t vc = trajectory->cruise_speed;
             const crane_real_t ta = trajectory->blend;
