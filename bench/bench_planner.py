@@ -34,6 +34,11 @@ import scipy.linalg
 ROOT = Path(__file__).resolve().parents[1]
 TARGET_SOLVE_IR = 5000
 TARGET_TICK_IR = 1500
+#: issue 13: every solve and tick of the new programmes and lifts within 2000 instructions, and the
+#: shaped shortest-cycle search within twice the overlap search's instructions
+ISSUE13_MODES = ("solve-smooth", "tick-smooth", "tick-overlap", "solve-shape", "tick-cruise")
+TARGET_ISSUE13_IR = 2000
+TARGET_SEARCH_RATIO = 2.0
 TARGET_SPEEDUP = 1000.0
 A = math.sqrt(3.0) / 2.0
 RHO, SIG = complex(A, 0.5), complex(-A, 0.5)
@@ -147,6 +152,8 @@ def main() -> int:
     ap = argparse.ArgumentParser(description="planner benchmark (see the module docstring)")
     ap.add_argument("--build", default=str(ROOT / "build"), help="CMake build directory [build]")
     ap.add_argument("--n-callgrind", type=int, default=20000, help="iterations under callgrind")
+    ap.add_argument("--searches", action="store_true",
+                    help="also count one shortest-cycle search, overlap against cruise + time units (~1 min each)")
     ap.add_argument("--n-wall", type=int, default=2_000_000, help="iterations per wall-clock run")
     ap.add_argument("--json", help="also write the results to this file")
     ap.add_argument("--annotate", action="store_true", help="print where the instructions go")
@@ -204,6 +211,15 @@ def main() -> int:
     print(f"{'numpy one tick':34s} {'':10s} {res['np_tick_ns']:12.0f} {res['ratio_tick']:10.0f}")
     print(f"{'(numpy.linalg.solve 4x4 call alone)':34s} {'':10s} {res['np_linalg_solve4_only_ns']:12.0f} "
           f"{res['np_linalg_solve4_only_ns'] / res['c_solve_ns']:10.0f}")
+    for mode in ISSUE13_MODES:
+        res[f"{mode}_ir"] = instructions_per_op(exe, mode, args.n_callgrind)
+        print(f"{mode + ' (issue 13)':34s} {res[f'{mode}_ir']:10.0f}")
+    if args.searches:
+        for mode in ("search-overlap", "search-cruise"):
+            res[f"{mode}_ir"] = instructions_per_op(exe, mode, 1)
+            print(f"{mode + ' (one search)':34s} {res[f'{mode}_ir']:10.3e}")
+        res["search_ratio"] = res["search-cruise_ir"] / res["search-overlap_ir"]
+        print(f"{'search-cruise / search-overlap':34s} {res['search_ratio']:10.2f}")
     if args.annotate:
         for mode in ("solve", "tick"):
             print(f"\nself instructions per {mode} (callgrind_annotate, N = {args.n_callgrind}):")
@@ -211,6 +227,11 @@ def main() -> int:
                 print(f"  {ir:8.1f}  {fn}")
 
     missed = []
+    for mode in ISSUE13_MODES:
+        if res[f"{mode}_ir"] > TARGET_ISSUE13_IR:
+            missed.append(f"{mode} {res[f'{mode}_ir']:.0f} > {TARGET_ISSUE13_IR} instructions")
+    if args.searches and res["search_ratio"] > TARGET_SEARCH_RATIO:
+        missed.append(f"search-cruise {res['search_ratio']:.2f}x the overlap search > {TARGET_SEARCH_RATIO}x")
     if res["c_solve_ir"] > TARGET_SOLVE_IR:
         missed.append(f"solve {res['c_solve_ir']:.0f} > {TARGET_SOLVE_IR} instructions")
     if res["c_tick_ir"] > TARGET_TICK_IR:

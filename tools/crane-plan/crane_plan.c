@@ -117,6 +117,10 @@ static void print_json(const crane_plan_args_t *a, const crane_trajectory_t *tr,
         /* the shape options in use: the plan's time unit and cruise lift (absent otherwise: today's JSON) */
         (void)printf("  \"time_unit\": %.17g,\n  \"cruise_blend\": %.17g,\n  \"cruise_speed\": %.17g,\n",
                      1.0 / tr->unit_inv, tr->blend / tr->lift_end, tr->cruise_speed);
+        (void)printf("  \"shape_basis\": \"the coefficients' modes take s/time_unit and T/time_unit in place of s and T;"
+                     " lift cruise: z' = cruise_speed*P(t/t_a) on [0, t_a], cruise_speed to t_b - t_a, mirrored to t_b,"
+                     " t_a = cruise_blend*t_b, P = 10u^3 - 15u^4 + 6u^5 (paper) or 35u^4 - 84u^5 + 70u^6 - 20u^7"
+                     " (smooth) (docs/MATH.md)\",\n");
     }
     (void)printf("  \"binding\": \"%s\",\n", lr->binding);
     (void)printf("  \"obstacles\": [");
