@@ -150,6 +150,120 @@ static void build_runtime(parse_t *ps, crane_runtime_config_t *cfg)
     copy_str(cfg->crane_file, sizeof(cfg->crane_file), crane_cfg_sval(ps, CRANE_CFG_KEY_CRANE));
 }
 
+/* One polygon key: "x1 z1, x2 z2, ..., x1 z1", optionally in double quotes (as gen_config.py reads
+ * it for lib's defaults); "" = none. The shape (closed, simple, not covering an end point) is lib's
+ * to check (program_check.c); here only the syntax and the capacity. false: *why says what. */
+static bool parse_polygon(const char *text, crane_polygon_t *poly, bool *present, const char **why)
+{
+    char buf[STR_LEN];
+    char *p = buf;
+    size_t n;
+    bool ok = true;
+    copy_str(buf, sizeof(buf), text);
+    while (*p == ' ') {
+        p++;
+    }
+    n = strlen(p);
+    while ((n > 0U) && (p[n - 1U] == ' ')) {
+        n--;
+    }
+    if ((n >= 2U) && (p[0] == '"') && (p[n - 1U] == '"')) {
+        p = &p[1];
+        n -= 2U;
+    }
+    p[n] = '\0';
+    poly->count = 0;
+    *present = (strspn(p, " ") < n);
+    *why = "";
+    while (ok && *present && (*p != '\0')) {
+        char *end = NULL;
+        const double x = strtod(p, &end);
+        const bool x_ok = (end != p);
+        char *end2 = NULL;
+        const double z = x_ok ? strtod(end, &end2) : 0.0;
+        if (!x_ok || (end2 == end) || (isfinite(x) == 0) || (isfinite(z) == 0)) {
+            ok = false;
+            *why = "a point is not two finite numbers 'x z'";
+        } else if (poly->count >= CRANE_OBSTACLE_POINTS_MAX) {
+            ok = false;
+            *why = "more points than allowed (at most 9: 8 vertices and the first again)";
+        } else {
+            poly->x[poly->count] = x;
+            poly->z[poly->count] = z;
+            poly->count++;
+            p = end2;
+            while (*p == ' ') {
+                p++;
+            }
+            if (*p == ',') {
+                p++;
+            } else if (*p != '\0') {
+                ok = false;
+                *why = "points must be separated by ','";
+            } else {
+                /* the last point */
+            }
+        }
+    }
+    return ok;
+}
+
+/* crane.ini [MACHINE.obstacles] of the configured machine into pc->obstacles, numbered in the order
+ * lib/ and gen_config.py number them (coaming, hopper_rim; empty keys skipped). */
+static void build_obstacles(parse_t *ps, crane_program_config_t *pc, bool bridge)
+{
+    const key_id_t keys[2] = {bridge ? CRANE_CFG_KEY_BRIDGE_OBSTACLES_COAMING : CRANE_CFG_KEY_HARBOUR_OBSTACLES_COAMING,
+                              bridge ? CRANE_CFG_KEY_BRIDGE_OBSTACLES_HOPPER_RIM
+                                     : CRANE_CFG_KEY_HARBOUR_OBSTACLES_HOPPER_RIM};
+    uint32_t i;
+    pc->obstacles.count = 0;
+    pc->obstacles.clearance = crane_cfg_val(ps, bridge ? CRANE_CFG_KEY_BRIDGE_OBSTACLES_CLEARANCE
+                                                       : CRANE_CFG_KEY_HARBOUR_OBSTACLES_CLEARANCE);
+    for (i = 0U; i < 2U; i++) {
+        const key_id_t k = keys[i];
+        bool present = false;
+        const char *why = "";
+        crane_polygon_t *poly = &pc->obstacles.polygon[pc->obstacles.count];
+        if (!parse_polygon(crane_cfg_sval(ps, k), poly, &present, &why)) {
+            crane_cfg_error(ps, "%s:%d: [%s] %s = '%s': %s", ps->file_name[k], (int)ps->line[k], KEYS[k].section,
+                            KEYS[k].name, crane_cfg_sval(ps, k), why);
+        } else if (present) {
+            pc->obstacles.count++;
+        } else {
+            /* empty: no obstacle */
+        }
+    }
+}
+
+/* lib's diag of an obstacle ("obstacle[k].closed", ...) with the crane.ini key of polygon k. */
+static void obstacle_error(parse_t *ps, const crane_diag_t *diag, bool bridge)
+{
+    const key_id_t keys[2] = {bridge ? CRANE_CFG_KEY_BRIDGE_OBSTACLES_COAMING : CRANE_CFG_KEY_HARBOUR_OBSTACLES_COAMING,
+                              bridge ? CRANE_CFG_KEY_BRIDGE_OBSTACLES_HOPPER_RIM
+                                     : CRANE_CFG_KEY_HARBOUR_OBSTACLES_HOPPER_RIM};
+    int32_t k = -1;
+    int32_t seen = 0;
+    uint32_t i;
+    if ((strncmp(diag->field, "obstacle[", 9U) == 0) && (diag->field[9] >= '0') && (diag->field[9] <= '3')) {
+        k = (int32_t)diag->field[9] - (int32_t)'0';
+    }
+    for (i = 0U; i < 2U; i++) {
+        const key_id_t key = keys[i];
+        if (crane_cfg_sval(ps, key)[strspn(crane_cfg_sval(ps, key), " \"")] != '\0') {
+            if (seen == k) {
+                crane_cfg_error(ps, "%s:%d: [%s] %s: %s = %g: allowed [%g, %g] ([cycle] lift = overlap)",
+                                ps->file_name[key], (int)ps->line[key], KEYS[key].section, KEYS[key].name,
+                                diag->field, diag->value, diag->min, diag->max);
+            }
+            seen++;
+        }
+    }
+    if ((k < 0) || (k >= seen)) {
+        crane_cfg_error(ps, "crane.ini: obstacles: %s = %g: allowed [%g, %g] ([cycle] lift = overlap)", diag->field,
+                        diag->value, diag->min, diag->max);
+    }
+}
+
 /* Builds the configuration from the parsed values; cross-field checks. */
 static void build(parse_t *ps, crane_runtime_config_t *cfg)
 {
@@ -177,6 +291,11 @@ static void build(parse_t *ps, crane_runtime_config_t *cfg)
     pc->programme = (strcmp(crane_cfg_sval(ps, CRANE_CFG_KEY_PROGRAMME), "smooth") == 0) ? CRANE_PROGRAMME_SMOOTH
                                                                               : CRANE_PROGRAMME_PAPER;
     pc->utilisation_margin = crane_cfg_val(ps, CRANE_CFG_KEY_UTILISATION_MARGIN);
+    pc->lift = (strcmp(crane_cfg_sval(ps, CRANE_CFG_KEY_LIFT), "overlap") == 0) ? CRANE_LIFT_OVERLAP : CRANE_LIFT_PAPER;
+    if (pc->lift == CRANE_LIFT_OVERLAP) {
+        /* lift = paper never reads them: its behaviour is the same whatever crane.ini's obstacles say */
+        build_obstacles(ps, pc, bridge);
+    }
     pc->return_machine = pc->transfer_machine;
     if (ps->seen[CRANE_CFG_KEY_EMPTY_GRAB_MASS]) {
         pc->return_machine.bridge.m = empty_mass;
@@ -265,7 +384,11 @@ static void build(parse_t *ps, crane_runtime_config_t *cfg)
                   file_of(ps, CRANE_CFG_KEY_LOCKSTEP_TIMEOUT), (int)ps->line[CRANE_CFG_KEY_LOCKSTEP_TIMEOUT],
                   crane_cfg_val(ps, CRANE_CFG_KEY_LOCKSTEP_TIMEOUT), pc->period);
     }
-    if ((ps->errors->count == 0U) && (crane_program_config_check(pc, &diag) != CRANE_RT_OK)) {
+    if ((ps->errors->count > 0U) || (crane_program_config_check(pc, &diag) == CRANE_RT_OK)) {
+        /* reported above, or consistent */
+    } else if ((diag.field != NULL) && (strncmp(diag.field, "obstacle", 8U) == 0)) {
+        obstacle_error(ps, &diag, bridge);
+    } else {
         crane_cfg_error(ps, "configuration: %s = %g inconsistent; allowed [%g, %g]",
                   (diag.field != NULL) ? diag.field : "?", diag.value, diag.min, diag.max);
     }

@@ -11,31 +11,6 @@
 #include "craneruntime/program.h"
 #include "craneruntime/wire_limits.h"
 
-const char *crane_phase_name(crane_phase_t phase)
-{
-    static const char *const PHASE_NAMES[CRANE_PHASE_COUNT] = {
-        "WAIT_HANDOVER", "TRANSFER_TO_HOPPER", "DISCHARGE", "RETURN_TO_VESSEL",
-        "HANDBACK", "SAFE_STOP", "FAULT"};
-    const char *name = "INVALID";
-    if ((uint32_t)phase < (uint32_t)CRANE_PHASE_COUNT) { /* a negative value wraps beyond the table */
-        name = PHASE_NAMES[phase];
-    }
-    return name;
-}
-
-const char *crane_cause_name(crane_cause_t cause)
-{
-    static const char *const CAUSE_NAMES[CRANE_CAUSE_COUNT] = {
-        "none", "feedback_missing", "drive_fault", "heartbeat_lost", "setpoint_limit",
-        "setpoint_rate", "status_missing", "bus_off", "operator_stop", "plan_error",
-        "overrun", "internal", "load_change", "load_cell"};
-    const char *name = "invalid";
-    if ((uint32_t)cause < (uint32_t)CRANE_CAUSE_COUNT) {
-        name = CAUSE_NAMES[cause];
-    }
-    return name;
-}
-
 /* One tick of the current plan by the machine's kinematics. */
 static crane_status_t eval_tick(const crane_program_t *p, const crane_machine_t *params, double t,
                                 crane_program_outputs_t *out, crane_fb_ref_t *ref)
@@ -49,16 +24,44 @@ static bool loop_closed(const crane_program_t *p)
     return p->cfg.feedback.enabled || p->machine->closed_loop;
 }
 
-/* last: the outputs the plan's first tick is checked against (limit and rate) */
+/* One step of the planning state; *pending while it runs. DONE: the plan is the phase's. */
+static crane_rt_status_t plan_resume(crane_program_t *p, crane_diag_t *diag, int32_t *detail, bool *pending)
+{
+    const crane_rt_plan_state_t s = crane_rt_plan_step(&p->search, &p->cfg, p->machine, &p->sv, &p->plan, &p->law);
+    crane_rt_status_t st = CRANE_RT_OK;
+    *pending = (s == CRANE_RT_PLAN_RUNNING);
+    if (s == CRANE_RT_PLAN_DONE) {
+        p->active_machine = p->search.params;
+    } else if (s != CRANE_RT_PLAN_RUNNING) {
+        *diag = p->search.diag;
+        *detail = p->search.detail;
+        st = CRANE_RT_E_PLAN;
+    } else {
+        /* planning: the phase waits */
+    }
+    return st;
+}
+
+/* last: the outputs the plan's first tick is checked against (limit and rate). tc = auto or lift =
+ * overlap: the planning state begins and takes its first step (*pending while it runs, plan.h). */
 static crane_rt_status_t plan_phase(crane_program_t *p, const crane_machine_t *params, crane_direction_t dir,
                                     double x0, double z0, double xe, double ze, double tc, bool handover,
-                                    const crane_program_outputs_t *last, crane_diag_t *diag, int32_t *detail)
+                                    const crane_program_outputs_t *last, crane_diag_t *diag, int32_t *detail,
+                                    bool *pending)
 {
     const crane_rt_phase_request_t rq = {dir, x0, z0, xe, ze, tc, handover};
-    const crane_rt_status_t st = crane_rt_plan_phase(&p->cfg, p->machine, params, &p->sv, last, &rq, &p->plan,
-                                                     &p->law, diag, detail);
-    if (st == CRANE_RT_OK) {
-        p->active_machine = params;
+    crane_rt_status_t st = CRANE_RT_OK;
+    *pending = false;
+    if (crane_rt_plan_incremental(&p->cfg, tc)) {
+        st = crane_rt_plan_begin(&p->search, params, last, &rq);
+        if (st == CRANE_RT_OK) {
+            st = plan_resume(p, diag, detail, pending);
+        }
+    } else {
+        st = crane_rt_plan_phase(&p->cfg, p->machine, params, &p->sv, last, &rq, &p->plan, &p->law, diag, detail);
+        if (st == CRANE_RT_OK) {
+            p->active_machine = params;
+        }
     }
     return st;
 }
@@ -86,6 +89,7 @@ static void enter(crane_program_t *p, crane_program_outputs_t *out, crane_phase_
     const crane_phase_t from = p->phase;
     event_phase(out, p->phase, to, cause, detail, text);
     p->phase = to;
+    p->search.state = CRANE_RT_PLAN_IDLE; /* a stop or a fault ends a search; a planned phase has its plan */
     p->entry_cycle = p->cycle;
     p->hold_active = hold;
     p->hold_cycles_used = hold ? p->cfg.feedback.hold_cycles : 0U;
@@ -166,51 +170,21 @@ static void reject(crane_program_outputs_t *out, const char *text)
     out->event.text = text;
 }
 
-/* ---- the handover window ([cycle] start_window) ---------------------------------------------- */
-
-/* One scan's payload into the window while the drives are at rest; any scan not at rest, or without
- * a payload, empties it, so a full window always is start_window of consecutive scans at rest. */
-static void window_update(crane_program_t *p, bool payload_ok)
+/* The transfer's plan: refused, still planning (the start waits), or the phase begins. */
+static void start_planned(crane_program_t *p, crane_program_outputs_t *out, crane_rt_status_t st, bool pending,
+                          const crane_diag_t *diag, int32_t detail)
 {
-    const uint32_t n = p->cfg.start_window_cycles;
-    if (n == 0U) {
-        /* off: the last sample */
-    } else if (!payload_ok || !crane_rt_axes_at_rest(&p->sv, p->machine, &p->cfg)) {
-        p->win_count = 0U;
-        p->win_next = 0U;
+    if (st != CRANE_RT_OK) {
+        /* the executive and telemetry append why: field, value and allowed range */
+        reject(out, "start rejected: planning error");
+        out->event.detail = detail;
+        out->event.why = *diag;
+    } else if (pending) {
+        out->event.text = "start: planning";
     } else {
-        p->win_x[p->win_next] = p->meas_x;
-        p->win_z[p->win_next] = p->meas_z;
-        p->win_next = ((p->win_next + 1U) < n) ? (p->win_next + 1U) : 0U;
-        if (p->win_count < n) {
-            p->win_count++;
-        }
+        crane_fb_reset(&p->law.fb);
+        enter(p, out, CRANE_PHASE_TRANSFER_TO_HOPPER, CRANE_CAUSE_NONE, (int32_t)p->end_point, "start");
     }
-}
-
-/* The payload estimate: the mean over the full window (summed afresh, so no running-sum drift);
- * false while the window is not full. With the window off, the last sample. */
-static bool payload_estimate(const crane_program_t *p, double *x, double *z)
-{
-    const uint32_t n = p->cfg.start_window_cycles;
-    bool ok = true;
-    if (n == 0U) {
-        *x = p->meas_x;
-        *z = p->meas_z;
-    } else if (p->win_count < n) {
-        ok = false;
-    } else {
-        double sx = 0.0;
-        double sz = 0.0;
-        uint32_t i;
-        for (i = 0U; i < n; i++) {
-            sx += p->win_x[i];
-            sz += p->win_z[i];
-        }
-        *x = sx / (double)n;
-        *z = sz / (double)n;
-    }
-    return ok;
 }
 
 /* WAIT_HANDOVER: the start command, checked and planned. */
@@ -223,7 +197,7 @@ static void handle_start(crane_program_t *p, const crane_program_inputs_t *in, c
     double mass = 0.0;
     double x0 = p->meas_x;
     double z0 = p->meas_z;
-    const bool estimated = payload_estimate(p, &x0, &z0);
+    const bool estimated = crane_rt_payload_estimate(p, &x0, &z0);
     if (!comm_healthy(p) || !drives_fault_free(p)) {
         reject(out, "start rejected: feedback, heartbeat or drive status not healthy");
     } else if (!in->rope_angle_valid) {
@@ -242,18 +216,29 @@ static void handle_start(crane_program_t *p, const crane_program_inputs_t *in, c
         /* overload, or no estimate yet: the event names the limit */
         reject(out, load_text);
         out->event.why = diag;
-    } else if (plan_phase(p, crane_rt_plan_params(&p->cfg, &p->cfg.transfer_machine, p->cfg.load.measured, mass,
-                                                           &p->measured_transfer), CRANE_DIRECTION_TO_HOPPER, x0, z0,
-                          p->cfg.hopper_x, p->cfg.hopper_z, p->cfg.transfer_tc, true, &p->last, &diag,
-                          &detail) != CRANE_RT_OK) {
-        /* the executive and telemetry append why: field, value and allowed range */
-        reject(out, "start rejected: planning error");
-        out->event.detail = detail;
-        out->event.why = diag;
     } else {
+        bool pending = false;
+        const crane_rt_status_t st = plan_phase(p, crane_rt_plan_params(&p->cfg, &p->cfg.transfer_machine,
+                                                                        p->cfg.load.measured, mass, &p->measured_transfer),
+                                                CRANE_DIRECTION_TO_HOPPER, x0, z0, p->cfg.hopper_x, p->cfg.hopper_z,
+                                                p->cfg.transfer_tc, true, &p->last, &diag, &detail, &pending);
         p->end_point = c->end_point;
-        crane_fb_reset(&p->law.fb);
-        enter(p, out, CRANE_PHASE_TRANSFER_TO_HOPPER, CRANE_CAUSE_NONE, (int32_t)c->end_point, "start");
+        start_planned(p, out, st, pending, &diag, detail);
+    }
+}
+
+/* WAIT_HANDOVER while the transfer is planned: the start's conditions must go on holding. */
+static void handle_planning(crane_program_t *p, crane_program_outputs_t *out)
+{
+    crane_diag_t diag = {NULL, 0.0, 0.0, 0.0};
+    int32_t detail = -1;
+    bool pending = false;
+    if (!comm_healthy(p) || !drives_fault_free(p) || !crane_rt_axes_at_rest(&p->sv, p->machine, &p->cfg)) {
+        p->search.state = CRANE_RT_PLAN_IDLE;
+        reject(out, "start rejected: health or rest lost while planning");
+    } else {
+        const crane_rt_status_t st = plan_resume(p, &diag, &detail, &pending);
+        start_planned(p, out, st, pending, &diag, detail);
     }
 }
 
@@ -292,39 +277,6 @@ static void outputs_auto_common(crane_program_outputs_t *out)
     out->brake_release = true;
 }
 
-crane_rt_status_t crane_rt_program_init_machine(crane_program_t *program, const crane_program_config_t *cfg,
-                                                const crane_rt_machine_t *machine, crane_diag_t *diag)
-{
-    crane_rt_status_t st = crane_rt_program_config_check(cfg, machine, diag);
-    if ((st == CRANE_RT_OK) && (cfg->start_window_cycles > CRANE_RT_START_WINDOW_MAX)) {
-        /* the ring's size */
-        st = crane_rt_fail(diag, "cycle.start_window [scans]", (double)cfg->start_window_cycles, 0.0,
-                           (double)CRANE_RT_START_WINDOW_MAX);
-    }
-    if ((st == CRANE_RT_OK) && (program == NULL)) {
-        st = CRANE_RT_E_NULL;
-    }
-    if (st == CRANE_RT_OK) {
-        (void)memset(program, 0, sizeof(*program));
-        program->cfg = *cfg;
-        program->machine = machine;
-        program->phase = CRANE_PHASE_WAIT_HANDOVER;
-        program->active_machine = &program->cfg.transfer_machine;
-        outputs_hold(program, &program->last, CRANE_WIRE_MODE_MANUAL);
-    }
-    return st;
-}
-
-crane_rt_status_t crane_program_init(crane_program_t *program, const crane_program_config_t *cfg,
-                                     crane_diag_t *diag)
-{
-    crane_rt_status_t st = crane_program_config_check(cfg, diag);
-    if (st == CRANE_RT_OK) {
-        st = crane_rt_program_init_machine(program, cfg, crane_rt_machine_of(cfg->kind), diag);
-    }
-    return st;
-}
-
 /* Every axis the machine's kinematics needs has been measured once. */
 static bool payload_known(const crane_program_t *p)
 {
@@ -354,6 +306,22 @@ static double hold_weight(const crane_program_t *p)
     return w;
 }
 
+/* The return's plan: a plan error (the caller trips), still planning, or the phase begins. */
+static crane_cause_t return_planned(crane_program_t *p, crane_program_outputs_t *out, crane_rt_status_t st,
+                                    bool pending, const crane_diag_t *diag)
+{
+    crane_cause_t c = CRANE_CAUSE_NONE;
+    if (st != CRANE_RT_OK) {
+        c = CRANE_CAUSE_PLAN_ERROR;
+        out->event.why = *diag; /* carried to the event by the caller */
+    } else if (!pending) {
+        enter(p, out, CRANE_PHASE_RETURN_TO_VESSEL, CRANE_CAUSE_NONE, (int32_t)p->end_point, "return planned");
+    } else {
+        /* planning */
+    }
+    return c;
+}
+
 /* The automatic phases' own outputs; returns a trigger when the tick cannot be produced safely. */
 static crane_cause_t run_auto(crane_program_t *p, crane_program_outputs_t *out, int32_t *detail)
 {
@@ -372,6 +340,7 @@ static crane_cause_t run_auto(crane_program_t *p, crane_program_outputs_t *out, 
          * error of l sin(psi) through the inverse kinematics: a torque step beyond the rate limit).
          * Open loop: from the measured payload, as the paper's method does. */
         const bool fb = loop_closed(p);
+        bool pending = false;
         double x0 = fb ? p->cfg.hopper_x : p->meas_x;
         double z0 = fb ? p->cfg.hopper_z : p->meas_z;
         double mass = 0.0;
@@ -384,28 +353,28 @@ static crane_cause_t run_auto(crane_program_t *p, crane_program_outputs_t *out, 
              * payload over the dwell's last window; a closed loop's correction carries over into the
              * return unchanged, so its first tick is checked against the hold's feedforward. */
             if (!fb) {
-                (void)payload_estimate(p, &x0, &z0);
+                (void)crane_rt_payload_estimate(p, &x0, &z0);
             } else if (eval_tick(p, params, p->plan.traj.request.tc, &last, NULL) != CRANE_OK) {
                 last = p->last;
             } else {
                 /* last: the dwell's final feedforward (the ramp's end, the empty grab at rest) */
             }
         }
-        if (!mass_known) {
+        if (p->search.state == CRANE_RT_PLAN_RUNNING) {
+            /* the return is being planned: DISCHARGE's hold goes on (below) */
+            c = return_planned(p, out, plan_resume(p, &diag, detail, &pending), pending, &diag);
+        } else if (!mass_known) {
             /* the empty grab has not hung at rest for the window by the dwell's end */
             c = CRANE_CAUSE_PLAN_ERROR;
             out->event.why.field = "load: empty-grab mass not estimated by the dwell's end (cycle.dwell, cycle.load_window_cycles)";
             out->event.why.value = (double)p->load.rest_run;
             out->event.why.min = (double)p->cfg.load.window_cycles;
             out->event.why.max = (double)CRANE_LOAD_WINDOW_MAX;
-        } else if (plan_phase(p, params, CRANE_DIRECTION_TO_VESSEL, x0, z0,
-                       p->cfg.end_x[p->end_point], p->cfg.end_z[p->end_point], p->cfg.return_tc, false,
-                       &last, &diag, detail) != CRANE_RT_OK) {
-            c = CRANE_CAUSE_PLAN_ERROR;
-            out->event.why = diag; /* carried to the event by the caller */
         } else {
-            enter(p, out, CRANE_PHASE_RETURN_TO_VESSEL, CRANE_CAUSE_NONE, (int32_t)p->end_point,
-                  "return planned");
+            const crane_rt_status_t st = plan_phase(p, params, CRANE_DIRECTION_TO_VESSEL, x0, z0,
+                                                    p->cfg.end_x[p->end_point], p->cfg.end_z[p->end_point],
+                                                    p->cfg.return_tc, false, &last, &diag, detail, &pending);
+            c = return_planned(p, out, st, pending, &diag);
         }
     } else if ((p->phase == CRANE_PHASE_RETURN_TO_VESSEL) && (t >= p->plan.traj.request.tc)) {
         enter(p, out, CRANE_PHASE_HANDBACK, CRANE_CAUSE_NONE, -1, "arrived at vessel");
@@ -486,7 +455,7 @@ crane_rt_status_t crane_program_step(crane_program_t *program, const crane_progr
                 payload_ok = true;
             }
         }
-        window_update(p, payload_ok);
+        crane_rt_window_update(p, payload_ok);
         if (in->overrun_fault && (p->phase != CRANE_PHASE_FAULT)) {
             trip(p, out, CRANE_CAUSE_OVERRUN, -1, "consecutive overruns");
         } else if ((in->cmd.kind == CRANE_CMD_STOP) && !is_stopped(p->phase)) {
@@ -510,7 +479,9 @@ crane_rt_status_t crane_program_step(crane_program_t *program, const crane_progr
                 *out = tick;
             }
         } else if (p->phase == CRANE_PHASE_WAIT_HANDOVER) {
-            if (in->cmd.kind == CRANE_CMD_START) {
+            if (p->search.state == CRANE_RT_PLAN_RUNNING) {
+                handle_planning(p, out); /* a command waits for the plan (a stop has tripped above) */
+            } else if (in->cmd.kind == CRANE_CMD_START) {
                 handle_start(p, in, out);
             } else if (in->cmd.kind == CRANE_CMD_RESET) {
                 reject(out, "reset ignored: not stopped");
@@ -592,6 +563,7 @@ crane_rt_status_t crane_program_step(crane_program_t *program, const crane_progr
         out->meas_x = p->meas_x;
         out->meas_z = p->meas_z;
         out->load_mass = p->cfg.load.supervise ? crane_load_mean(&p->load, &p->cfg) : 0.0;
+        out->planning = (p->search.state == CRANE_RT_PLAN_RUNNING);
         p->last = *out;
         p->cycle++;
     }

@@ -4,6 +4,7 @@
  */
 #include <math.h>
 #include <stddef.h>
+#include <string.h>
 
 #include "craneruntime/program.h"
 #include "craneruntime/wire_limits.h"
@@ -82,6 +83,23 @@ static bool tc_ok(const crane_program_config_t *cfg, double tc)
     return (tc == CRANE_RT_TC_AUTO) || crane_rt_in_range(tc, tc_min_of(cfg), CRANE_TC_MAX);
 }
 
+/* lift = overlap: the obstacles' shapes, and no obstacle covering the hopper or an end point (the
+ * transfer's start is measured: the phase entry checks it). lib's diag names "obstacle[k]....". */
+static crane_rt_status_t obstacles_check(const crane_program_config_t *cfg, crane_diag_t *diag)
+{
+    crane_rt_status_t st = CRANE_RT_OK;
+    uint32_t i;
+    for (i = 0U; (i < CRANE_END_POINTS) && (st == CRANE_RT_OK); i++) {
+        const crane_trajectory_request_t rq = {cfg->end_x[i], cfg->end_z[i], cfg->hopper_x - cfg->end_x[i],
+                                               cfg->hopper_z - cfg->end_z[i], CRANE_TC_MAX, cfg->g,
+                                               CRANE_DIRECTION_TO_HOPPER};
+        if (crane_obstacles_validate(&cfg->obstacles, &rq, diag) != CRANE_OK) {
+            st = CRANE_RT_E_CONFIG;
+        }
+    }
+    return st;
+}
+
 crane_rt_status_t crane_rt_program_config_check(const crane_program_config_t *cfg, const crane_rt_machine_t *machine,
                                                 crane_diag_t *diag)
 {
@@ -134,6 +152,10 @@ crane_rt_status_t crane_rt_program_config_check(const crane_program_config_t *cf
         st = crane_rt_fail(diag, "control.friction_viscous", cfg->friction_viscous, 0.0, 1.0e6);
     } else if (crane_load_config_check(cfg, diag) != CRANE_RT_OK) {
         st = CRANE_RT_E_CONFIG;
+    } else if ((cfg->lift != CRANE_LIFT_PAPER) && (cfg->lift != CRANE_LIFT_OVERLAP)) {
+        st = crane_rt_fail(diag, "cycle.lift", (double)cfg->lift, 0.0, (double)CRANE_LIFT_OVERLAP);
+    } else if ((cfg->lift == CRANE_LIFT_OVERLAP) && (obstacles_check(cfg, diag) != CRANE_RT_OK)) {
+        st = CRANE_RT_E_CONFIG;
     } else {
         st = ramp_check(cfg, machine, diag);
         if ((st == CRANE_RT_OK) && (machine->config_check != NULL)) {
@@ -169,4 +191,109 @@ crane_rt_status_t crane_program_payload_from_feedback(const crane_program_config
         st = crane_rt_machine_of(cfg->kind)->payload(cfg, axes, psi, x, z);
     }
     return st;
+}
+
+const char *crane_phase_name(crane_phase_t phase)
+{
+    static const char *const PHASE_NAMES[CRANE_PHASE_COUNT] = {
+        "WAIT_HANDOVER", "TRANSFER_TO_HOPPER", "DISCHARGE", "RETURN_TO_VESSEL",
+        "HANDBACK", "SAFE_STOP", "FAULT"};
+    const char *name = "INVALID";
+    if ((uint32_t)phase < (uint32_t)CRANE_PHASE_COUNT) { /* a negative value wraps beyond the table */
+        name = PHASE_NAMES[phase];
+    }
+    return name;
+}
+
+const char *crane_cause_name(crane_cause_t cause)
+{
+    static const char *const CAUSE_NAMES[CRANE_CAUSE_COUNT] = {
+        "none", "feedback_missing", "drive_fault", "heartbeat_lost", "setpoint_limit",
+        "setpoint_rate", "status_missing", "bus_off", "operator_stop", "plan_error",
+        "overrun", "internal", "load_change", "load_cell"};
+    const char *name = "invalid";
+    if ((uint32_t)cause < (uint32_t)CRANE_CAUSE_COUNT) {
+        name = CAUSE_NAMES[cause];
+    }
+    return name;
+}
+
+crane_rt_status_t crane_rt_program_init_machine(crane_program_t *program, const crane_program_config_t *cfg,
+                                                const crane_rt_machine_t *machine, crane_diag_t *diag)
+{
+    crane_rt_status_t st = crane_rt_program_config_check(cfg, machine, diag);
+    if ((st == CRANE_RT_OK) && (cfg->start_window_cycles > CRANE_RT_START_WINDOW_MAX)) {
+        /* the ring's size */
+        st = crane_rt_fail(diag, "cycle.start_window [scans]", (double)cfg->start_window_cycles, 0.0,
+                           (double)CRANE_RT_START_WINDOW_MAX);
+    }
+    if ((st == CRANE_RT_OK) && (program == NULL)) {
+        st = CRANE_RT_E_NULL;
+    }
+    if (st == CRANE_RT_OK) {
+        (void)memset(program, 0, sizeof(*program));
+        program->cfg = *cfg;
+        program->machine = machine;
+        program->phase = CRANE_PHASE_WAIT_HANDOVER;
+        program->active_machine = &program->cfg.transfer_machine;
+        crane_rt_outputs_hold(&program->sv, &program->last, CRANE_WIRE_MODE_MANUAL);
+    }
+    return st;
+}
+
+crane_rt_status_t crane_program_init(crane_program_t *program, const crane_program_config_t *cfg,
+                                     crane_diag_t *diag)
+{
+    crane_rt_status_t st = crane_program_config_check(cfg, diag);
+    if (st == CRANE_RT_OK) {
+        st = crane_rt_program_init_machine(program, cfg, crane_rt_machine_of(cfg->kind), diag);
+    }
+    return st;
+}
+
+/* ---- the handover window ([cycle] start_window) ---------------------------------------------- */
+
+/* One scan's payload into the window while the drives are at rest; any scan not at rest, or without
+ * a payload, empties it, so a full window always is start_window of consecutive scans at rest. */
+void crane_rt_window_update(crane_program_t *p, bool payload_ok)
+{
+    const uint32_t n = p->cfg.start_window_cycles;
+    if (n == 0U) {
+        /* off: the last sample */
+    } else if (!payload_ok || !crane_rt_axes_at_rest(&p->sv, p->machine, &p->cfg)) {
+        p->win_count = 0U;
+        p->win_next = 0U;
+    } else {
+        p->win_x[p->win_next] = p->meas_x;
+        p->win_z[p->win_next] = p->meas_z;
+        p->win_next = ((p->win_next + 1U) < n) ? (p->win_next + 1U) : 0U;
+        if (p->win_count < n) {
+            p->win_count++;
+        }
+    }
+}
+
+/* The payload estimate: the mean over the full window (summed afresh, so no running-sum drift);
+ * false while the window is not full. With the window off, the last sample. */
+bool crane_rt_payload_estimate(const crane_program_t *p, double *x, double *z)
+{
+    const uint32_t n = p->cfg.start_window_cycles;
+    bool ok = true;
+    if (n == 0U) {
+        *x = p->meas_x;
+        *z = p->meas_z;
+    } else if (p->win_count < n) {
+        ok = false;
+    } else {
+        double sx = 0.0;
+        double sz = 0.0;
+        uint32_t i;
+        for (i = 0U; i < n; i++) {
+            sx += p->win_x[i];
+            sz += p->win_z[i];
+        }
+        *x = sx / (double)n;
+        *z = sz / (double)n;
+    }
+    return ok;
 }

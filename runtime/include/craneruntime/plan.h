@@ -31,6 +31,33 @@ extern "C" {
  */
 #define CRANE_RT_TC_AUTO_CHECKS 26U
 
+/**
+ * lift = overlap: the lift windows one tc is tried with, in crane_plan_shortest_lift's order
+ * (craneopt/planner.h): the programme's own (paper) lift, then t_b / tc = 1/2, 1/2 + 1/32, ..., 1.
+ * The first window whose plan passes every check is the tc's.
+ */
+#define CRANE_RT_LIFT_WINDOWS 18U
+
+/**
+ * The per-scan budget of the planning state (crane_rt_plan_step): one step, i.e. one scan, does
+ * exactly one of: (a) one candidate's solve and the law's prepare, then at most
+ * CRANE_RT_PLAN_STEP_TICKS ticks of its tick check; (b) at most CRANE_RT_PLAN_STEP_TICKS further
+ * ticks; (c) lib's grid check of the candidate (CHECK_INTERVALS = 2000 evaluations, plus the
+ * obstacles' clearance at the same grid with lift = overlap); (d) the law's finish (its gain table).
+ * A candidate of tc takes at most 2 + ceil((tc / period + 1) / CRANE_RT_PLAN_STEP_TICKS) steps;
+ * a failing one usually one (it fails at its first ticks). docs/RUNTIME.md "Planning state" gives
+ * the instructions measured.
+ */
+#define CRANE_RT_PLAN_STEP_TICKS 500U
+
+/** Where the planning state is (crane_rt_plan_search_t). */
+typedef enum {
+    CRANE_RT_PLAN_IDLE = 0,    /**< no search (never begun, or its result taken) */
+    CRANE_RT_PLAN_RUNNING = 1, /**< steps left: the phase waits ("planning") */
+    CRANE_RT_PLAN_DONE = 2,    /**< the plan is in *plan, the law's table built */
+    CRANE_RT_PLAN_FAILED = 3   /**< no plan: diag and detail say why */
+} crane_rt_plan_state_t;
+
 /** One phase to plan. */
 typedef struct {
     crane_direction_t direction;
@@ -41,6 +68,65 @@ typedef struct {
     double tc;          /**< [s]; CRANE_RT_TC_AUTO: the shortest safe tc (crane_rt_plan_shortest) */
     bool handover;      /**< the first tick follows the manual handover (static-load rates exempt) */
 } crane_rt_phase_request_t;
+
+/**
+ * The resumable planning state of one phase (PLC style: no heap, no recursion, a bounded amount of
+ * work per scan). Treat as private; the fields below are read by the tests and the status only.
+ */
+typedef struct {
+    crane_rt_plan_state_t state;
+    crane_rt_phase_request_t rq;
+    const crane_machine_t *params;
+    crane_program_outputs_t last;  /**< the value sent last when the search began (the first tick's) */
+    bool bisect;                   /**< tc = auto: the bisection has begun (the geometric scan passed) */
+    uint32_t n;                    /**< tc = auto: the tc index of the geometric scan */
+    uint32_t lo;                   /**< ... the last failing index, the first passing one (0: none) */
+    uint32_t hi;
+    uint32_t n_max;
+    uint32_t index;                /**< the tc index of the candidate under check */
+    uint32_t window;               /**< its lift window (0: the programme's own lift) */
+    uint32_t part;                 /**< its next piece of work: solve, ticks, grid check; finish */
+    uint32_t tick;                 /**< next tick of its tick check */
+    crane_program_outputs_t prev;  /**< the tick check's previous and current value */
+    crane_program_outputs_t cur;
+    double l0;                     /**< its rope range so far [m] */
+    double l1;
+    crane_rt_plan_t cand;
+    crane_rt_plan_t best;          /**< the plan of the shortest passing tc so far */
+    double lmin;                   /**< its rope range [m] */
+    double lmax;
+    uint32_t checks;               /**< tc values decided (tc = auto: <= CRANE_RT_TC_AUTO_CHECKS) */
+    uint32_t candidates;           /**< (tc, window) candidates solved */
+    uint32_t steps;                /**< steps taken */
+    uint32_t step_ticks;           /**< the last step's work: ticks evaluated, solves, grid checks */
+    uint32_t step_solves;
+    uint32_t step_grids;
+    crane_diag_t diag;             /**< FAILED: why (as crane_rt_plan_phase's) */
+    int32_t detail;
+} crane_rt_plan_search_t;
+
+/**
+ * Begins the planning of one phase over several scans: rq->tc = CRANE_RT_TC_AUTO searches the
+ * shortest tc exactly as crane_rt_plan_shortest does (the same tc found); with cfg->lift = overlap,
+ * each tc is tried with the CRANE_RT_LIFT_WINDOWS windows and crane.ini's obstacles (lib's
+ * crane_plan_check_obstacles: the guaranteed clearance of the path, its sway included). *last and
+ * *rq are copied. No work is done here: each crane_rt_plan_step does one step of the budget.
+ */
+crane_rt_status_t crane_rt_plan_begin(crane_rt_plan_search_t *search, const crane_machine_t *params,
+                                      const crane_program_outputs_t *last, const crane_rt_phase_request_t *rq);
+
+/**
+ * One step (one scan's budget, CRANE_RT_PLAN_STEP_TICKS). Returns the state after the step:
+ * RUNNING (call again next scan), DONE (*plan and the law's table replaced; the state then is
+ * IDLE again for the next phase), FAILED (search->diag, search->detail say why; *plan untouched).
+ */
+crane_rt_plan_state_t crane_rt_plan_step(crane_rt_plan_search_t *search, const crane_program_config_t *cfg,
+                                         const crane_rt_machine_t *machine, const crane_rt_supervision_t *sv,
+                                         crane_rt_plan_t *plan, crane_rt_law_t *law);
+
+/** Phases that plan over several scans (crane_rt_plan_begin): tc = auto or lift = overlap. The
+ *  others plan in their entry scan (crane_rt_plan_phase), as they always have. */
+bool crane_rt_plan_incremental(const crane_program_config_t *cfg, double tc);
 
 /**
  * Plans one phase for the parameter set params (full or empty grab). On success *plan and the

@@ -34,6 +34,7 @@
 
 #include "craneruntime/load.h"
 #include "craneruntime/machine.h"
+#include "craneruntime/plan.h"
 #include "craneruntime/program_types.h"
 #include "craneruntime/supervision.h"
 
@@ -53,6 +54,7 @@ typedef struct {
     uint64_t cycle;
     uint64_t entry_cycle;
     crane_rt_plan_t plan;              /**< the current phase's path and classic reference */
+    crane_rt_plan_search_t search;     /**< the next phase's planning state (tc = auto, lift = overlap) */
     const crane_machine_t *active_machine; /**< the parameter set of the plan (full / empty grab) */
     uint32_t end_point;
     crane_rt_supervision_t sv;
@@ -110,6 +112,12 @@ crane_rt_status_t crane_program_step(crane_program_t *program, const crane_progr
 crane_rt_status_t crane_program_payload_from_feedback(const crane_program_config_t *cfg,
                                                       const crane_axis_input_t *axes, double psi,
                                                       double *x, double *z);
+
+/** The handover window ([cycle] start_window), for the sequencer: one scan's payload in (emptied by
+ *  any scan not at rest or without a payload); the mean over the full window (false while not full;
+ *  the window off: the last sample). */
+void crane_rt_window_update(crane_program_t *p, bool payload_ok);
+bool crane_rt_payload_estimate(const crane_program_t *p, double *x, double *z);
 
 const char *crane_phase_name(crane_phase_t phase);
 const char *crane_cause_name(crane_cause_t cause);

@@ -108,6 +108,8 @@ typedef struct {
     double return_tc;                  /**< [s]; CRANE_RT_TC_AUTO as transfer_tc */
     crane_programme_t programme;       /**< [cycle] programme: the path's (paper = the default) */
     double utilisation_margin;         /**< tc = auto: fraction of every limit the plan may use */
+    crane_lift_t lift;                 /**< [cycle] lift: the paper's (the default) or overlap (plan.h) */
+    crane_obstacles_t obstacles;       /**< crane.ini [MACHINE.obstacles]; used with lift = overlap only */
     double start_tolerance;            /**< |declared - measured| start point [m] */
     double rest_speed;                 /**< axis speeds below this count as rest at phase entry */
     uint32_t dwell_cycles;             /**< DISCHARGE */
@@ -195,6 +197,8 @@ typedef struct {
     double fb_correction;      /**< feedback: horizontal force correction at the suspension [N] */
     double load_mass;          /**< the load cell's payload mass, moving mean over the window [kg]
                                     (0 without a required load cell) */
+    bool planning;             /**< the next phase is being planned (plan.h, the planning state): the
+                                    phase waits, the machine holds */
     crane_program_event_t event;
 } crane_program_outputs_t;
 
