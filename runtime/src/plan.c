@@ -217,6 +217,12 @@ crane_rt_status_t crane_rt_plan_shortest(const crane_program_config_t *cfg, cons
     return plan_shortest(cfg, machine, params, sv, last, rq, plan, &lmin, &lmax, checks, diag, detail);
 }
 
+static crane_rt_status_t plan_overlap_now(const crane_program_config_t *cfg, const crane_rt_machine_t *machine,
+                                          const crane_machine_t *params, const crane_rt_supervision_t *sv,
+                                          const crane_program_outputs_t *last, const crane_rt_phase_request_t *rq,
+                                          crane_rt_plan_t *plan, crane_rt_law_t *law, crane_diag_t *diag,
+                                          int32_t *detail);
+
 crane_rt_status_t crane_rt_plan_phase(const crane_program_config_t *cfg, const crane_rt_machine_t *machine,
                                       const crane_machine_t *params, const crane_rt_supervision_t *sv,
                                       const crane_program_outputs_t *last, const crane_rt_phase_request_t *rq,
@@ -228,12 +234,14 @@ crane_rt_status_t crane_rt_plan_phase(const crane_program_config_t *cfg, const c
     double lmin = INFINITY;
     double lmax = -INFINITY;
     uint32_t checks = 0U;
-    if (rq->tc == CRANE_RT_TC_AUTO) {
+    if (cfg->lift == CRANE_LIFT_OVERLAP) {
+        st = plan_overlap_now(cfg, machine, params, sv, last, rq, &next, law, diag, detail);
+    } else if (rq->tc == CRANE_RT_TC_AUTO) {
         st = plan_shortest(cfg, machine, params, sv, last, rq, &next, &lmin, &lmax, &checks, diag, detail);
     } else {
         st = plan_candidate(cfg, machine, params, sv, last, rq, rq->tc, false, &next, &lmin, &lmax, diag, detail);
     }
-    if ((st == CRANE_RT_OK) && (machine->finish != NULL) &&
+    if ((st == CRANE_RT_OK) && (cfg->lift != CRANE_LIFT_OVERLAP) && (machine->finish != NULL) &&
         (machine->finish(cfg, params, &next, lmin, lmax, law) != CRANE_RT_OK)) {
         st = CRANE_RT_E_PLAN;
         plan_diag(diag, "plan: feedback gain table over the rope length [m]", lmin, lmin, lmax);
@@ -517,4 +525,29 @@ crane_rt_plan_state_t crane_rt_plan_step(crane_rt_plan_search_t *search, const c
         }
     }
     return result;
+}
+
+/* lift = overlap in one call (crane_rt_plan_phase: tools and tests; the sequencer steps it): the
+ * planning state's steps to the end. The steps are bounded: a tc has CRANE_RT_LIFT_WINDOWS windows,
+ * the search CRANE_RT_TC_AUTO_CHECKS tcs, a candidate its ticks / CRANE_RT_PLAN_STEP_TICKS + 2 steps. */
+static crane_rt_status_t plan_overlap_now(const crane_program_config_t *cfg, const crane_rt_machine_t *machine,
+                                          const crane_machine_t *params, const crane_rt_supervision_t *sv,
+                                          const crane_program_outputs_t *last, const crane_rt_phase_request_t *rq,
+                                          crane_rt_plan_t *plan, crane_rt_law_t *law, crane_diag_t *diag,
+                                          int32_t *detail)
+{
+    crane_rt_plan_search_t search; /* on the caller's stack: a tool's or a test's call, never the scan's */
+    crane_rt_plan_state_t state = CRANE_RT_PLAN_RUNNING;
+    crane_rt_status_t st = crane_rt_plan_begin(&search, params, last, rq);
+    while ((st == CRANE_RT_OK) && (state == CRANE_RT_PLAN_RUNNING)) {
+        state = crane_rt_plan_step(&search, cfg, machine, sv, plan, law);
+    }
+    if ((st == CRANE_RT_OK) && (state != CRANE_RT_PLAN_DONE)) {
+        st = CRANE_RT_E_PLAN;
+        if (diag != NULL) {
+            *diag = search.diag;
+        }
+        *detail = search.detail;
+    }
+    return st;
 }

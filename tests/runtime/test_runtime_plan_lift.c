@@ -1,0 +1,366 @@
+/*
+ * The planning state and [cycle] lift = overlap (craneruntime/plan.h, docs/RUNTIME.md "Planning
+ * state"): the incremental search finds the one-shot search's tc and plan, bit for bit; every step
+ * keeps the per-scan budget (evaluations counted by a descriptor that wraps the machine's); the
+ * overlap lift's plan, sampled on a fine grid with its sway, clears every obstacle of crane.ini by
+ * the margin and passes every check of a phase entry; a bad obstacle is refused naming its key.
+ */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <string.h>
+
+#include <cmocka.h>
+
+#include "craneruntime/config.h"
+#include "craneruntime/plan.h"
+#include "craneruntime/program.h"
+
+#define TEXT_MAX 65536U
+
+static crane_runtime_config_t RCFG;
+static crane_config_errors_t RERR;
+static char RUNTIME_TEXT[TEXT_MAX];
+static char CRANE_TEXT[TEXT_MAX];
+static char EDITED[TEXT_MAX];
+static char EDITED_CRANE[TEXT_MAX];
+
+static void read_text(const char *path, char *buf)
+{
+    FILE *f = fopen(path, "rb");
+    size_t n;
+    assert_non_null(f);
+    n = fread(buf, 1U, TEXT_MAX - 1U, f);
+    buf[n] = '\0';
+    (void)fclose(f);
+    assert_true(n < (TEXT_MAX - 1U));
+}
+
+/* The shipped runtime.ini with kind, programme, lift and both tcs set; crane: the crane.ini text. The
+ * end points clear crane.ini's obstacles by their margin (the shipped end point 2, (0, -4), lies
+ * within the coaming's 1.5 m: lift = overlap refuses it). */
+static crane_rt_status_t load_with(const char *kind, const char *programme, const char *lift, const char *tc,
+                                   const char *crane)
+{
+    const char *cycle = strstr(RUNTIME_TEXT, "[cycle]\n");
+    const char *safety = strstr(RUNTIME_TEXT, "[safety]\n");
+    const char *runtime = strstr(RUNTIME_TEXT, "[runtime]");
+    assert_non_null(cycle);
+    assert_non_null(safety);
+    assert_non_null(runtime);
+    (void)snprintf(EDITED, sizeof(EDITED),
+                   "[machine]\nkind = %s\ncrane = crane.ini\n%.*s[cycle]\nend_x0 = 0.0\nend_z0 = 0.0\n"
+                   "end_x1 = 0.0\nend_z1 = -0.4\nend_x2 = -1.0\nend_z2 = -2.0\ntransfer_tc = %s\nreturn_tc = %s\n"
+                   "programme = %s\nlift = %s\nempty_grab_mass = 5000.0\n%s",
+                   kind, (int)(cycle - runtime), runtime, tc, tc, programme, lift, safety);
+    const crane_rt_status_t st = crane_config_load_strings(EDITED, crane, &RCFG, &RERR);
+    if ((st != CRANE_RT_OK) && (RERR.count > 0U)) {
+        print_message("load: %s\n", RERR.text[0]);
+    }
+    return st;
+}
+
+static crane_rt_status_t load(const char *kind, const char *programme, const char *lift, const char *tc)
+{
+    return load_with(kind, programme, lift, tc, CRANE_TEXT);
+}
+
+/* Counts the law's evaluations (the tick checks) of each step. */
+static const crane_rt_machine_t *COUNTED;
+static uint32_t EVALS;
+static crane_status_t counting_eval(const crane_program_config_t *cfg, const crane_machine_t *params,
+                                    const crane_rt_plan_t *plan, double t, crane_program_outputs_t *out,
+                                    crane_fb_ref_t *ref)
+{
+    EVALS++;
+    return COUNTED->eval(cfg, params, plan, t, out, ref);
+}
+
+static crane_rt_law_t LAW;
+static crane_rt_plan_search_t SEARCH;
+
+/* The transfer from (0, 0) planned by the planning state; every step within the budget. */
+static crane_rt_plan_state_t plan_stepwise(const crane_program_config_t *c, double tc, crane_rt_plan_t *plan,
+                                           uint32_t *steps)
+{
+    crane_rt_machine_t m = *crane_rt_machine_of(c->kind);
+    crane_rt_supervision_t sv;
+    crane_program_outputs_t last;
+    const crane_rt_phase_request_t rq = {CRANE_DIRECTION_TO_HOPPER, 0.0, 0.0, c->hopper_x, c->hopper_z, tc, true};
+    crane_rt_plan_state_t st = CRANE_RT_PLAN_RUNNING;
+    COUNTED = crane_rt_machine_of(c->kind);
+    m.eval = &counting_eval;
+    (void)memset(&sv, 0, sizeof(sv));
+    (void)memset(&last, 0, sizeof(last));
+    assert_int_equal(crane_rt_plan_begin(&SEARCH, &c->transfer_machine, &last, &rq), CRANE_RT_OK);
+    *steps = 0U;
+    while (st == CRANE_RT_PLAN_RUNNING) {
+        EVALS = 0U;
+        st = crane_rt_plan_step(&SEARCH, c, &m, &sv, plan, &LAW);
+        (*steps)++;
+        /* the per-scan budget: one kind of work, at most CRANE_RT_PLAN_STEP_TICKS evaluations of the law */
+        assert_true(EVALS <= CRANE_RT_PLAN_STEP_TICKS);
+        assert_true(SEARCH.step_ticks == EVALS);
+        assert_true((SEARCH.step_solves + SEARCH.step_grids) <= 1U);
+        assert_true((SEARCH.step_grids == 0U) || (EVALS == 0U));
+        assert_true(*steps < 100000U);
+    }
+    assert_true(SEARCH.checks <= CRANE_RT_TC_AUTO_CHECKS);
+    assert_true(SEARCH.candidates <= (CRANE_RT_TC_AUTO_CHECKS * CRANE_RT_LIFT_WINDOWS));
+    return st;
+}
+
+/* Field by field (a struct's padding is not its value), each bit for bit. */
+static void same_traj(const crane_trajectory_t *a, const crane_trajectory_t *b)
+{
+    const double fa[15] = {a->request.x0, a->request.z0, a->request.xk, a->request.zk, a->request.tc, a->request.g,
+                           a->half, a->c1, a->c3, a->wr, a->wi, a->e2aT, a->d, a->e2T, a->lift_end};
+    const double fb[15] = {b->request.x0, b->request.z0, b->request.xk, b->request.zk, b->request.tc, b->request.g,
+                           b->half, b->c1, b->c3, b->wr, b->wi, b->e2aT, b->d, b->e2T, b->lift_end};
+    assert_memory_equal(fa, fb, sizeof(fa));
+    assert_int_equal(a->request.direction, b->request.direction);
+    assert_int_equal(a->programme, b->programme);
+    assert_int_equal(a->lift, b->lift);
+}
+
+/* tc = auto with lift = paper: the incremental search gives the one-shot search's plan, bit for bit. */
+static void same_as_one_shot(const char *kind, const char *programme)
+{
+    crane_rt_supervision_t sv;
+    crane_program_outputs_t last;
+    crane_rt_plan_t one;
+    crane_rt_plan_t inc;
+    crane_diag_t d = {NULL, 0.0, 0.0, 0.0};
+    int32_t detail = -1;
+    uint32_t checks = 0U;
+    uint32_t steps = 0U;
+    const crane_program_config_t *c = &RCFG.program;
+    crane_rt_phase_request_t rq;
+    assert_int_equal(load(kind, programme, "paper", "auto"), CRANE_RT_OK);
+    rq = (crane_rt_phase_request_t){CRANE_DIRECTION_TO_HOPPER, 0.0, 0.0, c->hopper_x, c->hopper_z, CRANE_RT_TC_AUTO,
+                                    true};
+    (void)memset(&sv, 0, sizeof(sv));
+    (void)memset(&last, 0, sizeof(last));
+    (void)memset(&one, 0, sizeof(one));
+    (void)memset(&inc, 0, sizeof(inc));
+    assert_int_equal(crane_rt_plan_shortest(c, crane_rt_machine_of(c->kind), &c->transfer_machine, &sv, &last, &rq,
+                                            &one, &checks, &d, &detail),
+                     CRANE_RT_OK);
+    assert_int_equal(plan_stepwise(c, CRANE_RT_TC_AUTO, &inc, &steps), CRANE_RT_PLAN_DONE);
+    assert_true(inc.traj.request.tc == one.traj.request.tc);
+    same_traj(&inc.traj, &one.traj);
+    assert_int_equal(SEARCH.checks, checks);
+    assert_int_equal(SEARCH.state, CRANE_RT_PLAN_IDLE);
+    assert_true(steps > checks); /* spread over scans: at least one per candidate, plus the finish */
+    print_message("%s %s: tc %.2f s, %u tc values, %u steps (scans)\n", kind, programme, one.traj.request.tc,
+                  (unsigned)checks, (unsigned)steps);
+}
+
+static void test_same_bridge_paper(void **state)
+{
+    (void)state;
+    same_as_one_shot("bridge", "paper");
+}
+
+static void test_same_bridge_smooth(void **state)
+{
+    (void)state;
+    same_as_one_shot("bridge", "smooth");
+}
+
+static void test_same_harbour_paper(void **state)
+{
+    (void)state;
+    same_as_one_shot("harbour", "paper");
+}
+
+static void test_same_harbour_smooth(void **state)
+{
+    (void)state;
+    same_as_one_shot("harbour", "smooth");
+}
+
+/* The smallest clearance of the plan's payload path (the rope end, sway included) over n samples of
+ * [0, tc] and the rest points, by crane.ini's obstacles; *where the time. */
+static double sampled_clearance(const crane_rt_plan_t *plan, const crane_obstacles_t *obs, uint32_t n, double *where)
+{
+    double worst = INFINITY;
+    uint32_t k;
+    for (k = 0U; k <= n; k++) {
+        const double t = plan->traj.request.tc * ((double)k / (double)n);
+        crane_payload_state_t s;
+        double c;
+        assert_int_equal(crane_trajectory_eval(&plan->traj, t, CRANE_SIDE_RIGHT, &s, NULL), CRANE_OK);
+        c = crane_obstacles_clearance(obs, s.x[0], s.z[0], NULL);
+        if (c < worst) {
+            worst = c;
+            *where = t;
+        }
+    }
+    return worst;
+}
+
+/* lift = overlap: the plan found (auto and the fixed tc of the shipped file) clears the obstacles on a
+ * grid 50 times finer than lib's check, passes a phase entry's every check at its own tc (the tick
+ * grid at the scan period: drive and rate limits, DBC ranges; lib's grid: sway, reach), and the
+ * shortest tc is not longer than the paper lift's at the same limits. */
+static void overlap(const char *kind, const char *programme)
+{
+    static const char *const TC[2] = {"auto", "20.0"};
+    uint32_t i;
+    for (i = 0U; i < 2U; i++) {
+        crane_rt_plan_t plan;
+        crane_rt_plan_t again;
+        crane_diag_t d = {NULL, 0.0, 0.0, 0.0};
+        uint32_t steps = 0U;
+        double where = 0.0;
+        double clearance;
+        crane_rt_supervision_t sv;
+        crane_program_outputs_t last;
+        int32_t detail = -1;
+        crane_rt_phase_request_t rq;
+        crane_program_config_t c;
+        assert_int_equal(load(kind, programme, "overlap", TC[i]), CRANE_RT_OK);
+        c = RCFG.program;
+        assert_true(c.lift == CRANE_LIFT_OVERLAP);
+        assert_true(c.obstacles.count == 2);
+        assert_int_equal(plan_stepwise(&c, (i == 0U) ? CRANE_RT_TC_AUTO : 20.0, &plan, &steps), CRANE_RT_PLAN_DONE);
+        clearance = sampled_clearance(&plan, &c.obstacles, 100000U, &where);
+        print_message("%s %s overlap, tc %s: tc %.2f s, lift %s, window end %.3f s, clearance %.4f m at %.3f s, "
+                      "%u steps\n", kind, programme, TC[i], plan.traj.request.tc,
+                      (plan.traj.lift == CRANE_LIFT_OVERLAP) ? "overlap" : "paper", plan.traj.lift_end, clearance,
+                      where, (unsigned)steps);
+        assert_true(clearance >= 0.0);
+        /* the phase entry's checks at the tc found, with the configured (unscaled) limits */
+        rq = (crane_rt_phase_request_t){CRANE_DIRECTION_TO_HOPPER, 0.0, 0.0, c.hopper_x, c.hopper_z,
+                                        plan.traj.request.tc, true};
+        (void)memset(&sv, 0, sizeof(sv));
+        (void)memset(&last, 0, sizeof(last));
+        assert_int_equal(crane_rt_plan_phase(&c, crane_rt_machine_of(c.kind), &c.transfer_machine, &sv, &last, &rq,
+                                             &again, &LAW, &d, &detail),
+                         CRANE_RT_OK);
+        if (i == 0U) {
+            /* the paper lift is the first window of every tc: overlap's tc is never the longer one
+             * (the paper lift alone at the same obstacles: lift = overlap with its first window only
+             * is what lift = paper plans when it clears them) */
+            crane_rt_plan_t paper;
+            uint32_t s2 = 0U;
+            assert_int_equal(load(kind, programme, "paper", "auto"), CRANE_RT_OK);
+            assert_int_equal(plan_stepwise(&RCFG.program, CRANE_RT_TC_AUTO, &paper, &s2), CRANE_RT_PLAN_DONE);
+            print_message("  lift = paper, no obstacles: tc %.2f s\n", paper.traj.request.tc);
+            if (sampled_clearance(&paper, &c.obstacles, 20000U, &where) >= 0.0) {
+                assert_true(plan.traj.request.tc <= paper.traj.request.tc);
+            }
+        }
+    }
+}
+
+static void test_overlap_bridge_paper(void **state)
+{
+    (void)state;
+    overlap("bridge", "paper");
+}
+
+static void test_overlap_bridge_smooth(void **state)
+{
+    (void)state;
+    overlap("bridge", "smooth");
+}
+
+static void test_overlap_harbour_smooth(void **state)
+{
+    (void)state;
+    overlap("harbour", "smooth");
+}
+
+/* A start point inside an obstacle: every window fails, the refusal names lib's field. */
+static void test_overlap_start_covered(void **state)
+{
+    crane_rt_supervision_t sv;
+    crane_program_outputs_t last;
+    crane_rt_plan_t plan;
+    crane_diag_t d = {NULL, 0.0, 0.0, 0.0};
+    int32_t detail = -1;
+    crane_rt_phase_request_t rq;
+    const crane_program_config_t *c = &RCFG.program;
+    (void)state;
+    assert_int_equal(load("bridge", "smooth", "overlap", "auto"), CRANE_RT_OK);
+    /* the coaming spans x 1.0 .. 1.6, z -4.0 .. -1.6 */
+    rq = (crane_rt_phase_request_t){CRANE_DIRECTION_TO_HOPPER, 1.3, -3.0, c->hopper_x, c->hopper_z, 20.0, true};
+    (void)memset(&sv, 0, sizeof(sv));
+    (void)memset(&last, 0, sizeof(last));
+    assert_int_equal(crane_rt_plan_phase(c, crane_rt_machine_of(c->kind), &c->transfer_machine, &sv, &last, &rq,
+                                         &plan, &LAW, &d, &detail),
+                     CRANE_RT_E_PLAN);
+    assert_non_null(d.field);
+    print_message("start in the coaming: %s = %g [%g, %g]\n", d.field, d.value, d.min, d.max);
+    assert_non_null(strstr(d.field, "covers_start"));
+}
+
+/* crane.ini with the bridge's coaming line replaced. */
+static crane_rt_status_t load_coaming(const char *coaming)
+{
+    const char *at = strstr(CRANE_TEXT, "\ncoaming = ");
+    const char *eol;
+    assert_non_null(at);
+    eol = strchr(&at[1], '\n');
+    assert_non_null(eol);
+    (void)snprintf(EDITED_CRANE, sizeof(EDITED_CRANE), "%.*s\ncoaming = %s%s", (int)(at - CRANE_TEXT), CRANE_TEXT,
+                   coaming, eol);
+    return load_with("bridge", "smooth", "overlap", "auto", EDITED_CRANE);
+}
+
+static void expect_refused(const char *coaming, const char *what)
+{
+    assert_int_equal(load_coaming(coaming), CRANE_RT_E_CONFIG);
+    print_message("coaming = %s: %s\n", coaming, RERR.text[0]);
+    assert_non_null(strstr(RERR.text[0], "[bridge.obstacles] coaming"));
+    assert_non_null(strstr(RERR.text[0], what));
+}
+
+/* Bad obstacles are refused with lift = overlap, each naming the key, lib's field and the limit;
+ * lift = paper does not read them (its behaviour does not depend on them). */
+static void test_bad_obstacles(void **state)
+{
+    (void)state;
+    expect_refused("\"1.0 -4.0, 1.6 -4.0, 1.6 -1.6, 1.0 -1.6\"", "closed");
+    expect_refused("\"1.0 -4.0, 1.6 -1.6, 1.6 -4.0, 1.0 -1.6, 1.0 -4.0\"", "self_intersecting");
+    expect_refused("\"-1.0 -1.0, 1.0 -1.0, 1.0 1.0, -1.0 1.0, -1.0 -1.0\"", "covers_");
+    expect_refused("\"1.0 -4.0, 1.6, 1.6 -1.6, 1.0 -4.0\"", "'x z'");
+    expect_refused("\"0 0, 1 0, 2 0, 3 0, 4 0, 5 0, 6 0, 7 0, 8 0, 0 0\"", "at most 9");
+    assert_int_equal(load_coaming("\"1.0 -4.0, 1.6 -4.0, 1.6 -1.6, 1.0 -4.0\""), CRANE_RT_OK); /* a triangle */
+    assert_int_equal(load_coaming(""), CRANE_RT_OK);
+    assert_true(RCFG.program.obstacles.count == 1);
+    (void)snprintf(EDITED_CRANE, sizeof(EDITED_CRANE), "%s", CRANE_TEXT);
+    {
+        char *at = strstr(EDITED_CRANE, "\ncoaming = ");
+        assert_non_null(at);
+        at[10] = '#'; /* "coaming = #...": not a polygon */
+    }
+    assert_int_equal(load_with("bridge", "smooth", "paper", "auto", EDITED_CRANE), CRANE_RT_OK);
+    assert_int_equal(load_with("bridge", "smooth", "overlap", "auto", EDITED_CRANE), CRANE_RT_E_CONFIG);
+    /* the key's choices */
+    assert_int_equal(load("bridge", "smooth", "sideways", "auto"), CRANE_RT_E_CONFIG);
+    assert_non_null(strstr(RERR.text[0], "lift"));
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_same_bridge_paper),
+        cmocka_unit_test(test_same_bridge_smooth),
+        cmocka_unit_test(test_same_harbour_paper),
+        cmocka_unit_test(test_same_harbour_smooth),
+        cmocka_unit_test(test_overlap_bridge_paper),
+        cmocka_unit_test(test_overlap_bridge_smooth),
+        cmocka_unit_test(test_overlap_harbour_smooth),
+        cmocka_unit_test(test_overlap_start_covered),
+        cmocka_unit_test(test_bad_obstacles),
+    };
+    read_text(CRANE_SOURCE_DIR "/config/runtime.ini", RUNTIME_TEXT);
+    read_text(CRANE_SOURCE_DIR "/config/crane.ini", CRANE_TEXT);
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
