@@ -357,16 +357,16 @@ static bool search_solve(crane_rt_plan_search_t *s, const crane_program_config_t
             (machine->prepare(cfg, s->params, sv->meas, sv->meas_seen, &s->cand, diag) == CRANE_RT_OK));
 }
 
-/* At most CRANE_RT_PLAN_STEP_TICKS ticks of tick_check's loop, resumed at s->tick. Returns false
+/* At most room ticks of tick_check's loop, resumed at s->tick. Returns false
  * at a failure; *done when every tick passed. */
 static bool search_ticks(crane_rt_plan_search_t *s, const crane_program_config_t *cfg,
-                         const crane_rt_machine_t *machine, crane_diag_t *diag, bool *done)
+                         const crane_rt_machine_t *machine, uint32_t room, crane_diag_t *diag, bool *done)
 {
     const double tc = search_tc(s);
     const double ticks = ceil(tc / cfg->period);
     uint32_t n = 0U;
     bool ok = true;
-    while (ok && ((double)s->tick <= ticks) && (n < CRANE_RT_PLAN_STEP_TICKS)) {
+    while (ok && ((double)s->tick <= ticks) && (n < room)) {
         const double t = (double)s->tick * cfg->period;
         int32_t axis = -1;
         if (machine->eval(cfg, s->params, &s->cand, t, &s->cur, NULL) != CRANE_OK) {
@@ -475,9 +475,8 @@ crane_rt_plan_state_t crane_rt_plan_step(crane_rt_plan_search_t *search, const c
         crane_rt_plan_search_t *s = search;
         crane_program_config_t scaled;
         crane_diag_t scratch = {NULL, 0.0, 0.0, 0.0};
-        /* the bisection's failures keep the scan's diagnosis, as plan_shortest's do */
-        crane_diag_t *diag = s->bisect ? &scratch : &s->diag;
-        bool done = false;
+        bool more = true;
+        const bool grid_first = (cfg->lift == CRANE_LIFT_OVERLAP);
         search_config(s, cfg, &scaled);
         if ((s->steps == 0U) && (s->rq.tc == CRANE_RT_TC_AUTO)) {
             const double tc_min = (cfg->programme == CRANE_PROGRAMME_SMOOTH) ? CRANE_SMOOTH_TC_MIN : CRANE_TC_MIN;
@@ -489,35 +488,65 @@ crane_rt_plan_state_t crane_rt_plan_step(crane_rt_plan_search_t *search, const c
         s->step_ticks = 0U;
         s->step_solves = 0U;
         s->step_grids = 0U;
-        if (s->part == PART_SOLVE) {
-            if (!search_solve(s, &scaled, machine, sv, diag)) {
-                s->detail = (diag != NULL) ? (int32_t)diag->min : -1;
-                search_reject(s, cfg);
-            } else if (!search_ticks(s, &scaled, machine, diag, &done)) {
-                search_reject(s, cfg);
+        while (more) {
+            /* the bisection's failures keep the scan's diagnosis, as plan_shortest's do */
+            crane_diag_t *diag = s->bisect ? &scratch : &s->diag;
+            const bool fresh = (s->step_ticks == 0U) && (s->step_solves == 0U);
+            const uint32_t room = CRANE_RT_PLAN_STEP_TICKS - s->step_ticks;
+            bool done = false;
+            if ((s->part == PART_SOLVE) && grid_first && fresh) {
+                /* lift = overlap: lib's grid check first (a window fails at the obstacles, usually),
+                 * in the step of its solve; then its ticks */
+                more = false;
+                if (!search_solve(s, &scaled, machine, sv, diag)) {
+                    s->detail = (int32_t)diag->min;
+                    search_reject(s, cfg);
+                } else if (!search_grid(s, &scaled, diag)) {
+                    search_reject(s, cfg);
+                } else {
+                    s->part = PART_TICKS;
+                }
+            } else if ((s->part == PART_SOLVE) && !grid_first && (s->step_solves < CRANE_RT_PLAN_STEP_SOLVES) &&
+                       (room > 0U)) {
+                if (!search_solve(s, &scaled, machine, sv, diag)) {
+                    s->detail = (int32_t)diag->min;
+                    search_reject(s, cfg);
+                } else if (!search_ticks(s, &scaled, machine, room, diag, &done)) {
+                    search_reject(s, cfg);
+                } else {
+                    s->part = done ? PART_GRID : PART_TICKS;
+                }
+            } else if ((s->part == PART_TICKS) && (room > 0U)) {
+                if (!search_ticks(s, &scaled, machine, room, diag, &done)) {
+                    search_reject(s, cfg);
+                } else if (done && grid_first) {
+                    search_advance(s, true);
+                } else {
+                    s->part = done ? PART_GRID : PART_TICKS;
+                }
+            } else if ((s->part == PART_GRID) && fresh) {
+                more = false; /* a grid check is a step's whole budget */
+                if (search_grid(s, &scaled, diag)) {
+                    search_advance(s, true);
+                } else {
+                    search_reject(s, cfg);
+                }
+            } else if ((s->part == PART_FINISH) && fresh) {
+                more = false;
+                if ((machine->finish != NULL) &&
+                    (machine->finish(cfg, s->params, &s->best, s->lmin, s->lmax, law) != CRANE_RT_OK)) {
+                    plan_diag(&s->diag, "plan: feedback gain table over the rope length [m]", s->lmin, s->lmin,
+                              s->lmax);
+                    s->detail = -1;
+                    s->state = CRANE_RT_PLAN_FAILED;
+                } else {
+                    *plan = s->best;
+                    s->state = CRANE_RT_PLAN_DONE;
+                }
             } else {
-                s->part = done ? PART_GRID : PART_TICKS;
+                more = false; /* this step's budget is spent: the rest next scan */
             }
-        } else if (s->part == PART_TICKS) {
-            if (!search_ticks(s, &scaled, machine, diag, &done)) {
-                search_reject(s, cfg);
-            } else {
-                s->part = done ? PART_GRID : PART_TICKS;
-            }
-        } else if (s->part == PART_GRID) {
-            if (search_grid(s, &scaled, diag)) {
-                search_advance(s, true);
-            } else {
-                search_reject(s, cfg);
-            }
-        } else if ((machine->finish != NULL) &&
-                   (machine->finish(cfg, s->params, &s->best, s->lmin, s->lmax, law) != CRANE_RT_OK)) {
-            plan_diag(&s->diag, "plan: feedback gain table over the rope length [m]", s->lmin, s->lmin, s->lmax);
-            s->detail = -1;
-            s->state = CRANE_RT_PLAN_FAILED;
-        } else {
-            *plan = s->best;
-            s->state = CRANE_RT_PLAN_DONE;
+            more = more && (s->state == CRANE_RT_PLAN_RUNNING);
         }
         result = s->state;
         if (result != CRANE_RT_PLAN_RUNNING) {
@@ -538,7 +567,9 @@ static crane_rt_status_t plan_overlap_now(const crane_program_config_t *cfg, con
 {
     crane_rt_plan_search_t search; /* on the caller's stack: a tool's or a test's call, never the scan's */
     crane_rt_plan_state_t state = CRANE_RT_PLAN_RUNNING;
-    crane_rt_status_t st = crane_rt_plan_begin(&search, params, last, rq);
+    crane_rt_status_t st;
+    (void)memset(&search, 0, sizeof(search));
+    st = crane_rt_plan_begin(&search, params, last, rq);
     while ((st == CRANE_RT_OK) && (state == CRANE_RT_PLAN_RUNNING)) {
         state = crane_rt_plan_step(&search, cfg, machine, sv, plan, law);
     }

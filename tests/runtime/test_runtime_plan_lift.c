@@ -104,8 +104,9 @@ static crane_rt_plan_state_t plan_stepwise(const crane_program_config_t *c, doub
         /* the per-scan budget: one kind of work, at most CRANE_RT_PLAN_STEP_TICKS evaluations of the law */
         assert_true(EVALS <= CRANE_RT_PLAN_STEP_TICKS);
         assert_true(SEARCH.step_ticks == EVALS);
-        assert_true((SEARCH.step_solves + SEARCH.step_grids) <= 1U);
-        assert_true((SEARCH.step_grids == 0U) || (EVALS == 0U));
+        assert_true(SEARCH.step_solves <= CRANE_RT_PLAN_STEP_SOLVES);
+        assert_true(SEARCH.step_grids <= 1U);
+        assert_true((SEARCH.step_grids == 0U) || ((EVALS == 0U) && (SEARCH.step_solves <= ((c->lift == CRANE_LIFT_OVERLAP) ? 1U : 0U))));
         assert_true(*steps < 100000U);
     }
     assert_true(SEARCH.checks <= CRANE_RT_TC_AUTO_CHECKS);

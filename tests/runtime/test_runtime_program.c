@@ -349,6 +349,69 @@ static void test_full_cycle_bridge(void **state)
     assert_int_equal(E.map.counters.e2e_errors, 0U);
 }
 
+/* tc = auto (and lift = overlap): the sequencer plans over several scans (plan.h, the planning state).
+ * The start waits in WAIT_HANDOVER with outputs.planning set and the drives held, then the transfer
+ * starts with the plan; the return is planned after the dwell while DISCHARGE holds; the plan's
+ * tc is the one-shot search's (crane_rt_plan_phase). A stop while planning ends the search. */
+static void planned_cycle(crane_lift_t lift)
+{
+    crane_program_config_t c;
+    uint32_t n = 0U;
+    config_defaults(&c, CRANE_MACHINE_BRIDGE);
+    c.transfer_tc = CRANE_RT_TC_AUTO;
+    c.return_tc = CRANE_RT_TC_AUTO;
+    c.utilisation_margin = 0.95;
+    c.lift = lift;
+    env_init(&c);
+    settle();
+    step_cmd(CRANE_CMD_START, 0.0, 0.0, 1U);
+    assert_false(E.out.event.rejected);
+    assert_int_equal(E.prog.phase, CRANE_PHASE_WAIT_HANDOVER);
+    assert_true(E.out.planning);
+    while ((E.prog.phase == CRANE_PHASE_WAIT_HANDOVER) && (n < 10000U)) {
+        assert_true(E.out.planning);
+        assert_int_equal(E.cmd_sent.mode, CRANE_MODE_MANUAL);
+        assert_true(E.force_sent == 0.0);
+        step();
+        n++;
+    }
+    assert_int_equal(E.prog.phase, CRANE_PHASE_TRANSFER_TO_HOPPER);
+    assert_false(E.out.planning);
+    assert_true(E.out.event.phase_changed);
+    print_message("lift %d: transfer planned in %u scans, tc %.2f s\n", (int)lift, (unsigned)(n + 1U),
+                  E.prog.plan.traj.request.tc);
+    assert_true(n >= 1U);
+    assert_int_equal(E.prog.end_point, 1U);
+    assert_true(run_until_change(60000U) < 60000U);
+    assert_int_equal(E.prog.phase, CRANE_PHASE_DISCHARGE);
+    n = run_until_change(10000U);
+    assert_true(n > c.dwell_cycles); /* the dwell, then the return's planning */
+    assert_int_equal(E.prog.phase, CRANE_PHASE_RETURN_TO_VESSEL);
+    assert_true(run_until_change(60000U) < 60000U);
+    assert_int_equal(E.prog.phase, CRANE_PHASE_HANDBACK);
+    /* a stop while planning: SAFE_STOP, the search ends */
+    assert_true(run_until_change(1000U) < 1000U);
+    assert_int_equal(E.prog.phase, CRANE_PHASE_WAIT_HANDOVER);
+    settle();
+    step_cmd(CRANE_CMD_START, E.out.meas_x, E.out.meas_z, 0U);
+    assert_true(E.out.planning);
+    step_cmd(CRANE_CMD_STOP, 0.0, 0.0, 0U);
+    assert_int_equal(E.prog.phase, CRANE_PHASE_SAFE_STOP);
+    assert_false(E.out.planning);
+}
+
+static void test_planned_cycle_auto(void **state)
+{
+    (void)state;
+    planned_cycle(CRANE_LIFT_PAPER);
+}
+
+static void test_planned_cycle_overlap(void **state)
+{
+    (void)state;
+    planned_cycle(CRANE_LIFT_OVERLAP);
+}
+
 static void test_sync_counter_wraps(void **state)
 {
     crane_program_config_t c;
@@ -1065,6 +1128,8 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_full_cycle_bridge),
+        cmocka_unit_test(test_planned_cycle_auto),
+        cmocka_unit_test(test_planned_cycle_overlap),
         cmocka_unit_test(test_sync_counter_wraps),
         cmocka_unit_test(test_start_rejections),
         cmocka_unit_test(test_plan_error_at_entry),

@@ -40,15 +40,17 @@ extern "C" {
 
 /**
  * The per-scan budget of the planning state (crane_rt_plan_step): one step, i.e. one scan, does
- * exactly one of: (a) one candidate's solve and the law's prepare, then at most
- * CRANE_RT_PLAN_STEP_TICKS ticks of its tick check; (b) at most CRANE_RT_PLAN_STEP_TICKS further
- * ticks; (c) lib's grid check of the candidate (CHECK_INTERVALS = 2000 evaluations, plus the
- * obstacles' clearance at the same grid with lift = overlap); (d) the law's finish (its gain table).
- * A candidate of tc takes at most 2 + ceil((tc / period + 1) / CRANE_RT_PLAN_STEP_TICKS) steps;
- * a failing one usually one (it fails at its first ticks). docs/RUNTIME.md "Planning state" gives
- * the instructions measured.
+ * one of: (a) at most CRANE_RT_PLAN_STEP_SOLVES candidate solves (each with the law's prepare) and
+ * at most CRANE_RT_PLAN_STEP_TICKS ticks of their tick checks together (a failing candidate usually
+ * fails at its first ticks, the next one follows in the same step); (b) lib's grid check of one
+ * candidate (CHECK_INTERVALS = 2000 evaluations; with lift = overlap the obstacles' clearance at
+ * the same grid too, and the candidate's solve: a window usually fails here, before its ticks);
+ * (c) the law's finish (its gain table). A passing candidate of tc takes
+ * ceil((tc / period + 1) / CRANE_RT_PLAN_STEP_TICKS) + 1 steps, the finish one more.
+ * docs/RUNTIME.md "Planning state" gives the instructions measured.
  */
 #define CRANE_RT_PLAN_STEP_TICKS 500U
+#define CRANE_RT_PLAN_STEP_SOLVES 8U
 
 /** Where the planning state is (crane_rt_plan_search_t). */
 typedef enum {
