@@ -180,7 +180,7 @@ static void start_planned(crane_program_t *p, crane_program_outputs_t *out, cran
         out->event.detail = detail;
         out->event.why = *diag;
     } else if (pending) {
-        out->event.text = "start: planning";
+        /* planning: the phase waits (handle_planning) */
     } else {
         crane_fb_reset(&p->law.fb);
         enter(p, out, CRANE_PHASE_TRANSFER_TO_HOPPER, CRANE_CAUSE_NONE, (int32_t)p->end_point, "start");
@@ -224,6 +224,8 @@ static void handle_start(crane_program_t *p, const crane_program_inputs_t *in, c
                                                 p->cfg.transfer_tc, true, &p->last, &diag, &detail, &pending);
         p->end_point = c->end_point;
         start_planned(p, out, st, pending, &diag, detail);
+        out->event.planning = pending;
+        out->event.text = pending ? "start: planning the transfer" : out->event.text;
     }
 }
 
@@ -362,7 +364,8 @@ static crane_cause_t run_auto(crane_program_t *p, crane_program_outputs_t *out, 
         }
         if (p->search.state == CRANE_RT_PLAN_RUNNING) {
             /* the return is being planned: DISCHARGE's hold goes on (below) */
-            c = return_planned(p, out, plan_resume(p, &diag, detail, &pending), pending, &diag);
+            const crane_rt_status_t st = plan_resume(p, &diag, detail, &pending); /* before pending is read */
+            c = return_planned(p, out, st, pending, &diag);
         } else if (!mass_known) {
             /* the empty grab has not hung at rest for the window by the dwell's end */
             c = CRANE_CAUSE_PLAN_ERROR;
@@ -375,6 +378,8 @@ static crane_cause_t run_auto(crane_program_t *p, crane_program_outputs_t *out, 
                                                     p->cfg.end_x[p->end_point], p->cfg.end_z[p->end_point],
                                                     p->cfg.return_tc, false, &last, &diag, detail, &pending);
             c = return_planned(p, out, st, pending, &diag);
+            out->event.planning = pending;
+            out->event.text = pending ? "dwell over: planning the return" : out->event.text;
         }
     } else if ((p->phase == CRANE_PHASE_RETURN_TO_VESSEL) && (t >= p->plan.traj.request.tc)) {
         enter(p, out, CRANE_PHASE_HANDBACK, CRANE_CAUSE_NONE, -1, "arrived at vessel");

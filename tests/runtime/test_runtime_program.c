@@ -366,6 +366,7 @@ static void planned_cycle(crane_lift_t lift)
     settle();
     step_cmd(CRANE_CMD_START, 0.0, 0.0, 1U);
     assert_false(E.out.event.rejected);
+    assert_true(E.out.event.planning); /* the event channel says the planning began */
     assert_int_equal(E.prog.phase, CRANE_PHASE_WAIT_HANDOVER);
     assert_true(E.out.planning);
     while ((E.prog.phase == CRANE_PHASE_WAIT_HANDOVER) && (n < 10000U)) {
@@ -384,9 +385,18 @@ static void planned_cycle(crane_lift_t lift)
     assert_int_equal(E.prog.end_point, 1U);
     assert_true(run_until_change(60000U) < 60000U);
     assert_int_equal(E.prog.phase, CRANE_PHASE_DISCHARGE);
-    n = run_until_change(10000U);
-    assert_true(n > c.dwell_cycles); /* the dwell, then the return's planning */
+    n = 0U;
+    while ((E.prog.phase == CRANE_PHASE_DISCHARGE) && (n < 10000U)) {
+        step();
+        n++;
+        /* the dwell, then the return's planning: DISCHARGE's hold goes on, planning set */
+        assert_true((E.prog.phase != CRANE_PHASE_DISCHARGE) || (E.out.planning == (n >= c.dwell_cycles)));
+    }
+    assert_true(n > (c.dwell_cycles + 1U));
     assert_int_equal(E.prog.phase, CRANE_PHASE_RETURN_TO_VESSEL);
+    assert_string_equal(E.out.event.text, "return planned");
+    assert_int_equal(E.prog.plan.traj.request.direction, CRANE_DIRECTION_TO_VESSEL); /* the return's own plan */
+    assert_false(E.out.planning);
     assert_true(run_until_change(60000U) < 60000U);
     assert_int_equal(E.prog.phase, CRANE_PHASE_HANDBACK);
     /* a stop while planning: SAFE_STOP, the search ends */

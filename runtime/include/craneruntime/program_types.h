@@ -169,6 +169,8 @@ typedef struct {
     crane_cause_t cause;
     int32_t detail;            /**< axis index, status code or limit index (cause dependent) */
     bool rejected;             /**< a command was rejected (see text) */
+    bool planning;             /**< the next phase's planning state began this scan (text says which;
+                                    outputs.planning while it runs, plan.h) */
     const char *text;          /**< static string */
     crane_diag_t why;          /**< what failed: field, value and allowed range (field NULL: none);
                                     the executive and telemetry append it to the text */
