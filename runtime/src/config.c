@@ -2,6 +2,7 @@
  * Configuration: the keys read by config_ini.c are built into crane_runtime_config_t here, with the
  * checks across keys (craneruntime/config.h).
  */
+#include <errno.h>
 #include <math.h>
 #include <stddef.h>
 #include <stdio.h>  /* cppcheck-suppress misra-c2012-21.6 ; snprintf of the file paths and diagnostics, at start-up only */
@@ -177,11 +178,20 @@ static bool parse_polygon(const char *text, crane_polygon_t *poly, bool *present
     *why = "";
     while (ok && *present && (*p != '\0')) {
         char *end = NULL;
-        const double x = strtod(p, &end);
-        const bool x_ok = (end != p);
         char *end2 = NULL;
-        const double z = x_ok ? strtod(end, &end2) : 0.0;
-        if (!x_ok || (end2 == end) || (isfinite(x) == 0) || (isfinite(z) == 0)) {
+        double x;
+        double z = 0.0;
+        bool x_ok;
+        bool z_ok = false;
+        errno = 0;
+        x = strtod(p, &end);
+        x_ok = (errno == 0) && (end != p);
+        if (x_ok) {
+            errno = 0;
+            z = strtod(end, &end2);
+            z_ok = (errno == 0) && (end2 != end);
+        }
+        if (!x_ok || !z_ok || (isfinite(x) == 0) || (isfinite(z) == 0)) {
             ok = false;
             *why = "a point is not two finite numbers 'x z'";
         } else if (poly->count >= CRANE_OBSTACLE_POINTS_MAX) {
@@ -244,12 +254,13 @@ static void obstacle_error(parse_t *ps, const crane_diag_t *diag, bool bridge)
     int32_t k = -1;
     int32_t seen = 0;
     uint32_t i;
-    if ((strncmp(diag->field, "obstacle[", 9U) == 0) && (diag->field[9] >= '0') && (diag->field[9] <= '3')) {
+    if (strncmp(diag->field, "obstacle[", 9U) == 0) {
         k = (int32_t)diag->field[9] - (int32_t)'0';
+        k = ((k >= 0) && (k < (int32_t)CRANE_OBSTACLES_MAX)) ? k : -1;
     }
     for (i = 0U; i < 2U; i++) {
         const key_id_t key = keys[i];
-        if (crane_cfg_sval(ps, key)[strspn(crane_cfg_sval(ps, key), " \"")] != '\0') {
+        if (strspn(crane_cfg_sval(ps, key), " \"") < strlen(crane_cfg_sval(ps, key))) {
             if (seen == k) {
                 crane_cfg_error(ps, "%s:%d: [%s] %s: %s = %g: allowed [%g, %g] ([cycle] lift = overlap)",
                                 ps->file_name[key], (int)ps->line[key], KEYS[key].section, KEYS[key].name,

@@ -271,7 +271,11 @@ const crane_machine_t *crane_rt_plan_params(const crane_program_config_t *cfg, c
 
 /* ---- the planning state: the same search, one bounded step per scan ----------------------------- */
 
-enum { PART_SOLVE = 0, PART_TICKS = 1, PART_GRID = 2, PART_FINISH = 3 };
+/* a candidate's next piece of work (crane_rt_plan_search_t.part) */
+#define PART_SOLVE 0U
+#define PART_TICKS 1U
+#define PART_GRID 2U
+#define PART_FINISH 3U
 
 bool crane_rt_plan_incremental(const crane_program_config_t *cfg, double tc)
 {
@@ -338,8 +342,8 @@ static bool search_solve(crane_rt_plan_search_t *s, const crane_program_config_t
     if (cfg->lift == CRANE_LIFT_OVERLAP) {
         /* lib's fraction of window w, in its own expression (crane_plan_shortest_lift) */
         const crane_lift_t lift = (s->window == 0U) ? CRANE_LIFT_PAPER : CRANE_LIFT_OVERLAP;
-        const double k = (s->window == 0U) ? 0.0 : (double)(s->window - 1U);
-        const double fraction = 0.5 + (0.5 * (k / (double)(CRANE_RT_LIFT_WINDOWS - 2U)));
+        const double k = (s->window == 0U) ? 0.0 : ((double)s->window - 1.0);
+        const double fraction = 0.5 + (0.5 * (k / ((double)CRANE_RT_LIFT_WINDOWS - 2.0)));
         st = crane_trajectory_solve_lift(&req, cfg->programme, lift, fraction, &s->cand.traj, diag);
     } else {
         st = crane_trajectory_solve_programme(&req, cfg->programme, &s->cand.traj, diag);

@@ -46,4 +46,8 @@ if(CRANE_VALGRIND AND TARGET crane-scan-cost AND NOT CRANE_SANITIZE AND NOT CMAK
   add_test(NAME runtime_tc_auto_cost
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tc_auto_cost.sh $<TARGET_FILE:crane-scan-cost> ${PROJECT_SOURCE_DIR} 200000000)
   set_tests_properties(runtime_tc_auto_cost PROPERTIES LABELS cost TIMEOUT 600) # ~2 min under valgrind
+  # The planning state: every scan of a cycle with tc = auto, both lifts (docs/RUNTIME.md "Planning state").
+  add_test(NAME runtime_plan_step_cost
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/plan_step_cost.sh $<TARGET_FILE:crane-scan-cost> ${PROJECT_SOURCE_DIR} 20000000)
+  set_tests_properties(runtime_plan_step_cost PROPERTIES LABELS cost TIMEOUT 900) # ~6 min under valgrind
 endif()
