@@ -185,11 +185,19 @@ static bool parse_polygon(const char *text, crane_polygon_t *poly, bool *present
         bool z_ok = false;
         errno = 0;
         x = strtod(p, &end);
-        x_ok = (errno == 0) && (end != p);
+        if (errno != 0) {
+            x_ok = false;
+        } else {
+            x_ok = (end != p);
+        }
         if (x_ok) {
             errno = 0;
             z = strtod(end, &end2);
-            z_ok = (errno == 0) && (end2 != end);
+            if (errno != 0) {
+                z_ok = false;
+            } else {
+                z_ok = (end2 != end);
+            }
         }
         if (!x_ok || !z_ok || (isfinite(x) == 0) || (isfinite(z) == 0)) {
             ok = false;

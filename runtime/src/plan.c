@@ -272,10 +272,10 @@ const crane_machine_t *crane_rt_plan_params(const crane_program_config_t *cfg, c
 /* ---- the planning state: the same search, one bounded step per scan ----------------------------- */
 
 /* a candidate's next piece of work (crane_rt_plan_search_t.part) */
-#define PART_SOLVE 0U
-#define PART_TICKS 1U
-#define PART_GRID 2U
-#define PART_FINISH 3U
+#define PART_SOLVE ((uint32_t)0U)
+#define PART_TICKS ((uint32_t)1U)
+#define PART_GRID ((uint32_t)2U)
+#define PART_FINISH ((uint32_t)3U)
 
 bool crane_rt_plan_incremental(const crane_program_config_t *cfg, double tc)
 {
