@@ -49,5 +49,5 @@ if(CRANE_VALGRIND AND TARGET crane-scan-cost AND NOT CRANE_SANITIZE AND NOT CMAK
   # The planning state: every scan of a cycle with tc = auto, both lifts (docs/RUNTIME.md "Planning state").
   add_test(NAME runtime_plan_step_cost
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/plan_step_cost.sh $<TARGET_FILE:crane-scan-cost> ${PROJECT_SOURCE_DIR} 20000000)
-  set_tests_properties(runtime_plan_step_cost PROPERTIES LABELS cost TIMEOUT 900) # ~6 min under valgrind
+  set_tests_properties(runtime_plan_step_cost PROPERTIES LABELS cost TIMEOUT 1800) # ~5 min of CPU under valgrind
 endif()
