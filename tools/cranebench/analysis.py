@@ -11,6 +11,13 @@ and as a payload displacement l * amplitude in cm. Position error: |payload - ph
 those fields are None, with window_5s_note saying why).
 Energy: mechanical work of the planned drives (trolley; jib + lever) over the phase, integral of |P| dt
 and the net integral of P dt (hoist excluded).
+
+The grab cycle (``grab_summary``, runs whose plant models the grab, issue 15): per cycle the true
+mass (the plant's) and the measured one (the runtime's load-cell estimate) full at the transfer's
+start and empty at the return's start, the cargo moved (true full - true empty), and the cycle
+period: from the transfer's start to the first scan at which the next start could be accepted
+(HANDBACK over, the grab closed on the next fill and one load-cell window at rest after it). Over
+the run: tonnes and cycles per hour from those periods (docs/DEMO.md "Throughput").
 """
 from __future__ import annotations
 
@@ -21,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import lcmtypes
+from . import closed_loop, lcmtypes
 from .closed_loop import CAUSES, PHASES
 
 G = 9.81
@@ -131,6 +138,87 @@ def setpoint_rate_rms(run: dict, tr: dict, i0: int, i1: int) -> dict:
     return out
 
 
+def _load_window(run: dict) -> tuple[int, float]:
+    """[cycle] load_window_cycles and [cycle] empty_grab_mass of the run's runtime.ini."""
+    import craneconfig
+    rt = craneconfig.load_runtime(Path(run["ini"]))
+    return int(rt.cycle.load_window_cycles), float(rt.cycle.empty_grab_mass)
+
+
+def measured_mass(tr: dict, tel: dict, scan: int, window: int) -> tuple[float | None, str]:
+    """The runtime's mass estimate at ``scan`` (a phase entry, where it is taken): the telemetry's
+    load_mass where the telemetry carries it (the offline path), else the mean of the load-cell
+    readings of the ``window`` scans before, from the plant's trace (the runtime's estimate averages
+    the same readings over the same window at rest, rope vertical and hoist still: docs/DEMO.md)."""
+    lm = tel.get("load_mass") if tel else None
+    if lm is not None and len(lm) > scan and "cycle" in tel:
+        rows = np.nonzero(tel["cycle"].astype(int) == scan)[0]
+        if len(rows) and lm[rows[0]] > 0.0:
+            return float(lm[rows[0]]), "runtime"
+    lc = tr.get("load_cell")
+    if lc is None or scan < window:
+        return None, "none"
+    # trace row j: the reading sent after SYNC j, read by the runtime in scan j + 1
+    return float(np.mean(lc[scan - window:scan]) / G), "load cell readings"
+
+
+def grab_summary(run: dict, tr: dict, tel: dict | None) -> dict | None:
+    """Per-cycle masses, cargo and cycle period, and the run's throughput (module docstring);
+    None without a grab in the plant."""
+    if "payload_mass" not in tr or "grab_state" not in tr:
+        return None
+    T = run["period"]
+    window, egm = _load_window(run)
+    mass, gs = tr["payload_mass"], tr["grab_state"].astype(int)
+    n = len(mass)
+    ph = tel["phase"].astype(int) if tel and len(tel.get("phase", ())) else None
+    cyc = tel["cycle"].astype(int) if ph is not None else None
+    sch = run["schedule"]
+    cycles = []
+    for k in range(len(sch) // 3):
+        tx, ret = sch[3 * k], sch[3 * k + 2]
+        i0, ir, i1 = tx["start"], ret["start"], ret["end"]
+        if i1 >= n:
+            break
+        full_meas, src = measured_mass(tr, tel, i0, window)
+        empty_meas, _ = measured_mass(tr, tel, ir, window)
+        # ready for the next start: HANDBACK over (the runtime back in WAIT_HANDOVER) and the grab
+        # full again (closed on the next fill, FULL = 0) with one load-cell window after it
+        hb_end = None
+        if ph is not None:
+            after = np.nonzero((cyc >= i1) & (ph == 0))[0]
+            hb_end = int(cyc[after[0]]) if len(after) else None
+        closed = np.nonzero(gs[i1:] == 0)[0]
+        grab_ready = int(i1 + closed[0]) + window if len(closed) else None
+        ready = None if hb_end is None or grab_ready is None or grab_ready >= n else max(hb_end, grab_ready)
+        cycles.append({
+            "cycle": k + 1, "t_start": i0 * T,
+            "true_full_mass_kg": float(mass[i0]), "measured_full_mass_kg": full_meas,
+            "true_empty_mass_kg": float(mass[ir]), "measured_empty_mass_kg": empty_meas,
+            "cargo_kg": float(mass[i0] - mass[ir]),
+            "measured_cargo_kg": None if full_meas is None or empty_meas is None else full_meas - empty_meas,
+            "move_time_s": (i1 - i0) * T,
+            "cycle_period_s": None if ready is None else (ready - i0) * T,
+            "measured_mass_source": src})
+    periods = [c["cycle_period_s"] for c in cycles]
+    done = [c for c in cycles if c["cycle_period_s"] is not None]
+    time_s = sum(c["cycle_period_s"] for c in done)
+    cargo = sum(c["cargo_kg"] for c in done)
+    rated = float(closed_loop.crane_section(run["machine"], _crane_of(run))["m"]) - egm
+    return {"cycles": cycles, "cycles_counted": len(done), "cargo_kg": cargo, "time_s": time_s,
+            "tonnes_per_hour": 3.6 * cargo / time_s if time_s > 0 else None,
+            "cycles_per_hour": 3600.0 * len(done) / time_s if time_s > 0 else None,
+            "rated_cargo_kg": rated,
+            "tonnes_per_hour_rated": 3.6 * rated * len(done) / time_s if time_s > 0 else None,
+            "empty_grab_mass_kg": egm, "load_window_cycles": window,
+            "complete": len(done) == len(sch) // 3 and None not in periods}
+
+
+def _crane_of(run: dict) -> Path:
+    pa = run["plant_args"]
+    return Path(pa[pa.index("--config") + 1]) if "--config" in pa else closed_loop.CRANE_INI
+
+
 def offline_stats(tel: dict) -> dict:
     """final_phase and cause of an offline run (crane-offline-loop reports numbers, no --stats-json)."""
     if not len(tel.get("phase", ())):
@@ -151,6 +239,7 @@ def run_summary(run: dict, build: Path, wall_s: float | None = None, offline_tel
         stats = offline_stats(offline_tel)
     ps = json.loads(Path(run["plant_summary"]).read_text()) if Path(run["plant_summary"]).exists() else {}
     phases = phase_metrics(run, tr, tel=tel or None)
+    grab = grab_summary(run, tr, tel or offline_tel)
     sch = run["schedule"]
     cycle_times = [(sch[3 * k + 2]["end"] - sch[3 * k]["start"]) * run["period"] for k in range(len(sch) // 3)]
     last = {k: (int(v[-1]) if len(v) else None) for k, v in tel.items()
@@ -173,6 +262,7 @@ def run_summary(run: dict, build: Path, wall_s: float | None = None, offline_tel
                    if ps.get("can") else None},
         "telemetry": {"messages_logged": int(len(seq)),
                       "sequence_gaps": int(np.sum(np.diff(seq) != 1)) if len(seq) > 1 else 0},
+        **({"grab": grab} if grab is not None else {}),
         "final_phase": stats.get("final_phase"), "cause": stats.get("cause"),
         **({"cause_detail": stats["cause_detail"]} if "cause_detail" in stats else {}),
         "files": {k: run[k] for k in ("trace", "lcmlog", "stats", "runtime_log", "plant_log", "ini", "commands")},

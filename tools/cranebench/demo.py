@@ -11,11 +11,17 @@ Steps (each a function, so later issues can add the closed-loop simulation as fu
   3. figures   the paper's Figs. 3a-3f, 4, 5 and the harbour drives figure (cranebench.plots),
                for both directions;
   4. closed    the closed-loop bench through the scenario runner (cranebench.scenario: one generated
-               scenario per machine, ``closed_loop_scenario``): crane-runtime + sim_plant over real vcan
-               (host vcan0 or the project's QEMU VM, one boot, both machines in parallel), lock-step,
-               three full automatic cycles (out, discharge, back) of each machine, lcm-logger capturing
-               the telemetry; then on the host: plots, per-phase metrics (cranebench.analysis);
-  5. report    out/demo/summary.json and short tables on stdout.
+               scenario per run, ``closed_loop_scenario``): crane-runtime + sim_plant over real vcan
+               (host vcan0 or the project's QEMU VM, one boot, the runs in parallel), lock-step,
+               three full automatic cycles (out, discharge, back) of each run, lcm-logger capturing
+               the telemetry; then on the host: plots, per-phase metrics (cranebench.analysis).
+               The bridge runs the real grab cycle (bench/scenarios/bridge_real_cycle.toml: dig with a
+               seeded fill, transfer, discharge with the grab opening, empty return, the load cell on
+               CAN and the runtime planning with the measured mass; the shipped runtime.ini's
+               empty_grab_mass), once at the shipped tc and once at the runtime's shortest cycle
+               (tc = auto, programme = smooth); the harbour crane its constant-mass cycle;
+  5. report    out/demo/summary.json (per cycle true / measured mass and cargo, tonnes and cycles per
+               hour for both bridge runs side by side) and short tables on stdout.
 """
 from __future__ import annotations
 
@@ -28,12 +34,15 @@ from pathlib import Path
 
 from . import analysis
 from . import plots as plot_paper_figs
+from . import runini
 from . import scenario as runner
 from .paths import ROOT
 
 MACHINES = ("bridge", "harbour")
 HOLD_TIME = 2.0   # [control] hold_time of the demo: HANDBACK's active hold (the 5 s settle window follows)
 DIRECTIONS = ("transfer", "return")
+REAL_CYCLE = ROOT / "bench" / "scenarios" / "bridge_real_cycle.toml"
+SHORTEST = "bridge_shortest"    # the bridge's real cycle at the runtime's shortest safe tc
 
 
 @dataclass
@@ -134,42 +143,123 @@ def machine_feedback(feedback: str, machine: str) -> str:
     return feedback
 
 
+def real_cycle_scenario(name: str, period: float, substeps: int, feedback: str, shortest: bool = False) -> dict:
+    """The bridge's real grab cycle: bench/scenarios/bridge_real_cycle.toml (one description of it),
+    with the shipped runtime.ini's empty_grab_mass for the runtime and the plant's empty grab (the
+    runner's default would be the full mass), the demo's period, feedback and hold. shortest: at the
+    runtime's shortest safe tc (transfer_tc = return_tc = auto) with the smooth programme."""
+    doc = runner.read_file(REAL_CYCLE)
+    egm = float(runini.reference_value("cycle", "empty_grab_mass"))
+    rt = doc.setdefault("runtime_ini", {})
+    rt.setdefault("cycle", {})["empty_grab_mass"] = egm
+    rt["control"] = {**rt.get("control", {}), "feedback": machine_feedback(feedback, "bridge"), "hold_time": HOLD_TIME}
+    doc.setdefault("plant", {}).setdefault("grab", {})["empty_mass"] = egm
+    doc.update(name=name, period=period, substeps=substeps)
+    if shortest:
+        doc["cycles"] = {**doc.get("cycles", {}), "tc": "auto"}
+        rt["cycle"]["programme"] = "smooth"
+    return doc
+
+
 def closed_loop_scenario(machine: str, period: float, substeps: int, feedback: str) -> dict:
-    """The demo's run of one machine as a crane-scenario document: three full automatic cycles."""
+    """The demo's run of one machine as a crane-scenario document: three full automatic cycles; the
+    bridge's is the real grab cycle (real_cycle_scenario), the harbour crane's carries a constant mass."""
+    if machine == "bridge":
+        return real_cycle_scenario(machine, period, substeps, feedback)
     fb = machine_feedback(feedback, machine)
     return {"machine": machine, "name": machine, "period": period, "substeps": substeps,
             "cycles": {"count": 3}, "runtime_ini": {"control": {"feedback": fb, "hold_time": HOLD_TIME}}}
 
 
+def closed_loop_docs(period: float, substeps: int, feedback: str) -> list[dict]:
+    """The runs of the closed-loop step: both machines, then the bridge at its shortest cycle."""
+    return [*(closed_loop_scenario(m, period, substeps, feedback) for m in MACHINES),
+            real_cycle_scenario(SHORTEST, period, substeps, feedback, shortest=True)]
+
+
 def closed_loop_runs(out: Path, period: float, substeps: int, feedback: str) -> list[dict]:
     run = out / "closed_loop"
-    return [runner.prepare(runner.validate(closed_loop_scenario(m, period, substeps, feedback), f"demo {m}", m),
-                           run, index=i)
-            for i, m in enumerate(MACHINES)]
+    return [runner.prepare(runner.validate(d, f"demo {d['name']}", d["name"]), run, index=i)
+            for i, d in enumerate(closed_loop_docs(period, substeps, feedback))]
 
 
-def closed_loop_step(build: Path, out: Path, period: float, substeps: int, feedback: str, reuse: bool = False) -> dict:
+def throughput(res: dict) -> dict:
+    """The bridge's throughput at the shipped tc and at its shortest safe cycle, side by side."""
+    out = {}
+    for key, m in (("shipped_tc", res["machines"].get("bridge", {})), ("shortest", res.get("shortest_cycle", {}))):
+        g = m.get("grab")
+        if g:
+            out[key] = {"tc": m.get("tc_s"), "move_time_s": [c["move_time_s"] for c in g["cycles"]],
+                        **{k: g[k] for k in ("cycles_per_hour", "tonnes_per_hour", "tonnes_per_hour_rated",
+                                             "cargo_kg", "time_s", "cycles_counted", "rated_cargo_kg")}}
+    return out
+
+
+def closed_loop_step(build: Path, out: Path, period: float, substeps: int, feedback: str, reuse: bool = False,
+                     vcan: bool = True) -> dict:
     specs = closed_loop_runs(out, period, substeps, feedback)
     for s in specs:
         runner.check_config(s, build)
     print(f"closed loop: {', '.join(s['machine'] + ' ' + str(s['cycles']) + ' scans' for s in specs)} "
-          f"({period * 1e3:.0f} ms), lock-step over vcan; starting (VM boot + python start-up ~1-2 min)", flush=True)
-    if reuse and all(Path(s["trace"]).exists() and Path(s["lcmlog"]).exists() for s in specs):
+          f"({period * 1e3:.0f} ms), " + ("lock-step over vcan; starting (VM boot + python start-up ~1-2 min)"
+                                          if vcan else "offline (memory port)"), flush=True)
+    tels = {}
+    if reuse and vcan and all(Path(s["trace"]).exists() and Path(s["lcmlog"]).exists() for s in specs):
         rc = 0      # --reuse: analyse the last run's files again (no VM)
         prev = json.loads((out / "summary.json").read_text()).get("closed_loop", {}) if (out / "summary.json").exists() else {}
         wall = prev.get("wall_s", 0.0)
     else:
-        rc, wall, _ = runner.execute(specs, out / "closed_loop", build, vcan=True)
-    res = runner.summarise(specs, build, rc, wall, {}, vcan=True)
+        rc, wall, tels = runner.execute(specs, out / "closed_loop", build, vcan=vcan)
+    main_specs = [s for s in specs if s["name"] != SHORTEST]
+    short = [s for s in specs if s["name"] == SHORTEST]
+    res = runner.summarise(main_specs, build, rc, wall, tels, vcan=vcan)
     res["feedback"] = feedback
+    # the shortest cycle is a second bridge run: its own summary (machines are keyed by machine)
+    res["shortest_cycle"] = {"name": SHORTEST, "transfer_tc": "auto", "return_tc": "auto", "programme": "smooth",
+                             **runner.summarise(short, build, rc, wall, tels, vcan=vcan)["machines"]["bridge"]}
     for s in specs:
-        m = res["machines"][s["machine"]]
-        if "error" not in m:
+        m = res["shortest_cycle"] if s["name"] == SHORTEST else res["machines"][s["machine"]]
+        if "error" not in m and Path(s["lcmlog"]).exists():     # the plots read the LCM log (vcan runs)
             m["figures"] = analysis.plot_run(s, build, out)
+    res["throughput"] = throughput(res)
     return res
 
 
-print_closed_table = runner.print_closed_table
+def print_closed_table(res: dict) -> None:
+    runner.print_closed_table({k: v for k, v in res.items() if k not in ("shortest_cycle", "throughput")})
+    short = res.get("shortest_cycle")
+    if short:
+        print(f"\nthe bridge at its shortest safe cycle (tc = auto, programme = smooth):")
+        runner.print_closed_table({**res, "machines": {"bridge": short}})
+    print_grab_table(res)
+
+
+def _kg(v) -> str:
+    return "-" if v is None else f"{v:9.0f}"
+
+
+def print_grab_table(res: dict) -> None:
+    runs = [("tc " + ("%g s" % m["tc_s"] if isinstance(m.get("tc_s"), (int, float)) else "auto"), m)
+            for m in (res["machines"].get("bridge"), res.get("shortest_cycle")) if m and m.get("grab")]
+    if not runs:
+        return
+    print("\nreal grab cycle (bridge; masses in kg: true / measured by the load cell):")
+    print(f"{'run':9s} {'cyc':>3s} {'full true':>9s} {'measured':>9s} {'empty true':>10s} {'measured':>9s} "
+          f"{'cargo':>9s} {'move [s]':>8s} {'period [s]':>10s}")
+    for name, m in runs:
+        for c in m["grab"]["cycles"]:
+            per = "-" if c["cycle_period_s"] is None else f"{c['cycle_period_s']:10.2f}"
+            print(f"{name:9s} {c['cycle']:3d} {_kg(c['true_full_mass_kg'])} {_kg(c['measured_full_mass_kg'])} "
+                  f"{_kg(c['true_empty_mass_kg']):>10s} {_kg(c['measured_empty_mass_kg'])} {_kg(c['cargo_kg'])} "
+                  f"{c['move_time_s']:8.2f} {per:>10s}")
+    print(f"{'run':9s} {'cargo [t]':>9s} {'time [s]':>9s} {'cycles/h':>9s} {'t/h':>7s} {'t/h at rated cargo':>19s}")
+    for name, m in runs:
+        g = m["grab"]
+        f = lambda v, fmt: "-" if v is None else format(v, fmt)  # noqa: E731
+        print(f"{name:9s} {g['cargo_kg'] / 1e3:9.2f} {g['time_s']:9.2f} {f(g['cycles_per_hour'], '9.1f')} "
+              f"{f(g['tonnes_per_hour'], '7.1f')} {f(g['tonnes_per_hour_rated'], '19.1f')}")
+    print("(period: from the transfer's start until the next start can be accepted: HANDBACK over, the grab "
+          "closed on the next fill, one load-cell window at rest; docs/DEMO.md)")
 
 
 def main(argv=None) -> int:
@@ -179,6 +269,8 @@ def main(argv=None) -> int:
     ap.add_argument("--out", default=str(ROOT / "out" / "demo"), help="output directory [out/demo]")
     ap.add_argument("--no-closed-loop", action="store_true", help="planning part only")
     ap.add_argument("--reuse", action="store_true", help="analyse the last closed-loop run again (no VM run)")
+    ap.add_argument("--offline", action="store_true",
+                    help="closed loop over the offline path (crane-offline-loop, memory port; no vcan, no VM)")
     ap.add_argument("--period", type=float, default=0.02, help="closed loop scan period [s] (0.02: see docs/DEMO.md)")
     ap.add_argument("--substeps", type=int, default=2, help="plant RK4 substeps per scan")
     ap.add_argument("--feedback", choices=("auto", "on", "off"), default="auto",
@@ -191,7 +283,7 @@ def main(argv=None) -> int:
     make_figures(build, out, plans)
     try:
         closed = None if args.no_closed_loop else closed_loop_step(build, out, args.period, args.substeps,
-                                                                    args.feedback, args.reuse)
+                                                                    args.feedback, args.reuse, not args.offline)
     except runner.ScenarioFileError as e:
         print(f"demo: error: {e}", file=sys.stderr)
         return 2
