@@ -1,0 +1,115 @@
+"""The demo's real grab cycle (issue 15) and its summary: per-cycle masses and cargo, tonnes and
+cycles per hour (cranebench.analysis.grab_summary, cranebench.demo). One offline run (the demo's
+bridge scenario over crane-offline-loop, two cycles); the assertions are relations between the
+summary's fields and independent sources (the plant's own fill draws, the shipped runtime.ini), not
+values the code produced."""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from cranebench import analysis, demo, runini
+from cranebench import scenario as runner
+
+CYCLES = 2
+
+
+@pytest.fixture(scope="module")
+def real_run(build, tmp_path_factory):
+    out = tmp_path_factory.mktemp("grab")
+    doc = demo.real_cycle_scenario("bridge", 0.02, 2, "auto")
+    doc["cycles"]["count"] = CYCLES
+    scn = runner.validate(doc, "demo bridge", "bridge")
+    spec = runner.prepare(scn, out)
+    runner.check_config(spec, build)
+    rc, wall, tels = runner.execute([spec], out, build, vcan=False)
+    res = runner.summarise([spec], build, rc, wall, tels, vcan=False)
+    return scn, spec, res["machines"]["bridge"], tels[spec["name"]]
+
+
+def test_the_demo_runs_the_shipped_empty_grab_mass_with_the_load_cell(real_run):
+    scn, spec, m, _ = real_run
+    import craneconfig
+    rt = craneconfig.load_runtime(Path(spec["ini"]))
+    shipped = float(runini.reference_value("cycle", "empty_grab_mass"))
+    assert rt.cycle.empty_grab_mass == shipped                     # not the full mass
+    assert rt.cycle.empty_grab_mass < analysis.closed_loop.crane_section("bridge")["m"]
+    assert rt.can.load_cell == "required" and rt.cycle.mass_source == "measured"
+    assert scn["plant"]["grab"]["empty_mass"] == shipped             # the plant's empty grab is the same
+    assert m["final_phase"] == "WAIT_HANDOVER", m.get("cause")
+    assert all(p["ran"] for p in m["phases"])
+
+
+def test_cargo_and_throughput_are_consistent(real_run):
+    _, _, m, _ = real_run
+    g = m["grab"]
+    cyc = g["cycles"]
+    assert len(cyc) == CYCLES and g["complete"] and g["cycles_counted"] == CYCLES
+    assert g["cargo_kg"] == pytest.approx(sum(c["cargo_kg"] for c in cyc), rel=1e-12)
+    assert g["time_s"] == pytest.approx(sum(c["cycle_period_s"] for c in cyc), rel=1e-12)
+    assert g["tonnes_per_hour"] == pytest.approx(g["cargo_kg"] / 1e3 / (g["time_s"] / 3600.0), rel=1e-12)
+    assert g["cycles_per_hour"] == pytest.approx(CYCLES / (g["time_s"] / 3600.0), rel=1e-12)
+    assert g["tonnes_per_hour_rated"] == pytest.approx(g["rated_cargo_kg"] * g["cycles_per_hour"] / 1e3, rel=1e-12)
+    for c in cyc:
+        assert c["cargo_kg"] == pytest.approx(c["true_full_mass_kg"] - c["true_empty_mass_kg"], rel=1e-12)
+        # the period holds the move, then at least the grab's closing on the next fill
+        closing = float(real_run[0]["plant"]["grab"]["dig"]["closing_time"])
+        assert c["cycle_period_s"] >= c["move_time_s"] + closing - 1e-9
+
+
+def test_cargo_is_the_plants_drawn_fill(real_run):
+    """Each cycle's cargo is the plant's own seeded draw, fill_k x rated cargo (crane.ini m - empty)."""
+    scn, _, m, _ = real_run
+    from sim_plant.grab import dig_sequence
+    from sim_plant.params import default_params
+    from sim_plant.scenario import load_scenario_data
+    params = default_params("bridge")
+    s = load_scenario_data(scn["plant"], params, "demo")
+    draws = dig_sequence(s.params.seed, s.disturbances.grab.dig, CYCLES)
+    rated = params.mass - scn["plant"]["grab"]["empty_mass"]
+    assert m["grab"]["rated_cargo_kg"] == pytest.approx(rated)
+    lo, hi = scn["plant"]["grab"]["dig"]["fill_min"], scn["plant"]["grab"]["dig"]["fill_max"]
+    for c, (fill, _, _) in zip(m["grab"]["cycles"], draws):
+        assert lo <= fill <= hi
+        assert c["cargo_kg"] == pytest.approx(fill * rated, rel=1e-9)
+        assert c["true_empty_mass_kg"] == pytest.approx(scn["plant"]["grab"]["empty_mass"], rel=1e-9)
+
+
+def test_measured_mass_within_two_percent_at_every_handover(real_run):
+    """Issue 15's target, on the runtime's own estimate (the offline telemetry's load_mass)."""
+    _, _, m, _ = real_run
+    for c in m["grab"]["cycles"]:
+        assert c["measured_mass_source"] == "runtime"
+        for k in ("full", "empty"):
+            t, e = c[f"true_{k}_mass_kg"], c[f"measured_{k}_mass_kg"]
+            assert abs(e - t) <= 0.02 * t, (c["cycle"], k, t, e)
+
+
+def test_the_vcan_paths_estimate_from_the_readings_matches_the_runtimes(real_run):
+    """Over vcan the telemetry has no mass: the summary averages the load cell's readings over the
+    runtime's window. On this offline run both exist: they agree to the noise of one window's mean."""
+    _, spec, m, tel = real_run
+    tr = dict(np.load(spec["trace"]))
+    window = m["grab"]["load_window_cycles"]
+    noise = 200.0 / 9.81 / math.sqrt(window)    # bridge_real_cycle.toml's 200 N rms, one window's mean [kg]
+    for ph in m["phases"]:
+        if ph["phase"] == "discharge":
+            continue
+        scan = int(round(ph["t_start"] / spec["period"]))
+        rt, src = analysis.measured_mass(tr, tel, scan, window)
+        rd, src2 = analysis.measured_mass(tr, None, scan, window)
+        assert (src, src2) == ("runtime", "load cell readings")
+        assert abs(rt - rd) <= 4.0 * noise + 0.001 * rt, (ph["cycle"], ph["phase"], rt, rd)
+
+
+def test_throughput_side_by_side_keys():
+    g = {"cycles": [{"move_time_s": 45.0}], "cycles_per_hour": 1.0, "tonnes_per_hour": 2.0,
+         "tonnes_per_hour_rated": 3.0, "cargo_kg": 4.0, "time_s": 5.0, "cycles_counted": 1, "rated_cargo_kg": 6.0}
+    res = {"machines": {"bridge": {"tc_s": 20.0, "grab": g}}, "shortest_cycle": {"tc_s": "auto", "grab": g}}
+    t = demo.throughput(res)
+    assert set(t) == {"shipped_tc", "shortest"}
+    assert t["shipped_tc"]["tc"] == 20.0 and t["shortest"]["tc"] == "auto"
+    assert t["shipped_tc"]["tonnes_per_hour"] == g["tonnes_per_hour"]
