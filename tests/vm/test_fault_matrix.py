@@ -21,6 +21,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import pytest
 
@@ -481,8 +482,10 @@ def test_replayed_single_frame(tmp_path, build, vcan1, matrix_row):
 REPLAY_GAP = ("E2E gap: a replayed run of old frames is a valid counter sequence after its first frame; "
               "only its first frame and the first real one after it fail, so the runtime acts on stale "
               "feedback with no bounded reaction")
-HEAVY_GAP = ("no load or tracking supervision: with the feedback off the runtime runs a grab three times "
-             "heavier than configured through the transfer into the discharge; nothing reacts")
+HEAVY_GAP = ("no load supervision without a load cell ([can] load_cell = off, the shipped default) and no "
+             "tracking supervision: with the feedback off the runtime runs a grab three times heavier than "
+             "configured through the transfer into the discharge; with the load cell the start is refused "
+             "(the heavy_grab row)")
 
 
 def test_replayed_sequence(tmp_path, build, vcan1, matrix_row):
@@ -618,8 +621,9 @@ def test_infeasible_limits_reject_the_start(tmp_path, build, vcan1, matrix_row):
 
 def test_heavier_grab(tmp_path, build, vcan1, matrix_row):
     m = 3.0 * float(_crane["bridge"]["m"])
-    matrix_row.update(id="heavy_grab", fault=f"a grab far heavier than configured ({m / 1000:.1f} t vs "
-                                             f"{float(_crane['bridge']['m']) / 1000:.1f} t)",
+    matrix_row.update(id="heavy_grab_no_load_cell", fault=f"a grab far heavier than configured ({m / 1000:.1f} t vs "
+                                             f"{float(_crane['bridge']['m']) / 1000:.1f} t), "
+                                             "load cell off (the shipped default)",
                       injection="peer's true mass", reaction="expected: detected before the discharge",
                       detect_bound=TC_CYCLES)
     end = START + TC_CYCLES
@@ -635,3 +639,203 @@ def test_heavier_grab(tmp_path, build, vcan1, matrix_row):
         pytest.xfail(HEAVY_GAP)
     stop = stop_of(r["ev"])
     assert stop is not None and stop[0] <= end, r["ev"]
+
+
+# ------------------------------------------------------------------------- load cell rows (host)
+# The load cell (RopeLoad 0x286, issue 15) and the load supervision (docs/RUNTIME.md "Load
+# supervision"): crane-runtime's program over the offline path (crane-offline-loop, the memory
+# port, sim_plant in-process with its load cell; cranebench.offline_loop), so these rows need no
+# bus and run on the host. The fault is injected into the plant's RopeLoad values before they are
+# encoded (the frame keeps its E2E protection: a sensor fault, not a bus fault). Every frame both
+# ways is written in candump -L format and checked by the same bus monitor. Bounds from the
+# documented rules, with the run's own configuration (read back from its runtime.ini):
+# silent N = feedback_timeout_cycles, stuck S = load_stuck_cycles, change: the moving mean of W =
+# load_window_cycles samples leaves the handover's estimate by more than tol x m after
+# floor(W tol m / m_handover) + 1 doubled samples; safe state R + B after the trigger.
+LOAD_START_DELAY = 1.0            # [s] one load window (50 scans at 10 ms) at rest before the start
+LOAD_FAULT_AFTER = 1.5            # [s] into the transfer: the trolley and the pendulum are moving
+LOAD_NOISE = 200.0                # [N] rms, as bench/scenarios/bridge_real_cycle.toml
+
+
+def load_row(tmp_path, build, name, monkeypatch, *, rule=None, mass=None, after=None):
+    """One offline run of the bridge with the load cell required and the measured mass; rule(t, F):
+    the RopeLoad force to send instead of F at plant time t (None: no frame). Returns the run's
+    telemetry, the configuration, the scans the rule changed and the bus monitor's result."""
+    import craneconfig
+    from cranebench import offline_loop, scenario as runner
+    from sim_plant.can_io import CanAdapter
+    plant = {"sensors": {"load_cell": {"noise_std": LOAD_NOISE, "quantum": 10.0, "latency": 0.05}}}
+    if mass is not None:
+        plant["payload"] = {"mass": mass}
+    doc = {"machine": "bridge", "name": name, "period": PERIOD, "substeps": 1,
+           "cycles": {"count": 1, "start_delay": LOAD_START_DELAY},
+           "runtime_ini": {"cycle": {"mass_source": "measured", "empty_grab_mass": 5000.0},
+                           "can": {"load_cell": "required"}, "control": {"feedback": "on", "hold_time": 2.0}},
+           "plant": plant}
+    spec = runner.prepare(runner.validate(doc, name, name), tmp_path, candump=True)
+    rt = craneconfig.load_runtime(Path(spec["ini"]))
+    start = int(round(LOAD_START_DELAY / PERIOD))
+    spec["cycles"] = start + int(round((after or 3.0) / PERIOD))
+    hit = []
+    if rule is not None:
+        orig = CanAdapter.feedback_frames
+
+        def frames(self, fb):
+            out = []
+            for n, v in orig(self, fb):
+                if n == "RopeLoad":
+                    f = rule(fb.t, v["Force"])
+                    if f is not v["Force"]:
+                        hit.append(int(round(fb.t / PERIOD)))   # read by the runtime in this scan
+                    if f is None:
+                        continue
+                    v = {**v, "Force": f}
+                out.append((n, v))
+            return out
+        monkeypatch.setattr(CanAdapter, "feedback_frames", frames)
+    tel = offline_loop.run_offline(spec, Path(build))
+    lim = dict(LIMITS, hoist_accel=float(rt.safety.hoist_accel))
+    mon = busmon.check(busmon.parse_candump(spec["candump"]), **lim)
+    return dict(tel=tel, rt=rt, start=start, hit=hit, mon=mon, spec=spec)
+
+
+def load_stop(r):
+    from cranebench.closed_loop import CAUSES, PHASES
+    ph = r["tel"]["phase"].astype(int)
+    k = next((i for i in range(len(ph)) if PHASES[ph[i]] == "SAFE_STOP"), None)
+    return None if k is None else (int(r["tel"]["cycle"][k]), CAUSES[int(r["tel"]["cause"][k])])
+
+
+def assert_load_stop(row, r, cause, detect_bound):
+    """SAFE_STOP with the cause within detect_bound scans of the first faulty reading, then the holding
+    sequence within R + B; the bus clean."""
+    rt = r["rt"]
+    R, B = int(rt.safety.ramp_cycles), int(rt.safety.brake_delay_cycles)
+    first = r["hit"][0] if r["hit"] else None
+    row.update(detect_bound=detect_bound, safe_bound=detect_bound + R + B, violations=len(r["mon"]["violations"]))
+    stop = load_stop(r)
+    assert first is not None and first > r["start"], (first, r["start"])    # injected in the transfer
+    assert stop is not None, "no SAFE_STOP"
+    row["detect"] = stop[0] - first + 1
+    row["cause"] = stop[1]
+    hold = holding_cycle(r["mon"], stop[0])
+    row["safe"] = None if hold is None else hold - first + 1
+    assert stop[1] == cause, stop
+    assert 1 <= row["detect"] <= detect_bound, row
+    assert row["safe"] is not None and row["safe"] <= row["safe_bound"], row
+    assert_monitor_clean(r)
+
+
+def fault_from(t0, value):
+    """A rule: from plant time t0 on, value(F) in place of the reading F."""
+    return lambda t, f: value(f) if t >= t0 - 1e-9 else f
+
+
+T_FAULT = LOAD_START_DELAY + LOAD_FAULT_AFTER
+
+
+@pytest.mark.host
+def test_load_cell_reference(tmp_path, build, matrix_row, monkeypatch):
+    """No fault: the transfer runs with the measured mass and no load trip (every other load row is
+    measured against this one)."""
+    matrix_row.update(id="load_reference", fault="none (load cell required, measured mass)",
+                      injection="host, offline path (crane-offline-loop + sim_plant, memory port), load cell 200 N rms",
+                      reaction="the transfer starts with the load cell's estimate and runs: no load trip")
+    r = load_row(tmp_path, build, "loadref", monkeypatch, after=LOAD_FAULT_AFTER + 3.0)
+    matrix_row["violations"] = len(r["mon"]["violations"])
+    ph = r["tel"]["phase"].astype(int)
+    assert ph[-1] == 1 and load_stop(r) is None                      # still in TRANSFER_TO_HOPPER
+    m = float(analysis_rated())
+    est = float(r["tel"]["load_mass"][r["start"]])
+    matrix_row["note"] = f"estimate {est:.0f} kg at the start, true {m:.0f} kg"
+    assert abs(est - m) <= 0.02 * m
+    assert_monitor_clean(r)
+
+
+def analysis_rated():
+    return float(_crane["bridge"]["m"])
+
+
+@pytest.mark.host
+def test_load_cell_silent(tmp_path, build, matrix_row, monkeypatch):
+    matrix_row.update(id="load_silent", fault="load cell silent mid-transfer",
+                      injection=f"host, offline path: no RopeLoad frame from {LOAD_FAULT_AFTER} s into the transfer on",
+                      reaction="SAFE_STOP (load_cell) after feedback_timeout_cycles scans without a valid frame")
+    r = load_row(tmp_path, build, "loadsilent", monkeypatch, rule=fault_from(T_FAULT, lambda f: None))
+    assert_load_stop(matrix_row, r, "load_cell", int(r["rt"].safety.feedback_timeout_cycles))
+
+
+@pytest.mark.host
+def test_load_cell_stuck(tmp_path, build, matrix_row, monkeypatch):
+    frozen = []
+
+    def stuck(f):
+        if not frozen:
+            frozen.append(f)
+        return frozen[0]
+    matrix_row.update(id="load_stuck", fault="load cell stuck mid-transfer",
+                      injection=f"host, offline path: RopeLoad frozen at its reading {LOAD_FAULT_AFTER} s into the transfer "
+                                "(frames still E2E-valid)",
+                      reaction="SAFE_STOP (load_cell) after load_stuck_cycles scans of one reading in motion")
+    r = load_row(tmp_path, build, "loadstuck", monkeypatch, rule=fault_from(T_FAULT, stuck), after=4.0)
+    # the first frozen frame is the onset's own reading: S repeats follow it
+    assert_load_stop(matrix_row, r, "load_cell", int(r["rt"].safety.load_stuck_cycles) + 1)
+
+
+@pytest.mark.host
+def test_load_cell_reading_double(tmp_path, build, matrix_row, monkeypatch):
+    matrix_row.update(id="load_double", fault="load cell reading 2x mid-transfer (gain fault)",
+                      injection=f"host, offline path: RopeLoad force x 2 from {LOAD_FAULT_AFTER} s into the transfer on",
+                      reaction="SAFE_STOP (load_change): the moving mean leaves the handover's estimate by "
+                               "more than load_change_tolerance x m")
+    r = load_row(tmp_path, build, "loaddouble", monkeypatch, rule=fault_from(T_FAULT, lambda f: 2.0 * f))
+    c = r["rt"].cycle
+    est = float(r["tel"]["load_mass"][r["start"]])
+    # the smallest count k of doubled samples whose excess k / W x estimate clears tol x m by four
+    # standard deviations of the window's mean (the load cell's 200 N rms over W samples): at the
+    # threshold itself the noise decides
+    W = int(c.load_window_cycles)
+    sigma = LOAD_NOISE / float(_crane["bridge"]["g"]) / math.sqrt(W)
+    bound = math.floor(W * (c.load_change_tolerance * analysis_rated() + 4.0 * sigma) / est) + 1
+    assert_load_stop(matrix_row, r, "load_change", bound)
+
+
+def _overload_row(tmp_path, build, matrix_row, monkeypatch, name, mass):
+    """A start with the true mass above overload_factor x m is refused at the start command; the
+    same run at the rated mass starts (so the refusal is the mass's)."""
+    r = load_row(tmp_path, build, name, monkeypatch, mass=mass, after=1.0)
+    ok = load_row(tmp_path, build, name + "ok", monkeypatch, after=1.0)
+    factor = float(r["rt"].cycle.overload_factor)
+    est = float(r["tel"]["load_mass"][r["start"]])
+    ph, ph_ok = r["tel"]["phase"].astype(int), ok["tel"]["phase"].astype(int)
+    matrix_row.update(detect_bound=0, violations=len(r["mon"]["violations"]),
+                      note=f"estimate {est / 1000:.1f} t against the limit {factor:g} x {analysis_rated() / 1000:.1f} t; "
+                           f"at the rated mass the same start is taken")
+    assert mass > factor * analysis_rated() and est > factor * analysis_rated()
+    assert ph_ok[r["start"]] == 1                                    # the reference starts at the command
+    assert set(ph.tolist()) == {0}, sorted(set(ph.tolist()))         # never leaves WAIT_HANDOVER
+    matrix_row["detect"] = 0
+    assert all(int(c["Command"]["Mode"]) != busmon.MODE_AUTOMATIC and int(c["Command"]["Enable"]) == 0
+               for c in r["mon"]["cycles"] if "Command" in c)
+    assert_monitor_clean(r)
+
+
+@pytest.mark.host
+def test_overload_at_the_start(tmp_path, build, matrix_row, monkeypatch):
+    m = 1.2 * analysis_rated()
+    matrix_row.update(id="load_overload", fault=f"overload at the start ({m / 1000:.1f} t, rated "
+                                                 f"{analysis_rated() / 1000:.1f} t)",
+                      injection="host, offline path: the plant's true payload mass, load cell required",
+                      reaction="start refused (the event names cycle.overload_factor x crane.ini m): stays "
+                               "WAIT_HANDOVER, MANUAL, nothing automatic sent")
+    _overload_row(tmp_path, build, matrix_row, monkeypatch, "overload", m)
+
+
+@pytest.mark.host
+def test_heavier_grab_with_the_load_cell(tmp_path, build, matrix_row, monkeypatch):
+    m = 3.0 * analysis_rated()
+    matrix_row.update(id="heavy_grab", fault=f"a grab far heavier than configured ({m / 1000:.1f} t vs "
+                                             f"{analysis_rated() / 1000:.1f} t), load cell required",
+                      injection="host, offline path: the plant's true payload mass",
+                      reaction="start refused by the load supervision (overload): no transfer")
+    _overload_row(tmp_path, build, matrix_row, monkeypatch, "heavy", m)

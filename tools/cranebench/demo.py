@@ -209,7 +209,9 @@ def closed_loop_step(build: Path, out: Path, period: float, substeps: int, feedb
         prev = json.loads((out / "summary.json").read_text()).get("closed_loop", {}) if (out / "summary.json").exists() else {}
         wall = prev.get("wall_s", 0.0)
     else:
-        rc, wall, tels = runner.execute(specs, out / "closed_loop", build, vcan=vcan)
+        # two runs at a time: three plants starting at once in the TCG VM of a loaded host missed
+        # the runner's start-up timeout (the shortest-cycle run follows the first to finish)
+        rc, wall, tels = runner.execute(specs, out / "closed_loop", build, vcan=vcan, parallel=2)
     main_specs = [s for s in specs if s["name"] != SHORTEST]
     short = [s for s in specs if s["name"] == SHORTEST]
     res = runner.summarise(main_specs, build, rc, wall, tels, vcan=vcan)

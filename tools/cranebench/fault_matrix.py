@@ -5,8 +5,8 @@
                                                     # leaves them in build/can-test-results/fault-matrix)
     python -m cranebench.fault_matrix --check       # run, render to stdout, leave the doc alone
 
-Rows come from the tests themselves (tests/vm/test_fault_matrix.py on real vcan,
-tests/vm/test_fault_config.py on the host): each records what it measured through the `matrix_row`
+Rows come from the tests themselves (tests/vm/test_fault_matrix.py on real vcan, and its load-cell
+rows on the host over the offline path; tests/vm/test_fault_config.py on the host): each records what it measured through the `matrix_row`
 fixture and conftest appends it with pytest's verdict to DIR/rows.jsonl. Exit status 1 when a row
 failed (an xfail is a documented gap, not a failure of the run).
 """
@@ -27,7 +27,8 @@ DOC = os.path.join(ROOT, "docs", "RELIABILITY.md")
 BEGIN, END = "<!-- fault-matrix:begin -->", "<!-- fault-matrix:end -->"
 ORDER = ["reference", "plant_silent", "runtime_killed", "loss_1pct", "loss_10pct", "delay_1", "delay_4",
          "corrupt_crc", "replay_one", "replay_run", "error_frames", "bus_off", "overrun", "config",
-         "infeasible", "lcm_down", "heavy_grab"]
+         "infeasible", "lcm_down", "load_reference", "load_silent", "load_stuck", "load_double", "load_overload",
+         "heavy_grab", "heavy_grab_no_load_cell"]
 VERDICT = {"passed": "pass", "failed": "**FAIL**", "xfail": "**gap** (xfail)", "xpass": "**XPASS**",
            "skipped": "skipped"}
 
@@ -37,13 +38,14 @@ def run(results: str, build: str, py: str) -> int:
     os.makedirs(results)
     env = dict(os.environ, CRANE_FAULT_RESULTS=results, CRANE_BUILD=build)
     rc = 0
-    print("fault_matrix: configuration rows (host)", flush=True)
+    print("fault_matrix: configuration and load-cell rows (host)", flush=True)
     rc |= subprocess.run([py, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-m", "host",
-                          "tests/vm/test_fault_config.py"], cwd=ROOT, env=env).returncode
+                          "tests/vm/test_fault_config.py", "tests/vm/test_fault_matrix.py"], cwd=ROOT, env=env).returncode
     print("fault_matrix: vcan rows (one boot)", flush=True)
     env.update(CRANE_VCAN_VM_RW=results, CRANE_REQUIRE_VCAN="1")
     rc |= subprocess.run([os.path.join(ROOT, "tools", "vcan-vm", "with-vcan.sh"), py, "-m", "pytest", "-q",
-                          "-p", "no:cacheprovider", "tests/vm/test_fault_matrix.py"], cwd=ROOT, env=env).returncode
+                          "-p", "no:cacheprovider", "-m", "not host", "tests/vm/test_fault_matrix.py"],
+                         cwd=ROOT, env=env).returncode
     return rc
 
 
