@@ -113,3 +113,19 @@ def test_throughput_side_by_side_keys():
     assert set(t) == {"shipped_tc", "shortest"}
     assert t["shipped_tc"]["tc"] == 20.0 and t["shortest"]["tc"] == "auto"
     assert t["shipped_tc"]["tonnes_per_hour"] == g["tonnes_per_hour"]
+
+
+def test_the_demos_runs_the_real_cycle_and_its_shortest_cycle():
+    """The bridge's two runs are the same real cycle (bridge_real_cycle.toml), the second at the
+    runtime's shortest safe tc with the smooth programme; both valid scenarios."""
+    docs = {d["name"]: d for d in demo.closed_loop_docs(0.02, 2, "auto")}
+    assert set(docs) == {"bridge", "harbour", demo.SHORTEST}
+    base, short = docs["bridge"], docs[demo.SHORTEST]
+    shipped = float(runini.reference_value("cycle", "empty_grab_mass"))
+    for d in (base, short):
+        runner.validate(d, d["name"], d["name"])
+        assert d["runtime_ini"]["cycle"]["empty_grab_mass"] == shipped
+        assert d["plant"]["grab"] == {**runner.read_file(demo.REAL_CYCLE)["plant"]["grab"], "empty_mass": shipped}
+    assert "tc" not in base["cycles"] and "programme" not in base["runtime_ini"]["cycle"]
+    assert short["cycles"]["tc"] == "auto" and short["runtime_ini"]["cycle"]["programme"] == "smooth"
+    assert {k: v for k, v in short["cycles"].items() if k != "tc"} == base["cycles"]
