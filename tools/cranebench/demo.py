@@ -204,16 +204,18 @@ def closed_loop_step(build: Path, out: Path, period: float, substeps: int, feedb
           f"({period * 1e3:.0f} ms), " + ("lock-step over vcan; starting (VM boot + python start-up ~1-2 min)"
                                           if vcan else "offline (memory port)"), flush=True)
     tels = {}
+    main_specs = [s for s in specs if s["name"] != SHORTEST]
+    short = [s for s in specs if s["name"] == SHORTEST]
     if reuse and vcan and all(Path(s["trace"]).exists() and Path(s["lcmlog"]).exists() for s in specs):
         rc = 0      # --reuse: analyse the last run's files again (no VM)
         prev = json.loads((out / "summary.json").read_text()).get("closed_loop", {}) if (out / "summary.json").exists() else {}
         wall = prev.get("wall_s", 0.0)
     else:
-        # two runs at a time: three plants starting at once in the TCG VM of a loaded host missed
-        # the runner's start-up timeout (the shortest-cycle run follows the first to finish)
-        rc, wall, tels = runner.execute(specs, out / "closed_loop", build, vcan=vcan, parallel=2)
-    main_specs = [s for s in specs if s["name"] != SHORTEST]
-    short = [s for s in specs if s["name"] == SHORTEST]
+        # the shortest-cycle run in a boot of its own: a third plant starting in the TCG VM while
+        # two runs load it missed the runner's start-up timeout (2 min) on a loaded host
+        rc, wall, tels = runner.execute(main_specs, out / "closed_loop", build, vcan=vcan)
+        rc2, wall2, tels2 = runner.execute(short, out / "closed_loop", build, vcan=vcan)
+        rc, wall, tels = max(rc, rc2), wall + wall2, {**tels, **tels2}
     res = runner.summarise(main_specs, build, rc, wall, tels, vcan=vcan)
     res["feedback"] = feedback
     # the shortest cycle is a second bridge run: its own summary (machines are keyed by machine)
