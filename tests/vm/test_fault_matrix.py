@@ -734,6 +734,11 @@ def fault_from(t0, value):
 T_FAULT = LOAD_START_DELAY + LOAD_FAULT_AFTER
 
 
+def rated_mass():
+    """crane.ini m of the bridge: the full grab, the load supervision's reference."""
+    return float(_crane["bridge"]["m"])
+
+
 @pytest.mark.host
 def test_load_cell_reference(tmp_path, build, matrix_row, monkeypatch):
     """No fault: the transfer runs with the measured mass and no load trip (every other load row is
@@ -745,15 +750,12 @@ def test_load_cell_reference(tmp_path, build, matrix_row, monkeypatch):
     matrix_row["violations"] = len(r["mon"]["violations"])
     ph = r["tel"]["phase"].astype(int)
     assert ph[-1] == 1 and load_stop(r) is None                      # still in TRANSFER_TO_HOPPER
-    m = float(analysis_rated())
+    m = float(rated_mass())
     est = float(r["tel"]["load_mass"][r["start"]])
     matrix_row["note"] = f"estimate {est:.0f} kg at the start, true {m:.0f} kg"
     assert abs(est - m) <= 0.02 * m
     assert_monitor_clean(r)
 
-
-def analysis_rated():
-    return float(_crane["bridge"]["m"])
 
 
 @pytest.mark.host
@@ -796,7 +798,7 @@ def test_load_cell_reading_double(tmp_path, build, matrix_row, monkeypatch):
     # threshold itself the noise decides
     W = int(c.load_window_cycles)
     sigma = LOAD_NOISE / float(_crane["bridge"]["g"]) / math.sqrt(W)
-    bound = math.floor(W * (c.load_change_tolerance * analysis_rated() + 4.0 * sigma) / est) + 1
+    bound = math.floor(W * (c.load_change_tolerance * rated_mass() + 4.0 * sigma) / est) + 1
     assert_load_stop(matrix_row, r, "load_change", bound)
 
 
@@ -809,9 +811,9 @@ def _overload_row(tmp_path, build, matrix_row, monkeypatch, name, mass):
     est = float(r["tel"]["load_mass"][r["start"]])
     ph, ph_ok = r["tel"]["phase"].astype(int), ok["tel"]["phase"].astype(int)
     matrix_row.update(detect_bound=0, violations=len(r["mon"]["violations"]),
-                      note=f"estimate {est / 1000:.1f} t against the limit {factor:g} x {analysis_rated() / 1000:.1f} t; "
+                      note=f"estimate {est / 1000:.1f} t against the limit {factor:g} x {rated_mass() / 1000:.1f} t; "
                            f"at the rated mass the same start is taken")
-    assert mass > factor * analysis_rated() and est > factor * analysis_rated()
+    assert mass > factor * rated_mass() and est > factor * rated_mass()
     assert ph_ok[r["start"]] == 1                                    # the reference starts at the command
     assert set(ph.tolist()) == {0}, sorted(set(ph.tolist()))         # never leaves WAIT_HANDOVER
     matrix_row["detect"] = 0
@@ -822,9 +824,9 @@ def _overload_row(tmp_path, build, matrix_row, monkeypatch, name, mass):
 
 @pytest.mark.host
 def test_overload_at_the_start(tmp_path, build, matrix_row, monkeypatch):
-    m = 1.2 * analysis_rated()
+    m = 1.2 * rated_mass()
     matrix_row.update(id="load_overload", fault=f"overload at the start ({m / 1000:.1f} t, rated "
-                                                 f"{analysis_rated() / 1000:.1f} t)",
+                                                 f"{rated_mass() / 1000:.1f} t)",
                       injection="host, offline path: the plant's true payload mass, load cell required",
                       reaction="start refused (the event names cycle.overload_factor x crane.ini m): stays "
                                "WAIT_HANDOVER, MANUAL, nothing automatic sent")
@@ -833,9 +835,9 @@ def test_overload_at_the_start(tmp_path, build, matrix_row, monkeypatch):
 
 @pytest.mark.host
 def test_heavier_grab_with_the_load_cell(tmp_path, build, matrix_row, monkeypatch):
-    m = 3.0 * analysis_rated()
+    m = 3.0 * rated_mass()
     matrix_row.update(id="heavy_grab", fault=f"a grab far heavier than configured ({m / 1000:.1f} t vs "
-                                             f"{analysis_rated() / 1000:.1f} t), load cell required",
+                                             f"{rated_mass() / 1000:.1f} t), load cell required",
                       injection="host, offline path: the plant's true payload mass",
                       reaction="start refused by the load supervision (overload): no transfer")
     _overload_row(tmp_path, build, matrix_row, monkeypatch, "heavy", m)
