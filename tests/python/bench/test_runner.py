@@ -200,7 +200,8 @@ def test_candump_log_of_the_pipe(offline_run):
 
 # ----------------------------------------------------------------------------------- one source
 def _c_names(array: str) -> list[str]:
-    src = (ROOT / "runtime" / "src" / "program.c").read_text()
+    # the sequencer's files (program.c, program_check.c: the arrays live in one of them)
+    src = "".join(f.read_text() for f in sorted((ROOT / "runtime" / "src").glob("program*.c")))
     body = re.search(array + r"\[[^\]]*\]\s*=\s*\{(.*?)\};", src, re.S).group(1)
     return re.findall(r'"([^"]*)"', body)
 

@@ -97,9 +97,20 @@ def test_cli_freerun_sigterm_clean_exit_writes_trace_and_summary(tmp_path):
     p = subprocess.Popen([PY, "-m", "sim_plant", "--machine", "bridge", "--interface", "virtual",
                           "--channel", "t", "--mode", "freerun", "--trace", str(trace)],
                          cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    time.sleep(2.0)
+    # SIGTERM only once its handler is installed (it says "ready" after that): the imports alone took
+    # over 2 s on a loaded machine, and the default action then killed it (-15) before the test began
+    head = []
+    deadline = time.monotonic() + 120.0
+    while time.monotonic() < deadline:
+        line = p.stderr.readline()
+        head.append(line)
+        if not line or "sim_plant: ready" in line:
+            break
+    assert "sim_plant: ready" in head[-1], "".join(head)
+    time.sleep(1.0)
     p.send_signal(signal.SIGTERM)
     out, err = p.communicate(timeout=30)
+    err = "".join(head) + err
     assert p.returncode == 0, err
     import numpy as np
     a = np.load(trace)
