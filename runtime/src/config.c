@@ -316,7 +316,12 @@ static void build(parse_t *ps, crane_runtime_config_t *cfg)
                                                                               : CRANE_PROGRAMME_PAPER;
     pc->utilisation_margin = crane_cfg_val(ps, CRANE_CFG_KEY_UTILISATION_MARGIN);
     pc->lift = (strcmp(crane_cfg_sval(ps, CRANE_CFG_KEY_LIFT), "overlap") == 0) ? CRANE_LIFT_OVERLAP : CRANE_LIFT_PAPER;
-    if (pc->lift == CRANE_LIFT_OVERLAP) {
+    pc->lift = (strcmp(crane_cfg_sval(ps, CRANE_CFG_KEY_LIFT), "cruise") == 0) ? CRANE_LIFT_CRUISE : pc->lift;
+    /* 1 s is the paper's unit weights: 0, lib's own path for them (and the only one of programme = paper) */
+    pc->time_unit = crane_cfg_val(ps, CRANE_CFG_KEY_TIME_UNIT);
+    pc->time_unit = (pc->time_unit <= CRANE_CFG_AUTO) ? CRANE_RT_TIME_UNIT_AUTO
+                                                       : ((pc->time_unit == 1.0) ? 0.0 : pc->time_unit);
+    if (pc->lift != CRANE_LIFT_PAPER) {
         /* lift = paper never reads them: its behaviour is the same whatever crane.ini's obstacles say */
         build_obstacles(ps, pc, bridge);
     }

@@ -152,9 +152,16 @@ crane_rt_status_t crane_rt_program_config_check(const crane_program_config_t *cf
         st = crane_rt_fail(diag, "control.friction_viscous", cfg->friction_viscous, 0.0, 1.0e6);
     } else if (crane_load_config_check(cfg, diag) != CRANE_RT_OK) {
         st = CRANE_RT_E_CONFIG;
-    } else if ((cfg->lift != CRANE_LIFT_PAPER) && (cfg->lift != CRANE_LIFT_OVERLAP)) {
-        st = crane_rt_fail(diag, "cycle.lift", (double)cfg->lift, 0.0, (double)CRANE_LIFT_OVERLAP);
-    } else if ((cfg->lift == CRANE_LIFT_OVERLAP) && (obstacles_check(cfg, diag) != CRANE_RT_OK)) {
+    } else if ((cfg->lift != CRANE_LIFT_PAPER) && (cfg->lift != CRANE_LIFT_OVERLAP) &&
+               (cfg->lift != CRANE_LIFT_CRUISE)) {
+        st = crane_rt_fail(diag, "cycle.lift", (double)cfg->lift, 0.0, (double)CRANE_LIFT_CRUISE);
+    } else if ((cfg->time_unit != 0.0) && (cfg->time_unit != CRANE_RT_TIME_UNIT_AUTO) &&
+               !crane_rt_in_range(cfg->time_unit, CRANE_TIME_UNIT_MIN, CRANE_TIME_UNIT_MAX)) {
+        st = crane_rt_fail(diag, "cycle.time_unit", cfg->time_unit, CRANE_TIME_UNIT_MIN, CRANE_TIME_UNIT_MAX);
+    } else if ((cfg->time_unit != 0.0) && (cfg->programme != CRANE_PROGRAMME_SMOOTH)) {
+        /* the weights belong to the smooth programme's cost: the paper's is the seed paper's own */
+        st = crane_rt_fail(diag, "cycle.time_unit (programme = smooth only)", cfg->time_unit, 1.0, 1.0);
+    } else if ((cfg->lift != CRANE_LIFT_PAPER) && (obstacles_check(cfg, diag) != CRANE_RT_OK)) {
         st = CRANE_RT_E_CONFIG;
     } else {
         st = ramp_check(cfg, machine, diag);

@@ -52,6 +52,26 @@ extern "C" {
 #define CRANE_RT_PLAN_STEP_TICKS 500U
 #define CRANE_RT_PLAN_STEP_SOLVES 8U
 
+/** The planner's grid check of a candidate (crane_plan_check, crane_plan_check_obstacles): intervals. */
+#define CRANE_RT_PLAN_INTERVALS 2000
+
+/**
+ * lift = cruise: the cruise arc's speed as a share of the hoist speed limit (lib's default,
+ * crane_shape_options_t.cruise_speed). A tc's windows are the programme's own lift, then lib's cruise
+ * grid: blend shares t_a / t_b = 0.05, 0.05 + 0.45/16, ..., 0.5 (CRANE_RT_LIFT_WINDOWS - 1 lifts,
+ * crane_plan_shortest_shape), up to the first whose window is cut to tc.
+ */
+#define CRANE_RT_CRUISE_SPEED 0.95
+
+/**
+ * [cycle] time_unit = auto: the smooth programme's cost time units theta [s] tried, in this order;
+ * each is a whole tc search, the shortest cycle wins (the first listed on a tie). The same list as
+ * crane-plan --time-unit auto's (CRANE_PLAN_TIME_UNITS, tools/crane-plan/crane_plan_args.h; a test
+ * compares them).
+ */
+#define CRANE_RT_TIME_UNITS {0.8, 1.0}
+#define CRANE_RT_TIME_UNITS_COUNT 2U
+
 /** Where the planning state is (crane_rt_plan_search_t). */
 typedef enum {
     CRANE_RT_PLAN_IDLE = 0,    /**< no search (never begun, or its result taken) */
@@ -97,7 +117,12 @@ typedef struct {
     crane_rt_plan_t best;          /**< the plan of the shortest passing tc so far */
     double lmin;                   /**< its rope range [m] */
     double lmax;
-    uint32_t checks;               /**< tc values decided (tc = auto: <= CRANE_RT_TC_AUTO_CHECKS) */
+    uint32_t checks;               /**< tc values decided, this unit (tc = auto: <= CRANE_RT_TC_AUTO_CHECKS) */
+    uint32_t unit;                 /**< the time unit searched (index of CRANE_RT_TIME_UNITS; 0 with one) */
+    bool found;                    /**< a unit's search has passed: top is its plan */
+    crane_rt_plan_t top;           /**< the shortest plan over the units searched so far */
+    double top_lmin;               /**< its rope range [m] */
+    double top_lmax;
     uint32_t candidates;           /**< (tc, window) candidates solved */
     uint32_t steps;                /**< steps taken */
     uint32_t step_ticks;           /**< the last step's work: ticks evaluated, solves, grid checks */
@@ -109,9 +134,10 @@ typedef struct {
 
 /**
  * Begins the planning of one phase over several scans: rq->tc = CRANE_RT_TC_AUTO searches the
- * shortest tc exactly as crane_rt_plan_shortest does (the same tc found); with cfg->lift = overlap,
- * each tc is tried with the CRANE_RT_LIFT_WINDOWS windows and crane.ini's obstacles (lib's
- * crane_plan_check_obstacles: the guaranteed clearance of the path, its sway included). *last and
+ * shortest tc exactly as crane_rt_plan_shortest does (the same tc found); with cfg->lift = overlap
+ * or cruise, each tc is tried with the CRANE_RT_LIFT_WINDOWS windows and crane.ini's obstacles (lib's
+ * crane_plan_check_obstacles: the guaranteed clearance of the path, its sway included); with
+ * cfg->time_unit = CRANE_RT_TIME_UNIT_AUTO the search runs once per CRANE_RT_TIME_UNITS entry. *last and
  * *rq are copied. No work is done here: each crane_rt_plan_step does one step of the budget.
  */
 crane_rt_status_t crane_rt_plan_begin(crane_rt_plan_search_t *search, const crane_machine_t *params,
@@ -126,9 +152,21 @@ crane_rt_plan_state_t crane_rt_plan_step(crane_rt_plan_search_t *search, const c
                                          const crane_rt_machine_t *machine, const crane_rt_supervision_t *sv,
                                          crane_rt_plan_t *plan, crane_rt_law_t *law);
 
-/** Phases that plan over several scans (crane_rt_plan_begin): tc = auto or lift = overlap. The
+/** Phases that plan over several scans (crane_rt_plan_begin): tc = auto, or crane_rt_plan_shaped. The
  *  others plan in their entry scan (crane_rt_plan_phase), as they always have. */
 bool crane_rt_plan_incremental(const crane_program_config_t *cfg, double tc);
+
+/** lift = overlap or cruise, or a cost time unit set ([cycle] time_unit other than 1 s): planned by the
+ *  planning state only (crane_rt_plan_phase steps it to its end; crane_rt_plan_shortest ignores them). */
+bool crane_rt_plan_shaped(const crane_program_config_t *cfg);
+
+/** The tc of index n of the CRANE_RT_TC_AUTO_STEP grid [s]: the double nearest to n / 100. */
+double crane_rt_plan_tc_of_index(uint32_t n);
+
+/** The diagnosis of the sent value (cur; prev the one before) of axis that failed the check c. */
+void crane_rt_plan_limit_diag(crane_diag_t *diag, const crane_program_config_t *cfg, const crane_rt_machine_t *machine,
+                              crane_cause_t c, uint32_t axis, const crane_program_outputs_t *cur,
+                              const crane_program_outputs_t *prev);
 
 /**
  * Plans one phase for the parameter set params (full or empty grab). On success *plan and the

@@ -92,6 +92,8 @@ typedef struct {
 
 /** A phase time of CRANE_RT_TC_AUTO: plan.c searches the shortest tc that passes every check. */
 #define CRANE_RT_TC_AUTO 0.0
+/** [cycle] time_unit = auto: plan.c tries each of CRANE_RT_TIME_UNITS (plan.h). */
+#define CRANE_RT_TIME_UNIT_AUTO (-1.0)
 
 typedef struct {
     crane_machine_kind_t kind;
@@ -108,8 +110,10 @@ typedef struct {
     double return_tc;                  /**< [s]; CRANE_RT_TC_AUTO as transfer_tc */
     crane_programme_t programme;       /**< [cycle] programme: the path's (paper = the default) */
     double utilisation_margin;         /**< tc = auto: fraction of every limit the plan may use */
-    crane_lift_t lift;                 /**< [cycle] lift: the paper's (the default) or overlap (plan.h) */
-    crane_obstacles_t obstacles;       /**< crane.ini [MACHINE.obstacles]; used with lift = overlap only */
+    crane_lift_t lift;                 /**< [cycle] lift: the paper's (the default), overlap or cruise (plan.h) */
+    double time_unit;                  /**< [cycle] time_unit [s], smooth only: 0 = the unit weights (1 s);
+                                            CRANE_RT_TIME_UNIT_AUTO: each of CRANE_RT_TIME_UNITS */
+    crane_obstacles_t obstacles;       /**< crane.ini [MACHINE.obstacles]; used with lift = overlap, cruise */
     double start_tolerance;            /**< |declared - measured| start point [m] */
     double rest_speed;                 /**< axis speeds below this count as rest at phase entry */
     uint32_t dwell_cycles;             /**< DISCHARGE */
