@@ -3,7 +3,8 @@
  * state"): the incremental search finds the one-shot search's tc and plan, bit for bit; every step
  * keeps the per-scan budget (evaluations counted by a descriptor that wraps the machine's); the
  * overlap lift's plan, sampled on a fine grid with its sway, clears every obstacle of crane.ini by
- * the margin and passes every check of a phase entry; a bad obstacle is refused naming its key.
+ * the margin and passes every check of a phase entry; a bad obstacle is refused naming its key; lift =
+ * cruise with the smooth programme's time units finds a shorter cycle than overlap, as safely.
  */
 #include <math.h>
 #include <setjmp.h>
@@ -18,6 +19,7 @@
 #include "craneruntime/config.h"
 #include "craneruntime/plan.h"
 #include "craneruntime/program.h"
+#include "../../tools/crane-plan/crane_plan_args.h" /* CRANE_PLAN_TIME_UNITS: crane-plan's list */
 
 #define TEXT_MAX 65536U
 
@@ -106,11 +108,11 @@ static crane_rt_plan_state_t plan_stepwise(const crane_program_config_t *c, doub
         assert_true(SEARCH.step_ticks == EVALS);
         assert_true(SEARCH.step_solves <= CRANE_RT_PLAN_STEP_SOLVES);
         assert_true(SEARCH.step_grids <= 1U);
-        assert_true((SEARCH.step_grids == 0U) || ((EVALS == 0U) && (SEARCH.step_solves <= ((c->lift == CRANE_LIFT_OVERLAP) ? 1U : 0U))));
+        assert_true((SEARCH.step_grids == 0U) || ((EVALS == 0U) && (SEARCH.step_solves <= ((c->lift != CRANE_LIFT_PAPER) ? 1U : 0U))));
         assert_true(*steps < 100000U);
     }
     assert_true(SEARCH.checks <= CRANE_RT_TC_AUTO_CHECKS);
-    assert_true(SEARCH.candidates <= (CRANE_RT_TC_AUTO_CHECKS * CRANE_RT_LIFT_WINDOWS));
+    assert_true(SEARCH.candidates <= (CRANE_RT_TC_AUTO_CHECKS * CRANE_RT_LIFT_WINDOWS * CRANE_RT_TIME_UNITS_COUNT));
     return st;
 }
 
@@ -125,6 +127,8 @@ static void same_traj(const crane_trajectory_t *a, const crane_trajectory_t *b)
     assert_int_equal(a->request.direction, b->request.direction);
     assert_int_equal(a->programme, b->programme);
     assert_int_equal(a->lift, b->lift);
+    assert_true((a->unit_inv == b->unit_inv) && (a->half_unit == b->half_unit) && (a->blend == b->blend) &&
+                (a->cruise_speed == b->cruise_speed));
 }
 
 /* tc = auto with lift = paper: the incremental search gives the one-shot search's plan, bit for bit. */
@@ -342,6 +346,107 @@ static void test_bad_obstacles(void **state)
     assert_non_null(strstr(RERR.text[0], "lift"));
 }
 
+/*
+ * lift = cruise, programme = smooth, tc = auto, time_unit = auto (the shortest cycle of issue 13), at the
+ * shipped scan period: the step-by-step search (every step within the budget) gives the one-shot
+ * search's plan bit for bit; the plan, sampled 10 times finer than lib's grid with its sway, clears
+ * crane.ini's obstacles by their margin; it passes a phase entry's every check at its own tc with the
+ * unscaled limits; and it is shorter than lift = overlap's shortest at the same checks.
+ */
+static void cruise(const char *kind)
+{
+    crane_rt_plan_t plan;
+    crane_rt_plan_t one;
+    crane_rt_plan_t again;
+    crane_rt_plan_t over;
+    crane_diag_t d = {NULL, 0.0, 0.0, 0.0};
+    uint32_t steps = 0U;
+    uint32_t s2 = 0U;
+    double where = 0.0;
+    double clearance;
+    crane_rt_supervision_t sv;
+    crane_program_outputs_t last;
+    int32_t detail = -1;
+    crane_rt_phase_request_t rq;
+    crane_program_config_t c;
+    assert_int_equal(load(kind, "smooth", "cruise\ntime_unit = auto", "auto"), CRANE_RT_OK);
+    c = RCFG.program;
+    assert_true((c.lift == CRANE_LIFT_CRUISE) && (c.time_unit == CRANE_RT_TIME_UNIT_AUTO));
+    assert_true(c.obstacles.count == 2);
+    assert_true(crane_rt_plan_incremental(&c, CRANE_RT_TC_AUTO) && crane_rt_plan_incremental(&c, 20.0));
+    assert_int_equal(plan_stepwise(&c, CRANE_RT_TC_AUTO, &plan, &steps), CRANE_RT_PLAN_DONE);
+    assert_true(SEARCH.unit == CRANE_RT_TIME_UNITS_COUNT); /* every unit searched */
+    /* the one-shot search (tools, tests): the same plan */
+    rq = (crane_rt_phase_request_t){CRANE_DIRECTION_TO_HOPPER, 0.0, 0.0, c.hopper_x, c.hopper_z, CRANE_RT_TC_AUTO,
+                                    true};
+    (void)memset(&sv, 0, sizeof(sv));
+    (void)memset(&last, 0, sizeof(last));
+    assert_int_equal(crane_rt_plan_phase(&c, crane_rt_machine_of(c.kind), &c.transfer_machine, &sv, &last, &rq, &one,
+                                         &LAW, &d, &detail),
+                     CRANE_RT_OK);
+    same_traj(&plan.traj, &one.traj);
+    clearance = sampled_clearance(&plan, &c.obstacles, 20000U, &where);
+    print_message("%s smooth cruise, tc auto, time_unit auto, period %.3f s: tc %.2f s, lift %s, window end %.3f s, "
+                  "time unit %.2f s, blend %.3f, cruise %.3f m/s, clearance %.4f m at %.3f s, %u steps\n",
+                  kind, c.period, plan.traj.request.tc, (plan.traj.lift == CRANE_LIFT_CRUISE) ? "cruise" : "paper",
+                  plan.traj.lift_end, 1.0 / plan.traj.unit_inv, plan.traj.blend / plan.traj.lift_end,
+                  plan.traj.cruise_speed, clearance, where, (unsigned)steps);
+    assert_true(clearance >= 0.0);
+    assert_true(plan.traj.lift == CRANE_LIFT_CRUISE);
+    /* a phase entry at the tc found, the configured limits: the explicit tc plans (the same unit wins) */
+    rq.tc = plan.traj.request.tc;
+    assert_int_equal(crane_rt_plan_phase(&c, crane_rt_machine_of(c.kind), &c.transfer_machine, &sv, &last, &rq,
+                                         &again, &LAW, &d, &detail),
+                     CRANE_RT_OK);
+    assert_true(again.traj.request.tc == plan.traj.request.tc);
+    /* lift = overlap at the same checks: the cruise cycle is the shorter */
+    assert_int_equal(load(kind, "smooth", "overlap", "auto"), CRANE_RT_OK);
+    assert_int_equal(plan_stepwise(&RCFG.program, CRANE_RT_TC_AUTO, &over, &s2), CRANE_RT_PLAN_DONE);
+    print_message("  lift = overlap: tc %.2f s (cruise %.2f s)\n", over.traj.request.tc, plan.traj.request.tc);
+    assert_true(plan.traj.request.tc < over.traj.request.tc);
+}
+
+static void test_cruise_bridge(void **state)
+{
+    (void)state;
+    cruise("bridge");
+}
+
+static void test_cruise_harbour(void **state)
+{
+    (void)state;
+    cruise("harbour");
+}
+
+/* One time unit with the cruise lift: the plan has that unit; the units list is crane-plan's; the
+ * time unit is the smooth programme's only, and in its range. */
+static void test_time_unit_config(void **state)
+{
+    static const double RT[CRANE_RT_TIME_UNITS_COUNT] = CRANE_RT_TIME_UNITS;
+    static const double PLAN[CRANE_TIME_UNIT_CHOICES] = CRANE_PLAN_TIME_UNITS;
+    crane_rt_plan_t plan;
+    uint32_t steps = 0U;
+    uint32_t k;
+    (void)state;
+    for (k = 0U; k < (uint32_t)CRANE_TIME_UNIT_CHOICES; k++) {
+        assert_true(((k < CRANE_RT_TIME_UNITS_COUNT) ? RT[k] : 0.0) == PLAN[k]);
+    }
+    assert_int_equal(load("bridge", "smooth", "cruise\ntime_unit = 0.9", "auto"), CRANE_RT_OK);
+    assert_true(RCFG.program.time_unit == 0.9);
+    assert_int_equal(plan_stepwise(&RCFG.program, CRANE_RT_TC_AUTO, &plan, &steps), CRANE_RT_PLAN_DONE);
+    assert_true(fabs((1.0 / plan.traj.unit_inv) - 0.9) < 1e-12);
+    assert_true(SEARCH.unit == 1U);
+    assert_int_equal(load("bridge", "smooth", "paper\ntime_unit = 1.0", "20.0"), CRANE_RT_OK);
+    assert_true(RCFG.program.time_unit == 0.0); /* the unit weights: today's path */
+    assert_false(crane_rt_plan_incremental(&RCFG.program, 20.0));
+    assert_int_equal(load("bridge", "paper", "cruise\ntime_unit = 0.8", "auto"), CRANE_RT_E_CONFIG);
+    print_message("time_unit with programme = paper: %s\n", RERR.text[0]);
+    assert_non_null(strstr(RERR.text[0], "time_unit"));
+    assert_int_equal(load("bridge", "smooth", "cruise\ntime_unit = 5.0", "auto"), CRANE_RT_E_CONFIG);
+    print_message("time_unit = 5: %s\n", RERR.text[0]);
+    assert_non_null(strstr(RERR.text[0], "time_unit"));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -353,6 +458,9 @@ int main(void)
         cmocka_unit_test(test_overlap_harbour_smooth),
         cmocka_unit_test(test_overlap_start_covered),
         cmocka_unit_test(test_bad_obstacles),
+        cmocka_unit_test(test_cruise_bridge),
+        cmocka_unit_test(test_cruise_harbour),
+        cmocka_unit_test(test_time_unit_config),
     };
     read_text(CRANE_SOURCE_DIR "/config/runtime.ini", RUNTIME_TEXT);
     read_text(CRANE_SOURCE_DIR "/config/crane.ini", CRANE_TEXT);
