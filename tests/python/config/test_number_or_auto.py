@@ -1,4 +1,4 @@
-"""The schema type number_or_auto ([cycle] transfer_tc, return_tc): a number in range or the word
+"""The schema type number_or_auto ([cycle] transfer_tc, return_tc, time_unit): a number in range or the word
 auto, in craneconfig as in the runtime's parser (tests/runtime/test_runtime_plan.c)."""
 from __future__ import annotations
 
@@ -11,12 +11,13 @@ AUTO_KEYS = [k for k in SCHEMA.keys if k.type == "number_or_auto"]
 
 
 def test_the_phase_times_take_auto():
-    assert {(k.section, k.name) for k in AUTO_KEYS} == {("cycle", "transfer_tc"), ("cycle", "return_tc")}
+    assert {(k.section, k.name) for k in AUTO_KEYS} == {("cycle", "transfer_tc"), ("cycle", "return_tc"),
+                                                         ("cycle", "time_unit")}
     for k in AUTO_KEYS:
         assert k.min > 0.0  # 0 is the parser's CRANE_CFG_AUTO: outside every such key's range
         assert cc.validate(k.section, k.name, "auto") == "auto"
-        assert cc.validate(k.section, k.name, "12 s") == 12.0
-        assert cc.validate(k.section, k.name, 12) == 12.0
+        assert cc.validate(k.section, k.name, f"{k.max} s") == k.max
+        assert cc.validate(k.section, k.name, k.max) == k.max
 
 
 @pytest.mark.parametrize("value, named", [("automatic", "not a finite number"), (0.5, "outside the allowed range"),
