@@ -7,53 +7,6 @@
 #include <string.h>
 
 #include "craneruntime/plan.h"
-#include "craneruntime/wire_limits.h"
-
-
-static void plan_diag(crane_diag_t *diag, const char *field, double value, double lo, double hi)
-{
-    if (diag != NULL) {
-        diag->field = field;
-        diag->value = value;
-        diag->min = lo;
-        diag->max = hi;
-    }
-}
-
-void crane_rt_plan_limit_diag(crane_diag_t *diag, const crane_program_config_t *cfg, const crane_rt_machine_t *machine,
-                       crane_cause_t c, uint32_t axis, const crane_program_outputs_t *cur,
-                       const crane_program_outputs_t *prev)
-{
-    static const char *const EFFORT[CRANE_AXIS_COUNT] = {"plan: trolley force [N]", "plan: slew torque [N m]",
-                                                         "plan: luff torque [N m]", "", ""};
-    static const char *const RATE[CRANE_AXIS_COUNT] = {"plan: trolley force rate [N/s]",
-                                                       "plan: slew torque rate [N m/s]",
-                                                       "plan: luff torque rate [N m/s]", "", ""};
-    const double dt = cfg->period;
-    const double vmax = fmin(cfg->limits.max[CRANE_LIMIT_HOIST_SPEED], CRANE_WIRE_HOIST_SPEED_MAX);
-    if (axis >= (uint32_t)CRANE_AXIS_COUNT) {
-        plan_diag(diag, "plan: setpoint", 0.0, 0.0, 0.0);
-    } else if ((c == CRANE_CAUSE_SETPOINT_RATE) && (axis == (uint32_t)CRANE_AXIS_HOIST)) {
-        plan_diag(diag, "plan: hoist acceleration [m/s^2]", (cur->hoist_speed - prev->hoist_speed) / dt,
-                  -cfg->hoist_accel, cfg->hoist_accel);
-    } else if (c == CRANE_CAUSE_SETPOINT_RATE) {
-        const double r = crane_rt_effort_rate(cfg, &machine->axis[axis]);
-        plan_diag(diag, RATE[axis], (cur->effort[axis] - prev->effort[axis]) / dt, -r, r);
-    } else if ((axis == (uint32_t)CRANE_AXIS_HOIST) && !crane_rt_in_range(cur->hoist_speed, -vmax, vmax)) {
-        plan_diag(diag, "plan: hoist speed [m/s]", cur->hoist_speed, -vmax, vmax);
-    } else if (axis == (uint32_t)CRANE_AXIS_HOIST) {
-        plan_diag(diag, "plan: hoist length [m]", cur->hoist_length, CRANE_WIRE_HOIST_LENGTH_MIN,
-                  CRANE_WIRE_HOIST_LENGTH_MAX);
-    } else {
-        const double lim = crane_rt_effort_limit(cfg, &machine->axis[axis]);
-        plan_diag(diag, EFFORT[axis], cur->effort[axis], -lim, lim);
-    }
-}
-
-double crane_rt_plan_tc_of_index(uint32_t n)
-{
-    return (double)n / (1.0 / CRANE_RT_TC_AUTO_STEP); /* n / 100: the double nearest to the decimal tc */
-}
 
 /* Every value the scan will send (ticks k * period from the value sent last): limits, DBC ranges,
  * per-scan rates; the first failure ends it. The planned rope range goes to *lmin, *lmax. */
@@ -72,7 +25,7 @@ static crane_rt_status_t tick_check(const crane_program_config_t *cfg, const cra
         int32_t axis = -1;
         if (machine->eval(cfg, params, next, t, &cur, NULL) != CRANE_OK) {
             st = CRANE_RT_E_PLAN;
-            plan_diag(diag, "plan: eval at t [s]", t, 0.0, tc);
+            (void)crane_rt_fail(diag, "plan: eval at t [s]", t, 0.0, tc);
             *detail = 0;
         } else {
             const crane_cause_t c = crane_rt_check_outputs(cfg, machine, &cur, &prev, true,
@@ -241,7 +194,7 @@ crane_rt_status_t crane_rt_plan_phase(const crane_program_config_t *cfg, const c
     if ((st == CRANE_RT_OK) && !crane_rt_plan_shaped(cfg) && (machine->finish != NULL) &&
         (machine->finish(cfg, params, &next, lmin, lmax, law) != CRANE_RT_OK)) {
         st = CRANE_RT_E_PLAN;
-        plan_diag(diag, "plan: feedback gain table over the rope length [m]", lmin, lmin, lmax);
+        (void)crane_rt_fail(diag, "plan: feedback gain table over the rope length [m]", lmin, lmin, lmax);
         *detail = -1;
     }
     if (st == CRANE_RT_OK) {

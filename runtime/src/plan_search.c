@@ -10,13 +10,50 @@
 #include "craneruntime/plan.h"
 #include "craneruntime/wire_limits.h"
 
-/* ---- the planning state: the same search, one bounded step per scan ----------------------------- */
+/* The sent value of axis that failed its limit or rate check, with the limit, for the diagnosis (plan.c's
+ * one-shot search and the planning state: here, below both). */
+void crane_rt_plan_limit_diag(crane_diag_t *diag, const crane_program_config_t *cfg, const crane_rt_machine_t *machine,
+                              crane_cause_t c, uint32_t axis, const crane_program_outputs_t *cur,
+                              const crane_program_outputs_t *prev)
+{
+    static const char *const EFFORT[CRANE_AXIS_COUNT] = {"plan: trolley force [N]", "plan: slew torque [N m]",
+                                                         "plan: luff torque [N m]", "", ""};
+    static const char *const RATE[CRANE_AXIS_COUNT] = {"plan: trolley force rate [N/s]",
+                                                       "plan: slew torque rate [N m/s]",
+                                                       "plan: luff torque rate [N m/s]", "", ""};
+    const double dt = cfg->period;
+    const double vmax = fmin(cfg->limits.max[CRANE_LIMIT_HOIST_SPEED], CRANE_WIRE_HOIST_SPEED_MAX);
+    if (axis >= (uint32_t)CRANE_AXIS_COUNT) {
+        (void)crane_rt_fail(diag, "plan: setpoint", 0.0, 0.0, 0.0);
+    } else if ((c == CRANE_CAUSE_SETPOINT_RATE) && (axis == (uint32_t)CRANE_AXIS_HOIST)) {
+        (void)crane_rt_fail(diag, "plan: hoist acceleration [m/s^2]", (cur->hoist_speed - prev->hoist_speed) / dt,
+                            -cfg->hoist_accel, cfg->hoist_accel);
+    } else if (c == CRANE_CAUSE_SETPOINT_RATE) {
+        const double r = crane_rt_effort_rate(cfg, &machine->axis[axis]);
+        (void)crane_rt_fail(diag, RATE[axis], (cur->effort[axis] - prev->effort[axis]) / dt, -r, r);
+    } else if ((axis == (uint32_t)CRANE_AXIS_HOIST) && !crane_rt_in_range(cur->hoist_speed, -vmax, vmax)) {
+        (void)crane_rt_fail(diag, "plan: hoist speed [m/s]", cur->hoist_speed, -vmax, vmax);
+    } else if (axis == (uint32_t)CRANE_AXIS_HOIST) {
+        (void)crane_rt_fail(diag, "plan: hoist length [m]", cur->hoist_length, CRANE_WIRE_HOIST_LENGTH_MIN,
+                            CRANE_WIRE_HOIST_LENGTH_MAX);
+    } else {
+        const double lim = crane_rt_effort_limit(cfg, &machine->axis[axis]);
+        (void)crane_rt_fail(diag, EFFORT[axis], cur->effort[axis], -lim, lim);
+    }
+}
+
+double crane_rt_plan_tc_of_index(uint32_t n)
+{
+    return (double)n / (1.0 / CRANE_RT_TC_AUTO_STEP); /* n / 100: the double nearest to the decimal tc */
+}
 
 /* a candidate's next piece of work (crane_rt_plan_search_t.part) */
 #define PART_SOLVE ((uint32_t)0U)
 #define PART_TICKS ((uint32_t)1U)
 #define PART_GRID ((uint32_t)2U)
 #define PART_FINISH ((uint32_t)3U)
+
+/* ---- the planning state: the same search, one bounded step per scan ----------------------------- */
 
 bool crane_rt_plan_shaped(const crane_program_config_t *cfg)
 {
