@@ -20,6 +20,8 @@
 #define PEER_STATUS_OPERATION_ENABLED 0x0237U
 #define PEER_NMT_OPERATIONAL 5U
 #define PEER_SYNC_MAX 240U
+/* any non-zero seed: the same noise every run, so a memory-bus run repeats bit for bit */
+#define PEER_LOAD_NOISE_SEED 0x2545F491U
 
 /* One log per process: the peer is a single node of the single memory bus. */
 static FILE *g_log = NULL;
@@ -205,6 +207,66 @@ static int32_t inject(crane_can_port_t *port, int32_t enc_rc, const crane_can_fr
     return rc;
 }
 
+/* The load cell's noise: uniform in [-1, 1), xorshift32 (no libc state, the same on every host). */
+static double load_noise(crane_memory_peer_t *p)
+{
+    uint32_t x = p->load_noise;
+    x ^= x << 13U;
+    x ^= x >> 17U;
+    x ^= x << 5U;
+    p->load_noise = x;
+    return ((double)x / 2147483648.0) - 1.0;
+}
+
+/* The rope tension along the rope (memory_peer.h): the payload's radial equation of motion with
+ * the trolley's acceleration of the plant's model at the end of the period. */
+static double rope_tension(crane_memory_peer_t *p)
+{
+    const double m = p->empty_grab ? p->m_empty : p->m_full;
+    const double ldd = (p->ld - p->ld_prev) / p->period;
+    double t = m * (p->g - ldd);
+    p->ld_prev = p->ld;
+    if (p->kind == CRANE_MACHINE_BRIDGE) {
+        const bool driven = p->have_cmd && p->cmd.enable && p->cmd.brake_release;
+        const double s = sin(p->psi);
+        const double c = cos(p->psi);
+        double xidd = 0.0;
+        if (driven) {
+            xidd = (p->force - (m * p->g * s * c) - (m * p->l * p->psid * p->psid * s)) / (p->m1 + (m * s * s));
+        }
+        t = m * ((p->g * c) + (p->l * p->psid * p->psid) + (xidd * s) - ldd);
+    }
+    return t;
+}
+
+/* RopeLoad before RopeAngle: the rope sensor's order, which the runtime's lock-step relies on. */
+static int32_t inject_rope_load(crane_memory_peer_t *p, crane_can_port_t *port)
+{
+    int32_t rc = CRANE_RT_OK;
+    if (p->load_cell) {
+        crane_rope_load_t rl;
+        crane_can_frame_t f;
+        p->rope_force = rope_tension(p);
+        rl.valid = true;
+        /* a slack rope reads zero: the cell measures tension only */
+        rl.force_n = fmax(0.0, p->rope_force + (CRANE_PEER_LOAD_NOISE_N * load_noise(p)));
+        rc = inject(port, crane_encode_rope_load(&p->tx, &rl, &f), &f);
+    }
+    return rc;
+}
+
+/* The cell's part of the start: the machine's own masses (the harbour crane has no plant of its
+ * own above, but its cell still weighs the configured grab). */
+static void load_cell_init(crane_memory_peer_t *p, const crane_program_config_t *cfg)
+{
+    p->load_cell = cfg->load.supervise;
+    p->load_noise = PEER_LOAD_NOISE_SEED;
+    if (cfg->kind == CRANE_MACHINE_HARBOUR) {
+        p->m_full = cfg->transfer_machine.harbour.m;
+        p->m_empty = cfg->return_machine.harbour.m;
+    }
+}
+
 int32_t crane_memory_peer_init(crane_memory_peer_t *peer, const crane_program_config_t *cfg,
                                const char *log_path)
 {
@@ -227,6 +289,7 @@ int32_t crane_memory_peer_init(crane_memory_peer_t *peer, const crane_program_co
         peer->m_empty = cfg->return_machine.bridge.m;
         peer->l = (cfg->kind == CRANE_MACHINE_BRIDGE) ? peer->zt : 17.0;
         peer->last_phase = (uint8_t)CRANE_PHASE_WAIT_HANDOVER;
+        load_cell_init(peer, cfg);
         (void)crane_tx_init(&peer->tx);
         (void)crane_rx_init(&peer->rx, NULL);
         if (log_path != NULL) {
@@ -288,6 +351,9 @@ int32_t crane_memory_peer_step(crane_memory_peer_t *peer, crane_can_port_t *port
                     rc = CRANE_RT_E_IO;
                 }
             }
+        }
+        if (inject_rope_load(peer, port) != CRANE_RT_OK) {
+            rc = CRANE_RT_E_IO;
         }
         ra.valid = true;
         ra.angle_x_rad = (peer->kind == CRANE_MACHINE_BRIDGE) ? peer->psi : 0.0;

@@ -13,6 +13,13 @@
  * end point up to the zero-order hold of the setpoints, which is what a long run can compare from
  * cycle to cycle. Harbour: the axes stay at rest (no plant model).
  *
+ * Load cell: when the runtime's configuration requires one ([can] load_cell = required), the peer
+ * also sends RopeLoad (before RopeAngle, as the rope sensor does) through the same codec and E2E:
+ * the plant's rope tension m (g cos psi + l psi'^2 + xi'' sin psi - l''), l'' the period's mean
+ * (what the runtime's estimate assumes), m the full or empty grab's mass, plus a seeded uniform
+ * noise of +-CRANE_PEER_LOAD_NOISE_N (a noiseless reading repeats while the trolley cruises and
+ * would trip the runtime's stuck-cell supervision). Harbour: m g.
+ *
  * With a log file it writes one CSV line per completed automatic cycle (TRANSFER_TO_HOPPER entry
  * to WAIT_HANDOVER entry): scans, frames taken, heartbeats, decode / SYNC counter / Command.Tick
  * errors and the payload's true state at HANDBACK entry (tests/soak reads it).
@@ -75,7 +82,15 @@ typedef struct {
     bool in_cycle;
     crane_peer_record_t rec;
     uint64_t completed;
+    /* the load cell (RopeLoad) */
+    bool load_cell;          /**< sent: the runtime's [can] load_cell = required */
+    double ld_prev;          /**< hoist speed of the previous period [m/s] (l'') */
+    uint32_t load_noise;     /**< xorshift32 state of the cell's noise (seeded, never 0) */
+    double rope_force;       /**< the true rope tension of the last step [N], before noise */
 } crane_memory_peer_t;
+
+/** Half-width of the memory peer's uniform load-cell noise [N] (+-10 quanta of RopeLoad.Force). */
+#define CRANE_PEER_LOAD_NOISE_N 100.0
 
 /**
  * Starts the plant at rest with the payload at the crane frame's origin (rope length zt), the
