@@ -582,6 +582,10 @@ crane_rt_status_t crane_program_step(crane_program_t *program, const crane_progr
         out->meas_x = p->meas_x;
         out->meas_z = p->meas_z;
         out->load_mass = p->cfg.load.supervise ? crane_load_mean(&p->load, &p->cfg) : 0.0;
+        {
+            double estimate = 0.0;
+            out->load_mass_valid = crane_load_estimate(&p->load, &p->cfg, &estimate);
+        }
         out->planning = (p->search.state == CRANE_RT_PLAN_RUNNING);
         p->last = *out;
         p->cycle++;

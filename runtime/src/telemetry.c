@@ -112,6 +112,8 @@ void crane_telemetry_publish(crane_telemetry_t *tel, const crane_telemetry_sampl
         m.wake_latency_us = s->wake_latency_us;
         m.wake_max_us = s->wake_max_us;
         m.overruns = (int64_t)s->overruns;
+        m.load_mass = o->load_mass;
+        m.load_mass_valid = o->load_mass_valid ? 1 : 0;
         /* the sequence number advances per attempt: a failed publish shows as a gap and a count */
         tel->seq++;
         {

@@ -43,10 +43,10 @@ def load_telemetry(lcmlog: Path, build: Path) -> dict[str, np.ndarray]:
             m = telemetry_t.decode(e.data)
             rows.append((m.cycle, m.t, m.phase, m.ref_x, m.ref_z, m.ref_psi, m.meas_x, m.meas_z, m.trolley_force,
                          m.slew_torque, m.luff_torque, m.hoist_length, m.e2e_errors, m.rx_rejected, m.missing,
-                         m.lockstep_timeouts, m.tx_errors, m.exec_us, m.seq))
+                         m.lockstep_timeouts, m.tx_errors, m.exec_us, m.seq, m.load_mass, m.load_mass_valid))
     keys = ("cycle", "t", "phase", "ref_x", "ref_z", "ref_psi", "meas_x", "meas_z", "trolley_force", "slew_torque",
             "luff_torque", "hoist_length", "e2e_errors", "rx_rejected", "missing", "lockstep_timeouts", "tx_errors",
-            "exec_us", "seq")
+            "exec_us", "seq", "load_mass", "load_mass_valid")
     a = np.array(rows, dtype=float) if rows else np.zeros((0, len(keys)))
     return {k: a[:, i] for i, k in enumerate(keys)}
 
@@ -147,14 +147,17 @@ def _load_window(run: dict) -> tuple[int, float]:
 
 def measured_mass(tr: dict, tel: dict, scan: int, window: int) -> tuple[float | None, str]:
     """The runtime's mass estimate at ``scan`` (a phase entry, where it is taken): the telemetry's
-    load_mass where the telemetry carries it (the offline path), else the mean of the load-cell
-    readings of the ``window`` scans before, from the plant's trace (the runtime's estimate averages
-    the same readings over the same window at rest, rope vertical and hoist still: docs/DEMO.md)."""
+    load_mass where the telemetry marks it valid (load_mass_valid: the estimate a start or the
+    return's plan takes; both paths carry it, the LCM telemetry over vcan and the offline loop's),
+    else, for telemetry without the field, the mean of the load-cell readings of the ``window``
+    scans before, from the plant's trace (the runtime's estimate averages the same readings over
+    the same window at rest, rope vertical and hoist still: docs/DEMO.md)."""
     lm = tel.get("load_mass") if tel else None
-    if lm is not None and len(lm) > scan and "cycle" in tel:
-        rows = np.nonzero(tel["cycle"].astype(int) == scan)[0]
-        if len(rows) and lm[rows[0]] > 0.0:
-            return float(lm[rows[0]]), "runtime"
+    if lm is not None and "cycle" in tel and "load_mass_valid" in tel:
+        rows = np.nonzero(np.asarray(tel["cycle"]).astype(int) == scan)[0]
+        if len(rows) and np.asarray(tel["load_mass_valid"])[rows[0]] > 0.5:
+            return float(np.asarray(lm)[rows[0]]), "runtime"
+        return None, "none"      # the runtime had no estimate there: nothing to stand in for it
     lc = tr.get("load_cell")
     if lc is None or scan < window:
         return None, "none"

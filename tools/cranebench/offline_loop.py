@@ -28,10 +28,10 @@ from . import analysis, closed_loop, runini
 from .paths import ROOT
 
 REC = struct.Struct("<IIII8sd")
-STATE = struct.Struct("<III13d")
+STATE = struct.Struct("<III14d")
 CMD = {"start": 1, "reset": 2, "stop": 3}
 STATE_KEYS = ("force", "m_a", "m_b", "hoist_length", "hoist_speed", "correction", "ref_x", "ref_z",
-              "ref_psi", "meas_x", "meas_z", "t_phase", "load_mass")
+              "ref_psi", "meas_x", "meas_z", "t_phase", "load_mass", "load_mass_valid")
 
 
 class PipeBus:

@@ -10,8 +10,9 @@
  *   kind 1 FRAME  a = CAN id, b = dlc, p = data           (to the runtime; queued for the next scan)
  *   kind 2 SCAN   a = command kind (crane_cmd_kind_t), b = end point, p = x0 (f64), q = z0
  * Reply to SCAN: kind 3 COUNT a = n frames; n FRAME records (what the runtime sent, SYNC last); one
- * kind 4 STATE record a = phase, b = cause | (event detail + 1) << 8, then 13 f64: force, M_A, M_B, hoist length, hoist speed,
- * correction, ref x, ref z, ref psi, meas x, meas z, t_phase, load-cell mass (0 without one).
+ * kind 4 STATE record a = phase, b = cause | (event detail + 1) << 8, then 14 f64: force, M_A, M_B, hoist length, hoist speed,
+ * correction, ref x, ref z, ref psi, meas x, meas z, t_phase, load-cell mass (0 without one),
+ * 1.0 where that mass is the estimate a start would take (load_mass_valid) else 0.0.
  */
 #include <stdint.h>
 #include <stdio.h>
@@ -80,13 +81,14 @@ static int scan(const record_t *req, uint64_t cycle)
             return -1;
         }
     }
-    const double v[13] = {out.effort[CRANE_AXIS_TROLLEY], out.effort[CRANE_AXIS_SLEW], out.effort[CRANE_AXIS_LUFF], out.hoist_length,
+    const double v[14] = {out.effort[CRANE_AXIS_TROLLEY], out.effort[CRANE_AXIS_SLEW], out.effort[CRANE_AXIS_LUFF], out.hoist_length,
                           out.hoist_speed, out.fb_correction, out.ref_x, out.ref_z, out.ref_psi,
-                          out.meas_x, out.meas_z, out.t_phase, out.load_mass};
+                          out.meas_x, out.meas_z, out.t_phase, out.load_mass,
+                          out.load_mass_valid ? 1.0 : 0.0};
     uint32_t hdr[2] = {(uint32_t)g_program.phase, (uint32_t)g_program.cause | ((uint32_t)(out.event.detail + 1) << 8U)};
     r.kind = 4U;
     if ((fwrite(&r.kind, 4U, 1U, stdout) != 1U) || (fwrite(hdr, 4U, 2U, stdout) != 2U) ||
-        (fwrite(v, 8U, 13U, stdout) != 13U)) {
+        (fwrite(v, 8U, 14U, stdout) != 14U)) {
         return -1;
     }
     (void)cycle;

@@ -199,6 +199,8 @@ typedef struct {
     double fb_correction;      /**< feedback: horizontal force correction at the suspension [N] */
     double load_mass;          /**< the load cell's payload mass, moving mean over the window [kg]
                                     (0 without a required load cell) */
+    bool load_mass_valid;      /**< load_mass is an estimate a start or the return's plan would take
+                                    (load.h crane_load_estimate: a full window at rest, the cell live) */
     bool planning;             /**< the next phase is being planned (plan.h, the planning state): the
                                     phase waits, the machine holds */
     crane_program_event_t event;

@@ -6,6 +6,9 @@ values the code produced."""
 from __future__ import annotations
 
 import math
+import os
+import re
+import subprocess
 from pathlib import Path
 
 import numpy as np
@@ -13,6 +16,7 @@ import pytest
 
 from cranebench import analysis, demo, runini
 from cranebench import scenario as runner
+from cranebench.paths import ROOT
 
 CYCLES = 2
 
@@ -88,9 +92,11 @@ def test_measured_mass_within_two_percent_at_every_handover(real_run):
             assert abs(e - t) <= 0.02 * t, (c["cycle"], k, t, e)
 
 
-def test_the_vcan_paths_estimate_from_the_readings_matches_the_runtimes(real_run):
-    """Over vcan the telemetry has no mass: the summary averages the load cell's readings over the
-    runtime's window. On this offline run both exist: they agree to the noise of one window's mean."""
+def test_the_offline_telemetrys_estimate_is_valid_and_matches_the_readings(real_run):
+    """The offline telemetry carries the runtime's estimate and its validity (load_mass,
+    load_mass_valid, as the LCM telemetry over vcan does): valid at every transfer and return start,
+    where the runtime took it; its value agrees with the mean of the load cell's readings over the
+    runtime's window (the plant's trace, an independent source) to the noise of one window's mean."""
     _, spec, m, tel = real_run
     tr = dict(np.load(spec["trace"]))
     window = m["grab"]["load_window_cycles"]
@@ -99,10 +105,62 @@ def test_the_vcan_paths_estimate_from_the_readings_matches_the_runtimes(real_run
         if ph["phase"] == "discharge":
             continue
         scan = int(round(ph["t_start"] / spec["period"]))
+        row = int(np.nonzero(np.asarray(tel["cycle"]) == scan)[0][0])
+        assert np.asarray(tel["load_mass_valid"])[row] == 1.0, (ph["cycle"], ph["phase"])
         rt, src = analysis.measured_mass(tr, tel, scan, window)
         rd, src2 = analysis.measured_mass(tr, None, scan, window)
         assert (src, src2) == ("runtime", "load cell readings")
         assert abs(rt - rd) <= 4.0 * noise + 0.001 * rt, (ph["cycle"], ph["phase"], rt, rd)
+
+
+def _peer_noise_n() -> float:
+    """CRANE_PEER_LOAD_NOISE_N, the memory peer's load-cell noise bound, from its header."""
+    h = (ROOT / "runtime" / "include" / "craneruntime" / "memory_peer.h").read_text()
+    return float(re.search(r"#define CRANE_PEER_LOAD_NOISE_N ([0-9.]+)", h).group(1))
+
+
+def test_lcm_telemetry_carries_the_runtimes_mass_estimate(build, tmp_path):
+    """crane-runtime's own LCM telemetry (telemetry.c, written by LCM's file provider) on the
+    memory peer's load cell, read back by the summary's vcan reader: the estimate turns valid after
+    one window of scans at rest, and at the transfer's and the return's start it is valid and equal
+    to the peer's true mass (crane.ini m, then [cycle] empty_grab_mass) within the peer's bounded
+    noise and the quantum's rounding, one window's mean of them (the mean cannot exceed the bound)."""
+    import craneconfig
+    src = (ROOT / "config" / "runtime.ini").read_text()
+    # the peer's trolley has no friction: the runtime's friction feedforward off (test_runtime_cli.sh 7.)
+    over = {"crane": str(ROOT / "config" / "crane.ini"), "rt_priority": "0", "load_cell": "required",
+            "mass_source": "measured", "friction_coeff": "0.0", "friction_viscous": "0.0",
+            "overrun_fault_cycles": "1000"}
+    lines = []
+    for line in src.splitlines():
+        k = line.split("=")[0].strip()
+        lines.append(f"{k} = {over.pop(k)}" if k in over and "=" in line else line)
+    assert not over, over
+    ini = tmp_path / "rt.ini"
+    ini.write_text("\n".join(lines) + "\n")
+    (tmp_path / "c.cmd").write_text("60 start 0 0 1\n")
+    log = tmp_path / "t.lcmlog"
+    env = {**os.environ, "LCM_DEFAULT_URL": f"file://{log}?mode=w"}
+    subprocess.run([str(build / "bin" / "crane-runtime"), "--config", str(ini), "--interface", "memory",
+                    "--timebase", "lockstep", "--cycles", "4500", "--commands", str(tmp_path / "c.cmd"),
+                    "--quiet"], env=env, check=True, timeout=120)
+    tel = analysis.load_telemetry(log, build)
+    rt = craneconfig.load_runtime(ini)
+    window = int(rt.cycle.load_window_cycles)
+    full = float(analysis.closed_loop.crane_section("bridge")["m"])
+    empty = float(rt.cycle.empty_grab_mass)
+    valid = tel["load_mass_valid"] > 0.5
+    assert int(tel["cycle"][np.argmax(valid)]) == window - 1         # scans 0 .. window - 1 at rest
+    ph = tel["phase"].astype(int)
+    starts = {int(ph[i + 1]): i + 1 for i in np.nonzero(np.diff(ph))[0]}
+    bound = (_peer_noise_n() + 5.0) / 9.81 + 1e-4 * full             # + the residual sway's share
+    for phase, true in ((1, full), (3, empty)):                      # TRANSFER_TO_HOPPER, RETURN_TO_VESSEL
+        i = starts[phase]
+        assert valid[i], phase
+        assert abs(tel["load_mass"][i] - true) <= bound, (phase, tel["load_mass"][i], true)
+        est, source = analysis.measured_mass({}, tel, int(tel["cycle"][i]), window)
+        assert (est, source) == (tel["load_mass"][i], "runtime")
+    assert int(ph[-1]) == 0                                          # the whole cycle ran: WAIT_HANDOVER
 
 
 def test_throughput_side_by_side_keys():
