@@ -19,7 +19,8 @@ Steps (each a function, so later issues can add the closed-loop simulation as fu
                seeded fill, transfer, discharge with the grab opening, empty return, the load cell on
                CAN and the runtime planning with the measured mass; the shipped runtime.ini's
                empty_grab_mass), once at the shipped tc and once at the runtime's shortest cycle
-               (tc = auto, programme = smooth); the harbour crane its constant-mass cycle;
+               (tc = auto, programme = smooth, lift = cruise, 80 % utilisation); the harbour crane
+               its constant-mass cycle;
   5. report    out/demo/summary.json (per cycle true / measured mass and cargo, tonnes and cycles per
                hour for both bridge runs side by side) and short tables on stdout.
 """
@@ -42,6 +43,7 @@ MACHINES = ("bridge", "harbour")
 HOLD_TIME = 2.0   # [control] hold_time of the demo: HANDBACK's active hold (the 5 s settle window follows)
 DIRECTIONS = ("transfer", "return")
 REAL_CYCLE = ROOT / "bench" / "scenarios" / "bridge_real_cycle.toml"
+SHORTEST_CYCLE = ROOT / "bench" / "scenarios" / "bridge_shortest_cruise.toml"
 SHORTEST = "bridge_shortest"    # the bridge's real cycle at the runtime's shortest safe tc
 
 
@@ -156,8 +158,14 @@ def real_cycle_scenario(name: str, period: float, substeps: int, feedback: str, 
     doc.setdefault("plant", {}).setdefault("grab", {})["empty_mass"] = egm
     doc.update(name=name, period=period, substeps=substeps)
     if shortest:
-        doc["cycles"] = {**doc.get("cycles", {}), "tc": "auto"}
-        rt["cycle"]["programme"] = "smooth"
+        # bench/scenarios/bridge_shortest_cruise.toml's cycle (one description of it): its tc, end
+        # points (clear of the coaming's margin) and [cycle] keys; time unit 0.8 s, not auto: one
+        # search per phase, half the planning scans, and the shorter cycle on this crane. 80 % of
+        # every limit, not 95 %: the tracking feedback needs headroom on top of the plan (at 95 % its
+        # correction took a force setpoint past its limit in the third cycle: SAFE_STOP)
+        fast = runner.read_file(SHORTEST_CYCLE)
+        doc["cycles"] = {**doc.get("cycles", {}), "tc": fast["cycles"]["tc"], "end_points": fast["cycles"]["end_points"]}
+        rt["cycle"].update({**fast["runtime_ini"]["cycle"], "time_unit": 0.8, "utilisation_margin": 0.8})
     return doc
 
 
@@ -220,6 +228,7 @@ def closed_loop_step(build: Path, out: Path, period: float, substeps: int, feedb
     res["feedback"] = feedback
     # the shortest cycle is a second bridge run: its own summary (machines are keyed by machine)
     res["shortest_cycle"] = {"name": SHORTEST, "transfer_tc": "auto", "return_tc": "auto", "programme": "smooth",
+                             "lift": "cruise",
                              **runner.summarise(short, build, rc, wall, tels, vcan=vcan)["machines"]["bridge"]}
     for s in specs:
         m = res["shortest_cycle"] if s["name"] == SHORTEST else res["machines"][s["machine"]]
@@ -233,7 +242,7 @@ def print_closed_table(res: dict) -> None:
     runner.print_closed_table({k: v for k, v in res.items() if k not in ("shortest_cycle", "throughput")})
     short = res.get("shortest_cycle")
     if short:
-        print(f"\nthe bridge at its shortest safe cycle (tc = auto, programme = smooth):")
+        print(f"\nthe bridge at its shortest safe cycle (tc = auto, programme = smooth, lift = cruise, 80 % of every limit):")
         runner.print_closed_table({**res, "machines": {"bridge": short}})
     print_grab_table(res)
 

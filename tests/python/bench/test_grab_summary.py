@@ -175,7 +175,8 @@ def test_throughput_side_by_side_keys():
 
 def test_the_demos_runs_the_real_cycle_and_its_shortest_cycle():
     """The bridge's two runs are the same real cycle (bridge_real_cycle.toml), the second at the
-    runtime's shortest safe tc with the smooth programme; both valid scenarios."""
+    runtime's shortest safe tc with the smooth programme and the cruise lift (the cycle of
+    bridge_shortest_cruise.toml); both valid scenarios."""
     docs = {d["name"]: d for d in demo.closed_loop_docs(0.02, 2, "auto")}
     assert set(docs) == {"bridge", "harbour", demo.SHORTEST}
     base, short = docs["bridge"], docs[demo.SHORTEST]
@@ -185,5 +186,9 @@ def test_the_demos_runs_the_real_cycle_and_its_shortest_cycle():
         assert d["runtime_ini"]["cycle"]["empty_grab_mass"] == shipped
         assert d["plant"]["grab"] == {**runner.read_file(demo.REAL_CYCLE)["plant"]["grab"], "empty_mass": shipped}
     assert "tc" not in base["cycles"] and "programme" not in base["runtime_ini"]["cycle"]
+    fast = runner.read_file(demo.SHORTEST_CYCLE)
     assert short["cycles"]["tc"] == "auto" and short["runtime_ini"]["cycle"]["programme"] == "smooth"
-    assert {k: v for k, v in short["cycles"].items() if k != "tc"} == base["cycles"]
+    assert short["runtime_ini"]["cycle"]["lift"] == "cruise" == fast["runtime_ini"]["cycle"]["lift"]
+    assert short["cycles"]["end_points"] == fast["cycles"]["end_points"]
+    # otherwise the same real cycle: dig, dwell, start delay, count
+    assert {k: v for k, v in short["cycles"].items() if k not in ("tc", "end_points")} == base["cycles"]
