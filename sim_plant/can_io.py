@@ -10,6 +10,8 @@ Frames (can/crane.dbc, through cranecan.catalogue, E2E checked/applied there):
 Timing (CANopen synchronous PDOs): setpoints received between two SYNCs are applied at the next
 SYNC; on each SYNC the plant advances exactly one cycle (lock-step) and answers with its feedback.
 In free-running mode the plant's own clock replaces SYNC (one cycle per ``cycle`` s of wall time).
+Freshness: the feedback's E2E alive counter (E2EFreshness messages) is the counter of the latest
+SYNC seen modulo 15 (cranecan ``answer_sync``), so the runtime can tell a replayed old frame.
 A setpoint frame that fails its E2E / range check is passed to the drive as *invalid*; no frame
 since the last cycle is *missing*; both feed the drive watchdog.  Command.Enable with Mode 1/2
 enables the drives, a rising FaultReset edge acknowledges faults, BrakeRelease = 0 holds the hoist.
@@ -49,6 +51,7 @@ SETPOINT_MSGS = {"TrolleySetpoint": ("trolley", "Force"), "SlewSetpoint": ("jib"
                  "LuffSetpoint": ("lever", "Torque"), "HoistSetpoint": ("hoist", "Length")}
 NODE = {"trolley": "Trolley", "jib": "Slew", "lever": "Luff", "hoist": "Hoist"}
 NMT_OPERATIONAL = 5
+SYNC_COUNTER_MAX = 240               # CiA 301 SYNC counter 1..240
 MODE_CST, MODE_CSV = 10, 9           # CiA 402 modes of operation display
 ERR_RPDO_TIMEOUT = 0x8250            # CiA 301: RPDO timeout
 ERR_DEVICE = 0x5000                  # CiA 301: device hardware (injected drive fault)
@@ -166,6 +169,7 @@ class CanAdapter:
         self.sent = 0
         self.received = 0
         self._last_hb = None
+        self.last_sync: int | None = None   # the latest SYNC counter seen; None: none yet
         self.drives = tuple(plant.drive_logic)
         self._ranges: dict[str, tuple] = {}
         # None: the bare frame layer, as before (direct users: the offline loop, the plant-speed
@@ -210,6 +214,8 @@ class CanAdapter:
     def _handle(self, arb: int, data: bytes) -> bool:
         self.received += 1
         if arb == 0x080:
+            if len(data) >= 1 and 1 <= data[0] <= SYNC_COUNTER_MAX:
+                self.last_sync = data[0]      # the SYNC the next feedback answers (freshness)
             return True
         if self.nodes is not None and (self.nodes.handle(arb, data) or not self.nodes.operational(arb & 0x7F)):
             return False       # NMT / SDO, or a PDO to a node that is not operational (CiA 301)
@@ -304,6 +310,11 @@ class CanAdapter:
         # without drop/corrupt faults the draw decides nothing (and the generator serves nothing
         # else), so it is skipped: a numpy call per frame is expensive inside the TCG VM
         frame_faults = f.drop_probability > 0.0 or f.corrupt_probability > 0.0
+        if self.last_sync is not None:
+            # freshness (docs/CAN.md): the feedback's alive counter echoes the latest SYNC seen, the
+            # one this cycle answers in lock-step; in free-run the plant's clock may have run a cycle
+            # without a new SYNC (a repeat) or past one (a gap); before the first SYNC: the plain counter
+            self.cat.answer_sync(self.last_sync)
         for name, values in self.feedback_frames(fb):
             arb, data = self._encode(name, values)
             if self.nodes is not None and not self.nodes.operational(arb & 0x7F):

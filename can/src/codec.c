@@ -176,3 +176,40 @@ int32_t crane_rx_no_new_data(crane_rx_t *rx, crane_msg_t msg)
     rx->counters.no_new_data++;
     return CRANE_CAN_OK;
 }
+
+int32_t crane_tx_answer_sync(crane_tx_t *tx, uint8_t sync_counter)
+{
+    if (tx == NULL) {
+        return CRANE_CAN_ERR_NULL;
+    }
+    if ((sync_counter < 1U) || (sync_counter > CRANE_SYNC_COUNTER_MAX)) {
+        return CRANE_CAN_ERR_ARG;
+    }
+    const uint8_t echo = (uint8_t)(sync_counter % CRANE_E2E_COUNTER_MODULO);
+    for (uint32_t i = 0U; i < (uint32_t)CRANE_MSG_COUNT; i++) {
+        if (crane_catalogue[i].freshness) {
+            tx->e2e[i].counter = echo;
+        }
+    }
+    return CRANE_CAN_OK;
+}
+
+int32_t crane_freshness_age(const crane_can_frame_t *f, uint8_t last_sync, uint8_t *age)
+{
+    if ((f == NULL) || (age == NULL)) {
+        return CRANE_CAN_ERR_NULL;
+    }
+    crane_msg_t msg = CRANE_MSG_COUNT;
+    if ((last_sync < 1U) || (last_sync > CRANE_SYNC_COUNTER_MAX) || f->extended ||
+        (crane_catalogue_find(f->id, &msg) != CRANE_CAN_OK) || !crane_catalogue[msg].freshness ||
+        (f->dlc < 2U)) {
+        return CRANE_CAN_ERR_ARG;
+    }
+    const uint32_t counter = (uint32_t)f->data[1] & 0x0FU;
+    if (counter > CRANE_E2E_MAX_COUNTER) {
+        return CRANE_CAN_ERR_ARG;
+    }
+    const uint32_t expect = (uint32_t)last_sync % CRANE_E2E_COUNTER_MODULO;
+    *age = (uint8_t)((expect + CRANE_E2E_COUNTER_MODULO - counter) % CRANE_E2E_COUNTER_MODULO);
+    return CRANE_CAN_OK;
+}

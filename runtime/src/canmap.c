@@ -9,7 +9,7 @@
 
 #define NMT_OPERATIONAL ((uint8_t)5U)
 #define NMT_BOOTUP ((uint8_t)0U)
-#define SYNC_COUNTER_MAX ((uint8_t)240U)
+#define SYNC_COUNTER_MAX ((uint8_t)CRANE_SYNC_COUNTER_MAX)
 
 /* The program's wire enumerations (generated from the DBC) must equal the codec's. */
 _Static_assert((CRANE_WIRE_MODE_DISABLED == CRANE_MODE_DISABLED) && (CRANE_WIRE_MODE_MANUAL == CRANE_MODE_MANUAL) &&
@@ -270,6 +270,21 @@ static void accept(crane_canmap_t *map, const crane_decoded_t *d)
     }
 }
 
+/* Freshness (cranecan/codec.h): a feedback frame must answer one of the last SYNCs sent, so a
+ * replayed run of old frames, whose alive counters are in sequence among themselves, is rejected.
+ * Before the first SYNC there is nothing to answer (a free-running node's first frames). */
+static bool fresh(const crane_canmap_t *map, const crane_can_frame_t *f, crane_msg_t msg)
+{
+    bool ok = true;
+    const crane_msg_info_t *info = crane_catalogue_info(msg);
+    if ((map->cycle > 0U) && (info != NULL) && info->freshness) {
+        const uint8_t last_sync = (map->sync_counter <= 1U) ? SYNC_COUNTER_MAX : (uint8_t)(map->sync_counter - 1U);
+        uint8_t age = 0U;
+        ok = (crane_freshness_age(f, last_sync, &age) == CRANE_CAN_OK) && (age <= CRANE_FRESHNESS_WINDOW);
+    }
+    return ok;
+}
+
 int32_t crane_canmap_drain(crane_canmap_t *map)
 {
     int32_t st = CRANE_RT_OK;
@@ -296,7 +311,11 @@ int32_t crane_canmap_drain(crane_canmap_t *map)
                 if (crane_catalogue_find(f.id, &msg) == CRANE_CAN_OK) {
                     mark_arrived(map, msg);
                 }
-                if (dc == CRANE_CAN_OK) {
+                if ((dc == CRANE_CAN_OK) && !fresh(map, &f, d.msg)) {
+                    map->counters.rx_rejected++;
+                    map->counters.e2e_errors++;
+                    map->counters.stale++;
+                } else if (dc == CRANE_CAN_OK) {
                     map->counters.rx_frames++;
                     accept(map, &d);
                 } else {

@@ -263,6 +263,10 @@ int32_t crane_memory_peer_step(crane_memory_peer_t *peer, crane_can_port_t *port
         crane_rope_angle_t ra;
         uint32_t a;
         take_frames(peer, port, scan);
+        if (peer->last_sync != 0U) {
+            /* freshness: the feedback echoes the SYNC it answers (cranecan/codec.h) */
+            (void)crane_tx_answer_sync(&peer->tx, (uint8_t)peer->last_sync);
+        }
         if (peer->kind == CRANE_MACHINE_BRIDGE) {
             advance_plant(peer);
         }

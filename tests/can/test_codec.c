@@ -708,6 +708,68 @@ static void test_status_names(void **state)
     assert_string_equal(crane_e2e_status_name((crane_e2e_status_t)5), "INVALID");
 }
 
+/* Freshness: the feedback answering SYNC s carries s mod 15 as its alive counter, through the
+ * SYNC wrap 240 -> 1, and passes the Profile 11 check in sequence; the age against the last SYNC
+ * sent is 0 for the answer, k for an answer to s - k; other messages keep their own counters. */
+static void test_freshness_echo(void **state)
+{
+    (void)state;
+    uint32_t n_fresh = 0U;
+    for (uint32_t i = 0U; i < (uint32_t)CRANE_MSG_COUNT; i++) {
+        if (crane_catalogue[i].freshness) {
+            n_fresh++;
+            assert_true(crane_catalogue[i].e2e); /* the echo is inside the CRC */
+        }
+    }
+    /* the feedback set and RopeLoad, nothing the runtime sends */
+    assert_int_equal(n_fresh, 6U);
+    assert_true(crane_catalogue[CRANE_MSG_TROLLEY_FEEDBACK].freshness);
+    assert_true(crane_catalogue[CRANE_MSG_ROPE_LOAD].freshness);
+    assert_false(crane_catalogue[CRANE_MSG_TROLLEY_SETPOINT].freshness);
+    assert_false(crane_catalogue[CRANE_MSG_TROLLEY_STATUS].freshness);
+
+    const crane_axis_feedback_t fb = {1.5, -0.25};
+    const crane_drive_status_t ds = {0x0237U, 10, 0U};
+    crane_can_frame_t f;
+    crane_axis_feedback_t back;
+    uint8_t age = 99U;
+    for (uint32_t k = 0U; k < 300U; k++) {
+        const uint8_t sync = (uint8_t)((k % CRANE_SYNC_COUNTER_MAX) + 1U);
+        assert_int_equal(crane_tx_answer_sync(&tx, sync), CRANE_CAN_OK);
+        assert_int_equal(crane_encode_axis_feedback(&tx, CRANE_MSG_TROLLEY_FEEDBACK, &fb, &f), CRANE_CAN_OK);
+        assert_int_equal(f.data[1] & 0x0FU, sync % 15U);
+        assert_int_equal(crane_decode_axis_feedback(&rx, &f, NULL, &back), CRANE_CAN_OK);
+        if (k > 0U) {
+            assert_int_equal(rx.last_e2e, CRANE_E2E_OK);
+            assert_int_equal(rx.e2e[CRANE_MSG_TROLLEY_FEEDBACK].lost, 0U); /* +1 per SYNC, wrap included */
+        }
+        assert_int_equal(crane_freshness_age(&f, sync, &age), CRANE_CAN_OK);
+        assert_int_equal(age, 0U);
+        for (uint8_t later = 1U; later < 15U; later++) {
+            const uint8_t s2 = (uint8_t)((((uint32_t)sync - 1U + later) % CRANE_SYNC_COUNTER_MAX) + 1U);
+            assert_int_equal(crane_freshness_age(&f, s2, &age), CRANE_CAN_OK);
+            assert_int_equal(age, later);
+        }
+    }
+    /* a status frame is not an echo: its counter runs on per frame */
+    assert_int_equal(crane_tx_answer_sync(&tx, 7U), CRANE_CAN_OK);
+    assert_int_equal(crane_encode_drive_status(&tx, CRANE_MSG_TROLLEY_STATUS, &ds, &f), CRANE_CAN_OK);
+    assert_int_equal(f.data[1] & 0x0FU, 0U);
+    assert_int_equal(crane_freshness_age(&f, 7U, &age), CRANE_CAN_ERR_ARG);
+
+    /* arguments */
+    assert_int_equal(crane_tx_answer_sync(NULL, 1U), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_tx_answer_sync(&tx, 0U), CRANE_CAN_ERR_ARG);
+    assert_int_equal(crane_tx_answer_sync(&tx, 241U), CRANE_CAN_ERR_ARG);
+    assert_int_equal(crane_encode_axis_feedback(&tx, CRANE_MSG_TROLLEY_FEEDBACK, &fb, &f), CRANE_CAN_OK);
+    assert_int_equal(crane_freshness_age(NULL, 1U, &age), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_freshness_age(&f, 1U, NULL), CRANE_CAN_ERR_NULL);
+    assert_int_equal(crane_freshness_age(&f, 0U, &age), CRANE_CAN_ERR_ARG);
+    assert_int_equal(crane_freshness_age(&f, 241U, &age), CRANE_CAN_ERR_ARG);
+    f.data[1] = (uint8_t)(f.data[1] | 0x0FU); /* the invalid counter 15 */
+    assert_int_equal(crane_freshness_age(&f, 1U, &age), CRANE_CAN_ERR_ARG);
+}
+
 int main(void)
 {
     srand(12345U);
@@ -726,6 +788,7 @@ int main(void)
         cmocka_unit_test_setup(test_each_encoder_args, setup),
         cmocka_unit_test_setup(test_rx_init_config, setup),
         cmocka_unit_test_setup(test_status_names, setup),
+        cmocka_unit_test_setup(test_freshness_echo, setup),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

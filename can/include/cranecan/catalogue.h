@@ -24,6 +24,7 @@ typedef struct {
     uint8_t dlc;          /**< fixed data length */
     bool e2e;             /**< CRC + alive counter in bytes 0..1 */
     uint16_t data_id;     /**< E2E data ID (0 when not protected) */
+    bool freshness;       /**< DBC E2EFreshness: the alive counter echoes the SYNC answered */
     uint16_t cycle_ms;    /**< nominal period; 0 = event-driven */
     const char *name;     /**< DBC message name */
     const char *sender;   /**< DBC transmitting node */

@@ -240,6 +240,41 @@ int32_t crane_encode_values(crane_tx_t *tx, crane_msg_t msg, const double *value
  *  @return CRANE_CAN_OK, CRANE_CAN_ERR_NULL, CRANE_CAN_ERR_ARG (count or d->msg wrong) */
 int32_t crane_decoded_values(const crane_decoded_t *d, double *values, uint32_t count);
 
+/* ---- freshness (docs/CAN.md "Freshness") ------------------------------------------ */
+/* The messages with the DBC attribute E2EFreshness = Yes (the feedback sent on SYNC:
+ * crane_catalogue[].freshness) carry as their Profile 11 alive counter the SYNC counter they
+ * answer, modulo 15: the freshness value, inside the CRC-protected bytes and invisible to a
+ * standard Profile 11 checker (a node answering every SYNC counts +1 mod 15 per frame; 240 =
+ * 16 x 15, so the SYNC counter's wrap 240 -> 1 is the counter's 0 -> 1). The receiver compares
+ * it with the last SYNC it sent: a replayed run of old frames, in sequence among themselves,
+ * answers other SYNCs and is rejected, unless its SYNCs are a multiple of 15 away (0 or 1
+ * modulo 15: the window below). */
+
+/** Largest CiA 301 SYNC counter (1..240). */
+#define CRANE_SYNC_COUNTER_MAX (240U)
+
+/** How many SYNCs a fresh frame's echo may be behind the last SYNC sent: 0 in lock-step; 1 when a
+ *  free-running node answered the SYNC before the last one (its cycle fell before that SYNC and its
+ *  frames are read after it). */
+#define CRANE_FRESHNESS_WINDOW (1U)
+
+/**
+ * The next frame of every E2EFreshness message answers SYNC sync_counter: sets each one's next
+ * alive counter to sync_counter mod 15. Call once per SYNC received, before encoding the answer.
+ * @return CRANE_CAN_OK, CRANE_CAN_ERR_NULL, CRANE_CAN_ERR_ARG (sync_counter outside 1..240; tx unchanged)
+ */
+int32_t crane_tx_answer_sync(crane_tx_t *tx, uint8_t sync_counter);
+
+/**
+ * The age of a received frame of an E2EFreshness message, in SYNCs modulo 15: (last_sync mod 15 -
+ * its alive counter) mod 15, where last_sync is the last SYNC counter the receiver sent. The
+ * frame is fresh when *age <= CRANE_FRESHNESS_WINDOW. Takes only the counter nibble: run the E2E
+ * check (a decoder) first.
+ * @return CRANE_CAN_OK, CRANE_CAN_ERR_NULL, CRANE_CAN_ERR_ARG (last_sync outside 1..240, a message
+ *         without E2EFreshness, a DLC below 2 or the invalid counter 15)
+ */
+int32_t crane_freshness_age(const crane_can_frame_t *f, uint8_t last_sync, uint8_t *age);
+
 /**
  * Reports that no frame of `msg` arrived in this control cycle: runs the E2E
  * NO_NEW_DATA path (which after cfg.max_no_new_data cycles forgets the counter)

@@ -17,7 +17,7 @@ import math
 
 import cantools
 
-from .e2e import Checker, Sender, Status
+from .e2e import Checker, Sender, Status, freshness_counter
 from .layout import DBC_PATH, E2E_SIGNALS, Decoded, round_half_away
 
 
@@ -41,6 +41,18 @@ class Catalogue:
         if "E2EProtected" not in attrs or attrs["E2EProtected"].value not in (1, "Yes"):
             return None
         return int(attrs["E2EDataID"].value)
+
+    def freshness_messages(self) -> tuple[str, ...]:
+        """The messages whose alive counter echoes the SYNC they answer (DBC E2EFreshness)."""
+        return tuple(m.name for m in self.db.messages
+                     if "E2EFreshness" in m.dbc.attributes and m.dbc.attributes["E2EFreshness"].value in (1, "Yes"))
+
+    def answer_sync(self, sync_counter: int) -> None:
+        """Freshness (docs/CAN.md): the next frame of every E2EFreshness message answers this SYNC,
+        its alive counter is sync_counter mod 15 (ValueError outside 1..240)."""
+        c = freshness_counter(sync_counter)
+        for name in self.freshness_messages():
+            self._senders.setdefault(name, Sender()).counter = c
 
     # -- encode ------------------------------------------------------------------
     def encode(self, name: str, values: dict) -> tuple[int, bytes]:

@@ -23,6 +23,21 @@ E2E_CRC_START = 0x00      # Profile 11: start value 0xFF on a non-first call = r
 E2E_CRC_XOROUT = 0x00     # and the profile's XOR cancels the library's final 0xFF
 COUNTER_MODULO = 15
 MAX_COUNTER = 14
+SYNC_COUNTER_MAX = 240    # CiA 301 SYNC counter 1..240 (240 = 16 x 15: the echo wraps in step)
+FRESHNESS_WINDOW = 1      # crane_freshness_age: SYNCs a fresh frame may be behind the last one sent
+
+
+def freshness_counter(sync_counter: int) -> int:
+    """The alive counter of a frame that answers ``sync_counter`` (docs/CAN.md "Freshness")."""
+    if not 1 <= sync_counter <= SYNC_COUNTER_MAX:
+        raise ValueError(f"SyncCounter {sync_counter} outside 1..{SYNC_COUNTER_MAX}")
+    return sync_counter % COUNTER_MODULO
+
+
+def freshness_age(counter: int, last_sync: int) -> int:
+    """SYNCs between ``last_sync`` (the last one sent) and the one the frame's counter answers, mod 15;
+    fresh when <= FRESHNESS_WINDOW."""
+    return (freshness_counter(last_sync) - counter) % COUNTER_MODULO
 
 
 def crc8_sae_j1850(data: bytes, init: int = INIT, xorout: int = XOROUT) -> int:

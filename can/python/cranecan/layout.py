@@ -31,7 +31,7 @@ import os
 import sys
 from dataclasses import dataclass, field
 
-from .e2e import Checker, Sender, Status
+from .e2e import Checker, Sender, Status, freshness_counter
 
 DBC_PATH = os.path.normpath(os.path.join(os.path.dirname(__file__), "..", "..", "crane.dbc"))
 ROOT = os.path.normpath(os.path.join(os.path.dirname(DBC_PATH), ".."))
@@ -40,7 +40,7 @@ GENERATED_GLOBS = [os.path.join(ROOT, "build*", "can", "generated", "python", "c
 GENERATOR = os.path.join(ROOT, "can", "gen", "gen_can.py")
 CACHE_DIR = os.path.join(os.path.dirname(__file__), "__pycache__")
 E2E_SIGNALS = ("E2eCrc", "E2eCounter")
-FORMAT = 1      # bump when the JSON layout's fields change
+FORMAT = 2      # bump when the JSON layout's fields change
 
 
 def round_half_away(x: float) -> int:
@@ -80,6 +80,7 @@ class MessageLayout:
     length: int
     data_id: int | None          # E2E data ID, None when not protected
     signals: tuple[SignalLayout, ...]
+    freshness: bool = False      # DBC E2EFreshness: the alive counter echoes the SYNC answered
 
 
 # -- building and caching the layout --------------------------------------------------------------
@@ -163,7 +164,7 @@ class Codec:
         self._dec: dict[int, tuple] = {}
         for md in doc["messages"]:
             sigs = tuple(SignalLayout(**s) for s in md["signals"])
-            m = MessageLayout(md["name"], md["frame_id"], md["length"], md["data_id"], sigs)
+            m = MessageLayout(md["name"], md["frame_id"], md["length"], md["data_id"], sigs, md["freshness"])
             self._by_name[m.name] = m
             self._by_id[m.frame_id] = m
             vals = tuple((s.name, s.start, (1 << s.length) - 1, s.signed, 1 << s.length, s.scale, s.offset,
@@ -182,6 +183,17 @@ class Codec:
 
     def data_id(self, name_or_id) -> int | None:
         return self.message(name_or_id).data_id
+
+    def freshness_messages(self) -> tuple[str, ...]:
+        """The messages whose alive counter echoes the SYNC they answer (DBC E2EFreshness)."""
+        return tuple(m.name for m in self._by_name.values() if m.freshness)
+
+    def answer_sync(self, sync_counter: int) -> None:
+        """Freshness (docs/CAN.md): the next frame of every E2EFreshness message answers this SYNC,
+        its alive counter is sync_counter mod 15 (ValueError outside 1..240)."""
+        c = freshness_counter(sync_counter)
+        for name in self.freshness_messages():
+            self._senders.setdefault(name, Sender()).counter = c
 
     # -- encode ------------------------------------------------------------------
     def encode(self, name: str, values: dict) -> tuple[int, bytes]:

@@ -12,6 +12,10 @@
  * synchronous RPDOs before the SYNC that applies them).
  * Expected: the feedback of the descriptor's required axes, RopeAngle (each once per SYNC: the "feedback set"),
  * *Status, Emcy*, Heartbeat* of the machine's nodes. A frame failing E2E or range counts as missing.
+ * Freshness (cranecan/codec.h): once a SYNC has been sent, a frame of an E2EFreshness message
+ * (the feedback set, RopeLoad) whose alive counter does not answer the last SYNC sent or the one
+ * before it (CRANE_FRESHNESS_WINDOW) is stale: counted (stale, e2e_errors, rx_rejected) and
+ * treated as an E2E failure, i.e. missing.
  * Operator commands (crane_canmap_set_operator_commands, [can] operator_commands): OperatorCommand
  * 0x187 of the operator panel (node 7), event-triggered. It has its own E2E receive state with the
  * widest counter window (any CRC-valid counter other than the last one is a new command, a lost
@@ -44,7 +48,8 @@ extern "C" {
 typedef struct {
     uint64_t rx_frames;      /**< frames received and accepted */
     uint64_t rx_rejected;    /**< frames rejected by the codec (any reason) */
-    uint64_t e2e_errors;     /**< of which E2E failures (CRC, repeated, sequence) */
+    uint64_t e2e_errors;     /**< of which E2E failures (CRC, repeated, sequence, stale) */
+    uint64_t stale;          /**< of which feedback answering an older SYNC than the window allows */
     uint64_t rx_ignored;     /**< valid frames the runtime does not use */
     uint64_t tx_frames;
     uint64_t tx_errors;      /**< sends / encodes refused */
