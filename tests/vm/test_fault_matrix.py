@@ -479,9 +479,6 @@ def test_replayed_single_frame(tmp_path, build, vcan1, matrix_row):
     assert_monitor_clean(r)
 
 
-REPLAY_GAP = ("E2E gap: a replayed run of old frames is a valid counter sequence after its first frame; "
-              "only its first frame and the first real one after it fail, so the runtime acts on stale "
-              "feedback with no bounded reaction")
 HEAVY_GAP = ("no load supervision without a load cell ([can] load_cell = off, the shipped default) and no "
              "tracking supervision: with the feedback off the runtime runs a grab three times heavier than "
              "configured through the transfer into the discharge; with the load cell the start is refused "
@@ -492,15 +489,16 @@ def test_replayed_sequence(tmp_path, build, vcan1, matrix_row):
     f, k, n = F, 5, 10
     matrix_row.update(id="replay_run", fault="a replayed run of frames (old sequence)",
                       injection=f"TrolleyFeedback of SYNC i-{k} in place of SYNC i's, i = {f}..{f + n - 1}",
-                      reaction="expected: SAFE_STOP within N cycles", detect_bound=N_FB)
+                      reaction="the first frame: E2E counter jump; the rest, in sequence for Profile 11: "
+                               "stale freshness (their SYNC echo is 5 SYNCs old, window 1), each one counted "
+                               "as an E2E error: SAFE_STOP (feedback_missing) after N", detect_bound=N_FB)
     r = run_row(tmp_path, build, "replayn", cycles=STOP_RUN + n,
                 gw=["--replay", f"TrolleyFeedback:{f}:{f + n}:{k}"])
     matrix_row["note"] = f"E2E errors {r['stats']['e2e_errors']}, phase changes {changes(r['ev'])}"
     matrix_row["violations"] = len(r["mon"]["violations"])
     assert sum(1 for x in r["gw"]["actions"] if x[2].startswith("replay")) == n   # the fault happened
     assert_monitor_clean(r)
-    if stop_of(r["ev"]) is None:
-        pytest.xfail(REPLAY_GAP)
+    assert r["stats"]["e2e_errors"] >= N_FB, r["err"][-1500:]     # every replayed frame up to the stop
     assert_stop(matrix_row, r, f, "feedback_missing")
 
 
