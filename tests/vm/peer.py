@@ -134,6 +134,7 @@ def main(argv=None, cat=None) -> int:
                 lspeed = 0.0
             if a.mute_from is not None and i >= a.mute_from:
                 continue
+            cat.answer_sync(int(d.values["SyncCounter"]))   # freshness: the feedback echoes this SYNC
             fault = in_span(a.fault_status, "x", i)
             if not in_span(a.drop, "TrolleyFeedback", i):
                 send("TrolleyFeedback", {"Position": round(x, 6), "Velocity": round(v, 6)},
