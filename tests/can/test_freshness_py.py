@@ -1,7 +1,7 @@
 """The freshness value on the plant's side (docs/CAN.md "Freshness"): the feedback frames that
 sim_plant sends carry the SYNC counter they answer, modulo 15, as their Profile 11 alive counter;
 the frames stay Profile 11 frames for the `autosar-e2e` package; the runtime's rule (age against
-the last SYNC sent, window 1) rejects a replayed run of them.
+the last SYNC sent, within the window) rejects a replayed run of them.
 """
 from __future__ import annotations
 
@@ -77,7 +77,7 @@ def test_lockstep_feedback_echoes_each_sync_through_the_wrap(machine):
             assert e2e.freshness_age(data[1] & 0x0F, s) == 0
             # a standard Profile 11 checker: CRC over the echo, counter in sequence
             assert p11.e2e_p11_check(bytearray(data), did, data_id_mode=p11.E2E_P11_DATAID_BOTH)
-            # +1 per SYNC (strict window 1), after the first answer (counter 1 after the
+            # +1 per SYNC (strict max_delta 1), after the first answer (counter 1 after the
             # check's initial reference 14: one frame "lost", accepted with the runtime's window 2)
             st = checkers.setdefault(name, e2e.Checker(max_delta=1)).check(did, data)
             assert st == e2e.Status.OK or k == 0, (name, s, st)
@@ -137,7 +137,8 @@ def test_a_replayed_run_is_stale_by_the_runtime_rule():
     assert in_sequence == 9                    # what the E2E check alone let through
     for i in range(25, 35):                    # the real frames are fresh
         assert e2e.freshness_age(rec[i][1] & 0x0F, i) == 0
-        assert e2e.freshness_age(rec[i - 1][1] & 0x0F, i) == e2e.FRESHNESS_WINDOW
+        for late in range(1, e2e.FRESHNESS_WINDOW + 1):
+            assert e2e.freshness_age(rec[i - late][1] & 0x0F, i) == late
 
 
 def test_freshness_helpers_name_the_limit():

@@ -1,6 +1,6 @@
 /*
  * cmocka tests of the feedback's freshness value (docs/CAN.md "Freshness"): the runtime accepts
- * feedback whose E2E alive counter answers the last SYNC it sent (or the one before, the window),
+ * feedback whose E2E alive counter answers the last SYNC it sent (or one of the window before it),
  * rejects a stale one (counted, the bounded reaction of invalid feedback: SAFE_STOP after
  * feedback_timeout_cycles), and a replayed run of frames recorded with other SYNC counters, in
  * sequence among themselves so that Profile 11 alone passes them, is rejected.
@@ -205,8 +205,8 @@ static void test_current_echo_accepted(void **state)
     assert_int_equal(E.map.counters.missing, 3U); /* the first scan only: no SYNC answered yet */
 }
 
-/* One SYNC late (a free-running node whose cycle fell before the last SYNC): inside the window. */
-static void test_window_of_one(void **state)
+/* As late as the window allows (a free-running node, a frame held a cycle on the way): accepted. */
+static void test_window(void **state)
 {
     (void)state;
     env_init();
@@ -214,7 +214,9 @@ static void test_window_of_one(void **state)
     into_transfer(100U);
     assert_int_equal(E.prog.phase, CRANE_PHASE_TRANSFER_TO_HOPPER);
     assert_int_equal(E.map.counters.stale, 0U);
-    assert_int_equal(E.map.counters.e2e_errors, 0U);
+    /* the very first answer (the echo of SYNC 1 - lag, 239: counter 14) repeats Profile 11's initial reference 14:
+     * REPEATED for its three frames (trolley, hoist, rope angle), before the transfer; none after */
+    assert_int_equal(E.map.counters.e2e_errors, 3U);
 }
 
 /* Every frame answering a SYNC older than the window (in sequence, so Profile 11 passes it):
@@ -303,7 +305,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_current_echo_accepted),
-        cmocka_unit_test(test_window_of_one),
+        cmocka_unit_test(test_window),
         cmocka_unit_test(test_stale_echo_rejected),
         cmocka_unit_test(test_replayed_run_rejected),
         cmocka_unit_test(test_single_stale_frame_counted),

@@ -490,7 +490,7 @@ def test_replayed_sequence(tmp_path, build, vcan1, matrix_row):
     matrix_row.update(id="replay_run", fault="a replayed run of frames (old sequence)",
                       injection=f"TrolleyFeedback of SYNC i-{k} in place of SYNC i's, i = {f}..{f + n - 1}",
                       reaction="the first frame: E2E counter jump; the rest, in sequence for Profile 11: "
-                               "stale freshness (their SYNC echo is 5 SYNCs old, window 1), each one counted "
+                               "stale freshness (their SYNC echo is 5 SYNCs old, window 2), each one counted "
                                "as an E2E error: SAFE_STOP (feedback_missing) after N", detect_bound=N_FB)
     r = run_row(tmp_path, build, "replayn", cycles=STOP_RUN + n,
                 gw=["--replay", f"TrolleyFeedback:{f}:{f + n}:{k}"])

@@ -247,16 +247,17 @@ int32_t crane_decoded_values(const crane_decoded_t *d, double *values, uint32_t 
  * standard Profile 11 checker (a node answering every SYNC counts +1 mod 15 per frame; 240 =
  * 16 x 15, so the SYNC counter's wrap 240 -> 1 is the counter's 0 -> 1). The receiver compares
  * it with the last SYNC it sent: a replayed run of old frames, in sequence among themselves,
- * answers other SYNCs and is rejected, unless its SYNCs are a multiple of 15 away (0 or 1
- * modulo 15: the window below). */
+ * answers other SYNCs and is rejected, unless its SYNCs are 0..2 modulo 15 away (the window
+ * below). */
 
 /** Largest CiA 301 SYNC counter (1..240). */
 #define CRANE_SYNC_COUNTER_MAX (240U)
 
 /** How many SYNCs a fresh frame's echo may be behind the last SYNC sent: 0 in lock-step; 1 when a
  *  free-running node answered the SYNC before the last one (its cycle fell before that SYNC and its
- *  frames are read after it). */
-#define CRANE_FRESHNESS_WINDOW (1U)
+ *  frames are read after it); 2 for one cycle of transport delay on top (a frame held for one SYNC
+ *  arrives behind the node's answer latency: two SYNCs old in the VM's lock-step, docs/RELIABILITY.md). */
+#define CRANE_FRESHNESS_WINDOW (2U)
 
 /**
  * The next frame of every E2EFreshness message answers SYNC sync_counter: sets each one's next

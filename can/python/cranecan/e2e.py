@@ -24,7 +24,7 @@ E2E_CRC_XOROUT = 0x00     # and the profile's XOR cancels the library's final 0x
 COUNTER_MODULO = 15
 MAX_COUNTER = 14
 SYNC_COUNTER_MAX = 240    # CiA 301 SYNC counter 1..240 (240 = 16 x 15: the echo wraps in step)
-FRESHNESS_WINDOW = 1      # crane_freshness_age: SYNCs a fresh frame may be behind the last one sent
+FRESHNESS_WINDOW = 2      # crane_freshness_age: SYNCs a fresh frame may be behind the last one sent
 
 
 def freshness_counter(sync_counter: int) -> int:

@@ -13,8 +13,8 @@
  * Expected: the feedback of the descriptor's required axes, RopeAngle (each once per SYNC: the "feedback set"),
  * *Status, Emcy*, Heartbeat* of the machine's nodes. A frame failing E2E or range counts as missing.
  * Freshness (cranecan/codec.h): once a SYNC has been sent, a frame of an E2EFreshness message
- * (the feedback set, RopeLoad) whose alive counter does not answer the last SYNC sent or the one
- * before it (CRANE_FRESHNESS_WINDOW) is stale: counted (stale, e2e_errors, rx_rejected) and
+ * (the feedback set, RopeLoad) whose alive counter does not answer the last SYNC sent or one of
+ * the CRANE_FRESHNESS_WINDOW before it is stale: counted (stale, e2e_errors, rx_rejected) and
  * treated as an E2E failure, i.e. missing.
  * Operator commands (crane_canmap_set_operator_commands, [can] operator_commands): OperatorCommand
  * 0x187 of the operator panel (node 7), event-triggered. It has its own E2E receive state with the
