@@ -440,13 +440,24 @@ def test_delayed_frames(tmp_path, build, vcan1, matrix_row, d):
     # the feedback set of every SYNC from f on went through the delay line
     assert sum(1 for x in r["gw"]["actions"] if x[2] == "delay") >= len(REQUIRED) * (cycles - f - 1)
     if d < N_FB:
-        # d cycles without feedback at the onset (fewer than N), then feedback d cycles old: the E2E
-        # counters are continuous, so nothing is detectable beyond the onset gap
-        matrix_row.update(reaction=f"{d} missing cycle(s) at the onset, then feedback {d} cycle(s) old, "
-                                   "no reaction (below N)", detect_bound=N_FB, safe_bound=None)
+        # d cycles without feedback at the onset (fewer than N), then feedback at least d cycles old:
+        # the held frames land behind the node's answer latency and the lock-step timeouts let the
+        # runtime run ahead, so their age drifts (2..3 SYNCs in the TCG VM). Within the freshness
+        # window (docs/CAN.md "Freshness") nothing is detectable beyond the onset gap; beyond it the
+        # frames are stale and the invalid-feedback reaction follows. Both are bounded outcomes.
+        matrix_row.update(reaction=f"{d} missing cycle(s) at the onset, then feedback {d}+ cycle(s) old: within "
+                                   "the freshness window no reaction; older: stale, SAFE_STOP (feedback_missing)",
+                          detect_bound=N_FB, safe_bound=None)
         matrix_row["violations"] = len(r["mon"]["violations"])
-        assert changes(r["ev"]) == TRANSFER, r["err"][-1500:]
-        assert r["stats"]["e2e_errors"] == 0
+        stop = stop_of(r["ev"])
+        matrix_row["note"] = (f"E2E errors {r['stats']['e2e_errors']}, lock-step timeouts "
+                              f"{r['stats']['lockstep_timeouts']}, phase changes {changes(r['ev'])}")
+        if stop is None:
+            assert changes(r["ev"]) == TRANSFER, r["err"][-1500:]
+            assert r["stats"]["e2e_errors"] == 0
+        else:
+            assert stop[1] == "feedback_missing", r["err"][-1500:]
+            assert stop[0] > f and r["stats"]["e2e_errors"] >= N_FB, r["err"][-1500:]   # stale frames
         assert_monitor_clean(r)
     else:
         matrix_row["reaction"] = "SAFE_STOP (feedback_missing): the first N cycles get nothing"
