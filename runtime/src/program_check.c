@@ -28,11 +28,6 @@ bool crane_program_axis_required(crane_machine_kind_t kind, crane_axis_t axis)
     return (m != NULL) && ((uint32_t)axis < (uint32_t)CRANE_AXIS_COUNT) && m->axis[axis].required;
 }
 
-bool crane_program_axis_is_drive(crane_machine_kind_t kind, crane_axis_t axis)
-{
-    return crane_program_axis_required(kind, axis) && crane_rt_machine_of(kind)->axis[axis].drive;
-}
-
 /* Cross-field: the safe-stop ramp must itself respect the rate limits, from any value the limits
  * allow, or the reaction would violate what it protects. Per rate limit, the largest effort limit
  * it applies to; then the hoist. */

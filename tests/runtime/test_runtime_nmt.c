@@ -390,6 +390,55 @@ static void test_emcy_of_a_safety_reaction(void **state)
     }
 }
 
+/* What the operator reads on stderr and in the stats file: each consumer event names the node, its
+ * axis and what happened; no event (or no axis) reads "none"; a short buffer is truncated, not
+ * overrun. */
+static void test_event_texts(void **state)
+{
+    char buf[96];
+    crane_nmt_event_t ev;
+    (void)state;
+    (void)memset(&ev, 0, sizeof(ev));
+    ev.axis = (int32_t)CRANE_AXIS_TROLLEY;
+    ev.node = 2U;
+    crane_nmt_event_text(NULL, buf, (uint32_t)sizeof(buf));
+    assert_string_equal(buf, "none");
+    crane_nmt_event_text(&ev, buf, (uint32_t)sizeof(buf)); /* kind NONE */
+    assert_string_equal(buf, "none");
+    ev.kind = CRANE_NMT_EV_HEARTBEAT_MISSING;
+    ev.axis = -1;
+    crane_nmt_event_text(&ev, buf, (uint32_t)sizeof(buf));
+    assert_string_equal(buf, "none");
+    ev.axis = (int32_t)CRANE_AXIS_COUNT;
+    crane_nmt_event_text(&ev, buf, (uint32_t)sizeof(buf));
+    assert_string_equal(buf, "none");
+    ev.axis = (int32_t)CRANE_AXIS_TROLLEY;
+    crane_nmt_event_text(&ev, buf, (uint32_t)sizeof(buf));
+    assert_non_null(strstr(buf, "node 2 ("));
+    assert_non_null(strstr(buf, "heartbeat missing"));
+    ev.kind = CRANE_NMT_EV_BOOTUP;
+    crane_nmt_event_text(&ev, buf, (uint32_t)sizeof(buf));
+    assert_non_null(strstr(buf, "reboot"));
+    ev.kind = CRANE_NMT_EV_STATE;
+    ev.state = CRANE_NMT_STATE_STOPPED;
+    crane_nmt_event_text(&ev, buf, (uint32_t)sizeof(buf));
+    assert_non_null(strstr(buf, "stopped (0x04)"));
+    ev.state = CRANE_NMT_STATE_PRE_OPERATIONAL;
+    crane_nmt_event_text(&ev, buf, (uint32_t)sizeof(buf));
+    assert_non_null(strstr(buf, "pre-operational (0x7F)"));
+    ev.state = 0x42U;
+    crane_nmt_event_text(&ev, buf, (uint32_t)sizeof(buf));
+    assert_non_null(strstr(buf, "unknown (0x42)"));
+    ev.kind = CRANE_NMT_EV_EMCY;
+    ev.emcy_code = 0x5000U;
+    crane_nmt_event_text(&ev, buf, (uint32_t)sizeof(buf));
+    assert_non_null(strstr(buf, "EMCY 0x5000"));
+    buf[8] = 'X';
+    crane_nmt_event_text(&ev, buf, 8U);
+    assert_int_equal(strlen(buf), 7U);
+    assert_int_equal(buf[8], 'X');
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -403,6 +452,7 @@ int main(void)
         cmocka_unit_test(test_consumer_drive_emcy),
         cmocka_unit_test(test_supervision_trips_on_each),
         cmocka_unit_test(test_emcy_of_a_safety_reaction),
+        cmocka_unit_test(test_event_texts),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

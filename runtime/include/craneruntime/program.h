@@ -82,7 +82,6 @@ const crane_rt_machine_t *crane_rt_machine_of(crane_machine_kind_t kind);
 
 /** Axes whose feedback, status and heartbeat are required for the machine (its descriptor). */
 bool crane_program_axis_required(crane_machine_kind_t kind, crane_axis_t axis);
-bool crane_program_axis_is_drive(crane_machine_kind_t kind, crane_axis_t axis);
 
 /** Checks the configuration's cross-field consistency (the INI layer checks ranges first) for the
  *  machine of cfg->kind. */
