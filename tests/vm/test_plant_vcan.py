@@ -135,15 +135,19 @@ def test_lockstep_runs_are_bit_identical(tmp_path, bus, cat):
 def test_watchdog_brakes_when_setpoints_stop(tmp_path, bus, cat):
     import can
     proc, trace = start_plant(tmp_path, "wd", IDEAL)
-    drive(proc, bus, cat, [(20000.0, 17.0, 0.0)] * 100)  # 1 s of push: the trolley moves
-    # setpoints stop, SYNC goes on: the drive's 50 ms setpoint watchdog must trip and brake
+    push = [(20000.0, 17.0, 0.0)] * 100
+    drive(proc, bus, cat, push)  # 1 s of push: the trolley moves
+    # setpoints stop, SYNC goes on: the drive's 50 ms setpoint watchdog must trip and brake. The SYNC
+    # counter goes on from drive()'s (a master's does not restart): the feedback's alive counter
+    # echoes it (freshness), and a restart at 1 is a jump the E2E check rejects as out of sequence
     statuses = []
-    for k in range(100):
+    for k in range(len(push), len(push) + 100):
         bus.send(can.Message(arbitration_id=0x080, data=[k % 240 + 1], is_extended_id=False))
         got = {}
+        deadline = time.monotonic() + 30.0   # heartbeats keep recv() busy: bound the wait itself
         while "TrolleyFeedback" not in got:
             m = bus.recv(timeout=5.0)
-            assert m is not None, "no feedback"
+            assert m is not None and time.monotonic() < deadline, f"SYNC {k % 240 + 1}: no valid feedback"
             d = cat.decode(m.arbitration_id, bytes(m.data))
             if d.name is not None and d.ok:
                 got[d.name] = d.values
