@@ -158,10 +158,11 @@ def test_e2e_timeout_safe_stop_restart(tmp_path, build, lcm_env):
         ["--corrupt", "HoistFeedback:100:101", "--drop", "TrolleyFeedback:150:154"])
     check_stream(recs, cycles)
     # one corrupted frame: counted (CRC), below N, no reaction (the next counter jump of 2 is within
-    # max_delta); 4 dropped: 4 lock-step timeouts, missing (not E2E errors: each missing cycle is
-    # reported to the E2E state as NO_NEW_DATA, so the counter jump after the gap is accepted)
+    # max_delta); 4 dropped: 4 lock-step timeouts, missing. The feedback's alive counter echoes the
+    # SYNC it answers (freshness), so the first trolley frame after the gap jumps by 5 > max_delta = 2:
+    # one E2E sequence error (Profile 11's WRONGSEQUENCE), 2 in all; the runtime is in SAFE_STOP then
     assert st["lockstep_timeouts"] == 4
-    assert st["e2e_errors"] == 1
+    assert st["e2e_errors"] == 2
     tel = {m.cycle: m for m in sub.tel}
     assert tel[102].e2e_errors == 1 and tel[102].phase == 1
     changes = [(e.cycle, e.phase_name, e.cause_name) for e in sub.ev if not e.rejected]
