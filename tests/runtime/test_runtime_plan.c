@@ -18,24 +18,13 @@
 #include "craneruntime/plan.h"
 #include "craneruntime/program.h"
 
-#define TEXT_MAX 65536U
+#include "shipped_text.h"
 
 static crane_runtime_config_t RCFG;
 static crane_config_errors_t RERR;
 static char RUNTIME_TEXT[TEXT_MAX];
 static char CRANE_TEXT[TEXT_MAX];
 static char EDITED[TEXT_MAX];
-
-static void read_text(const char *path, char *buf)
-{
-    FILE *f = fopen(path, "rb");
-    size_t n;
-    assert_non_null(f);
-    n = fread(buf, 1U, TEXT_MAX - 1U, f);
-    buf[n] = '\0';
-    (void)fclose(f);
-    assert_true(n < (TEXT_MAX - 1U));
-}
 
 /* The shipped runtime.ini with kind, the programme and both phase times replaced (extra: appended
  * lines of [cycle], or ""), loaded with the shipped crane.ini. */

@@ -21,7 +21,7 @@
 #include "craneruntime/program.h"
 #include "../../tools/crane-plan/crane_plan_args.h" /* CRANE_PLAN_TIME_UNITS: crane-plan's list */
 
-#define TEXT_MAX 65536U
+#include "shipped_text.h"
 
 static crane_runtime_config_t RCFG;
 static crane_config_errors_t RERR;
@@ -29,17 +29,6 @@ static char RUNTIME_TEXT[TEXT_MAX];
 static char CRANE_TEXT[TEXT_MAX];
 static char EDITED[TEXT_MAX];
 static char EDITED_CRANE[TEXT_MAX];
-
-static void read_text(const char *path, char *buf)
-{
-    FILE *f = fopen(path, "rb");
-    size_t n;
-    assert_non_null(f);
-    n = fread(buf, 1U, TEXT_MAX - 1U, f);
-    buf[n] = '\0';
-    (void)fclose(f);
-    assert_true(n < (TEXT_MAX - 1U));
-}
 
 /* The shipped runtime.ini with kind, programme, lift and both tcs set; crane: the crane.ini text. The
  * end points clear crane.ini's obstacles by their margin (the shipped end point 2, (0, -4), lies
