@@ -39,8 +39,10 @@ test-float: setup
 	cmake --build --preset float -j $(JOBS)
 	ctest --preset float -j $(JOBS)
 
+# Two workers, one test file each at a time (pytest-xdist --dist loadfile: a file's module fixtures,
+# such as the 50-digit reference sweeps, are built once, on one worker).
 test-python: build
-	CRANE_BUILD=$(BUILD) $(PY) -m pytest -q tests/python
+	CRANE_BUILD=$(BUILD) $(PY) -m pytest -q -n $(JOBS) --dist loadfile tests/python
 
 test-install: build
 	bash tests/install/test_install.sh $(BUILD)
