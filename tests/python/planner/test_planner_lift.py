@@ -19,15 +19,13 @@ from concurrent.futures import ThreadPoolExecutor
 import mpmath as mp
 import numpy as np
 import pytest
-from scipy.integrate import solve_ivp
 
 from test_planner_mpmath import Reference as PaperRef, _poly_derivative as _pd_paper  # noqa: E402
 from test_planner_smooth import Reference as SmoothRef  # noqa: E402
-from test_planner_nonlinear import Piecewise, rhs_factory, RTOL, ATOL, SETTLE, SWAY_TOL_DEG  # noqa: E402
+from test_planner_nonlinear import SETTLE, SWAY_TOL_DEG  # noqa: E402
+from planner_reference import G, QUANTITIES, integrate, scales as _scales, vertical  # noqa: E402
 
-G = 9.81
 TOL = 1e-9
-QUANTITIES = ["x", "xd", "xdd", "xddd", "xdddd", "z", "zd", "zdd", "zddd", "zdddd", "psi", "psid", "psidd", "S", "Sd"]
 
 
 def windowed(ref, fraction: float, order: int):
@@ -46,30 +44,10 @@ def windowed(ref, fraction: float, order: int):
 
     def z(self, t, k, side="right"):
         with self._prec():
-            t = mp.mpf(t)
-            inside = (self.z_start <= t < self.z_end) if side == "right" else (self.z_start < t <= self.z_end)
-            if inside:
-                v = mp.fsum(self.zcoef[p] * _pd_paper(p, k, t - self.z_start) for p in range(len(self.zcoef)))
-            elif k == 0:
-                v = self.zk if t >= self.z_end else mp.mpf(0)
-            else:
-                v = mp.mpf(0)
-            return v + self.z0 if k == 0 else v
+            return vertical(self, t, k, side)
     ref.z = types.MethodType(z, ref)
     return ref
 
-
-def _scales(ref, extra, n=121):
-    tc = float(ref.tc)
-    ts = list(np.linspace(0.0, tc, n)) + list(extra)
-    scales = dict.fromkeys(QUANTITIES, 0.0)
-    with mp.workdps(20):
-        for t in ts:
-            for side in ("right", "left"):
-                for q, v in ref.state(t, side).items():
-                    scales[q] = max(scales[q], abs(float(v)))
-    scales["x"], scales["z"] = abs(float(ref.xk)), abs(float(ref.zk))
-    return scales
 
 
 def _cases(n=10, seed=20261218):
@@ -153,28 +131,6 @@ def test_window_boundary_conditions_on_the_cli_rows(crane_plan, programme, direc
         assert all(np.isfinite(csv["z"][r]) for r in rows)
 
 
-def _integrate(csv, m1, m, joint, tc):
-    t = csv["t"]
-    k = int(np.searchsorted(t, joint))
-    assert t[k] == joint and t[-1] == tc
-    cols = ["Fd", "l", "ld", "ldd"]
-    pieces_in = []
-    if k > 0:
-        pieces_in.append((0.0, joint, Piecewise(t[:k], [csv[c][:k] for c in cols], extrapolate_to=joint)))
-    if joint < tc:
-        pieces_in.append((joint, tc, Piecewise(t[k:], [csv[c][k:] for c in cols])))
-    l_end = csv["l"][-1]
-    pieces_in.append((tc, tc + SETTLE, lambda _t: (0.0, l_end, 0.0, 0.0)))
-    y = [csv["xi"][0], 0.0, 0.0, 0.0]
-    out = []
-    for a, b, f in pieces_in:
-        sol = solve_ivp(rhs_factory(m1, m, G, f), (a, b), y, method="DOP853", rtol=RTOL, atol=ATOL, dense_output=True)
-        assert sol.success, sol.message
-        out.append(sol)
-        y = sol.y[:, -1]
-    return out
-
-
 RUNS = [(p, d) for p in ("paper", "smooth") for d in ("transfer", "return")]
 
 
@@ -188,7 +144,7 @@ def test_overlap_feedforward_leaves_no_residual_sway(crane_plan, programme, dire
     csv = crane_plan.csv("bridge", programme=programme, lift="overlap", **{"lift-fraction": fraction}, tc=tc,
                          direction=direction, x0=x0, z0=z0, xk=xk, zk=zk, dt=dt, obstacles="none", limits="report")
     joint = tb if direction == "transfer" else tc - tb
-    pieces = _integrate(csv, 15000.0, 12500.0, joint, tc)
+    pieces = integrate(csv, 15000.0, 12500.0, [joint], tc)
     ts = np.linspace(tc, tc + SETTLE, 4001)
     y = pieces[-1].sol(ts)
     sway_deg = math.degrees(float(np.max(np.abs(y[2]))))

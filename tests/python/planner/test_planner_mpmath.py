@@ -37,10 +37,9 @@ from mpmath.calculus.quadrature import GaussLegendre
 import numpy as np
 import pytest
 
+from planner_reference import G, QUANTITIES, payload_state, poly_derivative, scales, vertical  # noqa: E402
+
 DPS = 50
-G = 9.81
-QUANTITIES = ["x", "xd", "xdd", "xddd", "xdddd", "z", "zd", "zdd", "zddd", "zdddd",
-              "psi", "psid", "psidd", "S", "Sd"]
 TOL = 1e-9
 N_CASES = 200
 SEED = 20130517  # FME Transactions 2013: the paper's acceptance month
@@ -49,11 +48,7 @@ SEED = 20130517  # FME Transactions 2013: the paper's acceptance month
 # ---------------------------------------------------------------------------------------------
 # The reference (mpmath, raw exponential basis)
 # ---------------------------------------------------------------------------------------------
-def _poly_derivative(power: int, k: int, t):
-    """d^k/dt^k t^power."""
-    if k > power:
-        return mp.mpf(0)
-    return mp.mpf(math.factorial(power) // math.factorial(power - k)) * t ** (power - k)
+_poly_derivative = poly_derivative
 
 
 def _row(t, k):
@@ -107,32 +102,12 @@ class Reference:
     def z(self, t, k, side="right"):
         """k-th derivative of the vertical reference; the one-sided limit `side` at the joints."""
         with self._prec():
-            t = mp.mpf(t)
-            inside = (self.z_start <= t < self.z_end) if side == "right" else (self.z_start < t <= self.z_end)
-            if inside:
-                u = t - self.z_start
-                v = mp.fsum(self.zcoef[p] * _poly_derivative(p, k, u) for p in range(6))
-            elif k == 0:
-                v = self.zk if t >= self.z_end else mp.mpf(0)
-            else:
-                v = mp.mpf(0)
-            return v + self.z0 if k == 0 else v
+            return vertical(self, t, k, side)
 
     def state(self, t, side="right"):
         """All compared quantities at t (x, z analytic inside; psi and S from eq. 2)."""
         with self._prec():
-            xs = [self.x(t, k) for k in range(5)]
-            zs = [self.z(t, k, side) for k in range(5)]
-            X, X1, X2 = xs[2], xs[3], xs[4]
-            Z, Z1, Z2 = zs[2] + self.g, zs[3], zs[4]
-            s2 = X * X + Z * Z
-            num = X1 * Z - X * Z1            # s2 * psi'
-            dots = X * X1 + Z * Z1           # S S'
-            psi = mp.atan2(X, Z)
-            psid = num / s2
-            psidd = (X2 * Z - X * Z2) / s2 - 2 * num * dots / (s2 * s2)
-            S = mp.sqrt(s2)
-            return dict(zip(QUANTITIES, xs + zs + [psi, psid, psidd, S, dots / S]))
+            return payload_state([self.x(t, k) for k in range(5)], [self.z(t, k, side) for k in range(5)], self.g)
 
 
 def _float_scales(ref: Reference, n: int = 2001) -> dict[str, float]:

@@ -22,14 +22,12 @@ import types
 import mpmath as mp
 import numpy as np
 import pytest
-from scipy.integrate import solve_ivp
 
 from test_planner_smooth import Reference as SmoothRef, _row  # noqa: E402
 from test_planner_mpmath import Reference as PaperRef, _poly_derivative as _pd  # noqa: E402
-from test_planner_lift import _scales, QUANTITIES  # noqa: E402
-from test_planner_nonlinear import Piecewise, rhs_factory, RTOL, ATOL, SETTLE, SWAY_TOL_DEG  # noqa: E402
+from test_planner_nonlinear import SETTLE, SWAY_TOL_DEG  # noqa: E402
+from planner_reference import G, QUANTITIES, integrate, scales as _scales  # noqa: E402
 
-G = 9.81
 TOL = 1e-9
 
 
@@ -176,32 +174,6 @@ def test_cruise_setpoints_continuous_at_its_joints(crane_plan, programme, column
         assert steps[i - 1] <= 20 * typical + 1e-9 * peak, (joint, steps[i - 1], typical)
 
 
-def _integrate(csv, m1, m, joints, tc):
-    """test_planner_lift._integrate with every joint of the cruise lift: one smooth spline piece
-    between consecutive joints (a piece's last row is extrapolated to its joint, as there)."""
-    t = csv["t"]
-    cols = ["Fd", "l", "ld", "ldd"]
-    edges = [0.0] + sorted(j for j in joints if 0.0 < j < tc) + [tc]
-    idx = [int(np.searchsorted(t, e)) for e in edges]
-    assert all(t[i] == e for i, e in zip(idx, edges))
-    pieces_in = []
-    for a, b, ia, ib in zip(edges[:-1], edges[1:], idx[:-1], idx[1:]):
-        if b < tc:
-            pieces_in.append((a, b, Piecewise(t[ia:ib], [csv[c][ia:ib] for c in cols], extrapolate_to=b)))
-        else:
-            pieces_in.append((a, b, Piecewise(t[ia:], [csv[c][ia:] for c in cols])))
-    l_end = csv["l"][-1]
-    pieces_in.append((tc, tc + SETTLE, lambda _t: (0.0, l_end, 0.0, 0.0)))
-    y = [csv["xi"][0], 0.0, 0.0, 0.0]
-    out = []
-    for a, b, f in pieces_in:
-        sol = solve_ivp(rhs_factory(m1, m, G, f), (a, b), y, method="DOP853", rtol=RTOL, atol=ATOL, dense_output=True)
-        assert sol.success, sol.message
-        out.append(sol)
-        y = sol.y[:, -1]
-    return out
-
-
 RUNS = [("smooth", "transfer", 0.8), ("smooth", "return", 0.8), ("paper", "transfer", 0.0)]
 
 
@@ -221,7 +193,7 @@ def test_shaped_feedforward_leaves_no_residual_sway(crane_plan, programme, direc
     csv = crane_plan.csv("bridge", **opts)
     ta = blend * tb
     joints = [ta, tb - ta, tb] if direction == "transfer" else [tc - tb, tc - tb + ta, tc - ta]
-    pieces = _integrate(csv, 15000.0, 12500.0, joints, tc)
+    pieces = integrate(csv, 15000.0, 12500.0, joints, tc)
     ts = np.linspace(tc, tc + SETTLE, 4001)
     y = pieces[-1].sol(ts)
     sway_deg = math.degrees(float(np.max(np.abs(y[2]))))

@@ -28,10 +28,9 @@ import mpmath as mp
 import numpy as np
 import pytest
 
+from planner_reference import G, QUANTITIES, payload_state, poly_derivative, scales, vertical  # noqa: E402
+
 DPS = 50
-G = 9.81
-QUANTITIES = ["x", "xd", "xdd", "xddd", "xdddd", "z", "zd", "zdd", "zddd", "zdddd",
-              "psi", "psid", "psidd", "S", "Sd"]
 TOL = 1e-9
 N_CASES = 60
 SEED = 20261217
@@ -39,10 +38,7 @@ SOLVE_DIGITS = 20   # what a 50-digit solve of a matrix with condition up to 1e2
 SEPTIC_PEAK = 84 * math.sqrt(5) / 25   # max |u''| of 35u^4 - 84u^5 + 70u^6 - 20u^7 (docs/MATH.md)
 
 
-def _poly_derivative(power, k, t):
-    if k > power:
-        return mp.mpf(0)
-    return mp.mpf(math.factorial(power) // math.factorial(power - k)) * t ** (power - k)
+_poly_derivative = poly_derivative
 
 
 _ROOTS = {}
@@ -104,42 +100,16 @@ class Reference:
 
     def z(self, t, k, side="right"):
         with self._prec():
-            t = mp.mpf(t)
-            inside = (self.z_start <= t < self.z_end) if side == "right" else (self.z_start < t <= self.z_end)
-            if inside:
-                v = mp.fsum(self.zcoef[p] * _poly_derivative(p, k, t - self.z_start) for p in range(8))
-            elif k == 0:
-                v = self.zk if t >= self.z_end else mp.mpf(0)
-            else:
-                v = mp.mpf(0)
-            return v + self.z0 if k == 0 else v
+            return vertical(self, t, k, side)
 
     def state(self, t, side="right"):
         with self._prec():
-            xs = [self.x(t, k) for k in range(5)]
-            zs = [self.z(t, k, side) for k in range(5)]
-            X, X1, X2 = xs[2], xs[3], xs[4]
-            Z, Z1, Z2 = zs[2] + self.g, zs[3], zs[4]
-            s2 = X * X + Z * Z
-            num = X1 * Z - X * Z1
-            dots = X * X1 + Z * Z1
-            S = mp.sqrt(s2)
-            return dict(zip(QUANTITIES, xs + zs + [mp.atan2(X, Z), num / s2,
-                                                   (X2 * Z - X * Z2) / s2 - 2 * num * dots / (s2 * s2), S, dots / S]))
+            return payload_state([self.x(t, k) for k in range(5)], [self.z(t, k, side) for k in range(5)], self.g)
 
 
-def _scales(ref, n=161):
-    """max |q| per quantity on a grid plus both sides of the joints (15 digits are plenty)."""
-    tc = float(ref.tc)
-    ts = list(np.linspace(0.0, tc, n)) + [0.5 * tc]
-    scales = dict.fromkeys(QUANTITIES, 0.0)
-    with mp.workdps(20):
-        for t in ts:
-            for side in ("right", "left"):
-                for q, v in ref.state(t, side).items():
-                    scales[q] = max(scales[q], abs(float(v)))
-    scales["x"], scales["z"] = abs(float(ref.xk)), abs(float(ref.zk))
-    return scales
+def _scales(ref):
+    """The error scales, with both sides of the lift's end T (planner_reference.scales)."""
+    return scales(ref, [0.5 * float(ref.tc)], n=161)
 
 
 def _cases(n=N_CASES, seed=SEED):
