@@ -31,6 +31,17 @@ add_custom_command(
   COMMENT "cantools + gen_can.py: generating the CAN layer from crane.dbc"
   VERBATIM)
 
+# The runtime's SDO boot configuration (PDO parameters and heartbeat times of the SYNC consumers)
+# from the same computation over the DBC as the EDS files (gen_eds.py --c-out; docs/CAN.md).
+set(CRANECAN_SDO_GEN ${CRANECAN_GEN}/sdo_config_gen.c ${CRANECAN_GEN}/cranecan/sdo_config_gen.h)
+add_custom_command(
+  OUTPUT ${CRANECAN_SDO_GEN}
+  COMMAND ${CRANECAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/gen/gen_eds.py --dbc ${CRANECAN_DBC} --c-out ${CRANECAN_GEN}
+  DEPENDS ${CRANECAN_DBC} ${CMAKE_CURRENT_SOURCE_DIR}/gen/gen_eds.py ${PROJECT_SOURCE_DIR}/config/schema.toml
+  COMMENT "gen_eds.py: the SDO boot configuration tables from crane.dbc"
+  VERBATIM)
+list(APPEND CRANECAN_GEN_SOURCES ${CRANECAN_SDO_GEN})
+
 # The generated files as a target of their own, so that the header-only wire limits below can be
 # generated without building the CAN layer.
 add_custom_target(crane_can_generate DEPENDS ${CRANECAN_GEN_SOURCES})
@@ -42,7 +53,8 @@ add_dependencies(crane_can_wire crane_can_generate)
 
 add_library(crane_can STATIC
   src/status.c src/e2e.c src/codec.c src/can_port.c src/can_port_mem.c
-  ${CRANECAN_GEN}/dbc/crane_dbc.c ${CRANECAN_GEN}/catalogue_gen.c ${CRANECAN_GEN}/codec_gen.c)
+  ${CRANECAN_GEN}/dbc/crane_dbc.c ${CRANECAN_GEN}/catalogue_gen.c ${CRANECAN_GEN}/codec_gen.c
+  ${CRANECAN_GEN}/sdo_config_gen.c)
 target_include_directories(crane_can
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
          $<BUILD_INTERFACE:${CRANECAN_GEN}>

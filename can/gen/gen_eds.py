@@ -26,7 +26,16 @@ PDO numbering: a frame on the node's predefined COB-ID of PDO k (CiA 301: TPDO k
 0x080 + k*0x100 + node, RPDO k = 0x100 + k*0x100 + node) is PDO k; the others take
 the lowest free numbers in COB-ID order.
 
-Usage: gen_eds.py [--dbc can/crane.dbc] [--out can/eds] [--profile native]
+The controller's EDS has 0x1016 consumer heartbeat time: one sub-index per SYNC consumer
+(the nodes the runtime supervises), time = the runtime's shipped heartbeat_timeout_cycles
+(config/schema.toml) x the SYNC cycle.
+
+--c-out DIR writes DIR/cranecan/sdo_config_gen.h and DIR/sdo_config_gen.c: the same PDO
+communication and mapping parameters and producer heartbeat times as C tables, which the
+runtime (NMT master, runtime/src/sdo_client.c) writes by SDO into each SYNC consumer at boot.
+So the EDS files and the runtime's boot configuration are one computation over the DBC.
+
+Usage: gen_eds.py [--dbc can/crane.dbc] [--out can/eds] [--profile native] [--c-out DIR]
 """
 from __future__ import annotations
 
@@ -40,6 +49,7 @@ import cantools
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 DBC = os.path.normpath(os.path.join(HERE, "..", "crane.dbc"))
+SCHEMA = os.path.normpath(os.path.join(HERE, "..", "..", "config", "schema.toml"))
 OUT = os.path.normpath(os.path.join(HERE, "..", "eds"))
 
 # CiA 301 data types (the index of their dummy objects).
@@ -56,6 +66,8 @@ MANUFACTURER_BASE = 0x2000
 COB_ID_TPDO_NO_RTR = 0x40000000     # bit 30: no remote request of this PDO (none on this bus)
 COB_ID_SYNC_PRODUCER = 0x40000000   # 0x1005 bit 30: this node generates SYNC
 TRANS_EVENT = 254                   # CiA 301 transmission type: event-driven (manufacturer specific)
+COB_ID_PDO_INVALID = 0x80000000     # 0x1400/0x1800 sub 1 bit 31: PDO not valid (disabled)
+CONSUMER_HEARTBEAT = 0x1016
 
 
 class DbcError(ValueError):
@@ -128,6 +140,29 @@ def profile_objects(profile: str, node: Node) -> list[str]:
         return []
     raise NotImplementedError(f"profile {profile!r}: only 'native' is built (CiA 402 is a later step)")
 # ---------------------------------------------------------------------------------------------
+
+
+def sync_consumers(db) -> list[str]:
+    """The nodes that receive SYNC: the controller's slaves (configured and supervised by it)."""
+    sync = [m for m in db.messages if m.frame_id == 0x080][0]
+    return sorted({r for s in sync.signals for r in s.receivers})
+
+
+def consumer_heartbeat_ms(db, schema: str = SCHEMA) -> int:
+    """The runtime's heartbeat consumer time as shipped: [safety] heartbeat_timeout_cycles (its
+    schema default) SYNC cycles."""
+    import tomllib
+    with open(schema, "rb") as f:
+        keys = tomllib.load(f)["key"]
+    k = [k for k in keys if k.get("file") == "runtime" and k.get("section") == "safety"
+         and k.get("name") == "heartbeat_timeout_cycles"]
+    if len(k) != 1:
+        raise DbcError(f"{schema}: [safety] heartbeat_timeout_cycles: {len(k)} keys, need 1")
+    sync_ms = int(attr([m for m in db.messages if m.frame_id == 0x080][0], "GenMsgCycleTime"))
+    ms = int(k[0]["default"]) * sync_ms
+    if not 1 <= ms <= 0xFFFF:
+        raise DbcError(f"consumer heartbeat time {ms} ms outside 1..65535")
+    return ms
 
 
 def signal_type(sig, msg_name: str) -> int:
@@ -352,6 +387,11 @@ def render(db, node: Node, profile: str = "native") -> str:
     out.append(section("Comments", Lines=len(lines), **{f"Line{i}": t for i, t in enumerate(lines, start=1)}))
     mandatory = [0x1000, 0x1001, 0x1018]
     optional = [0x1005, 0x1006, 0x1008, 0x1014, 0x1017]
+    consumed = []
+    if is_sync_producer:
+        by_name = {n.name: int(attr(n, "NodeId", 0)) for n in db.nodes}
+        consumed = sorted(by_name[n] for n in sync_consumers(db))
+        optional.append(CONSUMER_HEARTBEAT)
     optional += sorted(RPDO_COM + p.number - 1 for p in node.rpdos) + sorted(RPDO_MAP + p.number - 1 for p in node.rpdos)
     optional += sorted(TPDO_COM + p.number - 1 for p in node.tpdos) + sorted(TPDO_MAP + p.number - 1 for p in node.tpdos)
     optional.sort()
@@ -369,6 +409,10 @@ def render(db, node: Node, profile: str = "native") -> str:
         0x1008: var(0x1008, None, "Manufacturer device name", VISIBLE_STRING, "const", name),
         0x1014: var(0x1014, None, "COB-ID EMCY", UNSIGNED32, "rw", node.emcy_id),
         0x1017: var(0x1017, None, "Producer heartbeat time", UNSIGNED16, "rw", node.heartbeat_ms),
+        CONSUMER_HEARTBEAT: record(CONSUMER_HEARTBEAT, "Consumer heartbeat time", [
+            var(CONSUMER_HEARTBEAT, k, f"Consumer heartbeat time node {nid}", UNSIGNED32, "rw",
+                (nid << 16) | consumer_heartbeat_ms(db)) for k, nid in enumerate(consumed, start=1)],
+            len(consumed)) if consumed else "",
         0x1018: record(0x1018, "Identity object", [
             var(0x1018, 1, "Vendor-ID", UNSIGNED32, "ro", 0),
             var(0x1018, 2, "Product code", UNSIGNED32, "ro", node.node_id),
@@ -388,6 +432,76 @@ def render(db, node: Node, profile: str = "native") -> str:
     return "".join(out).rstrip("\n") + "\n"
 
 
+def sdo_plan(db) -> list[tuple[Node, list[Pdo]]]:
+    """The SYNC consumers in node-ID order, each with its RPDOs then TPDOs (the EDS's objects)."""
+    slaves = set(sync_consumers(db))
+    return [(n, n.rpdos + n.tpdos) for n in sorted(build_nodes(db), key=lambda n: n.node_id) if n.name in slaves]
+
+
+def c_tables(db, dbc_name: str) -> tuple[str, str]:
+    """(header, source) of the runtime's SDO boot configuration (cranecan/sdo_config_gen.h)."""
+    plan = sdo_plan(db)
+    pdos, entries, nodes = [], [], []
+    for node, its in plan:
+        nodes.append((node, len(pdos), len(its)))
+        for p in its:
+            base_c, base_m = (TPDO_COM, TPDO_MAP) if p.transmit else (RPDO_COM, RPDO_MAP)
+            cob = p.message.frame_id | (COB_ID_TPDO_NO_RTR if p.transmit else 0)
+            pdos.append((base_c + p.number - 1, base_m + p.number - 1, cob, p.trans_type, len(entries),
+                         len(p.entries), p.message.name))
+            entries += [(e.index << 16) | (e.subindex << 8) | e.length for e in p.entries]
+    # requests of one node: per PDO disable, map count 0, the entries, the count, transmission type,
+    # enable; the heartbeat time; then the read-back of every final value (sdo_client.c)
+    most = max(sum(5 + p[5] for p in pdos[f:f + n]) + 1 + sum(3 + p[5] for p in pdos[f:f + n]) + 1
+               for _, f, n in nodes)
+    head = f"""/* Generated by can/gen/gen_eds.py from {dbc_name}; do not edit. */
+/* The SDO boot configuration of the SYNC consumers: the PDO parameters of their EDS files. */
+#ifndef CRANECAN_SDO_CONFIG_GEN_H
+#define CRANECAN_SDO_CONFIG_GEN_H
+
+#include <stdint.h>
+
+#define CRANE_SDO_CFG_NODES {len(nodes)}U
+#define CRANE_SDO_CFG_PDOS {len(pdos)}U
+#define CRANE_SDO_CFG_MAP_ENTRIES {len(entries)}U
+#define CRANE_SDO_CFG_REQUESTS_MAX {most}U /**< SDO requests of the node with the most */
+#define CRANE_SDO_COB_ID_INVALID 0x{COB_ID_PDO_INVALID:08X}U /**< sub 1 bit 31: PDO not valid */
+
+typedef struct {{
+    uint16_t comm_index;  /**< 0x1400+k (RPDO) / 0x1800+k (TPDO) */
+    uint16_t map_index;   /**< 0x1600+k / 0x1A00+k */
+    uint32_t cob_id;      /**< sub 1, valid (bit 31 clear) */
+    uint8_t trans_type;   /**< sub 2 */
+    uint16_t first_entry; /**< into crane_sdo_cfg_map */
+    uint8_t n_entries;    /**< map sub 0 */
+}} crane_sdo_cfg_pdo_t;
+
+typedef struct {{
+    uint8_t node_id;
+    uint16_t heartbeat_ms; /**< 0x1017 producer heartbeat time */
+    uint16_t first_pdo;    /**< into crane_sdo_cfg_pdo */
+    uint16_t n_pdos;
+}} crane_sdo_cfg_node_t;
+
+extern const crane_sdo_cfg_node_t crane_sdo_cfg_node[CRANE_SDO_CFG_NODES];
+extern const crane_sdo_cfg_pdo_t crane_sdo_cfg_pdo[CRANE_SDO_CFG_PDOS];
+extern const uint32_t crane_sdo_cfg_map[CRANE_SDO_CFG_MAP_ENTRIES];
+
+#endif /* CRANECAN_SDO_CONFIG_GEN_H */
+"""
+    src = [f"/* Generated by can/gen/gen_eds.py from {dbc_name}; do not edit. */\n",
+           '#include "cranecan/sdo_config_gen.h"\n\n',
+           "const crane_sdo_cfg_node_t crane_sdo_cfg_node[CRANE_SDO_CFG_NODES] = {\n"]
+    src += [f"    {{{n.node_id}U, {n.heartbeat_ms}U, {f}U, {k}U}}, /* {n.name} */\n" for n, f, k in nodes]
+    src.append("};\n\nconst crane_sdo_cfg_pdo_t crane_sdo_cfg_pdo[CRANE_SDO_CFG_PDOS] = {\n")
+    src += [f"    {{0x{c:04X}U, 0x{m:04X}U, 0x{cob:08X}U, {t}U, {f}U, {n}U}}, /* {name} */\n"
+            for c, m, cob, t, f, n, name in pdos]
+    src.append("};\n\nconst uint32_t crane_sdo_cfg_map[CRANE_SDO_CFG_MAP_ENTRIES] = {\n")
+    src += [f"    0x{e:08X}U,\n" for e in entries]
+    src.append("};\n")
+    return head, "".join(src)
+
+
 def file_name(node: Node) -> str:
     return f"node{node.node_id}_{node.name.lower()}.eds"
 
@@ -403,8 +517,18 @@ def main(argv=None) -> int:
     ap.add_argument("--dbc", default=DBC)
     ap.add_argument("--out", default=OUT)
     ap.add_argument("--profile", default="native", choices=PROFILES)
+    ap.add_argument("--c-out", default=None, help="write the runtime's SDO boot tables here (only these)")
     args = ap.parse_args(argv)
     try:
+        if args.c_out is not None:
+            db = cantools.database.load_file(args.dbc, strict=True)
+            head, src = c_tables(db, os.path.basename(args.dbc))
+            os.makedirs(os.path.join(args.c_out, "cranecan"), exist_ok=True)
+            for path, text in ((os.path.join(args.c_out, "cranecan", "sdo_config_gen.h"), head),
+                               (os.path.join(args.c_out, "sdo_config_gen.c"), src)):
+                with open(path, "w", encoding="ascii", newline="\n") as f:
+                    f.write(text)
+            return 0
         files = generate(args.dbc, args.profile)
     except DbcError as e:
         print(f"gen_eds.py: {args.dbc}: {e}", file=sys.stderr)

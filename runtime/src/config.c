@@ -359,6 +359,8 @@ static void build(parse_t *ps, crane_runtime_config_t *cfg)
     cfg->nmt_master = (strcmp(crane_cfg_sval(ps, CRANE_CFG_KEY_NMT_MASTER), "on") == 0);
     cfg->nmt_boot_timeout = crane_cfg_val(ps, CRANE_CFG_KEY_NMT_BOOT_TIMEOUT);
     cfg->emcy_producer = (strcmp(crane_cfg_sval(ps, CRANE_CFG_KEY_EMCY_PRODUCER), "on") == 0);
+    cfg->sdo_config = (strcmp(crane_cfg_sval(ps, CRANE_CFG_KEY_SDO_CONFIG), "on") == 0);
+    cfg->sdo_timeout = crane_cfg_val(ps, CRANE_CFG_KEY_SDO_TIMEOUT);
     pc->feedback.q_position = crane_cfg_val(ps, CRANE_CFG_KEY_Q_POSITION);
     pc->feedback.q_velocity = crane_cfg_val(ps, CRANE_CFG_KEY_Q_VELOCITY);
     pc->feedback.q_angle = crane_cfg_val(ps, CRANE_CFG_KEY_Q_ANGLE);

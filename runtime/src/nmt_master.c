@@ -48,6 +48,30 @@ int32_t crane_nmt_init(crane_nmt_master_t *m, crane_can_port_t *port, const cran
     return st;
 }
 
+int32_t crane_nmt_set_sdo(crane_nmt_master_t *m, bool on, double timeout_s, bool emcy)
+{
+    int32_t st = CRANE_RT_OK;
+    crane_sdo_client_t probe;
+    if (m == NULL) {
+        st = CRANE_RT_E_NULL;
+    } else if (crane_sdo_init(&probe, m->port, 1U, timeout_s) != CRANE_RT_OK) {
+        st = CRANE_RT_E_CONFIG;
+    } else {
+        m->sdo_on = on;
+        m->sdo_timeout_s = timeout_s;
+        m->sdo_emcy = emcy;
+    }
+    return st;
+}
+
+crane_can_filter_t crane_nmt_sdo_filter(void)
+{
+    crane_can_filter_t f;
+    f.id = CRANE_SDO_TX_BASE;
+    f.mask = 0x7F8U; /* 0x580..0x587: every node of both machines */
+    return f;
+}
+
 static void count_send(crane_nmt_master_t *m, const crane_can_frame_t *f)
 {
     if (crane_can_port_send(m->port, f) == CRANE_CAN_OK) {
@@ -92,6 +116,14 @@ static int32_t axis_of_node(const crane_nmt_master_t *m, uint32_t node)
 
 void crane_nmt_boot_frame(crane_nmt_master_t *m, const crane_can_frame_t *f)
 {
+    if ((m != NULL) && (f != NULL) && (m->boot == CRANE_NMT_BOOT_CONFIGURE)) {
+        uint32_t a;
+        for (a = 0U; a < (uint32_t)CRANE_AXIS_COUNT; a++) {
+            if (m->expected[a]) {
+                crane_sdo_frame(&m->sdo[a], f); /* each client takes only its node's 0x580+n */
+            }
+        }
+    }
     if ((m != NULL) && (f != NULL) && !f->extended && !f->remote && (f->dlc == 1U) &&
         (f->id > HEARTBEAT_BASE) && (f->id < (HEARTBEAT_BASE + 0x80U))) {
         const int32_t a = axis_of_node(m, f->id - HEARTBEAT_BASE);
@@ -118,6 +150,85 @@ static int32_t first_without(const crane_nmt_master_t *m, const bool *flag)
     return missing;
 }
 
+static void configure_step(crane_nmt_master_t *m, int64_t now_ns);
+
+static void send_start(crane_nmt_master_t *m, int64_t now_ns)
+{
+    uint32_t a;
+    for (a = 0U; a < (uint32_t)CRANE_AXIS_COUNT; a++) {
+        m->operational[a] = false; /* a heartbeat after the start counts, not one before */
+    }
+    (void)crane_nmt_send(m, CRANE_NMT_CMD_START, 0U);
+    m->boot = CRANE_NMT_BOOT_WAIT_OPERATIONAL;
+    m->boot_since_ns = now_ns;
+}
+
+static void refuse_configure(crane_nmt_master_t *m, uint32_t a)
+{
+    m->refused_in = CRANE_NMT_BOOT_CONFIGURE;
+    m->missing_axis = (int32_t)a;
+    m->boot = CRANE_NMT_BOOT_REFUSED;
+    if (m->sdo_emcy) {
+        const crane_sdo_client_t *c = &m->sdo[a];
+        const uint32_t k = (c->next < c->n) ? c->next : 0U;
+        crane_emcy_t e;
+        crane_can_frame_t f;
+        (void)memset(&e, 0, sizeof(e));
+        e.error_code = (uint16_t)CRANE_NMT_EMCY_SDO_CONFIG;
+        e.error_register = ERR_REG_GENERIC | ERR_REG_COMMUNICATION;
+        e.crane_fault = c->plan[k].index;
+        e.detail = (uint32_t)m->node_id[a] | ((uint32_t)c->plan[k].sub << 8U) | ((uint32_t)c->fail << 16U);
+        if (crane_encode_emcy(CRANE_MSG_EMCY_CTRL, &e, &f) == CRANE_CAN_OK) {
+            count_send(m, &f);
+            m->emcy_sent++;
+        }
+    }
+}
+
+static void start_configure(crane_nmt_master_t *m, int64_t now_ns)
+{
+    uint32_t a;
+    int32_t bad = -1;
+    for (a = 0U; a < (uint32_t)CRANE_AXIS_COUNT; a++) {
+        if (m->expected[a] && (bad < 0) &&
+            ((crane_sdo_init(&m->sdo[a], m->port, m->node_id[a], m->sdo_timeout_s) != CRANE_RT_OK) ||
+             (crane_sdo_plan_node(&m->sdo[a]) != CRANE_RT_OK))) {
+            bad = (int32_t)a; /* no configuration of this node in the tables (crane.dbc) */
+        }
+    }
+    m->boot = CRANE_NMT_BOOT_CONFIGURE;
+    m->boot_since_ns = now_ns;
+    if (bad >= 0) {
+        refuse_configure(m, (uint32_t)bad);
+    } else {
+        configure_step(m, now_ns);
+    }
+}
+
+/* Each node's client on its own SDO channel, all at once: the first failure refuses. */
+static void configure_step(crane_nmt_master_t *m, int64_t now_ns)
+{
+    uint32_t a;
+    bool all_done = true;
+    int32_t failed = -1;
+    for (a = 0U; a < (uint32_t)CRANE_AXIS_COUNT; a++) {
+        if (m->expected[a]) {
+            const crane_sdo_state_t s = crane_sdo_step(&m->sdo[a], now_ns);
+            if ((s == CRANE_SDO_FAILED) && (failed < 0)) {
+                failed = (int32_t)a;
+            }
+            all_done = all_done && (s == CRANE_SDO_DONE);
+        }
+    }
+    if (failed >= 0) {
+        refuse_configure(m, (uint32_t)failed);
+    } else if (all_done) {
+        send_start(m, now_ns);
+    } else {
+        /* requests outstanding, each bounded by sdo_timeout */
+    }
+}
+
 crane_nmt_boot_t crane_nmt_boot_step(crane_nmt_master_t *m, int64_t now_ns)
 {
     crane_nmt_boot_t b = CRANE_NMT_BOOT_REFUSED;
@@ -135,14 +246,10 @@ crane_nmt_boot_t crane_nmt_boot_step(crane_nmt_master_t *m, int64_t now_ns)
         } else if ((m->boot == CRANE_NMT_BOOT_WAIT_BOOTUP) || (m->boot == CRANE_NMT_BOOT_WAIT_OPERATIONAL)) {
             const bool waiting_bootup = (m->boot == CRANE_NMT_BOOT_WAIT_BOOTUP);
             const int32_t missing = first_without(m, waiting_bootup ? m->booted : m->operational);
-            if ((missing < 0) && waiting_bootup) {
-                uint32_t a;
-                for (a = 0U; a < (uint32_t)CRANE_AXIS_COUNT; a++) {
-                    m->operational[a] = false; /* a heartbeat after the start counts, not one before */
-                }
-                (void)crane_nmt_send(m, CRANE_NMT_CMD_START, 0U);
-                m->boot = CRANE_NMT_BOOT_WAIT_OPERATIONAL;
-                m->boot_since_ns = now_ns;
+            if ((missing < 0) && waiting_bootup && m->sdo_on) {
+                start_configure(m, now_ns);
+            } else if ((missing < 0) && waiting_bootup) {
+                send_start(m, now_ns);
             } else if (missing < 0) {
                 m->boot = CRANE_NMT_BOOT_DONE;
             } else if ((now_ns - m->boot_since_ns) > m->boot_timeout_ns) {
@@ -152,12 +259,42 @@ crane_nmt_boot_t crane_nmt_boot_step(crane_nmt_master_t *m, int64_t now_ns)
             } else {
                 /* still waiting */
             }
+        } else if (m->boot == CRANE_NMT_BOOT_CONFIGURE) {
+            configure_step(m, now_ns);
         } else {
             /* DONE or REFUSED: final */
         }
         b = m->boot;
     }
     return b;
+}
+
+void crane_nmt_refusal_text(const crane_nmt_master_t *m, char *buf, uint32_t size)
+{
+    if ((buf != NULL) && (size > 0U)) {
+        if ((m == NULL) || (m->boot != CRANE_NMT_BOOT_REFUSED) || (m->missing_axis < 0) ||
+            (m->missing_axis >= (int32_t)CRANE_AXIS_COUNT)) {
+            (void)snprintf(buf, (size_t)size, "none");
+        } else {
+            const int32_t a = m->missing_axis;
+            if (m->refused_in == CRANE_NMT_BOOT_CONFIGURE) {
+                char why[160];
+                if (m->sdo[a].state == CRANE_SDO_FAILED) {
+                    crane_sdo_fail_text(&m->sdo[a], why, (uint32_t)sizeof(why));
+                } else {
+                    (void)snprintf(why, sizeof(why), "no SDO configuration of this node in crane.dbc");
+                }
+                (void)snprintf(buf, (size_t)size, "SDO: node %u (%s) configuration failed: %s",
+                               (unsigned)m->node_id[a], AXIS_NAME[a], why);
+            } else {
+                (void)snprintf(buf, (size_t)size, "NMT: node %u (%s) %s within nmt_boot_timeout = %.3g s",
+                               (unsigned)m->node_id[a], AXIS_NAME[a],
+                               (m->refused_in == CRANE_NMT_BOOT_WAIT_BOOTUP) ? "sent no boot-up after reset communication"
+                                                                             : "reported no operational state after NMT start",
+                               (double)m->boot_timeout_ns / (double)NS_PER_S);
+            }
+        }
+    }
 }
 
 static int64_t monotonic_ns(void)
@@ -191,13 +328,9 @@ int32_t crane_nmt_boot_run(crane_nmt_master_t *m)
         if (b == CRANE_NMT_BOOT_DONE) {
             st = CRANE_RT_OK;
         } else {
-            const int32_t a = m->missing_axis;
-            (void)fprintf(stderr, "crane-runtime: NMT: node %u (%s) %s within nmt_boot_timeout = %.3g s; "
-                                  "not starting\n",
-                          (a >= 0) ? (unsigned)m->node_id[a] : 0U, (a >= 0) ? AXIS_NAME[a] : "?",
-                          (m->refused_in == CRANE_NMT_BOOT_WAIT_BOOTUP) ? "sent no boot-up after reset communication"
-                                                                        : "reported no operational state after NMT start",
-                          (double)m->boot_timeout_ns / (double)NS_PER_S);
+            char text[256];
+            crane_nmt_refusal_text(m, text, (uint32_t)sizeof(text));
+            (void)fprintf(stderr, "crane-runtime: %s; not starting\n", text);
         }
     }
     return st;

@@ -43,6 +43,8 @@ typedef struct {
     bool nmt_master;                  /**< [can] nmt_master: the NMT boot sequence and heartbeat consumer */
     double nmt_boot_timeout;          /**< [s] [can] nmt_boot_timeout */
     bool emcy_producer;               /**< [can] emcy_producer: EmcyCtrl 0x081 on safety reactions */
+    bool sdo_config;                  /**< [can] sdo_config: the SDO configuration of the nodes at boot */
+    double sdo_timeout;               /**< [s] [can] sdo_timeout: per SDO request */
     uint32_t node_id[(uint32_t)CRANE_AXIS_COUNT + 1U]; /**< [0..4] axes, [5] controller */
     char lcm_url[CRANE_CFG_PATH_MAX]; /**< "" = $LCM_DEFAULT_URL, then LCM's default */
     char telemetry_channel[CRANE_CFG_NAME_MAX];

@@ -5,6 +5,9 @@
  * Boot sequence (before the first scan, crane_nmt_boot_step from a loop that feeds it every frame):
  *   RESET       our own boot-up 0x701#00, then NMT reset communication to all nodes (0x000#8200)
  *   WAIT_BOOTUP every expected node (the machine's required axes) sends its boot-up 0x700+n#00
+ *   CONFIGURE   ([can] sdo_config, crane_nmt_set_sdo) each expected node configured by SDO, all
+ *               in parallel (sdo_client.h: PDO parameters, 0x1017, read back); the first failure
+ *               refuses the start naming node, object and abort code, and sends the runtime's EMCY
  *   WAIT_OPER   NMT start to all (0x000#0100); every expected node reports operational (05)
  *   DONE        the cycle may start
  *   REFUSED     a node missed the boot timeout in WAIT_BOOTUP or WAIT_OPER: `missing_axis` names it
@@ -24,6 +27,7 @@
 #include "cranecan/codec.h"
 #include "craneruntime/canmap.h"
 #include "craneruntime/program.h"
+#include "craneruntime/sdo_client.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -45,8 +49,13 @@ typedef enum {
     CRANE_NMT_BOOT_WAIT_BOOTUP = 1,
     CRANE_NMT_BOOT_WAIT_OPERATIONAL = 2,
     CRANE_NMT_BOOT_DONE = 3,
-    CRANE_NMT_BOOT_REFUSED = 4
+    CRANE_NMT_BOOT_REFUSED = 4,
+    CRANE_NMT_BOOT_CONFIGURE = 5
 } crane_nmt_boot_t;
+
+/** The runtime's EMCY when the SDO configuration of a node fails at boot (CiA 301: communication,
+ *  generic); CraneFault = the object index, Detail = node | sub-index << 8 | crane_sdo_fail_t << 16. */
+#define CRANE_NMT_EMCY_SDO_CONFIG 0x8100U
 
 typedef enum {
     CRANE_NMT_EV_NONE = 0,
@@ -85,6 +94,10 @@ typedef struct {
     uint64_t tx_frames;
     uint64_t tx_errors;
     uint64_t emcy_sent;                /**< EmcyCtrl frames sent */
+    bool sdo_on;                       /**< CONFIGURE between WAIT_BOOTUP and WAIT_OPER */
+    bool sdo_emcy;                     /**< an EmcyCtrl on a failed configuration */
+    double sdo_timeout_s;
+    crane_sdo_client_t sdo[CRANE_AXIS_COUNT];
 } crane_nmt_master_t;
 
 #define CRANE_NMT_CONSUME 1U /**< crane_nmt_after_scan: run the heartbeat consumer */
@@ -95,10 +108,21 @@ typedef struct {
 int32_t crane_nmt_init(crane_nmt_master_t *m, crane_can_port_t *port, const crane_rt_machine_t *machine,
                        double boot_timeout_s, uint32_t consumer_cycles);
 
+/** The SDO configuration step at boot (off after crane_nmt_init): on, the per-request timeout
+ *  (crane_sdo_init's bounds) and whether a failure sends the runtime's EMCY. */
+int32_t crane_nmt_set_sdo(crane_nmt_master_t *m, bool on, double timeout_s, bool emcy);
+
+/** The receive filter of the SDO responses 0x581..0x587 (the nodes' SDO servers). */
+crane_can_filter_t crane_nmt_sdo_filter(void);
+
+/** The refusal of a REFUSED boot, as crane_nmt_boot_run prints it (without the prefix). */
+void crane_nmt_refusal_text(const crane_nmt_master_t *m, char *buf, uint32_t size);
+
 /** Sends one NMT command (0x000, 2 bytes) to node (0: all). */
 int32_t crane_nmt_send(crane_nmt_master_t *m, uint8_t command, uint8_t node);
 
-/** A frame received during the boot sequence: the boot-ups and heartbeats of the expected nodes. */
+/** A frame received during the boot sequence: the boot-ups and heartbeats of the expected nodes,
+ *  and in CONFIGURE their SDO responses. */
 void crane_nmt_boot_frame(crane_nmt_master_t *m, const crane_can_frame_t *f);
 
 /** One step of the boot sequence at time now_ns (any monotonic clock); returns the new state. */
