@@ -217,7 +217,7 @@ class CanAdapter:
             if len(data) >= 1 and 1 <= data[0] <= SYNC_COUNTER_MAX:
                 self.last_sync = data[0]      # the SYNC the next feedback answers (freshness)
             return True
-        if self.nodes is not None and (self.nodes.handle(arb, data) or not self.nodes.operational(arb & 0x7F)):
+        if self.nodes is not None and (self.nodes.handle(arb, data) or not self.nodes.pdo_ok(arb)):
             return False       # NMT / SDO, or a PDO to a node that is not operational (CiA 301)
         d = self.cat.decode(arb, data)
         if d.name is None:
@@ -317,8 +317,8 @@ class CanAdapter:
             self.cat.answer_sync(self.last_sync)
         for name, values in self.feedback_frames(fb):
             arb, data = self._encode(name, values)
-            if self.nodes is not None and not self.nodes.operational(arb & 0x7F):
-                continue       # CiA 301: no PDO outside operational
+            if self.nodes is not None and not self.nodes.pdo_ok(arb):
+                continue       # CiA 301: no PDO outside operational, none while not valid (bit 31)
             r = self.rng.random() if frame_faults else 1.0
             if r < f.drop_probability:
                 continue

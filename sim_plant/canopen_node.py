@@ -27,6 +27,11 @@ NMT_START, NMT_STOP, NMT_PRE_OP, NMT_RESET_NODE, NMT_RESET_COMM = 0x01, 0x02, 0x
 STATE_NAMES = {BOOTUP: "boot-up", STOPPED: "stopped", OPERATIONAL: "operational",
                PRE_OPERATIONAL: "pre-operational"}
 SDO_RX_BASE, SDO_TX_BASE, HEARTBEAT_BASE = 0x600, 0x580, 0x700
+RPDO_COM, TPDO_COM, MAP_OFFSET = 0x1400, 0x1800, 0x200   # 0x1400/0x1800+k, their maps 0x1600/0x1A00+k
+COB_ID_INVALID = 0x80000000                              # PDO COB-ID bit 31: the PDO is not valid
+# CiA 301 SDO abort codes the node layer itself raises
+ABORT_READ_ONLY, ABORT_INVALID_VALUE = 0x06010002, 0x06090030
+ABORT_MAP_TOO_LONG, ABORT_PARAMETER_INCOMPATIBLE, ABORT_DEVICE_STATE = 0x06040042, 0x06040043, 0x08000022
 ERR_REG_GENERIC, ERR_REG_COMMUNICATION = 0x01, 0x10     # CiA 301 0x1001 bits 0 and 4
 
 
@@ -40,6 +45,9 @@ class CanopenConfig:
     enabled: bool = True
     autostart: bool = True
     eds_dir: Path = EDS_DIR
+    # fault injection (the CLI's --sdo-read-only NODE:INDEX:SUB): objects that abort every SDO
+    # write with 0x06010002, as a node whose object is read-only (an SDO configuration failing)
+    read_only: tuple = ()
 
 
 class _Outbox:
@@ -81,6 +89,8 @@ class PlantNode:
         self.next_heartbeat: float | None = None
         self.next_idle: float | None = None
         self.heartbeat_period = self._heartbeat_time()
+        self.disabled: set[int] = set()     # COB-IDs of PDOs made not valid (bit 31) by SDO
+        self.sdo_writes = 0
 
     # -- object dictionary ------------------------------------------------------------------------
     def _read(self, index, subindex, od):
@@ -89,8 +99,54 @@ class PlantNode:
         return None
 
     def _written(self, index, subindex, od, data):
+        """An SDO download, before it is stored: raising SdoAbortedError aborts it (CiA 301)."""
+        from canopen.sdo.exceptions import SdoAbortedError
+        self.sdo_writes += 1
+        if (self.id, index, subindex) in self.cfg.read_only:
+            raise SdoAbortedError(ABORT_READ_ONLY)
         if index == 0x1017:            # an SDO download of the producer heartbeat time
             self.heartbeat_period = od.decode_raw(data) / 1000.0
+        elif self._is_comm(index) and subindex == 1:
+            self._cob_written(index, od.decode_raw(data), SdoAbortedError)
+        elif self._is_comm(index - MAP_OFFSET):
+            self._map_written(index, subindex, od.decode_raw(data), SdoAbortedError)
+
+    def _is_comm(self, index: int) -> bool:
+        return (RPDO_COM <= index < RPDO_COM + 0x200 or TPDO_COM <= index < TPDO_COM + 0x200) and \
+            index in self.local.object_dictionary
+
+    def _cob_written(self, index: int, value: int, abort) -> None:
+        """PDO COB-ID: bit 31 disables / enables the PDO's frame. The frames are the DBC's (the
+        plant encodes them with cantools), so the node takes its own COB-ID only, and a PDO is made
+        valid only over the mapping its frame has (the EDS default)."""
+        own = self.local.object_dictionary[index][1].default
+        current = self.raw(index, 1)
+        if (value & 0x7FF) != (own & 0x7FF):
+            raise abort(ABORT_INVALID_VALUE)
+        if value & COB_ID_INVALID:
+            self.disabled.add(own & 0x7FF)
+            return
+        if not current & COB_ID_INVALID and value != current:
+            raise abort(ABORT_INVALID_VALUE)      # a valid PDO's COB-ID changes only while disabled
+        m = index + MAP_OFFSET
+        odm = self.local.object_dictionary[m]
+        n = self.raw(m, 0)
+        if n != odm[0].default or any(self.raw(m, k) != odm[k].default for k in range(1, n + 1)):
+            raise abort(ABORT_PARAMETER_INCOMPATIBLE)
+        self.disabled.discard(own & 0x7FF)
+
+    def _map_written(self, index: int, subindex: int, value: int, abort) -> None:
+        """PDO mapping: written only while the PDO is not valid, entries only while the count is 0."""
+        if not self.raw(index - MAP_OFFSET, 1) & COB_ID_INVALID:
+            raise abort(ABORT_DEVICE_STATE)
+        if subindex != 0 and self.raw(index, 0) != 0:
+            raise abort(ABORT_DEVICE_STATE)
+        if subindex == 0 and value > len(self.local.object_dictionary[index]) - 1:
+            raise abort(ABORT_MAP_TOO_LONG)
+
+    def pdo_valid(self, cob: int) -> bool:
+        """False for a PDO of this node made not valid by SDO (COB-ID bit 31)."""
+        return cob not in self.disabled
 
     def raw(self, index: int, subindex: int = 0) -> int:
         obj = self.local._find_object(index, subindex)
@@ -113,6 +169,7 @@ class PlantNode:
         else:
             for index in [i for i in self.local.data_store if 0x1000 <= i <= 0x1FFF]:
                 del self.local.data_store[index]
+        self.disabled.clear()          # the communication parameters are the EDS's again
         self.heartbeat_period = self._heartbeat_time()
         self.state = OPERATIONAL if self.cfg.autostart else PRE_OPERATIONAL
         return [(HEARTBEAT_BASE + self.id, bytes([BOOTUP]))]
@@ -201,6 +258,12 @@ class NodeLayer:
     def operational(self, node_id: int) -> bool:
         node = self.nodes.get(node_id)
         return node is None or node.operational
+
+    def pdo_ok(self, cob: int) -> bool:
+        """May the PDO on cob pass (sent by or to node cob & 0x7F): that node operational and the
+        PDO valid (bit 31 of its COB-ID clear). A COB of no node here (Command 0x181) passes."""
+        node = self.nodes.get(cob & 0x7F)
+        return node is None or (node.operational and node.pdo_valid(cob))
 
     def heartbeats(self, t: float) -> list:
         """Heartbeats due at plant time t (the virtual time in lock-step: deterministic)."""

@@ -27,6 +27,17 @@ def _ranged(kind, lo, hi, unit=""):
     return conv
 
 
+def _sdo_object(text: str) -> tuple[int, int, int]:
+    """NODE:INDEX:SUB (each decimal or 0x hex) -> (node, index, sub)."""
+    try:
+        node, index, sub = (int(p, 0) for p in text.split(":"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected NODE:INDEX:SUB, e.g. 2:0x1600:1") from None
+    if not (1 <= node <= 127 and 0 <= index <= 0xFFFF and 0 <= sub <= 0xFF):
+        raise argparse.ArgumentTypeError(f"{text!r}: node 1..127, index 0..0xFFFF, sub 0..0xFF")
+    return node, index, sub
+
+
 def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(
         prog="python -m sim_plant",
@@ -60,6 +71,9 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--nmt-autostart", choices=("on", "off"),
                     help="on: the nodes go operational after boot-up on their own; off: pre-operational "
                          "until an NMT start (default: scenario [canopen] autostart, true)")
+    ap.add_argument("--sdo-read-only", action="append", default=[], type=_sdo_object, metavar="NODE:INDEX:SUB",
+                    help="fault injection: this node's object aborts every SDO write (0x06010002, read-only), "
+                         "e.g. 2:0x1600:1 (repeatable)")
     ap.add_argument("--check", action="store_true", help="validate config and scenario, print them, exit")
     return ap
 
@@ -84,6 +98,8 @@ def main(argv=None) -> int:
         canopen = dataclasses.replace(canopen, enabled=args.canopen == "on")
     if args.nmt_autostart is not None:
         canopen = dataclasses.replace(canopen, autostart=args.nmt_autostart == "on")
+    if args.sdo_read_only:
+        canopen = dataclasses.replace(canopen, read_only=tuple(args.sdo_read_only))
     try:
         check_resolvable(p, str(args.scenario or "plant"))
     except ScenarioError as e:

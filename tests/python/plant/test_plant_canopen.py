@@ -318,3 +318,60 @@ def test_scenario_section_and_cli(tmp_path, bridge):
         with contextlib.redirect_stdout(buf):
             assert main(["--machine", "bridge", "--scenario", str(scn), "--check", *argv]) == 0
         assert want in buf.getvalue()
+
+
+def test_pdo_cob_id_bit31_disables_the_frame_and_mapping_rules(rigs, bridge):
+    """CiA 301 PDO configuration as a master does it (python canopen's SDO client): bit 31 of a TPDO's
+    COB-ID stops its frame, the mapping is writable only while the PDO is not valid and its entries
+    only while the count is 0, the PDO is made valid again only over the mapping its frame has, and
+    reset communication makes it valid again."""
+    rig = rigs(bridge)
+    trolley = rig.remote[2]
+    od = trolley.object_dictionary
+    cob = od[0x1800][1].default                  # TPDO1: TrolleyFeedback (the EDS, from the DBC)
+    frame = cob & 0x7FF
+    rig.sync(3)
+    assert frame in {a for _, a, _ in rig.frames()}
+    with pytest.raises(canopen.SdoAbortedError) as e:
+        trolley.sdo[0x1A00][0].raw = 0           # mapping of a valid PDO
+    assert e.value.code == 0x08000022
+    trolley.sdo[0x1800][1].raw = cob | 0x80000000
+    rig.frames()
+    rig.sync(3)
+    sent = {a for _, a, _ in rig.frames()}
+    assert frame not in sent and (od[0x1801][1].default & 0x7FF) in sent     # only that PDO stops
+    with pytest.raises(canopen.SdoAbortedError) as e:
+        trolley.sdo[0x1A00][1].raw = od[0x1A00][1].default                   # entry while count != 0
+    assert e.value.code == 0x08000022
+    n = od[0x1A00][0].default
+    trolley.sdo[0x1A00][0].raw = 0
+    trolley.sdo[0x1A00][1].raw = od[0x1A00][2].default                       # another mapping
+    trolley.sdo[0x1A00][0].raw = n
+    with pytest.raises(canopen.SdoAbortedError) as e:
+        trolley.sdo[0x1800][1].raw = cob         # enable over a mapping the frame does not have
+    assert e.value.code == 0x06040043
+    with pytest.raises(canopen.SdoAbortedError) as e:
+        trolley.sdo[0x1800][1].raw = (cob + 1) | 0x80000000                 # another COB-ID
+    assert e.value.code == 0x06090030
+    trolley.sdo[0x1A00][0].raw = 0
+    trolley.sdo[0x1A00][1].raw = od[0x1A00][1].default
+    trolley.sdo[0x1A00][0].raw = n
+    trolley.sdo[0x1800][1].raw = cob             # the EDS mapping: valid again
+    rig.frames()
+    rig.sync(3)
+    assert frame in {a for _, a, _ in rig.frames()}
+    trolley.sdo[0x1800][1].raw = cob | 0x80000000
+    trolley.nmt.send_command(0x82)               # reset communication: the EDS's parameters again
+    time.sleep(0.05)
+    rig.frames()
+    rig.sync(3)
+    assert frame in {a for _, a, _ in rig.frames()}
+    assert trolley.sdo[0x1800][1].raw == cob
+
+
+def test_read_only_fault_injection_aborts_the_write(rigs, bridge):
+    rig = rigs(bridge, CanopenConfig(read_only=((5, 0x1600, 1),)))
+    with pytest.raises(canopen.SdoAbortedError) as e:
+        rig.remote[5].sdo[0x1600][1].raw = rig.remote[5].object_dictionary[0x1600][1].default
+    assert e.value.code == 0x06010002            # attempt to write a read only object
+    rig.remote[2].sdo[0x1400][2].raw = 1         # another node's object: written
