@@ -39,6 +39,10 @@ crane_cause_t crane_rt_supervise(crane_rt_supervision_t *sv, const crane_rt_mach
                 if (nd->emcy) {
                     sv->drive_fault[a] = true;
                 }
+            } else {
+                /* a node without a status frame (the rope sensor): its EMCY with an error code trips
+                 * on the scan that reads it, as a drive's does (named drive_fault, detail its axis) */
+                sv->drive_fault[a] = nd->emcy;
             }
             if (c == CRANE_CAUSE_NONE) {
                 if (sv->drive_fault[a]) {

@@ -335,6 +335,15 @@ static void test_supervision_trips_on_each(void **state)
         }
         assert_int_equal(detail, CRANE_AXIS_HOIST);
     }
+    /* the rope sensor (no drive, no status frame): its EMCY trips as a drive's, on that scan */
+    (void)memset(&sv, 0, sizeof(sv));
+    pin.node[CRANE_AXIS_HOIST].emcy = false;
+    assert_int_equal(crane_rt_supervise(&sv, &crane_rt_machine_bridge, &cfg, &pin, &detail), CRANE_CAUSE_NONE);
+    pin.node[CRANE_AXIS_ROPESENS].emcy = true;
+    assert_int_equal(crane_rt_supervise(&sv, &crane_rt_machine_bridge, &cfg, &pin, &detail), CRANE_CAUSE_DRIVE_FAULT);
+    assert_int_equal(detail, CRANE_AXIS_ROPESENS);
+    pin.node[CRANE_AXIS_ROPESENS].emcy = false; /* no new EMCY: nothing latched for the sensor */
+    assert_int_equal(crane_rt_supervise(&sv, &crane_rt_machine_bridge, &cfg, &pin, &detail), CRANE_CAUSE_NONE);
 }
 
 static void test_emcy_of_a_safety_reaction(void **state)
