@@ -244,7 +244,12 @@ class CanopenMonitor:
         self.seq: list[tuple] = []      # ("nmt", command, node) | ("hb", node, state) | ("sync",)
         self.syncs = 0
         self.inject_at, self.inject = inject_at, inject
+        self.sdo: list[tuple] = []      # (node, "rq" | "rs", bytes) in bus order: 0x600+n / 0x580+n
         self.net.subscribe(0x000, lambda i, d, t: self.seq.append(("nmt", d[0], d[1])))
+        for n in NODES:
+            if n != 1:
+                self.net.subscribe(0x600 + n, lambda i, d, t: self.sdo.append((i - 0x600, "rq", bytes(d))))
+                self.net.subscribe(0x580 + n, lambda i, d, t: self.sdo.append((i - 0x580, "rs", bytes(d))))
         self.net.subscribe(0x080, self._sync)
         for n in NODES:
             self.net.subscribe(0x700 + n, lambda i, d, t: self.seq.append(("hb", i - 0x700, d[0])))
@@ -260,10 +265,10 @@ class CanopenMonitor:
         self.net.disconnect()
 
 
-def start_plant(tmp_path, name):
+def start_plant(tmp_path, name, extra=()):
     import sim_plant.cli
     from test_fault_matrix import Proc
-    plant = Proc(sim_plant.cli.main, ["--machine", "bridge", "--channel", "vcan0", "--mode", "lockstep"],
+    plant = Proc(sim_plant.cli.main, ["--machine", "bridge", "--channel", "vcan0", "--mode", "lockstep", *extra],
                  tmp_path / f"{name}.plant.log", ready=None)
     deadline = time.monotonic() + 600.0
     while "sim_plant: ready" not in open(plant.log_path).read():
@@ -283,14 +288,14 @@ def parse_candump(path):
     return out
 
 
-def run_nmt(tmp_path, build, name, *, cycles, inject=None, boot=10.0, plant=True):
+def run_nmt(tmp_path, build, name, *, cycles, inject=None, boot=10.0, plant=True, plant_args=()):
     """crane-runtime with nmt_master = on against the plant; returns rc, stderr, stats, monitor, frames."""
     ini = tmp_path / f"{name}.ini"
     ini.write_text(NMT_INI.format(root=ROOT, lt=NMT_LT, n_fb=N_FB, r=NMT_R, b=NMT_B, boot=boot))
     cmds = tmp_path / f"{name}.cmd"
     cmds.write_text(f"{NMT_START} start 0 0 0\n")
     stats, cap = tmp_path / f"{name}.json", tmp_path / f"{name}.candump"
-    p = start_plant(tmp_path, name) if plant else None
+    p = start_plant(tmp_path, name, plant_args) if plant else None
     dump = subprocess.Popen(["candump", "-L", "vcan0"], stdout=open(cap, "w"), stderr=subprocess.DEVNULL)
     mon = CanopenMonitor(NMT_FAULT, inject)
     time.sleep(0.3)    # candump and the monitor bound before the runtime's first frame
@@ -419,6 +424,17 @@ def test_nmt_drive_emcy_mid_cycle(tmp_path, build, matrix_row):
     assert stop[2] == 0 and e.code == 0x1000 and e.data[2] == 2 and e.data[3] == 4   # kind 4: EMCY
 
 
+def test_nmt_ropesens_emcy_mid_cycle(tmp_path, build, matrix_row):
+    """An EMCY 0x5000 from the rope sensor (node 6, no drive, no status frame) mid-transfer: handled
+    as a drive's, SAFE_STOP (drive_fault naming its axis) on the scan that reads it."""
+    matrix_row.update(id="ropesens_emcy", fault="an EMCY from the rope sensor mid-transfer (0x5000, device hardware)",
+                      injection=f"monitor sends 086#0050010000000000 on the SYNC of cycle {NMT_FAULT}",
+                      reaction="SAFE_STOP (drive_fault, detail the ropesens axis), EmcyCtrl 0x1000 naming node 6")
+    stop, e, _ = nmt_row(tmp_path, build, matrix_row, "nmtemcy6", (0x086, bytes([0x00, 0x50, 0x01, 0, 0, 0, 0, 0])),
+                         ("drive_fault",), 1, "node 6 (ropesens): EMCY 0x5000")
+    assert stop[2] == 4 and e.code == 0x1000 and e.data[2] == 6 and e.data[3] == 4   # axis 4, node 6, kind EMCY
+
+
 def test_nmt_node_reboot_mid_cycle(tmp_path, build, matrix_row):
     """The hoist drive reboots mid-transfer (NMT reset node 0x81 to node 5: boot-up, then operational
     again at once with autostart): an unexpected boot-up, SAFE_STOP on the scan that reads it."""
@@ -428,3 +444,101 @@ def test_nmt_node_reboot_mid_cycle(tmp_path, build, matrix_row):
     stop, e, _ = nmt_row(tmp_path, build, matrix_row, "nmtboot5", (0x000, bytes([0x81, 5])),
                          ("heartbeat_lost",), 1, "node 5 (hoist): boot-up mid-cycle (reboot)")
     assert stop[2] == 3 and e.code == 0x8130 and e.data[2] == 5 and e.data[3] == 3   # kind 3: boot-up
+
+
+# ---- SDO configuration at boot ([can] sdo_config = on, the default with nmt_master = on) ----------
+def sdo_transfers(mon, node):
+    """The monitor's SDO traffic of one node as [(kind, index, sub, value)], kind "dl" / "ul" request,
+    "dl_ok" / "ul_ok" / "abort" response; CiA 301 expedited framing, decoded here."""
+    out = []
+    for n, way, d in mon.sdo:
+        if n != node:
+            continue
+        cmd, index, sub = d[0], d[1] | (d[2] << 8), d[3]
+        size = 4 - ((cmd >> 2) & 3) if cmd & 1 else 4
+        value = int.from_bytes(d[4:4 + size], "little")
+        if way == "rq":
+            kind = {0x20: "dl", 0x40: "ul", 0x80: "client_abort"}.get(cmd & 0xE0, f"rq{cmd:02X}")
+        else:
+            kind = {0x60: "dl_ok", 0x40: "ul_ok", 0x80: "abort"}.get(cmd & 0xE0, f"rs{cmd:02X}")
+        out.append((kind, index, sub, int.from_bytes(d[4:8], "little") if kind in ("abort", "client_abort") else value))
+    return out
+
+
+def expected_config(od):
+    """{(index, sub): value} the master must leave in a node: its EDS's PDO parameters and 0x1017
+    (python canopen's import of the EDS, not the runtime's tables)."""
+    want = {(0x1017, 0): od[0x1017].default}
+    for index in od:                   # python canopen: the indices, sorted
+        if 0x1400 <= index < 0x1600 or 0x1800 <= index < 0x1A00:
+            want[(index, 1)] = od[index][1].default
+            want[(index, 2)] = od[index][2].default
+            m = od[index + 0x200]
+            for k in range(0, m[0].default + 1):
+                want[(index + 0x200, k)] = m[k].default
+    return want
+
+
+def test_sdo_boot_configures_every_node_seen_by_canopen(tmp_path, build):
+    """Between the nodes' boot-up and NMT start the runtime writes each node's PDO communication and
+    mapping parameters and heartbeat time by SDO (CiA 301 order: disable, map, enable), reads them
+    back, and only then starts; python canopen sees every request answered, no abort, and each node
+    left with exactly its EDS's values; the cycle then runs on the PDOs so configured."""
+    cycles = 30
+    rt, st, mon, frames = run_nmt(tmp_path, build, "sdoboot", cycles=cycles)
+    assert rt.returncode == 0, rt.stderr
+    assert st["cycles"] == cycles and st["lockstep_timeouts"] == 0 and st["nmt_events"] == 0, st
+    i_reset, i_start = frames.index((0x000, b"\x82\x00")), frames.index((0x000, b"\x01\x00"))
+    sdo_at = [k for k, (i, _) in enumerate(frames) if 0x580 < i < 0x588 or 0x600 < i < 0x608]
+    assert sdo_at and i_reset < min(sdo_at) and max(sdo_at) < i_start       # all of it before the start
+    for n in (2, 5, 6):
+        od = mon.nodes[n].object_dictionary
+        tr = sdo_transfers(mon, n)
+        rq = [t for t in tr if t[0] in ("dl", "ul")]
+        rs = [t for t in tr if t[0] in ("dl_ok", "ul_ok", "abort")]
+        assert rq and len(rs) == len(rq), (n, len(rq), len(rs))
+        assert not [t for t in rs if t[0] == "abort"], (n, [t for t in rs if t[0] == "abort"])
+        final = {}
+        for kind, index, sub, value in rq:
+            if kind == "dl":
+                final[(index, sub)] = value
+        assert final == expected_config(od), n
+        for index in {i for i, s in final if 0x1400 <= i < 0x1600 or 0x1800 <= i < 0x1A00}:
+            first_cob = next(v for k, i, s, v in rq if k == "dl" and i == index and s == 1)
+            assert first_cob & 0x80000000, (n, hex(index))        # disabled before its map is written
+        # every final value read back, and the node answered it
+        for q, a in zip(rq, rs):
+            if q[0] == "ul":
+                assert a[0] == "ul_ok" and a[1:3] == q[1:3], (n, q, a)
+                assert a[3] == final[q[1:3]], (n, q, a)
+        assert {q[1:3] for q in rq if q[0] == "ul"} == set(final)
+    after = {i for i, _ in frames[i_start:]}
+    assert {0x182, 0x185, 0x186} <= after                           # TPDOs flow after the start
+
+
+def test_sdo_config_failing_at_boot_refuses_the_start(tmp_path, build, matrix_row):
+    """Fault-matrix row: the hoist's object 0x1A01:03 (a TPDO2 mapping entry) is read-only in the plant
+    (--sdo-read-only): its download is aborted with 0x06010002. The runtime refuses to start naming
+    node, object and abort code, sends its EMCY with the cause, and nothing but NMT, SDO, heartbeats
+    and that EMCY is on the bus: no NMT start, no SYNC, no setpoint PDO."""
+    matrix_row.update(id="sdo_config_refused", fault="SDO configuration failing at boot (a node aborts a write)",
+                      injection="sim_plant --sdo-read-only 5:0x1A01:3 (abort 0x06010002)",
+                      reaction="start refused (exit 1) naming node 5, 0x1A01:03 and the abort code; EmcyCtrl "
+                               "0x8100; only NMT / SDO / heartbeat / EMCY on the bus")
+    rt, st, mon, frames = run_nmt(tmp_path, build, "sdofail", cycles=30,
+                                  plant_args=("--sdo-read-only", "5:0x1A01:3"))
+    value = mon.nodes[5].object_dictionary[0x1A01][3].default
+    assert rt.returncode == 1, rt.stderr
+    assert (f"SDO: node 5 (hoist) configuration failed: download 0x1A01:03 = 0x{value:08X}: aborted by the "
+            f"node, 0x06010002 (attempt to write a read only object); not starting") in rt.stderr, rt.stderr
+    ids = [i for i, _ in frames]
+    allowed = lambda i: i == 0x000 or 0x580 < i < 0x588 or 0x600 < i < 0x608 or 0x700 < i < 0x708 or i == 0x081
+    assert all(allowed(i) for i in ids), sorted({hex(i) for i in ids if not allowed(i)})
+    assert [f for f in frames if f[0] == 0x000] == [(0x000, b"\x82\x00")]        # reset, never start
+    assert ("abort", 0x1A01, 3, 0x06010002) in sdo_transfers(mon, 5)
+    emcy = mon.nodes[1].emcy.log
+    assert len(emcy) == 1, emcy
+    e = emcy[0]
+    assert e.code == 0x8100 and e.register == 0x11
+    assert e.data[0] | (e.data[1] << 8) == 0x1A01 and list(e.data[2:5]) == [5, 3, 1]   # node, sub, abort
+    matrix_row.update(detect="boot", safe="-", note=f"EmcyCtrl 0x{e.code:04X}, manufacturer bytes {e.data.hex()}")
