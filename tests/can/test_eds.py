@@ -215,3 +215,25 @@ def test_export_reimport_is_equal(name):
     assert isinstance(od[0x1018], ODRecord) and not isinstance(od[0x1018], ODArray)
     for attr in ("nr_of_RXPDO", "nr_of_TXPDO", "product_number", "revision_number", "granularity"):
         assert getattr(again.device_information, attr) == getattr(od.device_information, attr)
+
+
+def test_consumer_heartbeat_time_of_the_controller():
+    """0x1016 of the SYNC producer (the runtime): one entry per node it supervises (the SYNC
+    consumers), each node ID << 16 | the runtime's shipped consumer time, which is
+    [safety] heartbeat_timeout_cycles (config/schema.toml) SYNC cycles; no other node has 0x1016."""
+    import tomllib
+    keys = tomllib.load(open(os.path.join(ROOT, "config", "schema.toml"), "rb"))["key"]
+    cycles = next(k["default"] for k in keys if k["file"] == "runtime" and k["section"] == "safety"
+                  and k["name"] == "heartbeat_timeout_cycles")
+    consumers = sorted({r for s in DB.get_message_by_frame_id(0x080).signals for r in s.receivers})
+    for name in NODE_IDS:
+        od = load(name)
+        if name not in DB.get_message_by_frame_id(0x080).senders:
+            assert 0x1016 not in od, name
+            continue
+        entries = [od[0x1016][k].default for k in range(1, od[0x1016][0].default + 1)]
+        assert sorted(e >> 16 for e in entries) == sorted(NODE_IDS[n] for n in consumers)
+        assert {e & 0xFFFF for e in entries} == {cycles * SYNC_MS}
+        # a consumer time longer than the producer's heartbeat time (CiA 301), per node
+        for e in entries:
+            assert e & 0xFFFF > load(next(n for n in NODE_IDS if NODE_IDS[n] == e >> 16))[0x1017].default

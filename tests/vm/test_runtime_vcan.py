@@ -514,6 +514,12 @@ def test_sdo_boot_configures_every_node_seen_by_canopen(tmp_path, build):
         assert {q[1:3] for q in rq if q[0] == "ul"} == set(final)
     after = {i for i, _ in frames[i_start:]}
     assert {0x182, 0x185, 0x186} <= after                           # TPDOs flow after the start
+    # what the configuration costs at boot (printed for docs/CAN.md, not asserted: wall clock)
+    stamps = [(float(l.split()[0].strip("()")), l.split()[2]) for l in open(tmp_path / "sdoboot.candump")
+              if len(l.split()) >= 3]
+    t_reset = next(t for t, f in stamps if f.upper() == "000#8200")
+    t_start = next(t for t, f in stamps if f.upper() == "000#0100")
+    print(f"\nSDO boot: {len(sdo_at)} SDO frames, reset communication -> NMT start {t_start - t_reset:.3f} s")
 
 
 def test_sdo_config_failing_at_boot_refuses_the_start(tmp_path, build, matrix_row):
