@@ -344,18 +344,6 @@ static void log_event(const crane_exec_options_t *opt, uint64_t cycle, const cra
  * scan cycle, WATCHDOG=1 only from healthy cycles (no overrun, not FAULT) at a quarter of
  * WatchdogSec, STOPPING at the safe stop, and the phase as STATUS. A stalled or faulted loop stops
  * petting, systemd restarts the service, and the drives' own watchdog brakes in between. */
-/* The canmap's filters, and the nodes' SDO responses when the NMT master configures them by SDO. */
-static int32_t port_filters(const crane_runtime_config_t *cfg, const crane_rt_machine_t *machine,
-                            crane_can_filter_t filters[9], uint32_t *n)
-{
-    int32_t st = crane_canmap_filters(machine, filters, 8U, n);
-    if ((st == CRANE_RT_OK) && cfg->nmt_master && cfg->sdo_config && (*n < 9U)) {
-        filters[*n] = crane_nmt_sdo_filter();
-        (*n)++;
-    }
-    return st;
-}
-
 static void service_notify(uint64_t cycle, uint64_t pet_cycles, bool healthy, bool phase_changed)
 {
     if (crane_sd_enabled(&g_sd)) {
@@ -407,7 +395,7 @@ int32_t crane_exec_run(const crane_runtime_config_t *cfg_in, const crane_exec_op
     } else if ((opt->peer_log != NULL) && !memory) {
         (void)fprintf(stderr, "crane-runtime: --peer-log needs --interface memory\n");
         rc = 2;
-    } else if (port_filters(&cfg, g_program.machine, filters, &n_filters) != CRANE_RT_OK) {
+    } else if (crane_nmt_filters(g_program.machine, cfg.nmt_master && cfg.sdo_config, filters, 9U, &n_filters) != CRANE_RT_OK) {
         rc = 1;
     } else if ((memory ? crane_can_port_open_memory(&port, filters, n_filters)
                        : crane_can_port_open(&port, cfg.can_interface, filters, n_filters)) != CRANE_CAN_OK) {
@@ -415,9 +403,7 @@ int32_t crane_exec_run(const crane_runtime_config_t *cfg_in, const crane_exec_op
         rc = 1;
     } else if (cfg.nmt_master && ((crane_nmt_init(&g_nmt, &port, g_program.machine, cfg.nmt_boot_timeout,
                                                   cfg.program.heartbeat_timeout_cycles) != CRANE_RT_OK) ||
-                                  (crane_nmt_set_sdo(&g_nmt, cfg.sdo_config, cfg.sdo_timeout, cfg.emcy_producer) !=
-                                   CRANE_RT_OK) ||
-                                  (crane_nmt_boot_run(&g_nmt) != CRANE_RT_OK))) {
+                                  (crane_nmt_boot_run(&g_nmt, cfg.sdo_config, cfg.sdo_timeout, cfg.emcy_producer) != CRANE_RT_OK))) {
         (void)crane_can_port_close(&port); /* the refusal names the node (crane_nmt_boot_run) */
         rc = 1;
     } else if (memory && (crane_memory_peer_init(&peer, &cfg.program, opt->peer_log) != CRANE_RT_OK)) {

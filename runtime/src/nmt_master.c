@@ -304,11 +304,33 @@ static int64_t monotonic_ns(void)
     return ((int64_t)ts.tv_sec * NS_PER_S) + (int64_t)ts.tv_nsec;
 }
 
-int32_t crane_nmt_boot_run(crane_nmt_master_t *m)
+int32_t crane_nmt_filters(const crane_rt_machine_t *machine, bool sdo, crane_can_filter_t *filters, uint32_t cap,
+                          uint32_t *n)
+{
+    int32_t st = CRANE_RT_E_CONFIG;
+    if ((filters == NULL) || (n == NULL)) {
+        st = CRANE_RT_E_NULL;
+    } else if (cap > (sdo ? 1U : 0U)) {
+        st = crane_canmap_filters(machine, filters, cap - (sdo ? 1U : 0U), n);
+        if ((st == CRANE_RT_OK) && sdo) {
+            filters[*n] = crane_nmt_sdo_filter();
+            (*n)++;
+        }
+    } else {
+        /* no room */
+    }
+    return st;
+}
+
+int32_t crane_nmt_boot_run(crane_nmt_master_t *m, bool sdo, double sdo_timeout_s, bool emcy)
 {
     int32_t st = CRANE_RT_E_IO;
     if (m == NULL) {
         st = CRANE_RT_E_NULL;
+    } else if (crane_nmt_set_sdo(m, sdo, sdo_timeout_s, emcy) != CRANE_RT_OK) {
+        st = CRANE_RT_E_CONFIG;
+        (void)fprintf(stderr, "crane-runtime: SDO: sdo_timeout = %g s outside its bounds; not starting\n",
+                      sdo_timeout_s);
     } else {
         crane_can_frame_t old;
         crane_nmt_boot_t b;

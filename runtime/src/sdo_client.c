@@ -26,43 +26,42 @@ typedef struct {
     const char *name;
 } abort_name_t;
 
-/* CiA 301 Table 22 (SDO abort codes). */
-static const abort_name_t ABORT_NAMES[] = {
-    {0x05030000U, "toggle bit not alternated"},
-    {0x05040000U, "SDO protocol timed out"},
-    {0x05040001U, "client/server command specifier not valid or unknown"},
-    {0x05040002U, "invalid block size"},
-    {0x05040003U, "invalid sequence number"},
-    {0x05040004U, "CRC error"},
-    {0x05040005U, "out of memory"},
-    {0x06010000U, "unsupported access to an object"},
-    {0x06010001U, "attempt to read a write only object"},
-    {0x06010002U, "attempt to write a read only object"},
-    {0x06020000U, "object does not exist in the object dictionary"},
-    {0x06040041U, "object cannot be mapped to the PDO"},
-    {0x06040042U, "the number and length of the objects to be mapped would exceed the PDO length"},
-    {0x06040043U, "general parameter incompatibility"},
-    {0x06040047U, "general internal incompatibility in the device"},
-    {0x06060000U, "access failed due to a hardware error"},
-    {0x06070010U, "data type does not match, length of service parameter does not match"},
-    {0x06070012U, "data type does not match, length of service parameter too high"},
-    {0x06070013U, "data type does not match, length of service parameter too low"},
-    {0x06090011U, "sub-index does not exist"},
-    {0x06090030U, "invalid value for parameter"},
-    {0x06090031U, "value of parameter written too high"},
-    {0x06090032U, "value of parameter written too low"},
-    {0x06090036U, "maximum value is less than minimum value"},
-    {0x060A0023U, "resource not available: SDO connection"},
-    {0x08000000U, "general error"},
-    {0x08000020U, "data cannot be transferred or stored to the application"},
-    {0x08000021U, "data cannot be transferred or stored to the application because of local control"},
-    {0x08000022U, "data cannot be transferred or stored to the application because of the present device state"},
-    {0x08000023U, "object dictionary dynamic generation failed or no object dictionary is present"},
-    {0x08000024U, "no data available"},
-};
-
 const char *crane_sdo_abort_name(uint32_t code)
 {
+    /* CiA 301 Table 22 (SDO abort codes). */
+    static const abort_name_t ABORT_NAMES[] = {
+        {0x05030000U, "toggle bit not alternated"},
+        {0x05040000U, "SDO protocol timed out"},
+        {0x05040001U, "client/server command specifier not valid or unknown"},
+        {0x05040002U, "invalid block size"},
+        {0x05040003U, "invalid sequence number"},
+        {0x05040004U, "CRC error"},
+        {0x05040005U, "out of memory"},
+        {0x06010000U, "unsupported access to an object"},
+        {0x06010001U, "attempt to read a write only object"},
+        {0x06010002U, "attempt to write a read only object"},
+        {0x06020000U, "object does not exist in the object dictionary"},
+        {0x06040041U, "object cannot be mapped to the PDO"},
+        {0x06040042U, "the number and length of the objects to be mapped would exceed the PDO length"},
+        {0x06040043U, "general parameter incompatibility"},
+        {0x06040047U, "general internal incompatibility in the device"},
+        {0x06060000U, "access failed due to a hardware error"},
+        {0x06070010U, "data type does not match, length of service parameter does not match"},
+        {0x06070012U, "data type does not match, length of service parameter too high"},
+        {0x06070013U, "data type does not match, length of service parameter too low"},
+        {0x06090011U, "sub-index does not exist"},
+        {0x06090030U, "invalid value for parameter"},
+        {0x06090031U, "value of parameter written too high"},
+        {0x06090032U, "value of parameter written too low"},
+        {0x06090036U, "maximum value is less than minimum value"},
+        {0x060A0023U, "resource not available: SDO connection"},
+        {0x08000000U, "general error"},
+        {0x08000020U, "data cannot be transferred or stored to the application"},
+        {0x08000021U, "data cannot be transferred or stored to the application because of local control"},
+        {0x08000022U, "data cannot be transferred or stored to the application because of the present device state"},
+        {0x08000023U, "object dictionary dynamic generation failed or no object dictionary is present"},
+        {0x08000024U, "no data available"},
+    };
     const char *name = "unknown abort code";
     uint32_t i;
     for (i = 0U; i < (uint32_t)(sizeof(ABORT_NAMES) / sizeof(ABORT_NAMES[0])); i++) {
@@ -92,7 +91,8 @@ int32_t crane_sdo_init(crane_sdo_client_t *c, crane_can_port_t *port, uint8_t no
 
 static uint32_t mask_of(uint8_t size)
 {
-    return (size >= 4U) ? 0xFFFFFFFFU : ((1U << (8U * (uint32_t)size)) - 1U);
+    static const uint32_t MASK[4] = {0xFFU, 0xFFFFU, 0xFFFFFFU, 0xFFFFFFFFU};
+    return ((size >= 1U) && (size <= 4U)) ? MASK[size - 1U] : 0U;
 }
 
 int32_t crane_sdo_add(crane_sdo_client_t *c, bool upload, uint16_t index, uint8_t sub, uint8_t size, uint32_t value)

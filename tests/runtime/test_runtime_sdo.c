@@ -688,8 +688,28 @@ static void test_master_sdo_checks_and_texts(void **state)
         assert_true(((0x580U + n) & flt.mask) == (flt.id & flt.mask)); /* the nodes' SDO responses */
         assert_false(((0x600U + n) & flt.mask) == (flt.id & flt.mask)); /* not the requests */
     }
+    {
+        crane_can_filter_t a[9];
+        crane_can_filter_t b[9];
+        uint32_t na = 0U;
+        uint32_t nb = 0U;
+        assert_int_equal(crane_canmap_filters(&crane_rt_machine_bridge, a, 8U, &na), CRANE_RT_OK);
+        assert_int_equal(crane_nmt_filters(&crane_rt_machine_bridge, false, b, 9U, &nb), CRANE_RT_OK);
+        assert_int_equal(nb, na); /* without SDO: the canmap's filters, nothing else */
+        assert_int_equal(crane_nmt_filters(&crane_rt_machine_bridge, true, b, 9U, &nb), CRANE_RT_OK);
+        assert_int_equal(nb, na + 1U);
+        assert_int_equal(b[na].id, flt.id);
+        assert_int_equal(b[na].mask, flt.mask);
+        assert_int_equal(crane_nmt_filters(&crane_rt_machine_bridge, true, b, 1U, &nb), CRANE_RT_E_CONFIG);
+        assert_int_equal(crane_nmt_filters(&crane_rt_machine_bridge, true, b, 0U, &nb), CRANE_RT_E_CONFIG);
+        assert_int_equal(crane_nmt_filters(&crane_rt_machine_bridge, false, NULL, 9U, &nb), CRANE_RT_E_NULL);
+        assert_int_equal(crane_nmt_filters(&crane_rt_machine_bridge, false, b, 9U, NULL), CRANE_RT_E_NULL);
+    }
+    assert_int_equal(crane_nmt_boot_run(NULL, true, TIMEOUT_S, false), CRANE_RT_E_NULL);
     open_port();
     assert_int_equal(crane_nmt_init(&nmt, &port, &crane_rt_machine_harbour, 0.5, 5U), CRANE_RT_OK);
+    assert_int_equal(crane_nmt_boot_run(&nmt, true, 0.0, false), CRANE_RT_E_CONFIG); /* refused before any frame */
+    assert_int_not_equal(crane_can_port_mem_take_tx(&port, &(crane_can_frame_t){0}), CRANE_CAN_OK);
     assert_int_equal(crane_nmt_set_sdo(NULL, true, TIMEOUT_S, false), CRANE_RT_E_NULL);
     assert_int_equal(crane_nmt_set_sdo(&nmt, true, 0.0, false), CRANE_RT_E_CONFIG);
     assert_false(nmt.sdo_on); /* off after init: the boot of before */

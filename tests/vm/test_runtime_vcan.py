@@ -433,6 +433,7 @@ def test_nmt_ropesens_emcy_mid_cycle(tmp_path, build, matrix_row):
     stop, e, _ = nmt_row(tmp_path, build, matrix_row, "nmtemcy6", (0x086, bytes([0x00, 0x50, 0x01, 0, 0, 0, 0, 0])),
                          ("drive_fault",), 1, "node 6 (ropesens): EMCY 0x5000")
     assert stop[2] == 4 and e.code == 0x1000 and e.data[2] == 6 and e.data[3] == 4   # axis 4, node 6, kind EMCY
+    print(f"\nropesens_emcy: {matrix_row}")
 
 
 def test_nmt_node_reboot_mid_cycle(tmp_path, build, matrix_row):
@@ -548,3 +549,4 @@ def test_sdo_config_failing_at_boot_refuses_the_start(tmp_path, build, matrix_ro
     assert e.code == 0x8100 and e.register == 0x11
     assert e.data[0] | (e.data[1] << 8) == 0x1A01 and list(e.data[2:5]) == [5, 3, 1]   # node, sub, abort
     matrix_row.update(detect="boot", safe="-", note=f"EmcyCtrl 0x{e.code:04X}, manufacturer bytes {e.data.hex()}")
+    print(f"\nsdo_config_refused: {matrix_row}; frames on the bus: {sorted({hex(i) for i in ids})}")

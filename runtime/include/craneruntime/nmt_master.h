@@ -128,9 +128,15 @@ void crane_nmt_boot_frame(crane_nmt_master_t *m, const crane_can_frame_t *f);
 /** One step of the boot sequence at time now_ns (any monotonic clock); returns the new state. */
 crane_nmt_boot_t crane_nmt_boot_step(crane_nmt_master_t *m, int64_t now_ns);
 
-/** The whole boot sequence on the port, on CLOCK_MONOTONIC: CRANE_RT_OK when DONE, else
- *  CRANE_RT_E_IO with the refusal, naming the node, on stderr. */
-int32_t crane_nmt_boot_run(crane_nmt_master_t *m);
+/** The whole boot sequence on the port, on CLOCK_MONOTONIC, with the SDO configuration step as
+ *  crane_nmt_set_sdo(sdo, sdo_timeout_s, emcy) sets it: CRANE_RT_OK when DONE, else CRANE_RT_E_IO
+ *  with the refusal, naming the node (and object, abort code), on stderr. */
+int32_t crane_nmt_boot_run(crane_nmt_master_t *m, bool sdo, double sdo_timeout_s, bool emcy);
+
+/** The port's receive filters: the canmap's (crane_canmap_filters), and with sdo the nodes' SDO
+ *  responses; CRANE_RT_E_CONFIG when cap has no room for them. */
+int32_t crane_nmt_filters(const crane_rt_machine_t *machine, bool sdo, crane_can_filter_t *filters, uint32_t cap,
+                          uint32_t *n);
 
 /** The heartbeat consumer, once per scan, on the inputs the scan took (canmap's bootups and EMCY
  *  codes of that scan); true and *ev when a new event happened. */
