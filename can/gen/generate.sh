@@ -4,6 +4,7 @@
 #   OUTDIR/dbc/crane_dbc.[ch]            cantools generate_c_source --use-round
 #   OUTDIR/cranecan/{catalogue_gen,wire_gen}.h, OUTDIR/{catalogue_gen,codec_gen}.c,
 #   OUTDIR/python/crane_dbc_layout.json                         gen_can.py
+#   OUTDIR/cranecan/sdo_config_gen.h, OUTDIR/sdo_config_gen.c   gen_eds.py --c-out
 set -euo pipefail
 HERE=$(cd "$(dirname "$0")" && pwd)
 OUT=${1:?usage: generate.sh OUTDIR [PYTHON]}
@@ -11,3 +12,4 @@ PY=${2:-$HERE/../../.venv/bin/python}
 mkdir -p "$OUT/dbc"
 "$PY" -m cantools generate_c_source "$HERE/../crane.dbc" --database-name crane_dbc --use-round -o "$OUT/dbc" >/dev/null
 "$PY" "$HERE/gen_can.py" "$HERE/../crane.dbc" "$OUT"
+"$PY" "$HERE/gen_eds.py" --dbc "$HERE/../crane.dbc" --c-out "$OUT"
