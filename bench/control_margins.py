@@ -52,8 +52,8 @@ def load(runtime_path: str):
     cp = configparser.ConfigParser(inline_comment_prefixes=(";",))
     cp.read(crane_path)
     ctl = rp["control"] if rp.has_section("control") else {}
-    d = {"q_position": 3.0e4, "q_velocity": 3.0e3, "q_angle": 1.0e6, "q_rate": 1.0e5,
-"r_force": 1.0e-7, "angle_noise": 6.0e-3, "force_noise": 5000.0,
+    d = {"q_position": 3.0e4, "q_velocity": 3.0e3, "q_angle": 3.0e6, "q_rate": 3.0e5,
+"r_force": 1.0e-5, "angle_noise": 0.03, "force_noise": 5000.0,
          "hold_time": 8.0}
     w = {k: _num(ctl[k]) if k in ctl else v for k, v in d.items()}
     b = cp["bridge"]
@@ -398,6 +398,26 @@ def main_harbour(args) -> int:
     return 0
 
 
+def sweep(w, crane, m, lmin, lmax) -> int:
+    """The worst of each margin over the rope lengths lmin..lmax (1 m steps) and a true payload of
+    0.8 / 1 / 1.2 x the design's m (docs/CONTROL.md "Stability margins": the noise design's target is
+    GM >= 6 dB both ways and PM >= 30 deg everywhere)."""
+    n = int(math.floor(lmax - lmin + 1e-9)) + 1
+    ls = sorted({*(lmin + i for i in range(n)), lmax})
+    worst = {"gm_up_db": math.inf, "gm_dn_db": -math.inf, "pm_deg": math.inf, "dm_s": math.inf}
+    for l in ls:
+        for f in (0.8, 1.0, 1.2):
+            r = margins(w, crane, m, f * m, l, nfreq=4000)
+            worst = {"gm_up_db": min(worst["gm_up_db"], r["gm_up_db"]), "gm_dn_db": max(worst["gm_dn_db"], r["gm_dn_db"]),
+                     "pm_deg": min(worst["pm_deg"], r["pm_deg"]), "dm_s": min(worst["dm_s"], r["dm_s"])}
+    ok = worst["gm_up_db"] >= 6.0 and worst["gm_dn_db"] <= -6.0 and worst["pm_deg"] >= 30.0
+    print(f"T = {crane['T'] * 1e3:.0f} ms, design payload {m / 1e3:g} t, rope {ls[0]:g}..{ls[-1]:g} m ({len(ls)} lengths), "
+          f"true payload 0.8..1.2x: worst GM +{worst['gm_up_db']:.1f} / {worst['gm_dn_db']:.1f} dB, "
+          f"PM {worst['pm_deg']:.1f} deg, delay margin {worst['dm_s'] * 1e3:.0f} ms "
+          f"({'meets' if ok else 'MISSES'} GM >= 6 dB both ways, PM >= 30 deg)")
+    return 0
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--runtime", default=os.path.join(ROOT, "config", "runtime.ini"))
@@ -407,13 +427,21 @@ def main(argv=None) -> int:
     ap.add_argument("--c-gains", metavar="BINARY", help="compare with BINARY --print-gains (full mass, 9 and 21 m)")
     ap.add_argument("--machine", choices=("bridge", "harbour"), default="bridge",
                     help="harbour: the joint servo with the sway cascade and the integral, 10 and 20 ms")
+    ap.add_argument("--period", type=float, default=None, help="scan period [s] (default: runtime.ini's)")
+    ap.add_argument("--sweep", action="store_true",
+                    help="the worst margins over every rope length from lmin to lmax in 1 m steps, the true "
+                         "payload 0.8x / 1x / 1.2x the design's")
     args = ap.parse_args(argv)
     if args.machine == "harbour":
         return main_harbour(args)
     w, crane = load(args.runtime)
+    if args.period is not None:
+        crane["T"] = args.period
     m = crane["m"] if args.mass == "full" else crane["empty"]
     lmin = args.lmin if args.lmin is not None else crane["zt"] - 8.0  # at the hopper (zk = 8)
     lmax = args.lmax if args.lmax is not None else crane["zt"] + 4.0  # lowest vessel end point (z = -4)
+    if args.sweep:
+        return sweep(w, crane, m, lmin, lmax)
     print(f"weights {w}")
     print(f"model m1={crane['m1']} m={m} g={crane['g']} T={crane['T']} F_s={crane['fmax']}")
     for l in (lmin, lmax):

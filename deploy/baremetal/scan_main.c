@@ -66,10 +66,10 @@ static crane_rt_status_t demo_config(crane_machine_kind_t kind, crane_program_co
         c->feedback.enabled = (kind == CRANE_MACHINE_BRIDGE);
         c->feedback.q_position = 3.0e4;
         c->feedback.q_velocity = 3.0e3;
-        c->feedback.q_angle = 1.0e6;
-        c->feedback.q_rate = 1.0e5;
-        c->feedback.r_force = 1.0e-7;
-        c->feedback.angle_noise = 6.0e-3;
+        c->feedback.q_angle = 3.0e6;
+        c->feedback.q_rate = 3.0e5;
+        c->feedback.r_force = 1.0e-5;
+        c->feedback.angle_noise = 0.03;
         c->feedback.force_noise = 5000.0;
         c->feedback.hold_cycles = 800U;
     }

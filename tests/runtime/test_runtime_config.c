@@ -191,7 +191,7 @@ static void test_control(void **state)
     assert_int_equal(load(""), CRANE_RT_OK);
     assert_false(CFG.program.feedback.enabled);
     assert_true(CFG.program.feedback.q_position == 3.0e4);
-    assert_true(CFG.program.feedback.r_force == 1.0e-7);
+    assert_true(CFG.program.feedback.r_force == 1.0e-5);
     assert_int_equal(CFG.program.feedback.hold_cycles, 800U);
     assert_int_equal(load("[control]\nfeedback = on\nq_angle = 2e5\nhold_time = 1500 ms\nangle_noise = 0.001 rad\n"),
                      CRANE_RT_OK);
