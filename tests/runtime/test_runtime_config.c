@@ -202,7 +202,7 @@ static void test_control(void **state)
     assert_int_equal(CFG.program.feedback.hold_cycles, 150U);
     /* the shipped file: the [control] section is present and valid */
     assert_int_equal(crane_config_load(CRANE_SOURCE_DIR "/config/runtime.ini", &CFG, &ERR), CRANE_RT_OK);
-    assert_true(CFG.program.feedback.q_rate == 1.0e5);
+    assert_true(CFG.program.feedback.q_rate == 3.0e5);
     /* invalid values: key, line and range */
     expect_error("[control]\nfeedback = yes\n", "runtime.ini:5: [control] feedback = 'yes': allowed on|off");
     expect_error("[control]\nq_position = 0\n",

@@ -261,8 +261,11 @@ static void test_interpolation(void **state)
 /*
  * The linear model (exact ZOH, the true payload 20 % heavier than the design), one cycle of
  * latency, the controller exactly as the runtime runs it (crane_fb_step: measured angle, filtered
- * rate, interpolated gains), reference at rest: 1 deg of initial sway is damped below 0.01 deg and
- * the trolley and the payload brought within 1 cm within the hold time.
+ * rate, interpolated gains), reference at rest, 1 deg of initial sway: within the hold time the sway
+ * falls by 10x (the model is linear: a phase end at the 0.1 deg target is damped below the nominal
+ * 0.01 deg), the trolley and the payload are brought within 1 cm, and the correction stays inside the
+ * 60 kN drive limit at every rope length. (The noise design's regulator is slower than the previous
+ * one, which damped 100x in 8 s but asked for ~82 kN at once for 1 deg at 21 m; docs/CONTROL.md.)
  */
 static void sim_hold(double l, double mass_factor, double psi0, double xi0, double *psi_end, double *xi_end,
                      double *x_end, double *f_peak)
@@ -321,20 +324,18 @@ static void test_closed_loop_heavier_payload(void **state)
         sim_hold(lengths[n], 1.2, 1.0 * DEG, 0.0, &psi, &xi, &x, &fpk);
         print_message("l = %4.1f m, m x1.2, psi0 1 deg: psi %.2e deg, xi %.2e m, x %.2e m, |dF| <= %.0f N\n",
                       lengths[n], psi / DEG, xi, x, fpk);
-        assert_true(fabs(psi) < (0.01 * DEG));
+        assert_true(fabs(psi) < (0.1 * DEG));
         assert_true(fabs(xi) < 0.01);
         assert_true(fabs(x) < 0.01);
-        /* the linear model has no limits; inside the 60 kN drive limit up to 15 m (1 deg at 21 m puts
-         * the payload 37 cm off and asks for ~ 82 kN at once: in the program a setpoint-limit trip) */
-        if (lengths[n] < 16.0) {
-            assert_true(fpk < 60000.0);
-        }
-        /* a lighter payload than the design damps a little slower (0.01 deg after ~6.1 s at 21 m) */
+        /* the linear model has no limits: the correction itself inside the 60 kN drive limit */
+        assert_true(fpk < 60000.0);
+        /* a lighter payload than the design */
         sim_hold(lengths[n], 0.8, -1.0 * DEG, 0.0, &psi, &xi, &x, &fpk);
         print_message("l = %4.1f m, m x0.8, psi0 -1 deg: psi %.2e deg, xi %.2e m, x %.2e m, |dF| <= %.0f N\n",
                       lengths[n], psi / DEG, xi, x, fpk);
-        assert_true(fabs(psi) < (0.02 * DEG));
+        assert_true(fabs(psi) < (0.1 * DEG));
         assert_true(fabs(xi) < 0.01);
+        assert_true(fpk < 60000.0);
     }
 }
 
