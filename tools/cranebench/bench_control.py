@@ -89,18 +89,23 @@ MACHINES = {"bridge": (CASES, METHODS), "harbour": (H_CASES, H_METHODS)}
 
 # the real cycle's rows: plant changes on top of bench/scenarios/bridge_real_cycle.toml
 REAL_CYCLE_FILE = ROOT / "bench" / "scenarios" / "bridge_real_cycle.toml"
+# --real-cycle --machine harbour: the same rows on the harbour crane (joint servo + cascade + integral;
+# docs/CONTROL.md "The harbour real cycle": not within its targets yet)
+REAL_CYCLE_FILES = {"bridge": REAL_CYCLE_FILE,
+                    "harbour": ROOT / "bench" / "scenarios" / "harbour_real_cycle.toml"}
 REAL_CASES = {"nominal": {"fill": 1.0}, "fill0.7": {"fill": 0.7}, "fill1.1": {"fill": 1.1},
               "cell+5%": {"fill": 1.0, "gain": 1.05}, "cell-5%": {"fill": 1.0, "gain": 0.95}}
 # issue 15's targets
 SWAY_TARGET_DEG, HORIZONTAL_TARGET_M, MASS_TARGET = 0.1, 0.02, 0.02
 
 
-def real_cycle_scenario(case: str, ini: dict[str, dict[str, object]] | None = None) -> dict:
-    """The crane-scenario document of one real-cycle row: the shipped real-cycle scenario with every
+def real_cycle_scenario(case: str, ini: dict[str, dict[str, object]] | None = None,
+                        machine: str = "bridge") -> dict:
+    """The crane-scenario document of one real-cycle row: the machine's real-cycle scenario with every
     dig's fill fixed at the row's and the load cell's gain."""
-    doc = copy.deepcopy(runner.read_file(REAL_CYCLE_FILE))
+    doc = copy.deepcopy(runner.read_file(REAL_CYCLE_FILES[machine]))
     row = REAL_CASES[case]
-    doc["name"] = run_name("real", case)
+    doc["name"] = run_name("real" if machine == "bridge" else f"real_{machine}", case)
     dig = doc["plant"]["grab"]["dig"]
     dig["fill_min"] = dig["fill_max"] = row["fill"]
     if "gain" in row:
@@ -154,6 +159,18 @@ def real_cycle_metrics(spec: dict, tr: dict, tel: dict | None, after: float = 5.
     return out
 
 
+def safe_stops(tel: dict | None) -> list[tuple[int, str]] | None:
+    """The scans at which the runtime entered SAFE_STOP, with the cause (offline telemetry; None
+    without it). A row with one is not a measurement of the targets: the figures after it are the
+    stopped machine's."""
+    if tel is None or "phase" not in tel:
+        return None
+    ph = np.asarray(tel["phase"]).astype(int)
+    stop = closed_loop.PHASES.index("SAFE_STOP")
+    return [(int(i), closed_loop.CAUSES[int(tel["cause"][i])]) for i in range(len(ph))
+            if ph[i] == stop and (i == 0 or ph[i - 1] != stop)]
+
+
 def real_cycle_main(args, ini: dict, build: Path, out: Path) -> int:
     # --cases names real-cycle rows here; left out, every row
     cases = list(REAL_CASES) if args.cases is None else [c for c in args.cases.split(",") if c]
@@ -161,7 +178,7 @@ def real_cycle_main(args, ini: dict, build: Path, out: Path) -> int:
     for i, c in enumerate(cases):
         if c not in REAL_CASES:
             raise SystemExit(f"unknown real-cycle case {c} (implemented: {', '.join(REAL_CASES)})")
-        doc = real_cycle_scenario(c, ini)
+        doc = real_cycle_scenario(c, ini, args.machine)
         try:
             s = runner.prepare(runner.validate(doc, f"bench real cycle x {c}", doc["name"]), out, index=i)
             runner.check_config(s, build)
@@ -173,18 +190,20 @@ def real_cycle_main(args, ini: dict, build: Path, out: Path) -> int:
     rc, wall, tels = runner.execute(specs, out, build, vcan=not args.offline, timeout=3600.0)
     rows = []
     for s in specs:
-        r = {"method": "ff+fb (real cycle)", "case": s["case"], **REAL_CASES[s["case"]]}
+        method = "ff+fb (real cycle)" if args.machine == "bridge" else "cascade+i (real cycle)"
+        r = {"method": method, "case": s["case"], **REAL_CASES[s["case"]]}
         try:
             sm = analysis.run_summary(s, build, wall, offline_tel=tels.get(s["name"]))
             r.update(final_phase=sm["final_phase"], cause=sm["cause"])
             r.update(real_cycle_metrics(s, dict(np.load(s["trace"])), tels.get(s["name"])))
+            r["safe_stops"] = safe_stops(tels.get(s["name"]))
         except (OSError, ValueError, KeyError) as e:
             r["note"] = f"no result: {e}"
         rows.append(r)
     path = "memory port, offline (tuning, not the bench)" if args.offline else "lock-step over vcan"
     f = lambda v, fmt: "-" if v is None else format(v, fmt)  # noqa: E731
     yn = lambda v: "-" if v is None else ("yes" if v else "NO")  # noqa: E731
-    print(f"\nbench-control, the real grab cycle ({REAL_CYCLE_FILE.name}, {path}, wall {wall:.0f} s): worst "
+    print(f"\nbench-control, the real grab cycle ({REAL_CYCLE_FILES[args.machine].name}, {path}, wall {wall:.0f} s): worst "
           f"over the cycles; targets sway < {SWAY_TARGET_DEG} deg, horizontal < {HORIZONTAL_TARGET_M * 100:.0f} cm, "
           f"mass within {MASS_TARGET * 100:.0f} %")
     print(f"{'case':8s} {'ret deg':>8s} {'+5s deg':>8s} {'ret cm':>7s} {'+5s cm':>7s} {'disch deg':>9s} "
@@ -200,8 +219,10 @@ def real_cycle_main(args, ini: dict, build: Path, out: Path) -> int:
               f"{f(r['return_x_err_m_5s'] and 100 * r['return_x_err_m_5s'], '7.2f')} "
               f"{f(r['discharge_max_sway_deg'], '9.4f')} {f(me and 100 * me, '10.2f')}  "
               f"{yn(t['return_sway'])} / {yn(t['return_horizontal'])} / {yn(t['discharge_sway'])} / "
-              f"{yn(t['mass_estimate'])}  {r['final_phase']} {r['cause'] or ''}")
-    doc = {"machine": "bridge", "scenario": str(REAL_CYCLE_FILE.relative_to(ROOT)), "wall_s": wall, "path": path,
+              f"{yn(t['mass_estimate'])}  {r['final_phase']} {r['cause'] or ''}"
+              + "".join(f"; SAFE_STOP at scan {k} ({c})" for k, c in r.get("safe_stops") or []))
+    doc = {"machine": args.machine, "scenario": str(REAL_CYCLE_FILES[args.machine].relative_to(ROOT)), "wall_s": wall,
+           "path": path,
            "exit_code": rc, "rows": rows}
     (out / "bench_control_real_cycle.json").write_text(json.dumps(doc, indent=2) + "\n")
     print(f"wrote {out / 'bench_control_real_cycle.json'}")
