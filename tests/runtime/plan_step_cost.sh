@@ -2,8 +2,8 @@
 # The planning state's per-scan cost: with transfer_tc = return_tc = auto, every scan of a whole
 # automatic cycle (the planning scans in WAIT_HANDOVER and DISCHARGE, the phase entries, the ticks)
 # stays within the bound of docs/RUNTIME.md "Planning state", for both shipped cranes, both
-# programmes and both lifts (lift = overlap with crane.ini's obstacles; the end points moved clear
-# of the coaming's margin, which the shipped end points 1 and 2 are not). callgrind, Release build,
+# programmes and both lifts (lift = overlap with crane.ini's obstacles; the end points (0, -0.4) and
+# (-1, -2), nearer the coaming than the shipped ones, as when this was measured). callgrind, Release build,
 # deploy/scan_cost's driver and perfect plant.
 #   tests/runtime/plan_step_cost.sh CRANE_SCAN_COST SOURCE_DIR MAX_IR
 set -eu

@@ -31,8 +31,8 @@ static char EDITED[TEXT_MAX];
 static char EDITED_CRANE[TEXT_MAX];
 
 /* The shipped runtime.ini with kind, programme, lift and both tcs set; crane: the crane.ini text. The
- * end points clear crane.ini's obstacles by their margin (the shipped end point 2, (0, -4), lies
- * within the coaming's 1.5 m: lift = overlap refuses it). */
+ * end points are the tests' own, clear of crane.ini's obstacles by their margin (nearer the coaming
+ * than the shipped ones, which test_shipped_end_points_clear loads). */
 static crane_rt_status_t load_with(const char *kind, const char *programme, const char *lift, const char *tc,
                                    const char *crane)
 {
@@ -276,8 +276,8 @@ static void test_overlap_start_covered(void **state)
     const crane_program_config_t *c = &RCFG.program;
     (void)state;
     assert_int_equal(load("bridge", "smooth", "overlap", "auto"), CRANE_RT_OK);
-    /* the coaming spans x 1.0 .. 1.6, z -4.0 .. -1.6 */
-    rq = (crane_rt_phase_request_t){CRANE_DIRECTION_TO_HOPPER, 1.3, -3.0, c->hopper_x, c->hopper_z, 20.0, true};
+    /* the coaming spans x 2.0 .. 2.6, z -4.0 .. -1.6: a start in the middle of its wall */
+    rq = (crane_rt_phase_request_t){CRANE_DIRECTION_TO_HOPPER, 2.3, -3.0, c->hopper_x, c->hopper_z, 20.0, true};
     (void)memset(&sv, 0, sizeof(sv));
     (void)memset(&last, 0, sizeof(last));
     assert_int_equal(crane_rt_plan_phase(c, crane_rt_machine_of(c->kind), &c->transfer_machine, &sv, &last, &rq,
@@ -307,6 +307,84 @@ static void expect_refused(const char *coaming, const char *what)
     print_message("coaming = %s: %s\n", coaming, RERR.text[0]);
     assert_non_null(strstr(RERR.text[0], "[bridge.obstacles] coaming"));
     assert_non_null(strstr(RERR.text[0], what));
+}
+
+/* The shipped runtime.ini, its own end points included, with [cycle] lift = cruise (and the tcs it
+ * ships), on the shipped crane.ini: accepted for both machines. The reason, checked test-side: every
+ * end point lies at least `clearance` from the coaming (distance from a point to the rectangle
+ * spanned by the polygon's vertices, which is the coaming's shape). The coaming as shipped before
+ * (inner face at x = 1.0, 1.0 m from the dig points at x = 0) is refused naming covers_start (an
+ * end point is the start of the next transfer). */
+static crane_rt_status_t load_shipped_cruise(const char *kind, const char *crane)
+{
+    char *at;
+    (void)snprintf(EDITED, sizeof(EDITED), "%s", RUNTIME_TEXT);
+    at = strstr(EDITED, "\nlift = paper");
+    assert_non_null(at);
+    (void)memcpy(&at[8], "cruise", 6U); /* "paper " -> "cruise": the line keeps its length */
+    at = strstr(EDITED, "\nkind = bridge");
+    assert_non_null(at);
+    if (strcmp(kind, "harbour") == 0) {
+        (void)memcpy(&at[8], "harbour", 7U); /* "bridge " -> "harbour" */
+    }
+    {
+        const crane_rt_status_t st = crane_config_load_strings(EDITED, crane, &RCFG, &RERR);
+        if ((st != CRANE_RT_OK) && (RERR.count > 0U)) {
+            print_message("load: %s\n", RERR.text[0]);
+        }
+        return st;
+    }
+}
+
+static double rect_distance(const crane_obstacles_t *o, uint32_t k, double x, double z)
+{
+    double x0 = 1e30;
+    double x1 = -1e30;
+    double z0 = 1e30;
+    double z1 = -1e30;
+    int32_t i;
+    for (i = 0; i < o->polygon[k].count; i++) {
+        x0 = fmin(x0, o->polygon[k].x[i]);
+        x1 = fmax(x1, o->polygon[k].x[i]);
+        z0 = fmin(z0, o->polygon[k].z[i]);
+        z1 = fmax(z1, o->polygon[k].z[i]);
+    }
+    {
+        const double dx = fmax(fmax(x0 - x, 0.0), x - x1);
+        const double dz = fmax(fmax(z0 - z, 0.0), z - z1);
+        return sqrt((dx * dx) + (dz * dz));
+    }
+}
+
+static void test_shipped_end_points_clear(void **state)
+{
+    static const char *const kinds[2] = {"bridge", "harbour"};
+    uint32_t m;
+    (void)state;
+    for (m = 0U; m < 2U; m++) {
+        const crane_program_config_t *c = &RCFG.program;
+        uint32_t e;
+        assert_int_equal(load_shipped_cruise(kinds[m], CRANE_TEXT), CRANE_RT_OK);
+        assert_true(c->lift == CRANE_LIFT_CRUISE);
+        assert_true(c->obstacles.count >= 1);
+        for (e = 0U; e < CRANE_END_POINTS; e++) {
+            const double d = rect_distance(&c->obstacles, 0U, c->end_x[e], c->end_z[e]); /* [0]: the coaming */
+            print_message("%s end point %u (%g, %g): %.3f m from the coaming, clearance %g m\n", kinds[m], e,
+                          c->end_x[e], c->end_z[e], d, c->obstacles.clearance);
+            assert_true(d >= c->obstacles.clearance);
+        }
+    }
+    {
+        const char *at = strstr(CRANE_TEXT, "\ncoaming = ");
+        const char *eol;
+        assert_non_null(at);
+        eol = strchr(&at[1], '\n');
+        assert_non_null(eol);
+        (void)snprintf(EDITED_CRANE, sizeof(EDITED_CRANE), "%.*s\ncoaming = %s%s", (int)(at - CRANE_TEXT),
+                       CRANE_TEXT, "\"1.0 -4.0, 1.6 -4.0, 1.6 -1.6, 1.0 -1.6, 1.0 -4.0\"", eol);
+        assert_int_equal(load_shipped_cruise("bridge", EDITED_CRANE), CRANE_RT_E_CONFIG);
+        assert_non_null(strstr(RERR.text[0], "covers_")); /* an end point is the start of the next transfer */
+    }
 }
 
 /* Bad obstacles are refused with lift = overlap, each naming the key, lib's field and the limit;
@@ -447,6 +525,7 @@ int main(void)
         cmocka_unit_test(test_overlap_harbour_smooth),
         cmocka_unit_test(test_overlap_start_covered),
         cmocka_unit_test(test_bad_obstacles),
+        cmocka_unit_test(test_shipped_end_points_clear),
         cmocka_unit_test(test_cruise_bridge),
         cmocka_unit_test(test_cruise_harbour),
         cmocka_unit_test(test_time_unit_config),
