@@ -370,6 +370,7 @@ static void build(parse_t *ps, crane_runtime_config_t *cfg)
     pc->reference = reference_of(crane_cfg_sval(ps, CRANE_CFG_KEY_REFERENCE));
     pc->friction_coeff = crane_cfg_val(ps, CRANE_CFG_KEY_FRICTION_COEFF);
     pc->friction_viscous = crane_cfg_val(ps, CRANE_CFG_KEY_FRICTION_VISCOUS);
+    pc->hoist_lag = crane_cfg_val(ps, CRANE_CFG_KEY_HOIST_LAG);
     pc->servo_bandwidth = crane_cfg_val(ps, CRANE_CFG_KEY_SERVO_BANDWIDTH);
     pc->load.supervise = (strcmp(crane_cfg_sval(ps, CRANE_CFG_KEY_LOAD_CELL), "required") == 0);
     pc->load.measured = (strcmp(crane_cfg_sval(ps, CRANE_CFG_KEY_MASS_SOURCE), "measured") == 0);

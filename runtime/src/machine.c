@@ -18,8 +18,8 @@ double crane_rt_effort_rate(const crane_program_config_t *cfg, const crane_rt_ax
     return (axis->rate == CRANE_RT_RATE_FORCE) ? cfg->force_rate : cfg->torque_rate;
 }
 
-void crane_rt_payload_outputs(const crane_setpoint_t *sp, const crane_rope_state_t *rope,
-                              crane_program_outputs_t *out)
+void crane_rt_payload_outputs(const crane_program_config_t *cfg, const crane_setpoint_t *sp,
+                              const crane_rope_state_t *rope, crane_program_outputs_t *out)
 {
     uint32_t a;
     for (a = 0U; a < (uint32_t)CRANE_AXIS_COUNT; a++) {
@@ -31,4 +31,9 @@ void crane_rt_payload_outputs(const crane_setpoint_t *sp, const crane_rope_state
     out->hoist_mode = CRANE_WIRE_HOIST_LENGTH;
     out->hoist_length = rope->l[0];
     out->hoist_speed = rope->l[1];
+    if (cfg->hoist_lag > 0.0) {
+        /* the drive's speed loop lags its setpoint by hoist_lag: lead it by the planned acceleration,
+         * so the rope follows the planned length through the blends (0: the planned speed, bit for bit) */
+        out->hoist_speed += cfg->hoist_lag * rope->l[2];
+    }
 }

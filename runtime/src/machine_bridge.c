@@ -97,7 +97,7 @@ static crane_status_t bridge_eval(const crane_program_config_t *cfg, const crane
     crane_diag_t diag;
     crane_status_t st = crane_machine_eval(params, &plan->traj, t, CRANE_SIDE_RIGHT, &sp, &diag);
     if (st == CRANE_OK) {
-        crane_rt_payload_outputs(&sp, &sp.bridge.rope, out);
+        crane_rt_payload_outputs(cfg, &sp, &sp.bridge.rope, out);
         out->effort[CRANE_AXIS_TROLLEY] = sp.bridge.Fd;
         if (ref != NULL) {
             ref->xi = sp.bridge.rope.xi[0];

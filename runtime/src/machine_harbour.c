@@ -70,7 +70,7 @@ static crane_status_t harbour_eval(const crane_program_config_t *cfg, const cran
     crane_status_t st = crane_machine_eval(params, &plan->traj, t, CRANE_SIDE_RIGHT, &sp, &diag);
     (void)cfg;
     if (st == CRANE_OK) {
-        crane_rt_payload_outputs(&sp, &sp.harbour.rope, out);
+        crane_rt_payload_outputs(cfg, &sp, &sp.harbour.rope, out);
         out->effort[CRANE_AXIS_SLEW] = sp.harbour.M_A;
         out->effort[CRANE_AXIS_LUFF] = sp.harbour.M_B;
         if (ref != NULL) {

@@ -145,6 +145,8 @@ crane_rt_status_t crane_rt_program_config_check(const crane_program_config_t *cf
         st = crane_rt_fail(diag, "control.friction_coeff", cfg->friction_coeff, 0.0, 0.1);
     } else if (!crane_rt_in_range(cfg->friction_viscous, 0.0, 1.0e6)) {
         st = crane_rt_fail(diag, "control.friction_viscous", cfg->friction_viscous, 0.0, 1.0e6);
+    } else if (!crane_rt_in_range(cfg->hoist_lag, 0.0, 1.0)) {
+        st = crane_rt_fail(diag, "control.hoist_lag", cfg->hoist_lag, 0.0, 1.0);
     } else if (crane_load_config_check(cfg, diag) != CRANE_RT_OK) {
         st = CRANE_RT_E_CONFIG;
     } else if ((cfg->lift != CRANE_LIFT_PAPER) && (cfg->lift != CRANE_LIFT_OVERLAP) &&

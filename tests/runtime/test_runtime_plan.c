@@ -128,6 +128,95 @@ static void cost(const char *kind)
     assert_true((double)EVALS <= ((double)CRANE_RT_TC_AUTO_CHECKS * ((2.0 * plan.traj.request.tc / c->period) + 2.0)));
 }
 
+/* [control] hoist_lag (docs/CONTROL.md "Hoist lag"): a hoist whose speed loop lags its setpoint by
+ * tau, with its position loop on the length setpoint (the plant's hoist law, sim_plant/params.py
+ * HoistParams: l'' = (v_set + kp (l_set - l) - l') / tau), tracks the planned rope length with an
+ * error of about tau |l''| / kp when it gets the planned speed (e'' tau + e' + kp e = tau l_set''),
+ * and closer when the setpoint leads by tau l'' (then the scan's hold is what is left). Both machines, the smooth programme at 20 s
+ * (the transfer's lift and its blends); the plan and its checks are the phase entry's. */
+static double hoist_tracking(const char *kind, const char *lag, double tau, double kp, double *vmax)
+{
+    crane_rt_plan_t plan;
+    crane_diag_t d = {NULL, 0.0, 0.0, 0.0};
+    const crane_program_config_t *c = &RCFG.program;
+    char *ctl;
+    double l = 0.0;
+    double ld = 0.0;
+    double worst = 0.0;
+    uint32_t k;
+    uint32_t n;
+    assert_int_equal(load(kind, "smooth", "20.0", ""), CRANE_RT_OK);
+    ctl = strstr(EDITED, "\n[control]\n");
+    assert_non_null(ctl);
+    {
+        static char with_lag[TEXT_MAX];
+        (void)snprintf(with_lag, sizeof(with_lag), "%.*s\n[control]\nhoist_lag = %s\n%s", (int)(ctl - EDITED), EDITED,
+                       lag, &ctl[11]);
+        assert_int_equal(crane_config_load_strings(with_lag, CRANE_TEXT, &RCFG, &RERR), CRANE_RT_OK);
+    }
+    assert_int_equal(plan_at(c, 0.0, 0.0, 20.0, &plan, &d), CRANE_RT_OK);
+    n = (uint32_t)lround(plan.traj.request.tc / c->period);
+    for (k = 0U; k <= n; k++) {
+        crane_program_outputs_t out;
+        const double t = (double)k * c->period;
+        uint32_t j;
+        (void)memset(&out, 0, sizeof(out));
+        assert_int_equal(crane_rt_machine_of(c->kind)->eval(c, &c->transfer_machine, &plan, t, &out, NULL), CRANE_OK);
+        if (k == 0U) {
+            l = out.hoist_length;
+        }
+        worst = fmax(worst, fabs(l - out.hoist_length));
+        *vmax = fmax(*vmax, fabs(out.hoist_speed));
+        for (j = 0U; j < 100U; j++) { /* the scan's setpoints held, 100 Euler steps */
+            const double h = c->period / 100.0;
+            const double ldd = (out.hoist_speed + (kp * (out.hoist_length - l)) - ld) / tau;
+            l += h * ld;
+            ld += h * ldd;
+        }
+    }
+    return worst;
+}
+
+static void test_hoist_lag(void **state)
+{
+    static const char *const kinds[2] = {"bridge", "harbour"};
+    uint32_t m;
+    (void)state;
+    for (m = 0U; m < 2U; m++) {
+        double vmax = 0.0;
+        const double plain = hoist_tracking(kinds[m], "0.0", 0.1, 2.0, &vmax);
+        const double led = hoist_tracking(kinds[m], "0.1", 0.1, 2.0, &vmax);
+        print_message("%s: rope length error, tau 0.1 s, kp 2/s: %.4f m with the planned speed, %.4f m led by "
+                      "hoist_lag = 0.1 s (max |l'| %.3f m/s)\n", kinds[m], plain, led, vmax);
+        /* what the lead cannot remove is the scan's hold: the length setpoint held over a scan lags
+         * the plan by up to |l'| T, which the position loop answers with about that much error */
+        assert_true(led < (0.5 * plain));
+        assert_true(led <= (vmax * RCFG.program.period));
+    }
+    /* the range: refused naming the key */
+    assert_int_equal(load("bridge", "smooth", "20.0", ""), CRANE_RT_OK);
+    {
+        static char bad[TEXT_MAX];
+        char *ctl = strstr(EDITED, "\n[control]\n");
+        assert_non_null(ctl);
+        (void)snprintf(bad, sizeof(bad), "%.*s\n[control]\nhoist_lag = 1.5\n%s", (int)(ctl - EDITED), EDITED, &ctl[11]);
+        assert_int_equal(crane_config_load_strings(bad, CRANE_TEXT, &RCFG, &RERR), CRANE_RT_E_CONFIG);
+        print_message("%s\n", RERR.text[0]);
+        assert_non_null(strstr(RERR.text[0], "hoist_lag"));
+    }
+    { /* and the program's own check, for a configuration built without the file */
+        static crane_program_t prog;
+        crane_program_config_t c = RCFG.program;
+        crane_diag_t d = {NULL, 0.0, 0.0, 0.0};
+        c.hoist_lag = -0.1;
+        assert_int_equal(crane_program_init(&prog, &c, &d), CRANE_RT_E_CONFIG);
+        assert_non_null(d.field);
+        assert_non_null(strstr(d.field, "control.hoist_lag"));
+        c.hoist_lag = 0.1;
+        assert_int_equal(crane_program_init(&prog, &c, &d), CRANE_RT_OK);
+    }
+}
+
 static void test_cost_bridge(void **state)
 {
     (void)state;
@@ -331,6 +420,7 @@ int main(void)
         cmocka_unit_test(test_smooth_continuous),
         cmocka_unit_test(test_cost_bridge),
         cmocka_unit_test(test_cost_harbour),
+        cmocka_unit_test(test_hoist_lag),
     };
     read_text(CRANE_SOURCE_DIR "/config/runtime.ini", RUNTIME_TEXT);
     read_text(CRANE_SOURCE_DIR "/config/crane.ini", CRANE_TEXT);

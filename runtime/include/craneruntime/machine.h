@@ -104,9 +104,11 @@ double crane_rt_effort_limit(const crane_program_config_t *cfg, const crane_rt_a
 /** The configured rate limit of an effort axis [N/s or N m/s]. */
 double crane_rt_effort_rate(const crane_program_config_t *cfg, const crane_rt_axis_desc_t *axis);
 
-/** The reference and hoist outputs every machine takes from lib's setpoint of one tick. */
-void crane_rt_payload_outputs(const crane_setpoint_t *sp, const crane_rope_state_t *rope,
-                              crane_program_outputs_t *out);
+/** The reference and hoist outputs every machine takes from lib's setpoint of one tick. The hoist
+ *  speed setpoint is the planned rope speed, led by [control] hoist_lag times the planned rope
+ *  acceleration (v = l' + hoist_lag l'', docs/CONTROL.md "Hoist lag"); hoist_lag = 0: l' exactly. */
+void crane_rt_payload_outputs(const crane_program_config_t *cfg, const crane_setpoint_t *sp,
+                              const crane_rope_state_t *rope, crane_program_outputs_t *out);
 
 #ifdef __cplusplus
 }

@@ -132,6 +132,7 @@ typedef struct {
     crane_reference_t reference;       /**< [control] reference: the paper's path or a classic one */
     double friction_coeff;             /**< trolley travel resistance / wheel load [-] (feedforward) */
     double friction_viscous;           /**< trolley viscous resistance [N s/m] (feedforward) */
+    double hoist_lag;                  /**< hoist speed loop's time constant [s]: the speed setpoint leads by it x l'' */
     double servo_bandwidth;            /**< trolley servo of the classic references [rad/s] */
     crane_load_config_t load;          /**< load cell, load supervision, mass source */
     uint32_t start_window_cycles;      /**< [cycle] start_window in scans (0: the last sample) */
