@@ -26,6 +26,13 @@ thing: nominal; mass 0.8x / 1.2x (--payload-mass); rope +5 % (--rope-length-erro
 is 5 % longer than the encoder reads); gust (1-cos, 3 kN peak on the payload over 4 s from t = 8 s);
 noise (the plant's default rope-angle sensor noise, 0.05 deg std, and rope length noise 1 mm).
 
+--shortest: every row at the shortest safe cycle (issue 13's shortest-cycle row per method) instead of
+the crane.ini tc: the transfer planned by the runtime with tc = auto and the settings of its one
+description (bench/scenarios/bridge_shortest_cruise.toml, harbour_shortest.toml for --machine harbour:
+its [cycles] tc, [runtime_ini.cycle] and its [runtime_ini.control] keys but feedback and hold_time,
+as the demo's shortest run); the methods keep their own [control]. The classic references shape
+their trolley move over the tc found. Output bench_control_shortest.json.
+
 --real-cycle: instead, the real grab cycle's rows (issue 15): bench/scenarios/bridge_real_cycle.toml
 (3 cycles of dig, transfer, discharge with the grab opening, empty return; the load cell on CAN, the
 measured mass, the sensor noise on) with one plant change per row: nominal (every dig fills the
@@ -85,6 +92,19 @@ H_METHODS = {"servo": {"feedback": "off"},
              "cascade": {"feedback": "off", "harbour_sway": "cascade"},
              "cascade+i": {"feedback": "off", "harbour_sway": "cascade", "harbour_integral": "on"}}
 MACHINES = {"bridge": (CASES, METHODS), "harbour": (H_CASES, H_METHODS)}
+
+
+# --shortest: the shortest safe cycle's settings, one description per machine
+SHORTEST_FILES = {"bridge": ROOT / "bench" / "scenarios" / "bridge_shortest_cruise.toml",
+                  "harbour": ROOT / "bench" / "scenarios" / "harbour_shortest.toml"}
+
+
+def shortest_keys(machine: str) -> tuple[object, dict[str, dict[str, object]]]:
+    """The tc and the runtime.ini overrides of the machine's shortest-cycle scenario (module doc)."""
+    fast = runner.read_file(SHORTEST_FILES[machine])
+    rt = fast.get("runtime_ini", {})
+    control = {k: v for k, v in rt.get("control", {}).items() if k not in ("feedback", "hold_time")}
+    return fast["cycles"]["tc"], {"cycle": dict(rt.get("cycle", {})), "control": control}
 
 
 # the real cycle's rows: plant changes on top of bench/scenarios/bridge_real_cycle.toml
@@ -213,16 +233,23 @@ def run_name(method: str, case: str) -> str:
 
 
 def scenario(method: str, case: str, period: float = 0.02, substeps: int = 2,
-             ini: dict[str, dict[str, object]] | None = None, machine: str = "bridge") -> dict:
+             ini: dict[str, dict[str, object]] | None = None, machine: str = "bridge",
+             shortest: bool = False) -> dict:
     """The crane-scenario document of one bench run: one transfer and its 5 s DISCHARGE dwell.
-    ini: runtime.ini overrides {section: {key: value}} on top of the method's [control]."""
+    ini: runtime.ini overrides {section: {key: value}} on top of the method's [control] (and with
+    shortest, on top of the shortest cycle's settings, which the method's [control] overrides)."""
     cases, methods = MACHINES[machine]
-    runtime_ini: dict[str, dict[str, object]] = {"control": dict(methods[method])}
+    cycles: dict[str, object] = {"count": 1, "stop_after": "discharge"}
+    runtime_ini: dict[str, dict[str, object]] = {"control": {}}
+    if shortest:
+        cycles["tc"], fast = shortest_keys(machine)
+        for sec, keys in fast.items():
+            runtime_ini.setdefault(sec, {}).update(keys)
+    runtime_ini["control"].update(methods[method])
     for sec, keys in (ini or {}).items():
         runtime_ini.setdefault(sec, {}).update(keys)
     return {"machine": machine, "name": run_name(method, case), "period": period, "substeps": substeps,
-            "cycles": {"count": 1, "stop_after": "discharge"},
-            "runtime_ini": runtime_ini, "plant": cases[case]}
+            "cycles": cycles, "runtime_ini": runtime_ini, "plant": cases[case]}
 
 
 def parse_ini(items: list[str]) -> dict[str, dict[str, object]]:
@@ -262,6 +289,9 @@ def main(argv=None) -> int:
                     help="tuning only: cranebench.offline_loop (memory port, no kernel CAN); NOT the bench's numbers")
     ap.add_argument("--ini", action="append", default=[], metavar="SECTION.KEY=VALUE",
                     help="runtime.ini override in every run (repeatable)")
+    ap.add_argument("--shortest", action="store_true",
+                    help="every row at the shortest safe cycle (tc = auto, the settings of "
+                         "bench/scenarios/<machine>_shortest*.toml; output bench_control_shortest.json)")
     ap.add_argument("--real-cycle", action="store_true",
                     help="the real grab cycle's rows instead (--cases from: " + ", ".join(REAL_CASES).replace("%", "%%") + ")")
     args = ap.parse_args(argv)
@@ -283,7 +313,7 @@ def main(argv=None) -> int:
         for c in (fb_cases if m == "ff+fb" else cases):
             if c not in all_cases:
                 raise SystemExit(f"unknown case {c} (implemented: {', '.join(all_cases)})")
-            doc = scenario(m, c, args.period, args.substeps, ini, machine)
+            doc = scenario(m, c, args.period, args.substeps, ini, machine, args.shortest)
             try:
                 s = runner.prepare(runner.validate(doc, f"bench {m} x {c}", doc["name"]), out, index=i)
                 runner.check_config(s, build)
@@ -293,10 +323,11 @@ def main(argv=None) -> int:
             s["method"], s["case"] = m, c
             specs.append(s)
             i += 1
-    if args.reuse and (out / "bench_control.json").exists():
-        rc, wall = 0, json.loads((out / "bench_control.json").read_text())["wall_s"]
+    tels: dict = {}
+    if args.reuse and (out / result_name(args)).exists():
+        rc, wall = 0, json.loads((out / result_name(args)).read_text())["wall_s"]
     else:
-        rc, wall, _ = runner.execute(specs, out, build, vcan=not args.offline, timeout=3600.0)
+        rc, wall, tels = runner.execute(specs, out, build, vcan=not args.offline, timeout=3600.0)
     rows = []
     for s in specs:
         r = {"method": s["method"], "case": s["case"]}
@@ -304,7 +335,12 @@ def main(argv=None) -> int:
             # offline: no runtime stats (final_phase / cause null), as the bench has always reported
             # the harbour rows name a SAFE_STOP offline too (the offline loop's telemetry: final phase, cause)
             tel_f = out / f"{s['name']}_telemetry.npz"
-            otel = dict(np.load(tel_f)) if (machine == "harbour" and args.offline and tel_f.exists()) else None
+            otel = dict(np.load(tel_f)) if ((machine == "harbour" or args.shortest) and args.offline
+                                            and tel_f.exists()) else None
+            if s.get("tc_auto"):
+                # tc = auto (--shortest): the phases' times are the runtime's, read back from its telemetry
+                tel = tels.get(s["name"]) or otel or analysis.load_telemetry(Path(s["lcmlog"]), build)
+                s["schedule"] = closed_loop.schedule_from_telemetry(s["schedule"], tel)
             sm = analysis.run_summary(s, build, wall, offline_tel=otel)
             if not args.offline:
                 analysis.warn_telemetry(sm, "bench_control")
@@ -313,6 +349,7 @@ def main(argv=None) -> int:
             if ph["reached"] and not ph.get("ran", True):
                 r["note"] = f"transfer did not complete: {sm['final_phase']} ({sm['cause']})"
             elif ph["reached"]:
+                r["tc_s"] = round(ph["t_end"] - ph["t_start"], 6)   # the transfer's planned time (auto: found)
                 r.update({k: ph[k] for k in ("residual_sway_deg", "residual_sway_cm", "position_error_m",
                                              "position_error_x_m", "position_error_z_m",
                                              "residual_sway_deg_5s", "position_error_m_5s", "energy_abs_J")})
@@ -337,32 +374,42 @@ def main(argv=None) -> int:
     if machine == "harbour":
         return harbour_report(rows, args, path, wall, rc, out)
     zvd = {r["case"]: r for r in rows if r["method"] == "zvd"}
-    print(f"\nbench-control (bridge, transfer tc = {CRANE['tc']} s, {args.period * 1e3:.0f} ms scan, {path}, "
+    tc_text = "the shortest safe tc (auto: per row, column tc)" if args.shortest else f"{CRANE['tc']} s"
+    print(f"\nbench-control (bridge, transfer tc = {tc_text}, {args.period * 1e3:.0f} ms scan, {path}, "
           f"wall {wall:.0f} s); x/z: payload error at the transfer's end; zvd/x: ZVD's residual sway over this one's")
-    print(f"{'method':9s} {'case':8s} {'sway deg':>9s} {'sway cm':>8s} {'zvd/x':>7s} {'x err m':>8s} {'z err m':>8s} "
-          f"{'+5s deg':>8s} {'peak kN':>8s} {'energy kJ':>9s} {'dF/dt kN/s':>10s}  note")
+    print(f"{'method':9s} {'case':8s} {'tc s':>6s} {'sway deg':>9s} {'sway cm':>8s} {'zvd/x':>7s} {'x err m':>8s} "
+          f"{'z err m':>8s} {'+5s deg':>8s} {'+5s m':>7s} {'peak kN':>8s} {'energy kJ':>9s} {'dF/dt kN/s':>10s}  note")
     for r in rows:
         b = zvd.get(r["case"], {})
         if "residual_sway_deg" in r:
             ratio = b["residual_sway_deg"] / r["residual_sway_deg"] if b.get("residual_sway_deg") else float("nan")
             r["zvd_sway_ratio"] = ratio
-            print(f"{r['method']:9s} {r['case']:8s} {r['residual_sway_deg']:9.4f} {r['residual_sway_cm']:8.2f} {ratio:7.1f} "
+            print(f"{r['method']:9s} {r['case']:8s} {r['tc_s']:6.2f} {r['residual_sway_deg']:9.4f} "
+                  f"{r['residual_sway_cm']:8.2f} {ratio:7.1f} "
                   f"{r['position_error_x_m']:8.4f} {r['position_error_z_m']:8.4f} {r['residual_sway_deg_5s']:8.4f} "
+                  f"{r['position_error_m_5s']:7.4f} "
                   f"{r['peak_force_N'] / 1e3:8.2f} {r['energy_abs_J'] / 1e3:9.1f} "
                   f"{r['setpoint_rate_rms']['trolley_force_N_s'] / 1e3:10.2f}  {r.get('note', '')}")
         else:
             print(f"{r['method']:9s} {r['case']:8s} {'-':>9s}  {r.get('note', '')}")
     doc = {"machine": "bridge", "period_s": args.period, "plant_substeps": args.substeps, "wall_s": wall,
-           "path": path, "exit_code": rc, "rows": rows}
-    (out / "bench_control.json").write_text(json.dumps(doc, indent=2) + "\n")
-    print(f"wrote {out / 'bench_control.json'}")
+           "path": path, "exit_code": rc, "shortest": args.shortest, "rows": rows}
+    name = result_name(args)
+    (out / name).write_text(json.dumps(doc, indent=2) + "\n")
+    print(f"wrote {out / name}")
     return 0 if rc == 0 else 1
+
+
+def result_name(args) -> str:
+    """bench_control.json, or bench_control_shortest.json for the shortest-cycle rows."""
+    return "bench_control_shortest.json" if args.shortest else "bench_control.json"
 
 
 def harbour_report(rows: list[dict], args, path: str, wall: float, rc: int, out: Path) -> int:
     """The harbour crane's table: sway and horizontal (x) / vertical (z) payload error at the
     transfer's end and at the dwell's end 5 s later, peak jib torque, RMS torque rates."""
-    print(f"\nbench-control (harbour, transfer tc = {H_CRANE['tc']} s, {args.period * 1e3:.0f} ms scan, {path}, "
+    tc_text = "the shortest safe tc (auto)" if args.shortest else f"{H_CRANE['tc']} s"
+    print(f"\nbench-control (harbour, transfer tc = {tc_text}, {args.period * 1e3:.0f} ms scan, {path}, "
           f"wall {wall:.0f} s); payload error at the transfer's end and 5 s later")
     print(f"{'method':9s} {'case':8s} {'sway deg':>9s} {'x err cm':>8s} {'z err cm':>8s} {'+5s deg':>8s} "
           f"{'+5s x cm':>8s} {'+5s z cm':>8s} {'peak MNm':>8s} {'dMA/dt':>8s} {'dMB/dt':>8s}  note")
@@ -377,9 +424,10 @@ def harbour_report(rows: list[dict], args, path: str, wall: float, rc: int, out:
         else:
             print(f"{r['method']:9s} {r['case']:8s} {'-':>9s}  {r.get('note', '')}")
     doc = {"machine": "harbour", "period_s": args.period, "plant_substeps": args.substeps, "wall_s": wall,
-           "path": path, "exit_code": rc, "rows": rows}
-    (out / "bench_control.json").write_text(json.dumps(doc, indent=2) + "\n")
-    print(f"wrote {out / 'bench_control.json'}")
+           "path": path, "exit_code": rc, "shortest": args.shortest, "rows": rows}
+    name = result_name(args)
+    (out / name).write_text(json.dumps(doc, indent=2) + "\n")
+    print(f"wrote {out / name}")
     return 0 if rc == 0 else 1
 
 

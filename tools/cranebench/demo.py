@@ -145,11 +145,23 @@ def machine_feedback(feedback: str, machine: str) -> str:
     return feedback
 
 
+def shortest_cycle_keys(path: Path = SHORTEST_CYCLE) -> tuple[dict, dict, dict]:
+    """The shortest safe cycle's settings, from their one description (bench/scenarios/
+    bridge_shortest_cruise.toml; harbour_shortest.toml for the harbour crane): its [cycles] tc, its
+    [runtime_ini.cycle] and its [runtime_ini.control] keys but feedback and hold_time (the run's
+    own). The end points stay the run's own, so the shortest cycle moves what the tc = 20 s cycle
+    moves (both clear of crane.ini's coaming, docs/RUNTIME.md "The end points and the coaming")."""
+    fast = runner.read_file(path)
+    rt = fast.get("runtime_ini", {})
+    control = {k: v for k, v in rt.get("control", {}).items() if k not in ("feedback", "hold_time")}
+    return {"tc": fast["cycles"]["tc"]}, dict(rt.get("cycle", {})), control
+
+
 def real_cycle_scenario(name: str, period: float, substeps: int, feedback: str, shortest: bool = False) -> dict:
     """The bridge's real grab cycle: bench/scenarios/bridge_real_cycle.toml (one description of it),
     with the shipped runtime.ini's empty_grab_mass for the runtime and the plant's empty grab (the
     runner's default would be the full mass), the demo's period, feedback and hold. shortest: at the
-    runtime's shortest safe tc (transfer_tc = return_tc = auto) with the smooth programme."""
+    runtime's shortest safe cycle (shortest_cycle_keys: tc = auto, smooth programme, cruise lift)."""
     doc = runner.read_file(REAL_CYCLE)
     egm = float(runini.reference_value("cycle", "empty_grab_mass"))
     rt = doc.setdefault("runtime_ini", {})
@@ -158,14 +170,10 @@ def real_cycle_scenario(name: str, period: float, substeps: int, feedback: str, 
     doc.setdefault("plant", {}).setdefault("grab", {})["empty_mass"] = egm
     doc.update(name=name, period=period, substeps=substeps)
     if shortest:
-        # bench/scenarios/bridge_shortest_cruise.toml's cycle (one description of it): its tc, end
-        # points (clear of the coaming's margin) and [cycle] keys; time unit 0.8 s, not auto: one
-        # search per phase, half the planning scans, and the shorter cycle on this crane. 80 % of
-        # every limit, not 95 %: the tracking feedback needs headroom on top of the plan (at 95 % its
-        # correction took a force setpoint past its limit in the third cycle: SAFE_STOP)
-        fast = runner.read_file(SHORTEST_CYCLE)
-        doc["cycles"] = {**doc.get("cycles", {}), "tc": fast["cycles"]["tc"], "end_points": fast["cycles"]["end_points"]}
-        rt["cycle"].update({**fast["runtime_ini"]["cycle"], "time_unit": 0.8, "utilisation_margin": 0.8})
+        cycles, cycle, control = shortest_cycle_keys()
+        doc["cycles"] = {**doc.get("cycles", {}), **cycles}
+        rt["cycle"].update(cycle)
+        rt["control"].update(control)
     return doc
 
 
