@@ -19,8 +19,9 @@ Steps (each a function, so later issues can add the closed-loop simulation as fu
                seeded fill, transfer, discharge with the grab opening, empty return, the load cell on
                CAN and the runtime planning with the measured mass; the shipped runtime.ini's
                empty_grab_mass), once at the shipped tc and once at the runtime's shortest cycle
-               (tc = auto, programme = smooth, lift = cruise, 80 % utilisation); the harbour crane
-               its constant-mass cycle;
+               (the settings of bench/scenarios/bridge_shortest_cruise.toml: tc = auto, programme =
+               smooth, lift = cruise, 80 % utilisation, the returns' hoist lead and position weight);
+               the harbour crane its constant-mass cycle;
   5. report    out/demo/summary.json (per cycle true / measured mass and cargo, tonnes and cycles per
                hour for both bridge runs side by side) and short tables on stdout.
 """
