@@ -249,8 +249,14 @@ def load_harbour(runtime_path: str):
     cp = configparser.ConfigParser(inline_comment_prefixes=(";",))
     cp.read(crane_path)
     ctl = rp["control"]
-    h = {k: _num(cp["harbour"][k]) for k in ("l1", "l2", "lc1", "lc2", "m1", "m2", "J_A", "J_c2", "tip_height",
-                                               "m", "g", "a", "b", "zk")}
+    hs = cp["harbour"]
+    h = {k: _num(hs[k]) for k in ("l1", "l2", "lc1", "lc2", "m1", "m2", "J_A", "J_c2", "tip_height",
+                                  "m", "g", "a", "b", "zk")}
+    # the jib body's inertia about A: its own (J_A, or the tapered jib m1 l1 (lc1 - l1/6)) plus the
+    # counterweight's point mass m_cw l_cw^2 (docs/MATH.md "Counterweight")
+    taper = hs.get("jib_inertia", "given").split(";")[0].strip() == "taper"
+    own = h["m1"] * h["l1"] * (h["lc1"] - h["l1"] / 6.0) if taper else h["J_A"]
+    h["J_jib"] = own + _num(hs.get("m_cw", "0")) * _num(hs.get("l_cw", "0")) ** 2
     h["empty"] = _num(rp["cycle"]["empty_grab_mass"])
     c = {k: _num(ctl[k]) for k in ("servo_bandwidth", "sway_bandwidth", "sway_observer", "sway_latency",
                                    "integral_bandwidth")}
@@ -295,7 +301,7 @@ def h_loop(h, c, T, phi0, l, m_design, m_true, cascade=True, integral=True):
     j = np.array([h["l1"] * math.sin(phi0), -h["l2"] * math.cos(th0)])       # dC_x/dq
     jz = np.array([h["l1"] * math.cos(phi0), h["l2"] * math.sin(th0)])       # dC_z/dq
     m12 = -h["m2"] * h["lc2"] * h["l1"] * math.sin(phi0 - th0)
-    Mq = np.array([[h["J_A"] + h["m2"] * h["l1"] ** 2, m12], [m12, h["J_c2"] + h["m2"] * h["lc2"] ** 2]])
+    Mq = np.array([[h["J_jib"] + h["m2"] * h["l1"] ** 2, m12], [m12, h["J_c2"] + h["m2"] * h["lc2"] ** 2]])
     Mq = Mq + m_true * np.outer(jz, jz)
     Mi = np.linalg.inv(Mq)
     g = h["g"]
@@ -313,8 +319,9 @@ def h_loop(h, c, T, phi0, l, m_design, m_true, cascade=True, integral=True):
     E = sla.expm(np.block([[Ap, Bp], [np.zeros((2, 8))]]) * T)
     Ad, Bd = E[:6, :6], E[:6, 6:]
     w = c["servo_bandwidth"]
-    m11 = h["J_A"] + (h["m2"] + m_design) * h["l1"] ** 2
-    m22 = h["J_c2"] + h["m2"] * h["lc2"] ** 2 + m_design * h["l2"] ** 2
+    # the servo's design inertias: the diagonal of Mq with the design payload (servo.c)
+    m11 = h["J_jib"] + h["m2"] * h["l1"] ** 2 + m_design * jz[0] ** 2
+    m22 = h["J_c2"] + h["m2"] * h["lc2"] ** 2 + m_design * jz[1] ** 2
     cg = math.cos(phi0 - th0)
     jp, jt = math.sin(th0) / (h["l1"] * cg), -math.cos(phi0) / (h["l2"] * cg)  # joints per metre of C_x
     w0, co, si, L1, L2, k = h_gains(c, g, l, T)

@@ -8,13 +8,34 @@
 
 #include "craneruntime/servo.h"
 
+crane_rt_status_t crane_fb_harbour_joint_inertia(const crane_harbour_params_t *h, double phi, double theta,
+                                                double m[2])
+{
+    crane_rt_status_t st = CRANE_RT_OK;
+    crane_real_t jj = CRANE_R(0.0);
+    if ((h == NULL) || (m == NULL)) {
+        st = CRANE_RT_E_NULL;
+    } else if ((isfinite(phi + theta) == 0) || (crane_harbour_jib_inertia(h, &jj, NULL) != CRANE_OK)) {
+        st = CRANE_RT_E_CONFIG;
+    } else {
+        /* the payload rides the sheave's vertical motion (the rope holds it), not its horizontal one
+         * (the pendulum): its lever arm about each joint is dC_z/dq = [l1 cos phi, l2 sin theta] */
+        const double jz1 = h->l1 * cos(phi);
+        const double jz2 = h->l2 * sin(theta);
+        m[0] = (double)jj + (h->m2 * h->l1 * h->l1) + (h->m * jz1 * jz1);
+        m[1] = h->J_c2 + (h->m2 * h->lc2 * h->lc2) + (h->m * jz2 * jz2);
+    }
+    return st;
+}
+
 double crane_fb_harbour_equiv_mass(const crane_harbour_params_t *h, double phi, double theta)
 {
     double meq = NAN;
-    if (h != NULL) {
+    crane_real_t jj = CRANE_R(0.0);
+    if ((h != NULL) && (crane_harbour_jib_inertia(h, &jj, NULL) == CRANE_OK)) {
         const double j1 = h->l1 * sin(phi);
         const double j2 = -h->l2 * cos(theta);
-        const double m11 = h->J_A + (h->m2 * h->l1 * h->l1);
+        const double m11 = (double)jj + (h->m2 * h->l1 * h->l1);
         const double m12 = -h->m2 * h->lc2 * h->l1 * sin(phi - theta);
         const double m22 = h->J_c2 + (h->m2 * h->lc2 * h->lc2);
         const double det = (m11 * m22) - (m12 * m12);
@@ -32,15 +53,28 @@ double crane_fb_servo(double mass, double w, double e, double e_dot)
     return mass * ((w * w * e) + (2.0 * w * e_dot));
 }
 
+/* the joint servo on given diagonal inertias (callers have checked the pointers) */
+static void joint_servo(const double mj[2], double w, const crane_fb_ref_t *ref, double phi, double phi_dot,
+                        double theta, double theta_dot, double *dm_a, double *dm_b)
+{
+    *dm_a = crane_fb_servo(mj[0], w, ref->phi - phi, ref->phi_dot - phi_dot);
+    *dm_b = crane_fb_servo(mj[1], w, ref->theta - theta, ref->theta_dot - theta_dot);
+}
+
 void crane_fb_harbour_joint_servo(const crane_harbour_params_t *h, double w, const crane_fb_ref_t *ref,
                                   double phi, double phi_dot, double theta, double theta_dot,
                                   double *dm_a, double *dm_b)
 {
-    if ((h != NULL) && (ref != NULL) && (dm_a != NULL) && (dm_b != NULL)) {
-        const double m11 = h->J_A + ((h->m2 + h->m) * h->l1 * h->l1);
-        const double m22 = h->J_c2 + (h->m2 * h->lc2 * h->lc2) + (h->m * h->l2 * h->l2);
-        *dm_a = crane_fb_servo(m11, w, ref->phi - phi, ref->phi_dot - phi_dot);
-        *dm_b = crane_fb_servo(m22, w, ref->theta - theta, ref->theta_dot - theta_dot);
+    double mj[2] = {0.0, 0.0};
+    if ((ref != NULL) && (dm_a != NULL) && (dm_b != NULL) &&
+        (crane_fb_harbour_joint_inertia(h, ref->phi, ref->theta, mj) == CRANE_RT_OK)) {
+        joint_servo(mj, w, ref, phi, phi_dot, theta, theta_dot, dm_a, dm_b);
+    } else if ((dm_a != NULL) && (dm_b != NULL)) {
+        /* no inertia model: no correction rather than a wrong one */
+        *dm_a = 0.0;
+        *dm_b = 0.0;
+    } else {
+        /* nothing to write */
     }
 }
 
@@ -183,41 +217,49 @@ void crane_fb_harbour_law(const crane_harbour_params_t *h, const crane_feedback_
 {
     if ((h != NULL) && (fc != NULL) && (ref != NULL) && (meas != NULL) && (effort_ff != NULL) &&
         (limit != NULL) && (s != NULL) && (dm_a != NULL) && (dm_b != NULL)) {
-        const double m11 = h->J_A + ((h->m2 + h->m) * h->l1 * h->l1);
-        const double m22 = h->J_c2 + (h->m2 * h->lc2 * h->lc2) + (h->m * h->l2 * h->l2);
+        double mj[2] = {0.0, 0.0};
+        const crane_rt_status_t mst = crane_fb_harbour_joint_inertia(h, ref->phi, ref->theta, mj);
+        const double m11 = mj[0];
+        const double m22 = mj[1];
         crane_fb_ref_t r = *ref;
         double ff_a = 0.0;
         double ff_b = 0.0;
         crane_harbour_sway_gains_t k;
-        if (fc->harbour_cascade &&
-            (crane_fb_harbour_sway_gains(h->g, meas->l, period, fc->sway_bandwidth, fc->sway_observer, &k) ==
-             CRANE_RT_OK)) {
-            const double ec = sheave_x(h, meas->phi, meas->theta) - sheave_x(h, ref->phi, ref->theta);
-            /* the angle arrives sway_latency late: compared with the reference as it was then (at the
-             * plan's 1.8 deg of swing, 20 ms are a 1 cm phantom error at a 30 m rope) */
-            const double y = ec - (meas->l * (sin(meas->psi) - sin(ref->psi - (fc->sway_latency * ref->psi_dot))));
-            double jp = 0.0;
-            double jt = 0.0;
-            crane_fb_harbour_sway_step(s, &k, period, ec, y);
-            /* the joints per metre of sheave motion at the reference pose (the outreach's schedule) */
-            if (crane_fb_harbour_sheave_to_joints(h, ref->phi, ref->theta, 1.0, &jp, &jt) == CRANE_RT_OK) {
-                r.phi += jp * s->d;
-                r.phi_dot += jp * s->d_dot;
-                r.theta += jt * s->d;
-                r.theta_dot += jt * s->d_dot;
-                ff_a = m11 * jp * s->a; /* the correction's own acceleration, fed forward */
-                ff_b = m22 * jt * s->a;
+        if (mst != CRANE_RT_OK) {
+            /* no inertia model (the parameters were validated at load: not reached in service) */
+            *dm_a = 0.0;
+            *dm_b = 0.0;
+        } else {
+            if (fc->harbour_cascade &&
+                (crane_fb_harbour_sway_gains(h->g, meas->l, period, fc->sway_bandwidth, fc->sway_observer, &k) ==
+                 CRANE_RT_OK)) {
+                const double ec = sheave_x(h, meas->phi, meas->theta) - sheave_x(h, ref->phi, ref->theta);
+                /* the angle arrives sway_latency late: compared with the reference as it was then (at the
+                 * plan's 1.8 deg of swing, 20 ms are a 1 cm phantom error at a 30 m rope) */
+                const double y = ec - (meas->l * (sin(meas->psi) - sin(ref->psi - (fc->sway_latency * ref->psi_dot))));
+                double jp = 0.0;
+                double jt = 0.0;
+                crane_fb_harbour_sway_step(s, &k, period, ec, y);
+                /* the joints per metre of sheave motion at the reference pose (the outreach's schedule) */
+                if (crane_fb_harbour_sheave_to_joints(h, ref->phi, ref->theta, 1.0, &jp, &jt) == CRANE_RT_OK) {
+                    r.phi += jp * s->d;
+                    r.phi_dot += jp * s->d_dot;
+                    r.theta += jt * s->d;
+                    r.theta_dot += jt * s->d_dot;
+                    ff_a = m11 * jp * s->a; /* the correction's own acceleration, fed forward */
+                    ff_b = m22 * jt * s->a;
+                }
             }
-        }
-        crane_fb_harbour_joint_servo(h, w, &r, meas->phi, meas->phi_dot, meas->theta, meas->theta_dot, dm_a, dm_b);
-        *dm_a += ff_a;
-        *dm_b += ff_b;
-        if (fc->harbour_integral) {
-            const double wi = fc->integral_bandwidth * w * w;
-            *dm_a += crane_fb_integral_step(&s->i_phi, r.phi - meas->phi, period, m11 * wi, effort_ff[0] + *dm_a,
-                                            limit[0]);
-            *dm_b += crane_fb_integral_step(&s->i_theta, r.theta - meas->theta, period, m22 * wi,
-                                            effort_ff[1] + *dm_b, limit[1]);
+            joint_servo(mj, w, &r, meas->phi, meas->phi_dot, meas->theta, meas->theta_dot, dm_a, dm_b);
+            *dm_a += ff_a;
+            *dm_b += ff_b;
+            if (fc->harbour_integral) {
+                const double wi = fc->integral_bandwidth * w * w;
+                *dm_a += crane_fb_integral_step(&s->i_phi, r.phi - meas->phi, period, m11 * wi, effort_ff[0] + *dm_a,
+                                                limit[0]);
+                *dm_b += crane_fb_integral_step(&s->i_theta, r.theta - meas->theta, period, m22 * wi,
+                                                effort_ff[1] + *dm_b, limit[1]);
+            }
         }
     }
 }

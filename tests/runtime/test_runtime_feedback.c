@@ -597,6 +597,79 @@ static void test_harbour_mapping(void **state)
     }
 }
 
+/* Harbour: the joint servo's inertias are the diagonal of the joint-space inertia with the payload
+ * riding the sheave's vertical motion: against the kinetic energy of a joint rate (finite differences
+ * of the sheave height), the jib body's inertia as lib states it (counterweight included), and the
+ * servo's torque for a unit error = inertia w^2; bad input gives an error and no correction. */
+static void test_harbour_joint_inertia(void **state)
+{
+    crane_machine_t m;
+    crane_limits_t lim;
+    crane_trajectory_request_t ex;
+    const double phi = 1.2;
+    const double th = 0.5;
+    const double eps = 1e-6;
+    double mj[2] = {0.0, 0.0};
+    double dma = 1.0;
+    double dmb = 1.0;
+    crane_real_t jj = CRANE_R(0.0);
+    crane_fb_ref_t ref;
+    (void)state;
+    memset(&ref, 0, sizeof(ref));
+    assert_int_equal(crane_default_machine(CRANE_MACHINE_HARBOUR, &m, &lim, &ex), CRANE_OK);
+    {
+        crane_harbour_params_t p = m.harbour;
+        p.m_cw = 40000.0;
+        p.l_cw = 8.0;
+        assert_int_equal(crane_harbour_jib_inertia(&p, &jj, NULL), CRANE_OK);
+        assert_int_equal(crane_fb_harbour_joint_inertia(&p, phi, th, mj), CRANE_RT_OK);
+        {
+            /* C_z = z_A + l1 sin phi - l2 cos theta: the payload's share m (dC_z/dq)^2 */
+            const double dzp = (p.l1 * (sin(phi + eps) - sin(phi - eps))) / (2.0 * eps);
+            const double dzt = (-p.l2 * (cos(th + eps) - cos(th - eps))) / (2.0 * eps);
+            const double m11 = (double)jj + (p.m2 * p.l1 * p.l1) + (p.m * dzp * dzp);
+            const double m22 = p.J_c2 + (p.m2 * p.lc2 * p.lc2) + (p.m * dzt * dzt);
+            assert_true(fabs(mj[0] - m11) < (1e-8 * m11));
+            assert_true(fabs(mj[1] - m22) < (1e-8 * m22));
+            /* never more than the payload at the full link length (the old sizing) */
+            assert_true(mj[1] < (p.J_c2 + (p.m2 * p.lc2 * p.lc2) + (p.m * p.l2 * p.l2)));
+            /* the counterweight is in: more than the jib's own inertia alone */
+            assert_true(mj[0] > (p.J_A + (p.m2 * p.l1 * p.l1) + (p.m * dzp * dzp)));
+        }
+        ref.phi = phi;
+        ref.theta = th;
+        crane_fb_harbour_joint_servo(&p, 2.0, &ref, phi - 1e-3, 0.0, th - 1e-3, 0.0, &dma, &dmb);
+        assert_true(fabs(dma - (mj[0] * 4.0 * 1e-3)) < (1e-9 * fabs(dma)));
+        assert_true(fabs(dmb - (mj[1] * 4.0 * 1e-3)) < (1e-9 * fabs(dmb)));
+        assert_int_equal(crane_fb_harbour_joint_inertia(NULL, phi, th, mj), CRANE_RT_E_NULL);
+        assert_int_equal(crane_fb_harbour_joint_inertia(&p, phi, th, NULL), CRANE_RT_E_NULL);
+        assert_int_equal(crane_fb_harbour_joint_inertia(&p, NAN, th, mj), CRANE_RT_E_CONFIG);
+        p.l1 = -1.0; /* invalid parameters: no inertia, no correction */
+        assert_int_equal(crane_fb_harbour_joint_inertia(&p, phi, th, mj), CRANE_RT_E_CONFIG);
+        crane_fb_harbour_joint_servo(&p, 2.0, &ref, phi - 1e-3, 0.0, th - 1e-3, 0.0, &dma, &dmb);
+        assert_true((dma == 0.0) && (dmb == 0.0));
+        assert_false(isfinite(crane_fb_harbour_equiv_mass(&p, phi, th)) != 0);
+        {
+            crane_feedback_config_t fc;
+            crane_harbour_meas_t meas;
+            crane_harbour_loop_t s;
+            const double ff[2] = {0.0, 0.0};
+            const double lm[2] = {1e7, 1e7};
+            memset(&fc, 0, sizeof(fc));
+            memset(&meas, 0, sizeof(meas));
+            memset(&s, 0, sizeof(s));
+            fc.harbour_integral = true;
+            meas.phi = phi - 1e-3;
+            meas.theta = th;
+            meas.l = 20.0;
+            dma = 1.0;
+            dmb = 1.0;
+            crane_fb_harbour_law(&p, &fc, 2.0, 0.02, &ref, &meas, ff, lm, &s, &dma, &dmb);
+            assert_true((dma == 0.0) && (dmb == 0.0));
+        }
+    }
+}
+
 /* Harbour: the sway feedback is refused (not validated); with it off, a transfer against a perfect
  * plant (measured joints = the reference) runs through to DISCHARGE and the joint servo adds
  * nothing to the feedforward. */
@@ -1193,6 +1266,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_excessive_correction_trips),
         cmocka_unit_test(test_config_check),
         cmocka_unit_test(test_harbour_mapping),
+        cmocka_unit_test(test_harbour_joint_inertia),
         cmocka_unit_test(test_harbour_program),
         cmocka_unit_test(test_harbour_cascade_stable),
         cmocka_unit_test(test_harbour_cascade_rest),

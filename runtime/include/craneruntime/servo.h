@@ -26,9 +26,20 @@ double crane_fb_harbour_equiv_mass(const crane_harbour_params_t *h, double phi, 
 double crane_fb_servo(double mass, double w, double e, double e_dot);
 
 /**
+ * Harbour crane: the diagonal of the joint-space inertia that the joint servo is sized on, at the
+ * pose (phi, theta): m[0] = J + m2 l1^2 + m (l1 cos phi)^2, m[1] = J_c2 + m2 lc2^2 + m (l2 sin theta)^2,
+ * J the jib body's inertia about A (lib's crane_harbour_jib_inertia: jib_inertia and the
+ * counterweight). The payload rides the sheave's vertical motion only (its horizontal motion is the
+ * pendulum's), so its arm about each joint is dC_z/dq, not the link length.
+ * Errors: CRANE_RT_E_NULL; CRANE_RT_E_CONFIG (invalid parameters, a non-finite pose).
+ */
+crane_rt_status_t crane_fb_harbour_joint_inertia(const crane_harbour_params_t *h, double phi, double theta,
+                                                double m[2]);
+
+/**
  * Harbour crane: the joint servo's torques about the reference (docs/CONTROL.md "Harbour joint
- * servo"), critically damped at bandwidth w on the diagonal inertias of jib and lever with the
- * payload at the sheave: dM_A = m11 (w^2 e_phi + 2 w e_phi'), the same for the lever.
+ * servo"), critically damped at bandwidth w on crane_fb_harbour_joint_inertia at the reference pose:
+ * dM_A = m11 (w^2 e_phi + 2 w e_phi'), the same for the lever; 0 if that inertia cannot be had.
  */
 void crane_fb_harbour_joint_servo(const crane_harbour_params_t *h, double w, const crane_fb_ref_t *ref,
                                   double phi, double phi_dot, double theta, double theta_dot,
