@@ -167,6 +167,36 @@ def loop_ss(w, crane, m_model, m_true, l):
     return Al, Bl, Cu, T
 
 
+def bridge_map(w, crane, m_model, m_true, l, wi):
+    """One-scan map of the bridge loop with the integral (bridge_integral = on, corner wi [rad/s];
+    wi = 0: the loop of loop_ss), as the C code runs it (machine_bridge.c): the angle offset delta
+    shifts the LQR's reference (xi + l delta, psi + delta) and feeds forward m g delta on the trolley;
+    delta_(k+1) = delta_k - T wi e_p / l with e_p = y[0] - l y[2] the measured payload error.
+    State s_k = [x_k, xh_(k-1), u_(k-1), u_(k-2), delta_k, fd_(k-1)] (fd the applied m g delta)."""
+    T, fs = crane["T"], crane["fmax"]
+    K, _, _, _, _ = lqr_gain(w, crane, m_model, l)
+    M, Adm, Bdm, C = kalman_gain(w, crane, m_model, l)
+    A, B = plant(crane["m1"], m_true, crane["g"], l)
+    Ad, Bd = discretise(A, B, T)
+    kx, ku = K[0, :4], K[0, 4]
+    mg = m_model * crane["g"]
+
+    def tick(s):
+        x, xh, u1, u2, d, fd1 = s[0:4], s[4:8], s[8], s[9], s[10], s[11]
+        y = C @ x
+        yr = y - np.array([l * d, 0.0, d])
+        xp = Adm @ xh + (Bdm * fs).ravel() * u2
+        xn = xp + M @ (yr - C @ xp)
+        u = -kx @ xn - ku * u1
+        fd = mg * d
+        dn = d - T * wi * (y[0] - l * y[2]) / l
+        return np.concatenate([Ad @ x + Bd.ravel() * (fs * u1 + fd1), xn, [u, u1, dn, fd]])
+
+    Mp = np.column_stack([tick(np.eye(12)[k]) for k in range(12)])
+    keep = list(range(12 if wi > 0.0 else 10))
+    return Mp[np.ix_(keep, keep)], keep
+
+
 def margins(w, crane, m_model, m_true, l, nfreq=20000):
     Al, Bl, Cu, T = loop_ss(w, crane, m_model, m_true, l)
     return margins_of(Al, Bl, Cu, T, nfreq)

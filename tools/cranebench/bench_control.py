@@ -62,6 +62,48 @@ CASES = {
     "gust": {**CLEAN, "wind": {"gust": [{"start": 8.0, "duration": 4.0, "amplitude": 3000.0}]}},
     "noise": {"sensors": {"rope_angle": {"noise_std": 0.000872664626}, "rope_length": {"noise_std": 0.001}}},
 }
+# issue 14's full case list (extra rows: the cases above keep their names and plant tables, so the
+# baseline traces still compare): mass 0.4x / 1.5x, rope -5 % / +-10 %, gusts of 3 and 6 kN of both
+# signs, trolley friction 2x, drive lag 2x (every drive and the hoist), the sensor noise over 10 seeds
+# (noise = the plant's default seed 1, noise-s2 .. noise-s10; the report gives the worst of the ten).
+NOISE_SEEDS = 10
+
+
+def _gust(amplitude: float) -> dict:
+    return {**CLEAN, "wind": {"gust": [{"start": 8.0, "duration": 4.0, "amplitude": amplitude}]}}
+
+
+def full_cases(base: dict, m: float, rope0: float, drives: dict[str, float], friction: dict | None) -> dict:
+    """The full case list of one machine: base (the original six) plus the extra rows."""
+    out = dict(base)
+    for f in (0.4, 1.5):
+        out[f"mass{f}"] = {**CLEAN, "payload": {"mass": f * m}}
+    for e in (-0.05, 0.10, -0.10):
+        out[f"rope{e * 100:+.0f}%"] = {**CLEAN, "rope": {"length_error": e * rope0}}
+    # a steady wind on the payload (not in the issue's list: the steady-force rejection, item 2)
+    out["wind+1k"] = {**CLEAN, "wind": {"mean": 1000.0}}
+    out["gust-3k"] = _gust(-3000.0)
+    out["gust+6k"] = _gust(6000.0)
+    out["gust-6k"] = _gust(-6000.0)
+    if friction is not None:
+        out["friction2x"] = {**CLEAN, "friction": {k: 2.0 * v for k, v in friction.items()}}
+    out["lag2x"] = {**CLEAN, "drives": {n: {"tau": 2.0 * t} for n, t in drives.items() if n != "hoist"},
+                    "hoist": {"tau": 2.0 * drives["hoist"]}}
+    for k in range(2, NOISE_SEEDS + 1):  # noise runs on the plant's default seed, 1
+        out[f"noise-s{k}"] = {**base["noise"], "seed": k}
+    return out
+
+
+def _plant_defaults(machine: str) -> tuple[dict[str, float], dict | None]:
+    """The plant's drive lags and (bridge) trolley friction, from sim_plant's own defaults."""
+    from sim_plant import params as sp
+    p = sp.default_params(machine)
+    drives = {n: d.tau for n, d in p.drives.items()} | {"hoist": p.hoist.tau}
+    # the harbour plant has no joint friction (sim_plant: Coulomb level 0, no viscous term)
+    fr = {"coulomb_coeff": p.friction.coulomb_coeff, "viscous": p.friction.viscous} if machine == "bridge" else None
+    return drives, fr
+
+
 # runtime.ini [control] of the methods
 METHODS = {"ff": {"feedback": "off"}, "ff+fb": {"feedback": "on"},
            "trapezoid": {"feedback": "off", "reference": "trapezoid"},
@@ -84,6 +126,8 @@ H_METHODS = {"servo": {"feedback": "off"},
              "servo+i": {"feedback": "off", "harbour_integral": "on"},
              "cascade": {"feedback": "off", "harbour_sway": "cascade"},
              "cascade+i": {"feedback": "off", "harbour_sway": "cascade", "harbour_integral": "on"}}
+CASES = full_cases(CASES, CRANE["m"], CRANE["zt"], *_plant_defaults("bridge"))
+H_CASES = full_cases(H_CASES, H_CRANE["m"], H_ROPE0, *_plant_defaults("harbour"))
 MACHINES = {"bridge": (CASES, METHODS), "harbour": (H_CASES, H_METHODS)}
 
 
@@ -208,20 +252,113 @@ def real_cycle_main(args, ini: dict, build: Path, out: Path) -> int:
     return 0 if rc == 0 else 1
 
 
+# issue 14's targets: every phase end and 5 s later
+SWAY_NOMINAL_DEG = 0.01
+
+
+def phase_ends(spec: dict, phases: list[dict], tr: dict, after: float = 5.0) -> list[dict]:
+    """Per transfer / return that ran: residual sway and the horizontal (x) / vertical (z) payload
+    error at its end and 5 s later (the dwell's / the settle's end; None where the trace ends first)."""
+    n = len(tr["t"])
+    out = []
+    for ph in phases:
+        if ph["phase"] not in ("transfer", "return") or not ph.get("reached") or not ph.get("ran", True):
+            continue
+        i1 = int(round(ph["t_end"] / spec["period"]))
+        j = i1 + int(round(after / spec["period"]))
+        ok = j < n
+        out.append({"phase": ph["phase"], "sway_deg": ph["residual_sway_deg"],
+                    "sway_deg_5s": _sway(tr, j) if ok else None,
+                    "x_err_m": ph["position_error_x_m"], "z_err_m": ph["position_error_z_m"],
+                    "x_err_m_5s": float(tr["payload_x"][j] - ph["target"][0]) if ok else None,
+                    "z_err_m_5s": float(tr["payload_z"][j] - ph["target"][1]) if ok else None})
+    return out
+
+
+def safe_stopped(tel: dict) -> bool:
+    """Whether the runtime entered SAFE_STOP (or FAULT) at any scan of the run (its telemetry)."""
+    ph = np.asarray(tel.get("phase", ()), dtype=int)
+    bad = [closed_loop.PHASES.index("SAFE_STOP"), closed_loop.PHASES.index("FAULT")]
+    return bool(np.isin(ph, bad).any())
+
+
+def targets(r: dict) -> dict:
+    """Issue 14's targets for one row: sway < 0.1 deg (0.01 nominal) and |x| < 2 cm at every phase
+    end and 5 s later, no SAFE_STOP; None where the row has no figure for it."""
+    pe = r.get("phase_ends") or []
+    lim = SWAY_NOMINAL_DEG if r["case"] == "nominal" else SWAY_TARGET_DEG
+    sw = [v for p in pe for v in (p["sway_deg"], p["sway_deg_5s"]) if v is not None]
+    xe = [abs(v) for p in pe for v in (p["x_err_m"], p["x_err_m_5s"]) if v is not None]
+    return {"sway": (max(sw) < lim) if sw else None, "horizontal": (max(xe) < HORIZONTAL_TARGET_M) if xe else None,
+            "no_safe_stop": None if "safe_stop" not in r else not r["safe_stop"],
+            "sway_max_deg": max(sw, default=None), "x_err_max_m": max(xe, default=None),
+            "z_err_max_m": max((abs(p["z_err_m"]) for p in pe), default=None)}
+
+
+def targets_table(rows: list[dict], machine: str, args, path: str) -> str:
+    """The markdown table of the issue-14 figures (docs/BENCHMARKS.md): per method and case the sway
+    and horizontal error at each phase end / 5 s later, the vertical error (a rope bias the encoder
+    cannot see), SAFE_STOP, the RMS setpoint rates; the noise seeds folded into their worst."""
+    f = lambda v, fmt, k=1.0: "-" if v is None else format(k * v, fmt)  # noqa: E731
+    yn = lambda v: "-" if v is None else ("yes" if v else "**NO**")  # noqa: E731
+    rates = [n for _, n in analysis.SETPOINTS[machine]]
+    unit, k = ("kN/s", 1e-3) if machine == "bridge" else ("MN m/s", 1e-6)
+    lines = [f"{machine}, {args.period * 1e3:.0f} ms scan, {path}; "
+             f"{'transfer + return' if args.cycle else 'transfer'}: sway deg / |x| cm at each phase end and 5 s later "
+             f"(T = transfer, R = return); z: vertical error at the end (cm); targets sway < {SWAY_TARGET_DEG} deg "
+             f"(nominal < {SWAY_NOMINAL_DEG}), |x| < {HORIZONTAL_TARGET_M * 100:.0f} cm, no SAFE_STOP", "",
+             "| method | case | T sway end / +5 s | T x end / +5 s | R sway end / +5 s | R x end / +5 s | z T / R | "
+             "SAFE_STOP | " + " | ".join(f"{n.split('_')[0]} rate {unit}" for n in rates) + " | targets |",
+             "|---|---|---|---|---|---|---|---|" + "---|" * len(rates) + "---|"]
+    groups: dict[tuple[str, str], list[dict]] = {}
+    for r in rows:
+        c = "noise (worst of %d)" % NOISE_SEEDS if r["case"].startswith("noise") else r["case"]
+        groups.setdefault((r["method"], c), []).append(r)
+    for (m, c), rs in groups.items():
+        # the worst row of the group: the one with the largest sway (then the largest error)
+        def key(r):
+            t = r.get("targets", {})
+            return (t.get("sway_max_deg") or 0.0, t.get("x_err_max_m") or 0.0)
+        r = max(rs, key=key)
+        if "note" in r and not r.get("phase_ends"):
+            lines.append(f"| {m} | {c} | {r['note']} |")
+            continue
+        pe = {p["phase"]: p for p in r.get("phase_ends", [])}
+
+        def cell(ph, a, b, kk, fmt):
+            p = pe.get(ph)
+            return "-" if p is None else f"{f(p[a], fmt, kk)} / {f(p[b], fmt, kk)}"
+        def absx(ph, a, b):
+            p = pe.get(ph)
+            return "-" if p is None else f"{f(p[a] and abs(p[a]), '.2f', 100)} / {f(p[b] and abs(p[b]), '.2f', 100)}"
+        t = r.get("targets", {})
+        met = all(t.get(q) is not False for q in ("sway", "horizontal", "no_safe_stop"))
+        zs = " / ".join(f(pe[ph]["z_err_m"], ".1f", 100) if ph in pe else "-" for ph in ("transfer", "return"))
+        rr = r.get("setpoint_rate_rms", {})
+        lines.append(f"| {m} | {c} | {cell('transfer', 'sway_deg', 'sway_deg_5s', 1.0, '.4f')} | "
+                     f"{absx('transfer', 'x_err_m', 'x_err_m_5s')} | {cell('return', 'sway_deg', 'sway_deg_5s', 1.0, '.4f')} | "
+                     f"{absx('return', 'x_err_m', 'x_err_m_5s')} | {zs} | {('**yes**' if r['safe_stop'] else 'no') if 'safe_stop' in r else '-'} | "
+                     + " | ".join(f(rr.get(n), ".2f", k) for n in rates) + f" | {'yes' if met else '**NO**'}"
+                     + (f" ({r['note']})" if "note" in r else "") + " |")
+    return "\n".join(lines) + "\n"
+
+
 def run_name(method: str, case: str) -> str:
     return f"{method.replace('+', '_')}_{case.replace('+', 'p').replace('%', 'pc').replace('.', '_')}"
 
 
 def scenario(method: str, case: str, period: float = 0.02, substeps: int = 2,
-             ini: dict[str, dict[str, object]] | None = None, machine: str = "bridge") -> dict:
-    """The crane-scenario document of one bench run: one transfer and its 5 s DISCHARGE dwell.
+             ini: dict[str, dict[str, object]] | None = None, machine: str = "bridge",
+             cycle: bool = False) -> dict:
+    """The crane-scenario document of one bench run: one transfer and its 5 s DISCHARGE dwell
+    (cycle: the whole cycle, the return and the 5 s after it too).
     ini: runtime.ini overrides {section: {key: value}} on top of the method's [control]."""
     cases, methods = MACHINES[machine]
     runtime_ini: dict[str, dict[str, object]] = {"control": dict(methods[method])}
     for sec, keys in (ini or {}).items():
         runtime_ini.setdefault(sec, {}).update(keys)
     return {"machine": machine, "name": run_name(method, case), "period": period, "substeps": substeps,
-            "cycles": {"count": 1, "stop_after": "discharge"},
+            "cycles": {"count": 1, "stop_after": "settle" if cycle else "discharge"},
             "runtime_ini": runtime_ini, "plant": cases[case]}
 
 
@@ -262,6 +399,8 @@ def main(argv=None) -> int:
                     help="tuning only: cranebench.offline_loop (memory port, no kernel CAN); NOT the bench's numbers")
     ap.add_argument("--ini", action="append", default=[], metavar="SECTION.KEY=VALUE",
                     help="runtime.ini override in every run (repeatable)")
+    ap.add_argument("--cycle", action="store_true",
+                    help="the whole cycle: transfer, 5 s dwell, return, 5 s settle (every phase end and 5 s later)")
     ap.add_argument("--real-cycle", action="store_true",
                     help="the real grab cycle's rows instead (--cases from: " + ", ".join(REAL_CASES).replace("%", "%%") + ")")
     args = ap.parse_args(argv)
@@ -283,7 +422,7 @@ def main(argv=None) -> int:
         for c in (fb_cases if m == "ff+fb" else cases):
             if c not in all_cases:
                 raise SystemExit(f"unknown case {c} (implemented: {', '.join(all_cases)})")
-            doc = scenario(m, c, args.period, args.substeps, ini, machine)
+            doc = scenario(m, c, args.period, args.substeps, ini, machine, cycle=args.cycle)
             try:
                 s = runner.prepare(runner.validate(doc, f"bench {m} x {c}", doc["name"]), out, index=i)
                 runner.check_config(s, build)
@@ -327,13 +466,20 @@ def main(argv=None) -> int:
                     r["position_error_x_m_5s"] = float(tr["payload_x"][j] - ph["target"][0])
                     r["position_error_z_m_5s"] = float(tr["payload_z"][j] - ph["target"][1])
                 r["setpoint_rate_rms"] = analysis.setpoint_rate_rms(s, tr, ph_start(s), len(tr["t"]) - 1)
+                r["phase_ends"] = phase_ends(s, sm["phases"], tr)
+            tel_f = out / f"{s['name']}_telemetry.npz"
+            if tel_f.exists():
+                r["safe_stop"] = safe_stopped(dict(np.load(tel_f)))
+            r["targets"] = targets(r)
             if "note" not in r and (not args.offline or otel is not None) and \
-                    sm["final_phase"] not in ("DISCHARGE", "RETURN_TO_VESSEL"):
+                    sm["final_phase"] not in ("DISCHARGE", "RETURN_TO_VESSEL") + \
+                    (("HANDBACK", "WAIT_HANDOVER") if args.cycle else ()):
                 r["note"] = f"ended in {sm['final_phase']} ({sm['cause']})"
         except (OSError, ValueError, KeyError) as e:
             r["note"] = f"no result: {e}"
         rows.append(r)
     path = "memory port, offline (tuning, not the bench)" if args.offline else "lock-step over vcan"
+    (out / "bench_control_targets.md").write_text(targets_table(rows, machine, args, path))
     if machine == "harbour":
         return harbour_report(rows, args, path, wall, rc, out)
     zvd = {r["case"]: r for r in rows if r["method"] == "zvd"}
