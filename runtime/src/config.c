@@ -385,6 +385,8 @@ static void build(parse_t *ps, crane_runtime_config_t *cfg)
     pc->feedback.sway_latency = crane_cfg_val(ps, CRANE_CFG_KEY_SWAY_LATENCY);
     pc->feedback.harbour_integral = (strcmp(crane_cfg_sval(ps, CRANE_CFG_KEY_HARBOUR_INTEGRAL), "on") == 0);
     pc->feedback.integral_bandwidth = crane_cfg_val(ps, CRANE_CFG_KEY_INTEGRAL_BANDWIDTH);
+    pc->feedback.bridge_integral = (strcmp(crane_cfg_sval(ps, CRANE_CFG_KEY_BRIDGE_INTEGRAL), "on") == 0);
+    pc->feedback.bridge_integral_bandwidth = crane_cfg_val(ps, CRANE_CFG_KEY_BRIDGE_INTEGRAL_BANDWIDTH);
     build_runtime(ps, cfg);
 
     /* cross-field checks, each naming the key and its line */

@@ -442,6 +442,7 @@ void crane_fb_reset(crane_feedback_t *fb)
             fb->xh[i] = 0.0;
         }
         fb->primed = false;
+        fb->i_pos = 0.0;
         {
             static const crane_harbour_loop_t harbour_rest = {0};
             fb->harbour = harbour_rest; /* the harbour cascade and integrators start at rest too */

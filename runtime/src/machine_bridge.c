@@ -173,6 +173,29 @@ static double hold_fade(const crane_rt_law_t *law, double df)
 }
 
 /*
+ * The bridge integral (docs/CONTROL.md "Bridge integral action"): a steady force on the payload F_w
+ * (wind; a friction or mass error acts alike) holds the rope at psi_w = -F_w / (m g) with the trolley
+ * l psi_w upwind of the payload. The LQR alone resists that angle (its angle weight), so the payload
+ * stays off the target (13 cm under 1 kN at the 17 m rope). The integral moves the LQR's equilibrium
+ * instead of fighting it: an angle offset delta (fb.i_pos) shifts the reference (xi + l delta,
+ * psi + delta: the payload's target unchanged) and feeds forward the rope's pull m g delta on the
+ * trolley, and delta integrates the measured payload position error e_p = e_xi - l e_psi:
+ * delta' = -wi e_p / l, so it settles where e_p = 0, at delta = psi_w. Anti-windup: delta stands
+ * still while the total force is at the drive limit and the error would push it further, and
+ * m g |delta| never exceeds the limit (crane_fb_integral_step). delta starts at 0 with each phase.
+ */
+static double bridge_integral(const crane_program_config_t *cfg, const crane_machine_t *params, crane_rt_law_t *law,
+                              const crane_axis_input_t *meas, double effort)
+{
+    const double l = meas[CRANE_AXIS_HOIST].position;
+    const double ep = (meas[CRANE_AXIS_TROLLEY].position - law->ref.xi) -
+                      (l * (meas[CRANE_AXIS_ROPESENS].position - law->ref.psi));
+    const double e = (l > 0.0) ? (-(cfg->feedback.bridge_integral_bandwidth * ep) / l) : 0.0;
+    return crane_fb_integral_step(&law->fb.i_pos, e, cfg->period, params->bridge.m * cfg->g, effort,
+                                  law->fb.table.f_scale);
+}
+
+/*
  * Per tick (docs/CONTROL.md). Classic references: a trolley position servo (the speed/position loop
  * a drive would close), critically damped at servo_bandwidth on the rigid mass m1 + m; no sway
  * term. The paper's path: the tracking feedback when on; off, nothing is touched and the outputs
@@ -190,10 +213,22 @@ static void bridge_correct(const crane_program_config_t *cfg, const crane_machin
         out->effort[CRANE_AXIS_TROLLEY] += df;
         out->fb_correction = df;
     } else if (cfg->feedback.enabled) {
-        const double df = hold_fade(law, crane_fb_step(&law->fb, &cfg->feedback, cfg->period, &law->ref,
-                                                       tr->position, tr->velocity,
-                                                       meas[CRANE_AXIS_ROPESENS].position,
-                                                       meas[CRANE_AXIS_HOIST].position));
+        crane_fb_ref_t r = law->ref;
+        double fd = 0.0;
+        double df;
+        if (cfg->feedback.bridge_integral) {
+            /* the equilibrium the integral has found so far (bridge_integral) */
+            r.xi += meas[CRANE_AXIS_HOIST].position * law->fb.i_pos;
+            r.psi += law->fb.i_pos;
+            fd = params->bridge.m * cfg->g * law->fb.i_pos;
+        }
+        df = crane_fb_step(&law->fb, &cfg->feedback, cfg->period, &r, tr->position, tr->velocity,
+                           meas[CRANE_AXIS_ROPESENS].position, meas[CRANE_AXIS_HOIST].position);
+        if (cfg->feedback.bridge_integral) {
+            (void)bridge_integral(cfg, params, law, meas, out->effort[CRANE_AXIS_TROLLEY] + df + fd);
+            df += fd;
+        }
+        df = hold_fade(law, df);
         if (law->hold_weight > 0.0) {
             law->fb.u_prev = hold_fade(law, law->fb.u_prev); /* the input applied (crane_fb_step) */
         }

@@ -323,10 +323,86 @@ static void test_hold_weight_in_handback(void **state)
     }
 }
 
+/* The bridge integral (bridge_integral = on) against a steady wind: in DISCHARGE at the hopper a
+ * linear trolley-pendulum (m1 xi'' = F - m g psi, l psi'' = xi'' - g psi - F_w / m, the trolley
+ * frictionless) takes the program's force with a steady 1 kN on the payload. The LQR alone leaves a
+ * steady payload offset (its angle weight resists standing the trolley upwind); with the integral
+ * the offset goes to a small share of it. */
+static double wind_offset(bool integral)
+{
+    crane_program_config_t c = config();
+    crane_program_outputs_t out;
+    crane_diag_t d = {NULL, 0.0, 0.0, 0.0};
+    const double fw = 1000.0;
+    const uint32_t sub = 10U;
+    double xi;
+    double xid = 0.0;
+    double psi = 0.0;
+    double psid = 0.0;
+    double l;
+    double m1;
+    double m;
+    uint32_t k;
+    c.feedback.enabled = true;
+    c.discharge_friction_aware = false;
+    c.feedback.bridge_integral = integral;
+    c.dwell_cycles = (uint32_t)(60.0 / c.period);
+    m1 = c.transfer_machine.bridge.m1;
+    m = c.transfer_machine.bridge.m;
+    assert_int_equal(crane_program_init(&PROG, &c, &d), CRANE_RT_OK);
+    scan(&c, 0.0, false, 0.0, &out);
+    scan(&c, 0.0, true, 0.0, &out);
+    for (k = 0U; (k < 100000U) && (PROG.phase == CRANE_PHASE_TRANSFER_TO_HOPPER); k++) {
+        crane_program_inputs_t in;
+        crane_setpoint_t sp;
+        const double t = (double)(PROG.cycle - PROG.entry_cycle) * c.period;
+        assert_int_equal(crane_machine_eval(PROG.active_machine, &PROG.plan.traj, t, CRANE_SIDE_RIGHT, &sp, &d),
+                         CRANE_OK);
+        plant(&c, &in, sp.bridge.rope.xi[0], sp.bridge.rope.xi[1], 0.0);
+        in.axis[CRANE_AXIS_HOIST].position = sp.bridge.rope.l[0];
+        in.axis[CRANE_AXIS_ROPESENS].position = sp.payload.psi[0];
+        assert_int_equal(crane_program_step(&PROG, &in, &out), CRANE_RT_OK);
+    }
+    assert_int_equal(PROG.phase, CRANE_PHASE_DISCHARGE);
+    xi = c.hopper_x;
+    l = c.transfer_machine.bridge.zt - c.hopper_z;
+    for (k = 0U; k < (uint32_t)(40.0 / c.period); k++) {
+        crane_program_inputs_t in;
+        uint32_t s;
+        plant(&c, &in, xi, xid, c.hopper_z);
+        in.axis[CRANE_AXIS_ROPESENS].position = psi;
+        assert_int_equal(crane_program_step(&PROG, &in, &out), CRANE_RT_OK);
+        assert_int_equal(PROG.phase, CRANE_PHASE_DISCHARGE);
+        assert_int_equal(out.event.cause, CRANE_CAUSE_NONE);
+        for (s = 0U; s < sub; s++) {
+            const double h = c.period / (double)sub;
+            const double xidd = (out.effort[CRANE_AXIS_TROLLEY] - (m * c.g * psi)) / m1;
+            const double psidd = (xidd - (c.g * psi) - (fw / m)) / l;
+            xi += h * xid;
+            xid += h * xidd;
+            psi += h * psid;
+            psid += h * psidd;
+        }
+    }
+    print_message("bridge integral %s: payload offset %.4f m under a steady %.0f N wind\n", integral ? "on" : "off",
+                  (xi - (l * psi)) - c.hopper_x, fw);
+    return (xi - (l * psi)) - c.hopper_x;
+}
+
+static void test_bridge_integral(void **state)
+{
+    const double off = wind_offset(false);
+    const double on = wind_offset(true);
+    (void)state;
+    assert_true(fabs(off) > 0.01);
+    assert_true(fabs(on) < (0.1 * fabs(off)));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_start_from_last_sample),
+        cmocka_unit_test(test_bridge_integral),
         cmocka_unit_test(test_start_from_window_mean),
         cmocka_unit_test(test_start_window_too_long),
         cmocka_unit_test(test_hold_fade),

@@ -64,6 +64,8 @@ typedef struct {
     double sway_latency;   /**< harbour cascade: the rope angle's latency, compensated on the reference [s] */
     bool harbour_integral; /**< harbour: harbour_integral = on (integral action in the joint servo) */
     double integral_bandwidth; /**< harbour: the joint servo's integral corner [rad/s] */
+    bool bridge_integral;  /**< bridge: bridge_integral = on (integral of the payload position error) */
+    double bridge_integral_bandwidth; /**< bridge: its corner wi [rad/s] (gain k_x wi) */
 } crane_feedback_config_t;
 
 /** One design point of the model. */
@@ -105,6 +107,7 @@ typedef struct {
     double u_prev2;    /**< the one before (applied by the plant during the last cycle) */
     double xh[CRANE_FB_NX]; /**< estimated state error */
     bool primed;       /**< xh valid */
+    double i_pos;      /**< bridge integral: the estimated payload position error's integral [m s] */
     crane_harbour_loop_t harbour; /**< harbour crane: sway cascade and joint integrators */
 } crane_feedback_t;
 
