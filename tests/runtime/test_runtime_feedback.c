@@ -960,7 +960,7 @@ static double harbour_radius(double m[HN][HN])
 }
 
 /* Closed-loop eigenvalues inside the unit circle over the schedule: rope lengths 8 .. 34 m, jib
- * angles from the vessel to the hopper (outreach 32.4 .. 12 m; 13.9 m at 20 ms), payload the empty grab (the
+ * angles from the vessel to the hopper (outreach 32.4 .. 12 m), payload the empty grab (the
  * return's design) and the full one, nominal and +50 % (the transfer's design), 10 and 20 ms scans; cascade and integral on, the cascade only, the
  * integral only, and neither. Each column of the one-scan map from a small perturbation of one state (the law is linear
  * about rest). Without the cascade nothing damps the pendulum (its modes stay on the unit circle:
@@ -992,10 +992,9 @@ static void test_harbour_cascade_stable(void **state)
         for (a = 0U; a < 5U; a++) {
             for (b = 0U; b < 4U; b++) {
                 for (c = 0U; c < 3U; c++) {
-                    /* at 20 ms the hopper pose is left out: there the joint servo itself (with or
-                     * without these options) has no margin on the lever (docs/CONTROL.md "Margins"),
-                     * checked from 13.9 m */
-                    const double phi0 = ((period > 0.015) && (b == 3U)) ? 1.28 : phis[b];
+                    /* the hopper pose at 20 ms too: the joint servo sized on the payload's vertical
+                     * arm has margin there (it had none with the payload at the full lever length) */
+                    const double phi0 = phis[b];
                     const double th0 = harbour_theta(&h, phi0);
                     crane_harbour_params_t hd = h;
                     const double scale[HN] = {1e-6, 1e-6, 1e-6, 1e-6, 1e-5, 1e-5, 1e2, 1e2,
