@@ -442,6 +442,8 @@ def main(argv=None) -> int:
     ap.add_argument("--lmax", type=float, default=None, help="longest rope length [m] (default: zt)")
     ap.add_argument("--mass", choices=("full", "empty"), default="full")
     ap.add_argument("--c-gains", metavar="BINARY", help="compare with BINARY --print-gains (full mass, 9 and 21 m)")
+    ap.add_argument("--integral", action="store_true",
+                    help="bridge: the loop with bridge_integral = on (corner bridge_integral_bandwidth), 10 and 20 ms")
     ap.add_argument("--machine", choices=("bridge", "harbour"), default="bridge",
                     help="harbour: the joint servo with the sway cascade and the integral, 10 and 20 ms")
     args = ap.parse_args(argv)
@@ -451,6 +453,23 @@ def main(argv=None) -> int:
     m = crane["m"] if args.mass == "full" else crane["empty"]
     lmin = args.lmin if args.lmin is not None else crane["zt"] - 8.0  # at the hopper (zk = 8)
     lmax = args.lmax if args.lmax is not None else crane["zt"] + 4.0  # lowest vessel end point (z = -4)
+    if args.integral:
+        rp = configparser.ConfigParser(inline_comment_prefixes=(";",))
+        rp.read(args.runtime)
+        wi = _num(rp["control"].get("bridge_integral_bandwidth", "0.3"))
+        for T in (0.01, 0.02):
+            c = dict(crane, T=T)
+            for l in (lmin, lmax):
+                for f in (1.0, 0.4, 1.5):
+                    M, keep = bridge_map(w, c, m, f * m, l, wi)
+                    out = f"integral wi {wi} T {T * 1e3:.0f} ms l {l:.1f} m true m x{f}: rho {max(abs(np.linalg.eigvals(M))):.5f}"
+                    for st, tag in ((8, "force"), (11, "m g delta")):
+                        Al, Bl, Cu, D = h_break(M, keep, st)
+                        r = margins_of(Al, Bl, Cu, T, D=D)
+                        out += (f" | at {tag}: GM +{r['gm_up_db']:.1f} / {r['gm_dn_db']:.1f} dB, PM {r['pm_deg']:.1f} deg,"
+                                f" delay margin {r['dm_s'] * 1e3:.0f} ms")
+                    print(out)
+        return 0
     print(f"weights {w}")
     print(f"model m1={crane['m1']} m={m} g={crane['g']} T={crane['T']} F_s={crane['fmax']}")
     for l in (lmin, lmax):
