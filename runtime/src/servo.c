@@ -221,15 +221,15 @@ void crane_fb_harbour_law(const crane_harbour_params_t *h, const crane_feedback_
         const crane_rt_status_t mst = crane_fb_harbour_joint_inertia(h, ref->phi, ref->theta, mj);
         const double m11 = mj[0];
         const double m22 = mj[1];
-        crane_fb_ref_t r = *ref;
-        double ff_a = 0.0;
-        double ff_b = 0.0;
-        crane_harbour_sway_gains_t k;
         if (mst != CRANE_RT_OK) {
             /* no inertia model (the parameters were validated at load: not reached in service) */
             *dm_a = 0.0;
             *dm_b = 0.0;
         } else {
+            crane_fb_ref_t r = *ref;
+            double ff_a = 0.0;
+            double ff_b = 0.0;
+            crane_harbour_sway_gains_t k;
             if (fc->harbour_cascade &&
                 (crane_fb_harbour_sway_gains(h->g, meas->l, period, fc->sway_bandwidth, fc->sway_observer, &k) ==
                  CRANE_RT_OK)) {
