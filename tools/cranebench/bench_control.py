@@ -25,6 +25,10 @@ noise-free (quantisation and the rope sensor's 20 ms latency stay) so that each 
 thing: nominal; mass 0.8x / 1.2x (--payload-mass); rope +5 % (--rope-length-error: the true rope
 is 5 % longer than the encoder reads); gust (1-cos, 3 kN peak on the payload over 4 s from t = 8 s);
 noise (the plant's default rope-angle sensor noise, 0.05 deg std, and rope length noise 1 mm).
+--cases full adds issue 14's whole list (full_cases: mass 0.4x / 1.5x, rope -5 % / +-10 %, gusts of
+3 and 6 kN of both signs, friction 2x, drive lag 2x, a steady 1 kN wind, the noise on 10 seeds);
+--cycle runs the whole cycle (the return and the 5 s after it too) and OUT/bench_control_targets.md
+gives every phase end and 5 s later against issue 14's targets (docs/BENCHMARKS.md).
 
 --real-cycle: instead, the real grab cycle's rows (issue 15): bench/scenarios/bridge_real_cycle.toml
 (3 cycles of dig, transfer, discharge with the grab opening, empty return; the load cell on CAN, the
@@ -126,6 +130,7 @@ H_METHODS = {"servo": {"feedback": "off"},
              "servo+i": {"feedback": "off", "harbour_integral": "on"},
              "cascade": {"feedback": "off", "harbour_sway": "cascade"},
              "cascade+i": {"feedback": "off", "harbour_sway": "cascade", "harbour_integral": "on"}}
+ORIGINAL_CASES = tuple(CASES)
 CASES = full_cases(CASES, CRANE["m"], CRANE["zt"], *_plant_defaults("bridge"))
 H_CASES = full_cases(H_CASES, H_CRANE["m"], H_ROPE0, *_plant_defaults("harbour"))
 MACHINES = {"bridge": (CASES, METHODS), "harbour": (H_CASES, H_METHODS)}
@@ -390,7 +395,8 @@ def main(argv=None) -> int:
     ap.add_argument("--machine", choices=list(MACHINES), default="bridge",
                     help="harbour: methods servo, servo+i, cascade, cascade+i (the joint servo's options)")
     ap.add_argument("--methods", default=None)
-    ap.add_argument("--cases", default=None)
+    ap.add_argument("--cases", default=None,
+                    help="comma-separated cases, or full (issue 14's whole list); default: the original six")
     ap.add_argument("--fb-cases", default=None, help="cases for ff+fb (default: --cases)")
     ap.add_argument("--period", type=float, default=0.02)
     ap.add_argument("--substeps", type=int, default=2)
@@ -411,7 +417,10 @@ def main(argv=None) -> int:
     if args.real_cycle:
         return real_cycle_main(args, ini, build, out)
     methods = [m for m in (args.methods or ",".join(all_methods)).split(",") if m]
-    cases = [c for c in (args.cases or ",".join(all_cases)).split(",") if c]
+    # left out: the original six (the baseline's, and what a vcan boot runs in parallel); "full": all
+    cases = [c for c in (args.cases or ",".join(ORIGINAL_CASES)).split(",") if c]
+    if cases == ["full"]:
+        cases = list(all_cases)
     for m in methods:
         if m not in all_methods:
             raise SystemExit(f"unknown method {m} for the {machine} crane (implemented: {', '.join(all_methods)})")

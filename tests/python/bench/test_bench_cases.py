@@ -12,6 +12,10 @@ from sim_plant import params as sp
 ORIGINAL = ("nominal", "mass0.8", "mass1.2", "rope+5%", "gust", "noise")
 
 
+def test_default_cases_are_the_original_six():
+    assert bc.ORIGINAL_CASES == ORIGINAL
+
+
 @pytest.mark.parametrize("machine", ["bridge", "harbour"])
 def test_every_case_validates_whole_cycle(machine):
     cases, methods = bc.MACHINES[machine]
