@@ -190,7 +190,8 @@ static double bridge_integral(const crane_program_config_t *cfg, const crane_mac
     const double l = meas[CRANE_AXIS_HOIST].position;
     const double ep = (meas[CRANE_AXIS_TROLLEY].position - law->ref.xi) -
                       (l * (meas[CRANE_AXIS_ROPESENS].position - law->ref.psi));
-    const double e = (l > 0.0) ? (-(cfg->feedback.bridge_integral_bandwidth * ep) / l) : 0.0;
+    /* a rope length of 0 makes e non-finite: crane_fb_integral_step then does not integrate */
+    const double e = -(cfg->feedback.bridge_integral_bandwidth * ep) / l;
     return crane_fb_integral_step(&law->fb.i_pos, e, cfg->period, params->bridge.m * cfg->g, effort,
                                   law->fb.table.f_scale);
 }

@@ -648,6 +648,9 @@ static void test_harbour_joint_inertia(void **state)
         assert_int_equal(crane_fb_harbour_joint_inertia(&p, phi, th, mj), CRANE_RT_E_CONFIG);
         crane_fb_harbour_joint_servo(&p, 2.0, &ref, phi - 1e-3, 0.0, th - 1e-3, 0.0, &dma, &dmb);
         assert_true((dma == 0.0) && (dmb == 0.0));
+        dmb = 1.0;
+        crane_fb_harbour_joint_servo(&p, 2.0, &ref, phi - 1e-3, 0.0, th - 1e-3, 0.0, NULL, &dmb);
+        assert_true(dmb == 1.0); /* nothing written without both outputs */
         assert_false(isfinite(crane_fb_harbour_equiv_mass(&p, phi, th)) != 0);
         {
             crane_feedback_config_t fc;
