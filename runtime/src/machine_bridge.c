@@ -176,8 +176,8 @@ static double hold_fade(const crane_rt_law_t *law, double df)
  * The bridge integral (docs/CONTROL.md "Bridge integral action"): a steady force on the payload F_w
  * (wind; a friction or mass error acts alike) holds the rope at psi_w = -F_w / (m g) with the trolley
  * l psi_w upwind of the payload. The LQR alone resists that angle (its angle weight), so the payload
- * stays off the target (18 cm under 1 kN at the 17 m rope, the shipped tuning). The integral moves the LQR's equilibrium
- * instead of fighting it: an angle offset delta (fb.i_pos) shifts the reference (xi + l delta,
+ * stays off the target (18 cm under 1 kN at the 17 m rope, the shipped tuning). The integral moves
+ * the LQR's equilibrium instead of fighting it: an angle offset delta (fb.i_pos) shifts the reference (xi + l delta,
  * psi + delta: the payload's target unchanged) and feeds forward the rope's pull m g delta on the
  * trolley, and delta integrates the measured payload position error e_p = e_xi - l e_psi:
  * delta' = -wi e_p / l, so it settles where e_p = 0, at delta = psi_w. Anti-windup: delta stands
