@@ -167,6 +167,36 @@ def loop_ss(w, crane, m_model, m_true, l):
     return Al, Bl, Cu, T
 
 
+def bridge_map(w, crane, m_model, m_true, l, wi):
+    """One-scan map of the bridge loop with the integral (bridge_integral = on, corner wi [rad/s];
+    wi = 0: the loop of loop_ss), as the C code runs it (machine_bridge.c): the angle offset delta
+    shifts the LQR's reference (xi + l delta, psi + delta) and feeds forward m g delta on the trolley;
+    delta_(k+1) = delta_k - T wi e_p / l with e_p = y[0] - l y[2] the measured payload error.
+    State s_k = [x_k, xh_(k-1), u_(k-1), u_(k-2), delta_k, fd_(k-1)] (fd the applied m g delta)."""
+    T, fs = crane["T"], crane["fmax"]
+    K, _, _, _, _ = lqr_gain(w, crane, m_model, l)
+    M, Adm, Bdm, C = kalman_gain(w, crane, m_model, l)
+    A, B = plant(crane["m1"], m_true, crane["g"], l)
+    Ad, Bd = discretise(A, B, T)
+    kx, ku = K[0, :4], K[0, 4]
+    mg = m_model * crane["g"]
+
+    def tick(s):
+        x, xh, u1, u2, d, fd1 = s[0:4], s[4:8], s[8], s[9], s[10], s[11]
+        y = C @ x
+        yr = y - np.array([l * d, 0.0, d])
+        xp = Adm @ xh + (Bdm * fs).ravel() * u2
+        xn = xp + M @ (yr - C @ xp)
+        u = -kx @ xn - ku * u1
+        fd = mg * d
+        dn = d - T * wi * (y[0] - l * y[2]) / l
+        return np.concatenate([Ad @ x + Bd.ravel() * (fs * u1 + fd1), xn, [u, u1, dn, fd]])
+
+    Mp = np.column_stack([tick(np.eye(12)[k]) for k in range(12)])
+    keep = list(range(12 if wi > 0.0 else 10))
+    return Mp[np.ix_(keep, keep)], keep
+
+
 def margins(w, crane, m_model, m_true, l, nfreq=20000):
     Al, Bl, Cu, T = loop_ss(w, crane, m_model, m_true, l)
     return margins_of(Al, Bl, Cu, T, nfreq)
@@ -249,8 +279,14 @@ def load_harbour(runtime_path: str):
     cp = configparser.ConfigParser(inline_comment_prefixes=(";",))
     cp.read(crane_path)
     ctl = rp["control"]
-    h = {k: _num(cp["harbour"][k]) for k in ("l1", "l2", "lc1", "lc2", "m1", "m2", "J_A", "J_c2", "tip_height",
-                                               "m", "g", "a", "b", "zk")}
+    hs = cp["harbour"]
+    h = {k: _num(hs[k]) for k in ("l1", "l2", "lc1", "lc2", "m1", "m2", "J_A", "J_c2", "tip_height",
+                                  "m", "g", "a", "b", "zk")}
+    # the jib body's inertia about A: its own (J_A, or the tapered jib m1 l1 (lc1 - l1/6)) plus the
+    # counterweight's point mass m_cw l_cw^2 (docs/MATH.md "Counterweight")
+    taper = hs.get("jib_inertia", "given").split(";")[0].strip() == "taper"
+    own = h["m1"] * h["l1"] * (h["lc1"] - h["l1"] / 6.0) if taper else h["J_A"]
+    h["J_jib"] = own + _num(hs.get("m_cw", "0")) * _num(hs.get("l_cw", "0")) ** 2
     h["empty"] = _num(rp["cycle"]["empty_grab_mass"])
     c = {k: _num(ctl[k]) for k in ("servo_bandwidth", "sway_bandwidth", "sway_observer", "sway_latency",
                                    "integral_bandwidth")}
@@ -295,7 +331,7 @@ def h_loop(h, c, T, phi0, l, m_design, m_true, cascade=True, integral=True):
     j = np.array([h["l1"] * math.sin(phi0), -h["l2"] * math.cos(th0)])       # dC_x/dq
     jz = np.array([h["l1"] * math.cos(phi0), h["l2"] * math.sin(th0)])       # dC_z/dq
     m12 = -h["m2"] * h["lc2"] * h["l1"] * math.sin(phi0 - th0)
-    Mq = np.array([[h["J_A"] + h["m2"] * h["l1"] ** 2, m12], [m12, h["J_c2"] + h["m2"] * h["lc2"] ** 2]])
+    Mq = np.array([[h["J_jib"] + h["m2"] * h["l1"] ** 2, m12], [m12, h["J_c2"] + h["m2"] * h["lc2"] ** 2]])
     Mq = Mq + m_true * np.outer(jz, jz)
     Mi = np.linalg.inv(Mq)
     g = h["g"]
@@ -313,8 +349,9 @@ def h_loop(h, c, T, phi0, l, m_design, m_true, cascade=True, integral=True):
     E = sla.expm(np.block([[Ap, Bp], [np.zeros((2, 8))]]) * T)
     Ad, Bd = E[:6, :6], E[:6, 6:]
     w = c["servo_bandwidth"]
-    m11 = h["J_A"] + (h["m2"] + m_design) * h["l1"] ** 2
-    m22 = h["J_c2"] + h["m2"] * h["lc2"] ** 2 + m_design * h["l2"] ** 2
+    # the servo's design inertias: the diagonal of Mq with the design payload (servo.c)
+    m11 = h["J_jib"] + h["m2"] * h["l1"] ** 2 + m_design * jz[0] ** 2
+    m22 = h["J_c2"] + h["m2"] * h["lc2"] ** 2 + m_design * jz[1] ** 2
     cg = math.cos(phi0 - th0)
     jp, jt = math.sin(th0) / (h["l1"] * cg), -math.cos(phi0) / (h["l2"] * cg)  # joints per metre of C_x
     w0, co, si, L1, L2, k = h_gains(c, g, l, T)
@@ -425,6 +462,8 @@ def main(argv=None) -> int:
     ap.add_argument("--lmax", type=float, default=None, help="longest rope length [m] (default: zt)")
     ap.add_argument("--mass", choices=("full", "empty"), default="full")
     ap.add_argument("--c-gains", metavar="BINARY", help="compare with BINARY --print-gains (full mass, 9 and 21 m)")
+    ap.add_argument("--integral", action="store_true",
+                    help="bridge: the loop with bridge_integral = on (corner bridge_integral_bandwidth), 10 and 20 ms")
     ap.add_argument("--machine", choices=("bridge", "harbour"), default="bridge",
                     help="harbour: the joint servo with the sway cascade and the integral, 10 and 20 ms")
     ap.add_argument("--period", type=float, default=None, help="scan period [s] (default: runtime.ini's)")
@@ -442,6 +481,23 @@ def main(argv=None) -> int:
     lmax = args.lmax if args.lmax is not None else crane["zt"] + 4.0  # lowest vessel end point (z = -4)
     if args.sweep:
         return sweep(w, crane, m, lmin, lmax)
+    if args.integral:
+        rp = configparser.ConfigParser(inline_comment_prefixes=(";",))
+        rp.read(args.runtime)
+        wi = _num(rp["control"].get("bridge_integral_bandwidth", "0.3"))
+        for T in (0.01, 0.02):
+            c = dict(crane, T=T)
+            for l in (lmin, lmax):
+                for f in (1.0, 0.4, 1.5):
+                    M, keep = bridge_map(w, c, m, f * m, l, wi)
+                    out = f"integral wi {wi} T {T * 1e3:.0f} ms l {l:.1f} m true m x{f}: rho {max(abs(np.linalg.eigvals(M))):.5f}"
+                    for st, tag in ((8, "force"), (11, "m g delta")):
+                        Al, Bl, Cu, D = h_break(M, keep, st)
+                        r = margins_of(Al, Bl, Cu, T, D=D)
+                        out += (f" | at {tag}: GM +{r['gm_up_db']:.1f} / {r['gm_dn_db']:.1f} dB, PM {r['pm_deg']:.1f} deg,"
+                                f" delay margin {r['dm_s'] * 1e3:.0f} ms")
+                    print(out)
+        return 0
     print(f"weights {w}")
     print(f"model m1={crane['m1']} m={m} g={crane['g']} T={crane['T']} F_s={crane['fmax']}")
     for l in (lmin, lmax):
