@@ -189,6 +189,7 @@ def test_the_demos_runs_the_real_cycle_and_its_shortest_cycle():
     fast = runner.read_file(demo.SHORTEST_CYCLE)
     assert short["cycles"]["tc"] == "auto" and short["runtime_ini"]["cycle"]["programme"] == "smooth"
     assert short["runtime_ini"]["cycle"]["lift"] == "cruise" == fast["runtime_ini"]["cycle"]["lift"]
-    assert short["cycles"]["end_points"] == fast["cycles"]["end_points"]
-    # otherwise the same real cycle: dig, dwell, start delay, count
-    assert {k: v for k, v in short["cycles"].items() if k not in ("tc", "end_points")} == base["cycles"]
+    # the shortest run moves what the tc = 20 s run moves: the same end points (demo.shortest_cycle_keys),
+    # the same real cycle (dig, dwell, start delay, count); only the tc differs
+    assert short["cycles"].get("end_points") == base["cycles"].get("end_points")
+    assert {k: v for k, v in short["cycles"].items() if k != "tc"} == base["cycles"]
