@@ -181,7 +181,8 @@ def test_reset_communication_restores_0x1017_and_single_node_reset(rigs, bridge)
     rig.states[2].clear(); rig.states[5].clear()
     hoist.nmt.send_command(0x82)                 # reset communication of node 5 only
     time.sleep(0.05)
-    assert rig.states[5][:1] == [BOOTUP] and rig.states[2] == []
+    # node 5 booted, node 2 did not (its own heartbeats go on meanwhile: only a boot-up would be wrong)
+    assert BOOTUP in rig.states[5] and BOOTUP not in rig.states[2], (rig.states[5], rig.states[2])
     assert hoist.sdo[0x1017].raw == rig.remote[5].object_dictionary[0x1017].default == 100
 
 
