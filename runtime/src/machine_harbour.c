@@ -101,6 +101,8 @@ static void harbour_correct(const crane_program_config_t *cfg, const crane_machi
             .theta = meas[CRANE_AXIS_LUFF].position, .theta_dot = meas[CRANE_AXIS_LUFF].velocity,
             .psi = meas[CRANE_AXIS_ROPESENS].position, .l = meas[CRANE_AXIS_HOIST].position};
         const double ff[2] = {out->effort[CRANE_AXIS_SLEW], out->effort[CRANE_AXIS_LUFF]};
+        law->fb.harbour.fade = law->sway_fade;
+        law->fb.harbour.fade_rate = law->sway_fade_rate;
         const double lim[2] = {crane_rt_effort_limit(cfg, &crane_rt_machine_harbour.axis[CRANE_AXIS_SLEW]),
                                crane_rt_effort_limit(cfg, &crane_rt_machine_harbour.axis[CRANE_AXIS_LUFF])};
         crane_fb_harbour_law(&params->harbour, &cfg->feedback, cfg->servo_bandwidth, cfg->period, &law->ref, &hm,
@@ -132,6 +134,7 @@ const crane_rt_machine_t crane_rt_machine_harbour = {
     },
     .payload_needs = 1U << (uint32_t)CRANE_AXIS_HOIST,
     .closed_loop = true,
+    .hold_entry_split = true,
     .sway_feedback = false,
     .classic_references = false,
     .feedback_refusal = "control.feedback (bridge only; harbour: joint servo)",

@@ -242,12 +242,17 @@ void crane_fb_harbour_law(const crane_harbour_params_t *h, const crane_feedback_
                 crane_fb_harbour_sway_step(s, &k, period, ec, y);
                 /* the joints per metre of sheave motion at the reference pose (the outreach's schedule) */
                 if (crane_fb_harbour_sheave_to_joints(h, ref->phi, ref->theta, 1.0, &jp, &jt) == CRANE_RT_OK) {
-                    r.phi += jp * s->d;
-                    r.phi_dot += jp * s->d_dot;
-                    r.theta += jt * s->d;
-                    r.theta_dot += jt * s->d_dot;
-                    ff_a = m11 * jp * s->a; /* the correction's own acceleration, fed forward */
-                    ff_b = m22 * jt * s->a;
+                    /* the share kept of the correction (HANDBACK's hold fades it out: the sheave's
+                     * reference is then the end point at rest, free of the rope angle's noise, when
+                     * the brakes close); d keep / dt = -fade_rate */
+                    const double keep = 1.0 - fmax(0.0, fmin(1.0, s->fade));
+                    const double dd = (keep * s->d_dot) - (s->fade_rate * s->d);
+                    r.phi += jp * keep * s->d;
+                    r.phi_dot += jp * dd;
+                    r.theta += jt * keep * s->d;
+                    r.theta_dot += jt * dd;
+                    ff_a = m11 * jp * keep * s->a; /* the correction's own acceleration, fed forward */
+                    ff_b = m22 * jt * keep * s->a;
                 }
             }
             joint_servo(mj, w, &r, meas->phi, meas->phi_dot, meas->theta, meas->theta_dot, dm_a, dm_b);

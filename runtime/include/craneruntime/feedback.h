@@ -98,6 +98,8 @@ typedef struct {
     double i_phi;      /**< integral of the jib angle error [rad s] */
     double i_theta;    /**< integral of the lever angle error [rad s] */
     bool primed;       /**< xh, vh valid */
+    double fade;       /**< 0..1: the share of the correction faded out (HANDBACK's hold; set each tick) */
+    double fade_rate;  /**< its rate [1/s] */
 } crane_harbour_loop_t;
 
 /** Loop state (treat as private). */

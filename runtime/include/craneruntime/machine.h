@@ -59,6 +59,9 @@ typedef struct {
     crane_feedback_t fb;  /**< tracking feedback: gain table and loop state */
     crane_fb_ref_t ref;   /**< reference of the current tick */
     double hold_weight;   /**< 0..1: the friction-aware DISCHARGE hold's fade of the correction */
+    double sway_fade;     /**< 0..1: HANDBACK's active hold fades the harbour cascade's correction
+                               out (0: all of it, 1: none; program.c sway_fade) */
+    double sway_fade_rate; /**< its rate [1/s] */
 } crane_rt_law_t;
 
 typedef struct crane_rt_machine crane_rt_machine_t;
@@ -68,6 +71,8 @@ struct crane_rt_machine {
     crane_rt_axis_desc_t axis[CRANE_AXIS_COUNT];
     uint32_t payload_needs;  /**< bit per axis: seen once before the payload is computed */
     bool closed_loop;        /**< the law closes a position loop whatever [control] feedback says */
+    bool hold_entry_split;   /**< the plan's feedforward step into HANDBACK's active hold is taken
+                                  in two halves (the harbour jib's is ~90 % of the rate limit) */
     bool sway_feedback;      /**< [control] feedback = on is offered */
     bool classic_references; /**< [control] reference = trapezoid | zv | zvd is offered */
     const char *feedback_refusal; /**< diag field when feedback is configured but not offered */
