@@ -257,7 +257,7 @@ const crane_rt_machine_t crane_rt_machine_bridge = {
     },
     .payload_needs = 1U << (uint32_t)CRANE_AXIS_HOIST,
     .closed_loop = false,
-    .hold_entry_split = false,
+    .hold_entry_ticks = 0U,
     .sway_feedback = true,
     .classic_references = true,
     .feedback_refusal = "control.feedback",

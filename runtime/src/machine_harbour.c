@@ -17,6 +17,11 @@
 /* integral_bandwidth below this share of servo_bandwidth (the joint loop's Routh bound is 2) */
 #define CRANE_HARBOUR_INTEGRAL_RATIO 0.5
 
+/* the plan's step into HANDBACK's hold, in this many parts (program.c; docs/CONTROL.md) */
+#ifndef CRANE_HARBOUR_HOLD_ENTRY_TICKS
+#define CRANE_HARBOUR_HOLD_ENTRY_TICKS 4U
+#endif
+
 /* P = C + l (-sin psi, -cos psi), the sheave C from the jib and lever angles: craneopt/harbour.h,
  * B = A + l1 (-cos phi, sin phi), C = B + l2 (-sin theta, -cos theta). */
 static crane_rt_status_t harbour_payload(const crane_program_config_t *cfg, const crane_axis_input_t *axes,
@@ -134,7 +139,7 @@ const crane_rt_machine_t crane_rt_machine_harbour = {
     },
     .payload_needs = 1U << (uint32_t)CRANE_AXIS_HOIST,
     .closed_loop = true,
-    .hold_entry_split = true,
+    .hold_entry_ticks = CRANE_HARBOUR_HOLD_ENTRY_TICKS,
     .sway_feedback = false,
     .classic_references = false,
     .feedback_refusal = "control.feedback (bridge only; harbour: joint servo)",

@@ -432,13 +432,19 @@ static crane_cause_t run_auto(crane_program_t *p, crane_program_outputs_t *out, 
         } else if (p->phase == CRANE_PHASE_HANDBACK) {
             /* active hold: the return's end point at rest */
             st = eval_tick(p, p->active_machine, p->plan.traj.request.tc, out, &p->law.ref);
-            if ((st == CRANE_OK) && p->machine->hold_entry_split && (p->cycle == p->entry_cycle)) {
+            const uint64_t k = p->cycle - p->entry_cycle;
+            if ((st == CRANE_OK) && (k < (uint64_t)p->machine->hold_entry_ticks)) {
                 /* the plan's step from the return's last tick (the paper's force still decelerating)
-                 * to the rest value, in two halves: on the harbour jib it is ~0.9 of the per-scan
-                 * rate limit and the loop's own change that scan rides on it */
+                 * to the rest value, in hold_entry_ticks equal parts: on the harbour jib it is ~0.9
+                 * of the per-scan rate limit and the loop's own change that scan rides on it */
+                const double n = (double)p->machine->hold_entry_ticks;
+                const double left = (n - 1.0 - (double)k) / n;
                 uint32_t a;
                 for (a = 0U; a < (uint32_t)CRANE_AXIS_COUNT; a++) {
-                    out->effort[a] = 0.5 * (out->effort[a] + p->ff_prev[a]);
+                    if (k == 0U) {
+                        p->ff_entry[a] = p->ff_prev[a];
+                    }
+                    out->effort[a] += (p->ff_entry[a] - out->effort[a]) * left;
                 }
             }
         } else {

@@ -806,6 +806,148 @@ static void test_harbour_program(void **state)
     assert_true(maxc < 1e-3);
 }
 
+/* The harbour plant's measurement of this tick, perfect: the plan at t in the moves, at rest at the
+ * plan's end point (tc) in DISCHARGE and HANDBACK; psi_noise added to the rope angle. */
+static void harbour_perfect(const crane_program_config_t *c, const crane_trajectory_t *traj0, double psi_noise,
+                            crane_program_inputs_t *in, crane_setpoint_t *sp)
+{
+    crane_diag_t d;
+    uint32_t a;
+    const bool started = (PROG.phase != CRANE_PHASE_WAIT_HANDOVER);
+    const bool moving = (PROG.phase == CRANE_PHASE_TRANSFER_TO_HOPPER) || (PROG.phase == CRANE_PHASE_RETURN_TO_VESSEL);
+    const crane_trajectory_t *traj = started ? &PROG.plan.traj : traj0;
+    const crane_machine_t *mach = started ? PROG.active_machine : &c->transfer_machine;
+    const double t = moving ? ((double)(PROG.cycle - PROG.entry_cycle) * c->period)
+                            : (started ? traj->request.tc : 0.0);
+    assert_int_equal(crane_machine_eval(mach, traj, t, CRANE_SIDE_RIGHT, sp, &d), CRANE_OK);
+    (void)memset(in, 0, sizeof(*in));
+    for (a = 0U; a < (uint32_t)CRANE_AXIS_COUNT; a++) {
+        in->node[a].received = true;
+        in->node[a].heartbeat = true;
+        in->node[a].nmt_state = 5U;
+        in->axis[a].valid = true;
+    }
+    in->axis[CRANE_AXIS_SLEW].position = sp->harbour.phi[0];
+    in->axis[CRANE_AXIS_SLEW].velocity = sp->harbour.phi[1];
+    in->axis[CRANE_AXIS_LUFF].position = sp->harbour.theta[0];
+    in->axis[CRANE_AXIS_LUFF].velocity = sp->harbour.theta[1];
+    in->axis[CRANE_AXIS_HOIST].position = sp->harbour.rope.l[0];
+    in->axis[CRANE_AXIS_ROPESENS].position = sp->payload.psi[0] + psi_noise;
+    in->rope_angle_valid = true;
+}
+
+/* HANDBACK's active hold on the harbour with the cascade, a whole cycle against a perfect plant
+ * (docs/CONTROL.md "HANDBACK's hold on the harbour"):
+ * - the plan's feedforward step from the return's last tick to the rest value is taken in
+ *   hold_entry_ticks equal parts: no scan of the entry steps by more than its share (the loop adds
+ *   nothing against the perfect plant); taken at once it was ~0.9 of the per-scan rate limit;
+ * - with rope-angle noise over the hold (0.05 deg, the plant's sensor) the cascade moves the
+ *   sheave's reference in the hold's first third, its share is faded out monotonically over the
+ *   middle third, and over the last third the output is exactly the feedforward (the joints at the
+ *   end point at rest): the brakes close on a reference at rest, whatever the noise. */
+static void test_harbour_handback_hold(void **state)
+{
+    crane_program_config_t c;
+    crane_program_inputs_t in;
+    crane_program_outputs_t out;
+    crane_diag_t d;
+    crane_trajectory_request_t rq;
+    crane_trajectory_t traj;
+    crane_setpoint_t sp;
+    crane_trajectory_request_t ex;
+    uint32_t k;
+    uint32_t hold = 0U;
+    double ff_last = 0.0;
+    double plan_step = 0.0;
+    double entry_max = 0.0;
+    double first_third = 0.0;
+    double last_third = 0.0;
+    double fade_prev = 0.0;
+    uint32_t n;
+    (void)state;
+    (void)memset(&c, 0, sizeof(c));
+    program_config(&c, false);
+    c.kind = CRANE_MACHINE_HARBOUR;
+    c.servo_bandwidth = 6.0;
+    assert_int_equal(crane_default_machine(CRANE_MACHINE_HARBOUR, &c.transfer_machine, &c.limits, &ex), CRANE_OK);
+    c.return_machine = c.transfer_machine;
+    c.g = ex.g;
+    c.hopper_x = ex.x0 + ex.xk;
+    c.hopper_z = ex.z0 + ex.zk;
+    c.feedback.harbour_cascade = true;
+    c.feedback.sway_bandwidth = 0.8;
+    c.feedback.sway_observer = 6.0;
+    c.feedback.sway_latency = 0.0;
+    c.feedback.hold_cycles = 99U; /* three thirds of 33 */
+    c.period = 0.02; /* the demo's scan: at 10 ms the plan's step at the return's end is over the
+                      * per-scan rate limit and the return is refused (tick_check) */
+    assert_int_equal(crane_program_init(&PROG, &c, &d), CRANE_RT_OK);
+    n = PROG.machine->hold_entry_ticks;
+    assert_true(n >= 2U);
+    rq.x0 = 0.0;
+    rq.z0 = 0.0;
+    rq.xk = c.hopper_x;
+    rq.zk = c.hopper_z;
+    rq.tc = c.transfer_tc;
+    rq.g = c.g;
+    rq.direction = CRANE_DIRECTION_TO_HOPPER;
+    assert_int_equal(crane_trajectory_solve(&rq, &traj, &d), CRANE_OK);
+    for (k = 0U; (k < 20000U) && ((PROG.phase != CRANE_PHASE_HANDBACK) || PROG.hold_active); k++) {
+        const bool in_hold = (PROG.phase == CRANE_PHASE_HANDBACK) && PROG.hold_active;
+        const bool entering = (PROG.phase == CRANE_PHASE_RETURN_TO_VESSEL) &&
+                              (((double)(PROG.cycle - PROG.entry_cycle) * c.period) >= PROG.plan.traj.request.tc);
+        /* the noise from the entry's last share on (a deterministic 0.05 deg, two frequencies) */
+        const uint32_t j = entering ? 0U : hold; /* this scan: the hold's j-th */
+        const double noise = (in_hold && (j >= n))
+                                 ? (8.7266e-4 * sin(1.3 * (double)j) * cos(0.37 * (double)j)) : 0.0;
+        harbour_perfect(&c, &traj, noise, &in, &sp);
+        in.cmd.kind = (k == 1U) ? CRANE_CMD_START : CRANE_CMD_NONE;
+        assert_int_equal(crane_program_step(&PROG, &in, &out), CRANE_RT_OK);
+        if (out.event.cause != CRANE_CAUSE_NONE) {
+            print_message("harbour hold: phase %d cause %d detail %d at step %u (%s)\n", (int)PROG.phase,
+                          (int)out.event.cause, (int)out.event.detail, (unsigned)k, out.event.text);
+            print_message("why %s %g [%g, %g]\n", out.event.why.field, out.event.why.value, out.event.why.min, out.event.why.max);
+        }
+        assert_int_equal(out.event.cause, CRANE_CAUSE_NONE);
+        if (PROG.phase == CRANE_PHASE_RETURN_TO_VESSEL) {
+            ff_last = out.effort[CRANE_AXIS_SLEW];
+        } else if ((PROG.phase == CRANE_PHASE_HANDBACK) && PROG.hold_active) {
+            const double dev = fabs(out.effort[CRANE_AXIS_SLEW] - sp.harbour.M_A) +
+                               fabs(out.effort[CRANE_AXIS_LUFF] - sp.harbour.M_B);
+            if (hold == 0U) {
+                plan_step = fabs(sp.harbour.M_A - ff_last);
+            }
+            if (hold < n) {
+                entry_max = fmax(entry_max, fabs(out.effort[CRANE_AXIS_SLEW] - ff_last));
+                ff_last = out.effort[CRANE_AXIS_SLEW];
+            } else if (hold < 33U) {
+                first_third = fmax(first_third, dev);
+            } else if (hold >= 66U) {
+                last_third = fmax(last_third, dev);
+            } else {
+                /* the middle third: the fade */
+            }
+            assert_true(PROG.law.sway_fade >= fade_prev);
+            assert_true((PROG.law.sway_fade >= 0.0) && (PROG.law.sway_fade <= 1.0));
+            fade_prev = PROG.law.sway_fade;
+            hold++;
+        } else if (PROG.phase != CRANE_PHASE_HANDBACK) {
+            assert_true(PROG.law.sway_fade == 0.0);
+        } else {
+            /* the manual hold: no law */
+        }
+    }
+    print_message("harbour hold: plan step %.4g N m, entry max %.4g N m; cascade |dM| first third %.4g, last %.3g N m\n",
+                  plan_step, entry_max, first_third, last_third);
+    assert_int_equal(PROG.phase, CRANE_PHASE_HANDBACK);
+    assert_int_equal(hold, c.feedback.hold_cycles);
+    assert_true(plan_step > (0.1 * c.torque_rate * c.period)); /* a step worth splitting */
+    assert_true(entry_max <= ((plan_step / (double)n) * (1.0 + 1e-9)) + 1e-3);
+    assert_true(first_third > 1e3);  /* the noise reaches the cascade's correction */
+    assert_true(last_third < 1e-3);  /* N m, of ~1e7: none of it at the brake-in */
+    assert_true(fade_prev == 1.0);
+}
+
 /* ---------------------------------------------------------------- harbour: sway cascade, integral */
 
 #define HN 16U /* closed-loop state of the harbour's linear test model (harbour_tick) */
@@ -1271,6 +1413,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_harbour_mapping),
         cmocka_unit_test(test_harbour_joint_inertia),
         cmocka_unit_test(test_harbour_program),
+        cmocka_unit_test(test_harbour_handback_hold),
         cmocka_unit_test(test_harbour_cascade_stable),
         cmocka_unit_test(test_harbour_cascade_rest),
         cmocka_unit_test(test_harbour_cascade_damps),

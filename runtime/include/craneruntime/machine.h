@@ -71,8 +71,9 @@ struct crane_rt_machine {
     crane_rt_axis_desc_t axis[CRANE_AXIS_COUNT];
     uint32_t payload_needs;  /**< bit per axis: seen once before the payload is computed */
     bool closed_loop;        /**< the law closes a position loop whatever [control] feedback says */
-    bool hold_entry_split;   /**< the plan's feedforward step into HANDBACK's active hold is taken
-                                  in two halves (the harbour jib's is ~90 % of the rate limit) */
+    uint32_t hold_entry_ticks; /**< the plan's feedforward step into HANDBACK's active hold is taken
+                                    in this many equal parts (0, 1: at once; the harbour jib's is
+                                    ~90 % of the per-scan rate limit) */
     bool sway_feedback;      /**< [control] feedback = on is offered */
     bool classic_references; /**< [control] reference = trapezoid | zv | zvd is offered */
     const char *feedback_refusal; /**< diag field when feedback is configured but not offered */

@@ -67,6 +67,7 @@ typedef struct {
     crane_rt_law_t law;                /**< the control law's state */
     bool hold_active;                  /**< HANDBACK: active position hold + sway damping */
     double ff_prev[CRANE_AXIS_COUNT];  /**< the last automatic tick's feedforward effort */
+    double ff_entry[CRANE_AXIS_COUNT]; /**< the return's last feedforward (HANDBACK's hold entry) */
     uint32_t hold_cycles_used;         /**< HANDBACK: cycles of active hold before the manual hold */
     crane_load_t load;                 /**< the load cell's mass estimate and supervision */
     crane_machine_t measured_transfer; /**< mass_source = measured: the transfer's parameters */
