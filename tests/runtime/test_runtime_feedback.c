@@ -875,6 +875,8 @@ static void test_harbour_handback_hold(void **state)
     c.hopper_x = ex.x0 + ex.xk;
     c.hopper_z = ex.z0 + ex.zk;
     c.feedback.harbour_cascade = true;
+    c.feedback.harbour_integral = false; /* its state is the joints' own: not faded (the last third's
+                                          * output is then exactly the feedforward) */
     c.feedback.sway_bandwidth = 0.8;
     c.feedback.sway_observer = 6.0;
     c.feedback.sway_latency = 0.0;
@@ -962,11 +964,9 @@ static void harbour_setup(crane_harbour_params_t *h, crane_feedback_config_t *fc
     assert_int_equal(crane_default_machine(CRANE_MACHINE_HARBOUR, &m, &lim, &ex), CRANE_OK);
     *h = m.harbour;
     *fc = RCFG.program.feedback;
-    /* shipped off: the options change nothing unless configured */
-    assert_false(fc->harbour_cascade);
-    assert_false(fc->harbour_integral);
-    fc->harbour_cascade = true;
-    fc->harbour_integral = true;
+    /* shipped on (issue 14, after the HANDBACK hold's fix) */
+    assert_true(fc->harbour_cascade);
+    assert_true(fc->harbour_integral);
     *period = RCFG.program.period;
     *w = RCFG.program.servo_bandwidth;
 }

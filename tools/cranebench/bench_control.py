@@ -133,9 +133,10 @@ H_CASES = {
     "gust": CASES["gust"],
     "noise": CASES["noise"],
 }
-H_METHODS = {"servo": {"feedback": "off"},
-             "servo+i": {"feedback": "off", "harbour_integral": "on"},
-             "cascade": {"feedback": "off", "harbour_sway": "cascade"},
+# each method sets both options (the shipped default is cascade+i)
+H_METHODS = {"servo": {"feedback": "off", "harbour_sway": "off", "harbour_integral": "off"},
+             "servo+i": {"feedback": "off", "harbour_sway": "off", "harbour_integral": "on"},
+             "cascade": {"feedback": "off", "harbour_sway": "cascade", "harbour_integral": "off"},
              "cascade+i": {"feedback": "off", "harbour_sway": "cascade", "harbour_integral": "on"}}
 ORIGINAL_CASES = tuple(CASES)
 CASES = full_cases(CASES, CRANE["m"], CRANE["zt"], *_plant_defaults("bridge"))
