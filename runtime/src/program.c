@@ -332,7 +332,7 @@ static void sway_fade(const crane_program_t *p, double *fade, double *rate)
 {
     *fade = 0.0;
     *rate = 0.0;
-    if ((p->phase == CRANE_PHASE_HANDBACK) && p->hold_active) {
+    if (p->phase == CRANE_PHASE_HANDBACK) { /* run_auto's: the active hold */
         const double span = (double)p->hold_cycles_used / 3.0;
         const double k = (double)(p->cycle - p->entry_cycle);
         const double u = fmax(0.0, fmin(1.0, (k - span) / span));
@@ -432,14 +432,20 @@ static crane_cause_t run_auto(crane_program_t *p, crane_program_outputs_t *out, 
         } else if (p->phase == CRANE_PHASE_HANDBACK) {
             /* active hold: the return's end point at rest */
             st = eval_tick(p, p->active_machine, p->plan.traj.request.tc, out, &p->law.ref);
+        } else {
+            st = eval_tick(p, p->active_machine, tp, out, &p->law.ref);
+        }
+        if (st != CRANE_OK) {
+            c = CRANE_CAUSE_INTERNAL;
+        } else {
             const uint64_t k = p->cycle - p->entry_cycle;
-            if ((st == CRANE_OK) && (k < (uint64_t)p->machine->hold_entry_ticks)) {
+            uint32_t a;
+            if ((p->phase == CRANE_PHASE_HANDBACK) && (k < (uint64_t)p->machine->hold_entry_ticks)) {
                 /* the plan's step from the return's last tick (the paper's force still decelerating)
                  * to the rest value, in hold_entry_ticks equal parts: on the harbour jib it is ~0.9
                  * of the per-scan rate limit and the loop's own change that scan rides on it */
                 const double n = (double)p->machine->hold_entry_ticks;
                 const double left = (n - 1.0 - (double)k) / n;
-                uint32_t a;
                 for (a = 0U; a < (uint32_t)CRANE_AXIS_COUNT; a++) {
                     if (k == 0U) {
                         p->ff_entry[a] = p->ff_prev[a];
@@ -447,13 +453,6 @@ static crane_cause_t run_auto(crane_program_t *p, crane_program_outputs_t *out, 
                     out->effort[a] += (p->ff_entry[a] - out->effort[a]) * left;
                 }
             }
-        } else {
-            st = eval_tick(p, p->active_machine, tp, out, &p->law.ref);
-        }
-        if (st != CRANE_OK) {
-            c = CRANE_CAUSE_INTERNAL;
-        } else {
-            uint32_t a;
             for (a = 0U; a < (uint32_t)CRANE_AXIS_COUNT; a++) {
                 p->ff_prev[a] = out->effort[a];
             }
