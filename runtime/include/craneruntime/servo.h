@@ -117,8 +117,9 @@ double crane_fb_integral_step(double *integral, double e, double period, double 
  * Harbour crane, per tick: the joint servo about the reference corrected by the sway cascade
  * (fc->harbour_cascade), with integral action (fc->harbour_integral, corner integral_bandwidth:
  * gain m w^2 wi on the error's integral) and anti-windup against the drive limits. effort_ff: the
- * feedforward of jib and lever; limit: their drive limits. With both options off the result is
- * crane_fb_harbour_joint_servo's.
+ * feedforward of jib and lever; limit: their drive limits. s->fade (0..1, the caller's: HANDBACK's
+ * active hold) fades the cascade's correction out, s->fade_rate its rate [1/s]; at 1 the reference
+ * is the plan's. With both options off the result is crane_fb_harbour_joint_servo's.
  */
 void crane_fb_harbour_law(const crane_harbour_params_t *h, const crane_feedback_config_t *fc, double w,
                           double period, const crane_fb_ref_t *ref, const crane_harbour_meas_t *meas,

@@ -51,7 +51,7 @@ def test_harbour_servo_has_margin_at_the_20ms_hopper_pose():
     phi0 = cm.h_pose(h, h["a"])
     rope = h["tip_height"] + h["b"]
     for f in (0.8, 1.0, 1.2):
-        # the servo alone (the shipped default) and with both options
+        # the servo alone and with both options (the shipped default)
         for cascade, integral in ((False, False), (True, True)):
             M, keep = cm.h_loop(h, c, 0.02, phi0, rope, h["m"], f * h["m"], cascade=cascade, integral=integral)
             if not cascade:
