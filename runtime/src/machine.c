@@ -37,3 +37,34 @@ void crane_rt_payload_outputs(const crane_program_config_t *cfg, const crane_set
         out->hoist_speed += cfg->hoist_lag * rope->l[2];
     }
 }
+
+void crane_rt_hold_entry(uint32_t parts, uint64_t k, double ff_prev[CRANE_AXIS_COUNT],
+                         double ff_entry[CRANE_AXIS_COUNT], double effort[CRANE_AXIS_COUNT])
+{
+    uint32_t a;
+    for (a = 0U; a < (uint32_t)CRANE_AXIS_COUNT; a++) {
+        if (k < (uint64_t)parts) {
+            /* the plan's step from the return's last tick (the paper's force still decelerating) to
+             * the rest value, in equal parts: on the harbour jib it is ~0.9 of the per-scan rate
+             * limit, and the loop's own change that scan rides on it */
+            const double n = (double)parts;
+            if (k == 0U) {
+                ff_entry[a] = ff_prev[a];
+            }
+            effort[a] += (ff_entry[a] - effort[a]) * ((n - 1.0 - (double)k) / n);
+        }
+        ff_prev[a] = effort[a];
+    }
+}
+
+void crane_rt_hold_fade(uint32_t hold_cycles, uint64_t k, double period, double *fade, double *rate)
+{
+    *fade = 0.0;
+    *rate = 0.0;
+    if (hold_cycles > 0U) {
+        const double span = (double)hold_cycles / 3.0;
+        const double u = fmax(0.0, fmin(1.0, ((double)k - span) / span));
+        *fade = u * u * (3.0 - (2.0 * u));
+        *rate = (6.0 * u * (1.0 - u)) / (span * period);
+    }
+}

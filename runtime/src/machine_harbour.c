@@ -17,10 +17,9 @@
 /* integral_bandwidth below this share of servo_bandwidth (the joint loop's Routh bound is 2) */
 #define CRANE_HARBOUR_INTEGRAL_RATIO 0.5
 
-/* the plan's step into HANDBACK's hold, in this many parts (program.c; docs/CONTROL.md) */
-#ifndef CRANE_HARBOUR_HOLD_ENTRY_TICKS
+/* the plan's step into HANDBACK's hold, in this many parts (program.c; docs/CONTROL.md "HANDBACK's
+ * hold on the harbour": 2 left the servo's own reaction at 0.83 of the rate limit) */
 #define CRANE_HARBOUR_HOLD_ENTRY_TICKS 4U
-#endif
 
 /* P = C + l (-sin psi, -cos psi), the sheave C from the jib and lever angles: craneopt/harbour.h,
  * B = A + l1 (-cos phi, sin phi), C = B + l2 (-sin theta, -cos theta). */

@@ -322,25 +322,6 @@ static double hold_weight(const crane_program_t *p)
     return w;
 }
 
-/* HANDBACK's active hold: the harbour cascade's share of the correction faded out over the hold's
- * middle third (a cubic smoothstep), so that over its last third the joint servo holds the end
- * point at rest with no reference motion from the rope angle's noise (the cascade's observer passes
- * 1 to 2 cm/s of sheave motion from the 0.05 deg sensor noise at 30 m) and the brakes close on a
- * sheave at rest: the plant's brake stops the sheave at once and the payload swings by the sheave's
- * last speed over w0 (docs/CONTROL.md "HANDBACK's hold on the harbour"). Elsewhere: no fade. */
-static void sway_fade(const crane_program_t *p, double *fade, double *rate)
-{
-    *fade = 0.0;
-    *rate = 0.0;
-    if (p->phase == CRANE_PHASE_HANDBACK) { /* run_auto's: the active hold */
-        const double span = (double)p->hold_cycles_used / 3.0;
-        const double k = (double)(p->cycle - p->entry_cycle);
-        const double u = fmax(0.0, fmin(1.0, (k - span) / span));
-        *fade = u * u * (3.0 - (2.0 * u));
-        *rate = (6.0 * u * (1.0 - u)) / (span * p->cfg.period);
-    }
-}
-
 /* The return's plan: a plan error (the caller trips), still planning, or the phase begins. */
 static crane_cause_t return_planned(crane_program_t *p, crane_program_outputs_t *out, crane_rt_status_t st,
                                     bool pending, const crane_diag_t *diag)
@@ -438,26 +419,13 @@ static crane_cause_t run_auto(crane_program_t *p, crane_program_outputs_t *out, 
         if (st != CRANE_OK) {
             c = CRANE_CAUSE_INTERNAL;
         } else {
-            const uint64_t k = p->cycle - p->entry_cycle;
-            uint32_t a;
-            if ((p->phase == CRANE_PHASE_HANDBACK) && (k < (uint64_t)p->machine->hold_entry_ticks)) {
-                /* the plan's step from the return's last tick (the paper's force still decelerating)
-                 * to the rest value, in hold_entry_ticks equal parts: on the harbour jib it is ~0.9
-                 * of the per-scan rate limit and the loop's own change that scan rides on it */
-                const double n = (double)p->machine->hold_entry_ticks;
-                const double left = (n - 1.0 - (double)k) / n;
-                for (a = 0U; a < (uint32_t)CRANE_AXIS_COUNT; a++) {
-                    if (k == 0U) {
-                        p->ff_entry[a] = p->ff_prev[a];
-                    }
-                    out->effort[a] += (p->ff_entry[a] - out->effort[a]) * left;
-                }
-            }
-            for (a = 0U; a < (uint32_t)CRANE_AXIS_COUNT; a++) {
-                p->ff_prev[a] = out->effort[a];
-            }
+            /* HANDBACK here is the active hold: its entry step and the cascade's fade (machine.c) */
+            const bool hb = (p->phase == CRANE_PHASE_HANDBACK);
+            crane_rt_hold_entry(hb ? p->machine->hold_entry_ticks : 0U, p->cycle - p->entry_cycle, p->ff_prev,
+                                p->ff_entry, out->effort);
+            crane_rt_hold_fade(hb ? p->hold_cycles_used : 0U, p->cycle - p->entry_cycle, p->cfg.period,
+                               &p->law.sway_fade, &p->law.sway_fade_rate);
             p->law.hold_weight = hold_weight(p);
-            sway_fade(p, &p->law.sway_fade, &p->law.sway_fade_rate);
             if (p->machine->correct != NULL) {
                 p->machine->correct(&p->cfg, p->active_machine, &p->law, p->sv.meas, out);
             }

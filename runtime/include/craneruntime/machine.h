@@ -60,7 +60,7 @@ typedef struct {
     crane_fb_ref_t ref;   /**< reference of the current tick */
     double hold_weight;   /**< 0..1: the friction-aware DISCHARGE hold's fade of the correction */
     double sway_fade;     /**< 0..1: HANDBACK's active hold fades the harbour cascade's correction
-                               out (0: all of it, 1: none; program.c sway_fade) */
+                               out (0: all of it, 1: none; crane_rt_hold_fade) */
     double sway_fade_rate; /**< its rate [1/s] */
 } crane_rt_law_t;
 
@@ -109,6 +109,22 @@ double crane_rt_effort_limit(const crane_program_config_t *cfg, const crane_rt_a
 
 /** The configured rate limit of an effort axis [N/s or N m/s]. */
 double crane_rt_effort_rate(const crane_program_config_t *cfg, const crane_rt_axis_desc_t *axis);
+
+/**
+ * HANDBACK's active hold, scan k from its entry: the plan's feedforward step from the return's last
+ * tick (ff_prev) to the rest value (effort) taken in `parts` equal parts over the first scans (0, 1:
+ * at once), ff_entry latching ff_prev at k = 0; ff_prev becomes this scan's feedforward either way.
+ */
+void crane_rt_hold_entry(uint32_t parts, uint64_t k, double ff_prev[CRANE_AXIS_COUNT],
+                         double ff_entry[CRANE_AXIS_COUNT], double effort[CRANE_AXIS_COUNT]);
+
+/**
+ * The harbour cascade's fade over an active hold of hold_cycles scans (0: not in the hold, no fade):
+ * 0 over the first third, a cubic smoothstep to 1 over the middle third, 1 over the last, so the
+ * joint servo holds the bare end point with no reference motion from the rope angle's noise and the
+ * brakes close on a sheave at rest (docs/CONTROL.md "HANDBACK's hold on the harbour"); *rate [1/s].
+ */
+void crane_rt_hold_fade(uint32_t hold_cycles, uint64_t k, double period, double *fade, double *rate);
 
 /** The reference and hoist outputs every machine takes from lib's setpoint of one tick. The hoist
  *  speed setpoint is the planned rope speed, led by [control] hoist_lag times the planned rope
