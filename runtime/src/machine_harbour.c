@@ -17,6 +17,10 @@
 /* integral_bandwidth below this share of servo_bandwidth (the joint loop's Routh bound is 2) */
 #define CRANE_HARBOUR_INTEGRAL_RATIO 0.5
 
+/* the plan's step into HANDBACK's hold, in this many parts (program.c; docs/CONTROL.md "HANDBACK's
+ * hold on the harbour": 2 left the servo's own reaction at 0.83 of the rate limit) */
+#define CRANE_HARBOUR_HOLD_ENTRY_TICKS 4U
+
 /* P = C + l (-sin psi, -cos psi), the sheave C from the jib and lever angles: craneopt/harbour.h,
  * B = A + l1 (-cos phi, sin phi), C = B + l2 (-sin theta, -cos theta). */
 static crane_rt_status_t harbour_payload(const crane_program_config_t *cfg, const crane_axis_input_t *axes,
@@ -101,6 +105,8 @@ static void harbour_correct(const crane_program_config_t *cfg, const crane_machi
             .theta = meas[CRANE_AXIS_LUFF].position, .theta_dot = meas[CRANE_AXIS_LUFF].velocity,
             .psi = meas[CRANE_AXIS_ROPESENS].position, .l = meas[CRANE_AXIS_HOIST].position};
         const double ff[2] = {out->effort[CRANE_AXIS_SLEW], out->effort[CRANE_AXIS_LUFF]};
+        law->fb.harbour.fade = law->sway_fade;
+        law->fb.harbour.fade_rate = law->sway_fade_rate;
         const double lim[2] = {crane_rt_effort_limit(cfg, &crane_rt_machine_harbour.axis[CRANE_AXIS_SLEW]),
                                crane_rt_effort_limit(cfg, &crane_rt_machine_harbour.axis[CRANE_AXIS_LUFF])};
         crane_fb_harbour_law(&params->harbour, &cfg->feedback, cfg->servo_bandwidth, cfg->period, &law->ref, &hm,
@@ -132,6 +138,7 @@ const crane_rt_machine_t crane_rt_machine_harbour = {
     },
     .payload_needs = 1U << (uint32_t)CRANE_AXIS_HOIST,
     .closed_loop = true,
+    .hold_entry_ticks = CRANE_HARBOUR_HOLD_ENTRY_TICKS,
     .sway_feedback = false,
     .classic_references = false,
     .feedback_refusal = "control.feedback (bridge only; harbour: joint servo)",

@@ -419,6 +419,12 @@ static crane_cause_t run_auto(crane_program_t *p, crane_program_outputs_t *out, 
         if (st != CRANE_OK) {
             c = CRANE_CAUSE_INTERNAL;
         } else {
+            /* HANDBACK here is the active hold: its entry step and the cascade's fade (machine.c) */
+            const bool hb = (p->phase == CRANE_PHASE_HANDBACK);
+            crane_rt_hold_entry(hb ? p->machine->hold_entry_ticks : 0U, p->cycle - p->entry_cycle, p->ff_prev,
+                                p->ff_entry, out->effort);
+            crane_rt_hold_fade(hb ? p->hold_cycles_used : 0U, p->cycle - p->entry_cycle, p->cfg.period,
+                               &p->law.sway_fade, &p->law.sway_fade_rate);
             p->law.hold_weight = hold_weight(p);
             if (p->machine->correct != NULL) {
                 p->machine->correct(&p->cfg, p->active_machine, &p->law, p->sv.meas, out);
