@@ -3,4 +3,4 @@
 set(CRANE_RUNTIME_SCAN_FILES
   status.c fb_linalg.c feedback.c servo.c shaper.c
   machine.c machine_bridge.c machine_harbour.c
-  supervision.c load.c plan.c plan_search.c program_check.c program.c)
+  supervision.c load.c plan.c plan_search.c program_check.c program_start.c program.c)

@@ -41,7 +41,7 @@ LAYERS = [
     ('machine descriptors', ['machine.h', 'machine.c', 'machine_bridge.c', 'machine_harbour.c']),
     ('safety supervision', ['supervision.h', 'supervision.c', 'load.h', 'load.c']),
     ('phase planning', ['plan.h', 'plan.c', 'plan_search.c']),
-    ('sequencer', ['program.h', 'program.c', 'program_check.c']),
+    ('sequencer', ['program.h', 'program.c', 'program_check.c', 'program_start.c']),
     ('CAN mapping and configuration', ['canmap.h', 'canmap.c', 'nmt_master.h', 'nmt_master.c', 'sdo_client.h', 'sdo_client.c', 'config_ini.h', 'config_ini.c', 'config.h', 'config.c']),
     ('scan cycle', ['scan_cycle.h', 'scan_cycle.c']),
     ('executive and services', ['telemetry.h', 'telemetry.c', 'memory_peer.h', 'memory_peer.c',

@@ -379,6 +379,7 @@ static void build(parse_t *ps, crane_runtime_config_t *cfg)
     pc->load.change_tolerance = crane_cfg_val(ps, CRANE_CFG_KEY_LOAD_CHANGE_TOLERANCE);
     pc->load.window_cycles = (uint32_t)crane_cfg_val(ps, CRANE_CFG_KEY_LOAD_WINDOW_CYCLES);
     pc->load.stuck_cycles = (uint32_t)crane_cfg_val(ps, CRANE_CFG_KEY_LOAD_STUCK_CYCLES);
+    pc->load.wait_cycles = cycles_of(crane_cfg_val(ps, CRANE_CFG_KEY_LOAD_WAIT), pc->period);
     pc->start_window_cycles = cycles_of(crane_cfg_val(ps, CRANE_CFG_KEY_START_WINDOW), pc->period);
     pc->discharge_friction_aware = (strcmp(crane_cfg_sval(ps, CRANE_CFG_KEY_DISCHARGE_HOLD), "friction_aware") == 0);
     pc->feedback.harbour_cascade = (strcmp(crane_cfg_sval(ps, CRANE_CFG_KEY_HARBOUR_SWAY), "cascade") == 0);

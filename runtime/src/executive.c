@@ -330,7 +330,7 @@ static void log_operator_rejects(const crane_exec_options_t *opt, uint64_t cycle
 
 static void log_event(const crane_exec_options_t *opt, uint64_t cycle, const crane_program_outputs_t *out)
 {
-    if (!opt->quiet && (out->event.phase_changed || out->event.rejected || out->event.planning)) {
+    if (!opt->quiet && (out->event.phase_changed || out->event.rejected || out->event.planning || out->event.waiting)) {
         char text[256];
         crane_telemetry_event_text(&out->event, text, sizeof(text));
         (void)fprintf(stderr, "crane-runtime: cycle %llu: %s%s -> %s (%s, detail %d) %s\n",
@@ -503,7 +503,7 @@ int32_t crane_exec_run(const crane_runtime_config_t *cfg_in, const crane_exec_op
                 s.overruns = g_stats.overruns;
                 if (!opt->no_lcm) {
                     crane_telemetry_publish(&g_tel, &s);
-                    if (out.event.phase_changed || out.event.rejected || out.event.planning) {
+                    if (out.event.phase_changed || out.event.rejected || out.event.planning || out.event.waiting) {
                         crane_telemetry_event(&g_tel, cycle, s.t, &out.event, g_program.cause);
                     }
                 }

@@ -57,6 +57,12 @@ static uint32_t window_of(const crane_program_config_t *cfg)
     return n;
 }
 
+/* The cell silent or stuck. */
+static bool cell_failed(const crane_load_t *ld, const crane_program_config_t *cfg)
+{
+    return (ld->silent >= cfg->feedback_timeout_cycles) || (ld->same >= cfg->load.stuck_cycles);
+}
+
 /* One mass sample from the frame; false when none can be formed this scan. */
 static bool mass_sample(crane_load_t *ld, const crane_program_config_t *cfg, const crane_rt_supervision_t *sv,
                         const crane_program_inputs_t *in, double *m)
@@ -115,7 +121,7 @@ crane_cause_t crane_load_update(crane_load_t *ld, const crane_program_config_t *
         } else {
             /* saturated: silent */
         }
-        if ((ld->silent >= cfg->feedback_timeout_cycles) || (ld->same >= cfg->load.stuck_cycles)) {
+        if (cell_failed(ld, cfg)) {
             c = CRANE_CAUSE_LOAD_CELL;
         } else if (transfer && (ld->filled > 0U) &&
                    (fabs(crane_load_mean(ld, cfg) - ld->handover_mass) >
@@ -156,8 +162,18 @@ bool crane_load_estimate(const crane_load_t *ld, const crane_program_config_t *c
     return ok;
 }
 
-crane_rt_status_t crane_load_check_start(crane_load_t *ld, const crane_program_config_t *cfg, double *mass,
-                                         const char **text, crane_diag_t *diag)
+bool crane_load_weighing(const crane_load_t *ld, const crane_program_config_t *cfg)
+{
+    bool w = false;
+    double m = 0.0;
+    if ((ld != NULL) && (cfg != NULL) && cfg->load.supervise) {
+        w = !cell_failed(ld, cfg) && !crane_load_estimate(ld, cfg, &m);
+    }
+    return w;
+}
+
+crane_rt_status_t crane_load_check_start(crane_load_t *ld, const crane_program_config_t *cfg, bool waited,
+                                         double *mass, const char **text, crane_diag_t *diag)
 {
     crane_rt_status_t st = CRANE_RT_OK;
     if ((ld == NULL) || (cfg == NULL) || (mass == NULL) || (text == NULL)) {
@@ -165,12 +181,15 @@ crane_rt_status_t crane_load_check_start(crane_load_t *ld, const crane_program_c
     } else {
         const double limit = cfg->load.overload_factor * crane_load_rated_mass(cfg);
         double m = 0.0;
-        if ((ld->silent >= cfg->feedback_timeout_cycles) || (ld->same >= cfg->load.stuck_cycles)) {
-            *text = "start rejected: load cell silent or stuck";
+        if (cell_failed(ld, cfg)) {
+            *text = waited ? "start rejected: load cell silent or stuck while weighing the grab (cycle.load_wait)"
+                           : "start rejected: load cell silent or stuck";
             st = crane_rt_fail(diag, "can.load_cell (RopeLoad 0x286)", (double)ld->silent, 0.0,
                                (double)cfg->feedback_timeout_cycles);
         } else if (!crane_load_estimate(ld, cfg, &m)) {
-            *text = "start rejected: payload mass not yet estimated (load cell at rest for cycle.load_window_cycles)";
+            *text = waited ? "start rejected: no payload mass from the load cell within cycle.load_wait (at rest for "
+                             "cycle.load_window_cycles)"
+                           : "start rejected: payload mass not yet estimated (load cell at rest for cycle.load_window_cycles)";
             st = crane_rt_fail(diag, "cycle.load_window_cycles (scans at rest)", (double)ld->rest_run,
                                (double)window_of(cfg), (double)CRANE_LOAD_WINDOW_MAX);
         } else if (m > limit) {

@@ -90,6 +90,7 @@ static void enter(crane_program_t *p, crane_program_outputs_t *out, crane_phase_
     event_phase(out, p->phase, to, cause, detail, text);
     p->phase = to;
     p->search.state = CRANE_RT_PLAN_IDLE; /* a stop or a fault ends a search; a planned phase has its plan */
+    p->start_wait = false;                /* ... and a start's wait for the load cell */
     p->entry_cycle = p->cycle;
     p->hold_active = hold;
     p->hold_cycles_used = hold ? p->cfg.feedback.hold_cycles : 0U;
@@ -187,36 +188,16 @@ static void start_planned(crane_program_t *p, crane_program_outputs_t *out, cran
     }
 }
 
-/* WAIT_HANDOVER: the start command, checked and planned. */
-static void handle_start(crane_program_t *p, const crane_program_inputs_t *in, crane_program_outputs_t *out)
+/* WAIT_HANDOVER: the start command (or the one waiting for the load cell), admitted and planned. */
+static void handle_start(crane_program_t *p, const crane_operator_cmd_t *c, bool rope_angle_valid,
+                         crane_program_outputs_t *out)
 {
     crane_diag_t diag = {NULL, 0.0, 0.0, 0.0};
     int32_t detail = -1;
-    const crane_operator_cmd_t *c = &in->cmd;
-    const char *load_text = "";
     double mass = 0.0;
-    double x0 = p->meas_x;
-    double z0 = p->meas_z;
-    const bool estimated = crane_rt_payload_estimate(p, &x0, &z0);
-    if (!comm_healthy(p) || !drives_fault_free(p)) {
-        reject(out, "start rejected: feedback, heartbeat or drive status not healthy");
-    } else if (!in->rope_angle_valid) {
-        reject(out, "start rejected: rope angle not valid");
-    } else if (c->end_point >= CRANE_END_POINTS) {
-        reject(out, "start rejected: end point index outside 0..2");
-    } else if (!crane_rt_axes_at_rest(&p->sv, p->machine, &p->cfg)) {
-        reject(out, "start rejected: machine not at rest");
-    } else if (!estimated) {
-        reject(out, "start rejected: machine not at rest over the start window (cycle.start_window)");
-    } else if ((isfinite(c->x0) == 0) || (isfinite(c->z0) == 0) ||
-               (fabs(c->x0 - x0) > p->cfg.start_tolerance) ||
-               (fabs(c->z0 - z0) > p->cfg.start_tolerance)) {
-        reject(out, "start rejected: declared start point differs from the measured one");
-    } else if (p->cfg.load.supervise && (crane_load_check_start(&p->load, &p->cfg, &mass, &load_text, &diag) != CRANE_RT_OK)) {
-        /* overload, or no estimate yet: the event names the limit */
-        reject(out, load_text);
-        out->event.why = diag;
-    } else {
+    double x0 = 0.0;
+    double z0 = 0.0;
+    if (crane_rt_start_admit(p, c, rope_angle_valid, out, &x0, &z0, &mass) == CRANE_RT_ADMIT_OK) {
         bool pending = false;
         const crane_rt_status_t st = plan_phase(p, crane_rt_plan_params(&p->cfg, &p->cfg.transfer_machine,
                                                                         p->cfg.load.measured, mass, &p->measured_transfer),
@@ -501,7 +482,10 @@ crane_rt_status_t crane_program_step(crane_program_t *program, const crane_progr
             if (p->search.state == CRANE_RT_PLAN_RUNNING) {
                 handle_planning(p, out); /* a command waits for the plan (a stop has tripped above) */
             } else if (in->cmd.kind == CRANE_CMD_START) {
-                handle_start(p, in, out);
+                handle_start(p, &in->cmd, in->rope_angle_valid, out);
+            } else if (p->start_wait) {
+                const crane_operator_cmd_t c = p->start_cmd; /* the start waiting for the load cell */
+                handle_start(p, &c, in->rope_angle_valid, out);
             } else if (in->cmd.kind == CRANE_CMD_RESET) {
                 reject(out, "reset ignored: not stopped");
             } else {

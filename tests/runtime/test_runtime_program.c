@@ -1134,6 +1134,132 @@ static void test_harbour_return_from_the_hold(void **state)
     }
 }
 
+/* ---- the start's wait for the load cell ([cycle] load_wait, program_start.c) ---------------- */
+
+/* Steps until a command's rejection or a phase change (at most max); returns the steps taken. */
+static uint32_t run_until_event(uint32_t max)
+{
+    uint32_t n = 0U;
+    const crane_phase_t ph = E.prog.phase;
+    do {
+        step();
+        n++;
+    } while ((E.prog.phase == ph) && !E.out.event.rejected && (n < max));
+    return n;
+}
+
+static void test_load_wait_ready_in_time(void **state)
+{
+    crane_program_config_t c;
+    double m = 0.0;
+    uint32_t n;
+    (void)state;
+    config_load(&c, true);
+    c.load.wait_cycles = 200U;
+    env_load(&c, 0.9 * c.transfer_machine.bridge.m, 200.0);
+    settle_n(5U);
+    /* pressed before the window is full: the start waits, weighing the grab, nothing refused */
+    step_cmd(CRANE_CMD_START, 0.0, 0.0, 2U);
+    assert_int_equal(E.prog.phase, CRANE_PHASE_WAIT_HANDOVER);
+    assert_false(E.out.event.rejected);
+    assert_true(E.out.event.waiting);
+    assert_non_null(strstr(E.out.event.text, "load_wait"));
+    assert_false(crane_load_estimate(&E.prog.load, &E.prog.cfg, &m));
+    /* pressed again while waiting: the wait goes on from its first press (no second event) */
+    step_cmd(CRANE_CMD_START, 0.0, 0.0, 1U);
+    assert_false(E.out.event.waiting || E.out.event.rejected);
+    n = run_until_event(c.load.wait_cycles);
+    /* started the scan the window of N samples at rest is full, not before, with the estimate */
+    assert_int_equal(E.prog.phase, CRANE_PHASE_TRANSFER_TO_HOPPER);
+    assert_true(crane_load_estimate(&E.prog.load, &E.prog.cfg, &m));
+    assert_true(n + 7U >= c.load.window_cycles); /* 5 settling, 2 start scans: none of them early */
+    assert_true(n + 7U <= c.load.window_cycles + 3U);
+    assert_int_equal(E.prog.end_point, 1U); /* the last press's command */
+    assert_ptr_equal(E.prog.active_machine, &E.prog.measured_transfer);
+    assert_true(fabs(E.prog.measured_transfer.bridge.m - m) < 1e-9);
+    assert_true(fabs(m - (0.9 * c.transfer_machine.bridge.m)) < 0.02 * m);
+    assert_false(E.prog.start_wait);
+}
+
+static void test_load_wait_timeout(void **state)
+{
+    crane_program_config_t c;
+    uint32_t n;
+    (void)state;
+    config_load(&c, false);
+    c.load.wait_cycles = 20U; /* shorter than the 50-scan window: the estimate cannot be made */
+    env_load(&c, c.transfer_machine.bridge.m, 200.0);
+    settle_n(5U);
+    step_cmd(CRANE_CMD_START, 0.0, 0.0, 1U);
+    assert_true(E.out.event.waiting);
+    n = run_until_event(200U);
+    assert_int_equal(E.prog.phase, CRANE_PHASE_WAIT_HANDOVER);
+    assert_true(E.out.event.rejected);
+    assert_int_equal(n, c.load.wait_cycles); /* refused the scan the wait is over */
+    assert_non_null(strstr(E.out.event.text, "load cell"));
+    assert_non_null(strstr(E.out.event.text, "cycle.load_wait"));
+    assert_non_null(E.out.event.why.field);
+    assert_non_null(strstr(E.out.event.why.field, "load_window_cycles"));
+    assert_true(E.out.event.why.value < E.out.event.why.min);
+    /* the refused start is gone: the window fills, nothing starts by itself */
+    settle_n(100U);
+    assert_false(E.prog.start_wait);
+    /* no wait configured: refused at once, as before the wait existed */
+    c.load.wait_cycles = 0U;
+    env_load(&c, c.transfer_machine.bridge.m, 200.0);
+    settle_n(5U);
+    step_cmd(CRANE_CMD_START, 0.0, 0.0, 1U);
+    assert_true(E.out.event.rejected);
+    assert_non_null(strstr(E.out.event.text, "not yet estimated"));
+}
+
+static void test_load_wait_cell_fault(void **state)
+{
+    crane_program_config_t c;
+    uint32_t n;
+    (void)state;
+    config_load(&c, true);
+    c.load.wait_cycles = 300U;
+    env_load(&c, c.transfer_machine.bridge.m, 200.0);
+    settle_n(5U);
+    step_cmd(CRANE_CMD_START, 0.0, 0.0, 1U);
+    assert_true(E.out.event.waiting);
+    E.load_cell = false; /* the cell falls silent while the grab is weighed */
+    n = run_until_event(c.load.wait_cycles);
+    assert_int_equal(E.prog.phase, CRANE_PHASE_WAIT_HANDOVER);
+    assert_true(E.out.event.rejected);
+    assert_true(n <= N_FB + 1U); /* at the cell's timeout, not the wait's end */
+    assert_non_null(strstr(E.out.event.text, "load cell silent"));
+    assert_non_null(strstr(E.out.event.text, "load_wait"));
+    assert_false(E.prog.start_wait);
+    /* a stop while waiting ends the wait: SAFE_STOP, the start never follows */
+    env_load(&c, c.transfer_machine.bridge.m, 200.0);
+    settle_n(5U);
+    step_cmd(CRANE_CMD_START, 0.0, 0.0, 1U);
+    assert_true(E.prog.start_wait);
+    step_cmd(CRANE_CMD_STOP, 0.0, 0.0, 0U);
+    assert_int_equal(E.prog.phase, CRANE_PHASE_SAFE_STOP);
+    assert_false(E.prog.start_wait);
+    /* leaving rest while waiting refuses the start for that reason */
+    env_load(&c, c.transfer_machine.bridge.m, 200.0);
+    settle_n(5U);
+    step_cmd(CRANE_CMD_START, 0.0, 0.0, 1U);
+    E.vel[CRANE_AXIS_TROLLEY] = 1.0;
+    n = run_until_event(c.load.wait_cycles);
+    assert_true(E.out.event.rejected);
+    assert_non_null(strstr(E.out.event.text, "not at rest"));
+    assert_false(E.prog.start_wait);
+    /* the admission's inputs are checked */
+    {
+        double x = 0.0;
+        double z = 0.0;
+        double m = 0.0;
+        assert_int_equal(crane_rt_start_admit(NULL, &E.in.cmd, true, &E.out, &x, &z, &m), CRANE_RT_ADMIT_REFUSED);
+        assert_int_equal(crane_rt_start_admit(&E.prog, &E.in.cmd, true, &E.out, &x, &z, NULL), CRANE_RT_ADMIT_REFUSED);
+        assert_false(crane_load_weighing(NULL, &c));
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -1167,6 +1293,9 @@ int main(void)
         cmocka_unit_test(test_load_cell_silent),
         cmocka_unit_test(test_load_cell_stuck),
         cmocka_unit_test(test_load_measured_plan),
+        cmocka_unit_test(test_load_wait_ready_in_time),
+        cmocka_unit_test(test_load_wait_timeout),
+        cmocka_unit_test(test_load_wait_cell_fault),
         cmocka_unit_test(test_harbour_return_from_the_hold),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -62,16 +62,21 @@ crane_cause_t crane_load_update(crane_load_t *ld, const crane_program_config_t *
 /** The estimate [kg] when the window is full of samples at rest; false otherwise. */
 bool crane_load_estimate(const crane_load_t *ld, const crane_program_config_t *cfg, double *mass);
 
+/** The cell is live (neither silent nor stuck) but its estimate is not ready yet: a start may
+ *  wait for it ([cycle] load_wait). False when not supervised. */
+bool crane_load_weighing(const crane_load_t *ld, const crane_program_config_t *cfg);
+
 /** The moving mean of the window [kg] (0 without a sample): telemetry and the change check. */
 double crane_load_mean(const crane_load_t *ld, const crane_program_config_t *cfg);
 
 /**
  * The start check: the estimate is ready and at most overload_factor x the rated mass. On success
  * *mass is the estimate and the transfer's reference for the change check; on refusal *text says
- * why and *diag names the limit.
+ * why and *diag names the limit. waited: the start has waited [cycle] load_wait for the estimate
+ * (the refusal's text names the wait).
  */
-crane_rt_status_t crane_load_check_start(crane_load_t *ld, const crane_program_config_t *cfg, double *mass,
-                                         const char **text, crane_diag_t *diag);
+crane_rt_status_t crane_load_check_start(crane_load_t *ld, const crane_program_config_t *cfg, bool waited,
+                                         double *mass, const char **text, crane_diag_t *diag);
 
 /** The event text and diagnosis of a load trigger (LOAD_CHANGE, LOAD_CELL). */
 void crane_load_trip_text(const crane_load_t *ld, const crane_program_config_t *cfg, crane_cause_t cause,

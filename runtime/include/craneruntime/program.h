@@ -74,7 +74,17 @@ typedef struct {
     double win_z[CRANE_RT_START_WINDOW_MAX];
     uint32_t win_count;                /**< samples in the ring, at most start_window_cycles */
     uint32_t win_next;                 /**< ring index of the next sample */
+    bool start_wait;                   /**< a start waits for the load cell's estimate (load_wait) */
+    uint64_t start_wait_cycle;         /**< the scan its wait began */
+    crane_operator_cmd_t start_cmd;    /**< the waiting start's command */
 } crane_program_t;
+
+/** The start admission's verdict (crane_rt_start_admit). */
+typedef enum {
+    CRANE_RT_ADMIT_REFUSED = 0, /**< refused: out's event says why */
+    CRANE_RT_ADMIT_WAIT = 1,    /**< waiting for the load cell's estimate ([cycle] load_wait) */
+    CRANE_RT_ADMIT_OK = 2       /**< admitted: plan the transfer from (x0, z0) with mass */
+} crane_rt_admit_t;
 
 /** The descriptor of a configured machine kind; NULL for an unknown kind. The only place that
  *  maps the kind to a machine (program_check.c). */
@@ -117,6 +127,17 @@ crane_rt_status_t crane_program_payload_from_feedback(const crane_program_config
  *  the window off: the last sample). */
 void crane_rt_window_update(crane_program_t *p, bool payload_ok);
 bool crane_rt_payload_estimate(const crane_program_t *p, double *x, double *z);
+
+/**
+ * The start's admission in WAIT_HANDOVER (program_start.c, docs/RUNTIME.md "The start's wait for
+ * the load cell"): health, rope angle, end point, rest, the handover window, the declared start
+ * point, then the load cell. A start before the mass estimate is ready, the cell live, waits for
+ * it up to [cycle] load_wait (the sequencer re-offers the remembered command every scan): then it
+ * is admitted, or refused naming the load cell and the wait. ADMIT_OK: *x0, *z0 the start point,
+ * *mass the estimate (0 without a load cell). Refusal: out->event rejected with text and why.
+ */
+crane_rt_admit_t crane_rt_start_admit(crane_program_t *p, const crane_operator_cmd_t *cmd, bool rope_angle_valid,
+                                      crane_program_outputs_t *out, double *x0, double *z0, double *mass);
 
 const char *crane_phase_name(crane_phase_t phase);
 const char *crane_cause_name(crane_cause_t cause);

@@ -88,6 +88,7 @@ typedef struct {
     double change_tolerance;   /**< |mass in transfer - at the handover| above this x m: SAFE_STOP */
     uint32_t window_cycles;    /**< N: the estimate averages the last N scans, all at rest */
     uint32_t stuck_cycles;     /**< a reading unchanged this many scans while the rope moves */
+    uint32_t wait_cycles;      /**< [cycle] load_wait: a start waits this long for the estimate */
 } crane_load_config_t;
 
 /** A phase time of CRANE_RT_TC_AUTO: plan.c searches the shortest tc that passes every check. */
@@ -175,6 +176,8 @@ typedef struct {
     bool rejected;             /**< a command was rejected (see text) */
     bool planning;             /**< the next phase's planning state began this scan (text says which;
                                     outputs.planning while it runs, plan.h) */
+    bool waiting;              /**< a start began to wait for the load cell's estimate this scan
+                                    ([cycle] load_wait, program_start.c) */
     const char *text;          /**< static string */
     crane_diag_t why;          /**< what failed: field, value and allowed range (field NULL: none);
                                     the executive and telemetry append it to the text */
