@@ -7,6 +7,10 @@
  *   l psi'' = xi'' cos psi - 2 l' psi' - g sin psi
  * The hoist holds l' constant over a period (l'' = 0 inside it), so the feedforward's rope
  * terms enter through l and l' only. RK4 with PEER_SUBSTEPS steps per period.
+ * The trolley's travel resistance is the runtime's own friction model (friction_coeff,
+ * friction_viscous: the feedforward's plant): F has F_c = mu (m1 + m) g sign(xi') + c_v xi'
+ * subtracted while it slides, and a trolley at rest sticks while the force it would need to stay
+ * there is within F_c, so a hold at rest is rest (a payload weighed by the load cell, a dwell).
  */
 #include <math.h>
 #include <stdio.h> /* cppcheck-suppress misra-c2012-21.6 ; the soak log of the test double, one line per automatic cycle */
@@ -34,22 +38,46 @@ typedef struct {
     double l;
 } plant_state_t;
 
+/* held: the trolley does not move (brake, drive off, or stuck by friction); coulomb: the signed
+ * Coulomb force while it slides. */
 static plant_state_t derivative(const crane_memory_peer_t *p, const plant_state_t *y, double force, double m,
-                                bool driven)
+                                bool held, double coulomb)
 {
     plant_state_t d;
     const double s = sin(y->psi);
     const double c = cos(y->psi);
     double xidd = 0.0;
-    if (driven) {
-        xidd = (force - (m * p->g * s * c) - (m * y->l * y->psid * y->psid * s)) / (p->m1 + (m * s * s));
+    if (!held) {
+        xidd = (force - coulomb - (p->visc * y->xid) - (m * p->g * s * c) - (m * y->l * y->psid * y->psid * s)) /
+               (p->m1 + (m * s * s));
     }
-    d.xi = driven ? y->xid : 0.0;
+    d.xi = held ? 0.0 : y->xid;
     d.xid = xidd;
     d.psi = y->psid;
     d.psid = ((xidd * c) - (2.0 * p->ld * y->psid) - (p->g * s)) / y->l;
     d.l = p->ld;
     return d;
+}
+
+/* One substep's friction state: held (stuck, or not driven) or sliding against *coulomb. */
+static bool trolley_held(const crane_memory_peer_t *p, const plant_state_t *y, double m, bool driven,
+                         double *coulomb)
+{
+    const double fs = p->mu * (p->m1 + m) * p->g;
+    bool held = !driven;
+    *coulomb = 0.0;
+    if (driven && (fs > 0.0)) {
+        if (y->xid == 0.0) {
+            const double s = sin(y->psi);
+            /* the force on the trolley at rest beyond the friction it can take */
+            const double need = p->force - (m * p->g * s * cos(y->psi)) - (m * y->l * y->psid * y->psid * s);
+            held = fabs(need) <= fs;
+            *coulomb = held ? 0.0 : copysign(fs, need);
+        } else {
+            *coulomb = copysign(fs, y->xid);
+        }
+    }
+    return held;
 }
 
 static plant_state_t add_scaled(const plant_state_t *y, const plant_state_t *d, double h)
@@ -90,18 +118,23 @@ static void advance_plant(crane_memory_peer_t *p)
         y.psid = p->psid;
         y.l = p->l;
         for (uint32_t k = 0U; k < PEER_SUBSTEPS; k++) {
-            const plant_state_t k1 = derivative(p, &y, p->force, m, driven);
+            double fc = 0.0;
+            const bool held = trolley_held(p, &y, m, driven, &fc);
+            const plant_state_t k1 = derivative(p, &y, p->force, m, held, fc);
             const plant_state_t y2 = add_scaled(&y, &k1, 0.5 * h);
-            const plant_state_t k2 = derivative(p, &y2, p->force, m, driven);
+            const plant_state_t k2 = derivative(p, &y2, p->force, m, held, fc);
             const plant_state_t y3 = add_scaled(&y, &k2, 0.5 * h);
-            const plant_state_t k3 = derivative(p, &y3, p->force, m, driven);
+            const plant_state_t k3 = derivative(p, &y3, p->force, m, held, fc);
             const plant_state_t y4 = add_scaled(&y, &k3, h);
-            const plant_state_t k4 = derivative(p, &y4, p->force, m, driven);
+            const plant_state_t k4 = derivative(p, &y4, p->force, m, held, fc);
             y.xi += (h / 6.0) * (k1.xi + (2.0 * k2.xi) + (2.0 * k3.xi) + k4.xi);
             y.xid += (h / 6.0) * (k1.xid + (2.0 * k2.xid) + (2.0 * k3.xid) + k4.xid);
             y.psi += (h / 6.0) * (k1.psi + (2.0 * k2.psi) + (2.0 * k3.psi) + k4.psi);
             y.psid += (h / 6.0) * (k1.psid + (2.0 * k2.psid) + (2.0 * k3.psid) + k4.psid);
             y.l += (h / 6.0) * (k1.l + (2.0 * k2.l) + (2.0 * k3.l) + k4.l);
+            if ((y.xid * fc) < 0.0) {
+                y.xid = 0.0; /* the friction stopped the slide within the substep: it sticks */
+            }
         }
         p->xi = y.xi;
         p->xid = y.xid;
@@ -287,6 +320,8 @@ int32_t crane_memory_peer_init(crane_memory_peer_t *peer, const crane_program_co
         peer->m1 = cfg->transfer_machine.bridge.m1;
         peer->m_full = cfg->transfer_machine.bridge.m;
         peer->m_empty = cfg->return_machine.bridge.m;
+        peer->mu = cfg->friction_coeff;
+        peer->visc = cfg->friction_viscous;
         peer->l = (cfg->kind == CRANE_MACHINE_BRIDGE) ? peer->zt : 17.0;
         peer->last_phase = (uint8_t)CRANE_PHASE_WAIT_HANDOVER;
         load_cell_init(peer, cfg);

@@ -236,23 +236,32 @@ expect_json sig 'd["final_phase"] == "SAFE_STOP" and d["cause"] == "operator_sto
 expect_json sig 'd["cycles"] >= 122' "the stop ran its ramp and brake cycles"
 
 # 7. the memory peer's load cell: [can] load_cell = required with [cycle] mass_source = measured.
-#    A start before one load-cell window at rest is refused naming the window; after it, a whole
-#    automatic cycle runs on the measured masses (the return planned with the empty grab's estimate
-#    at the dwell's end). The peer's trolley has no friction: the runtime's friction feedforward is
-#    off, else the frictionless trolley would drift through the dwell (not at rest, no estimate).
-make_ini "$T/rt-load.ini" "overrun_fault_cycles=1000" "load_cell=required" "mass_source=measured" \
-  "friction_coeff=0.0" "friction_viscous=0.0"
-printf '5 start 0 0 1\n60 start 0 0 1\n' >"$T/load.cmd"
+#    A start before one load-cell window at rest waits for the estimate ([cycle] load_wait) and
+#    starts the scan the window is full; with load_wait = 0 it is refused at once, naming the
+#    window. A whole automatic cycle runs on the measured masses (the return planned with the empty
+#    grab's estimate at the dwell's end).
+make_ini "$T/rt-load.ini" "overrun_fault_cycles=1000" "load_cell=required" "mass_source=measured"
+printf '5 start 0 0 1\n' >"$T/load.cmd"
 if "$RT" --config "$T/rt-load.ini" --interface memory --no-lcm --timebase lockstep --cycles 5000 \
      --commands "$T/load.cmd" --stats-json "$T/load.json" >"$out" 2>"$err"; then
-  expect_log load "cycle 5: [rejected] WAIT_HANDOVER -> WAIT_HANDOVER (none, detail -1) start rejected: payload mass not yet estimated"
-  expect_log load "cycle.load_window_cycles (scans at rest) = 6, allowed [50, 500]"
-  expect_log load "cycle 60: WAIT_HANDOVER -> TRANSFER_TO_HOPPER (none, detail 1) start"
+  expect_log load "cycle 5: WAIT_HANDOVER -> WAIT_HANDOVER (none, detail -1) start: weighing the grab at rest"
+  expect_log load "WAIT_HANDOVER -> TRANSFER_TO_HOPPER (none, detail 1) start"
   expect_log load "DISCHARGE -> RETURN_TO_VESSEL (none, detail 1) return planned"
   expect_log load "HANDBACK -> WAIT_HANDOVER (none, detail -1) handed back to manual"
   expect_json load 'd["final_phase"] == "WAIT_HANDOVER" and d["cause"] == "none" and d["e2e_errors"] == 0' \
     "a whole cycle on the measured mass, no E2E error"
 else bad "run load: rc=$?"; fi
+# the start scan: not before the window of load_window_cycles scans at rest is full
+if grep -q "TRANSFER_TO_HOPPER (none, detail 1) start" "$err"; then
+  c=$(sed -n 's/.*cycle \([0-9]*\): WAIT_HANDOVER -> TRANSFER_TO_HOPPER.*/\1/p' "$err" | head -1)
+  if [ "$c" -ge 49 ] && [ "$c" -le 300 ]; then ok; else bad "load: started at cycle $c, not after the window"; fi
+fi
+make_ini "$T/rt-load0.ini" "overrun_fault_cycles=1000" "load_cell=required" "mass_source=measured" "load_wait=0"
+if "$RT" --config "$T/rt-load0.ini" --interface memory --no-lcm --timebase lockstep --cycles 200 \
+     --commands "$T/load.cmd" --stats-json "$T/load0.json" >"$out" 2>"$err"; then
+  expect_log load0 "cycle 5: [rejected] WAIT_HANDOVER -> WAIT_HANDOVER (none, detail -1) start rejected: payload mass not yet estimated"
+  expect_log load0 "cycle.load_window_cycles (scans at rest) = 6, allowed [50, 500]"
+else bad "run load0: rc=$?"; fi
 
 echo "runtime cli: $pass passed, $fail failed"
 [ $fail -eq 0 ]

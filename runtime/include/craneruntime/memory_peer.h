@@ -70,6 +70,8 @@ typedef struct {
     double l;
     double ld;
     bool empty_grab;
+    double mu;               /**< trolley Coulomb friction / wheel load: the runtime's friction_coeff */
+    double visc;             /**< viscous trolley friction [N s/m]: the runtime's friction_viscous */
     /* the runtime's latest outputs */
     crane_command_t cmd;
     double force;
