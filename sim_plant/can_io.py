@@ -4,7 +4,7 @@ Frames (can/crane.dbc, through cranecan.catalogue, E2E checked/applied there):
   in : Sync 0x080, Command 0x181, TrolleySetpoint 0x202 (bridge), SlewSetpoint 0x203 (jib M_A),
        LuffSetpoint 0x204 (lever M_B), HoistSetpoint 0x205
   out: TrolleyFeedback / SlewFeedback / LuffFeedback, HoistFeedback, RopeAngle, *Status (TPDO2),
-       RopeLoad 0x286 (only with a load cell, ``[sensors.load_cell]``: its noisy, quantised, late
+       RopeLoad 0x286 (with the load cell, on unless ``[sensors.load_cell] enabled = false``: its noisy, quantised, late
        reading of the rope force, at the DBC's 10 N resolution),
        Heartbeat* per drive node (+ rope sensor) every ``heartbeat_period`` s.
 Timing (CANopen synchronous PDOs): setpoints received between two SYNCs are applied at the next
@@ -273,7 +273,7 @@ class CanAdapter:
         s, dr = fb.sensors, fb.drives
         if "load_cell" in s:
             # first, so a lock-step receiver has it before the last axis feedback completes the set;
-            # without [sensors.load_cell] there is no load cell, and no frame (the runtime's
+            # with [sensors.load_cell] enabled = false there is no load cell, and no frame (the runtime's
             # [can] load_cell = off does not expect one; = required reports it silent)
             frames.append(("RopeLoad", {"Valid": 1, "Force": s["load_cell"]}))
         if "trolley" in dr:

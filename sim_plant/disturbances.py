@@ -5,15 +5,17 @@ Payload mass and rope length error are plant parameters (``PlantParams.payload_m
 stop responding) are applied by the CAN adapter, not by the physics.
 The grab cycle (``grab``: discharge and digging, ``grab.py``) and the load cell (``load_cell``,
 ``sensors.py``) are scenario inputs of the plant too and travel here, so whatever builds the plant
-from a scenario (CLI, offline loop) gets them; both None (off) by default.
+from a scenario (CLI, offline loop) gets them; the grab None (a constant mass) and the load cell on (``LOAD_CELL_DEFAULT``) by default.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 
 from .grab import GrabConfig
 from .params import SensorParams
+from .sensors import LOAD_CELL_DEFAULT
 
 
 @dataclass(frozen=True)
@@ -74,4 +76,5 @@ class Disturbances:
     drive_faults: tuple[DriveFault, ...] = ()
     can: CanFaults = field(default_factory=CanFaults)
     grab: GrabConfig | None = None            # None: constant payload mass
-    load_cell: SensorParams | None = None     # None: no load cell
+    # the plant's load cell, on by default; None: none ([sensors.load_cell] enabled = false)
+    load_cell: SensorParams | None = field(default_factory=lambda: dataclasses.replace(LOAD_CELL_DEFAULT))

@@ -32,7 +32,7 @@ time otherwise).  The runtime's phase comes from the Command frame (``set_runtim
 grab's events are decided once per cycle in ``begin_cycle`` (discharge in DISCHARGE; dig in
 WAIT_HANDOVER / HANDBACK near O; optional "settled at the dig point" reset of the pendulum when the
 closing ends).  Friction and brake capacities use the payload mass at the cycle start (wheel
-load).  Load cell (``Disturbances.load_cell``, off by default): the rope force through a
+load).  Load cell (``Disturbances.load_cell``, on by default): the rope force through a
 ``Sensor`` (noise, quantisation, latency), ``Feedback.sensors["load_cell"]``.
 """
 from __future__ import annotations

@@ -57,7 +57,7 @@ TOML (``.toml``) or JSON (``.json``); every section and field is optional.  Exam
     x_max = 1.0
     z_min = -1.0                     # dz in [z_min, z_max] [m]
     z_max = 0.0
-    [sensors.load_cell]              # the load cell (sensors.py); absent: none
+    [sensors.load_cell]              # the load cell (sensors.py); absent: the default cell; enabled = false: none
     noise_std = 200.0                # [N]
     quantum = 10.0                   # [N]
     latency = 0.05                   # [s]
@@ -155,7 +155,8 @@ GRAB_SCHEMA = {
                  "x_min": NUM(-20.0, 20.0, "m"), "x_max": NUM(-20.0, 20.0, "m"),
                  "z_min": NUM(-20.0, 20.0, "m"), "z_max": NUM(-20.0, 20.0, "m")},
     "sensors.load_cell": {"noise_std": NUM(0.0, 1e5, "N"), "quantum": NUM(0.0, 1e5, "N"),
-                          "latency": NUM(0.0, 10.0, "s"), "gain": NUM(0.5, 2.0)},
+                          "latency": NUM(0.0, 10.0, "s"), "gain": NUM(0.5, 2.0),
+                          "enabled": ("bool", None, None, "")},
 }
 
 
@@ -295,7 +296,7 @@ def load_scenario_data(data: dict, params: PlantParams, src: str = "<scenario>")
     mean = 0.0
     initial = InitialState()
     can = CanFaults()
-    grab, load_cell = None, None
+    grab, load_cell = None, LOAD_CELL_DEFAULT  # the plant has its load cell unless disabled
     canopen = CanopenConfig()
     for sect, v in data.items():
         if sect in SCHEMA_TOP:
@@ -330,7 +331,8 @@ def load_scenario_data(data: dict, params: PlantParams, src: str = "<scenario>")
             for name, sub in v.items():
                 if sect == "sensors" and name == "load_cell":
                     t = _check_grab_table(src, "sensors.load_cell", sub, GRAB_SCHEMA["sensors.load_cell"])
-                    load_cell = dataclasses.replace(LOAD_CELL_DEFAULT, **t)
+                    on = t.pop("enabled", True)
+                    load_cell = dataclasses.replace(LOAD_CELL_DEFAULT, **t) if on else None
                     continue
                 if name not in target:
                     raise ScenarioError(f"{src}: unknown field {sect}.{name} (allowed: {', '.join(target)})")

@@ -6,7 +6,7 @@ Gaussian, from the sensor's own generator (spawned from the plant seed, so switc
 noise on or off does not change the others').  Quantisation: round to the nearest multiple of the
 quantum.
 
-Load cell (issue 15, off unless the scenario has ``[sensors.load_cell]``): the rope force [N] at
+Load cell (issue 15, on by default; ``[sensors.load_cell] enabled = false``: none): the rope force [N] at
 the payload (the plant's true rope tension, ``Plant.rope_force``), as a load pin in the trolley's
 rope sheave or a strain-gauge rope anchor measures it.  Defaults (``LOAD_CELL_DEFAULT``) of a
 load pin of ~ 500 kN range: noise 200 N rms (0.04 % of range, a strain-gauge amplifier at this

@@ -123,7 +123,8 @@ def load_schema(path: str | os.PathLike = SCHEMA_PATH) -> Schema:
             raise SchemaError(f"{where}: declared twice")
         seen.add(ident)
         d = k["default"]
-        kind = d if isinstance(d, str) and d in DEFAULT_KINDS else "value"
+        # a choice whose own value is such a word ([can] load_cell = required) takes it as its value
+        kind = d if isinstance(d, str) and d in DEFAULT_KINDS and d not in k.get("choices", ()) else "value"
         lo, hi = _num(k.get("min"), where), _num(k.get("max"), where)
         choices = tuple(k.get("choices", ()))
         if k["type"] in ("number", "unsigned", "number_or_auto"):

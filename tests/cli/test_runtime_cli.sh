@@ -33,10 +33,14 @@ make_ini() {
     sed -i "0,/^$k = /s|^$k = .*|$k = $v|" "$f"
   done
 }
-make_ini "$T/rt.ini"
+# These runs test the executive's files, commands and signals at fixed scans: they run without
+# the load cell ([can] load_cell = off, [cycle] mass_source = configured), as the start's wait for
+# the weighing would move every scripted start by a load-cell window. Section 7 tests the cell.
+NOCELL=("load_cell=off" "mass_source=configured")
+make_ini "$T/rt.ini" "${NOCELL[@]}"
 # Real-time runs on a shared, loaded test machine overrun: these runs are about the executive's
 # files and signals, not its timing, so consecutive overruns must not fault them.
-make_ini "$T/rt-slack.ini" "overrun_fault_cycles=1000"
+make_ini "$T/rt-slack.ini" "overrun_fault_cycles=1000" "${NOCELL[@]}"
 
 # jcheck FILE PYTHON-EXPRESSION-ON-d: a property of the statistics JSON
 jcheck() {

@@ -100,19 +100,24 @@ static void test_harbour(void **state)
 static void test_load_cell_keys(void **state)
 {
     (void)state;
-    /* default: no load cell, the configured masses */
+    /* default: the load cell required, the measured masses, a start waiting 3 s for the estimate */
     assert_int_equal(load(""), CRANE_RT_OK);
-    assert_false(CFG.program.load.supervise);
-    assert_false(CFG.program.load.measured);
+    assert_true(CFG.program.load.supervise);
+    assert_true(CFG.program.load.measured);
+    assert_int_equal(CFG.program.load.wait_cycles, 300U);
+    assert_int_equal(load("[cycle]\nmass_source = configured\n[can]\nload_cell = off\n"), CRANE_RT_OK);
+    assert_false(CFG.program.load.supervise || CFG.program.load.measured);
     assert_int_equal(load("[cycle]\nmass_source = measured\noverload_factor = 1.2\nload_window_cycles = 80\n"
-                          "[safety]\nload_stuck_cycles = 200\n[can]\nload_cell = required\n"),
+                          "load_wait = 0.5\n[safety]\nload_stuck_cycles = 200\n[can]\nload_cell = required\n"),
                      CRANE_RT_OK);
     assert_true(CFG.program.load.supervise && CFG.program.load.measured);
     assert_true(CFG.program.load.overload_factor == 1.2);
     assert_true(CFG.program.load.change_tolerance == 0.1);
     assert_int_equal(CFG.program.load.window_cycles, 80U);
     assert_int_equal(CFG.program.load.stuck_cycles, 200U);
-    expect_error("[cycle]\nmass_source = measured\n",
+    assert_int_equal(CFG.program.load.wait_cycles, 50U);
+    expect_error("[cycle]\nload_wait = 31\n", "[cycle] load_wait = 31 outside the allowed range [0, 30] s");
+    expect_error("[cycle]\nmass_source = measured\n[can]\nload_cell = off\n",
                  "runtime.ini:5: [cycle] mass_source = measured: needs [can] load_cell = required");
     expect_error("[cycle]\noverload_factor = 3\n", "[cycle] overload_factor = 3 outside the allowed range [1, 2]");
     expect_error("[can]\nload_cell = maybe\n", "allowed required|off");

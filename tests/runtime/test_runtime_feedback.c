@@ -349,6 +349,11 @@ static void program_config(crane_program_config_t *c, bool feedback)
     crane_fb_model_t mdl;
     shipped(&fc, &mdl);
     *c = RCFG.program;
+    /* no load cell in this test's inputs (it tests the feedback, not the cell, tests/runtime/
+     * test_runtime_program.c does): the configured masses, as [can] load_cell = off and
+     * [cycle] mass_source = configured would give */
+    c->load.supervise = false;
+    c->load.measured = false;
     c->feedback = fc;
     c->feedback.enabled = feedback;
 }

@@ -134,6 +134,11 @@ static crane_program_config_t config(void)
     crane_program_config_t c;
     assert_int_equal(crane_config_load(CRANE_SOURCE_DIR "/config/runtime.ini", &RCFG, &RERR), CRANE_RT_OK);
     c = RCFG.program;
+    /* no load cell in this test's inputs (it tests a third machine descriptor, not the cell,
+     * test_runtime_program.c does): the configured masses, as [can] load_cell = off and
+     * [cycle] mass_source = configured would give */
+    c.load.supervise = false;
+    c.load.measured = false;
     c.feedback.enabled = false;
     c.reference = CRANE_REF_OPTIMAL;
     return c;
