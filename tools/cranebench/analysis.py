@@ -77,8 +77,10 @@ def phase_metrics(run: dict, tr: dict, after: float = 5.0, tel: dict | None = No
     n = len(tr["t"])
     P = _power(tr, run["machine"])
     ph_at = {}
-    if tel is not None and len(tel.get("cycle", ())):
-        ph_at = dict(zip(tel["cycle"].astype(int).tolist(), tel["phase"].astype(int).tolist()))
+    if tel is not None and len(tel.get("phase", ())):
+        # the offline loop's telemetry has one row per scan and no cycle column
+        cyc = np.asarray(tel.get("cycle", np.arange(len(tel["phase"]))))
+        ph_at = dict(zip(cyc.astype(int).tolist(), np.asarray(tel["phase"]).astype(int).tolist()))
     n_after = int(round(after / T))
     moves = sorted(p["start"] for p in run["schedule"] if p["phase"] in ("transfer", "return"))
     out = []
@@ -241,7 +243,12 @@ def run_summary(run: dict, build: Path, wall_s: float | None = None, offline_tel
     if not stats and offline_tel is not None:
         stats = offline_stats(offline_tel)
     ps = json.loads(Path(run["plant_summary"]).read_text()) if Path(run["plant_summary"]).exists() else {}
-    phases = phase_metrics(run, tr, tel=tel or None)
+    if (tel or offline_tel) is not None and len((tel or offline_tel).get("phase", ())):
+        # the phases as they ran: a start waits for the load cell's estimate (schedule_after_weighing);
+        # kept in the run, so the caller's further figures use the same scans
+        run["schedule"] = closed_loop.schedule_after_weighing(run["schedule"], tel or offline_tel)
+    phases = phase_metrics(run, tr, tel=tel or offline_tel or None)
+
     grab = grab_summary(run, tr, tel or offline_tel)
     sch = run["schedule"]
     cycle_times = [(sch[3 * k + 2]["end"] - sch[3 * k]["start"]) * run["period"] for k in range(len(sch) // 3)]

@@ -325,7 +325,7 @@ def main(argv=None) -> int:
             # offline: no runtime stats (final_phase / cause null), as the bench has always reported
             # the harbour rows name a SAFE_STOP offline too (the offline loop's telemetry: final phase, cause)
             tel_f = out / f"{s['name']}_telemetry.npz"
-            otel = dict(np.load(tel_f)) if (machine == "harbour" and args.offline and tel_f.exists()) else None
+            otel = dict(np.load(tel_f)) if (args.offline and tel_f.exists()) else None
             sm = analysis.run_summary(s, build, wall, offline_tel=otel)
             if not args.offline:
                 analysis.warn_telemetry(sm, "bench_control")

@@ -138,6 +138,27 @@ def make_run(name: str, machine: str, out: Path, *, cycles: int = 3, period: flo
             "candump": str(out / f"{name}_candump.log") if candump else None}
 
 
+def schedule_after_weighing(sched: list[dict], tel: dict) -> list[dict]:
+    """The schedule shifted, cycle by cycle, to the scan its transfer really began: a start command
+    waits for the load cell's mass estimate ([cycle] load_wait, docs/RUNTIME.md "The start's wait
+    for the load cell"), so the transfer begins up to load_wait after the command. Each cycle's
+    phases keep their planned lengths and move by the delay of the first TRANSFER_TO_HOPPER scan at
+    or after the command; a cycle whose transfer is not found keeps its planned scans (the analysis
+    then reports it as not run). Idempotent: a schedule read from the telemetry stays as it is."""
+    ph = [int(x) for x in tel.get("phase", ())]
+    cyc = [int(x) for x in tel.get("cycle", range(len(ph)))]
+    starts = [cyc[i] for i in range(len(ph)) if ph[i] == 1 and (i == 0 or ph[i - 1] != 1)]
+    out, shift, nxt = [], 0, None
+    for p in sched:
+        if p["phase"] == "transfer":
+            later = [c for c in starts if c >= p["start"]]
+            # not beyond the next cycle's command: that transfer would be the next cycle's
+            nxt = next((q["start"] for q in sched if q["phase"] == "transfer" and q["start"] > p["start"]), None)
+            shift = later[0] - p["start"] if later and (nxt is None or later[0] < nxt) else 0
+        out.append({**p, "start": p["start"] + shift, "end": p["end"] + shift})
+    return out
+
+
 def schedule_from_telemetry(sched: list[dict], tel: dict) -> list[dict]:
     """The phases as the runtime ran them (tc = auto): each scheduled transfer, discharge and return
     gets the scans of its phase in the telemetry (phase 1, 2, 3 of crane_phase_t), in order; a
