@@ -47,7 +47,8 @@ def run_pair(machine, cycles=1000):
     p.seed = 11
     gust = Wind(mean=150.0, gusts=(Gust(start=1.5, duration=3.0, amplitude=2500.0),))
     faults = (DriveFault("lever", 6.0, 0.5),) if machine == "harbour" else ()
-    dist = Disturbances(wind=gust, drive_faults=faults)
+    # the reference integrates the physics, not the sensors: the load cell (on by default) is off here
+    dist = Disturbances(wind=gust, drive_faults=faults, load_cell=None)
     fast, ref = Plant(p, dist), ReferencePlant(p, dist)
     static = ref.model.static_forces(ref.y[:ref.n], ref.y[2 * ref.n])
     ys_f, ys_r, rows_f, rows_r, fb_f, fb_r = [], [], [], [], [], []

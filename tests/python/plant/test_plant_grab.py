@@ -23,7 +23,7 @@ from sim_plant.grab import (CLOSING, EMPTY, FULL, OPENING, PHASE_DISCHARGE, PHAS
                             PHASE_WAIT_HANDOVER, DigConfig, GrabConfig, Transfer, dig_sequence,
                             transfer_fraction)
 from sim_plant.params import SensorParams, default_params
-from sim_plant.sensors import LoadCellParams
+from sim_plant.sensors import LOAD_CELL_DEFAULT, LoadCellParams
 from sim_plant.plant import InitialState
 from sim_plant.scenario import ScenarioError, default_scenario, load_scenario_data
 
@@ -330,7 +330,7 @@ def test_load_cell_noise_std_quantum_and_latency_as_configured():
 
 def test_load_cell_does_not_change_the_other_sensors_noise():
     p = default_params("bridge")
-    base = Plant(p)
+    base = Plant(p, Disturbances(load_cell=None))
     with_lc = Plant(p, Disturbances(load_cell=SensorParams(noise_std=100.0)))
     for _ in range(50):
         a, b = base.step(free_trolley(0, base)), with_lc.step(free_trolley(0, with_lc))
@@ -343,9 +343,12 @@ def test_load_cell_does_not_change_the_other_sensors_noise():
 def test_default_is_the_constant_mass_plant_and_an_idle_grab_changes_no_bit(machine):
     p = default_params(machine)
     scn = default_scenario(p)
-    assert scn.disturbances.grab is None and scn.disturbances.load_cell is None
+    # the constant mass, and the load cell on with its documented defaults (sensors.py)
+    assert scn.disturbances.grab is None and scn.disturbances.load_cell == LOAD_CELL_DEFAULT
+    assert Disturbances().load_cell == LOAD_CELL_DEFAULT
+    assert load_scenario_data({"sensors": {"load_cell": {"enabled": False}}}, p, "s.toml").disturbances.load_cell is None
     const = Plant(p, Disturbances(), InitialState(psi=0.03))
-    assert "payload_mass" not in const.true_state() and "load_cell" not in const.true_state()
+    assert "payload_mass" not in const.true_state() and "load_cell" in const.true_state()
     idle = Plant(p, Disturbances(grab=GrabConfig(EMPTY_MASS if machine == "bridge" else 10000.0, 3.0)),
                  InitialState(psi=0.03))
     rng = np.random.default_rng(1)
@@ -353,10 +356,10 @@ def test_default_is_the_constant_mass_plant_and_an_idle_grab_changes_no_bit(mach
         sp = {n: Setpoint(float(const.y[2 * const.n + 2 + i]) * (1 + 0.01 * rng.standard_normal()))
               for i, n in enumerate(const.force_drives)}
         sp["hoist"] = Setpoint(17.0 - 0.01 * k if machine == "bridge" else 28.0, speed=-1.0)
-        const.step(sp)
-        idle.step(sp)
+        a, b = const.step(sp), idle.step(sp)
         assert np.array_equal(const.y, idle.y)
         assert const.true_state()["rope_force"] == idle.true_state()["rope_force"]
+        assert a.sensors["load_cell"] == b.sensors["load_cell"]
 
 
 def test_scenario_sections_parse_and_bad_values_name_key_value_and_range():
