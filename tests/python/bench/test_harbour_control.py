@@ -21,7 +21,10 @@ def test_heavier_grab_ends_on_target_with_the_integral(tmp_path, build):
     on, the payload ends within 2 cm of the hopper at the transfer's end and 5 s later, and the droop
     at the dwell's end is less than half of the servo's alone."""
     rc = bench_control.main(["--offline", "--build", str(build), "--out", str(tmp_path), "--machine", "harbour",
-                             "--methods", "servo,servo+i", "--cases", "mass1.2"])
+                             "--methods", "servo,servo+i", "--cases", "mass1.2",
+                             # a mass the plan does not know: without the load cell (with it, the shipped
+                             # default, a 1.2x grab is refused at the start as an overload)
+                             "--ini", "cycle.mass_source=configured", "--ini", "can.load_cell=off"])
     assert rc == 0
     rows = {r["method"]: r for r in json.loads((tmp_path / "bench_control.json").read_text())["rows"]}
     on, off = rows["servo+i"], rows["servo"]
