@@ -80,6 +80,9 @@ return_tc = {tc}
 dwell = 0.1
 handback = 0.1
 empty_grab_mass = 5000.0
+; the rows' peer has no load cell and every row starts at a fixed scan: the configured masses, no
+; load cell (the load-cell rows below configure it themselves, as the shipped runtime.ini does)
+mass_source = configured
 [safety]
 feedback_timeout_cycles = {n}
 ramp_cycles = {r}
@@ -87,6 +90,7 @@ brake_delay_cycles = {b}
 hoist_accel = {hoist_accel}
 [can]
 interface = vcan1
+load_cell = off
 [lcm]
 url = {url}
 """
@@ -490,7 +494,7 @@ def test_replayed_single_frame(tmp_path, build, vcan1, matrix_row):
     assert_monitor_clean(r)
 
 
-HEAVY_GAP = ("no load supervision without a load cell ([can] load_cell = off, the shipped default) and no "
+HEAVY_GAP = ("no load supervision without a load cell ([can] load_cell = off; the shipped default is required) and no "
              "tracking supervision: with the feedback off the runtime runs a grab three times heavier than "
              "configured through the transfer into the discharge; with the load cell the start is refused "
              "(the heavy_grab row)")
@@ -632,7 +636,7 @@ def test_heavier_grab(tmp_path, build, vcan1, matrix_row):
     m = 3.0 * float(_crane["bridge"]["m"])
     matrix_row.update(id="heavy_grab_no_load_cell", fault=f"a grab far heavier than configured ({m / 1000:.1f} t vs "
                                              f"{float(_crane['bridge']['m']) / 1000:.1f} t), "
-                                             "load cell off (the shipped default)",
+                                             "load cell off ([can] load_cell = off)",
                       injection="peer's true mass", reaction="expected: detected before the discharge",
                       detect_bound=TC_CYCLES)
     end = START + TC_CYCLES

@@ -50,12 +50,16 @@ return_tc = 8.0
 dwell = 0.2
 handback = 0.1
 empty_grab_mass = 5000.0
+; the scripted peer has no load cell and these rows assert every phase change at its exact scan:
+; the configured masses, no load cell (the start's wait for the weighing: tests/runtime, tests/cli)
+mass_source = configured
 [safety]
 feedback_timeout_cycles = {n_fb}
 ramp_cycles = {r}
 brake_delay_cycles = {b}
 [can]
 interface = vcan0
+load_cell = off
 """
 
 
@@ -210,6 +214,9 @@ return_tc = 8.0
 dwell = 0.2
 handback = 0.1
 empty_grab_mass = 5000.0
+; the NMT rows inject their fault at a fixed scan of the transfer: a start at its command's scan,
+; without the load cell's weighing (the configured masses, no load cell)
+mass_source = configured
 [safety]
 feedback_timeout_cycles = {n_fb}
 ramp_cycles = {r}
@@ -217,6 +224,7 @@ brake_delay_cycles = {b}
 hoist_accel = 20.0
 [can]
 interface = vcan0
+load_cell = off
 nmt_master = on
 nmt_boot_timeout = {boot}
 emcy_producer = on
