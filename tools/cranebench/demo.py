@@ -176,7 +176,11 @@ def closed_loop_scenario(machine: str, period: float, substeps: int, feedback: s
         return real_cycle_scenario(machine, period, substeps, feedback)
     fb = machine_feedback(feedback, machine)
     return {"machine": machine, "name": machine, "period": period, "substeps": substeps,
-            "cycles": {"count": 3}, "runtime_ini": {"control": {"feedback": fb, "hold_time": HOLD_TIME}}}
+            "cycles": {"count": 3},
+            # the start point: the mean payload over 0.5 s at rest, not the last sample. A start from one
+            # noisy rope-angle sample can trip setpoint_limit at the harbour transfer's first tick (seen
+            # at scan 50, where the first start now falls after the load cell's weighing; docs/DEMO.md)
+            "runtime_ini": {"control": {"feedback": fb, "hold_time": HOLD_TIME}, "cycle": {"start_window": 0.5}}}
 
 
 def closed_loop_docs(period: float, substeps: int, feedback: str) -> list[dict]:
