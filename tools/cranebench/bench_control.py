@@ -504,8 +504,7 @@ def main(argv=None) -> int:
             # offline: no runtime stats (final_phase / cause null), as the bench has always reported
             # the harbour rows name a SAFE_STOP offline too (the offline loop's telemetry: final phase, cause)
             tel_f = out / f"{s['name']}_telemetry.npz"
-            otel = dict(np.load(tel_f)) if ((machine == "harbour" or args.shortest) and args.offline
-                                            and tel_f.exists()) else None
+            otel = dict(np.load(tel_f)) if (args.offline and tel_f.exists()) else None
             if s.get("tc_auto"):
                 # tc = auto (--shortest): the phases' times are the runtime's, read back from its telemetry
                 tel = tels.get(s["name"]) or otel or analysis.load_telemetry(Path(s["lcmlog"]), build)
