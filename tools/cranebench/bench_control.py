@@ -403,7 +403,13 @@ def scenario(method: str, case: str, period: float = 0.02, substeps: int = 2,
     shortest, on top of the shortest cycle's settings, which the method's [control] overrides)."""
     cases, methods = MACHINES[machine]
     cycles: dict[str, object] = {"count": 1, "stop_after": "settle" if cycle else "discharge"}
-    runtime_ini: dict[str, dict[str, object]] = {"control": {}}
+    # The bench measures the controller against a wrong model (the mass cases: the plans' mass is
+    # crane.ini's while the plant carries another), so its runs plan with the configured mass and
+    # no load cell on either side; the load cell has its own rows (--real-cycle, docs/BENCHMARKS.md).
+    runtime_ini: dict[str, dict[str, object]] = {"control": {}, "cycle": {"mass_source": "configured"},
+                                                 "can": {"load_cell": "off"}}
+    plant = copy.deepcopy(cases[case])
+    plant.setdefault("sensors", {})["load_cell"] = {"enabled": False}
     if shortest:
         cycles["tc"], fast = shortest_keys(machine)
         for sec, keys in fast.items():
@@ -412,7 +418,7 @@ def scenario(method: str, case: str, period: float = 0.02, substeps: int = 2,
     for sec, keys in (ini or {}).items():
         runtime_ini.setdefault(sec, {}).update(keys)
     return {"machine": machine, "name": run_name(method, case), "period": period, "substeps": substeps,
-            "cycles": cycles, "runtime_ini": runtime_ini, "plant": cases[case]}
+            "cycles": cycles, "runtime_ini": runtime_ini, "plant": plant}
 
 
 def parse_ini(items: list[str]) -> dict[str, dict[str, object]]:
