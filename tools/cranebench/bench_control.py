@@ -394,6 +394,12 @@ def run_name(method: str, case: str) -> str:
     return f"{method.replace('+', '_')}_{case.replace('+', 'p').replace('%', 'pc').replace('.', '_')}"
 
 
+# The bench measures the controller against a wrong model (the mass cases: the plans' mass is
+# crane.ini's while the plant carries another), so its runs plan with the configured mass and no
+# load cell on either side (the plant's is switched off in scenario()); the load cell has its own
+# rows (--real-cycle, docs/BENCHMARKS.md "The load cell on by default").
+WRONG_MODEL_INI: dict[str, dict[str, object]] = {"cycle": {"mass_source": "configured"}, "can": {"load_cell": "off"}}
+
 def scenario(method: str, case: str, period: float = 0.02, substeps: int = 2,
              ini: dict[str, dict[str, object]] | None = None, machine: str = "bridge",
              shortest: bool = False, cycle: bool = False) -> dict:
@@ -403,11 +409,7 @@ def scenario(method: str, case: str, period: float = 0.02, substeps: int = 2,
     shortest, on top of the shortest cycle's settings, which the method's [control] overrides)."""
     cases, methods = MACHINES[machine]
     cycles: dict[str, object] = {"count": 1, "stop_after": "settle" if cycle else "discharge"}
-    # The bench measures the controller against a wrong model (the mass cases: the plans' mass is
-    # crane.ini's while the plant carries another), so its runs plan with the configured mass and
-    # no load cell on either side; the load cell has its own rows (--real-cycle, docs/BENCHMARKS.md).
-    runtime_ini: dict[str, dict[str, object]] = {"control": {}, "cycle": {"mass_source": "configured"},
-                                                 "can": {"load_cell": "off"}}
+    runtime_ini: dict[str, dict[str, object]] = {"control": {}, **copy.deepcopy(WRONG_MODEL_INI)}
     plant = copy.deepcopy(cases[case])
     plant.setdefault("sensors", {})["load_cell"] = {"enabled": False}
     if shortest:

@@ -111,7 +111,7 @@ def test_bench_ini_overrides_merge_into_every_run():
     doc = bench_control.scenario("ff+fb", "noise", ini=ini)
     # the method's own [control] keys stay, the overrides join them
     assert doc["runtime_ini"]["control"] == {**bench_control.METHODS["ff+fb"], "discharge_hold": "friction_aware"}
-    assert doc["runtime_ini"]["cycle"] == {"start_window": 0.4}
+    assert doc["runtime_ini"]["cycle"] == {**bench_control.WRONG_MODEL_INI["cycle"], "start_window": 0.4}
     runner.validate(doc, "bench", doc["name"])
     # the method's table is not modified by a run's overrides
     assert "discharge_hold" not in bench_control.METHODS["ff+fb"]

@@ -60,11 +60,11 @@ def test_bench_shortest_rows_take_the_one_description():
     doc = bench_control.scenario("ff", "nominal", shortest=True)
     fast = runner.read_file(bench_control.SHORTEST_FILES["bridge"])
     assert doc["cycles"]["tc"] == fast["cycles"]["tc"] == "auto"
-    assert doc["runtime_ini"]["cycle"] == fast["runtime_ini"]["cycle"]
+    assert doc["runtime_ini"]["cycle"] == {**bench_control.WRONG_MODEL_INI["cycle"], **fast["runtime_ini"]["cycle"]}
     assert doc["runtime_ini"]["control"]["feedback"] == "off"
     assert "hold_time" not in doc["runtime_ini"]["control"]
     for k in ("hoist_lag", "q_position"):
         assert doc["runtime_ini"]["control"][k] == fast["runtime_ini"]["control"][k]
     runner.validate(doc, "bench", doc["name"])
     plain = bench_control.scenario("ff", "nominal")
-    assert "tc" not in plain["cycles"] and "cycle" not in plain["runtime_ini"]
+    assert "tc" not in plain["cycles"] and plain["runtime_ini"]["cycle"] == bench_control.WRONG_MODEL_INI["cycle"]
