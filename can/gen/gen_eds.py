@@ -26,7 +26,8 @@ PDO numbering: a frame on the node's predefined COB-ID of PDO k (CiA 301: TPDO k
 0x080 + k*0x100 + node, RPDO k = 0x100 + k*0x100 + node) is PDO k; the others take
 the lowest free numbers in COB-ID order.
 
-Usage: gen_eds.py [--dbc can/crane.dbc] [--out can/eds] [--profile native]
+Usage: gen_eds.py [--dbc can/crane.dbc] [--out can/eds] [--profile native|cia402]
+  (cia402: the drive PDOs of can/crane_cia402.dbc mapped onto CiA 402 objects, into can/eds/cia402/)
 """
 from __future__ import annotations
 
@@ -104,29 +105,68 @@ class Node:
 
 
 # ---------------------------------------------------------------------------------------------
-# Device profile. Only the project's native profile exists today.
-# >>> CiA 402 PLACE (issue 16, a later step; not built yet) <<<
-# A `cia402` profile adds here, for the drive nodes: device type 0x1000 = 0x00000192
-# (CiA 402, servo drive), the objects 0x6040 controlword, 0x6041 statusword, 0x6060 /
-# 0x6061 modes of operation (display), 0x6071 target torque, 0x6076 rated torque,
-# 0x6077 torque actual, 0x6064 position actual, 0x606C velocity actual, 0x603F error
-# code, and PDO maps onto them instead of the 0x2000+ records. The DBC of that profile
-# (or its frame set) stays the source of the maps.
-PROFILES = ("native",)
+# Device profile (runtime.ini [can] profile; the frame set of each is cranecan.profile's).
+# native: no standardised device profile, every PDO signal is a 0x2000+ record entry.
+# cia402: the drive nodes are CiA 402 drives (device type 0x00020192: CiA 402, servo drive); the
+# signals of can/crane_cia402.dbc carry the attribute CiAObject and map onto those objects, which
+# are listed here with the type and name the standard gives them (the DBC's signal must agree).
+PROFILES = ("native", "cia402")
+DEVICE_TYPE_CIA402_SERVO = 0x00020192
+CIA402_OBJECTS = {
+    0x603F: ("Error code", UNSIGNED16),
+    0x6040: ("Controlword", UNSIGNED16),
+    0x6041: ("Statusword", UNSIGNED16),
+    0x6060: ("Modes of operation", INTEGER8),
+    0x6061: ("Modes of operation display", INTEGER8),
+    0x6064: ("Position actual value", INTEGER32),
+    0x606C: ("Velocity actual value", INTEGER32),
+    0x6071: ("Target torque", INTEGER16),
+    0x6072: ("Max torque", UNSIGNED16),
+    0x6076: ("Motor rated torque", UNSIGNED32),
+    0x6077: ("Torque actual value", INTEGER16),
+    0x607A: ("Target position", INTEGER32),
+    0x60B1: ("Velocity offset", INTEGER32),
+}
+# objects a CiA 402 torque drive has besides its mapped ones: the torque scale (set from
+# crane.ini at commissioning: sim_plant writes [*.<drive>_drive] rated_torque and max_torque)
+CIA402_TORQUE_EXTRA = (0x6072, 0x6076)
+
+
+def cia_object(sig):
+    """The CiA 402 object a signal maps onto (attribute CiAObject), or None."""
+    a = sig.dbc.attributes.get("CiAObject") if sig.dbc is not None else None
+    return int(a.value, 16) if a is not None and a.value else None
+
+
+def is_cia402_drive(node: Node) -> bool:
+    return any(e.index in CIA402_OBJECTS for p in node.tpdos + node.rpdos for e in p.entries)
 
 
 def device_type(profile: str, node: Node) -> int:
-    """0x1000. Native profile: 0, no standardised device profile (CiA 301)."""
-    if profile == "native":
-        return 0x00000000
-    raise NotImplementedError(f"profile {profile!r}: only 'native' is built (CiA 402 is a later step)")
+    """0x1000: 0 (no standardised device profile, CiA 301) but for the cia402 profile's drives."""
+    if profile == "cia402" and is_cia402_drive(node):
+        return DEVICE_TYPE_CIA402_SERVO
+    return 0x00000000
 
 
-def profile_objects(profile: str, node: Node) -> list[str]:
-    """Profile-specific objects (0x6000..): none in the native profile."""
-    if profile == "native":
-        return []
-    raise NotImplementedError(f"profile {profile!r}: only 'native' is built (CiA 402 is a later step)")
+def cia402_indices(node: Node) -> list[int]:
+    mapped = {e.index for p in node.tpdos + node.rpdos for e in p.entries if e.index in CIA402_OBJECTS}
+    if 0x6071 in mapped:
+        mapped.update(CIA402_TORQUE_EXTRA)
+    return sorted(mapped)
+
+
+def profile_objects(profile: str, node: Node) -> dict[int, str]:
+    """Profile-specific objects (0x6000..) by index: the CiA 402 objects of a cia402 drive."""
+    out = {}
+    if profile != "cia402":
+        return out
+    sent = {e.index for p in node.tpdos for e in p.entries}
+    for index in cia402_indices(node):
+        name, dtype = CIA402_OBJECTS[index]
+        access = "ro" if index in sent else "rw" if index in (0x6072, 0x6076) else "rww"
+        out[index] = var(index, None, name, dtype, access, 0, pdo=index not in CIA402_TORQUE_EXTRA)
+    return out
 # ---------------------------------------------------------------------------------------------
 
 
@@ -207,7 +247,7 @@ def build_nodes(db) -> list[Node]:
                 else:
                     trans_type = cycle // sync_ms
                 pdo = Pdo(number, m, transmit, trans_type)
-                pdo.entries = map_entries(m, msgs.index(m), node.name, transmit)
+                pdo.entries = map_entries(m, msgs.index(m), node.name, transmit, node.name not in sync[0].senders)
                 (node.tpdos if transmit else node.rpdos).append(pdo)
         if by_name[node.name] is None:
             raise DbcError(node.name)
@@ -233,13 +273,25 @@ def assign_numbers(node: Node, mine: list, transmit: bool) -> list[tuple[int, ob
     return sorted(out, key=lambda p: p[0])
 
 
-def map_entries(m, position: int, node_name: str, transmit: bool) -> list[Entry]:
+def map_entries(m, position: int, node_name: str, transmit: bool, device: bool = True) -> list[Entry]:
+    """device: the node is a device (not the SYNC producer, the master): signals with a CiAObject map onto
+    that object; the master maps every signal onto its 0x2000+ record, as in the native profile."""
     index = MANUFACTURER_BASE + position
     used = []
     for sub, s in enumerate(m.signals, start=1):
         signal_type(s, m.name)
         if transmit or node_name in s.receivers:
-            used.append(Entry(s.start, s.length, index, sub))
+            obj = cia_object(s) if device else None
+            if obj is not None:
+                if obj not in CIA402_OBJECTS:
+                    raise DbcError(f"{m.name}.{s.name}: CiAObject 0x{obj:04X} is not a CiA 402 object this generator knows")
+                bits = {INTEGER8: 8, INTEGER16: 16, INTEGER32: 32, UNSIGNED16: 16, UNSIGNED32: 32}[CIA402_OBJECTS[obj][1]]
+                if signal_type(s, m.name) != CIA402_OBJECTS[obj][1] or s.length != bits:
+                    raise DbcError(f"{m.name}.{s.name}: {s.length} bits signed={s.is_signed}, CiA 402 0x{obj:04X} "
+                                   f"({CIA402_OBJECTS[obj][0]}) is type 0x{CIA402_OBJECTS[obj][1]:04X}")
+                used.append(Entry(s.start, s.length, obj, 0))
+            else:
+                used.append(Entry(s.start, s.length, index, sub))
     used.sort(key=lambda e: e.start)
     out, bit = [], 0
     for e in used:
@@ -349,13 +401,18 @@ def render(db, node: Node, profile: str = "native") -> str:
     lines = [f"Node {node.node_id} {node.name}: {node.comment}",
              "PDO maps, COB-IDs and cycle times are those of can/crane.dbc; objects 0x2000+ hold the",
              "frames' signals as raw DBC values (physical = raw * Factor)."]
+    if profile == "cia402":
+        lines.append("Profile cia402: the drive PDOs of can/crane_cia402.dbc, mapped onto the CiA 402 objects 0x6000+.")
     out.append(section("Comments", Lines=len(lines), **{f"Line{i}": t for i, t in enumerate(lines, start=1)}))
     mandatory = [0x1000, 0x1001, 0x1018]
     optional = [0x1005, 0x1006, 0x1008, 0x1014, 0x1017]
     optional += sorted(RPDO_COM + p.number - 1 for p in node.rpdos) + sorted(RPDO_MAP + p.number - 1 for p in node.rpdos)
     optional += sorted(TPDO_COM + p.number - 1 for p in node.tpdos) + sorted(TPDO_MAP + p.number - 1 for p in node.tpdos)
     optional.sort()
-    positions = sorted({msgs.index(p.message) for p in node.tpdos + node.rpdos})
+    positions = sorted({msgs.index(p.message) for p in node.tpdos + node.rpdos
+                        if any(MANUFACTURER_BASE <= e.index < 0x6000 for e in p.entries)})
+    prof = profile_objects(profile, node)
+    optional = sorted(optional + list(prof))
     manufacturer = [MANUFACTURER_BASE + i for i in positions]
     for title, idx in (("MandatoryObjects", mandatory), ("OptionalObjects", optional),
                        ("ManufacturerObjects", manufacturer)):
@@ -382,9 +439,9 @@ def render(db, node: Node, profile: str = "native") -> str:
     for i in positions:
         m = msgs[i]
         objs[MANUFACTURER_BASE + i] = signal_record(m, i, "ro" if node.name in m.senders else "rww")
+    objs.update(prof)
     for idx in mandatory + optional + manufacturer:
         out.append(objs[idx])
-    out += profile_objects(profile, node)
     return "".join(out).rstrip("\n") + "\n"
 
 
@@ -392,16 +449,27 @@ def file_name(node: Node) -> str:
     return f"node{node.node_id}_{node.name.lower()}.eds"
 
 
+def load_db(dbc: str, profile: str):
+    """The profile's frame set (cranecan.profile: crane.dbc, with the cia402 PDOs of crane_cia402.dbc)."""
+    if profile == "native":
+        return cantools.database.load_file(dbc, strict=True)
+    sys.path.insert(0, os.path.join(HERE, "..", "python"))
+    from cranecan import profile as prof      # noqa: E402 (the one merge rule)
+    return prof.load(profile, dbc_path=dbc)
+
+
 def generate(dbc: str = DBC, profile: str = "native") -> dict[str, str]:
     """{file name: EDS text} for every node of the DBC."""
-    db = cantools.database.load_file(dbc, strict=True)
+    if profile not in PROFILES:
+        raise DbcError(f"profile {profile!r}: allowed {', '.join(PROFILES)}")
+    db = load_db(dbc, profile)
     return {file_name(n): render(db, n, profile) for n in build_nodes(db)}
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--dbc", default=DBC)
-    ap.add_argument("--out", default=OUT)
+    ap.add_argument("--out", default=None, help="default can/eds (native), can/eds/cia402 (cia402)")
     ap.add_argument("--profile", default="native", choices=PROFILES)
     args = ap.parse_args(argv)
     try:
@@ -409,6 +477,8 @@ def main(argv=None) -> int:
     except DbcError as e:
         print(f"gen_eds.py: {args.dbc}: {e}", file=sys.stderr)
         return 2
+    if args.out is None:
+        args.out = OUT if args.profile == "native" else os.path.join(OUT, args.profile)
     os.makedirs(args.out, exist_ok=True)
     for name, text in files.items():
         with open(os.path.join(args.out, name), "w", encoding="ascii", newline="\n") as f:

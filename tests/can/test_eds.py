@@ -61,8 +61,8 @@ def test_generator_is_deterministic_and_names_bad_input(tmp_path):
     bad.write_text(text.replace('BA_ "GenMsgCycleTime" BO_ 642 50;', 'BA_ "GenMsgCycleTime" BO_ 642 55;'))
     with pytest.raises(gen_eds.DbcError, match="TrolleyStatus: GenMsgCycleTime 55 ms"):
         gen_eds.generate(str(bad))
-    with pytest.raises(NotImplementedError, match="CiA 402"):
-        gen_eds.generate(DBC, profile="cia402")
+    with pytest.raises(gen_eds.DbcError, match="profile 'ds401'"):
+        gen_eds.generate(DBC, profile="ds401")
 
 
 def expected_pdos(name):
@@ -215,3 +215,64 @@ def test_export_reimport_is_equal(name):
     assert isinstance(od[0x1018], ODRecord) and not isinstance(od[0x1018], ODArray)
     for attr in ("nr_of_RXPDO", "nr_of_TXPDO", "product_number", "revision_number", "granularity"):
         assert getattr(again.device_information, attr) == getattr(od.device_information, attr)
+
+
+# ---- profile cia402 (can/eds/cia402/, the drive PDOs of can/crane_cia402.dbc) ---------------------
+CIA_DIR = os.path.join(EDS_DIR, "cia402")
+sys.path.insert(0, os.path.join(ROOT, "can", "python"))
+from cranecan import profile as bus_profile  # noqa: E402
+
+CIA_DB = bus_profile.load("cia402")
+DRIVES = ("TROLLEY", "SLEW", "LUFF", "HOIST")
+
+
+def test_cia402_committed_copies_are_current():
+    fresh = gen_eds.generate(DBC, profile="cia402")
+    assert sorted(f for f in os.listdir(CIA_DIR) if f.endswith(".eds")) == sorted(fresh)
+    for fname, text in fresh.items():
+        with open(os.path.join(CIA_DIR, fname), encoding="ascii") as f:
+            assert f.read() == text, f"can/eds/cia402/{fname} is stale: run can/gen/gen_eds.py --profile cia402"
+
+
+def test_cia402_profile_replaces_the_drive_frames_only():
+    native = {m.name for m in DB.messages}
+    cia = {m.name for m in CIA_DB.messages}
+    gone = native - cia
+    # the command frame and every drive's native setpoint / feedback / status frame, nothing else
+    assert "Command" in gone and "RopeAngle" in cia and "Sync" in cia and "HeartbeatTrolley" in cia
+    for m in (DB.get_message_by_name(n) for n in gone):
+        assert m.name == "Command" or CIA_DB.get_message_by_frame_id(m.frame_id) is not None
+    for m in CIA_DB.messages:
+        if m.name not in native:
+            assert not m.dbc.attributes.get("E2EProtected"), f"{m.name}: CiA 402 PDOs carry no E2E"
+
+
+@pytest.mark.parametrize("name", DRIVES)
+def test_cia402_drive_maps_onto_cia402_objects(name):
+    nid = NODE_IDS[name]
+    od = canopen.import_od(os.path.join(CIA_DIR, FILES[name]), nid)
+    assert od[0x1000].default == gen_eds.DEVICE_TYPE_CIA402_SERVO
+    node = canopen.LocalNode(nid, od)
+    canopen.Network().add_node(node)          # not connected: the maps are read from the OD
+    node.tpdo.read(from_od=True)
+    node.rpdo.read(from_od=True)
+    maps = {}
+    for pdo in list(node.tpdo.map.values()) + list(node.rpdo.map.values()):
+        if pdo.enabled:
+            maps[pdo.cob_id] = [(v.index, v.subindex) for v in pdo.map]
+    # controlword + mode in an RPDO and statusword + mode display in a TPDO (python canopen's BaseNode402)
+    assert [(0x6040, 0), (0x6060, 0)] == maps[0x200 + nid][:2]
+    assert [(0x6041, 0), (0x6061, 0)] == maps[0x280 + nid][:2]
+    assert maps[0x180 + nid] == [(0x6064, 0), (0x606C, 0)]
+    target = 0x607A if name == "HOIST" else 0x6071
+    assert maps[0x200 + nid][2] == (target, 0)
+    for cob, entries in maps.items():
+        frame = CIA_DB.get_message_by_frame_id(cob)
+        assert [int(s.dbc.attributes["CiAObject"].value, 16) for s in frame.signals] == [i for i, _ in entries]
+        assert od[0x6041].data_type == 0x0006 and od[0x6060].data_type == 0x0002
+
+
+def test_cia402_master_keeps_its_records():
+    od = canopen.import_od(os.path.join(CIA_DIR, FILES["CTRL"]), NODE_IDS["CTRL"])
+    assert od[0x1000].default == 0
+    assert not [i for i in od.indices if 0x6000 <= i < 0x7000]
