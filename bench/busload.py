@@ -18,7 +18,10 @@ runs once per control cycle at the cycle frequency under study; the drive status
 (50 ms) and heartbeats (100 ms) keep their DBC periods; EMCY is event-driven and
 budgeted separately as a burst of one EMCY per node.
 
-Usage: busload.py [--dbc PATH] [--markdown] [--check]
+Profiles (runtime.ini [can] profile): native is can/crane.dbc; cia402 is its frame set with the
+drive frames replaced by can/crane_cia402.dbc's CiA 402 PDOs (cranecan.profile, the one rule).
+
+Usage: busload.py [--dbc PATH] [--profile native|cia402] [--markdown] [--check]
   --check: exit 1 unless every machine stays <= 30 % at 100 Hz, 500 kbit/s.
 """
 from __future__ import annotations
@@ -91,10 +94,16 @@ def load(db, nodes, rate_hz: float, bitrate: int, stuffing: bool = True) -> dict
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--dbc", default=DEFAULT_DBC)
+    ap.add_argument("--profile", default="native", choices=("native", "cia402"))
     ap.add_argument("--markdown", action="store_true")
     ap.add_argument("--check", action="store_true")
     a = ap.parse_args(argv)
-    db = cantools.database.load_file(a.dbc, strict=True)
+    if a.profile == "native":
+        db = cantools.database.load_file(a.dbc, strict=True)
+    else:
+        sys.path.insert(0, os.path.join(ROOT, "can", "python"))
+        from cranecan import profile as bus_profile
+        db = bus_profile.load(a.profile, dbc_path=a.dbc)
     ok = True
     if a.markdown:
         print("| machine | cycle | bitrate | frames/cycle | bits/cycle | load (worst-case stuffing) | load (no stuffing) |")
