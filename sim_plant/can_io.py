@@ -24,6 +24,7 @@ change, and its heartbeat on the plant's clock (0x1017), in lock-step also while
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 import select
 import socket
@@ -31,13 +32,15 @@ import struct
 import threading
 import time
 from collections import deque
+from pathlib import Path
 
 import numpy as np
 
 from .disturbances import CanFaults
 from .drives import (ST_ENABLED, ST_FAULT, ST_INJECTED, ST_LIMIT, ST_SP_INVALID, ST_WATCHDOG,
                      Setpoint)
-from .canopen_node import HEARTBEAT_BASE, CanopenConfig, NodeLayer
+from .canopen_node import EDS_DIR, HEARTBEAT_BASE, CanopenConfig, NodeLayer
+from .cia402 import Cia402Drive, torque_scales
 from .plant import Feedback, Plant
 
 
@@ -55,6 +58,7 @@ SYNC_COUNTER_MAX = 240               # CiA 301 SYNC counter 1..240
 MODE_CST, MODE_CSV = 10, 9           # CiA 402 modes of operation display
 ERR_RPDO_TIMEOUT = 0x8250            # CiA 301: RPDO timeout
 ERR_DEVICE = 0x5000                  # CiA 301: device hardware (injected drive fault)
+STATUS_EVERY_SYNC = 5                # cia402: the status TPDO2's transmission type (crane_cia402.dbc: 50 ms)
 
 
 def cia402_statusword(w: int) -> int:
@@ -151,7 +155,8 @@ def unpack_frame(cf: bytes) -> tuple[int, bytes]:
 
 class CanAdapter:
     def __init__(self, plant: Plant, bus, faults: CanFaults | None = None, catalogue=None,
-                 heartbeat_period: float = 0.1, on_cycle=None, canopen: CanopenConfig | None = None):
+                 heartbeat_period: float = 0.1, on_cycle=None, canopen: CanopenConfig | None = None,
+                 profile: str = "native", crane=None):
         self.plant, self.bus = plant, bus
         self.io = FrameIO(bus)
         self.cat = catalogue or load_catalogue()
@@ -172,16 +177,119 @@ class CanAdapter:
         self.last_sync: int | None = None   # the latest SYNC counter seen; None: none yet
         self.drives = tuple(plant.drive_logic)
         self._ranges: dict[str, tuple] = {}
+        self.profile = profile
+        self.c402: dict[str, Cia402Drive] = {}
+        if profile == "cia402":
+            self._setup_cia402(crane)
+        elif profile != "native":
+            raise ValueError(f"profile {profile!r}: allowed native, cia402")
         # None: the bare frame layer, as before (direct users: the offline loop, the plant-speed
         # bench); the plant process (cli.py) passes the scenario's [canopen], on by default
         self.nodes = None if canopen is None else self._node_layer(canopen)
+        self._attach_cia402()
         self._last_cycle_wall = time.monotonic()
+
+    # -- CiA 402 profile (cia402.py; frames of cranecan.profile "cia402") --------------------------------
+    def _setup_cia402(self, crane) -> None:
+        """The drives as CiA 402 drives; crane: the craneconfig.CraneConfig of the plant's machine
+        (its [*_drive] sections: the torque scale), default config/crane.ini."""
+        import craneconfig
+        from cranecan import profile as bus_profile
+        if crane is None:
+            from .params import DEFAULT_CONFIG
+            crane = craneconfig.load_crane(DEFAULT_CONFIG, machine="bridge" if "trolley" in self.drives else "harbour")
+        scales = torque_scales(crane)
+        db = bus_profile.load("cia402")
+        for name in self.drives:
+            if name != "hoist" and name not in scales:
+                raise ValueError(f"profile cia402: no torque scale for the {name} drive in {crane.path}")
+            self.c402[name] = Cia402Drive(name, None if name == "hoist" else scales[name])
+        self._rx402, self._tx402 = {}, {}
+        for m in db.messages:
+            if "402" not in m.name:
+                continue
+            drive = {v: k for k, v in NODE.items()}[m.name.split("402")[0]]
+            if drive not in self.drives:
+                continue
+            objs = [(s.name, int(s.dbc.attributes["CiAObject"].value, 16)) for s in m.signals]
+            if m.senders[0] == "CTRL":
+                self._rx402[m.frame_id] = (drive, m, objs)
+            else:
+                self._tx402[m.name] = (drive, m, objs)
+        self._units = {"trolley": (1e-6, 1e-6), "jib": (1e-7, 1e-6), "lever": (1e-7, 1e-6), "hoist": (1e-6, 1e-6)}
+        for name, (drive, m, objs) in self._tx402.items():
+            if name.endswith("Motion"):
+                sp, sv = (sg.scale for sg in m.signals)
+                assert (sp, sv) == self._units[drive], f"{name}: position / velocity unit differs from the DBC's"
+
+    def _attach_cia402(self) -> None:
+        """python canopen's SDO server reads and writes the CiA 402 drives' objects."""
+        if self.nodes is None:
+            return
+        for name, drive in self.c402.items():
+            local = self.nodes.by_name[name].local
+
+            def rd(index, subindex, od, _d=drive):
+                return _d.objects.get(index) if 0x6000 <= index < 0x7000 and index != 0x6041 else \
+                    (_d.statusword if index == 0x6041 else None)
+
+            def wr(index, subindex, od, data, _d=drive):
+                if 0x6000 <= index < 0x7000:
+                    _d.write(index, od.decode_raw(data))
+            local.add_read_callback(rd)
+            local.add_write_callback(wr)
+
+    def _receive_cia402(self, arb: int, data: bytes) -> bool:
+        """A control RPDO of a CiA 402 drive (True: it was one)."""
+        entry = self._rx402.get(arb)
+        if entry is None:
+            return False
+        drive, m, objs = entry
+        if len(data) != m.length:
+            self.rx_rejected["wrong_dlc"] = self.rx_rejected.get("wrong_dlc", 0) + 1
+            self.c402[drive].receive({}, valid=False)
+            return True
+        raw = m.decode(data, decode_choices=False, scaling=False)
+        values = {idx: int(raw[sname]) for sname, idx in objs}
+        if 0x6040 in values:
+            self.c402[drive].receive(values)
+        else:
+            self.c402[drive].objects.update(values)       # the hoist's velocity offset RPDO
+        return True
+
+    def _collect_cia402(self) -> dict[str, Setpoint | None]:
+        fb = getattr(self, "_last_fb", None)
+        hoist_speed = fb.drives["hoist"].speed if fb is not None else 0.0
+        return {name: d.step(self.plant.drive_logic[name].faulted, hoist_speed, self.plant.p.cycle)
+                for name, d in self.c402.items()}
+
+    def _frames_cia402(self, fb: Feedback) -> list:
+        s, dr = fb.sensors, fb.drives
+        pos = {"trolley": "trolley_position", "jib": "jib_angle", "lever": "lever_angle", "hoist": "rope_length"}
+        frames = []
+        for name, d in self.c402.items():
+            f = dr[name]
+            pu, vu = self._units[name]
+            d.actual(s[pos[name]], f.speed, f.actual, bool(f.status & ST_LIMIT), error_code(f.status), pu, vu)
+        status_due = fb.cycle % STATUS_EVERY_SYNC == 0
+        for mname, (drive, m, objs) in self._tx402.items():
+            if mname.endswith("Status") and not status_due:
+                continue
+            d = self.c402[drive]
+            raw = {sname: (d.statusword if idx == 0x6041 else d.objects[idx]) for sname, idx in objs}
+            for sg in m.signals:     # a value beyond the DBC range is sent at its edge (a sensor saturates)
+                lo, hi = round(sg.minimum / sg.scale), round(sg.maximum / sg.scale)
+                raw[sg.name] = min(max(raw[sg.name], lo), hi)
+            frames.append((m.frame_id, m.encode(raw, scaling=False, strict=False)))
+        return frames
 
     # -- CiA 301 node layer (canopen_node.py) ----------------------------------------------------------
     def _node_layer(self, cfg: CanopenConfig) -> NodeLayer | None:
         """The machine's nodes: its drives and the rope sensor, ids from the DBC's heartbeats."""
         if not cfg.enabled:
             return None
+        if self.profile == "cia402" and Path(cfg.eds_dir) == EDS_DIR:
+            cfg = dataclasses.replace(cfg, eds_dir=EDS_DIR / "cia402")   # the CiA 402 objects and maps
         names = [*self.drives, "ropesens"]
         ids = {self.cat.encode(f"Heartbeat{NODE.get(n, 'RopeSens')}", {"NmtState": 0})[0] - HEARTBEAT_BASE: n
                for n in names}
@@ -219,6 +327,8 @@ class CanAdapter:
             return True
         if self.nodes is not None and (self.nodes.handle(arb, data) or not self.nodes.operational(arb & 0x7F)):
             return False       # NMT / SDO, or a PDO to a node that is not operational (CiA 301)
+        if self.c402 and self._receive_cia402(arb, data):
+            return False
         d = self.cat.decode(arb, data)
         if d.name is None:
             return False
@@ -249,6 +359,8 @@ class CanAdapter:
         return False
 
     def collect_setpoints(self) -> dict[str, Setpoint | None]:
+        if self.c402:
+            return self._collect_cia402()
         out = {}
         for name in self.drives:
             sp = self.pending.get(name)
@@ -263,6 +375,7 @@ class CanAdapter:
     # -- one cycle -----------------------------------------------------------------------------
     def cycle(self) -> Feedback:
         fb = self.plant.step(self.collect_setpoints())
+        self._last_fb = fb
         self.send_feedback(fb)
         if self.on_cycle is not None:
             self.on_cycle(self.plant)
@@ -281,8 +394,11 @@ class CanAdapter:
         if "jib" in dr:
             frames.append(("SlewFeedback", {"Angle": s["jib_angle"], "Rate": dr["jib"].speed}))
             frames.append(("LuffFeedback", {"Angle": s["lever_angle"], "Rate": dr["lever"].speed}))
-        frames.append(("HoistFeedback", {"Length": s["rope_length"], "Speed": dr["hoist"].speed}))
+        if not self.c402:
+            frames.append(("HoistFeedback", {"Length": s["rope_length"], "Speed": dr["hoist"].speed}))
         frames.append(("RopeAngle", {"Valid": 1, "AngleX": s["rope_angle"], "AngleY": 0.0}))
+        if self.c402:
+            return [f for f in frames if not f[0].endswith("Feedback")]   # the drives: _frames_cia402
         for name, f in dr.items():
             frames.append((f"{NODE[name]}Status", {"StatusWord": cia402_statusword(f.status),
                                                    "ModeDisplay": MODE_CSV if name == "hoist" else MODE_CST,
@@ -315,8 +431,10 @@ class CanAdapter:
             # one this cycle answers in lock-step; in free-run the plant's clock may have run a cycle
             # without a new SYNC (a repeat) or past one (a gap); before the first SYNC: the plain counter
             self.cat.answer_sync(self.last_sync)
-        for name, values in self.feedback_frames(fb):
-            arb, data = self._encode(name, values)
+        encoded = [self._encode(name, values) for name, values in self.feedback_frames(fb)]
+        if self.c402:
+            encoded += self._frames_cia402(fb)
+        for arb, data in encoded:
             if self.nodes is not None and not self.nodes.operational(arb & 0x7F):
                 continue       # CiA 301: no PDO outside operational
             r = self.rng.random() if frame_faults else 1.0

@@ -287,6 +287,9 @@ class CraneConfig:
     harbour_limits: Any = None
     bridge_obstacles: Any = None
     harbour_obstacles: Any = None
+    bridge_trolley_drive: Any = None
+    harbour_jib_drive: Any = None
+    harbour_lever_drive: Any = None
     #: derived values per section, e.g. derived["harbour"]["x_A"]
     derived: dict = field(default_factory=dict)
     lines: dict = field(default_factory=dict)
