@@ -31,6 +31,19 @@ add_custom_command(
   COMMENT "cantools + gen_can.py: generating the CAN layer from crane.dbc"
   VERBATIM)
 
+# The cia402 profile's drive PDOs (crane_cia402.dbc): cantools' bit placement and scaling, used by
+# the CiA 402 codec (src/cia402.c, cranecan/cia402.h). No E2E: standard CiA 402 object mapping.
+set(CRANECAN_DBC402 ${CMAKE_CURRENT_SOURCE_DIR}/crane_cia402.dbc)
+list(APPEND CRANECAN_GEN_SOURCES ${CRANECAN_GEN}/dbc402/crane402_dbc.c ${CRANECAN_GEN}/dbc402/crane402_dbc.h)
+add_custom_command(
+  OUTPUT ${CRANECAN_GEN}/dbc402/crane402_dbc.c ${CRANECAN_GEN}/dbc402/crane402_dbc.h
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${CRANECAN_GEN}/dbc402
+  COMMAND ${CRANECAN_PYTHON} -m cantools generate_c_source ${CRANECAN_DBC402}
+          --database-name crane402_dbc --use-round -o ${CRANECAN_GEN}/dbc402
+  DEPENDS ${CRANECAN_DBC402}
+  COMMENT "cantools: generating the CiA 402 PDO layouts from crane_cia402.dbc"
+  VERBATIM)
+
 # The generated files as a target of their own, so that the header-only wire limits below can be
 # generated without building the CAN layer.
 add_custom_target(crane_can_generate DEPENDS ${CRANECAN_GEN_SOURCES})
@@ -41,13 +54,14 @@ target_include_directories(crane_can_wire INTERFACE $<BUILD_INTERFACE:${CRANECAN
 add_dependencies(crane_can_wire crane_can_generate)
 
 add_library(crane_can STATIC
-  src/status.c src/e2e.c src/codec.c src/can_port.c src/can_port_mem.c
-  ${CRANECAN_GEN}/dbc/crane_dbc.c ${CRANECAN_GEN}/catalogue_gen.c ${CRANECAN_GEN}/codec_gen.c)
+  src/status.c src/e2e.c src/codec.c src/can_port.c src/can_port_mem.c src/cia402.c
+  ${CRANECAN_GEN}/dbc/crane_dbc.c ${CRANECAN_GEN}/catalogue_gen.c ${CRANECAN_GEN}/codec_gen.c
+  ${CRANECAN_GEN}/dbc402/crane402_dbc.c)
 target_include_directories(crane_can
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
          $<BUILD_INTERFACE:${CRANECAN_GEN}>
          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
-  PRIVATE ${CRANECAN_GEN}/dbc ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  PRIVATE ${CRANECAN_GEN}/dbc ${CRANECAN_GEN}/dbc402 ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(crane_can PUBLIC m)
 add_dependencies(crane_can crane_can_generate)
 crane_strict(crane_can)
@@ -60,7 +74,7 @@ install(TARGETS crane_can EXPORT craneoptTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/cranecan DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(FILES ${CRANECAN_GEN}/cranecan/catalogue_gen.h ${CRANECAN_GEN}/cranecan/wire_gen.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/cranecan)
-install(FILES crane.dbc DESTINATION ${CMAKE_INSTALL_DATADIR}/craneopt)
+install(FILES crane.dbc crane_cia402.dbc DESTINATION ${CMAKE_INSTALL_DATADIR}/craneopt)
 
 # Command-line tool for the interop tests and for humans at a candump.
 add_executable(crane-can-tool tools/crane_can_tool.c)

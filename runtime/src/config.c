@@ -156,6 +156,55 @@ static void build_runtime(parse_t *ps, crane_runtime_config_t *cfg)
     copy_str(cfg->crane_file, sizeof(cfg->crane_file), crane_cfg_sval(ps, CRANE_CFG_KEY_CRANE));
 }
 
+/* A torque drive's CiA 402 scale ([can] profile = cia402): the configured effort limit must convert
+ * to at most the drive's max torque 0x6072 (itself at most INT16), else the configuration is refused
+ * naming the limit and the drive's keys; nothing is clamped in flight. */
+static void cia402_scale(parse_t *ps, crane_runtime_config_t *cfg, crane_axis_t axis, double ratio, key_id_t rated,
+                         key_id_t max, key_id_t limit, const char *unit)
+{
+    crane_cia402_scale_t *s = &cfg->cia402_scale[axis];
+    int16_t pm = 0;
+    const double lim = crane_cfg_val(ps, limit);
+    if (crane_cia402_scale_init(s, ratio, crane_cfg_val(ps, rated), (uint32_t)crane_cfg_val(ps, max)) != CRANE_RT_OK) {
+        crane_cfg_error(ps, "%s:%d: [%s] %s = %g N m: no CiA 402 torque scale with it (ratio %g)", file_of(ps, rated),
+                        (int)ps->line[rated], KEYS[rated].section, KEYS[rated].name, crane_cfg_val(ps, rated), ratio);
+    } else if (crane_cia402_per_mille(s, lim, &pm) != CRANE_RT_OK) {
+        crane_cfg_error(ps, "%s:%d: [%s] %s = %g %s: is %.0f per-mille of [%s] rated_torque = %g N m, allowed at most "
+                        "max_torque = %u per-mille ([can] profile = cia402)", file_of(ps, limit), (int)ps->line[limit],
+                        KEYS[limit].section, KEYS[limit].name, lim, unit, 1000.0 * lim / (s->rated_torque * s->ratio),
+                        KEYS[rated].section, s->rated_torque, (unsigned)s->max_torque);
+    } else {
+        /* the limit fits the drive */
+    }
+}
+
+static void build_cia402(parse_t *ps, crane_runtime_config_t *cfg, bool bridge)
+{
+    cfg->cia402 = (strcmp(crane_cfg_sval(ps, CRANE_CFG_KEY_PROFILE), "cia402") == 0);
+    cfg->cia402_boot_cycles = cycles_of(crane_cfg_val(ps, CRANE_CFG_KEY_CIA402_BOOT_TIMEOUT), cfg->program.period);
+    if (cfg->cia402_boot_cycles < 1U) {
+        cfg->cia402_boot_cycles = 1U;
+    }
+    cfg->cia402_enable_cycles = (uint32_t)crane_cfg_val(ps, CRANE_CFG_KEY_CIA402_ENABLE_CYCLES);
+    (void)memset(cfg->cia402_scale, 0, sizeof(cfg->cia402_scale));
+    if (!cfg->cia402) {
+        /* native: the drive sections are not used */
+    } else if (bridge) {
+        cia402_scale(ps, cfg, CRANE_AXIS_TROLLEY,
+                     crane_cfg_val(ps, CRANE_CFG_KEY_BRIDGE_TROLLEY_DRIVE_GEAR_RATIO) /
+                         crane_cfg_val(ps, CRANE_CFG_KEY_BRIDGE_TROLLEY_DRIVE_RADIUS),
+                     CRANE_CFG_KEY_BRIDGE_TROLLEY_DRIVE_RATED_TORQUE, CRANE_CFG_KEY_BRIDGE_TROLLEY_DRIVE_MAX_TORQUE,
+                     CRANE_CFG_KEY_BRIDGE_LIMITS_DRIVE_FORCE, "N");
+    } else {
+        cia402_scale(ps, cfg, CRANE_AXIS_SLEW, crane_cfg_val(ps, CRANE_CFG_KEY_HARBOUR_JIB_DRIVE_GEAR_RATIO),
+                     CRANE_CFG_KEY_HARBOUR_JIB_DRIVE_RATED_TORQUE, CRANE_CFG_KEY_HARBOUR_JIB_DRIVE_MAX_TORQUE,
+                     CRANE_CFG_KEY_HARBOUR_LIMITS_JIB_TORQUE, "N m");
+        cia402_scale(ps, cfg, CRANE_AXIS_LUFF, crane_cfg_val(ps, CRANE_CFG_KEY_HARBOUR_LEVER_DRIVE_GEAR_RATIO),
+                     CRANE_CFG_KEY_HARBOUR_LEVER_DRIVE_RATED_TORQUE, CRANE_CFG_KEY_HARBOUR_LEVER_DRIVE_MAX_TORQUE,
+                     CRANE_CFG_KEY_HARBOUR_LIMITS_LEVER_TORQUE, "N m");
+    }
+}
+
 /* One polygon key: "x1 z1, x2 z2, ..., x1 z1", optionally in double quotes (as gen_config.py reads
  * it for lib's defaults); "" = none. The shape (closed, simple, not covering an end point) is lib's
  * to check (program_check.c); here only the syntax and the capacity. false: *why says what. */
@@ -386,6 +435,7 @@ static void build(parse_t *ps, crane_runtime_config_t *cfg)
     pc->feedback.harbour_integral = (strcmp(crane_cfg_sval(ps, CRANE_CFG_KEY_HARBOUR_INTEGRAL), "on") == 0);
     pc->feedback.integral_bandwidth = crane_cfg_val(ps, CRANE_CFG_KEY_INTEGRAL_BANDWIDTH);
     build_runtime(ps, cfg);
+    build_cia402(ps, cfg, bridge);
 
     /* cross-field checks, each naming the key and its line */
     for (i = 0U; i <= (uint32_t)CRANE_AXIS_COUNT; i++) {

@@ -36,7 +36,7 @@ crane_cause_t crane_rt_supervise(crane_rt_supervision_t *sv, const crane_rt_mach
                 if (nd->received) {
                     sv->drive_fault[a] = ((nd->status_word & STATUSWORD_FAULT) != 0U) || (nd->error_code != 0U);
                 }
-                if (nd->emcy) {
+                if (nd->emcy || nd->cia402_timeout) {
                     sv->drive_fault[a] = true;
                 }
             }

@@ -88,7 +88,10 @@ def run_offline(run: dict, build: Path) -> dict:
     bus = PipeBus()
     trace = Trace()
     trace.add(plant.true_state())
-    adapter = CanAdapter(plant, bus, scn.disturbances.can, on_cycle=lambda pl: trace.add(pl.true_state()))
+    import craneconfig
+    rcfg = craneconfig.load_runtime(run["ini"])    # [can] profile: the plant's drives speak the runtime's profile
+    adapter = CanAdapter(plant, bus, scn.disturbances.can, on_cycle=lambda pl: trace.add(pl.true_state()),
+                         profile=rcfg.can.profile, crane=rcfg.crane)
     cmds = parse_commands(Path(run["commands"]))
     proc = subprocess.Popen([str(build / "bin" / "crane-offline-loop"), "--config", run["ini"]],
                             stdin=subprocess.PIPE, stdout=subprocess.PIPE)

@@ -39,6 +39,7 @@
 
 #include "cranecan/can_port.h"
 #include "cranecan/codec.h"
+#include "craneruntime/cia402_master.h"
 #include "craneruntime/program.h"
 
 #ifdef __cplusplus
@@ -86,6 +87,11 @@ typedef struct {
     uint32_t bootups;              /**< boot-up heartbeats (state 0) of this cycle, bit per axis */
     uint32_t bootups_taken;        /**< ... of the cycle the last take_inputs handed over */
     uint16_t emcy_code[CRANE_AXIS_COUNT]; /**< the last EMCY error code of each node (0: reset / none) */
+    bool cia402;                   /**< [can] profile = cia402 (crane_canmap_set_cia402) */
+    crane_cia402_drive_t drive[CRANE_AXIS_COUNT]; /**< the CiA 402 master's view of each drive */
+    crane_cia402_scale_t scale[CRANE_AXIS_COUNT]; /**< the torque drives' conversion */
+    uint32_t cia402_boot_cycles;   /**< bound of a wait for ready / switched on */
+    uint32_t cia402_enable_cycles; /**< bound of a wait for operation enabled / quick stop active */
 } crane_canmap_t;
 
 /** The receive filters for the machine (for crane_can_port_open / _open_memory). */
@@ -118,6 +124,22 @@ int32_t crane_canmap_take_inputs(crane_canmap_t *map, crane_program_inputs_t *in
 
 /** Sends EmcyCtrl 0x081 (the runtime's CiA 301 EMCY). */
 int32_t crane_canmap_send_emcy(crane_canmap_t *map, const crane_emcy_t *emcy);
+
+/**
+ * The cia402 profile (docs/CAN.md "Profile cia402"): the drives' PDOs of can/crane_cia402.dbc in place
+ * of the Command frame and the native setpoints, feedback and status; every drive axis of the
+ * machine that carries an effort needs its scale. CRANE_RT_E_NULL, CRANE_RT_E_CONFIG (a bound 0, a
+ * torque drive without a valid scale).
+ */
+int32_t crane_canmap_set_cia402(crane_canmap_t *map, const crane_cia402_scale_t *scale, uint32_t boot_cycles,
+                                uint32_t enable_cycles);
+
+/**
+ * The first drive whose CiA 402 wait has timed out, as text: "CiA 402: node 2 (trolley) statusword
+ * 0x0240 (switch on disabled): not operation enabled after 20 scans". Returns the axis, -1 for none
+ * (text "" then). CRANE_RT_E_NULL for a NULL map or text with cap 0.
+ */
+int32_t crane_canmap_cia402_refusal(const crane_canmap_t *map, char *text, uint32_t cap);
 
 /** Encodes and sends the cycle's frames. A refused frame is counted; the SYNC is always tried. */
 int32_t crane_canmap_write(crane_canmap_t *map, const crane_program_outputs_t *out);

@@ -15,6 +15,7 @@
 #include <stdbool.h>
 #include <stdint.h>
 
+#include "craneruntime/cia402_master.h"
 #include "craneruntime/program.h"
 
 #ifdef __cplusplus
@@ -43,6 +44,10 @@ typedef struct {
     bool nmt_master;                  /**< [can] nmt_master: the NMT boot sequence and heartbeat consumer */
     double nmt_boot_timeout;          /**< [s] [can] nmt_boot_timeout */
     bool emcy_producer;               /**< [can] emcy_producer: EmcyCtrl 0x081 on safety reactions */
+    bool cia402;                      /**< [can] profile = cia402: the drives as CiA 402 drives */
+    uint32_t cia402_boot_cycles;      /**< [can] cia402_boot_timeout in scans (>= 1) */
+    uint32_t cia402_enable_cycles;    /**< [can] cia402_enable_cycles */
+    crane_cia402_scale_t cia402_scale[CRANE_AXIS_COUNT]; /**< the torque drives' ([*_drive] of crane.ini); others 0 */
     uint32_t node_id[(uint32_t)CRANE_AXIS_COUNT + 1U]; /**< [0..4] axes, [5] controller */
     char lcm_url[CRANE_CFG_PATH_MAX]; /**< "" = $LCM_DEFAULT_URL, then LCM's default */
     char telemetry_channel[CRANE_CFG_NAME_MAX];

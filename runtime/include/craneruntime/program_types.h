@@ -151,6 +151,7 @@ typedef struct {
     bool emcy;              /**< an EMCY frame with error code != 0 arrived */
     bool heartbeat;         /**< heartbeat frame this cycle */
     uint8_t nmt_state;
+    bool cia402_timeout;    /**< profile cia402: the drive has not reached the state asked of it in its bound */
 } crane_node_input_t;
 
 /** Everything the program reads in one cycle. */

@@ -27,6 +27,7 @@ typedef int32_t crane_rt_status_t;
 #define CRANE_RT_E_PLAN ((crane_rt_status_t)-202)   /**< planning error at phase entry */
 #define CRANE_RT_E_IO ((crane_rt_status_t)-203)     /**< CAN / OS call failed */
 #define CRANE_RT_E_STATE ((crane_rt_status_t)-204)  /**< called in the wrong state */
+#define CRANE_RT_E_RANGE ((crane_rt_status_t)-205)  /**< a value beyond its configured limit (never clamped) */
 
 /** Fills diag (when given) with the offending field, value and range; returns CRANE_RT_E_CONFIG. */
 crane_rt_status_t crane_rt_fail(crane_diag_t *diag, const char *field, double value, double lo, double hi);
