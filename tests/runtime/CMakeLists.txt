@@ -4,7 +4,7 @@
 find_library(CMOCKA_RT_LIBRARY cmocka REQUIRED)
 find_path(CMOCKA_RT_INCLUDE_DIR cmocka.h REQUIRED)
 # The shaper's tests link the scan program alone (no CAN layer, no inih): the layers are one-way.
-foreach(name program config feedback shaper checks machine opcmd plan plan_lift estimate nmt fresh)
+foreach(name program config feedback shaper checks machine opcmd plan plan_lift estimate nmt fresh cia402)
   add_executable(test_runtime_${name} test_runtime_${name}.c)
   target_include_directories(test_runtime_${name} PRIVATE ${CMOCKA_RT_INCLUDE_DIR})
   if(name STREQUAL "shaper")
