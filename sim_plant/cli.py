@@ -60,6 +60,9 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--nmt-autostart", choices=("on", "off"),
                     help="on: the nodes go operational after boot-up on their own; off: pre-operational "
                          "until an NMT start (default: scenario [canopen] autostart, true)")
+    ap.add_argument("--profile", choices=("native", "cia402"), default="native",
+                    help="bus profile, as the runtime's [can] profile (cia402: the drives as CiA 402 drives, "
+                         "their torque scale from the crane description's [*_drive] sections; docs/CAN.md)")
     ap.add_argument("--check", action="store_true", help="validate config and scenario, print them, exit")
     return ap
 
@@ -125,7 +128,13 @@ def main(argv=None) -> int:
         trace.add(pl.true_state())
         if every and pl.cycle % every == 0:
             print(f"sim_plant: cycle {pl.cycle} t {pl.t:.2f}", file=sys.stderr, flush=True)
-    adapter = CanAdapter(plant, bus, scn.disturbances.can, on_cycle=on_cycle, canopen=canopen)
+    crane = None
+    if args.profile == "cia402":
+        import craneconfig
+        from .params import DEFAULT_CONFIG
+        crane = craneconfig.load_crane(args.config or DEFAULT_CONFIG, machine=args.machine)
+    adapter = CanAdapter(plant, bus, scn.disturbances.can, on_cycle=on_cycle, canopen=canopen,
+                         profile=args.profile, crane=crane)
     print(f"sim_plant: ready on {args.interface}:{args.channel} ({args.mode})", file=sys.stderr, flush=True)
     try:
         if args.mode == "lockstep":

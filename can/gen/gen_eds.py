@@ -126,7 +126,10 @@ CIA402_OBJECTS = {
     0x6077: ("Torque actual value", INTEGER16),
     0x607A: ("Target position", INTEGER32),
     0x60B1: ("Velocity offset", INTEGER32),
+    0x6502: ("Supported drive modes", UNSIGNED32),
 }
+# 0x6502 bits (CiA 402): the one mode a drive supports follows from its mapped target object
+SUPPORTED_MODE_BITS = {0x6071: 1 << 9, 0x607A: 1 << 7}   # cyclic synchronous torque, position
 # objects a CiA 402 torque drive has besides its mapped ones: the torque scale (set from
 # crane.ini at commissioning: sim_plant writes [*.<drive>_drive] rated_torque and max_torque)
 CIA402_TORQUE_EXTRA = (0x6072, 0x6076)
@@ -149,10 +152,16 @@ def device_type(profile: str, node: Node) -> int:
     return 0x00000000
 
 
+def cia402_indices_mapped(node: Node) -> set[int]:
+    return {e.index for p in node.tpdos + node.rpdos for e in p.entries}
+
+
 def cia402_indices(node: Node) -> list[int]:
     mapped = {e.index for p in node.tpdos + node.rpdos for e in p.entries if e.index in CIA402_OBJECTS}
     if 0x6071 in mapped:
         mapped.update(CIA402_TORQUE_EXTRA)
+    if mapped:
+        mapped.add(0x6502)
     return sorted(mapped)
 
 
@@ -165,7 +174,12 @@ def profile_objects(profile: str, node: Node) -> dict[int, str]:
     for index in cia402_indices(node):
         name, dtype = CIA402_OBJECTS[index]
         access = "ro" if index in sent else "rw" if index in (0x6072, 0x6076) else "rww"
-        out[index] = var(index, None, name, dtype, access, 0, pdo=index not in CIA402_TORQUE_EXTRA)
+        default = 0
+        if index == 0x6502:
+            access = "const"
+            default = sum(b for obj, b in SUPPORTED_MODE_BITS.items() if obj in cia402_indices_mapped(node))
+        out[index] = var(index, None, name, dtype, access, default,
+                         pdo=index not in CIA402_TORQUE_EXTRA and index != 0x6502)
     return out
 # ---------------------------------------------------------------------------------------------
 

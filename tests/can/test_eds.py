@@ -252,6 +252,7 @@ def test_cia402_drive_maps_onto_cia402_objects(name):
     nid = NODE_IDS[name]
     od = canopen.import_od(os.path.join(CIA_DIR, FILES[name]), nid)
     assert od[0x1000].default == gen_eds.DEVICE_TYPE_CIA402_SERVO
+    assert od[0x6502].default == (0x80 if name == "HOIST" else 0x200)   # CSP / CST only
     node = canopen.LocalNode(nid, od)
     canopen.Network().add_node(node)          # not connected: the maps are read from the OD
     node.tpdo.read(from_od=True)
