@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include <cmocka.h>
+#include <math.h>
 
 #include "craneruntime/config.h"
 
@@ -95,6 +96,48 @@ static void test_harbour(void **state)
     assert_true(CFG.program.transfer_machine.harbour.x_A == 20.0 + 12.0);
     assert_true(CFG.program.transfer_machine.harbour.z_A == 8.0 + 4.0);
     assert_true(CFG.program.hopper_x == 20.0);
+}
+
+/* [can] profile = cia402: the torque drives' scales from crane.ini; a drive limit beyond the drive's max
+ * torque refused naming both; native leaves them unused (and unchecked). */
+static void test_cia402_profile(void **state)
+{
+    (void)state;
+    int16_t pm = 0;
+    assert_int_equal(load(""), CRANE_RT_OK);
+    assert_false(CFG.cia402);
+    assert_int_equal(load("[can]\nprofile = cia402\n"), CRANE_RT_OK);
+    assert_true(CFG.cia402);
+    assert_true(CFG.cia402_boot_cycles >= 1U);
+    assert_true(CFG.cia402_enable_cycles >= 1U);
+    /* the configured force limit is a target torque the drive accepts, the inverse gives it back */
+    const crane_cia402_scale_t *t = &CFG.cia402_scale[CRANE_AXIS_TROLLEY];
+    const double lim = CFG.program.limits.max[CRANE_LIMIT_DRIVE_FORCE];
+    assert_int_equal(crane_cia402_per_mille(t, lim, &pm), CRANE_RT_OK);
+    assert_true(fabs(crane_cia402_effort(t, pm) - lim) <= 0.5 * crane_cia402_effort(t, 1));
+    assert_true(CFG.cia402_scale[CRANE_AXIS_HOIST].ratio == 0.0); /* the hoist: position, no torque scale */
+    load_crane();
+    assert_int_equal(crane_config_load_strings("[machine]\nkind = harbour\ncrane = c\n[can]\nprofile = cia402\n", CRANE,
+                                               &CFG, &ERR), CRANE_RT_OK);
+    assert_int_equal(crane_cia402_per_mille(&CFG.cia402_scale[CRANE_AXIS_SLEW],
+                                            CFG.program.limits.max[CRANE_LIMIT_JIB_TORQUE], &pm), CRANE_RT_OK);
+    assert_int_equal(crane_cia402_per_mille(&CFG.cia402_scale[CRANE_AXIS_LUFF],
+                                            CFG.program.limits.max[CRANE_LIMIT_LEVER_TORQUE], &pm), CRANE_RT_OK);
+    /* the trolley's max torque below what drive_force needs */
+    static char bad[sizeof(CRANE)];
+    load_crane();
+    const char *key = strstr(CRANE, "\nmax_torque = ");
+    assert_non_null(key);
+    const size_t at = (size_t)(key - CRANE) + strlen("\nmax_torque = ");
+    (void)memcpy(bad, CRANE, at);
+    (void)snprintf(&bad[at], sizeof(bad) - at, "10%s", strchr(&CRANE[at], ' '));
+    static char rt[256];
+    (void)snprintf(rt, sizeof(rt), "%s[can]\nprofile = cia402\n", BASE);
+    assert_int_equal(crane_config_load_strings(rt, bad, &CFG, &ERR), CRANE_RT_E_CONFIG);
+    assert_non_null(strstr(ERR.text[0], "[bridge.limits] drive_force"));
+    assert_non_null(strstr(ERR.text[0], "max_torque = 10 per-mille"));
+    (void)snprintf(rt, sizeof(rt), "%s", BASE);
+    assert_int_equal(crane_config_load_strings(rt, bad, &CFG, &ERR), CRANE_RT_OK); /* native: not used */
 }
 
 static void test_load_cell_keys(void **state)
@@ -232,6 +275,7 @@ int main(void)
         cmocka_unit_test(test_shipped_file),
         cmocka_unit_test(test_defaults_and_units),
         cmocka_unit_test(test_harbour),
+        cmocka_unit_test(test_cia402_profile),
         cmocka_unit_test(test_errors),
         cmocka_unit_test(test_load_cell_keys),
         cmocka_unit_test(test_missing_file_one_error),

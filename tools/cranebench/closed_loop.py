@@ -124,6 +124,9 @@ def make_run(name: str, machine: str, out: Path, *, cycles: int = 3, period: flo
     cmd_file = out / f"{name}_commands.txt"
     cmd_file.write_text("".join(x + "\n" for x in cmds), encoding="utf-8")
     pa = ["--cycle", repr(period), *plant_args]
+    profile = (ini or {}).get("can", {}).get("profile")
+    if profile is not None:
+        pa += ["--profile", str(profile)]     # the plant's drives speak the runtime's bus profile
     if crane_ini != CRANE_INI:
         pa += ["--config", str(crane_ini)]
     if substeps is not None:
