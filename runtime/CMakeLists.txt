@@ -59,7 +59,7 @@ crane_strict(crane_runtime_scan)
 
 # Above the scan program: the CAN mapping, the shared scan cycle and the configuration parser
 # (testable with the memory port).
-add_library(crane_runtime_core STATIC src/canmap.c src/cia402_master.c src/nmt_master.c src/scan_cycle.c src/config_ini.c src/config.c)
+add_library(crane_runtime_core STATIC src/canmap.c src/canmap_cia402.c src/cia402_master.c src/nmt_master.c src/scan_cycle.c src/config_ini.c src/config.c)
 target_include_directories(crane_runtime_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include ${INIH_INCLUDE_DIR})
 target_link_libraries(crane_runtime_core PUBLIC crane_runtime_scan crane_can ${INIH_LIBRARY} m)
 crane_strict(crane_runtime_core)

@@ -42,7 +42,7 @@ LAYERS = [
     ('safety supervision', ['supervision.h', 'supervision.c', 'load.h', 'load.c']),
     ('phase planning', ['plan.h', 'plan.c', 'plan_search.c']),
     ('sequencer', ['program.h', 'program.c', 'program_check.c']),
-    ('CAN mapping and configuration', ['canmap.h', 'canmap.c', 'nmt_master.h', 'nmt_master.c', 'config_ini.h', 'config_ini.c', 'config.h', 'config.c']),
+    ('CAN mapping and configuration', ['cia402_master.h', 'cia402_master.c', 'canmap.h', 'canmap_internal.h', 'canmap.c', 'canmap_cia402.c', 'nmt_master.h', 'nmt_master.c', 'config_ini.h', 'config_ini.c', 'config.h', 'config.c']),
     ('scan cycle', ['scan_cycle.h', 'scan_cycle.c']),
     ('executive and services', ['telemetry.h', 'telemetry.c', 'memory_peer.h', 'memory_peer.c',
                                 'sd_notify.h', 'sd_notify.c', 'executive.h', 'executive.c']),

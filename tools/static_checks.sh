@@ -32,7 +32,7 @@ check lib --suppress=misra-c2012-8.7 -I lib/include lib/src/*.c "$GEN/crane_defa
 if [ -d can/src ]; then
   bash can/gen/generate.sh "$GEN/can" >/dev/null
   check can --suppress=misra-c2012-8.7 --suppress=misra-c2012-2.5 --suppress=misra-c2012-15.5 \
-    -I can/include -I "$GEN/can" -I "$GEN/can/dbc" can/src/*.c
+    -I can/include -I "$GEN/can" -I "$GEN/can/dbc" -I "$GEN/can/dbc402" can/src/*.c
 fi
 
 # runtime/

@@ -17,34 +17,34 @@ static void frame_init(crane_can_frame_t *out, uint32_t id, uint8_t dlc)
     out->dlc = dlc;
 }
 
-/* One torque drive's RPDO1: the three messages share their layout (crane_cia402.dbc), each with
- * its own generated code. */
-#define TORQUE_CONTROL(msg, ID, LEN)                                                                              \
-    do {                                                                                                      \
-        struct crane402_dbc_##msg##_t m;                                                                      \
-        (void)crane402_dbc_##msg##_init(&m);                                                                  \
-        m.controlword = v->controlword;                                                                       \
-        m.modes_of_operation = v->mode;                                                                       \
-        m.target_torque = v->target_torque;                                                                   \
-        frame_init(out, (ID), (uint8_t)(LEN));                                                                \
-        rc = (crane402_dbc_##msg##_pack(out->data, &m, sizeof(out->data)) == (int)(LEN)) ? CRANE_CAN_OK       \
-                                                                                         : CRANE_CAN_ERR_ARG; \
-    } while (false)
-
+/* The three torque drives' RPDO1s have one layout (crane_cia402.dbc; tests/can checks it against the DBC):
+ * packed with the trolley's generated code under each drive's identifier. */
 int32_t crane_cia402_encode_torque_control(uint32_t node, const crane_cia402_torque_control_t *v,
                                            crane_can_frame_t *out)
 {
     int32_t rc = CRANE_CAN_OK;
+    uint32_t id = 0U;
     if ((v == NULL) || (out == NULL)) {
         rc = CRANE_CAN_ERR_NULL;
-    } else if (node == CRANE_NODE_TROLLEY) {
-        TORQUE_CONTROL(trolley402_control, CRANE402_DBC_TROLLEY402_CONTROL_FRAME_ID, CRANE402_DBC_TROLLEY402_CONTROL_LENGTH);
-    } else if (node == CRANE_NODE_SLEW) {
-        TORQUE_CONTROL(slew402_control, CRANE402_DBC_SLEW402_CONTROL_FRAME_ID, CRANE402_DBC_SLEW402_CONTROL_LENGTH);
-    } else if (node == CRANE_NODE_LUFF) {
-        TORQUE_CONTROL(luff402_control, CRANE402_DBC_LUFF402_CONTROL_FRAME_ID, CRANE402_DBC_LUFF402_CONTROL_LENGTH);
     } else {
-        rc = CRANE_CAN_ERR_ARG;
+        if (node == CRANE_NODE_TROLLEY) {
+            id = CRANE402_DBC_TROLLEY402_CONTROL_FRAME_ID;
+        } else if (node == CRANE_NODE_SLEW) {
+            id = CRANE402_DBC_SLEW402_CONTROL_FRAME_ID;
+        } else if (node == CRANE_NODE_LUFF) {
+            id = CRANE402_DBC_LUFF402_CONTROL_FRAME_ID;
+        } else {
+            rc = CRANE_CAN_ERR_ARG;
+        }
+    }
+    if ((rc == CRANE_CAN_OK) && (id != 0U)) {
+        struct crane402_dbc_trolley402_control_t m;
+        (void)crane402_dbc_trolley402_control_init(&m);
+        m.controlword = v->controlword;
+        m.modes_of_operation = v->mode;
+        m.target_torque = v->target_torque;
+        frame_init(out, id, (uint8_t)CRANE402_DBC_TROLLEY402_CONTROL_LENGTH);
+        (void)crane402_dbc_trolley402_control_pack(out->data, &m, sizeof(out->data));
     }
     return rc;
 }
@@ -86,28 +86,53 @@ int32_t crane_cia402_encode_velocity_offset(double velocity, crane_can_frame_t *
     return rc;
 }
 
-#define MOTION(msg)                                                                                 \
-    do {                                                                                            \
-        struct crane402_dbc_##msg##_t m;                                                            \
-        (void)crane402_dbc_##msg##_unpack(&m, f->data, f->dlc);                                     \
-        if (!crane402_dbc_##msg##_position_actual_is_in_range(m.position_actual) ||                 \
-            !crane402_dbc_##msg##_velocity_actual_is_in_range(m.velocity_actual)) {                 \
-            rc = CRANE_CAN_ERR_RANGE;                                                               \
-        } else {                                                                                    \
-            out->position = crane402_dbc_##msg##_position_actual_decode(m.position_actual);         \
-            out->velocity = crane402_dbc_##msg##_velocity_actual_decode(m.velocity_actual);         \
-        }                                                                                           \
-    } while (false)
+/* A drive's motion TPDO: one bit layout for all four (the trolley's code unpacks), each with its own
+ * scaling and range (the DBC's per message). */
+static int32_t decode_motion(const crane_can_frame_t *f, crane_cia402_rx_t *out)
+{
+    int32_t rc = CRANE_CAN_OK;
+    struct crane402_dbc_trolley402_motion_t m;
+    bool ok = false;
+    (void)crane402_dbc_trolley402_motion_unpack(&m, f->data, f->dlc);
+    if (f->id == CRANE402_DBC_TROLLEY402_MOTION_FRAME_ID) {
+        ok = crane402_dbc_trolley402_motion_position_actual_is_in_range(m.position_actual) &&
+             crane402_dbc_trolley402_motion_velocity_actual_is_in_range(m.velocity_actual);
+        out->position = crane402_dbc_trolley402_motion_position_actual_decode(m.position_actual);
+        out->velocity = crane402_dbc_trolley402_motion_velocity_actual_decode(m.velocity_actual);
+    } else if (f->id == CRANE402_DBC_SLEW402_MOTION_FRAME_ID) {
+        ok = crane402_dbc_slew402_motion_position_actual_is_in_range(m.position_actual) &&
+             crane402_dbc_slew402_motion_velocity_actual_is_in_range(m.velocity_actual);
+        out->position = crane402_dbc_slew402_motion_position_actual_decode(m.position_actual);
+        out->velocity = crane402_dbc_slew402_motion_velocity_actual_decode(m.velocity_actual);
+    } else if (f->id == CRANE402_DBC_LUFF402_MOTION_FRAME_ID) {
+        ok = crane402_dbc_luff402_motion_position_actual_is_in_range(m.position_actual) &&
+             crane402_dbc_luff402_motion_velocity_actual_is_in_range(m.velocity_actual);
+        out->position = crane402_dbc_luff402_motion_position_actual_decode(m.position_actual);
+        out->velocity = crane402_dbc_luff402_motion_velocity_actual_decode(m.velocity_actual);
+    } else {
+        ok = crane402_dbc_hoist402_motion_position_actual_is_in_range(m.position_actual) &&
+             crane402_dbc_hoist402_motion_velocity_actual_is_in_range(m.velocity_actual);
+        out->position = crane402_dbc_hoist402_motion_position_actual_decode(m.position_actual);
+        out->velocity = crane402_dbc_hoist402_motion_velocity_actual_decode(m.velocity_actual);
+    }
+    if (!ok) {
+        out->position = 0.0;
+        out->velocity = 0.0;
+        rc = CRANE_CAN_ERR_RANGE;
+    }
+    return rc;
+}
 
-#define STATUS(msg)                                                                                 \
-    do {                                                                                            \
-        struct crane402_dbc_##msg##_t m;                                                            \
-        (void)crane402_dbc_##msg##_unpack(&m, f->data, f->dlc);                                     \
-        out->statusword = m.statusword;                                                             \
-        out->mode_display = m.modes_display;                                                        \
-        out->torque_actual = m.torque_actual;                                                       \
-        out->error_code = m.error_code;                                                             \
-    } while (false)
+/* A drive's status TPDO: one layout for all four, every raw value in range (full-width integers). */
+static void decode_status(const crane_can_frame_t *f, crane_cia402_rx_t *out)
+{
+    struct crane402_dbc_trolley402_status_t m;
+    (void)crane402_dbc_trolley402_status_unpack(&m, f->data, f->dlc);
+    out->statusword = m.statusword;
+    out->mode_display = m.modes_display;
+    out->torque_actual = m.torque_actual;
+    out->error_code = m.error_code;
+}
 
 typedef struct {
     uint32_t id;
@@ -116,58 +141,40 @@ typedef struct {
     uint32_t node;
 } rx_frame_t;
 
-static const rx_frame_t RX_FRAMES[] = {
-    {CRANE402_DBC_TROLLEY402_MOTION_FRAME_ID, CRANE402_DBC_TROLLEY402_MOTION_LENGTH, CRANE_CIA402_RX_MOTION, CRANE_NODE_TROLLEY},
-    {CRANE402_DBC_SLEW402_MOTION_FRAME_ID, CRANE402_DBC_SLEW402_MOTION_LENGTH, CRANE_CIA402_RX_MOTION, CRANE_NODE_SLEW},
-    {CRANE402_DBC_LUFF402_MOTION_FRAME_ID, CRANE402_DBC_LUFF402_MOTION_LENGTH, CRANE_CIA402_RX_MOTION, CRANE_NODE_LUFF},
-    {CRANE402_DBC_HOIST402_MOTION_FRAME_ID, CRANE402_DBC_HOIST402_MOTION_LENGTH, CRANE_CIA402_RX_MOTION, CRANE_NODE_HOIST},
-    {CRANE402_DBC_TROLLEY402_STATUS_FRAME_ID, CRANE402_DBC_TROLLEY402_STATUS_LENGTH, CRANE_CIA402_RX_STATUS, CRANE_NODE_TROLLEY},
-    {CRANE402_DBC_SLEW402_STATUS_FRAME_ID, CRANE402_DBC_SLEW402_STATUS_LENGTH, CRANE_CIA402_RX_STATUS, CRANE_NODE_SLEW},
-    {CRANE402_DBC_LUFF402_STATUS_FRAME_ID, CRANE402_DBC_LUFF402_STATUS_LENGTH, CRANE_CIA402_RX_STATUS, CRANE_NODE_LUFF},
-    {CRANE402_DBC_HOIST402_STATUS_FRAME_ID, CRANE402_DBC_HOIST402_STATUS_LENGTH, CRANE_CIA402_RX_STATUS, CRANE_NODE_HOIST},
-};
-
 int32_t crane_cia402_decode(const crane_can_frame_t *f, crane_cia402_rx_t *out)
 {
+    static const rx_frame_t RX_FRAMES[8] = {
+        {CRANE402_DBC_TROLLEY402_MOTION_FRAME_ID, CRANE402_DBC_TROLLEY402_MOTION_LENGTH, CRANE_CIA402_RX_MOTION, CRANE_NODE_TROLLEY},
+        {CRANE402_DBC_SLEW402_MOTION_FRAME_ID, CRANE402_DBC_SLEW402_MOTION_LENGTH, CRANE_CIA402_RX_MOTION, CRANE_NODE_SLEW},
+        {CRANE402_DBC_LUFF402_MOTION_FRAME_ID, CRANE402_DBC_LUFF402_MOTION_LENGTH, CRANE_CIA402_RX_MOTION, CRANE_NODE_LUFF},
+        {CRANE402_DBC_HOIST402_MOTION_FRAME_ID, CRANE402_DBC_HOIST402_MOTION_LENGTH, CRANE_CIA402_RX_MOTION, CRANE_NODE_HOIST},
+        {CRANE402_DBC_TROLLEY402_STATUS_FRAME_ID, CRANE402_DBC_TROLLEY402_STATUS_LENGTH, CRANE_CIA402_RX_STATUS, CRANE_NODE_TROLLEY},
+        {CRANE402_DBC_SLEW402_STATUS_FRAME_ID, CRANE402_DBC_SLEW402_STATUS_LENGTH, CRANE_CIA402_RX_STATUS, CRANE_NODE_SLEW},
+        {CRANE402_DBC_LUFF402_STATUS_FRAME_ID, CRANE402_DBC_LUFF402_STATUS_LENGTH, CRANE_CIA402_RX_STATUS, CRANE_NODE_LUFF},
+        {CRANE402_DBC_HOIST402_STATUS_FRAME_ID, CRANE402_DBC_HOIST402_STATUS_LENGTH, CRANE_CIA402_RX_STATUS, CRANE_NODE_HOIST},
+    };
     int32_t rc = CRANE_CAN_ERR_UNKNOWN_ID;
     if ((f == NULL) || (out == NULL)) {
         rc = CRANE_CAN_ERR_NULL;
     } else {
         uint32_t i;
         (void)memset(out, 0, sizeof(*out));
-        for (i = 0U; i < (uint32_t)(sizeof(RX_FRAMES) / sizeof(RX_FRAMES[0])); i++) {
+        for (i = 0U; i < 8U; i++) {
             if ((RX_FRAMES[i].id == f->id) && !f->extended) {
                 out->kind = RX_FRAMES[i].kind;
                 out->node = RX_FRAMES[i].node;
-                rc = (f->remote || (f->dlc != RX_FRAMES[i].dlc)) ? CRANE_CAN_ERR_DLC : CRANE_CAN_OK;
+                if (f->remote || (f->dlc != RX_FRAMES[i].dlc)) {
+                    rc = CRANE_CAN_ERR_DLC;
+                } else {
+                    rc = CRANE_CAN_OK;
+                }
             }
         }
         if (rc == CRANE_CAN_OK) {
-            switch (f->id) {
-            case CRANE402_DBC_TROLLEY402_MOTION_FRAME_ID:
-                MOTION(trolley402_motion);
-                break;
-            case CRANE402_DBC_SLEW402_MOTION_FRAME_ID:
-                MOTION(slew402_motion);
-                break;
-            case CRANE402_DBC_LUFF402_MOTION_FRAME_ID:
-                MOTION(luff402_motion);
-                break;
-            case CRANE402_DBC_HOIST402_MOTION_FRAME_ID:
-                MOTION(hoist402_motion);
-                break;
-            case CRANE402_DBC_TROLLEY402_STATUS_FRAME_ID:
-                STATUS(trolley402_status);
-                break;
-            case CRANE402_DBC_SLEW402_STATUS_FRAME_ID:
-                STATUS(slew402_status);
-                break;
-            case CRANE402_DBC_LUFF402_STATUS_FRAME_ID:
-                STATUS(luff402_status);
-                break;
-            default: /* the hoist's status: the table admits nothing else */
-                STATUS(hoist402_status);
-                break;
+            if (out->kind == CRANE_CIA402_RX_MOTION) {
+                rc = decode_motion(f, out);
+            } else {
+                decode_status(f, out);
             }
         }
     }

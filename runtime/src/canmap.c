@@ -4,7 +4,7 @@
 #include <stddef.h>
 #include <string.h>
 
-#include "cranecan/cia402.h"
+#include "canmap_internal.h"
 #include "craneruntime/canmap.h"
 #include "craneruntime/wire_limits.h"
 
@@ -96,113 +96,6 @@ int32_t crane_canmap_set_operator_commands(crane_canmap_t *map, bool on)
         map->operator_commands = on;
     }
     return st;
-}
-
-int32_t crane_canmap_set_cia402(crane_canmap_t *map, const crane_cia402_scale_t *scale, uint32_t boot_cycles,
-                                uint32_t enable_cycles)
-{
-    int32_t st = CRANE_RT_OK;
-    uint32_t a;
-    if ((map == NULL) || (scale == NULL)) {
-        st = CRANE_RT_E_NULL;
-    } else if ((boot_cycles == 0U) || (enable_cycles == 0U)) {
-        st = CRANE_RT_E_CONFIG;
-    } else {
-        for (a = 0U; a < (uint32_t)CRANE_AXIS_COUNT; a++) {
-            crane_cia402_scale_t chk;
-            if (map->machine->axis[a].effort &&
-                (crane_cia402_scale_init(&chk, scale[a].ratio, scale[a].rated_torque, scale[a].max_torque) != CRANE_RT_OK)) {
-                st = CRANE_RT_E_CONFIG;
-            }
-        }
-        if (st == CRANE_RT_OK) {
-            map->cia402 = true;
-            map->cia402_boot_cycles = boot_cycles;
-            map->cia402_enable_cycles = enable_cycles;
-            for (a = 0U; a < (uint32_t)CRANE_AXIS_COUNT; a++) {
-                map->scale[a] = scale[a];
-                (void)memset(&map->drive[a], 0, sizeof(map->drive[a]));
-            }
-        }
-    }
-    return st;
-}
-
-/* the decimal digits of v (0..999) into text at *n, bounded by cap */
-static void put_text(char *text, uint32_t cap, uint32_t *n, const char *s)
-{
-    while ((*s != '\0') && ((*n + 1U) < cap)) {
-        text[*n] = *s;
-        (*n)++;
-        s++;
-    }
-    text[*n] = '\0';
-}
-
-static void put_uint(char *text, uint32_t cap, uint32_t *n, uint32_t v, uint32_t base, uint32_t digits)
-{
-    static const char HEX[] = "0123456789ABCDEF";
-    char buf[12];
-    uint32_t k = 0U;
-    uint32_t x = v;
-    do {
-        buf[k] = HEX[x % base];
-        k++;
-        x /= base;
-    } while (((x > 0U) || (k < digits)) && (k < (uint32_t)sizeof(buf)));
-    while (k > 0U) {
-        char one[2];
-        k--;
-        one[0] = buf[k];
-        one[1] = '\0';
-        put_text(text, cap, n, one);
-    }
-}
-
-int32_t crane_canmap_cia402_refusal(const crane_canmap_t *map, char *text, uint32_t cap)
-{
-    static const char *const AXIS_NAME[CRANE_AXIS_COUNT] = {"trolley", "slew", "luff", "hoist", "ropesens"};
-    static const uint32_t AXIS_NODE[CRANE_AXIS_COUNT] = {CRANE_NODE_TROLLEY, CRANE_NODE_SLEW, CRANE_NODE_LUFF,
-                                                         CRANE_NODE_HOIST, CRANE_NODE_ROPESENS};
-    static const char *const WANT_NAME[] = {"ready to switch on", "switched on", "operation enabled",
-                                            "quick stop active"};
-    int32_t axis = -1;
-    uint32_t a;
-    if ((map == NULL) || (text == NULL) || (cap == 0U)) {
-        axis = CRANE_RT_E_NULL;
-    } else {
-        uint32_t n = 0U;
-        text[0] = '\0';
-        for (a = 0U; (a < (uint32_t)CRANE_AXIS_COUNT) && (axis < 0); a++) {
-            const crane_cia402_drive_t *d = &map->drive[a];
-            if (map->cia402 && map->machine->axis[a].drive && d->timed_out) {
-                const uint32_t bound = ((d->want == CRANE_CIA402_WANT_ENABLED) || (d->want == CRANE_CIA402_WANT_QUICK_STOP))
-                                           ? map->cia402_enable_cycles
-                                           : map->cia402_boot_cycles;
-                axis = (int32_t)a;
-                put_text(text, cap, &n, "CiA 402: node ");
-                put_uint(text, cap, &n, AXIS_NODE[a], 10U, 1U);
-                put_text(text, cap, &n, " (");
-                put_text(text, cap, &n, AXIS_NAME[a]);
-                put_text(text, cap, &n, ") statusword ");
-                if (d->seen) {
-                    put_text(text, cap, &n, "0x");
-                    put_uint(text, cap, &n, d->statusword, 16U, 4U);
-                    put_text(text, cap, &n, " (");
-                    put_text(text, cap, &n, crane_cia402_state_name(crane_cia402_state_of(d->statusword)));
-                    put_text(text, cap, &n, ")");
-                } else {
-                    put_text(text, cap, &n, "never received");
-                }
-                put_text(text, cap, &n, ": not ");
-                put_text(text, cap, &n, WANT_NAME[(uint32_t)d->want & 3U]);
-                put_text(text, cap, &n, " after ");
-                put_uint(text, cap, &n, bound, 10U, 1U);
-                put_text(text, cap, &n, " scans");
-            }
-        }
-    }
-    return axis;
 }
 
 bool crane_canmap_merge_command(crane_operator_cmd_t *into, const crane_operator_cmd_t *other)
@@ -378,56 +271,6 @@ static void accept(crane_canmap_t *map, const crane_decoded_t *d)
     }
 }
 
-static int32_t axis_of_node(uint32_t node)
-{
-    int32_t a = -1;
-    if (node == CRANE_NODE_TROLLEY) {
-        a = (int32_t)CRANE_AXIS_TROLLEY;
-    } else if (node == CRANE_NODE_SLEW) {
-        a = (int32_t)CRANE_AXIS_SLEW;
-    } else if (node == CRANE_NODE_LUFF) {
-        a = (int32_t)CRANE_AXIS_LUFF;
-    } else {
-        a = (int32_t)CRANE_AXIS_HOIST; /* the codec's table has no other sender */
-    }
-    return a;
-}
-
-/* A frame of the cia402 profile's drive TPDOs (cranecan/cia402.h): false for any other frame. No E2E
- * (docs/CAN.md): length and DBC range are checked; a motion frame counts as arrived for the lock-step
- * wait even when it fails them, as a native feedback frame does. */
-static bool take_cia402(crane_canmap_t *map, const crane_can_frame_t *f)
-{
-    crane_cia402_rx_t r;
-    const int32_t rc = crane_cia402_decode(f, &r);
-    bool mine = (r.kind != CRANE_CIA402_RX_NONE);
-    if (mine) {
-        const int32_t a = axis_of_node(r.node);
-        if (!map->machine->axis[a].required) {
-            map->counters.rx_ignored++;
-        } else {
-            if (r.kind == CRANE_CIA402_RX_MOTION) {
-                map->arrived |= (1U << (uint32_t)a);
-            }
-            if (rc != CRANE_CAN_OK) {
-                map->counters.rx_rejected++;
-            } else if (r.kind == CRANE_CIA402_RX_MOTION) {
-                map->counters.rx_frames++;
-                map->pending.axis[a].valid = true;
-                map->pending.axis[a].position = r.position;
-                map->pending.axis[a].velocity = r.velocity;
-            } else {
-                map->counters.rx_frames++;
-                map->pending.node[a].received = true;
-                map->pending.node[a].status_word = r.statusword;
-                map->pending.node[a].error_code = r.error_code;
-                (void)crane_cia402_drive_status(&map->drive[a], r.statusword);
-            }
-        }
-    }
-    return mine;
-}
-
 /* Freshness (cranecan/codec.h): a feedback frame must answer one of the last SYNCs sent, so a
  * replayed run of old frames, whose alive counters are in sequence among themselves, is rejected.
  * Before the first SYNC there is nothing to answer (a free-running node's first frames). */
@@ -463,7 +306,7 @@ int32_t crane_canmap_drain(crane_canmap_t *map)
                 more = false;
             } else if ((f.id == crane_catalogue[CRANE_MSG_OPERATOR_COMMAND].id) && !f.extended) {
                 take_operator_command(map, &f);
-            } else if (map->cia402 && take_cia402(map, &f)) {
+            } else if (map->cia402 && crane_canmap_take_cia402(map, &f)) {
                 /* a drive PDO of the cia402 profile */
             } else {
                 const int32_t dc = crane_decode_any(&map->rx, &f, &d);
@@ -551,17 +394,6 @@ int32_t crane_canmap_take_inputs(crane_canmap_t *map, crane_program_inputs_t *in
     return st;
 }
 
-static void send(crane_canmap_t *map, int32_t enc, const crane_can_frame_t *f)
-{
-    if (enc != CRANE_CAN_OK) {
-        map->counters.tx_errors++;
-    } else if (crane_can_port_send(map->port, f) != CRANE_CAN_OK) {
-        map->counters.tx_errors++;
-    } else {
-        map->counters.tx_frames++;
-    }
-}
-
 /* The setpoint frame of one drive axis: the bus assigns each axis its message (can/crane.dbc). */
 static void send_setpoint(crane_canmap_t *map, crane_axis_t axis, const crane_program_outputs_t *out)
 {
@@ -569,55 +401,20 @@ static void send_setpoint(crane_canmap_t *map, crane_axis_t axis, const crane_pr
     if (axis == CRANE_AXIS_TROLLEY) {
         crane_trolley_setpoint_t ts;
         ts.force_n = out->effort[CRANE_AXIS_TROLLEY];
-        send(map, crane_encode_trolley_setpoint(&map->tx, &ts, &f), &f);
+        crane_canmap_count_send(map, crane_encode_trolley_setpoint(&map->tx, &ts, &f), &f);
     } else if ((axis == CRANE_AXIS_SLEW) || (axis == CRANE_AXIS_LUFF)) {
         crane_torque_setpoint_t ms;
         ms.torque_nm = out->effort[axis];
-        send(map, crane_encode_torque_setpoint(&map->tx, (axis == CRANE_AXIS_SLEW) ? CRANE_MSG_SLEW_SETPOINT
+        crane_canmap_count_send(map, crane_encode_torque_setpoint(&map->tx, (axis == CRANE_AXIS_SLEW) ? CRANE_MSG_SLEW_SETPOINT
                                                                                  : CRANE_MSG_LUFF_SETPOINT, &ms, &f), &f);
     } else if (axis == CRANE_AXIS_HOIST) {
         crane_hoist_setpoint_t hs;
         hs.mode = out->hoist_mode;
         hs.length_m = out->hoist_length;
         hs.speed_mps = out->hoist_speed;
-        send(map, crane_encode_hoist_setpoint(&map->tx, &hs, &f), &f);
+        crane_canmap_count_send(map, crane_encode_hoist_setpoint(&map->tx, &hs, &f), &f);
     } else {
         /* the rope sensor takes no setpoint */
-    }
-}
-
-/* The cia402 profile's frames of one drive: its controlword from the master (cia402_master.h) with the
- * torque in per-mille of its rated torque (CST) or the hoist's rope length and speed feed-forward (CSP). */
-static void send_cia402(crane_canmap_t *map, crane_axis_t axis, const crane_program_outputs_t *out)
-{
-    static const uint32_t NODE[CRANE_AXIS_COUNT] = {CRANE_NODE_TROLLEY, CRANE_NODE_SLEW, CRANE_NODE_LUFF,
-                                                    CRANE_NODE_HOIST, CRANE_NODE_ROPESENS};
-    const bool hoist = (axis == CRANE_AXIS_HOIST);
-    const crane_cia402_want_t want = crane_cia402_want_of(out, hoist);
-    const uint32_t bound = ((want == CRANE_CIA402_WANT_ENABLED) || (want == CRANE_CIA402_WANT_QUICK_STOP))
-                               ? map->cia402_enable_cycles
-                               : map->cia402_boot_cycles;
-    uint16_t cw = 0U;
-    crane_can_frame_t f;
-    (void)crane_cia402_drive_step(&map->drive[axis], want, out->fault_reset, bound, &cw);
-    if (hoist) {
-        crane_cia402_position_control_t pc;
-        const bool follow = (want == CRANE_CIA402_WANT_ENABLED);
-        pc.controlword = cw;
-        pc.mode = CRANE_CIA402_MODE_CSP;
-        pc.target_position = out->hoist_length;
-        send(map, crane_cia402_encode_position_control(&pc, &f), &f);
-        send(map, crane_cia402_encode_velocity_offset(follow ? out->hoist_speed : 0.0, &f), &f);
-    } else {
-        crane_cia402_torque_control_t tc;
-        int16_t pm = 0;
-        const int32_t conv = crane_cia402_per_mille(&map->scale[axis], out->effort[axis], &pm);
-        tc.controlword = cw;
-        tc.mode = CRANE_CIA402_MODE_CST;
-        tc.target_torque = pm;
-        /* beyond the drive's max torque: refused, never clamped (the drive's RPDO watchdog reacts) */
-        send(map, (conv == CRANE_RT_OK) ? crane_cia402_encode_torque_control(NODE[axis], &tc, &f) : CRANE_CAN_ERR_RANGE,
-             &f);
     }
 }
 
@@ -629,7 +426,7 @@ int32_t crane_canmap_send_emcy(crane_canmap_t *map, const crane_emcy_t *emcy)
     } else {
         crane_can_frame_t f;
         const uint64_t tx_errors = map->counters.tx_errors;
-        send(map, crane_encode_emcy(CRANE_MSG_EMCY_CTRL, emcy, &f), &f);
+        crane_canmap_count_send(map, crane_encode_emcy(CRANE_MSG_EMCY_CTRL, emcy, &f), &f);
         if (map->counters.tx_errors != tx_errors) {
             st = CRANE_RT_E_IO;
         }
@@ -654,21 +451,21 @@ int32_t crane_canmap_write(crane_canmap_t *map, const crane_program_outputs_t *o
         cmd.phase = out->phase;
         cmd.tick = out->tick;
         if (!map->cia402) {
-            send(map, crane_encode_command(&map->tx, &cmd, &f), &f); /* cia402: each drive's controlword */
+            crane_canmap_count_send(map, crane_encode_command(&map->tx, &cmd, &f), &f); /* cia402: each drive's controlword */
         }
         for (a = 0U; a < (uint32_t)CRANE_AXIS_COUNT; a++) {
             if (map->machine->axis[a].drive) {
                 if (map->cia402) {
-                    send_cia402(map, (crane_axis_t)a, out);
+                    crane_canmap_send_cia402(map, (crane_axis_t)a, out);
                 } else {
                     send_setpoint(map, (crane_axis_t)a, out);
                 }
             }
         }
         if ((map->cycle % (uint64_t)map->heartbeat_cycles) == 0U) {
-            send(map, crane_encode_heartbeat(CRANE_MSG_HEARTBEAT_CTRL, NMT_OPERATIONAL, &f), &f);
+            crane_canmap_count_send(map, crane_encode_heartbeat(CRANE_MSG_HEARTBEAT_CTRL, NMT_OPERATIONAL, &f), &f);
         }
-        send(map, crane_encode_sync(map->sync_counter, &f), &f);
+        crane_canmap_count_send(map, crane_encode_sync(map->sync_counter, &f), &f);
         map->sync_counter = (map->sync_counter >= SYNC_COUNTER_MAX) ? 1U : (uint8_t)(map->sync_counter + 1U);
         map->cycle++;
         if (map->counters.tx_errors != tx_errors) {

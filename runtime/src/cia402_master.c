@@ -17,16 +17,16 @@ typedef struct {
     crane_cia402_state_t state;
 } state_row_t;
 
-/* CiA 402's statusword table, tested in this order (the first match) */
-static const state_row_t STATES[] = {
-    {0x004FU, 0x0000U, CRANE_CIA402_NOT_READY},          {0x004FU, 0x0040U, CRANE_CIA402_SWITCH_ON_DISABLED},
-    {0x006FU, 0x0021U, CRANE_CIA402_READY},              {0x006FU, 0x0023U, CRANE_CIA402_SWITCHED_ON},
-    {0x006FU, 0x0027U, CRANE_CIA402_OPERATION_ENABLED},  {0x006FU, 0x0007U, CRANE_CIA402_QUICK_STOP_ACTIVE},
-    {0x004FU, 0x000FU, CRANE_CIA402_FAULT_REACTION},     {0x004FU, 0x0008U, CRANE_CIA402_FAULT},
-};
-
 crane_cia402_state_t crane_cia402_state_of(uint16_t statusword)
 {
+    /* CiA 402's statusword table, tested in this order (the first match) */
+    static const state_row_t STATES[] = {
+        {0x004FU, 0x0000U, CRANE_CIA402_NOT_READY},          {0x004FU, 0x0040U, CRANE_CIA402_SWITCH_ON_DISABLED},
+        {0x006FU, 0x0021U, CRANE_CIA402_READY},              {0x006FU, 0x0023U, CRANE_CIA402_SWITCHED_ON},
+        {0x006FU, 0x0027U, CRANE_CIA402_OPERATION_ENABLED},  {0x006FU, 0x0007U, CRANE_CIA402_QUICK_STOP_ACTIVE},
+        {0x004FU, 0x000FU, CRANE_CIA402_FAULT_REACTION},     {0x004FU, 0x0008U, CRANE_CIA402_FAULT},
+    };
+
     crane_cia402_state_t s = CRANE_CIA402_NOT_READY; /* a word no row matches: not usable */
     bool found = false;
     uint32_t i;

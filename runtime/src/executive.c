@@ -28,9 +28,7 @@
 #include "craneruntime/sd_notify.h"
 
 #define NS_PER_S 1000000000LL
-
 static volatile sig_atomic_t g_signals = 0;
-
 /* The executive's state lives in static storage: no heap after initialisation. */
 static crane_exec_stats_t g_stats;
 static crane_program_t g_program;
@@ -40,7 +38,6 @@ static crane_script_entry_t g_script[CRANE_EXEC_SCRIPT_MAX];
 static uint32_t g_script_len;
 static crane_sd_notifier_t g_sd; /* systemd notification socket, when run as a Type=notify service */
 static crane_nmt_master_t g_nmt; /* [can] nmt_master / emcy_producer (nmt_master.h) */
-
 static void on_signal(int sig)
 {
     (void)sig;
@@ -326,6 +323,8 @@ static void log_operator_rejects(const crane_exec_options_t *opt, uint64_t cycle
         }
         *seen = g_map.op.rejected;
     }
+    const char *why = crane_canmap_cia402_news(&g_map); /* a drive refusing its CiA 402 state: once */
+    if ((why != NULL) && !opt->quiet) { (void)fprintf(stderr, "crane-runtime: cycle %llu: %s\n", (unsigned long long)cycle, why); }
 }
 
 static void log_event(const crane_exec_options_t *opt, uint64_t cycle, const crane_program_outputs_t *out)
@@ -414,9 +413,7 @@ int32_t crane_exec_run(const crane_runtime_config_t *cfg_in, const crane_exec_op
     } else {
         (void)crane_canmap_init(&g_map, &port, g_program.machine, cfg.heartbeat_cycles);
         (void)crane_canmap_set_operator_commands(&g_map, cfg.operator_commands);
-        if (cfg.cia402) {
-            (void)crane_canmap_set_cia402(&g_map, cfg.cia402_scale, cfg.cia402_boot_cycles, cfg.cia402_enable_cycles);
-        }
+        (void)crane_canmap_set_cia402(&g_map, cfg.cia402, cfg.cia402_scale, cfg.cia402_boot_cycles, cfg.cia402_enable_cycles);
         (void)memset(&g_tel, 0, sizeof(g_tel));
         if (!opt->no_lcm) {
             if (crane_telemetry_open(&g_tel, cfg.lcm_url, cfg.telemetry_channel, cfg.events_channel,
@@ -447,7 +444,6 @@ int32_t crane_exec_run(const crane_runtime_config_t *cfg_in, const crane_exec_op
             const uint64_t stop_needed = ((uint64_t)cfg.program.ramp_cycles * 2U) +
                                          (uint64_t)cfg.program.brake_delay_cycles + 2U;
             uint64_t cycle = 0U;
-            int32_t cia402_reported = -1; /* the axis of the refusal reported last, -1: none */
             uint64_t op_rejects_seen = 0U;
             while (running) {
                 crane_program_inputs_t in;
@@ -483,15 +479,6 @@ int32_t crane_exec_run(const crane_runtime_config_t *cfg_in, const crane_exec_op
                 extra.overrun_fault = (g_stats.consecutive_overruns >= cfg.overrun_fault_cycles);
                 /* 2. the scan: CAN inputs, the program, CAN outputs */
                 (void)crane_rt_scan_cycle(&g_map, &g_program, &extra, &in, &out);
-                if (cfg.cia402) {
-                    /* a drive that does not reach the state asked of it: once per refusal (cia402_master.h) */
-                    char why[128];
-                    const int32_t ax = crane_canmap_cia402_refusal(&g_map, why, (uint32_t)sizeof(why));
-                    if ((ax >= 0) && (ax != cia402_reported) && !opt->quiet) {
-                        (void)fprintf(stderr, "crane-runtime: cycle %llu: %s\n", (unsigned long long)cycle, why);
-                    }
-                    cia402_reported = ax;
-                }
                 crane_nmt_after_scan(&g_nmt, &g_map, &in, &out, cycle, (cfg.nmt_master ? CRANE_NMT_CONSUME : 0U) |
                                      (cfg.emcy_producer ? CRANE_NMT_EMCY : 0U) | (opt->quiet ? CRANE_NMT_QUIET : 0U));
                 /* 3. publish telemetry */

@@ -277,3 +277,16 @@ def test_cia402_master_keeps_its_records():
     od = canopen.import_od(os.path.join(CIA_DIR, FILES["CTRL"]), NODE_IDS["CTRL"])
     assert od[0x1000].default == 0
     assert not [i for i in od.indices if 0x6000 <= i < 0x7000]
+
+
+def test_cia402_drives_share_their_pdo_layouts():
+    """can/src/cia402.c packs the three torque drives' RPDO1 and unpacks the four motion and status
+    TPDOs with one message's generated code: their bit layouts must be the same (scaling may differ)."""
+    cia = cantools.database.load_file(os.path.join(ROOT, "can", "crane_cia402.dbc"), strict=True)
+
+    def layout(name):
+        m = cia.get_message_by_name(name)
+        return m.length, [(s.name, s.start, s.length, s.is_signed, s.byte_order) for s in m.signals]
+    for kind, names in (("Control", ("Trolley", "Slew", "Luff")), ("Motion", ("Trolley", "Slew", "Luff", "Hoist")),
+                        ("Status", ("Trolley", "Slew", "Luff", "Hoist"))):
+        assert len({repr(layout(f"{n}402{kind}")) for n in names}) == 1, kind

@@ -258,7 +258,7 @@ static void open_bridge(void)
     assert_int_equal(crane_canmap_filters(&crane_rt_machine_bridge, filters, 8U, &n), CRANE_RT_OK);
     assert_int_equal(crane_can_port_open_memory(&port, filters, n), CRANE_CAN_OK);
     assert_int_equal(crane_canmap_init(&map, &port, &crane_rt_machine_bridge, 10U), CRANE_RT_OK);
-    assert_int_equal(crane_canmap_set_cia402(&map, SCALES, 4U, 2U), CRANE_RT_OK);
+    assert_int_equal(crane_canmap_set_cia402(&map, true, SCALES, 4U, 2U), CRANE_RT_OK);
 }
 
 static void inject(uint32_t id, uint8_t dlc, const uint8_t *data)
@@ -314,11 +314,13 @@ static void test_set_cia402_arguments(void **state)
     open_bridge();
     crane_cia402_scale_t bad[CRANE_AXIS_COUNT];
     (void)memset(bad, 0, sizeof(bad));
-    assert_int_equal(crane_canmap_set_cia402(NULL, SCALES, 1U, 1U), CRANE_RT_E_NULL);
-    assert_int_equal(crane_canmap_set_cia402(&map, NULL, 1U, 1U), CRANE_RT_E_NULL);
-    assert_int_equal(crane_canmap_set_cia402(&map, SCALES, 0U, 1U), CRANE_RT_E_CONFIG);
-    assert_int_equal(crane_canmap_set_cia402(&map, SCALES, 1U, 0U), CRANE_RT_E_CONFIG);
-    assert_int_equal(crane_canmap_set_cia402(&map, bad, 1U, 1U), CRANE_RT_E_CONFIG); /* the trolley has none */
+    assert_int_equal(crane_canmap_set_cia402(NULL, true, SCALES, 1U, 1U), CRANE_RT_E_NULL);
+    assert_int_equal(crane_canmap_set_cia402(&map, true, NULL, 1U, 1U), CRANE_RT_E_NULL);
+    assert_int_equal(crane_canmap_set_cia402(&map, true, SCALES, 0U, 1U), CRANE_RT_E_CONFIG);
+    assert_int_equal(crane_canmap_set_cia402(&map, true, SCALES, 1U, 0U), CRANE_RT_E_CONFIG);
+    assert_int_equal(crane_canmap_set_cia402(&map, true, bad, 1U, 1U), CRANE_RT_E_CONFIG); /* the trolley has none */
+    assert_null(crane_canmap_cia402_news(NULL));
+    assert_null(crane_canmap_cia402_news(&map)); /* nothing refused */
     char text[8];
     assert_int_equal(crane_canmap_cia402_refusal(NULL, text, 8U), CRANE_RT_E_NULL);
     assert_int_equal(crane_canmap_cia402_refusal(&map, NULL, 8U), CRANE_RT_E_NULL);
@@ -414,6 +416,15 @@ static void test_tpdos_into_inputs_and_the_enable_sequence(void **state)
     assert_int_equal(strlen(shorter), sizeof(shorter) - 1U); /* bounded */
     assert_int_equal(crane_canmap_take_inputs(&map, &in), CRANE_RT_OK);
     assert_true(in.node[CRANE_AXIS_TROLLEY].cia402_timeout);
+    /* the executive's log: once per refusal */
+    assert_string_equal(crane_canmap_cia402_news(&map), why);
+    assert_null(crane_canmap_cia402_news(&map));
+    /* native again: nothing of the profile is sent, the Command frame is */
+    assert_int_equal(crane_canmap_set_cia402(&map, false, NULL, 0U, 0U), CRANE_RT_OK);
+    assert_int_equal(crane_canmap_write(&map, &o), CRANE_RT_OK);
+    const uint32_t n3 = take_all(fs, 16U);
+    assert_non_null(find(fs, n3, 0x181U));
+    assert_null(find(fs, n3, 0x305U));
     (void)crane_can_port_close(&port);
 }
 

@@ -122,7 +122,7 @@ int main(int argc, char **argv)
         (void)fprintf(stderr, "crane-offline-loop: cannot open the memory port\n");
         return 1;
     }
-    if (g_cfg.cia402 && (crane_canmap_set_cia402(&g_map, g_cfg.cia402_scale, g_cfg.cia402_boot_cycles,
+    if (g_cfg.cia402 && (crane_canmap_set_cia402(&g_map, true, g_cfg.cia402_scale, g_cfg.cia402_boot_cycles,
                                                  g_cfg.cia402_enable_cycles) != CRANE_RT_OK)) {
         (void)fprintf(stderr, "crane-offline-loop: [can] profile = cia402: no torque scale\n");
         return 2;

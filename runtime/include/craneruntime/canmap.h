@@ -92,6 +92,8 @@ typedef struct {
     crane_cia402_scale_t scale[CRANE_AXIS_COUNT]; /**< the torque drives' conversion */
     uint32_t cia402_boot_cycles;   /**< bound of a wait for ready / switched on */
     uint32_t cia402_enable_cycles; /**< bound of a wait for operation enabled / quick stop active */
+    int32_t cia402_reported;       /**< the axis of the refusal crane_canmap_cia402_news returned last, -1 none */
+    char cia402_text[128];         /**< its text */
 } crane_canmap_t;
 
 /** The receive filters for the machine (for crane_can_port_open / _open_memory). */
@@ -126,12 +128,12 @@ int32_t crane_canmap_take_inputs(crane_canmap_t *map, crane_program_inputs_t *in
 int32_t crane_canmap_send_emcy(crane_canmap_t *map, const crane_emcy_t *emcy);
 
 /**
- * The cia402 profile (docs/CAN.md "Profile cia402"): the drives' PDOs of can/crane_cia402.dbc in place
+ * The cia402 profile (docs/CAN.md "Profile cia402"; on = false: native, the rest unused): the drives' PDOs of can/crane_cia402.dbc in place
  * of the Command frame and the native setpoints, feedback and status; every drive axis of the
  * machine that carries an effort needs its scale. CRANE_RT_E_NULL, CRANE_RT_E_CONFIG (a bound 0, a
  * torque drive without a valid scale).
  */
-int32_t crane_canmap_set_cia402(crane_canmap_t *map, const crane_cia402_scale_t *scale, uint32_t boot_cycles,
+int32_t crane_canmap_set_cia402(crane_canmap_t *map, bool on, const crane_cia402_scale_t *scale, uint32_t boot_cycles,
                                 uint32_t enable_cycles);
 
 /**
@@ -140,6 +142,9 @@ int32_t crane_canmap_set_cia402(crane_canmap_t *map, const crane_cia402_scale_t 
  * (text "" then). CRANE_RT_E_NULL for a NULL map or text with cap 0.
  */
 int32_t crane_canmap_cia402_refusal(const crane_canmap_t *map, char *text, uint32_t cap);
+
+/** The refusal text once per refusal (a new axis timing out), else NULL; the executive logs it. */
+const char *crane_canmap_cia402_news(crane_canmap_t *map);
 
 /** Encodes and sends the cycle's frames. A refused frame is counted; the SYNC is always tried. */
 int32_t crane_canmap_write(crane_canmap_t *map, const crane_program_outputs_t *out);
