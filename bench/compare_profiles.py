@@ -2,8 +2,9 @@
 """The cia402 bus profile against the native one on the same closed-loop runs (issue 16).
 
 Reads two output directories of ``bench/bench_control.py`` (the same runs, one with
-``--ini can.profile=cia402``), and for every run and every phase end (the last scan of each
-phase the runtime's telemetry reports) compares the plant's true payload position (x, z) and
+``--ini can.profile=cia402``; offline or over vcan), and for every run and every phase end (the
+last scan of each phase the runtime's telemetry reports; over vcan, where the bench keeps only the
+LCM log, the phase ends of the run's schedule) compares the plant's true payload position (x, z) and
 rope angle psi. Target: |dx|, |dz| <= 1 mm and |dpsi| <= 0.005 deg at every phase end.
 
 Usage: compare_profiles.py NATIVE_DIR CIA402_DIR [--markdown]   (exit 1 when a run misses the target)
@@ -11,6 +12,7 @@ Usage: compare_profiles.py NATIVE_DIR CIA402_DIR [--markdown]   (exit 1 when a r
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import sys
 from pathlib import Path
@@ -26,14 +28,27 @@ def phase_ends(phase: np.ndarray) -> list[int]:
     return ends + [len(phase) - 1]
 
 
+def scheduled_ends(d: Path, run: str) -> list[int]:
+    """The vcan bench keeps no telemetry arrays: the phase ends of the run's schedule (spec.json)."""
+    spec = json.loads((d / "spec.json").read_text())
+    sched = [r for r in spec["runs"] if r["name"] == run][0]["schedule"]
+    return sorted({int(e["end"]) - 1 for e in sched})
+
+
 def compare(native: Path, cia: Path, run: str) -> dict:
-    tn, tc = (np.load(d / f"{run}_telemetry.npz") for d in (native, cia))
     rn, rc = (np.load(d / f"{run}_trace.npz") for d in (native, cia))
-    if not np.array_equal(tn["phase"], tc["phase"]):
-        diff = int(np.argmax(tn["phase"] != tc["phase"])) if len(tn["phase"]) == len(tc["phase"]) else -1
-        return {"run": run, "ok": False, "why": f"phase sequences differ (first at scan {diff})"}
+    if (native / f"{run}_telemetry.npz").exists():
+        tn, tc = (np.load(d / f"{run}_telemetry.npz") for d in (native, cia))
+        if not np.array_equal(tn["phase"], tc["phase"]):
+            diff = int(np.argmax(tn["phase"] != tc["phase"])) if len(tn["phase"]) == len(tc["phase"]) else -1
+            return {"run": run, "ok": False, "why": f"phase sequences differ (first at scan {diff})"}
+        ends = phase_ends(tn["phase"])
+    else:
+        ends = scheduled_ends(native, run)
+        if ends != scheduled_ends(cia, run):
+            return {"run": run, "ok": False, "why": "the runs' schedules differ"}
     worst = {"dx": 0.0, "dz": 0.0, "dpsi_deg": 0.0, "ends": 0}
-    for k in phase_ends(tn["phase"]):
+    for k in ends:
         i = k + 1          # the trace has the initial state first: sample k + 1 is after scan k
         if i >= len(rn["t"]) or i >= len(rc["t"]):
             continue
@@ -51,8 +66,8 @@ def main(argv=None) -> int:
     ap.add_argument("cia402", type=Path)
     ap.add_argument("--markdown", action="store_true")
     a = ap.parse_args(argv)
-    runs = sorted(p.name[: -len("_telemetry.npz")] for p in a.native.glob("*_telemetry.npz"))
-    rows = [compare(a.native, a.cia402, r) for r in runs if (a.cia402 / f"{r}_telemetry.npz").exists()]
+    runs = sorted(p.name[: -len("_trace.npz")] for p in a.native.glob("*_trace.npz"))
+    rows = [compare(a.native, a.cia402, r) for r in runs if (a.cia402 / f"{r}_trace.npz").exists()]
     if a.markdown:
         print("| run | phase ends | max dx [mm] | max dz [mm] | max dpsi [deg] | within 1 mm / 0.005 deg |")
         print("|---|---|---|---|---|---|")
