@@ -106,3 +106,35 @@ def test_base_node_402_enables_the_trolley_and_drives_it_in_cst(plant):
         net.sync.stop()
     finally:
         net.disconnect()
+
+
+@pytest.mark.xfail(strict=True, reason="measured (2026-12-24, one feedforward cycle over vcan): dx 1.41 mm at a "
+                   "phase end against the 1 mm target (dz 0.0007 mm, dpsi 0.0021 deg within theirs): the cia402 "
+                   "target torque's 1 per-mille step is 30 N of trolley force (native 0.1 N); docs/BENCHMARKS.md")
+def test_closed_loop_cia402_equals_native(tmp_path, build):
+    """The runtime and the plant over vcan0 in lock-step, one automatic cycle of the bench's
+    feedforward run, once per profile: at every phase end of the schedule the plant's payload
+    differs by at most 1 mm and its rope angle by 0.005 deg between cia402 and native."""
+    import importlib.util
+    from pathlib import Path
+
+    from cranebench import closed_loop
+    spec = importlib.util.spec_from_file_location("compare_profiles", os.path.join(ROOT, "bench", "compare_profiles.py"))
+    cmp = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(cmp)
+    closed_loop._net_setup()
+    env = dict(os.environ, PYTHONUNBUFFERED="1")
+    dirs = {}
+    for profile in ("native", "cia402"):
+        out = tmp_path / profile
+        out.mkdir()
+        run = closed_loop.make_run("ff", "bridge", out, cycles=1, period=0.02,
+                                   ini={"can": {"profile": profile}})
+        (out / "spec.json").write_text(__import__("json").dumps({"runs": [run]}))
+        prog = closed_loop.Progress(run, time.monotonic())
+        assert closed_loop.run_one(run, Path(build), prog, env) == 0, (out / "ff_runtime.log").read_text()[-2000:]
+        dirs[profile] = out
+    r = cmp.compare(dirs["native"], dirs["cia402"], "ff")
+    print(f"cia402 vs native over vcan: {r}")
+    assert not r["why"] and r["ends"] >= 2
+    assert r["dx"] <= cmp.POS_TOL and r["dz"] <= cmp.POS_TOL and r["dpsi_deg"] <= cmp.ANGLE_TOL_DEG, r
