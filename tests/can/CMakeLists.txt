@@ -6,7 +6,7 @@ endif()
 find_library(CMOCKA_LIBRARY cmocka REQUIRED)
 find_path(CMOCKA_INCLUDE_DIR cmocka.h REQUIRED)
 
-foreach(name e2e codec generated can_port_mem can_port)
+foreach(name e2e codec generated can_port_mem can_port cia402)
   add_executable(test_can_${name} ${CMAKE_CURRENT_SOURCE_DIR}/test_${name}.c)
   target_include_directories(test_can_${name} PRIVATE ${CMOCKA_INCLUDE_DIR})
   target_link_libraries(test_can_${name} PRIVATE crane_can ${CMOCKA_LIBRARY} m)
@@ -15,6 +15,7 @@ endforeach()
 add_test(NAME can_e2e COMMAND test_can_e2e ${CMAKE_CURRENT_SOURCE_DIR}/vectors/e2e_vectors.txt)
 add_test(NAME can_codec COMMAND test_can_codec)
 add_test(NAME can_generated COMMAND test_can_generated)
+add_test(NAME can_cia402 COMMAND test_can_cia402)
 target_include_directories(test_can_generated PRIVATE ${PROJECT_SOURCE_DIR}/runtime/include)
 # CRANE_WIRE_ASSERT_CFG_MAX really stops the build: a file that exceeds the wire must not compile.
 add_test(NAME can_wire_cfg_assert_fires
