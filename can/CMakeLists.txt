@@ -43,6 +43,16 @@ add_custom_command(
   DEPENDS ${CRANECAN_DBC402}
   COMMENT "cantools: generating the CiA 402 PDO layouts from crane_cia402.dbc"
   VERBATIM)
+# The runtime's SDO boot configuration (PDO parameters and heartbeat times of the SYNC consumers)
+# from the same computation over the DBC as the EDS files (gen_eds.py --c-out; docs/CAN.md).
+set(CRANECAN_SDO_GEN ${CRANECAN_GEN}/sdo_config_gen.c ${CRANECAN_GEN}/cranecan/sdo_config_gen.h)
+add_custom_command(
+  OUTPUT ${CRANECAN_SDO_GEN}
+  COMMAND ${CRANECAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/gen/gen_eds.py --dbc ${CRANECAN_DBC} --c-out ${CRANECAN_GEN}
+  DEPENDS ${CRANECAN_DBC} ${CMAKE_CURRENT_SOURCE_DIR}/gen/gen_eds.py ${PROJECT_SOURCE_DIR}/config/schema.toml
+  COMMENT "gen_eds.py: the SDO boot configuration tables from crane.dbc"
+  VERBATIM)
+list(APPEND CRANECAN_GEN_SOURCES ${CRANECAN_SDO_GEN})
 
 # The generated files as a target of their own, so that the header-only wire limits below can be
 # generated without building the CAN layer.
@@ -56,7 +66,7 @@ add_dependencies(crane_can_wire crane_can_generate)
 add_library(crane_can STATIC
   src/status.c src/e2e.c src/codec.c src/can_port.c src/can_port_mem.c src/cia402.c
   ${CRANECAN_GEN}/dbc/crane_dbc.c ${CRANECAN_GEN}/catalogue_gen.c ${CRANECAN_GEN}/codec_gen.c
-  ${CRANECAN_GEN}/dbc402/crane402_dbc.c)
+  ${CRANECAN_GEN}/dbc402/crane402_dbc.c ${CRANECAN_GEN}/sdo_config_gen.c)
 target_include_directories(crane_can
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
          $<BUILD_INTERFACE:${CRANECAN_GEN}>

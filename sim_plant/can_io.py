@@ -325,7 +325,7 @@ class CanAdapter:
             if len(data) >= 1 and 1 <= data[0] <= SYNC_COUNTER_MAX:
                 self.last_sync = data[0]      # the SYNC the next feedback answers (freshness)
             return True
-        if self.nodes is not None and (self.nodes.handle(arb, data) or not self.nodes.operational(arb & 0x7F)):
+        if self.nodes is not None and (self.nodes.handle(arb, data) or not self.nodes.pdo_ok(arb)):
             return False       # NMT / SDO, or a PDO to a node that is not operational (CiA 301)
         if self.c402 and self._receive_cia402(arb, data):
             return False
@@ -435,8 +435,8 @@ class CanAdapter:
         if self.c402:
             encoded += self._frames_cia402(fb)
         for arb, data in encoded:
-            if self.nodes is not None and not self.nodes.operational(arb & 0x7F):
-                continue       # CiA 301: no PDO outside operational
+            if self.nodes is not None and not self.nodes.pdo_ok(arb):
+                continue       # CiA 301: no PDO outside operational, none while not valid (bit 31)
             r = self.rng.random() if frame_faults else 1.0
             if r < f.drop_probability:
                 continue

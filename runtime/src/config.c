@@ -408,6 +408,8 @@ static void build(parse_t *ps, crane_runtime_config_t *cfg)
     cfg->nmt_master = (strcmp(crane_cfg_sval(ps, CRANE_CFG_KEY_NMT_MASTER), "on") == 0);
     cfg->nmt_boot_timeout = crane_cfg_val(ps, CRANE_CFG_KEY_NMT_BOOT_TIMEOUT);
     cfg->emcy_producer = (strcmp(crane_cfg_sval(ps, CRANE_CFG_KEY_EMCY_PRODUCER), "on") == 0);
+    cfg->sdo_config = (strcmp(crane_cfg_sval(ps, CRANE_CFG_KEY_SDO_CONFIG), "on") == 0);
+    cfg->sdo_timeout = crane_cfg_val(ps, CRANE_CFG_KEY_SDO_TIMEOUT);
     pc->feedback.q_position = crane_cfg_val(ps, CRANE_CFG_KEY_Q_POSITION);
     pc->feedback.q_velocity = crane_cfg_val(ps, CRANE_CFG_KEY_Q_VELOCITY);
     pc->feedback.q_angle = crane_cfg_val(ps, CRANE_CFG_KEY_Q_ANGLE);
@@ -419,6 +421,7 @@ static void build(parse_t *ps, crane_runtime_config_t *cfg)
     pc->reference = reference_of(crane_cfg_sval(ps, CRANE_CFG_KEY_REFERENCE));
     pc->friction_coeff = crane_cfg_val(ps, CRANE_CFG_KEY_FRICTION_COEFF);
     pc->friction_viscous = crane_cfg_val(ps, CRANE_CFG_KEY_FRICTION_VISCOUS);
+    pc->hoist_lag = crane_cfg_val(ps, CRANE_CFG_KEY_HOIST_LAG);
     pc->servo_bandwidth = crane_cfg_val(ps, CRANE_CFG_KEY_SERVO_BANDWIDTH);
     pc->load.supervise = (strcmp(crane_cfg_sval(ps, CRANE_CFG_KEY_LOAD_CELL), "required") == 0);
     pc->load.measured = (strcmp(crane_cfg_sval(ps, CRANE_CFG_KEY_MASS_SOURCE), "measured") == 0);
@@ -434,6 +437,8 @@ static void build(parse_t *ps, crane_runtime_config_t *cfg)
     pc->feedback.sway_latency = crane_cfg_val(ps, CRANE_CFG_KEY_SWAY_LATENCY);
     pc->feedback.harbour_integral = (strcmp(crane_cfg_sval(ps, CRANE_CFG_KEY_HARBOUR_INTEGRAL), "on") == 0);
     pc->feedback.integral_bandwidth = crane_cfg_val(ps, CRANE_CFG_KEY_INTEGRAL_BANDWIDTH);
+    pc->feedback.bridge_integral = (strcmp(crane_cfg_sval(ps, CRANE_CFG_KEY_BRIDGE_INTEGRAL), "on") == 0);
+    pc->feedback.bridge_integral_bandwidth = crane_cfg_val(ps, CRANE_CFG_KEY_BRIDGE_INTEGRAL_BANDWIDTH);
     build_runtime(ps, cfg);
     build_cia402(ps, cfg, bridge);
 

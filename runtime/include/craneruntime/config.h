@@ -48,6 +48,8 @@ typedef struct {
     uint32_t cia402_boot_cycles;      /**< [can] cia402_boot_timeout in scans (>= 1) */
     uint32_t cia402_enable_cycles;    /**< [can] cia402_enable_cycles */
     crane_cia402_scale_t cia402_scale[CRANE_AXIS_COUNT]; /**< the torque drives' ([*_drive] of crane.ini); others 0 */
+    bool sdo_config;                  /**< [can] sdo_config: the SDO configuration of the nodes at boot */
+    double sdo_timeout;               /**< [s] [can] sdo_timeout: per SDO request */
     uint32_t node_id[(uint32_t)CRANE_AXIS_COUNT + 1U]; /**< [0..4] axes, [5] controller */
     char lcm_url[CRANE_CFG_PATH_MAX]; /**< "" = $LCM_DEFAULT_URL, then LCM's default */
     char telemetry_channel[CRANE_CFG_NAME_MAX];
