@@ -26,7 +26,6 @@
 #include "craneruntime/nmt_master.h"
 #include "craneruntime/scan_cycle.h"
 #include "craneruntime/sd_notify.h"
-
 #define NS_PER_S 1000000000LL
 static volatile sig_atomic_t g_signals = 0;
 /* The executive's state lives in static storage: no heap after initialisation. */
@@ -402,6 +401,7 @@ int32_t crane_exec_run(const crane_runtime_config_t *cfg_in, const crane_exec_op
         rc = 1;
     } else if (cfg.nmt_master && ((crane_nmt_init(&g_nmt, &port, g_program.machine, cfg.nmt_boot_timeout,
                                                   cfg.program.heartbeat_timeout_cycles) != CRANE_RT_OK) ||
+                                  (crane_nmt_set_sdo_cia402(&g_nmt, cfg.cia402) != CRANE_RT_OK) ||
                                   (crane_nmt_boot_run(&g_nmt, cfg.sdo_config, cfg.sdo_timeout, cfg.emcy_producer) != CRANE_RT_OK))) {
         (void)crane_can_port_close(&port); /* the refusal names the node (crane_nmt_boot_run) */
         rc = 1;

@@ -64,6 +64,16 @@ int32_t crane_nmt_set_sdo(crane_nmt_master_t *m, bool on, double timeout_s, bool
     return st;
 }
 
+int32_t crane_nmt_set_sdo_cia402(crane_nmt_master_t *m, bool cia402)
+{
+    int32_t st = CRANE_RT_E_NULL;
+    if (m != NULL) {
+        m->sdo_cia402 = cia402;
+        st = CRANE_RT_OK;
+    }
+    return st;
+}
+
 crane_can_filter_t crane_nmt_sdo_filter(void)
 {
     crane_can_filter_t f;
@@ -192,7 +202,7 @@ static void start_configure(crane_nmt_master_t *m, int64_t now_ns)
     for (a = 0U; a < (uint32_t)CRANE_AXIS_COUNT; a++) {
         if (m->expected[a] && (bad < 0) &&
             ((crane_sdo_init(&m->sdo[a], m->port, m->node_id[a], m->sdo_timeout_s) != CRANE_RT_OK) ||
-             (crane_sdo_plan_node(&m->sdo[a]) != CRANE_RT_OK))) {
+             (crane_sdo_plan_node(&m->sdo[a], m->sdo_cia402) != CRANE_RT_OK))) {
             bad = (int32_t)a; /* no configuration of this node in the tables (crane.dbc) */
         }
     }

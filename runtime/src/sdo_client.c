@@ -117,13 +117,13 @@ int32_t crane_sdo_add(crane_sdo_client_t *c, bool upload, uint16_t index, uint8_
 }
 
 /* The writes of one PDO (CiA 301 7.5.2.35/36: disable, map count 0, entries, count, enable). */
-static int32_t add_pdo_writes(crane_sdo_client_t *c, const crane_sdo_cfg_pdo_t *p)
+static int32_t add_pdo_writes(crane_sdo_client_t *c, const crane_sdo_cfg_pdo_t *p, const uint32_t *map)
 {
     int32_t st = crane_sdo_add(c, false, p->comm_index, 1U, 4U, p->cob_id | CRANE_SDO_COB_ID_INVALID);
     uint32_t k;
     st = (st == CRANE_RT_OK) ? crane_sdo_add(c, false, p->map_index, 0U, 1U, 0U) : st;
     for (k = 0U; (k < (uint32_t)p->n_entries) && (st == CRANE_RT_OK); k++) {
-        st = crane_sdo_add(c, false, p->map_index, (uint8_t)(k + 1U), 4U, crane_sdo_cfg_map[p->first_entry + k]);
+        st = crane_sdo_add(c, false, p->map_index, (uint8_t)(k + 1U), 4U, map[p->first_entry + k]);
     }
     st = (st == CRANE_RT_OK) ? crane_sdo_add(c, false, p->map_index, 0U, 1U, p->n_entries) : st;
     st = (st == CRANE_RT_OK) ? crane_sdo_add(c, false, p->comm_index, 2U, 1U, p->trans_type) : st;
@@ -131,36 +131,41 @@ static int32_t add_pdo_writes(crane_sdo_client_t *c, const crane_sdo_cfg_pdo_t *
     return st;
 }
 
-static int32_t add_pdo_reads(crane_sdo_client_t *c, const crane_sdo_cfg_pdo_t *p)
+static int32_t add_pdo_reads(crane_sdo_client_t *c, const crane_sdo_cfg_pdo_t *p, const uint32_t *map)
 {
     int32_t st = crane_sdo_add(c, true, p->comm_index, 1U, 4U, p->cob_id);
     uint32_t k;
     st = (st == CRANE_RT_OK) ? crane_sdo_add(c, true, p->comm_index, 2U, 1U, p->trans_type) : st;
     st = (st == CRANE_RT_OK) ? crane_sdo_add(c, true, p->map_index, 0U, 1U, p->n_entries) : st;
     for (k = 0U; (k < (uint32_t)p->n_entries) && (st == CRANE_RT_OK); k++) {
-        st = crane_sdo_add(c, true, p->map_index, (uint8_t)(k + 1U), 4U, crane_sdo_cfg_map[p->first_entry + k]);
+        st = crane_sdo_add(c, true, p->map_index, (uint8_t)(k + 1U), 4U, map[p->first_entry + k]);
     }
     return st;
 }
 
-int32_t crane_sdo_plan_node(crane_sdo_client_t *c)
+int32_t crane_sdo_plan_node(crane_sdo_client_t *c, bool cia402)
 {
     int32_t st = CRANE_RT_E_CONFIG;
     if (c == NULL) {
         st = CRANE_RT_E_NULL;
     } else {
+        /* the profile's tables (gen_eds.py --c-out): the native maps would not fit a CiA 402 drive */
+        const crane_sdo_cfg_node_t *nodes = cia402 ? crane_sdo_cfg402_node : crane_sdo_cfg_node;
+        const crane_sdo_cfg_pdo_t *pdos = cia402 ? crane_sdo_cfg402_pdo : crane_sdo_cfg_pdo;
+        const uint32_t *map = cia402 ? crane_sdo_cfg402_map : crane_sdo_cfg_map;
+        const uint32_t n_nodes = cia402 ? CRANE_SDO_CFG402_NODES : CRANE_SDO_CFG_NODES;
         uint32_t i;
-        for (i = 0U; i < CRANE_SDO_CFG_NODES; i++) {
-            const crane_sdo_cfg_node_t *nd = &crane_sdo_cfg_node[i];
+        for (i = 0U; i < n_nodes; i++) {
+            const crane_sdo_cfg_node_t *nd = &nodes[i];
             if (nd->node_id == c->node) {
                 uint32_t p;
                 st = CRANE_RT_OK;
                 for (p = 0U; (p < (uint32_t)nd->n_pdos) && (st == CRANE_RT_OK); p++) {
-                    st = add_pdo_writes(c, &crane_sdo_cfg_pdo[nd->first_pdo + p]);
+                    st = add_pdo_writes(c, &pdos[nd->first_pdo + p], map);
                 }
                 st = (st == CRANE_RT_OK) ? crane_sdo_add(c, false, 0x1017U, 0U, 2U, nd->heartbeat_ms) : st;
                 for (p = 0U; (p < (uint32_t)nd->n_pdos) && (st == CRANE_RT_OK); p++) {
-                    st = add_pdo_reads(c, &crane_sdo_cfg_pdo[nd->first_pdo + p]);
+                    st = add_pdo_reads(c, &pdos[nd->first_pdo + p], map);
                 }
                 st = (st == CRANE_RT_OK) ? crane_sdo_add(c, true, 0x1017U, 0U, 2U, nd->heartbeat_ms) : st;
             }

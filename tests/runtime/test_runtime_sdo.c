@@ -214,13 +214,15 @@ static void test_init_and_add_checks(void **state)
         assert_int_equal(crane_sdo_add(&cl, true, 0x1017U, 0U, 2U, 0xFFFFU), CRANE_RT_OK);
     }
     assert_int_equal(crane_sdo_add(&cl, true, 0x1017U, 0U, 2U, 1U), CRANE_RT_E_CONFIG); /* full */
-    assert_int_equal(crane_sdo_plan_node(NULL), CRANE_RT_E_NULL);
+    assert_int_equal(crane_sdo_plan_node(NULL, false), CRANE_RT_E_NULL);
     assert_int_equal(crane_sdo_step(NULL, 0), CRANE_SDO_FAILED);
     crane_sdo_frame(NULL, NULL);
     assert_int_equal(crane_sdo_init(&cl, &port, 1U, TIMEOUT_S), CRANE_RT_OK);
-    assert_int_equal(crane_sdo_plan_node(&cl), CRANE_RT_E_CONFIG); /* the controller: no configuration */
+    assert_int_equal(crane_sdo_plan_node(&cl, false), CRANE_RT_E_CONFIG); /* the controller: no configuration */
+    assert_int_equal(crane_sdo_plan_node(&cl, true), CRANE_RT_E_CONFIG);
     assert_int_equal(crane_sdo_init(&cl, &port, 99U, TIMEOUT_S), CRANE_RT_OK);
-    assert_int_equal(crane_sdo_plan_node(&cl), CRANE_RT_E_CONFIG);
+    assert_int_equal(crane_sdo_plan_node(&cl, false), CRANE_RT_E_CONFIG);
+    assert_int_equal(crane_sdo_plan_node(&cl, true), CRANE_RT_E_CONFIG);
 }
 
 static void test_download_then_upload_success_wire_format(void **state)
@@ -430,19 +432,20 @@ static void test_protocol_errors(void **state)
     assert_int_equal(buf[4], 'X');
 }
 
-/* The generated plan of a node, checked for CiA 301's order, not against a copy of it. */
-static void test_plan_of_every_node_follows_cia301(void **state)
+/* The generated plan of a node, checked for CiA 301's order, not against a copy of it; in both
+ * bus profiles (cia402: the tables of can/eds/cia402/). */
+static void plan_of_every_node_follows_cia301(bool cia402)
 {
-    (void)state;
+    const uint32_t n_nodes = cia402 ? CRANE_SDO_CFG402_NODES : CRANE_SDO_CFG_NODES;
     open_port();
-    assert_true(CRANE_SDO_CFG_NODES >= 5U);
-    for (uint32_t i = 0U; i < CRANE_SDO_CFG_NODES; i++) {
-        const crane_sdo_cfg_node_t *nd = &crane_sdo_cfg_node[i];
+    assert_true(n_nodes >= 5U);
+    for (uint32_t i = 0U; i < n_nodes; i++) {
+        const crane_sdo_cfg_node_t *nd = cia402 ? &crane_sdo_cfg402_node[i] : &crane_sdo_cfg_node[i];
         uint32_t writes = 0U;
         uint32_t reads = 0U;
         bool reading = false;
         assert_int_equal(crane_sdo_init(&cl, &port, nd->node_id, TIMEOUT_S), CRANE_RT_OK);
-        assert_int_equal(crane_sdo_plan_node(&cl), CRANE_RT_OK);
+        assert_int_equal(crane_sdo_plan_node(&cl, cia402), CRANE_RT_OK);
         for (uint32_t k = 0U; k < cl.n; k++) {
             const crane_sdo_request_t *r = &cl.plan[k];
             const bool comm = ((r->index & 0xFE00U) == 0x1400U) || ((r->index & 0xFE00U) == 0x1800U);
@@ -506,6 +509,69 @@ static void test_plan_of_every_node_follows_cia301(void **state)
     }
 }
 
+static void test_plan_of_every_node_follows_cia301(void **state)
+{
+    (void)state;
+    plan_of_every_node_follows_cia301(false);
+    plan_of_every_node_follows_cia301(true);
+}
+
+/* The mapping entries (index << 16 | sub << 8 | bits) a node's plan writes, into ents; their count. */
+static uint32_t plan_map_entries(uint8_t node, bool cia402, uint32_t *ents, uint32_t cap)
+{
+    uint32_t n = 0U;
+    assert_int_equal(crane_sdo_init(&cl, &port, node, TIMEOUT_S), CRANE_RT_OK);
+    assert_int_equal(crane_sdo_plan_node(&cl, cia402), CRANE_RT_OK);
+    for (uint32_t k = 0U; k < cl.n; k++) {
+        const crane_sdo_request_t *r = &cl.plan[k];
+        const bool map = ((r->index & 0xFE00U) == 0x1600U) || ((r->index & 0xFE00U) == 0x1A00U);
+        if (!r->upload && map && (r->sub != 0U) && (n < cap)) {
+            ents[n++] = r->value;
+        }
+    }
+    return n;
+}
+
+/* profile = cia402 + sdo_config = on: a CiA 402 drive gets the CiA 402 maps (controlword 0x6040,
+ * statusword 0x6041, the target and actual objects), never the native 0x2000+ records; the rope
+ * sensor (no drive) the same maps in both profiles. */
+static void test_cia402_plan_writes_cia402_maps_to_the_drives(void **state)
+{
+    (void)state;
+    static const uint8_t drives[] = {CRANE_NODE_TROLLEY, CRANE_NODE_SLEW, CRANE_NODE_LUFF, CRANE_NODE_HOIST};
+    uint32_t e402[CRANE_SDO_PLAN_MAX];
+    uint32_t enat[CRANE_SDO_PLAN_MAX];
+    open_port();
+    for (uint32_t d = 0U; d < (uint32_t)(sizeof(drives) / sizeof(drives[0])); d++) {
+        const uint32_t n402 = plan_map_entries(drives[d], true, e402, CRANE_SDO_PLAN_MAX);
+        const uint32_t nnat = plan_map_entries(drives[d], false, enat, CRANE_SDO_PLAN_MAX);
+        bool controlword = false;
+        bool statusword = false;
+        bool native_record = false;
+        assert_true(n402 > 0U);
+        for (uint32_t k = 0U; k < n402; k++) {
+            const uint32_t index = e402[k] >> 16U;
+            assert_true((index < 0x0008U) || ((index >= 0x6000U) && (index < 0x6800U))); /* dummy or CiA 402 */
+            controlword = controlword || (e402[k] == 0x60400010U);
+            statusword = statusword || (e402[k] == 0x60410010U);
+        }
+        assert_true(controlword && statusword);
+        for (uint32_t k = 0U; k < nnat; k++) {
+            native_record = native_record || (((enat[k] >> 16U) >= 0x2000U) && ((enat[k] >> 16U) < 0x6000U));
+        }
+        assert_true(native_record); /* the native plan is the other one: the choice matters */
+    }
+    {
+        const uint32_t n402 = plan_map_entries(CRANE_NODE_ROPESENS, true, e402, CRANE_SDO_PLAN_MAX);
+        bool any_rope = false;
+        for (uint32_t k = 0U; k < n402; k++) {
+            assert_true((e402[k] >> 16U) < 0x6000U); /* no CiA 402 object on the rope sensor */
+            any_rope = any_rope || ((e402[k] >> 16U) >= 0x2000U);
+        }
+        assert_true(any_rope);
+    }
+}
+
 /* ------------------------------------------------------------------ the NMT master's CONFIGURE step */
 static void feed_hb(uint32_t node, uint8_t st)
 {
@@ -534,6 +600,46 @@ static void boot_to_configure(bool emcy)
     assert_int_equal(crane_nmt_boot_step(&nmt, 1 * MS), CRANE_NMT_BOOT_WAIT_BOOTUP);
     feed_hb(CRANE_NODE_ROPESENS, 0x00U);
     assert_int_equal(crane_nmt_boot_step(&nmt, 2 * MS), CRANE_NMT_BOOT_CONFIGURE);
+}
+
+/* crane_nmt_set_sdo_cia402: the NMT master's CONFIGURE step writes the cia402 maps (a download of
+ * 0x60400010, the controlword entry, to the trolley) and still completes against the server. */
+static void test_master_cia402_profile_writes_cia402_maps(void **state)
+{
+    (void)state;
+    crane_can_frame_t f;
+    int64_t t = 2 * MS;
+    bool controlword = false;
+    assert_int_equal(crane_nmt_set_sdo_cia402(NULL, true), CRANE_RT_E_NULL);
+    open_port();
+    assert_int_equal(crane_nmt_init(&nmt, &port, &crane_rt_machine_bridge, 0.5, 5U), CRANE_RT_OK);
+    assert_false(nmt.sdo_cia402); /* native after init */
+    assert_int_equal(crane_nmt_set_sdo(&nmt, true, TIMEOUT_S, false), CRANE_RT_OK);
+    assert_int_equal(crane_nmt_set_sdo_cia402(&nmt, true), CRANE_RT_OK);
+    while (crane_can_port_mem_take_tx(&port, &f) == CRANE_CAN_OK) {
+    }
+    assert_int_equal(crane_nmt_boot_step(&nmt, 0), CRANE_NMT_BOOT_WAIT_BOOTUP);
+    feed_hb(CRANE_NODE_TROLLEY, 0x00U);
+    feed_hb(CRANE_NODE_HOIST, 0x00U);
+    feed_hb(CRANE_NODE_ROPESENS, 0x00U);
+    assert_int_equal(crane_nmt_boot_step(&nmt, 1 * MS), CRANE_NMT_BOOT_CONFIGURE);
+    while (crane_nmt_boot_step(&nmt, t) == CRANE_NMT_BOOT_CONFIGURE) {
+        crane_can_frame_t g;
+        while (crane_can_port_mem_take_tx(&port, &g) == CRANE_CAN_OK) {
+            if ((g.id > 0x600U) && (g.id < 0x680U)) {
+                const uint32_t v = (uint32_t)g.data[4] | ((uint32_t)g.data[5] << 8U) | ((uint32_t)g.data[6] << 16U) |
+                                   ((uint32_t)g.data[7] << 24U);
+                controlword = controlword || ((g.id == (0x600U + CRANE_NODE_TROLLEY)) && (g.data[0] == 0x23U) &&
+                                              (v == 0x60400010U));
+                const crane_can_frame_t r = answer((uint8_t)(g.id - 0x600U), &g);
+                crane_nmt_boot_frame(&nmt, &r);
+            }
+        }
+        t += MS;
+        assert_true(t < 2000 * MS);
+    }
+    assert_int_equal(nmt.boot, CRANE_NMT_BOOT_WAIT_OPERATIONAL);
+    assert_true(controlword);
 }
 
 static void test_master_configures_every_node_then_starts(void **state)
@@ -748,6 +854,8 @@ int main(void)
         cmocka_unit_test(test_readback_mismatch),
         cmocka_unit_test(test_protocol_errors),
         cmocka_unit_test(test_plan_of_every_node_follows_cia301),
+        cmocka_unit_test(test_cia402_plan_writes_cia402_maps_to_the_drives),
+        cmocka_unit_test(test_master_cia402_profile_writes_cia402_maps),
         cmocka_unit_test(test_master_configures_every_node_then_starts),
         cmocka_unit_test(test_master_refuses_on_abort_with_emcy),
         cmocka_unit_test(test_master_refuses_on_timeout_without_emcy),

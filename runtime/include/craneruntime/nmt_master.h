@@ -96,6 +96,7 @@ typedef struct {
     uint64_t emcy_sent;                /**< EmcyCtrl frames sent */
     bool sdo_on;                       /**< CONFIGURE between WAIT_BOOTUP and WAIT_OPER */
     bool sdo_emcy;                     /**< an EmcyCtrl on a failed configuration */
+    bool sdo_cia402;                   /**< the cia402 profile's tables (crane_nmt_set_sdo_cia402) */
     double sdo_timeout_s;
     crane_sdo_client_t sdo[CRANE_AXIS_COUNT];
 } crane_nmt_master_t;
@@ -111,6 +112,10 @@ int32_t crane_nmt_init(crane_nmt_master_t *m, crane_can_port_t *port, const cran
 /** The SDO configuration step at boot (off after crane_nmt_init): on, the per-request timeout
  *  (crane_sdo_init's bounds) and whether a failure sends the runtime's EMCY. */
 int32_t crane_nmt_set_sdo(crane_nmt_master_t *m, bool on, double timeout_s, bool emcy);
+
+/** The bus profile of the SDO configuration ([can] profile; native after crane_nmt_init): cia402
+ *  writes the CiA 402 drives' maps (can/eds/cia402/), not the native ones. */
+int32_t crane_nmt_set_sdo_cia402(crane_nmt_master_t *m, bool cia402);
 
 /** The receive filter of the SDO responses 0x581..0x587 (the nodes' SDO servers). */
 crane_can_filter_t crane_nmt_sdo_filter(void);

@@ -11,7 +11,7 @@
  * where and why (crane_sdo_fail_text).
  *
  * crane_sdo_plan_node builds a node's plan from the generated tables (cranecan/sdo_config_gen.h,
- * gen_eds.py over crane.dbc: the values of the node's EDS), in the order a CiA 301 master uses:
+ * gen_eds.py over crane.dbc, one set per bus profile: the values of the node's EDS), in the order a CiA 301 master uses:
  * per PDO, COB-ID with bit 31 (disable), mapping count 0, each mapping entry, the count,
  * transmission type, COB-ID valid (enable); then 0x1017 producer heartbeat time; then the upload
  * of every final value, compared with what was written.
@@ -81,9 +81,10 @@ int32_t crane_sdo_init(crane_sdo_client_t *c, crane_can_port_t *port, uint8_t no
  *  value does not fit the size. */
 int32_t crane_sdo_add(crane_sdo_client_t *c, bool upload, uint16_t index, uint8_t sub, uint8_t size, uint32_t value);
 
-/** The node's boot configuration from the generated tables (see above); CRANE_RT_E_CONFIG when
- *  the tables have no such node. */
-int32_t crane_sdo_plan_node(crane_sdo_client_t *c);
+/** The node's boot configuration from the generated tables of the bus profile (see above; cia402:
+ *  [can] profile = cia402, the maps of can/eds/cia402/, else the native ones of can/eds/);
+ *  CRANE_RT_E_CONFIG when the tables have no such node. */
+int32_t crane_sdo_plan_node(crane_sdo_client_t *c, bool cia402);
 
 /** A received frame: the node's SDO response (0x580+n), others are ignored. */
 void crane_sdo_frame(crane_sdo_client_t *c, const crane_can_frame_t *f);
