@@ -153,7 +153,7 @@ int32_t crane_sdo_plan_node(crane_sdo_client_t *c, bool cia402)
         const crane_sdo_cfg_node_t *nodes = cia402 ? crane_sdo_cfg402_node : crane_sdo_cfg_node;
         const crane_sdo_cfg_pdo_t *pdos = cia402 ? crane_sdo_cfg402_pdo : crane_sdo_cfg_pdo;
         const uint32_t *map = cia402 ? crane_sdo_cfg402_map : crane_sdo_cfg_map;
-        const uint32_t n_nodes = cia402 ? CRANE_SDO_CFG402_NODES : CRANE_SDO_CFG_NODES;
+        const uint32_t n_nodes = cia402 ? (uint32_t)CRANE_SDO_CFG402_NODES : (uint32_t)CRANE_SDO_CFG_NODES;
         uint32_t i;
         for (i = 0U; i < n_nodes; i++) {
             const crane_sdo_cfg_node_t *nd = &nodes[i];

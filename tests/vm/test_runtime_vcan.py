@@ -236,11 +236,11 @@ class CanopenMonitor:
     """python canopen on vcan0: RemoteNodes from the EDS files (heartbeat state, EMCY log), every NMT
     command and heartbeat in bus order, and an optional injection on the SYNC of one cycle."""
 
-    def __init__(self, inject_at=None, inject=None):
+    def __init__(self, inject_at=None, inject=None, eds_dir=os.path.join(ROOT, "can", "eds")):
         import canopen
         self.net = canopen.Network()
         self.net.connect(interface="socketcan", channel="vcan0")
-        self.nodes = {n: self.net.add_node(n, os.path.join(ROOT, "can", "eds", f"{f}.eds")) for n, f in NODES.items()}
+        self.nodes = {n: self.net.add_node(n, os.path.join(eds_dir, f"{f}.eds")) for n, f in NODES.items()}
         self.seq: list[tuple] = []      # ("nmt", command, node) | ("hb", node, state) | ("sync",)
         self.syncs = 0
         self.inject_at, self.inject = inject_at, inject
@@ -288,16 +288,18 @@ def parse_candump(path):
     return out
 
 
-def run_nmt(tmp_path, build, name, *, cycles, inject=None, boot=10.0, plant=True, plant_args=()):
-    """crane-runtime with nmt_master = on against the plant; returns rc, stderr, stats, monitor, frames."""
+def run_nmt(tmp_path, build, name, *, cycles, inject=None, boot=10.0, plant=True, plant_args=(), can_extra="",
+            eds_dir=os.path.join(ROOT, "can", "eds")):
+    """crane-runtime with nmt_master = on against the plant; returns rc, stderr, stats, monitor, frames.
+    can_extra: more [can] lines; eds_dir: the monitor's EDS files (the profile's)."""
     ini = tmp_path / f"{name}.ini"
-    ini.write_text(NMT_INI.format(root=ROOT, lt=NMT_LT, n_fb=N_FB, r=NMT_R, b=NMT_B, boot=boot))
+    ini.write_text(NMT_INI.format(root=ROOT, lt=NMT_LT, n_fb=N_FB, r=NMT_R, b=NMT_B, boot=boot) + can_extra)
     cmds = tmp_path / f"{name}.cmd"
     cmds.write_text(f"{NMT_START} start 0 0 0\n")
     stats, cap = tmp_path / f"{name}.json", tmp_path / f"{name}.candump"
     p = start_plant(tmp_path, name, plant_args) if plant else None
     dump = subprocess.Popen(["candump", "-L", "vcan0"], stdout=open(cap, "w"), stderr=subprocess.DEVNULL)
-    mon = CanopenMonitor(NMT_FAULT, inject)
+    mon = CanopenMonitor(NMT_FAULT, inject, eds_dir)
     time.sleep(0.3)    # candump and the monitor bound before the runtime's first frame
     try:
         rt = subprocess.run([os.path.join(build, "bin", "crane-runtime"), "--config", str(ini), "--commands",
@@ -521,6 +523,33 @@ def test_sdo_boot_configures_every_node_seen_by_canopen(tmp_path, build):
     t_reset = next(t for t, f in stamps if f.upper() == "000#8200")
     t_start = next(t for t, f in stamps if f.upper() == "000#0100")
     print(f"\nSDO boot: {len(sdo_at)} SDO frames, reset communication -> NMT start {t_start - t_reset:.3f} s")
+
+
+def test_sdo_boot_cia402_writes_the_cia402_maps(tmp_path, build):
+    """profile = cia402 with nmt_master and sdo_config on: each node is left with the PDO parameters of
+    its can/eds/cia402/ EDS (python canopen's import, not the runtime's tables), the drives' maps on
+    CiA 402 objects (or dummies), never a native 0x2000+ record; the simulated CiA 402 drives answer
+    every request without an abort and the cycle runs on the PDOs so configured."""
+    cycles = 30
+    cia_dir = os.path.join(ROOT, "can", "eds", "cia402")
+    rt, st, mon, frames = run_nmt(tmp_path, build, "sdo402", cycles=cycles, plant_args=("--profile", "cia402"),
+                                  can_extra="profile = cia402\n", eds_dir=cia_dir)
+    assert rt.returncode == 0, rt.stderr
+    assert st["cycles"] == cycles and st["lockstep_timeouts"] == 0, st
+    for n in (2, 5, 6):
+        od = mon.nodes[n].object_dictionary
+        tr = sdo_transfers(mon, n)
+        assert tr and not [t for t in tr if t[0] == "abort"], (n, [t for t in tr if t[0] == "abort"])
+        final = {(i, s): v for k, i, s, v in tr if k == "dl"}
+        assert final == expected_config(od), n
+        entries = [v >> 16 for (i, s), v in final.items() if (0x1600 <= i < 0x1800 or 0x1A00 <= i < 0x1C00) and s]
+        if n in (2, 5):
+            assert entries and all(e < 0x0008 or 0x6000 <= e < 0x6800 for e in entries), (n, entries)
+            assert 0x6040 in entries and 0x6041 in entries, n
+        else:
+            assert entries and not [e for e in entries if e >= 0x6000], (n, entries)
+    i_start = frames.index((0x000, b"\x01\x00"))
+    assert {0x182, 0x185, 0x186} <= {i for i, _ in frames[i_start:]}  # TPDOs flow after the start
 
 
 def test_sdo_config_failing_at_boot_refuses_the_start(tmp_path, build, matrix_row):
