@@ -31,14 +31,27 @@ add_custom_command(
   COMMENT "cantools + gen_can.py: generating the CAN layer from crane.dbc"
   VERBATIM)
 
+# The cia402 profile's drive PDOs (crane_cia402.dbc): cantools' bit placement and scaling, used by
+# the CiA 402 codec (src/cia402.c, cranecan/cia402.h). No E2E: standard CiA 402 object mapping.
+set(CRANECAN_DBC402 ${CMAKE_CURRENT_SOURCE_DIR}/crane_cia402.dbc)
+list(APPEND CRANECAN_GEN_SOURCES ${CRANECAN_GEN}/dbc402/crane402_dbc.c ${CRANECAN_GEN}/dbc402/crane402_dbc.h)
+add_custom_command(
+  OUTPUT ${CRANECAN_GEN}/dbc402/crane402_dbc.c ${CRANECAN_GEN}/dbc402/crane402_dbc.h
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${CRANECAN_GEN}/dbc402
+  COMMAND ${CRANECAN_PYTHON} -m cantools generate_c_source ${CRANECAN_DBC402}
+          --database-name crane402_dbc --use-round -o ${CRANECAN_GEN}/dbc402
+  DEPENDS ${CRANECAN_DBC402}
+  COMMENT "cantools: generating the CiA 402 PDO layouts from crane_cia402.dbc"
+  VERBATIM)
 # The runtime's SDO boot configuration (PDO parameters and heartbeat times of the SYNC consumers)
 # from the same computation over the DBC as the EDS files (gen_eds.py --c-out; docs/CAN.md).
 set(CRANECAN_SDO_GEN ${CRANECAN_GEN}/sdo_config_gen.c ${CRANECAN_GEN}/cranecan/sdo_config_gen.h)
 add_custom_command(
   OUTPUT ${CRANECAN_SDO_GEN}
   COMMAND ${CRANECAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/gen/gen_eds.py --dbc ${CRANECAN_DBC} --c-out ${CRANECAN_GEN}
-  DEPENDS ${CRANECAN_DBC} ${CMAKE_CURRENT_SOURCE_DIR}/gen/gen_eds.py ${PROJECT_SOURCE_DIR}/config/schema.toml
-  COMMENT "gen_eds.py: the SDO boot configuration tables from crane.dbc"
+  DEPENDS ${CRANECAN_DBC} ${CRANECAN_DBC402} ${CMAKE_CURRENT_SOURCE_DIR}/gen/gen_eds.py ${PROJECT_SOURCE_DIR}/config/schema.toml
+          ${CMAKE_CURRENT_SOURCE_DIR}/python/cranecan/profile.py
+  COMMENT "gen_eds.py: the SDO boot configuration tables (native and cia402 profiles) from crane.dbc"
   VERBATIM)
 list(APPEND CRANECAN_GEN_SOURCES ${CRANECAN_SDO_GEN})
 
@@ -52,14 +65,14 @@ target_include_directories(crane_can_wire INTERFACE $<BUILD_INTERFACE:${CRANECAN
 add_dependencies(crane_can_wire crane_can_generate)
 
 add_library(crane_can STATIC
-  src/status.c src/e2e.c src/codec.c src/can_port.c src/can_port_mem.c
+  src/status.c src/e2e.c src/codec.c src/can_port.c src/can_port_mem.c src/cia402.c
   ${CRANECAN_GEN}/dbc/crane_dbc.c ${CRANECAN_GEN}/catalogue_gen.c ${CRANECAN_GEN}/codec_gen.c
-  ${CRANECAN_GEN}/sdo_config_gen.c)
+  ${CRANECAN_GEN}/dbc402/crane402_dbc.c ${CRANECAN_GEN}/sdo_config_gen.c)
 target_include_directories(crane_can
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
          $<BUILD_INTERFACE:${CRANECAN_GEN}>
          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
-  PRIVATE ${CRANECAN_GEN}/dbc ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  PRIVATE ${CRANECAN_GEN}/dbc ${CRANECAN_GEN}/dbc402 ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(crane_can PUBLIC m)
 add_dependencies(crane_can crane_can_generate)
 crane_strict(crane_can)
@@ -72,7 +85,7 @@ install(TARGETS crane_can EXPORT craneoptTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/cranecan DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(FILES ${CRANECAN_GEN}/cranecan/catalogue_gen.h ${CRANECAN_GEN}/cranecan/wire_gen.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/cranecan)
-install(FILES crane.dbc DESTINATION ${CMAKE_INSTALL_DATADIR}/craneopt)
+install(FILES crane.dbc crane_cia402.dbc DESTINATION ${CMAKE_INSTALL_DATADIR}/craneopt)
 
 # Command-line tool for the interop tests and for humans at a candump.
 add_executable(crane-can-tool tools/crane_can_tool.c)

@@ -4,6 +4,7 @@
 #include <stddef.h>
 #include <string.h>
 
+#include "canmap_internal.h"
 #include "craneruntime/canmap.h"
 #include "craneruntime/wire_limits.h"
 
@@ -305,6 +306,8 @@ int32_t crane_canmap_drain(crane_canmap_t *map)
                 more = false;
             } else if ((f.id == crane_catalogue[CRANE_MSG_OPERATOR_COMMAND].id) && !f.extended) {
                 take_operator_command(map, &f);
+            } else if (map->cia402 && crane_canmap_take_cia402(map, &f)) {
+                /* a drive PDO of the cia402 profile */
             } else {
                 const int32_t dc = crane_decode_any(&map->rx, &f, &d);
                 crane_msg_t msg = CRANE_MSG_COUNT;
@@ -360,7 +363,7 @@ int32_t crane_canmap_take_inputs(crane_canmap_t *map, crane_program_inputs_t *in
         for (a = 0U; a < (uint32_t)CRANE_AXIS_COUNT; a++) {
             if (map->machine->axis[a].required && !map->pending.axis[a].valid) {
                 map->counters.missing++;
-                if ((map->arrived & (1U << a)) == 0U) {
+                if (((map->arrived & (1U << a)) == 0U) && !(map->cia402 && map->machine->axis[a].drive)) {
                     /* E2E bookkeeping of a cycle without a frame (cranecan/codec.h) */
                     (void)crane_rx_no_new_data(&map->rx, feedback_msg((crane_axis_t)a));
                 }
@@ -376,6 +379,9 @@ int32_t crane_canmap_take_inputs(crane_canmap_t *map, crane_program_inputs_t *in
                 map->pending.node[a].nmt_state = NMT_BOOTUP; /* a reboot is not hidden by a later heartbeat */
             }
         }
+        for (a = 0U; a < (uint32_t)CRANE_AXIS_COUNT; a++) {
+            map->pending.node[a].cia402_timeout = map->cia402 && map->machine->axis[a].drive && map->drive[a].timed_out;
+        }
         map->bootups_taken = map->bootups;
         map->bootups = 0U;
         if (crane_can_port_state(map->port, &cs) == CRANE_CAN_OK) {
@@ -388,17 +394,6 @@ int32_t crane_canmap_take_inputs(crane_canmap_t *map, crane_program_inputs_t *in
     return st;
 }
 
-static void send(crane_canmap_t *map, int32_t enc, const crane_can_frame_t *f)
-{
-    if (enc != CRANE_CAN_OK) {
-        map->counters.tx_errors++;
-    } else if (crane_can_port_send(map->port, f) != CRANE_CAN_OK) {
-        map->counters.tx_errors++;
-    } else {
-        map->counters.tx_frames++;
-    }
-}
-
 /* The setpoint frame of one drive axis: the bus assigns each axis its message (can/crane.dbc). */
 static void send_setpoint(crane_canmap_t *map, crane_axis_t axis, const crane_program_outputs_t *out)
 {
@@ -406,18 +401,18 @@ static void send_setpoint(crane_canmap_t *map, crane_axis_t axis, const crane_pr
     if (axis == CRANE_AXIS_TROLLEY) {
         crane_trolley_setpoint_t ts;
         ts.force_n = out->effort[CRANE_AXIS_TROLLEY];
-        send(map, crane_encode_trolley_setpoint(&map->tx, &ts, &f), &f);
+        crane_canmap_count_send(map, crane_encode_trolley_setpoint(&map->tx, &ts, &f), &f);
     } else if ((axis == CRANE_AXIS_SLEW) || (axis == CRANE_AXIS_LUFF)) {
         crane_torque_setpoint_t ms;
         ms.torque_nm = out->effort[axis];
-        send(map, crane_encode_torque_setpoint(&map->tx, (axis == CRANE_AXIS_SLEW) ? CRANE_MSG_SLEW_SETPOINT
+        crane_canmap_count_send(map, crane_encode_torque_setpoint(&map->tx, (axis == CRANE_AXIS_SLEW) ? CRANE_MSG_SLEW_SETPOINT
                                                                                  : CRANE_MSG_LUFF_SETPOINT, &ms, &f), &f);
     } else if (axis == CRANE_AXIS_HOIST) {
         crane_hoist_setpoint_t hs;
         hs.mode = out->hoist_mode;
         hs.length_m = out->hoist_length;
         hs.speed_mps = out->hoist_speed;
-        send(map, crane_encode_hoist_setpoint(&map->tx, &hs, &f), &f);
+        crane_canmap_count_send(map, crane_encode_hoist_setpoint(&map->tx, &hs, &f), &f);
     } else {
         /* the rope sensor takes no setpoint */
     }
@@ -431,7 +426,7 @@ int32_t crane_canmap_send_emcy(crane_canmap_t *map, const crane_emcy_t *emcy)
     } else {
         crane_can_frame_t f;
         const uint64_t tx_errors = map->counters.tx_errors;
-        send(map, crane_encode_emcy(CRANE_MSG_EMCY_CTRL, emcy, &f), &f);
+        crane_canmap_count_send(map, crane_encode_emcy(CRANE_MSG_EMCY_CTRL, emcy, &f), &f);
         if (map->counters.tx_errors != tx_errors) {
             st = CRANE_RT_E_IO;
         }
@@ -455,16 +450,22 @@ int32_t crane_canmap_write(crane_canmap_t *map, const crane_program_outputs_t *o
         cmd.brake_release = out->brake_release;
         cmd.phase = out->phase;
         cmd.tick = out->tick;
-        send(map, crane_encode_command(&map->tx, &cmd, &f), &f);
+        if (!map->cia402) {
+            crane_canmap_count_send(map, crane_encode_command(&map->tx, &cmd, &f), &f); /* cia402: each drive's controlword */
+        }
         for (a = 0U; a < (uint32_t)CRANE_AXIS_COUNT; a++) {
             if (map->machine->axis[a].drive) {
-                send_setpoint(map, (crane_axis_t)a, out);
+                if (map->cia402) {
+                    crane_canmap_send_cia402(map, (crane_axis_t)a, out);
+                } else {
+                    send_setpoint(map, (crane_axis_t)a, out);
+                }
             }
         }
         if ((map->cycle % (uint64_t)map->heartbeat_cycles) == 0U) {
-            send(map, crane_encode_heartbeat(CRANE_MSG_HEARTBEAT_CTRL, NMT_OPERATIONAL, &f), &f);
+            crane_canmap_count_send(map, crane_encode_heartbeat(CRANE_MSG_HEARTBEAT_CTRL, NMT_OPERATIONAL, &f), &f);
         }
-        send(map, crane_encode_sync(map->sync_counter, &f), &f);
+        crane_canmap_count_send(map, crane_encode_sync(map->sync_counter, &f), &f);
         map->sync_counter = (map->sync_counter >= SYNC_COUNTER_MAX) ? 1U : (uint8_t)(map->sync_counter + 1U);
         map->cycle++;
         if (map->counters.tx_errors != tx_errors) {

@@ -26,11 +26,8 @@
 #include "craneruntime/nmt_master.h"
 #include "craneruntime/scan_cycle.h"
 #include "craneruntime/sd_notify.h"
-
 #define NS_PER_S 1000000000LL
-
 static volatile sig_atomic_t g_signals = 0;
-
 /* The executive's state lives in static storage: no heap after initialisation. */
 static crane_exec_stats_t g_stats;
 static crane_program_t g_program;
@@ -40,7 +37,6 @@ static crane_script_entry_t g_script[CRANE_EXEC_SCRIPT_MAX];
 static uint32_t g_script_len;
 static crane_sd_notifier_t g_sd; /* systemd notification socket, when run as a Type=notify service */
 static crane_nmt_master_t g_nmt; /* [can] nmt_master / emcy_producer (nmt_master.h) */
-
 static void on_signal(int sig)
 {
     (void)sig;
@@ -326,6 +322,8 @@ static void log_operator_rejects(const crane_exec_options_t *opt, uint64_t cycle
         }
         *seen = g_map.op.rejected;
     }
+    const char *why = crane_canmap_cia402_news(&g_map); /* a drive refusing its CiA 402 state: once */
+    if ((why != NULL) && !opt->quiet) { (void)fprintf(stderr, "crane-runtime: cycle %llu: %s\n", (unsigned long long)cycle, why); }
 }
 
 static void log_event(const crane_exec_options_t *opt, uint64_t cycle, const crane_program_outputs_t *out)
@@ -403,6 +401,7 @@ int32_t crane_exec_run(const crane_runtime_config_t *cfg_in, const crane_exec_op
         rc = 1;
     } else if (cfg.nmt_master && ((crane_nmt_init(&g_nmt, &port, g_program.machine, cfg.nmt_boot_timeout,
                                                   cfg.program.heartbeat_timeout_cycles) != CRANE_RT_OK) ||
+                                  (crane_nmt_set_sdo_cia402(&g_nmt, cfg.cia402) != CRANE_RT_OK) ||
                                   (crane_nmt_boot_run(&g_nmt, cfg.sdo_config, cfg.sdo_timeout, cfg.emcy_producer) != CRANE_RT_OK))) {
         (void)crane_can_port_close(&port); /* the refusal names the node (crane_nmt_boot_run) */
         rc = 1;
@@ -414,6 +413,7 @@ int32_t crane_exec_run(const crane_runtime_config_t *cfg_in, const crane_exec_op
     } else {
         (void)crane_canmap_init(&g_map, &port, g_program.machine, cfg.heartbeat_cycles);
         (void)crane_canmap_set_operator_commands(&g_map, cfg.operator_commands);
+        (void)crane_canmap_set_cia402(&g_map, cfg.cia402, cfg.cia402_scale, cfg.cia402_boot_cycles, cfg.cia402_enable_cycles);
         (void)memset(&g_tel, 0, sizeof(g_tel));
         if (!opt->no_lcm) {
             if (crane_telemetry_open(&g_tel, cfg.lcm_url, cfg.telemetry_channel, cfg.events_channel,
