@@ -49,7 +49,7 @@ set(CRANECAN_SDO_GEN ${CRANECAN_GEN}/sdo_config_gen.c ${CRANECAN_GEN}/cranecan/s
 add_custom_command(
   OUTPUT ${CRANECAN_SDO_GEN}
   COMMAND ${CRANECAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/gen/gen_eds.py --dbc ${CRANECAN_DBC} --c-out ${CRANECAN_GEN}
-  DEPENDS ${CRANECAN_DBC} ${CRANECAN_DBC402} ${CMAKE_CURRENT_SOURCE_DIR}/gen/gen_eds.py ${PROJECT_SOURCE_DIR}/config/schema.toml
+  DEPENDS ${CRANECAN_DBC} ${CRANECAN_DBC402} ${CMAKE_CURRENT_SOURCE_DIR}/gen/gen_eds.py ${CMAKE_CURRENT_SOURCE_DIR}/../config/schema.toml
           ${CMAKE_CURRENT_SOURCE_DIR}/python/cranecan/profile.py
   COMMENT "gen_eds.py: the SDO boot configuration tables (native and cia402 profiles) from crane.dbc"
   VERBATIM)

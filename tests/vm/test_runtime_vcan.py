@@ -238,6 +238,9 @@ PHASE_EVENT = re.compile(r"crane-runtime: cycle (\d+): (\[rejected\] )?(\w+) -> 
 from cranebench.closed_loop import CAUSES  # noqa: E402  (the runtime's cause names, in enum order)
 
 NODES = {1: "node1_ctrl", 2: "node2_trolley", 5: "node5_hoist", 6: "node6_ropesens"}
+# The monitor's end-of-run marker: an identifier no node of the bus uses (CiA 301 leaves 0x6E0..0x6FF
+# unassigned), sent by the test after candump has stopped, so no bus assertion ever sees it.
+MONITOR_MARKER = 0x6E0
 
 
 class CanopenMonitor:
@@ -261,6 +264,24 @@ class CanopenMonitor:
         self.net.subscribe(0x080, self._sync)
         for n in NODES:
             self.net.subscribe(0x700 + n, lambda i, d, t: self.seq.append(("hb", i - 0x700, d[0])))
+        # The SDO boot is a burst of ~600 frames: a receive buffer that holds it, so the monitor's
+        # python thread loses none of them while it is slower than the bus (root in the VM may force it).
+        import socket
+        sock = self.net.bus.socket
+        try:   # SO_RCVBUFFORCE, Linux's 33 (Python names only SO_RCVBUF)
+            sock.setsockopt(socket.SOL_SOCKET, getattr(socket, "SO_RCVBUFFORCE", 33), 1 << 22)
+        except OSError:
+            sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 1 << 22)
+        self.drained = threading.Event()
+        self.net.subscribe(MONITOR_MARKER, lambda i, d, t: self.drained.set())
+
+    def drain(self, timeout=60.0):
+        """Wait until the monitor has handled every frame of the run: a marker sent from another
+        socket comes after them in the monitor's queue (one socket delivers in bus order)."""
+        import can
+        with can.Bus(interface="socketcan", channel="vcan0") as bus:
+            bus.send(can.Message(arbitration_id=MONITOR_MARKER, data=b"", is_extended_id=False))
+        assert self.drained.wait(timeout), f"the CANopen monitor did not reach the end of the run in {timeout} s"
 
     def _sync(self, can_id, data, t):
         self.seq.append(("sync",))
@@ -314,10 +335,14 @@ def run_nmt(tmp_path, build, name, *, cycles, inject=None, boot=10.0, plant=True
                              str(cmds), "--cycles", str(cycles), "--stats-json", str(stats), "--no-lcm"],
                             capture_output=True, text=True, timeout=300)
         time.sleep(0.3)
-    finally:
-        mon.close()
         dump.send_signal(signal.SIGTERM)
         dump.wait(timeout=10)
+        mon.drain()
+    finally:
+        mon.close()
+        if dump.poll() is None:
+            dump.send_signal(signal.SIGTERM)
+            dump.wait(timeout=10)
         if p is not None:
             p.stop(timeout=120)
     st = json.loads(stats.read_text()) if stats.exists() else None
